@@ -1,0 +1,3 @@
+//! EmpowerNav: CrowdNav-exact crowd simulation, robot navigation policies, and human empowerment.
+
+pub mod orca;

@@ -1,0 +1,117 @@
+//! CrowdNav's per-agent ORCA (crowd_sim/envs/policy/orca.py).
+//!
+//! Each agent owns an RVO2 simulator re-filled every step: agent 0 is itself (preferred velocity
+//! toward its goal, max speed v_pref), the agents it sees follow with preferred velocity (0, 0)
+//! and max speed `max_speed`. One `doStep`; its action is agent 0's new velocity. CrowdNav keeps
+//! the state in `f64`; values are rounded to `f32` at this boundary and widened back, as there.
+
+use super::agent::{OrcaAgent, OrcaScratch, compute_new_velocity};
+use super::obstacle::Obstacles;
+use super::vector2::Vector2;
+
+/// The parameters of CrowdNav's ORCA policy (orca.py's defaults in [`Default`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrowdNavOrcaParams {
+    pub neighbor_dist: f64,
+    pub max_neighbors: usize,
+    pub time_horizon: f64,
+    pub time_horizon_obst: f64,
+    /// Added to every radius (CrowdNav adds 0.01 on top as well).
+    pub safety_space: f64,
+    /// Max speed given to the *other* agents in the per-agent simulator.
+    pub max_speed: f64,
+}
+
+impl Default for CrowdNavOrcaParams {
+    fn default() -> Self {
+        Self {
+            neighbor_dist: 10.0,
+            max_neighbors: 10,
+            time_horizon: 5.0,
+            time_horizon_obst: 5.0,
+            safety_space: 0.0,
+            max_speed: 1.0,
+        }
+    }
+}
+
+/// What an agent running CrowdNav's ORCA knows of itself (`f64`, as CrowdNav keeps it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SelfState {
+    pub position: [f64; 2],
+    pub velocity: [f64; 2],
+    pub goal: [f64; 2],
+    pub radius: f64,
+    pub v_pref: f64,
+}
+
+/// What it sees of another agent (CrowdNav's observable state).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObservedAgent {
+    pub position: [f64; 2],
+    pub velocity: [f64; 2],
+    pub radius: f64,
+}
+
+/// CrowdNav's preferred velocity: d / |d| if |d| > 1 else d, d = goal - position.
+/// It is unit length whatever v_pref is; the max speed (v_pref) clips it.
+pub fn crowdnav_pref_velocity(position: [f64; 2], goal: [f64; 2]) -> [f64; 2] {
+    let d = [goal[0] - position[0], goal[1] - position[1]];
+    let speed = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if speed > 1.0 { [d[0] / speed, d[1] / speed] } else { d }
+}
+
+/// Reusable per-thread buffers for [`crowdnav_orca_action`].
+#[derive(Clone, Debug, Default)]
+pub struct CrowdNavOrca {
+    agents: Vec<OrcaAgent>,
+    scratch: OrcaScratch,
+    no_obstacles: Obstacles,
+}
+
+impl CrowdNavOrca {
+    /// CrowdNav's `ORCA.predict`: the velocity the agent takes this step.
+    pub fn action(
+        &mut self,
+        me: &SelfState,
+        others: impl IntoIterator<Item = ObservedAgent>,
+        params: &CrowdNavOrcaParams,
+        time_step: f64,
+    ) -> [f64; 2] {
+        let base = OrcaAgent {
+            neighbor_dist: params.neighbor_dist as f32,
+            max_neighbors: params.max_neighbors,
+            time_horizon: params.time_horizon as f32,
+            time_horizon_obst: params.time_horizon_obst as f32,
+            ..Default::default()
+        };
+        let pref = crowdnav_pref_velocity(me.position, me.goal);
+        self.agents.clear();
+        self.agents.push(OrcaAgent {
+            position: Vector2::from_f64(me.position[0], me.position[1]),
+            velocity: Vector2::from_f64(me.velocity[0], me.velocity[1]),
+            pref_velocity: Vector2::from_f64(pref[0], pref[1]),
+            radius: (me.radius + 0.01 + params.safety_space) as f32,
+            max_speed: me.v_pref as f32,
+            ..base
+        });
+        for other in others {
+            self.agents.push(OrcaAgent {
+                position: Vector2::from_f64(other.position[0], other.position[1]),
+                velocity: Vector2::from_f64(other.velocity[0], other.velocity[1]),
+                pref_velocity: Vector2::ZERO,
+                radius: (other.radius + 0.01 + params.safety_space) as f32,
+                max_speed: params.max_speed as f32,
+                ..base
+            });
+        }
+        let v = compute_new_velocity(
+            &self.agents,
+            0,
+            &self.no_obstacles,
+            time_step as f32,
+            &mut self.scratch,
+        );
+        [f64::from(v.x), f64::from(v.y)]
+    }
+}
