@@ -1,0 +1,349 @@
+//! The TOML configuration (`assets/configs/crowdnav.toml` holds CrowdNav's defaults) and its
+//! validation. Every field has a documented range; an error names the field and that range.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::scenario::{ScenarioKind, ScenarioSpec};
+
+/// Most humans a scene may hold.
+pub const MAX_HUMANS: i64 = 50;
+
+/// A bad configuration value: which field, what it was, what is allowed.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ConfigError {
+    #[error("{field} = {value} is out of range: allowed {allowed}")]
+    OutOfRange { field: String, value: String, allowed: String },
+    #[error("cannot read config {path}: {message}")]
+    Read { path: String, message: String },
+    #[error("config {path}: {message}")]
+    Parse { path: String, message: String },
+}
+
+impl ConfigError {
+    pub fn out_of_range(field: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
+        Self::OutOfRange { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    }
+}
+
+/// The whole configuration. Unknown keys are rejected.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    pub env: EnvConfig,
+    pub scenario: ScenarioConfig,
+    pub humans: HumanConfig,
+    pub robot: RobotConfig,
+    pub orca: OrcaConfig,
+    pub metrics: MetricsConfig,
+}
+
+/// CrowdNav's env.config `[env]` and `[reward]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Seconds per step (0, 1]. Smaller is finer but costs more steps per episode.
+    pub time_step: f64,
+    /// Seconds before an episode times out (CrowdNav ends it at time_limit - 1). Range (1, 1000].
+    pub time_limit: f64,
+    /// Draw each human's v_pref U(0.5, 1.5) and radius U(0.3, 0.5).
+    pub randomize_attributes: bool,
+    /// Reward on reaching the goal.
+    pub success_reward: f64,
+    /// Reward on a collision (CrowdNav: -0.25).
+    pub collision_penalty: f64,
+    /// Gap (m) under which the robot is "in danger" / a human in discomfort. Range [0, 10].
+    pub discomfort_dist: f64,
+    /// Scales the danger penalty (dmin - discomfort_dist) * factor * time_step.
+    pub discomfort_penalty_factor: f64,
+    /// Discount of the total reward, per second at v_pref 1 (CrowdNav's test.py: 0.9). Range (0, 1].
+    pub gamma: f64,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            time_step: 0.25,
+            time_limit: 25.0,
+            randomize_attributes: false,
+            success_reward: 1.0,
+            collision_penalty: -0.25,
+            discomfort_dist: 0.2,
+            discomfort_penalty_factor: 0.5,
+            gamma: 0.9,
+        }
+    }
+}
+
+/// CrowdNav's `[sim]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScenarioConfig {
+    pub kind: ScenarioKind,
+    /// Number of humans, 0..=50. More humans cost time per step and may not fit the scene.
+    pub humans: i64,
+    /// Radius (m) of the circle humans start on; also where the robot starts (0, -r) and ends (0, r).
+    /// Range (0, 100].
+    pub circle_radius: f64,
+    /// Side (m) of the square_crossing area. Range (0, 100].
+    pub square_width: f64,
+}
+
+impl Default for ScenarioConfig {
+    fn default() -> Self {
+        Self { kind: ScenarioKind::CircleCrossing, humans: 5, circle_radius: 4.0, square_width: 10.0 }
+    }
+}
+
+/// How humans move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HumanPolicyKind {
+    Orca,
+    Linear,
+}
+
+/// CrowdNav's `[humans]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HumanConfig {
+    pub policy: HumanPolicyKind,
+    /// Body radius (m), (0, 2].
+    pub radius: f64,
+    /// Preferred (and max) speed (m/s), (0, 5].
+    pub v_pref: f64,
+}
+
+impl Default for HumanConfig {
+    fn default() -> Self {
+        Self { policy: HumanPolicyKind::Orca, radius: 0.3, v_pref: 1.0 }
+    }
+}
+
+/// Which robot policy drives the robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RobotPolicyKind {
+    Orca,
+    Linear,
+}
+
+impl RobotPolicyKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Orca => "orca",
+            Self::Linear => "linear",
+        }
+    }
+}
+
+/// CrowdNav's `[robot]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotConfig {
+    pub policy: RobotPolicyKind,
+    /// Whether humans see (and avoid) the robot. CrowdNav's default: false.
+    pub visible: bool,
+    /// Body radius (m), (0, 2].
+    pub radius: f64,
+    /// Preferred (and max) speed (m/s), (0, 5].
+    pub v_pref: f64,
+    /// Extra radius (m) the robot's ORCA keeps around everyone, [0, 1]. CrowdNav: 0.
+    pub safety_space: f64,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        Self {
+            policy: RobotPolicyKind::Orca,
+            visible: false,
+            radius: 0.3,
+            v_pref: 1.0,
+            safety_space: 0.0,
+        }
+    }
+}
+
+/// The ORCA parameters every ORCA agent uses (CrowdNav's orca.py).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OrcaConfig {
+    /// Agents farther than this (m) are ignored, (0, 1000]. Raising it costs time.
+    pub neighbor_dist: f64,
+    /// At most this many nearest agents are avoided, 0..=100.
+    pub max_neighbors: i64,
+    /// Seconds ahead collisions with agents are avoided, (0, 100]. Larger is safer but more timid.
+    pub time_horizon: f64,
+    /// Seconds ahead collisions with obstacles are avoided, (0, 100].
+    pub time_horizon_obst: f64,
+    /// Max speed given to the other agents in each per-agent simulator, (0, 10].
+    pub max_speed: f64,
+}
+
+impl Default for OrcaConfig {
+    fn default() -> Self {
+        Self {
+            neighbor_dist: 10.0,
+            max_neighbors: 10,
+            time_horizon: 5.0,
+            time_horizon_obst: 5.0,
+            max_speed: 1.0,
+        }
+    }
+}
+
+/// Proxemic bands for the distance metrics (gaps between bodies, m).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MetricsConfig {
+    /// Gaps below this are "intimate" (Hall: 0.45 m), (0, 10].
+    pub intimate_dist: f64,
+    /// Gaps from intimate_dist to this are "personal" (Hall: 1.2 m), (intimate_dist, 10].
+    pub personal_dist: f64,
+}
+
+impl Default for MetricsConfig {
+    fn default() -> Self {
+        Self { intimate_dist: 0.45, personal_dist: 1.2 }
+    }
+}
+
+/// `lo < x <= hi`, finite.
+fn check_open_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x > lo && x <= hi {
+        Ok(())
+    } else {
+        Err(ConfigError::out_of_range(field, x, &format!("a number in ({lo}, {hi}]")))
+    }
+}
+
+/// `lo <= x <= hi`, finite.
+fn check_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x >= lo && x <= hi {
+        Ok(())
+    } else {
+        Err(ConfigError::out_of_range(field, x, &format!("a number in [{lo}, {hi}]")))
+    }
+}
+
+fn check_int(field: &str, x: i64, lo: i64, hi: i64) -> Result<(), ConfigError> {
+    if (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(ConfigError::out_of_range(field, x, &format!("an integer in {lo}..={hi}")))
+    }
+}
+
+impl Config {
+    /// Reads and validates a TOML file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml(&text).map_err(|e| match e {
+            ConfigError::Parse { message, .. } => {
+                ConfigError::Parse { path: path.display().to_string(), message }
+            }
+            other => other,
+        })
+    }
+
+    /// Parses and validates TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: "<text>".into(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks every field against its documented range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let Self { env, scenario, humans, robot, orca, metrics } = self;
+        check_open_closed("env.time_step", env.time_step, 0.0, 1.0)?;
+        check_open_closed("env.time_limit", env.time_limit, 1.0, 1000.0)?;
+        check_closed("env.success_reward", env.success_reward, -1000.0, 1000.0)?;
+        check_closed("env.collision_penalty", env.collision_penalty, -1000.0, 1000.0)?;
+        check_closed("env.discomfort_dist", env.discomfort_dist, 0.0, 10.0)?;
+        check_closed("env.discomfort_penalty_factor", env.discomfort_penalty_factor, 0.0, 1000.0)?;
+        check_open_closed("env.gamma", env.gamma, 0.0, 1.0)?;
+
+        check_int("scenario.humans", scenario.humans, 0, MAX_HUMANS)?;
+        check_open_closed("scenario.circle_radius", scenario.circle_radius, 0.0, 100.0)?;
+        check_open_closed("scenario.square_width", scenario.square_width, 0.0, 100.0)?;
+
+        check_open_closed("humans.radius", humans.radius, 0.0, 2.0)?;
+        check_open_closed("humans.v_pref", humans.v_pref, 0.0, 5.0)?;
+
+        check_open_closed("robot.radius", robot.radius, 0.0, 2.0)?;
+        check_open_closed("robot.v_pref", robot.v_pref, 0.0, 5.0)?;
+        check_closed("robot.safety_space", robot.safety_space, 0.0, 1.0)?;
+
+        check_open_closed("orca.neighbor_dist", orca.neighbor_dist, 0.0, 1000.0)?;
+        check_int("orca.max_neighbors", orca.max_neighbors, 0, 100)?;
+        check_open_closed("orca.time_horizon", orca.time_horizon, 0.0, 100.0)?;
+        check_open_closed("orca.time_horizon_obst", orca.time_horizon_obst, 0.0, 100.0)?;
+        check_open_closed("orca.max_speed", orca.max_speed, 0.0, 10.0)?;
+
+        check_open_closed("metrics.intimate_dist", metrics.intimate_dist, 0.0, 10.0)?;
+        if !(metrics.personal_dist.is_finite()
+            && metrics.personal_dist > metrics.intimate_dist
+            && metrics.personal_dist <= 10.0)
+        {
+            return Err(ConfigError::out_of_range(
+                "metrics.personal_dist",
+                metrics.personal_dist,
+                &format!("a number in (metrics.intimate_dist = {}, 10]", metrics.intimate_dist),
+            ));
+        }
+        Ok(())
+    }
+
+    /// What the scenario generator needs.
+    pub fn scenario_spec(&self) -> ScenarioSpec {
+        ScenarioSpec {
+            kind: self.scenario.kind,
+            humans: self.scenario.humans.max(0) as usize,
+            circle_radius: self.scenario.circle_radius,
+            square_width: self.scenario.square_width,
+            discomfort_dist: self.env.discomfort_dist,
+            randomize_attributes: self.env.randomize_attributes,
+            human_radius: self.humans.radius,
+            human_v_pref: self.humans.v_pref,
+            robot_radius: self.robot.radius,
+            robot_v_pref: self.robot.v_pref,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_crowdnav_config_is_the_default() {
+        let text = include_str!("../../assets/configs/crowdnav.toml");
+        assert_eq!(Config::from_toml(text).unwrap(), Config::default());
+    }
+
+    #[test]
+    fn bad_values_name_the_field_and_range() {
+        let cases = [
+            ("[scenario]\nhumans = -1", "scenario.humans = -1 is out of range: allowed an integer in 0..=50"),
+            ("[env]\ntime_step = 0", "env.time_step = 0 is out of range: allowed a number in (0, 1]"),
+            ("[humans]\nradius = nan", "humans.radius = NaN is out of range: allowed a number in (0, 2]"),
+        ];
+        for (text, message) in cases {
+            assert_eq!(Config::from_toml(text).unwrap_err().to_string(), message);
+        }
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected_by_name() {
+        let err = Config::from_toml("[env]\ntime_stepp = 0.25").unwrap_err().to_string();
+        assert!(err.contains("time_stepp"), "{err}");
+    }
+}

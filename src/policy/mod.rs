@@ -1,0 +1,65 @@
+//! Robot and human policies. The robot's policy sits behind [`RobotPolicy`], the seam the learned
+//! policies (SARL, SAC) plug into; humans follow CrowdNav's ORCA (or Linear).
+
+pub mod linear;
+pub mod orca;
+
+use bevy::math::DVec2;
+
+use crate::config::{Config, RobotPolicyKind};
+
+pub use linear::Linear;
+pub use orca::OrcaRobot;
+
+/// An agent's full state as CrowdNav's `FullState` (what the robot knows of itself).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FullState {
+    pub position: DVec2,
+    pub velocity: DVec2,
+    pub radius: f64,
+    pub goal: DVec2,
+    pub v_pref: f64,
+    pub theta: f64,
+}
+
+/// What anyone can see of an agent (CrowdNav's `ObservableState`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ObservableState {
+    pub position: DVec2,
+    pub velocity: DVec2,
+    pub radius: f64,
+}
+
+impl From<FullState> for ObservableState {
+    fn from(s: FullState) -> Self {
+        Self { position: s.position, velocity: s.velocity, radius: s.radius }
+    }
+}
+
+/// What the robot's policy is given each step (CrowdNav's `JointState`).
+#[derive(Clone, Copy, Debug)]
+pub struct RobotObservation<'a> {
+    pub robot: FullState,
+    /// Every human, in the scene's order.
+    pub humans: &'a [ObservableState],
+    pub time_step: f64,
+    pub global_time: f64,
+}
+
+/// A robot policy: from the observation to the velocity the robot takes this step (holonomic).
+pub trait RobotPolicy: Send + Sync {
+    /// The policy's name as `eval --policy` spells it.
+    fn name(&self) -> &'static str;
+    /// The robot's velocity over the next step.
+    fn act(&mut self, ob: &RobotObservation) -> DVec2;
+    /// Called at the start of each episode.
+    fn reset(&mut self) {}
+}
+
+/// Builds the configured robot policy.
+pub fn make_robot_policy(kind: RobotPolicyKind, config: &Config) -> Box<dyn RobotPolicy> {
+    match kind {
+        RobotPolicyKind::Orca => Box::new(OrcaRobot::from_config(config)),
+        RobotPolicyKind::Linear => Box::new(Linear),
+    }
+}

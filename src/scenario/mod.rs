@@ -1,0 +1,194 @@
+//! Scenario generators, exactly as CrowdNav's `CrowdSim.reset` draws them.
+//!
+//! `numpy.random.seed(offset + case)`, then per human (in order): circle_crossing or
+//! square_crossing with rejection against every agent placed so far (the robot first). No bevy.
+
+pub mod rng;
+
+use serde::{Deserialize, Serialize};
+
+pub use rng::NumpyRandomState;
+
+/// How the crowd is laid out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScenarioKind {
+    /// Humans on a circle of `circle_radius`, each heading to the antipode.
+    CircleCrossing,
+    /// Humans start on one side of a square of `square_width` and cross to the other.
+    SquareCrossing,
+}
+
+impl ScenarioKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::CircleCrossing => "circle_crossing",
+            Self::SquareCrossing => "square_crossing",
+        }
+    }
+}
+
+/// An agent's initial state (CrowdNav's `agent.set(px, py, gx, gy, vx, vy, theta)`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AgentInit {
+    pub position: [f64; 2],
+    pub goal: [f64; 2],
+    pub velocity: [f64; 2],
+    pub radius: f64,
+    pub v_pref: f64,
+    pub theta: f64,
+}
+
+/// One episode's initial layout.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    pub robot: AgentInit,
+    pub humans: Vec<AgentInit>,
+}
+
+/// What the generator needs to know.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScenarioSpec {
+    pub kind: ScenarioKind,
+    pub humans: usize,
+    pub circle_radius: f64,
+    pub square_width: f64,
+    /// The extra gap kept between agents' starts (and goals) when placing them.
+    pub discomfort_dist: f64,
+    pub randomize_attributes: bool,
+    pub human_radius: f64,
+    pub human_v_pref: f64,
+    pub robot_radius: f64,
+    pub robot_v_pref: f64,
+}
+
+/// Tries per human before the generator gives up (CrowdNav would loop forever).
+pub const MAX_PLACEMENT_TRIES: usize = 10_000;
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ScenarioError {
+    #[error(
+        "scenario.humans = {humans}: human {index} could not be placed in {kind} after {tries} tries \
+         (agents must start and end {gap} m apart beyond their radii); lower scenario.humans or \
+         enlarge the scene (scenario.circle_radius = {circle_radius}, scenario.square_width = {square_width})"
+    )]
+    CannotPlace {
+        humans: usize,
+        index: usize,
+        kind: &'static str,
+        tries: usize,
+        gap: f64,
+        circle_radius: f64,
+        square_width: f64,
+    },
+}
+
+fn norm(x: f64, y: f64) -> f64 {
+    // numpy.linalg.norm of a 2-vector.
+    (x * x + y * y).sqrt()
+}
+
+/// Generates the scene CrowdNav's `reset` makes after `numpy.random.seed(seed)`.
+pub fn generate(spec: &ScenarioSpec, seed: u32) -> Result<Scene, ScenarioError> {
+    let mut rng = NumpyRandomState::new(seed);
+    let r = spec.circle_radius;
+    let robot = AgentInit {
+        position: [0.0, -r],
+        goal: [0.0, r],
+        velocity: [0.0, 0.0],
+        radius: spec.robot_radius,
+        v_pref: spec.robot_v_pref,
+        theta: std::f64::consts::FRAC_PI_2,
+    };
+    let mut humans: Vec<AgentInit> = Vec::with_capacity(spec.humans);
+    for index in 0..spec.humans {
+        let human = match spec.kind {
+            ScenarioKind::CircleCrossing => circle_crossing_human(spec, &mut rng, &robot, &humans),
+            ScenarioKind::SquareCrossing => square_crossing_human(spec, &mut rng, &robot, &humans),
+        };
+        let Some(human) = human else {
+            return Err(ScenarioError::CannotPlace {
+                humans: spec.humans,
+                index,
+                kind: spec.kind.name(),
+                tries: MAX_PLACEMENT_TRIES,
+                gap: spec.discomfort_dist,
+                circle_radius: spec.circle_radius,
+                square_width: spec.square_width,
+            });
+        };
+        humans.push(human);
+    }
+    Ok(Scene { robot, humans })
+}
+
+/// `Human(...)` then `sample_random_attributes()` when asked.
+fn new_human(spec: &ScenarioSpec, rng: &mut NumpyRandomState) -> (f64, f64) {
+    if spec.randomize_attributes {
+        let v_pref = rng.uniform(0.5, 1.5);
+        let radius = rng.uniform(0.3, 0.5);
+        (radius, v_pref)
+    } else {
+        (spec.human_radius, spec.human_v_pref)
+    }
+}
+
+fn human_at(position: [f64; 2], goal: [f64; 2], radius: f64, v_pref: f64) -> AgentInit {
+    AgentInit { position, goal, velocity: [0.0, 0.0], radius, v_pref, theta: 0.0 }
+}
+
+/// CrowdNav's `generate_circle_crossing_human`.
+fn circle_crossing_human(
+    spec: &ScenarioSpec,
+    rng: &mut NumpyRandomState,
+    robot: &AgentInit,
+    humans: &[AgentInit],
+) -> Option<AgentInit> {
+    let (radius, v_pref) = new_human(spec, rng);
+    for _ in 0..MAX_PLACEMENT_TRIES {
+        let angle = rng.random_sample() * std::f64::consts::PI * 2.0;
+        // Noise so that the robot meets every kind of crossing.
+        let px_noise = (rng.random_sample() - 0.5) * v_pref;
+        let py_noise = (rng.random_sample() - 0.5) * v_pref;
+        let px = spec.circle_radius * angle.cos() + px_noise;
+        let py = spec.circle_radius * angle.sin() + py_noise;
+        let collide = std::iter::once(robot).chain(humans).any(|agent| {
+            let min_dist = radius + agent.radius + spec.discomfort_dist;
+            norm(px - agent.position[0], py - agent.position[1]) < min_dist
+                || norm(px - agent.goal[0], py - agent.goal[1]) < min_dist
+        });
+        if !collide {
+            return Some(human_at([px, py], [-px, -py], radius, v_pref));
+        }
+    }
+    None
+}
+
+/// CrowdNav's `generate_square_crossing_human`.
+fn square_crossing_human(
+    spec: &ScenarioSpec,
+    rng: &mut NumpyRandomState,
+    robot: &AgentInit,
+    humans: &[AgentInit],
+) -> Option<AgentInit> {
+    let (radius, v_pref) = new_human(spec, rng);
+    let sign = if rng.random_sample() > 0.5 { -1.0 } else { 1.0 };
+    let width = spec.square_width;
+    let clear = |x: f64, y: f64, at: fn(&AgentInit) -> [f64; 2]| {
+        std::iter::once(robot).chain(humans).all(|agent| {
+            let p = at(agent);
+            norm(x - p[0], y - p[1]) >= radius + agent.radius + spec.discomfort_dist
+        })
+    };
+    let start = (0..MAX_PLACEMENT_TRIES).find_map(|_| {
+        let px = rng.random_sample() * width * 0.5 * sign;
+        let py = (rng.random_sample() - 0.5) * width;
+        clear(px, py, |a| a.position).then_some([px, py])
+    })?;
+    let goal = (0..MAX_PLACEMENT_TRIES).find_map(|_| {
+        let gx = rng.random_sample() * width * 0.5 * -sign;
+        let gy = (rng.random_sample() - 0.5) * width;
+        clear(gx, gy, |a| a.goal).then_some([gx, gy])
+    })?;
+    Some(human_at(start, goal, radius, v_pref))
+}

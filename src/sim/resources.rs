@@ -1,0 +1,80 @@
+//! The simulation's resources: configuration, clock, the step's snapshot and judgement.
+
+use bevy::prelude::*;
+
+use crate::config::Config;
+use crate::metrics::{EpisodeMetrics, MetricThresholds, Outcome, StepEvent};
+use crate::orca::crowdnav::CrowdNavOrcaParams;
+use crate::policy::{FullState, ObservableState};
+
+/// The configuration the world runs under.
+#[derive(Resource, Clone, Debug)]
+pub struct SimConfig {
+    pub config: Config,
+    /// The humans' ORCA parameters (no safety space).
+    pub human_orca: CrowdNavOrcaParams,
+    pub thresholds: MetricThresholds,
+}
+
+impl SimConfig {
+    pub fn new(config: Config) -> Self {
+        let human_orca = crate::policy::orca::orca_params(&config, 0.0);
+        let thresholds = MetricThresholds {
+            discomfort_dist: config.env.discomfort_dist,
+            intimate_dist: config.metrics.intimate_dist,
+            personal_dist: config.metrics.personal_dist,
+            gamma: config.env.gamma,
+            time_step: config.env.time_step,
+            time_limit: config.env.time_limit,
+            robot_v_pref: config.robot.v_pref,
+        };
+        Self { config, human_orca, thresholds }
+    }
+}
+
+/// Simulated time: CrowdNav's `global_time` and the number of steps taken.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct SimClock {
+    pub global_time: f64,
+    pub step: usize,
+}
+
+/// The state at the start of the step, gathered once in the sense phase.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct Snapshot {
+    pub robot: FullState,
+    pub robot_visible: bool,
+    /// Humans in index order.
+    pub humans: Vec<FullState>,
+    /// The same, as others see them.
+    pub human_observables: Vec<ObservableState>,
+}
+
+/// This step's judgement (CrowdNav's reward and info), and each human's gap to the robot.
+#[derive(Resource, Clone, Debug)]
+pub struct StepJudgement {
+    pub reward: f64,
+    pub event: StepEvent,
+    /// Per human: the smallest gap between bodies over the step.
+    pub gaps: Vec<f64>,
+}
+
+impl Default for StepJudgement {
+    fn default() -> Self {
+        Self { reward: 0.0, event: StepEvent::Nothing, gaps: Vec::new() }
+    }
+}
+
+/// The episode in progress.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct Episode {
+    /// Set on the terminal step.
+    pub outcome: Option<Outcome>,
+    pub metrics: EpisodeMetrics,
+}
+
+impl Episode {
+    pub fn is_done(&self) -> bool {
+        self.outcome.is_some()
+    }
+}

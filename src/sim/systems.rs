@@ -1,0 +1,189 @@
+//! The step's systems: sense -> act -> judge -> move -> score (CrowdNav's `env.step` order).
+//! Each gathers its inputs from queries, calls plain functions, and writes results back.
+
+use bevy::math::DVec2;
+use bevy::prelude::*;
+
+use super::components::*;
+use super::resources::*;
+use crate::config::HumanPolicyKind;
+use crate::metrics::{Outcome, StepEvent, point_to_segment_dist};
+use crate::orca::crowdnav::CrowdNavOrca;
+use crate::policy::orca::orca_velocity;
+use crate::policy::linear::linear_velocity;
+use crate::policy::{ObservableState, RobotObservation};
+
+/// Sense: snapshot every agent's state at the start of the step.
+pub fn sense_system(
+    mut snapshot: ResMut<Snapshot>,
+    humans: Query<(&Human, AgentStateQuery)>,
+    robot: Query<(AgentStateQuery, &Visible), With<Robot>>,
+) {
+    let snapshot = &mut *snapshot;
+    let count = humans.iter().count();
+    snapshot.humans.clear();
+    snapshot.humans.resize(count, Default::default());
+    for (human, state) in &humans {
+        snapshot.humans[human.index] = full_state(state);
+    }
+    snapshot.human_observables.clear();
+    snapshot.human_observables.extend(snapshot.humans.iter().map(|&h| ObservableState::from(h)));
+    if let Ok((state, visible)) = robot.single() {
+        snapshot.robot = full_state(state);
+        snapshot.robot_visible = visible.0;
+    }
+}
+
+/// Per-thread ORCA buffers for the humans.
+#[derive(Resource, Default)]
+pub struct HumanOrcaScratch {
+    orca: CrowdNavOrca,
+    others: Vec<ObservableState>,
+}
+
+/// Act (humans): each human's velocity from the snapshot; each sees the other humans, and the
+/// robot only when it is visible.
+pub fn human_act_system(
+    snapshot: Res<Snapshot>,
+    sim: Res<SimConfig>,
+    mut scratch: ResMut<HumanOrcaScratch>,
+    mut humans: Query<(&Human, &mut Action)>,
+) {
+    let dt = sim.config.env.time_step;
+    let HumanOrcaScratch { orca, others } = &mut *scratch;
+    for (human, mut action) in &mut humans {
+        let me = &snapshot.humans[human.index];
+        action.0 = match sim.config.humans.policy {
+            HumanPolicyKind::Linear => linear_velocity(me.position, me.goal, me.v_pref),
+            HumanPolicyKind::Orca => {
+                others.clear();
+                others.extend(
+                    snapshot
+                        .human_observables
+                        .iter()
+                        .enumerate()
+                        .filter(|&(j, _)| j != human.index)
+                        .map(|(_, o)| *o),
+                );
+                if snapshot.robot_visible {
+                    others.push(snapshot.robot.into());
+                }
+                orca_velocity(orca, me, others.iter(), &sim.human_orca, dt)
+            }
+        };
+    }
+}
+
+/// Act (robot): its policy's velocity from the robot's observation.
+pub fn robot_act_system(
+    snapshot: Res<Snapshot>,
+    sim: Res<SimConfig>,
+    clock: Res<SimClock>,
+    mut robot: Query<(&mut RobotBrain, &mut Action), With<Robot>>,
+) {
+    let Ok((mut brain, mut action)) = robot.single_mut() else { return };
+    let ob = RobotObservation {
+        robot: snapshot.robot,
+        humans: &snapshot.human_observables,
+        time_step: sim.config.env.time_step,
+        global_time: clock.global_time,
+    };
+    action.0 = brain.0.act(&ob);
+}
+
+/// Judge: collision over the step, goal, timeout and danger, in CrowdNav's priority order.
+pub fn judge_system(
+    snapshot: Res<Snapshot>,
+    sim: Res<SimConfig>,
+    clock: Res<SimClock>,
+    mut judgement: ResMut<StepJudgement>,
+    mut episode: ResMut<Episode>,
+    robot: Query<&Action, With<Robot>>,
+) {
+    let env = &sim.config.env;
+    let dt = env.time_step;
+    let robot_state = &snapshot.robot;
+    let action = robot.single().map(|a| a.0).unwrap_or(DVec2::ZERO);
+
+    // Relative motion over the step: the human's current velocity minus the robot's action.
+    let judgement = &mut *judgement;
+    judgement.gaps.clear();
+    let mut collision = false;
+    let mut dmin = f64::INFINITY;
+    for human in &snapshot.humans {
+        let px = human.position.x - robot_state.position.x;
+        let py = human.position.y - robot_state.position.y;
+        let vx = human.velocity.x - action.x;
+        let vy = human.velocity.y - action.y;
+        let ex = px + vx * dt;
+        let ey = py + vy * dt;
+        let gap = point_to_segment_dist(px, py, ex, ey, 0.0, 0.0) - human.radius - robot_state.radius;
+        judgement.gaps.push(gap);
+        if gap < 0.0 {
+            collision = true;
+        } else if !collision && gap < dmin {
+            dmin = gap;
+        }
+    }
+
+    let end = robot_state.position + action * dt;
+    let reaching_goal = (end - robot_state.goal).length() < robot_state.radius;
+
+    let (reward, event) = if clock.global_time >= env.time_limit - 1.0 {
+        (0.0, StepEvent::Done(Outcome::Timeout))
+    } else if collision {
+        (env.collision_penalty, StepEvent::Done(Outcome::Collision))
+    } else if reaching_goal {
+        (env.success_reward, StepEvent::Done(Outcome::Success))
+    } else if dmin < env.discomfort_dist {
+        ((dmin - env.discomfort_dist) * env.discomfort_penalty_factor * dt, StepEvent::Danger(dmin))
+    } else {
+        (0.0, StepEvent::Nothing)
+    };
+    judgement.reward = reward;
+    judgement.event = event;
+    if let StepEvent::Done(outcome) = event {
+        episode.outcome = Some(outcome);
+    }
+}
+
+/// Move: every agent takes its action (also on the terminal step, as CrowdNav does), then the
+/// humans that reached their goal for the first time note when.
+pub fn move_system(
+    sim: Res<SimConfig>,
+    mut clock: ResMut<SimClock>,
+    mut agents: Query<(&Action, &mut Position, &mut Velocity, &Goal, &Radius, Option<&mut ReachedGoal>)>,
+) {
+    let dt = sim.config.env.time_step;
+    clock.global_time += dt;
+    clock.step += 1;
+    for (action, mut position, mut velocity, goal, radius, reached) in &mut agents {
+        position.0 = DVec2::new(position.0.x + action.0.x * dt, position.0.y + action.0.y * dt);
+        velocity.0 = action.0;
+        if let Some(mut reached) = reached
+            && reached.0.is_none()
+            && (position.0 - goal.0).length() < radius.0
+        {
+            reached.0 = Some(clock.global_time);
+        }
+    }
+}
+
+/// Score: the episode's metrics from this step's judgement.
+pub fn metrics_system(
+    sim: Res<SimConfig>,
+    clock: Res<SimClock>,
+    judgement: Res<StepJudgement>,
+    mut episode: ResMut<Episode>,
+    robot: Query<&Velocity, With<Robot>>,
+) {
+    let velocity = robot.single().map(|v| v.0).unwrap_or(DVec2::ZERO);
+    episode.metrics.record_step(
+        &sim.thresholds,
+        velocity.to_array(),
+        &judgement.gaps,
+        judgement.reward,
+        judgement.event,
+        clock.global_time,
+    );
+}
