@@ -1,1 +1,203 @@
-fn main() {}
+//! `empowernav`: the evaluation CLI (and, with the `gui` feature, the visualiser).
+//!
+//! Exit codes: 0 success, 1 a run failed, 2 bad input (flags, config, scene files).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use empowernav::config::{Config, MAX_HUMANS, RobotPolicyKind};
+use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
+use empowernav::scenario::ScenarioKind;
+
+#[derive(Parser)]
+#[command(name = "empowernav", version, about = "Human empowerment for socially conscious navigation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run seeded episodes of one robot policy and print CrowdNav's summary.
+    Eval(EvalArgs),
+    /// Replay an RVO2 reference scene (orca_ref_v1) with our ORCA and write our trajectory.
+    OrcaReplay {
+        /// The scene, in the schema of shared/reference/orca.
+        scene: PathBuf,
+        /// Where to write our trajectory (same schema).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Measure speed: episodes/s and one ORCA step.
+    Bench {
+        /// Seconds spent on each measurement.
+        #[arg(long, default_value_t = 1.0)]
+        seconds: f64,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PolicyArg {
+    Orca,
+    Linear,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ScenarioArg {
+    Circle,
+    Square,
+}
+
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// TOML config (default: CrowdNav's, as in assets/configs/crowdnav.toml).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Robot policy (overrides robot.policy).
+    #[arg(long, value_enum)]
+    policy: Option<PolicyArg>,
+    /// Number of humans, 0..=50 (overrides scenario.humans).
+    #[arg(long, allow_negative_numbers = true)]
+    humans: Option<i64>,
+    /// Scenario (overrides scenario.kind).
+    #[arg(long, value_enum)]
+    scenario: Option<ScenarioArg>,
+    /// Whether humans see the robot (overrides robot.visible).
+    #[arg(long, action = clap::ArgAction::Set)]
+    visible: Option<bool>,
+    /// Number of episodes.
+    #[arg(long, default_value_t = 500, allow_negative_numbers = true)]
+    episodes: i64,
+    /// crowdnav-test (seed 1000 + i), crowdnav-val (i), train (2000 + i), or a base seed.
+    #[arg(long, default_value = "crowdnav-test")]
+    seeds: String,
+    /// Output folder for episodes.csv, steps.csv, summary.json.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// Errors the user can fix (exit 2) or failures of a run (exit 1).
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    #[error("{0}")]
+    Input(String),
+    #[error(transparent)]
+    Run(#[from] anyhow::Error),
+}
+
+fn input(e: impl std::fmt::Display) -> CliError {
+    CliError::Input(e.to_string())
+}
+
+fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
+    let mut config = match &args.config {
+        Some(path) => Config::load(path).map_err(input)?,
+        None => Config::default(),
+    };
+    if let Some(policy) = args.policy {
+        config.robot.policy = match policy {
+            PolicyArg::Orca => RobotPolicyKind::Orca,
+            PolicyArg::Linear => RobotPolicyKind::Linear,
+        };
+    }
+    if let Some(humans) = args.humans {
+        if !(0..=MAX_HUMANS).contains(&humans) {
+            return Err(input(format!("--humans {humans} is out of range: allowed 0..={MAX_HUMANS}")));
+        }
+        config.scenario.humans = humans;
+    }
+    if let Some(scenario) = args.scenario {
+        config.scenario.kind = match scenario {
+            ScenarioArg::Circle => ScenarioKind::CircleCrossing,
+            ScenarioArg::Square => ScenarioKind::SquareCrossing,
+        };
+    }
+    if let Some(visible) = args.visible {
+        config.robot.visible = visible;
+    }
+    config.validate().map_err(input)?;
+    if args.episodes < 1 {
+        return Err(input(format!("--episodes {} is out of range: allowed 1 or more", args.episodes)));
+    }
+    let episodes = args.episodes as usize;
+    let seeds = SeedSpec::parse(&args.seeds).map_err(input)?;
+    seeds.check(episodes).map_err(input)?;
+    let threads = match args.threads {
+        Some(0) => return Err(input("--threads 0 is out of range: allowed 1 or more")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+    };
+    Ok(EvalOptions { config, episodes, seeds, threads })
+}
+
+fn eval(args: &EvalArgs) -> Result<(), CliError> {
+    let options = eval_options(args)?;
+    let bar = indicatif::ProgressBar::new(options.episodes as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})")
+            .expect("the progress template should parse")
+            .progress_chars("=> "),
+    );
+    bar.set_message(options.config.robot.policy.name());
+    let start = std::time::Instant::now();
+    let output = run_eval(&options, &|| bar.inc(1)).map_err(input)?;
+    bar.finish_and_clear();
+    let elapsed = start.elapsed().as_secs_f64();
+    println!("{}", output.summary.crowdnav_lines());
+    eprintln!(
+        "{} episodes in {elapsed:.2} s ({:.0} episodes/s, {} threads)",
+        options.episodes,
+        options.episodes as f64 / elapsed,
+        options.threads
+    );
+    if let Some(dir) = &args.out {
+        let files = output
+            .write(dir, &options)
+            .map_err(|e| anyhow::anyhow!("cannot write results to {}: {e}", dir.display()))?;
+        for f in files {
+            eprintln!("wrote {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+fn orca_replay(scene: &PathBuf, out: &PathBuf) -> Result<(), CliError> {
+    let text = std::fs::read_to_string(scene)
+        .map_err(|e| input(format!("cannot read scene {}: {e}", scene.display())))?;
+    let reference: empowernav::orca::replay::Scene = serde_json::from_str(&text)
+        .map_err(|e| input(format!("scene {}: not an orca_ref_v1 scene: {e}", scene.display())))?;
+    let steps = reference.replay().map_err(input)?;
+    let ours = reference.with_steps(steps);
+    let json = serde_json::to_string_pretty(&ours).expect("the scene should serialize");
+    empowernav::experiment::output::write_atomic(out, json.as_bytes())
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
+    eprintln!("wrote {} ({} steps, {} agents)", out.display(), ours.num_steps, ours.num_agents);
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Eval(args) => eval(args),
+        Command::OrcaReplay { scene, out } => orca_replay(scene, out),
+        Command::Bench { seconds } => {
+            empowernav::experiment::bench::run(*seconds);
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e:#}");
+            match e {
+                CliError::Input(_) => ExitCode::from(2),
+                CliError::Run(_) => ExitCode::from(1),
+            }
+        }
+    }
+}

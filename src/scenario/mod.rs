@@ -69,11 +69,15 @@ pub const MAX_PLACEMENT_TRIES: usize = 10_000;
 pub enum ScenarioError {
     #[error(
         "scenario.humans = {humans}: human {index} could not be placed in {kind} after {tries} tries \
-         (agents must start and end {gap} m apart beyond their radii); lower scenario.humans or \
-         enlarge the scene (scenario.circle_radius = {circle_radius}, scenario.square_width = {square_width})"
+         (seed {seed}{case}: agents must start and end {gap} m apart beyond their radii); lower \
+         scenario.humans or enlarge the scene (scenario.circle_radius = {circle_radius}, \
+         scenario.square_width = {square_width})",
+        case = case.map(|c| format!(", case {c}")).unwrap_or_default()
     )]
     CannotPlace {
         humans: usize,
+        seed: u32,
+        case: Option<usize>,
         index: usize,
         kind: &'static str,
         tries: usize,
@@ -81,6 +85,15 @@ pub enum ScenarioError {
         circle_radius: f64,
         square_width: f64,
     },
+}
+
+impl ScenarioError {
+    /// The same error, naming the case it happened in.
+    pub fn in_case(mut self, at: usize) -> Self {
+        let Self::CannotPlace { case, .. } = &mut self;
+        *case = Some(at);
+        self
+    }
 }
 
 fn norm(x: f64, y: f64) -> f64 {
@@ -109,6 +122,8 @@ pub fn generate(spec: &ScenarioSpec, seed: u32) -> Result<Scene, ScenarioError> 
         let Some(human) = human else {
             return Err(ScenarioError::CannotPlace {
                 humans: spec.humans,
+                seed,
+                case: None,
                 index,
                 kind: spec.kind.name(),
                 tries: MAX_PLACEMENT_TRIES,

@@ -1,0 +1,234 @@
+//! `empowernav eval`: seeded episodes of one robot policy, CrowdNav's summary, results files.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::output::{opt, write_atomic};
+use crate::config::Config;
+use crate::metrics::{EpisodeSummary, Summary};
+use crate::policy::make_robot_policy;
+use crate::scenario::{ScenarioError, generate};
+use crate::sim::{EpisodeResult, EpisodeRunner};
+
+/// Which seeds the episodes use: case i gets seed `offset + i`, as CrowdNav's `reset` does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum SeedSpec {
+    /// CrowdNav's test cases: seed 1000 + i (capacity 1000).
+    CrowdNavTest,
+    /// CrowdNav's validation cases: seed i (capacity 1000).
+    CrowdNavVal,
+    /// CrowdNav's training cases: seed 2000 + i.
+    CrowdNavTrain,
+    /// Seed `base + i`.
+    Base(u64),
+}
+
+impl SeedSpec {
+    /// Parses `crowdnav-test`, `crowdnav-val`, `train`, `test`, `val` or an integer.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "crowdnav-test" | "test" => Ok(Self::CrowdNavTest),
+            "crowdnav-val" | "val" => Ok(Self::CrowdNavVal),
+            "crowdnav-train" | "train" => Ok(Self::CrowdNavTrain),
+            other => other.parse::<u64>().map(Self::Base).map_err(|_| {
+                format!("--seeds {other}: expected crowdnav-test, crowdnav-val, train or an integer in 0..=4294967295")
+            }),
+        }
+    }
+
+    fn range(self) -> (u64, u64) {
+        match self {
+            Self::CrowdNavVal => (0, 1000),
+            Self::CrowdNavTest => (1000, 1000),
+            Self::CrowdNavTrain => (2000, u64::from(u32::MAX) + 1 - 2000),
+            Self::Base(base) => (base, (u64::from(u32::MAX) + 1).saturating_sub(base)),
+        }
+    }
+
+    /// Checks that `episodes` cases fit (numpy seeds are 32-bit; CrowdNav's sets have capacities).
+    pub fn check(self, episodes: usize) -> Result<(), String> {
+        let (base, capacity) = self.range();
+        if (episodes as u64) <= capacity {
+            Ok(())
+        } else {
+            Err(format!(
+                "--episodes {episodes} does not fit --seeds {}: allowed 1..={capacity} (seeds {base}.. must stay below 2^32)",
+                self.label()
+            ))
+        }
+    }
+
+    /// The numpy seed of case `i`.
+    pub fn seed(self, case: usize) -> u32 {
+        (self.range().0 + case as u64) as u32
+    }
+
+    pub fn label(self) -> String {
+        match self {
+            Self::CrowdNavTest => "crowdnav-test".into(),
+            Self::CrowdNavVal => "crowdnav-val".into(),
+            Self::CrowdNavTrain => "train".into(),
+            Self::Base(b) => b.to_string(),
+        }
+    }
+}
+
+/// Everything `eval` needs, validated.
+#[derive(Clone, Debug)]
+pub struct EvalOptions {
+    pub config: Config,
+    pub episodes: usize,
+    pub seeds: SeedSpec,
+    /// Worker threads (results do not depend on it).
+    pub threads: usize,
+}
+
+/// The episodes and their summary.
+#[derive(Clone, Debug)]
+pub struct EvalOutput {
+    pub cases: Vec<(usize, u32)>,
+    pub episodes: Vec<EpisodeResult>,
+    pub summary: Summary,
+}
+
+/// Runs the episodes in parallel; `progress` is called once per finished episode.
+pub fn run_eval(
+    options: &EvalOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<EvalOutput, ScenarioError> {
+    let cases: Vec<(usize, u32)> =
+        (0..options.episodes).map(|i| (i, options.seeds.seed(i))).collect();
+    run_cases(&options.config, cases, options.threads, progress)
+}
+
+/// Runs the given (case, seed) pairs, `threads` worlds in parallel; results come in case order
+/// whatever the thread count.
+pub fn run_cases(
+    config: &Config,
+    cases: Vec<(usize, u32)>,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<EvalOutput, ScenarioError> {
+    let spec = config.scenario_spec();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .expect("a thread pool should start");
+    // Collect every result before looking for errors, so the error reported (the first case's)
+    // does not depend on the thread count.
+    let episodes: Vec<Result<EpisodeResult, ScenarioError>> = pool.install(|| {
+        cases
+            .par_iter()
+            .map_init(
+                || EpisodeRunner::new(config.clone()),
+                |runner, &(case, seed)| {
+                    let scene = generate(&spec, seed).map_err(|e| e.in_case(case))?;
+                    let policy = make_robot_policy(config.robot.policy, config);
+                    let result = runner.run(&scene, policy, config.robot.visible);
+                    progress();
+                    Ok(result)
+                },
+            )
+            .collect()
+    });
+    let episodes = episodes.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let thresholds = crate::sim::SimConfig::new(config.clone()).thresholds;
+    let summaries: Vec<EpisodeSummary> = episodes.iter().map(|e| e.summary.clone()).collect();
+    let summary = Summary::from_episodes(&summaries, &thresholds);
+    Ok(EvalOutput { cases, episodes, summary })
+}
+
+/// The columns of `episodes.csv`.
+pub const EPISODE_COLUMNS: &str = "case,seed,outcome,time,steps,total_reward,danger_steps,danger_frequency,\
+min_separation_in_danger,path_length,mean_jerk,min_gap,discomfort_rate,intimate_share,personal_share";
+
+impl EvalOutput {
+    /// `episodes.csv`: a row per episode.
+    pub fn episodes_csv(&self) -> String {
+        let mut csv = String::from(EPISODE_COLUMNS);
+        csv.push('\n');
+        for (&(case, seed), e) in self.cases.iter().zip(&self.episodes) {
+            let s = &e.summary;
+            writeln!(
+                csv,
+                "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                s.outcome.name(),
+                s.time,
+                s.steps,
+                s.total_reward,
+                s.danger_steps,
+                s.danger_frequency,
+                opt(s.min_separation_in_danger),
+                s.path_length,
+                s.mean_jerk,
+                s.min_gap,
+                s.discomfort_rate,
+                s.intimate_share,
+                s.personal_share
+            )
+            .expect("writing to a String cannot fail");
+        }
+        csv
+    }
+
+    /// `steps.csv`: per episode, step and human, the gap to the robot and discomfort (0/1).
+    pub fn steps_csv(&self, discomfort_dist: f64, time_step: f64) -> String {
+        let mut csv = String::from("case,step,time,human,gap,discomfort\n");
+        for (&(case, _), e) in self.cases.iter().zip(&self.episodes) {
+            let humans = e.metrics.humans;
+            if humans == 0 {
+                continue;
+            }
+            for (step, gaps) in e.metrics.gaps.chunks(humans).enumerate() {
+                let time = (step + 1) as f64 * time_step;
+                for (human, gap) in gaps.iter().enumerate() {
+                    let discomfort = u8::from(*gap < discomfort_dist);
+                    writeln!(csv, "{case},{},{time},{human},{gap},{discomfort}", step + 1)
+                        .expect("writing to a String cannot fail");
+                }
+            }
+        }
+        csv
+    }
+
+    /// `summary.json`: CrowdNav's numbers plus ours, with what produced them.
+    pub fn summary_json(&self, options: &EvalOptions) -> String {
+        #[derive(Serialize)]
+        struct SummaryFile<'a> {
+            policy: &'static str,
+            seeds: String,
+            #[serde(flatten)]
+            summary: &'a Summary,
+            crowdnav_lines: String,
+            config: &'a Config,
+        }
+        let file = SummaryFile {
+            policy: options.config.robot.policy.name(),
+            seeds: options.seeds.label(),
+            summary: &self.summary,
+            crowdnav_lines: self.summary.crowdnav_lines(),
+            config: &options.config,
+        };
+        serde_json::to_string_pretty(&file).expect("the summary should serialize") + "\n"
+    }
+
+    /// Writes `episodes.csv`, `steps.csv` and `summary.json` into `dir`, each atomically.
+    pub fn write(&self, dir: &Path, options: &EvalOptions) -> std::io::Result<Vec<PathBuf>> {
+        let env = &options.config.env;
+        let files = [
+            ("episodes.csv", self.episodes_csv()),
+            ("steps.csv", self.steps_csv(env.discomfort_dist, env.time_step)),
+            ("summary.json", self.summary_json(options)),
+        ];
+        let mut written = Vec::new();
+        for (name, contents) in files {
+            let path = dir.join(name);
+            write_atomic(&path, contents.as_bytes())?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
