@@ -179,6 +179,9 @@ pub struct OrcaConfig {
     pub time_horizon_obst: f64,
     /// Max speed given to the other agents in each per-agent simulator, (0, 10].
     pub max_speed: f64,
+    /// Project a velocity that overshoots v_pref back onto it. RVO2 (and so CrowdNav) can
+    /// overshoot by a few tenths of a percent when agents overlap; false keeps CrowdNav's numbers.
+    pub strict_max_speed: bool,
 }
 
 impl Default for OrcaConfig {
@@ -189,6 +192,7 @@ impl Default for OrcaConfig {
             time_horizon: 5.0,
             time_horizon_obst: 5.0,
             max_speed: 1.0,
+            strict_max_speed: false,
         }
     }
 }

@@ -84,7 +84,7 @@ pub fn compute_new_velocity(
     orca_lines.clear();
     add_obstacle_lines(agent, obstacles, obstacle_neighbors, orca_lines);
     let num_obst_lines = orca_lines.len();
-    add_agent_lines(agent, agents, agent_neighbors, time_step, orca_lines);
+    add_agent_lines(me, agents, agent_neighbors, time_step, orca_lines);
 
     let mut new_velocity = Vector2::ZERO;
     let line_fail =
@@ -102,14 +102,25 @@ pub fn compute_new_velocity(
     new_velocity
 }
 
+/// In nearly parallel, infeasible cases (overlapping agents) RVO2's linear program 3 can land off
+/// the max-speed circle through f32 cancellation in the discriminant of far-away projected lines,
+/// by up to a few tenths of a percent (RVO2's own 20-agent circle does). This projects such a
+/// result back onto the circle and leaves results within 1e-6 of it exactly as RVO2 computes them.
+/// Used where `strict_max_speed` is set; RVO2 and CrowdNav do not do it.
+pub fn clamp_to_max_speed(v: Vector2, max_speed: f32) -> Vector2 {
+    let speed = abs(v);
+    if speed > max_speed + 1e-6 { v * (max_speed / speed) } else { v }
+}
+
 /// The ORCA half-planes induced by the other agents (reciprocal: each takes half of the change).
 fn add_agent_lines(
-    agent: &OrcaAgent,
+    me: usize,
     agents: &[OrcaAgent],
     neighbors: &[(f32, usize)],
     time_step: f32,
     orca_lines: &mut Vec<Line>,
 ) {
+    let agent = &agents[me];
     let inv_time_horizon = 1.0 / agent.time_horizon;
     for &(_, id) in neighbors {
         let other = &agents[id];
@@ -157,7 +168,13 @@ fn add_agent_lines(
             let inv_time_step = 1.0 / time_step;
             let w = relative_velocity - inv_time_step * relative_position;
             let w_length = abs(w);
-            let unit_w = w / w_length;
+            let unit_w = if w_length > 0.0 {
+                w / w_length
+            } else {
+                // Coincident agents with equal velocities: RVO2 divides by zero here and returns
+                // NaN. Push the lower id along +x and the higher along -x instead.
+                Vector2::new(if me < id { 1.0 } else { -1.0 }, 0.0)
+            };
             direction = Vector2::new(unit_w.y, -unit_w.x);
             u = (combined_radius * inv_time_step - w_length) * unit_w;
         }

@@ -5,7 +5,7 @@
 //! and max speed `max_speed`. One `doStep`; its action is agent 0's new velocity. CrowdNav keeps
 //! the state in `f64`; values are rounded to `f32` at this boundary and widened back, as there.
 
-use super::agent::{OrcaAgent, OrcaScratch, compute_new_velocity};
+use super::agent::{OrcaAgent, OrcaScratch, clamp_to_max_speed, compute_new_velocity};
 use super::obstacle::Obstacles;
 use super::vector2::Vector2;
 
@@ -20,6 +20,8 @@ pub struct CrowdNavOrcaParams {
     pub safety_space: f64,
     /// Max speed given to the *other* agents in the per-agent simulator.
     pub max_speed: f64,
+    /// Project an overshooting velocity back onto v_pref (CrowdNav does not: false).
+    pub strict_max_speed: bool,
 }
 
 impl Default for CrowdNavOrcaParams {
@@ -31,6 +33,7 @@ impl Default for CrowdNavOrcaParams {
             time_horizon_obst: 5.0,
             safety_space: 0.0,
             max_speed: 1.0,
+            strict_max_speed: false,
         }
     }
 }
@@ -112,6 +115,7 @@ impl CrowdNavOrca {
             time_step as f32,
             &mut self.scratch,
         );
+        let v = if params.strict_max_speed { clamp_to_max_speed(v, self.agents[0].max_speed) } else { v };
         [f64::from(v.x), f64::from(v.y)]
     }
 }

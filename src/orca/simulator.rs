@@ -1,6 +1,6 @@
 //! RVO2's reciprocal simulator: one persistent set of agents, every agent stepped by ORCA.
 
-use super::agent::{OrcaAgent, OrcaScratch, compute_new_velocity};
+use super::agent::{OrcaAgent, OrcaScratch, clamp_to_max_speed, compute_new_velocity};
 use super::obstacle::Obstacles;
 use super::vector2::Vector2;
 
@@ -11,6 +11,8 @@ pub struct Simulator {
     pub obstacles: Obstacles,
     pub time_step: f32,
     pub global_time: f32,
+    /// Project velocities that overshoot max speed back onto it (RVO2 does not: false).
+    pub strict_max_speed: bool,
     new_velocities: Vec<Vector2>,
     scratch: OrcaScratch,
 }
@@ -32,7 +34,8 @@ impl Simulator {
                 self.time_step,
                 &mut self.scratch,
             );
-            self.new_velocities.push(v);
+            let max_speed = self.agents[i].max_speed;
+            self.new_velocities.push(if self.strict_max_speed { clamp_to_max_speed(v, max_speed) } else { v });
         }
         for (agent, &v) in self.agents.iter_mut().zip(&self.new_velocities) {
             agent.velocity = v;

@@ -15,6 +15,7 @@ pub fn orca_params(config: &Config, safety_space: f64) -> CrowdNavOrcaParams {
         time_horizon_obst: config.orca.time_horizon_obst,
         safety_space,
         max_speed: config.orca.max_speed,
+        strict_max_speed: config.orca.strict_max_speed,
     }
 }
 
