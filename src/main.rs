@@ -2,7 +2,7 @@
 //!
 //! Exit codes: 0 success, 1 a run failed, 2 bad input (flags, config, scene files).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -12,7 +12,11 @@ use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
 use empowernav::scenario::ScenarioKind;
 
 #[derive(Parser)]
-#[command(name = "empowernav", version, about = "Human empowerment for socially conscious navigation")]
+#[command(
+    name = "empowernav",
+    version,
+    about = "Human empowerment for socially conscious navigation"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -107,7 +111,9 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     }
     if let Some(humans) = args.humans {
         if !(0..=MAX_HUMANS).contains(&humans) {
-            return Err(input(format!("--humans {humans} is out of range: allowed 0..={MAX_HUMANS}")));
+            return Err(input(format!(
+                "--humans {humans} is out of range: allowed 0..={MAX_HUMANS}"
+            )));
         }
         config.scenario.humans = humans;
     }
@@ -122,7 +128,10 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     }
     config.validate().map_err(input)?;
     if args.episodes < 1 {
-        return Err(input(format!("--episodes {} is out of range: allowed 1 or more", args.episodes)));
+        return Err(input(format!(
+            "--episodes {} is out of range: allowed 1 or more",
+            args.episodes
+        )));
     }
     let episodes = args.episodes as usize;
     let seeds = SeedSpec::parse(&args.seeds).map_err(input)?;
@@ -130,18 +139,27 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     let threads = match args.threads {
         Some(0) => return Err(input("--threads 0 is out of range: allowed 1 or more")),
         Some(n) => n,
-        None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
     };
-    Ok(EvalOptions { config, episodes, seeds, threads })
+    Ok(EvalOptions {
+        config,
+        episodes,
+        seeds,
+        threads,
+    })
 }
 
 fn eval(args: &EvalArgs) -> Result<(), CliError> {
     let options = eval_options(args)?;
     let bar = indicatif::ProgressBar::new(options.episodes as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})")
-            .expect("the progress template should parse")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})",
+        )
+        .expect("the progress template should parse")
+        .progress_chars("=> "),
     );
     bar.set_message(options.config.robot.policy.name());
     let start = std::time::Instant::now();
@@ -166,17 +184,26 @@ fn eval(args: &EvalArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn orca_replay(scene: &PathBuf, out: &PathBuf) -> Result<(), CliError> {
+fn orca_replay(scene: &Path, out: &Path) -> Result<(), CliError> {
     let text = std::fs::read_to_string(scene)
         .map_err(|e| input(format!("cannot read scene {}: {e}", scene.display())))?;
-    let reference: empowernav::orca::replay::Scene = serde_json::from_str(&text)
-        .map_err(|e| input(format!("scene {}: not an orca_ref_v1 scene: {e}", scene.display())))?;
+    let reference: empowernav::orca::replay::Scene = serde_json::from_str(&text).map_err(|e| {
+        input(format!(
+            "scene {}: not an orca_ref_v1 scene: {e}",
+            scene.display()
+        ))
+    })?;
     let steps = reference.replay().map_err(input)?;
     let ours = reference.with_steps(steps);
     let json = serde_json::to_string_pretty(&ours).expect("the scene should serialize");
     empowernav::experiment::output::write_atomic(out, json.as_bytes())
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
-    eprintln!("wrote {} ({} steps, {} agents)", out.display(), ours.num_steps, ours.num_agents);
+    eprintln!(
+        "wrote {} ({} steps, {} agents)",
+        out.display(),
+        ours.num_steps,
+        ours.num_agents
+    );
     Ok(())
 }
 

@@ -2,7 +2,7 @@
 //! 0 to 50 agents. No NaN, no panic, no agent faster than its max speed.
 
 use empowernav::orca::crowdnav::{CrowdNavOrca, CrowdNavOrcaParams, ObservedAgent, SelfState};
-use empowernav::orca::{OrcaAgent, Obstacles, Simulator, Vector2};
+use empowernav::orca::{Obstacles, OrcaAgent, Simulator, Vector2};
 use proptest::prelude::*;
 
 fn agent_strategy() -> impl Strategy<Value = (f32, f32, f32, f32, f32, f32, bool)> {
@@ -22,7 +22,11 @@ fn simulator(agents: &[(f32, f32, f32, f32, f32, f32, bool)], duplicate_first: b
         .iter()
         .map(|&(x, y, gx, gy, radius, max_speed, at_goal)| {
             let position = Vector2::new(x, y);
-            let goal = if at_goal { position } else { Vector2::new(gx, gy) };
+            let goal = if at_goal {
+                position
+            } else {
+                Vector2::new(gx, gy)
+            };
             OrcaAgent {
                 position,
                 pref_velocity: goal - position,
@@ -54,9 +58,18 @@ fn check(mut sim: Simulator, slack: f32) -> Result<(), TestCaseError> {
     for _ in 0..10 {
         sim.do_step();
         for a in &sim.agents {
-            prop_assert!(a.position.is_finite() && a.velocity.is_finite(), "NaN in {:?}", a);
+            prop_assert!(
+                a.position.is_finite() && a.velocity.is_finite(),
+                "NaN in {:?}",
+                a
+            );
             let speed = (a.velocity.x * a.velocity.x + a.velocity.y * a.velocity.y).sqrt();
-            prop_assert!(speed <= a.max_speed * slack + 1e-5, "speed {} > max {}", speed, a.max_speed);
+            prop_assert!(
+                speed <= a.max_speed * slack + 1e-5,
+                "speed {} > max {}",
+                speed,
+                a.max_speed
+            );
         }
     }
     Ok(())

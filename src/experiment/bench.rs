@@ -4,8 +4,8 @@ use std::time::Instant;
 
 use crate::config::Config;
 use crate::experiment::eval::run_cases;
+use crate::orca::{Obstacles, OrcaAgent, Simulator, Vector2};
 use crate::scenario::generate;
-use crate::orca::{OrcaAgent, Obstacles, Simulator, Vector2};
 
 /// Runs `f` repeatedly for about `seconds`; returns (iterations, seconds taken).
 fn time_for(seconds: f64, mut f: impl FnMut() -> usize) -> (usize, f64) {
@@ -47,15 +47,20 @@ fn circle_simulator(n: usize) -> Simulator {
 
 /// Prints the benchmark lines.
 pub fn run(seconds: f64) {
-    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
     println!("empowernav bench ({threads} threads, {seconds} s per line)");
     for humans in [5, 10, 20] {
         let mut config = Config::default();
         config.scenario.humans = humans;
         // Training seeds whose scene can be placed (a crowded circle sometimes jams).
         let spec = config.scenario_spec();
-        let cases: Vec<(usize, u32)> =
-            (2000..).filter(|&s| generate(&spec, s).is_ok()).take(2000).enumerate().collect();
+        let cases: Vec<(usize, u32)> = (2000..)
+            .filter(|&s| generate(&spec, s).is_ok())
+            .take(2000)
+            .enumerate()
+            .collect();
         for threads in [1, threads] {
             let (n, t) = time_for(seconds, || {
                 run_cases(&config, cases.clone(), threads, &|| {}).expect("these scenes place");
@@ -80,6 +85,9 @@ pub fn run(seconds: f64) {
             steps += 1;
             1
         });
-        println!("ORCA step   {agents:>3} agents (RVO2 reciprocal):        {:>9.2} us", t / n as f64 * 1e6);
+        println!(
+            "ORCA step   {agents:>3} agents (RVO2 reciprocal):        {:>9.2} us",
+            t / n as f64 * 1e6
+        );
     }
 }

@@ -99,8 +99,9 @@ pub fn run_eval(
     options: &EvalOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<EvalOutput, ScenarioError> {
-    let cases: Vec<(usize, u32)> =
-        (0..options.episodes).map(|i| (i, options.seeds.seed(i))).collect();
+    let cases: Vec<(usize, u32)> = (0..options.episodes)
+        .map(|i| (i, options.seeds.seed(i)))
+        .collect();
     run_cases(&options.config, cases, options.threads, progress)
 }
 
@@ -138,7 +139,11 @@ pub fn run_cases(
     let thresholds = crate::sim::SimConfig::new(config.clone()).thresholds;
     let summaries: Vec<EpisodeSummary> = episodes.iter().map(|e| e.summary.clone()).collect();
     let summary = Summary::from_episodes(&summaries, &thresholds);
-    Ok(EvalOutput { cases, episodes, summary })
+    Ok(EvalOutput {
+        cases,
+        episodes,
+        summary,
+    })
 }
 
 /// The columns of `episodes.csv`.
@@ -220,7 +225,10 @@ impl EvalOutput {
         let env = &options.config.env;
         let files = [
             ("episodes.csv", self.episodes_csv()),
-            ("steps.csv", self.steps_csv(env.discomfort_dist, env.time_step)),
+            (
+                "steps.csv",
+                self.steps_csv(env.discomfort_dist, env.time_step),
+            ),
             ("summary.json", self.summary_json(options)),
         ];
         let mut written = Vec::new();

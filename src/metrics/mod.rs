@@ -82,7 +82,11 @@ pub struct EpisodeMetrics {
 
 impl EpisodeMetrics {
     pub fn new(humans: usize) -> Self {
-        Self { humans, min_gap: f64::INFINITY, ..Default::default() }
+        Self {
+            humans,
+            min_gap: f64::INFINITY,
+            ..Default::default()
+        }
     }
 
     /// Records one step: the robot's velocity over it, each human's gap, and the judgement.
@@ -137,7 +141,11 @@ impl EpisodeMetrics {
     pub fn finish(&self, t: &MetricThresholds) -> EpisodeSummary {
         let outcome = self.outcome.unwrap_or(Outcome::Timeout);
         // CrowdNav counts a timeout as lasting time_limit.
-        let time = if outcome == Outcome::Timeout { t.time_limit } else { self.end_time };
+        let time = if outcome == Outcome::Timeout {
+            t.time_limit
+        } else {
+            self.end_time
+        };
         let total_reward = self
             .rewards
             .iter()
@@ -154,7 +162,11 @@ impl EpisodeMetrics {
             danger_frequency: self.danger_steps as f64 / (time / t.time_step),
             min_separation_in_danger: mean(&self.danger_dmin),
             path_length: self.path_length,
-            mean_jerk: if self.jerk_count > 0 { self.jerk_sum / self.jerk_count as f64 } else { 0.0 },
+            mean_jerk: if self.jerk_count > 0 {
+                self.jerk_sum / self.jerk_count as f64
+            } else {
+                0.0
+            },
             min_gap: self.min_gap,
             discomfort_rate: if self.human_steps > 0 {
                 self.discomfort_human_steps as f64 / self.human_steps as f64
@@ -228,8 +240,11 @@ impl Summary {
     pub fn from_episodes(episodes: &[EpisodeSummary], t: &MetricThresholds) -> Self {
         let k = episodes.len().max(1) as f64;
         let count = |o: Outcome| episodes.iter().filter(|e| e.outcome == o).count() as f64;
-        let success_times: Vec<f64> =
-            episodes.iter().filter(|e| e.outcome == Outcome::Success).map(|e| e.time).collect();
+        let success_times: Vec<f64> = episodes
+            .iter()
+            .filter(|e| e.outcome == Outcome::Success)
+            .map(|e| e.time)
+            .collect();
         let avg = |f: fn(&EpisodeSummary) -> f64| episodes.iter().map(f).sum::<f64>() / k;
         let total_steps: f64 = episodes.iter().map(|e| e.time / t.time_step).sum();
         let danger: usize = episodes.iter().map(|e| e.danger_steps).sum();
@@ -241,8 +256,16 @@ impl Summary {
             timeout_rate: count(Outcome::Timeout) / k,
             nav_time: mean(&success_times).unwrap_or(t.time_limit),
             total_reward: avg(|e| e.total_reward),
-            danger_frequency: if total_steps > 0.0 { danger as f64 / total_steps } else { 0.0 },
-            min_separation_in_danger: if danger > 0 { dmin_sum / danger as f64 } else { 0.0 },
+            danger_frequency: if total_steps > 0.0 {
+                danger as f64 / total_steps
+            } else {
+                0.0
+            },
+            min_separation_in_danger: if danger > 0 {
+                dmin_sum / danger as f64
+            } else {
+                0.0
+            },
             path_length: avg(|e| e.path_length),
             mean_jerk: avg(|e| e.mean_jerk),
             min_gap: avg(|e| e.min_gap),

@@ -1,9 +1,9 @@
 //! One ORCA agent: its neighbours and its new velocity (RVO2's `Agent`).
 
+use super::RVO_EPSILON;
 use super::linear_program::{Line, linear_program_2, linear_program_3};
 use super::obstacle::Obstacles;
 use super::vector2::{Vector2, abs, abs_sq, det, normalize, sqr};
-use super::RVO_EPSILON;
 
 /// An agent as RVO2 stores it (all `f32`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -72,7 +72,12 @@ pub fn compute_new_velocity(
     scratch: &mut OrcaScratch,
 ) -> Vector2 {
     let agent = &agents[me];
-    let OrcaScratch { agent_neighbors, obstacle_neighbors, orca_lines, proj_lines } = scratch;
+    let OrcaScratch {
+        agent_neighbors,
+        obstacle_neighbors,
+        orca_lines,
+        proj_lines,
+    } = scratch;
 
     obstacle_neighbors.clear();
     if !obstacles.is_empty() {
@@ -87,8 +92,13 @@ pub fn compute_new_velocity(
     add_agent_lines(me, agents, agent_neighbors, time_step, orca_lines);
 
     let mut new_velocity = Vector2::ZERO;
-    let line_fail =
-        linear_program_2(orca_lines, agent.max_speed, agent.pref_velocity, false, &mut new_velocity);
+    let line_fail = linear_program_2(
+        orca_lines,
+        agent.max_speed,
+        agent.pref_velocity,
+        false,
+        &mut new_velocity,
+    );
     if line_fail < orca_lines.len() {
         linear_program_3(
             orca_lines,
@@ -109,7 +119,11 @@ pub fn compute_new_velocity(
 /// Used where `strict_max_speed` is set; RVO2 and CrowdNav do not do it.
 pub fn clamp_to_max_speed(v: Vector2, max_speed: f32) -> Vector2 {
     let speed = abs(v);
-    if speed > max_speed + 1e-6 { v * (max_speed / speed) } else { v }
+    if speed > max_speed + 1e-6 {
+        v * (max_speed / speed)
+    } else {
+        v
+    }
 }
 
 /// The ORCA half-planes induced by the other agents (reciprocal: each takes half of the change).
@@ -179,7 +193,10 @@ fn add_agent_lines(
             u = (combined_radius * inv_time_step - w_length) * unit_w;
         }
 
-        orca_lines.push(Line { point: agent.velocity + 0.5 * u, direction });
+        orca_lines.push(Line {
+            point: agent.velocity + 0.5 * u,
+            direction,
+        });
     }
 }
 
@@ -205,11 +222,15 @@ fn add_obstacle_lines(
 
         // Is this obstacle's velocity obstacle already covered by earlier obstacle lines?
         let already_covered = orca_lines.iter().any(|line| {
-            det(inv_time_horizon_obst * relative_position_1 - line.point, line.direction)
-                - inv_time_horizon_obst * radius
+            det(
+                inv_time_horizon_obst * relative_position_1 - line.point,
+                line.direction,
+            ) - inv_time_horizon_obst * radius
                 >= -RVO_EPSILON
-                && det(inv_time_horizon_obst * relative_position_2 - line.point, line.direction)
-                    - inv_time_horizon_obst * radius
+                && det(
+                    inv_time_horizon_obst * relative_position_2 - line.point,
+                    line.direction,
+                ) - inv_time_horizon_obst * radius
                     >= -RVO_EPSILON
         });
         if already_covered {
@@ -229,7 +250,10 @@ fn add_obstacle_lines(
             if obstacle1.is_convex {
                 orca_lines.push(Line {
                     point: Vector2::ZERO,
-                    direction: normalize(Vector2::new(-relative_position_1.y, relative_position_1.x)),
+                    direction: normalize(Vector2::new(
+                        -relative_position_1.y,
+                        relative_position_1.x,
+                    )),
                 });
             }
             continue;
@@ -239,13 +263,19 @@ fn add_obstacle_lines(
             if obstacle2.is_convex && det(relative_position_2, obstacle2.unit_dir) >= 0.0 {
                 orca_lines.push(Line {
                     point: Vector2::ZERO,
-                    direction: normalize(Vector2::new(-relative_position_2.y, relative_position_2.x)),
+                    direction: normalize(Vector2::new(
+                        -relative_position_2.y,
+                        relative_position_2.x,
+                    )),
                 });
             }
             continue;
         } else if s >= 0.0 && s < 1.0 && dist_sq_line <= radius_sq {
             // Collision with obstacle segment.
-            orca_lines.push(Line { point: Vector2::ZERO, direction: -obstacle1.unit_dir });
+            orca_lines.push(Line {
+                point: Vector2::ZERO,
+                direction: -obstacle1.unit_dir,
+            });
             continue;
         }
 

@@ -61,7 +61,11 @@ pub struct ObservedAgent {
 pub fn crowdnav_pref_velocity(position: [f64; 2], goal: [f64; 2]) -> [f64; 2] {
     let d = [goal[0] - position[0], goal[1] - position[1]];
     let speed = (d[0] * d[0] + d[1] * d[1]).sqrt();
-    if speed > 1.0 { [d[0] / speed, d[1] / speed] } else { d }
+    if speed > 1.0 {
+        [d[0] / speed, d[1] / speed]
+    } else {
+        d
+    }
 }
 
 /// Reusable per-thread buffers for [`crowdnav_orca_action`].
@@ -115,7 +119,11 @@ impl CrowdNavOrca {
             time_step as f32,
             &mut self.scratch,
         );
-        let v = if params.strict_max_speed { clamp_to_max_speed(v, self.agents[0].max_speed) } else { v };
+        let v = if params.strict_max_speed {
+            clamp_to_max_speed(v, self.agents[0].max_speed)
+        } else {
+            v
+        };
         [f64::from(v.x), f64::from(v.y)]
     }
 }

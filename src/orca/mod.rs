@@ -5,6 +5,9 @@
 //! ORCA half-planes, and `linear_program_1/2/3`. Two forms use this one solver: RVO2's reciprocal
 //! [`Simulator`], and CrowdNav's per-agent form in [`crowdnav`]. No bevy here.
 
+// Conditions are written as RVO2 writes them (`s >= 0 && s < 1`), so each line maps to the C++.
+#![allow(clippy::manual_range_contains)]
+
 pub mod agent;
 pub mod crowdnav;
 pub mod linear_program;

@@ -1,7 +1,7 @@
 //! Polygon obstacles and RVO2's obstacle k-d tree (which may split edges while it is built).
 
-use super::vector2::{Vector2, abs_sq, det, dist_sq_point_line_segment, left_of, normalize, sqr};
 use super::RVO_EPSILON;
+use super::vector2::{Vector2, abs_sq, det, dist_sq_point_line_segment, left_of, normalize, sqr};
 
 /// One obstacle vertex; the edge from it to `next` is what an agent avoids.
 #[derive(Clone, Debug)]
@@ -57,7 +57,11 @@ impl Obstacles {
                 });
             }
         }
-        let mut obstacles = Self { vertices, nodes: Vec::new(), root: None };
+        let mut obstacles = Self {
+            vertices,
+            nodes: Vec::new(),
+            root: None,
+        };
         let all: Vec<usize> = (0..obstacles.vertices.len()).collect();
         obstacles.root = obstacles.build_recursive(&all);
         obstacles
@@ -159,7 +163,11 @@ impl Obstacles {
         }
 
         let node = self.nodes.len();
-        self.nodes.push(ObstacleTreeNode { obstacle: oi, left: None, right: None });
+        self.nodes.push(ObstacleTreeNode {
+            obstacle: oi,
+            left: None,
+            right: None,
+        });
         let left = self.build_recursive(&left_obstacles);
         let right = self.build_recursive(&right_obstacles);
         self.nodes[node].left = left;
@@ -186,8 +194,11 @@ impl Obstacles {
         let o1 = &self.vertices[node.obstacle];
         let o2 = &self.vertices[o1.next];
         let agent_left_of_line = left_of(o1.point, o2.point, position);
-        let (near, far) =
-            if agent_left_of_line >= 0.0 { (node.left, node.right) } else { (node.right, node.left) };
+        let (near, far) = if agent_left_of_line >= 0.0 {
+            (node.left, node.right)
+        } else {
+            (node.right, node.left)
+        };
         self.query_recursive(position, range_sq, near, out);
         let dist_sq_line = sqr(agent_left_of_line) / abs_sq(o2.point - o1.point);
         if dist_sq_line < range_sq {

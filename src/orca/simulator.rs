@@ -19,7 +19,13 @@ pub struct Simulator {
 
 impl Simulator {
     pub fn new(time_step: f32, agents: Vec<OrcaAgent>, obstacles: Obstacles) -> Self {
-        Self { agents, obstacles, time_step, global_time: 0.0, ..Default::default() }
+        Self {
+            agents,
+            obstacles,
+            time_step,
+            global_time: 0.0,
+            ..Default::default()
+        }
     }
 
     /// RVO2's `doStep`: compute every agent's new velocity from the state at the start of the
@@ -35,7 +41,11 @@ impl Simulator {
                 &mut self.scratch,
             );
             let max_speed = self.agents[i].max_speed;
-            self.new_velocities.push(if self.strict_max_speed { clamp_to_max_speed(v, max_speed) } else { v });
+            self.new_velocities.push(if self.strict_max_speed {
+                clamp_to_max_speed(v, max_speed)
+            } else {
+                v
+            });
         }
         for (agent, &v) in self.agents.iter_mut().zip(&self.new_velocities) {
             agent.velocity = v;

@@ -149,7 +149,14 @@ fn new_human(spec: &ScenarioSpec, rng: &mut NumpyRandomState) -> (f64, f64) {
 }
 
 fn human_at(position: [f64; 2], goal: [f64; 2], radius: f64, v_pref: f64) -> AgentInit {
-    AgentInit { position, goal, velocity: [0.0, 0.0], radius, v_pref, theta: 0.0 }
+    AgentInit {
+        position,
+        goal,
+        velocity: [0.0, 0.0],
+        radius,
+        v_pref,
+        theta: 0.0,
+    }
 }
 
 /// CrowdNav's `generate_circle_crossing_human`.

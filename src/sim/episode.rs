@@ -31,13 +31,20 @@ pub fn spawn_scene(world: &mut World, scene: &Scene, policy: Box<dyn RobotPolicy
             Action::default(),
         )
     };
-    world.spawn((Robot, agent(&scene.robot), Visible(visible), RobotBrain(policy)));
+    world.spawn((
+        Robot,
+        agent(&scene.robot),
+        Visible(visible),
+        RobotBrain(policy),
+    ));
     for (index, human) in scene.humans.iter().enumerate() {
         world.spawn((Human { index }, agent(human), ReachedGoal(None)));
     }
     *world.resource_mut::<SimClock>() = SimClock::default();
-    *world.resource_mut::<Episode>() =
-        Episode { outcome: None, metrics: EpisodeMetrics::new(scene.humans.len()) };
+    *world.resource_mut::<Episode>() = Episode {
+        outcome: None,
+        metrics: EpisodeMetrics::new(scene.humans.len()),
+    };
 }
 
 /// One finished episode.
@@ -57,7 +64,9 @@ pub struct EpisodeRunner {
 
 impl EpisodeRunner {
     pub fn new(config: Config) -> Self {
-        Self { app: headless_app(config) }
+        Self {
+            app: headless_app(config),
+        }
     }
 
     pub fn world(&mut self) -> &mut World {
@@ -70,7 +79,12 @@ impl EpisodeRunner {
     }
 
     /// Runs the scene until it ends (the time limit always ends it).
-    pub fn run(&mut self, scene: &Scene, mut policy: Box<dyn RobotPolicy>, visible: bool) -> EpisodeResult {
+    pub fn run(
+        &mut self,
+        scene: &Scene,
+        mut policy: Box<dyn RobotPolicy>,
+        visible: bool,
+    ) -> EpisodeResult {
         policy.reset();
         spawn_scene(self.world(), scene, policy, visible);
         while !self.world().resource::<Episode>().is_done() {

@@ -52,7 +52,13 @@ impl Plugin for SimPlugin {
             .init_resource::<Episode>()
             .configure_sets(
                 SimStep,
-                (StepSet::Sense, StepSet::Act, StepSet::Judge, StepSet::Move, StepSet::Score)
+                (
+                    StepSet::Sense,
+                    StepSet::Act,
+                    StepSet::Judge,
+                    StepSet::Move,
+                    StepSet::Score,
+                )
                     .chain(),
             )
             .add_systems(SimStep, systems::sense_system.in_set(StepSet::Sense))
@@ -66,10 +72,11 @@ pub struct PolicyPlugin;
 
 impl Plugin for PolicyPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<systems::HumanOrcaScratch>().add_systems(
-            SimStep,
-            (systems::human_act_system, systems::robot_act_system).in_set(StepSet::Act),
-        );
+        app.init_resource::<systems::HumanOrcaScratch>()
+            .add_systems(
+                SimStep,
+                (systems::human_act_system, systems::robot_act_system).in_set(StepSet::Act),
+            );
     }
 }
 

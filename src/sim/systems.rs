@@ -9,8 +9,8 @@ use super::resources::*;
 use crate::config::HumanPolicyKind;
 use crate::metrics::{Outcome, StepEvent, point_to_segment_dist};
 use crate::orca::crowdnav::CrowdNavOrca;
-use crate::policy::orca::orca_velocity;
 use crate::policy::linear::linear_velocity;
+use crate::policy::orca::orca_velocity;
 use crate::policy::{ObservableState, RobotObservation};
 
 /// Sense: snapshot every agent's state at the start of the step.
@@ -27,7 +27,9 @@ pub fn sense_system(
         snapshot.humans[human.index] = full_state(state);
     }
     snapshot.human_observables.clear();
-    snapshot.human_observables.extend(snapshot.humans.iter().map(|&h| ObservableState::from(h)));
+    snapshot
+        .human_observables
+        .extend(snapshot.humans.iter().map(|&h| ObservableState::from(h)));
     if let Ok((state, visible)) = robot.single() {
         snapshot.robot = full_state(state);
         snapshot.robot_visible = visible.0;
@@ -81,7 +83,9 @@ pub fn robot_act_system(
     clock: Res<SimClock>,
     mut robot: Query<(&mut RobotBrain, &mut Action), With<Robot>>,
 ) {
-    let Ok((mut brain, mut action)) = robot.single_mut() else { return };
+    let Ok((mut brain, mut action)) = robot.single_mut() else {
+        return;
+    };
     let ob = RobotObservation {
         robot: snapshot.robot,
         humans: &snapshot.human_observables,
@@ -117,7 +121,8 @@ pub fn judge_system(
         let vy = human.velocity.y - action.y;
         let ex = px + vx * dt;
         let ey = py + vy * dt;
-        let gap = point_to_segment_dist(px, py, ex, ey, 0.0, 0.0) - human.radius - robot_state.radius;
+        let gap =
+            point_to_segment_dist(px, py, ex, ey, 0.0, 0.0) - human.radius - robot_state.radius;
         judgement.gaps.push(gap);
         if gap < 0.0 {
             collision = true;
@@ -136,7 +141,10 @@ pub fn judge_system(
     } else if reaching_goal {
         (env.success_reward, StepEvent::Done(Outcome::Success))
     } else if dmin < env.discomfort_dist {
-        ((dmin - env.discomfort_dist) * env.discomfort_penalty_factor * dt, StepEvent::Danger(dmin))
+        (
+            (dmin - env.discomfort_dist) * env.discomfort_penalty_factor * dt,
+            StepEvent::Danger(dmin),
+        )
     } else {
         (0.0, StepEvent::Nothing)
     };
@@ -147,18 +155,27 @@ pub fn judge_system(
     }
 }
 
+/// What the move phase changes: the action becomes velocity and position; humans note arrival.
+type MoveQuery = (
+    &'static Action,
+    &'static mut Position,
+    &'static mut Velocity,
+    &'static Goal,
+    &'static Radius,
+    Option<&'static mut ReachedGoal>,
+);
+
 /// Move: every agent takes its action (also on the terminal step, as CrowdNav does), then the
 /// humans that reached their goal for the first time note when.
-pub fn move_system(
-    sim: Res<SimConfig>,
-    mut clock: ResMut<SimClock>,
-    mut agents: Query<(&Action, &mut Position, &mut Velocity, &Goal, &Radius, Option<&mut ReachedGoal>)>,
-) {
+pub fn move_system(sim: Res<SimConfig>, mut clock: ResMut<SimClock>, mut agents: Query<MoveQuery>) {
     let dt = sim.config.env.time_step;
     clock.global_time += dt;
     clock.step += 1;
     for (action, mut position, mut velocity, goal, radius, reached) in &mut agents {
-        position.0 = DVec2::new(position.0.x + action.0.x * dt, position.0.y + action.0.y * dt);
+        position.0 = DVec2::new(
+            position.0.x + action.0.x * dt,
+            position.0.y + action.0.y * dt,
+        );
         velocity.0 = action.0;
         if let Some(mut reached) = reached
             && reached.0.is_none()
