@@ -214,3 +214,66 @@ fn square_crossing_human(
     })?;
     Some(human_at(start, goal, radius, v_pref))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(kind: ScenarioKind, humans: usize, randomize: bool) -> ScenarioSpec {
+        ScenarioSpec {
+            kind,
+            humans,
+            circle_radius: 4.0,
+            square_width: 10.0,
+            discomfort_dist: 0.2,
+            randomize_attributes: randomize,
+            human_radius: 0.3,
+            human_v_pref: 1.0,
+            robot_radius: 0.3,
+            robot_v_pref: 1.0,
+        }
+    }
+
+    #[test]
+    fn randomized_attributes_stay_in_crowdnavs_ranges_and_are_seeded() {
+        for kind in [ScenarioKind::CircleCrossing, ScenarioKind::SquareCrossing] {
+            let a = generate(&spec(kind, 10, true), 1234).unwrap();
+            assert_eq!(
+                a,
+                generate(&spec(kind, 10, true), 1234).unwrap(),
+                "same seed, same scene"
+            );
+            assert!(
+                a.humans
+                    .iter()
+                    .all(|h| (0.5..1.5).contains(&h.v_pref) && (0.3..0.5).contains(&h.radius))
+            );
+            assert!(a.humans.windows(2).any(|w| w[0].radius != w[1].radius));
+        }
+    }
+
+    #[test]
+    fn placed_agents_keep_their_distance() {
+        for kind in [ScenarioKind::CircleCrossing, ScenarioKind::SquareCrossing] {
+            let scene = generate(&spec(kind, 10, false), 7).unwrap();
+            let agents: Vec<&AgentInit> =
+                std::iter::once(&scene.robot).chain(&scene.humans).collect();
+            for (i, a) in agents.iter().enumerate() {
+                for b in &agents[i + 1..] {
+                    let d = norm(a.position[0] - b.position[0], a.position[1] - b.position[1]);
+                    assert!(d >= a.radius + b.radius + 0.2, "{kind:?}: starts {d} apart");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn zero_humans_is_a_robot_alone() {
+        let scene = generate(&spec(ScenarioKind::CircleCrossing, 0, false), 1000).unwrap();
+        assert!(scene.humans.is_empty());
+        assert_eq!(
+            (scene.robot.position, scene.robot.goal),
+            ([0.0, -4.0], [0.0, 4.0])
+        );
+    }
+}
