@@ -8,6 +8,7 @@
 //! - [`metrics`]: per-episode metrics and CrowdNav's summary.
 
 pub mod config;
+pub mod empowerment;
 pub mod experiment;
 pub mod metrics;
 pub mod orca;

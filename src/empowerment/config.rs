@@ -1,0 +1,261 @@
+//! The estimator's settings (EMPOWERMENT.md's choices as defaults). Saved beside the weights.
+
+use serde::{Deserialize, Serialize};
+
+use super::occupancy::OccupancyMapConfig;
+use crate::config::ConfigError;
+
+/// How the source policy w(a | z) is trained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceMode {
+    /// The paper's L_policy: negative log-likelihood of the humans' observed actions.
+    Behaviour,
+    /// w maximises the bound (Mohamed & Rezende): empowerment proper.
+    Max,
+}
+
+/// Layer widths of the three networks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NetworkWidths {
+    /// Source: z -> hidden... -> (mean, log-std).
+    pub source_hidden: Vec<usize>,
+    /// Transition: a -> transition_action and z -> transition_state, joined, hidden... -> z'.
+    pub transition_action: usize,
+    pub transition_state: usize,
+    pub transition_hidden: Vec<usize>,
+    /// Planning: z -> planning_state and z' -> planning_next, joined, hidden... -> (mean, log-std).
+    pub planning_state: usize,
+    pub planning_next: usize,
+    pub planning_hidden: Vec<usize>,
+}
+
+impl Default for NetworkWidths {
+    /// About a quarter of van der Heiden et al.'s arithmetic, to fit the 2 ms scoring budget.
+    fn default() -> Self {
+        Self {
+            source_hidden: vec![256],
+            transition_action: 128,
+            transition_state: 128,
+            transition_hidden: vec![],
+            planning_state: 128,
+            planning_next: 128,
+            planning_hidden: vec![256],
+        }
+    }
+}
+
+impl NetworkWidths {
+    /// van der Heiden et al.'s widths: source 48-400-4, planning [400, 400]-300-300-4,
+    /// transition [400, 300]-48.
+    pub fn van_der_heiden() -> Self {
+        Self {
+            source_hidden: vec![400],
+            transition_action: 400,
+            transition_state: 300,
+            transition_hidden: vec![],
+            planning_state: 400,
+            planning_next: 400,
+            planning_hidden: vec![300, 300],
+        }
+    }
+}
+
+/// Training settings (numbered steps in `training.rs`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainingConfig {
+    /// Gradient steps, 1..=10^7.
+    pub steps: usize,
+    /// Triples per mini-batch, 1..=65536.
+    pub batch_size: usize,
+    /// Adam's learning rate, (0, 1].
+    pub learning_rate: f64,
+    /// Write a checkpoint every this many steps (0: only at the end).
+    pub checkpoint_every: usize,
+    /// Seeds initial weights, batch order and action samples.
+    pub seed: u64,
+}
+
+impl Default for TrainingConfig {
+    fn default() -> Self {
+        Self {
+            steps: 4000,
+            batch_size: 256,
+            learning_rate: 1e-3,
+            checkpoint_every: 500,
+            seed: 0,
+        }
+    }
+}
+
+/// What `empowerment collect` runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollectConfig {
+    /// Episodes per robot policy, 1..=100000 (training seeds 2000 + i, disjoint from the test set).
+    pub episodes_per_policy: usize,
+    /// Crowd sizes to pool (each 0..=50); episodes are split evenly over them.
+    pub humans: Vec<i64>,
+}
+
+impl Default for CollectConfig {
+    fn default() -> Self {
+        Self {
+            episodes_per_policy: 300,
+            humans: vec![5, 10, 15, 20],
+        }
+    }
+}
+
+/// The whole estimator configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorConfig {
+    pub map: OccupancyMapConfig,
+    pub source: SourceMode,
+    /// Monte Carlo samples M per estimate, 1..=4096. More is smoother and slower.
+    pub samples: usize,
+    /// Floor on both standard deviations (pre-squash, as a fraction of v_max), (0, 10].
+    pub sigma_min: f64,
+    /// Squash actions by tanh into [-v_max, v_max]^2 (the exact log-density correction is applied).
+    pub squash: bool,
+    pub widths: NetworkWidths,
+    pub training: TrainingConfig,
+    pub collect: CollectConfig,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self {
+            map: OccupancyMapConfig::default(),
+            source: SourceMode::Behaviour,
+            samples: 32,
+            sigma_min: 0.05,
+            squash: true,
+            widths: NetworkWidths::default(),
+            training: TrainingConfig::default(),
+            collect: CollectConfig::default(),
+        }
+    }
+}
+
+fn range_usize(field: &str, x: usize, lo: usize, hi: usize) -> Result<(), ConfigError> {
+    if (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(ConfigError::out_of_range(
+            field,
+            x,
+            &format!("an integer in {lo}..={hi}"),
+        ))
+    }
+}
+
+impl EstimatorConfig {
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: "<text>".into(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    pub fn load(path: &std::path::Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml(&text).map_err(|e| match e {
+            ConfigError::Parse { message, .. } => ConfigError::Parse {
+                path: path.display().to_string(),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let Self {
+            map,
+            source: _,
+            samples,
+            sigma_min,
+            squash: _,
+            widths,
+            training,
+            collect,
+        } = self;
+        range_usize("map.cells_x", map.cells_x, 1, 32)?;
+        range_usize("map.cells_y", map.cells_y, 1, 32)?;
+        if !(map.cell_size.is_finite() && map.cell_size > 0.0 && map.cell_size <= 10.0) {
+            return Err(ConfigError::out_of_range(
+                "map.cell_size",
+                map.cell_size,
+                "a number in (0, 10]",
+            ));
+        }
+        range_usize("samples", *samples, 1, 4096)?;
+        if !(sigma_min.is_finite() && *sigma_min > 0.0 && *sigma_min <= 10.0) {
+            return Err(ConfigError::out_of_range(
+                "sigma_min",
+                sigma_min,
+                "a number in (0, 10]",
+            ));
+        }
+        for (field, w) in [
+            ("widths.transition_action", widths.transition_action),
+            ("widths.transition_state", widths.transition_state),
+            ("widths.planning_state", widths.planning_state),
+            ("widths.planning_next", widths.planning_next),
+        ] {
+            range_usize(field, w, 1, 4096)?;
+        }
+        for (field, list) in [
+            ("widths.source_hidden", &widths.source_hidden),
+            ("widths.transition_hidden", &widths.transition_hidden),
+            ("widths.planning_hidden", &widths.planning_hidden),
+        ] {
+            for &w in list {
+                range_usize(field, w, 1, 4096)?;
+            }
+        }
+        range_usize("training.steps", training.steps, 1, 10_000_000)?;
+        range_usize("training.batch_size", training.batch_size, 1, 65_536)?;
+        if !(training.learning_rate.is_finite()
+            && training.learning_rate > 0.0
+            && training.learning_rate <= 1.0)
+        {
+            return Err(ConfigError::out_of_range(
+                "training.learning_rate",
+                training.learning_rate,
+                "a number in (0, 1]",
+            ));
+        }
+        range_usize(
+            "collect.episodes_per_policy",
+            collect.episodes_per_policy,
+            1,
+            100_000,
+        )?;
+        if collect.humans.is_empty() {
+            return Err(ConfigError::out_of_range(
+                "collect.humans",
+                "[]",
+                "a list of crowd sizes in 0..=50",
+            ));
+        }
+        for &h in &collect.humans {
+            if !(0..=crate::config::MAX_HUMANS).contains(&h) {
+                return Err(ConfigError::out_of_range(
+                    "collect.humans",
+                    h,
+                    "crowd sizes in 0..=50",
+                ));
+            }
+        }
+        Ok(())
+    }
+}

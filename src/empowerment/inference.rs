@@ -1,0 +1,68 @@
+//! A trained estimator: load a model folder (config + weights) and estimate E_hat for a batch of
+//! humans in one forward pass.
+
+use std::path::Path;
+
+use burn::prelude::*;
+
+use super::config::EstimatorConfig;
+use super::model::{ACTION_DIM, EmpowermentModel, empowerment};
+use super::sampling::NoiseRng;
+use super::training::{TrainError, load_weights, model_files};
+
+/// The estimator, ready to score (no autodiff).
+#[derive(Debug)]
+pub struct Estimator {
+    pub config: EstimatorConfig,
+    model: EmpowermentModel,
+    device: Device,
+}
+
+impl Estimator {
+    pub fn new(config: EstimatorConfig, model: EmpowermentModel) -> Self {
+        let device = Device::flex();
+        Self {
+            config,
+            model: model.valid(),
+            device,
+        }
+    }
+
+    /// Loads `dir/config.toml` and `dir/model.bpk`, refusing weights that do not fit the config.
+    pub fn load(dir: &Path) -> Result<Self, TrainError> {
+        let (config_path, weights_path) = model_files(dir);
+        let config = EstimatorConfig::load(&config_path).map_err(|e| TrainError::Weights {
+            path: config_path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let device = Device::flex();
+        let model = load_weights(&config, &weights_path, &device)?;
+        Ok(Self {
+            config,
+            model,
+            device,
+        })
+    }
+
+    /// E_hat (nats) for each of `n` humans: `maps` is [n, z_dim] row-major, `v_max` [n].
+    /// `rng` draws the M action samples per human.
+    pub fn estimate(&self, maps: &[f32], v_max: &[f32], rng: &mut NoiseRng) -> Vec<f32> {
+        let n = v_max.len();
+        if n == 0 {
+            return Vec::new();
+        }
+        let z_dim = self.config.map.len();
+        assert_eq!(maps.len(), n * z_dim, "maps should hold one map per human");
+        let m = self.config.samples;
+        let z = Tensor::<2>::from_data(TensorData::new(maps.to_vec(), [n, z_dim]), &self.device);
+        let v = Tensor::<2>::from_data(TensorData::new(v_max.to_vec(), [n, 1]), &self.device);
+        let eps = Tensor::<2>::from_data(
+            TensorData::new(rng.normals(n * m * ACTION_DIM), [n * m, ACTION_DIM]),
+            &self.device,
+        );
+        empowerment(&self.model, z, v, eps, m, &self.config)
+            .into_data()
+            .try_to_vec::<f32>()
+            .expect("the estimate should be f32")
+    }
+}

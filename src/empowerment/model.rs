@@ -1,0 +1,266 @@
+//! The three networks (burn): source w(a | z), transition T(z, a), planning q(a | z, z').
+//!
+//! Actions live pre-squash as u (a = v_max * tanh(u) when squashing); both Gaussians are over u
+//! with a floor on their standard deviation.
+
+use burn::nn::{Linear, LinearConfig};
+use burn::prelude::*;
+use burn::tensor::activation::{relu, sigmoid, softplus};
+
+use super::config::{EstimatorConfig, NetworkWidths};
+
+/// Actions are 2-d velocities.
+pub const ACTION_DIM: usize = 2;
+
+/// A multi-layer perceptron: ReLU between layers, none after the last.
+#[derive(Module, Debug)]
+pub struct Mlp {
+    layers: Vec<Linear>,
+}
+
+impl Mlp {
+    pub fn new(sizes: &[usize], device: &Device) -> Self {
+        let layers = sizes
+            .windows(2)
+            .map(|w| LinearConfig::new(w[0], w[1]).init(device))
+            .collect();
+        Self { layers }
+    }
+
+    /// # Shapes
+    /// [n, sizes[0]] -> [n, sizes.last()]
+    pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
+        let last = self.layers.len().saturating_sub(1);
+        for (i, layer) in self.layers.iter().enumerate() {
+            x = layer.forward(x);
+            if i < last {
+                x = relu(x);
+            }
+        }
+        x
+    }
+}
+
+/// A diagonal Gaussian over u.
+#[derive(Clone, Debug)]
+pub struct Gaussian {
+    /// [n, 2]
+    pub mean: Tensor<2>,
+    /// [n, 2], at least sigma_min
+    pub std: Tensor<2>,
+}
+
+impl Gaussian {
+    /// From a head's raw output [n, 4] = (mean, pre-softplus std).
+    fn from_head(out: Tensor<2>, sigma_min: f64) -> Self {
+        let mean = out.clone().narrow(1, 0, ACTION_DIM);
+        let std = softplus(out.narrow(1, ACTION_DIM, ACTION_DIM), 1.0).add_scalar(sigma_min);
+        Self { mean, std }
+    }
+
+    /// log N(u; mean, std) summed over the action dimensions.
+    ///
+    /// # Shapes
+    /// u [n, 2] -> [n, 1]
+    pub fn log_prob(&self, u: Tensor<2>) -> Tensor<2> {
+        let z = (u - self.mean.clone()) / self.std.clone();
+        let log_norm = 0.5 * (2.0 * std::f64::consts::PI).ln();
+        (z.square().mul_scalar(-0.5) - self.std.clone().log())
+            .sub_scalar(log_norm)
+            .sum_dim(1)
+    }
+
+    /// u = mean + std * eps (reparameterised).
+    pub fn sample(&self, eps: Tensor<2>) -> Tensor<2> {
+        self.mean.clone() + self.std.clone() * eps
+    }
+
+    /// Rows repeated `m` times each: [n, 2] -> [n * m, 2].
+    pub fn repeat_rows(&self, m: usize) -> Self {
+        Self {
+            mean: repeat_rows(self.mean.clone(), m),
+            std: repeat_rows(self.std.clone(), m),
+        }
+    }
+}
+
+/// Each row repeated `m` times in place: [n, d] -> [n * m, d].
+pub fn repeat_rows(x: Tensor<2>, m: usize) -> Tensor<2> {
+    let [n, d] = x.dims();
+    x.unsqueeze_dim::<3>(1).repeat_dim(1, m).reshape([n * m, d])
+}
+
+/// log |da/du| for a = v_max * tanh(u), summed over dimensions, in a stable form:
+/// log(1 - tanh(u)^2) = 2 (ln 2 - u - softplus(-2u)).
+///
+/// # Shapes
+/// u [n, 2], v_max [n, 1] -> [n, 1]
+pub fn squash_log_det(u: Tensor<2>, v_max: Tensor<2>) -> Tensor<2> {
+    let log_one_minus_tanh_sq = (softplus(u.clone().mul_scalar(-2.0), 1.0) + u)
+        .mul_scalar(-2.0)
+        .add_scalar(2.0 * std::f64::consts::LN_2);
+    log_one_minus_tanh_sq.sum_dim(1) + v_max.log().mul_scalar(ACTION_DIM as f64)
+}
+
+/// The source policy w(a | z).
+#[derive(Module, Debug)]
+pub struct SourceNet {
+    body: Mlp,
+}
+
+impl SourceNet {
+    pub fn new(z_dim: usize, widths: &NetworkWidths, device: &Device) -> Self {
+        let sizes: Vec<usize> = std::iter::once(z_dim)
+            .chain(widths.source_hidden.iter().copied())
+            .chain([2 * ACTION_DIM])
+            .collect();
+        Self {
+            body: Mlp::new(&sizes, device),
+        }
+    }
+
+    /// # Shapes
+    /// z [n, z_dim] -> Gaussian over u [n, 2]
+    pub fn forward(&self, z: Tensor<2>, sigma_min: f64) -> Gaussian {
+        Gaussian::from_head(self.body.forward(z), sigma_min)
+    }
+}
+
+/// The transition T(z, a) -> z' (a point estimate; occupancy through a sigmoid).
+#[derive(Module, Debug)]
+pub struct TransitionNet {
+    action_in: Linear,
+    state_in: Linear,
+    body: Mlp,
+    cells: usize,
+}
+
+impl TransitionNet {
+    pub fn new(z_dim: usize, cells: usize, widths: &NetworkWidths, device: &Device) -> Self {
+        let joined = widths.transition_action + widths.transition_state;
+        let sizes: Vec<usize> = std::iter::once(joined)
+            .chain(widths.transition_hidden.iter().copied())
+            .chain([z_dim])
+            .collect();
+        Self {
+            action_in: LinearConfig::new(ACTION_DIM, widths.transition_action).init(device),
+            state_in: LinearConfig::new(z_dim, widths.transition_state).init(device),
+            body: Mlp::new(&sizes, device),
+            cells,
+        }
+    }
+
+    /// # Shapes
+    /// z [n, z_dim], a [n, 2] -> z' [n, z_dim]
+    pub fn forward(&self, z: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
+        let joined = Tensor::cat(
+            vec![
+                relu(self.action_in.forward(a)),
+                relu(self.state_in.forward(z)),
+            ],
+            1,
+        );
+        let out = self.body.forward(joined);
+        let [_, z_dim] = out.dims();
+        if self.cells == 0 {
+            return out;
+        }
+        let occupancy = sigmoid(out.clone().narrow(1, 0, self.cells));
+        let rest = out.narrow(1, self.cells, z_dim - self.cells);
+        Tensor::cat(vec![occupancy, rest], 1)
+    }
+}
+
+/// The planning network q(a | z, z').
+#[derive(Module, Debug)]
+pub struct PlanningNet {
+    state_in: Linear,
+    next_in: Linear,
+    body: Mlp,
+}
+
+impl PlanningNet {
+    pub fn new(z_dim: usize, widths: &NetworkWidths, device: &Device) -> Self {
+        let joined = widths.planning_state + widths.planning_next;
+        let sizes: Vec<usize> = std::iter::once(joined)
+            .chain(widths.planning_hidden.iter().copied())
+            .chain([2 * ACTION_DIM])
+            .collect();
+        Self {
+            state_in: LinearConfig::new(z_dim, widths.planning_state).init(device),
+            next_in: LinearConfig::new(z_dim, widths.planning_next).init(device),
+            body: Mlp::new(&sizes, device),
+        }
+    }
+
+    /// # Shapes
+    /// z [n, z_dim], z' [n, z_dim] -> Gaussian over u [n, 2]
+    pub fn forward(&self, z: Tensor<2>, z_next: Tensor<2>, sigma_min: f64) -> Gaussian {
+        let joined = Tensor::cat(
+            vec![
+                relu(self.state_in.forward(z)),
+                relu(self.next_in.forward(z_next)),
+            ],
+            1,
+        );
+        Gaussian::from_head(self.body.forward(joined), sigma_min)
+    }
+}
+
+/// The three networks together.
+#[derive(Module, Debug)]
+pub struct EmpowermentModel {
+    pub source: SourceNet,
+    pub transition: TransitionNet,
+    pub planning: PlanningNet,
+}
+
+impl EmpowermentModel {
+    pub fn new(config: &EstimatorConfig, device: &Device) -> Self {
+        let z_dim = config.map.len();
+        Self {
+            source: SourceNet::new(z_dim, &config.widths, device),
+            transition: TransitionNet::new(z_dim, config.map.cells(), &config.widths, device),
+            planning: PlanningNet::new(z_dim, &config.widths, device),
+        }
+    }
+}
+
+/// The action from u: v_max * tanh(u) when squashing, else u.
+///
+/// # Shapes
+/// u [n, 2], v_max [n, 1] -> a [n, 2]
+pub fn action_of(u: Tensor<2>, v_max: Tensor<2>, squash: bool) -> Tensor<2> {
+    if squash {
+        u.tanh() * v_max.repeat_dim(1, ACTION_DIM)
+    } else {
+        u
+    }
+}
+
+/// E_hat per row: the mean over M samples of log q(u | z, T(z, a(u))) - log w(u | z). With
+/// squashing, both densities carry the same tanh correction at the same u, so it cancels here.
+///
+/// # Shapes
+/// z [n, z_dim], v_max [n, 1], eps [n * M, 2] -> [n]
+pub fn empowerment(
+    model: &EmpowermentModel,
+    z: Tensor<2>,
+    v_max: Tensor<2>,
+    eps: Tensor<2>,
+    m: usize,
+    config: &EstimatorConfig,
+) -> Tensor<1> {
+    let [n, _] = z.dims();
+    let w = model
+        .source
+        .forward(z.clone(), config.sigma_min)
+        .repeat_rows(m);
+    let z_rep = repeat_rows(z, m);
+    let u = w.sample(eps);
+    let a = action_of(u.clone(), repeat_rows(v_max, m), config.squash);
+    let z_next = model.transition.forward(z_rep.clone(), a);
+    let q = model.planning.forward(z_rep, z_next, config.sigma_min);
+    let bound = q.log_prob(u.clone()) - w.log_prob(u);
+    bound.reshape([n, m]).mean_dim(1).reshape([n])
+}
