@@ -7,16 +7,15 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+use std::sync::Arc;
+
 use empowernav::config::{Config, MAX_HUMANS, RobotPolicyKind};
+use empowernav::empowerment::{Estimator, EstimatorConfig};
 use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
 use empowernav::scenario::ScenarioKind;
 
 #[derive(Parser)]
-#[command(
-    name = "empowernav",
-    version,
-    about = "Human empowerment for socially conscious navigation"
-)]
+#[command(name = "empowernav", version, about = "Human empowerment for socially conscious navigation")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -34,11 +33,45 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Human empowerment: collect training data, train the estimator.
+    #[command(subcommand)]
+    Empowerment(EmpowermentCommand),
     /// Measure speed: episodes/s and one ORCA step.
     Bench {
         /// Seconds spent on each measurement.
         #[arg(long, default_value_t = 1.0)]
         seconds: f64,
+    },
+}
+
+#[derive(Subcommand)]
+enum EmpowermentCommand {
+    /// Run episodes with every robot policy on training seeds and store per-human triples.
+    Collect {
+        /// Estimator config (TOML; default: assets/configs/empowerment.toml's values).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Simulation config (default: CrowdNav's).
+        #[arg(long)]
+        env: Option<PathBuf>,
+        /// Output folder: triples.bin and the configs used.
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Train the source, transition and planning networks on collected triples.
+    Train {
+        /// Estimator config (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// A folder made by `empowerment collect`.
+        #[arg(long)]
+        data: PathBuf,
+        /// Where the model goes (model.bpk, config.toml, record.json); a checkpoint there of the
+        /// same config is resumed.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -83,6 +116,40 @@ struct EvalArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Empowerment model folder (default: assets/models/empowerment when it exists).
+    #[arg(long)]
+    empowerment_model: Option<PathBuf>,
+    /// Do not score empowerment.
+    #[arg(long)]
+    no_empowerment: bool,
+}
+
+/// The shipped estimator's folder.
+const DEFAULT_EMPOWERMENT_MODEL: &str = "assets/models/empowerment";
+
+fn threads_of(threads: Option<usize>) -> Result<usize, CliError> {
+    match threads {
+        Some(0) => Err(input("--threads 0 is out of range: allowed 1 or more")),
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
+    }
+}
+
+/// The estimator `eval` scores with: the named folder (which must load), or the shipped one if
+/// present, or none.
+fn estimator_of(args: &EvalArgs) -> Result<Option<Arc<Estimator>>, CliError> {
+    if args.no_empowerment {
+        return Ok(None);
+    }
+    let (dir, named) = match &args.empowerment_model {
+        Some(dir) => (dir.clone(), true),
+        None => (PathBuf::from(DEFAULT_EMPOWERMENT_MODEL), false),
+    };
+    if !named && !dir.join("model.bpk").is_file() {
+        eprintln!("note: no empowerment model at {} (train one, see README); not scoring", dir.display());
+        return Ok(None);
+    }
+    Estimator::load(&dir).map(|e| Some(Arc::new(e))).map_err(|e| input(format!("--empowerment-model: {e}")))
 }
 
 /// Errors the user can fix (exit 2) or failures of a run (exit 1).
@@ -111,9 +178,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     }
     if let Some(humans) = args.humans {
         if !(0..=MAX_HUMANS).contains(&humans) {
-            return Err(input(format!(
-                "--humans {humans} is out of range: allowed 0..={MAX_HUMANS}"
-            )));
+            return Err(input(format!("--humans {humans} is out of range: allowed 0..={MAX_HUMANS}")));
         }
         config.scenario.humans = humans;
     }
@@ -128,39 +193,20 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     }
     config.validate().map_err(input)?;
     if args.episodes < 1 {
-        return Err(input(format!(
-            "--episodes {} is out of range: allowed 1 or more",
-            args.episodes
-        )));
+        return Err(input(format!("--episodes {} is out of range: allowed 1 or more", args.episodes)));
     }
     let episodes = args.episodes as usize;
     let seeds = SeedSpec::parse(&args.seeds).map_err(input)?;
     seeds.check(episodes).map_err(input)?;
-    let threads = match args.threads {
-        Some(0) => return Err(input("--threads 0 is out of range: allowed 1 or more")),
-        Some(n) => n,
-        None => std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1),
-    };
-    Ok(EvalOptions {
-        config,
-        episodes,
-        seeds,
-        threads,
-    })
+    let threads = threads_of(args.threads)?;
+    let estimator = estimator_of(args)?;
+    Ok(EvalOptions { config, episodes, seeds, threads, estimator })
 }
 
 fn eval(args: &EvalArgs) -> Result<(), CliError> {
     let options = eval_options(args)?;
-    let bar = indicatif::ProgressBar::new(options.episodes as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})",
-        )
-        .expect("the progress template should parse")
-        .progress_chars("=> "),
-    );
+    let bar =
+        progress_bar(options.episodes as u64, "{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})");
     bar.set_message(options.config.robot.policy.name());
     let start = std::time::Instant::now();
     let output = run_eval(&options, &|| bar.inc(1)).map_err(input)?;
@@ -187,24 +233,107 @@ fn eval(args: &EvalArgs) -> Result<(), CliError> {
 fn orca_replay(scene: &Path, out: &Path) -> Result<(), CliError> {
     let text = std::fs::read_to_string(scene)
         .map_err(|e| input(format!("cannot read scene {}: {e}", scene.display())))?;
-    let reference: empowernav::orca::replay::Scene = serde_json::from_str(&text).map_err(|e| {
-        input(format!(
-            "scene {}: not an orca_ref_v1 scene: {e}",
-            scene.display()
-        ))
-    })?;
+    let reference: empowernav::orca::replay::Scene = serde_json::from_str(&text)
+        .map_err(|e| input(format!("scene {}: not an orca_ref_v1 scene: {e}", scene.display())))?;
     let steps = reference.replay().map_err(input)?;
     let ours = reference.with_steps(steps);
     let json = serde_json::to_string_pretty(&ours).expect("the scene should serialize");
     empowernav::experiment::output::write_atomic(out, json.as_bytes())
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
-    eprintln!(
-        "wrote {} ({} steps, {} agents)",
-        out.display(),
-        ours.num_steps,
-        ours.num_agents
-    );
+    eprintln!("wrote {} ({} steps, {} agents)", out.display(), ours.num_steps, ours.num_agents);
     Ok(())
+}
+
+fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .expect("the progress template should parse")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
+    let estimator_config = |path: &Option<PathBuf>| match path {
+        Some(p) => EstimatorConfig::load(p).map_err(input),
+        None => Ok(EstimatorConfig::default()),
+    };
+    match command {
+        EmpowermentCommand::Collect { config, env, out, threads } => {
+            let est = estimator_config(config)?;
+            let env = match env {
+                Some(p) => Config::load(p).map_err(input)?,
+                None => Config::default(),
+            };
+            let threads = threads_of(*threads)?;
+            let plan = empowernav::empowerment::collect::collect_plan(&env, &est);
+            let bar = progress_bar(
+                plan.len() as u64,
+                "collect [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})",
+            );
+            let start = std::time::Instant::now();
+            let triples = empowernav::empowerment::collect::collect(&env, &est, threads, &|| bar.inc(1));
+            bar.finish_and_clear();
+            let write = |e: String| CliError::Run(anyhow::anyhow!(e));
+            triples.save(&out.join("triples.bin")).map_err(|e| write(e.to_string()))?;
+            for (name, text) in [
+                ("estimator.toml", toml::to_string(&est).expect("config serializes")),
+                ("env.toml", toml::to_string(&env).expect("config serializes")),
+            ] {
+                empowernav::empowerment::data::write_text(&out.join(name), &text)
+                    .map_err(|e| write(format!("{}: {e}", out.display())))?;
+            }
+            eprintln!(
+                "{} episodes, {} triples in {:.1} s -> {}",
+                plan.len(),
+                triples.len(),
+                start.elapsed().as_secs_f64(),
+                out.join("triples.bin").display()
+            );
+            Ok(())
+        }
+        EmpowermentCommand::Train { config, data, out } => {
+            let est = estimator_config(config)?;
+            let triples =
+                empowernav::empowerment::data::Triples::load(&data.join("triples.bin")).map_err(input)?;
+            if triples.z_dim != est.map.len() {
+                return Err(input(format!(
+                    "--data {}: maps of {} numbers, but the config's map has {}; collect with the same map",
+                    data.display(),
+                    triples.z_dim,
+                    est.map.len()
+                )));
+            }
+            let bar = progress_bar(
+                est.training.steps as u64,
+                "train [{bar:30}] {pos}/{len} steps ({per_sec}, eta {eta}) {msg}",
+            );
+            let record = empowernav::empowerment::training::train(&est, &triples, out, &mut |step, l| {
+                bar.set_position(step as u64);
+                bar.set_message(format!(
+                    "L_source {:.3} L_transition {:.4} L_planning {:.3} bound {:.3} nats",
+                    l.source, l.transition, l.planning, l.bound
+                ));
+            })
+            .map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
+            bar.finish_and_clear();
+            let last = record.history.last().map(|h| h.1).unwrap_or_default();
+            eprintln!(
+                "trained {} steps on {} triples in {:.1} s{}: L_source {:.3} L_transition {:.4} L_planning {:.3} bound {:.3} nats -> {}",
+                record.steps,
+                record.triples,
+                record.seconds,
+                record.resumed_from.map(|s| format!(" (resumed at step {s})")).unwrap_or_default(),
+                last.source,
+                last.transition,
+                last.planning,
+                last.bound,
+                out.display()
+            );
+            Ok(())
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -212,6 +341,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Eval(args) => eval(args),
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),
+        Command::Empowerment(command) => empowerment(command),
         Command::Bench { seconds } => {
             empowernav::experiment::bench::run(*seconds);
             Ok(())

@@ -6,10 +6,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn empowernav(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_empowernav"))
-        .args(args)
-        .output()
-        .expect("the binary should run")
+    Command::new(env!("CARGO_BIN_EXE_empowernav")).args(args).output().expect("the binary should run")
 }
 
 fn stderr(o: &Output) -> String {
@@ -20,18 +17,9 @@ fn stderr(o: &Output) -> String {
 fn bad_configs_exit_2_naming_the_field_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let cases = [
-        (
-            "[scenario]\nhumans = -1\n",
-            "scenario.humans = -1 is out of range: allowed an integer in 0..=50",
-        ),
-        (
-            "[env]\ntime_step = 0\n",
-            "env.time_step = 0 is out of range: allowed a number in (0, 1]",
-        ),
-        (
-            "[humans]\nradius = nan\n",
-            "humans.radius = NaN is out of range: allowed a number in (0, 2]",
-        ),
+        ("[scenario]\nhumans = -1\n", "scenario.humans = -1 is out of range: allowed an integer in 0..=50"),
+        ("[env]\ntime_step = 0\n", "env.time_step = 0 is out of range: allowed a number in (0, 1]"),
+        ("[humans]\nradius = nan\n", "humans.radius = NaN is out of range: allowed a number in (0, 2]"),
         ("[robot]\nvisibel = true\n", "unknown field `visibel`"),
     ];
     for (i, (text, message)) in cases.iter().enumerate() {
@@ -56,31 +44,13 @@ fn bad_configs_exit_2_naming_the_field_and_write_nothing() {
 #[test]
 fn bad_flags_exit_2() {
     for (args, message) in [
-        (
-            &["eval", "--humans", "-1"][..],
-            "--humans -1 is out of range: allowed 0..=50",
-        ),
-        (
-            &["eval", "--humans", "51"][..],
-            "--humans 51 is out of range",
-        ),
-        (
-            &["eval", "--episodes", "0"][..],
-            "--episodes 0 is out of range",
-        ),
-        (
-            &["eval", "--episodes", "1001"][..],
-            "does not fit --seeds crowdnav-test",
-        ),
+        (&["eval", "--humans", "-1"][..], "--humans -1 is out of range: allowed 0..=50"),
+        (&["eval", "--humans", "51"][..], "--humans 51 is out of range"),
+        (&["eval", "--episodes", "0"][..], "--episodes 0 is out of range"),
+        (&["eval", "--episodes", "1001"][..], "does not fit --seeds crowdnav-test"),
         (&["eval", "--seeds", "banana"][..], "--seeds banana"),
-        (
-            &["eval", "--policy", "teleport"][..],
-            "invalid value 'teleport'",
-        ),
-        (
-            &["orca-replay", "/nonexistent.json", "--out", "/tmp/x.json"][..],
-            "cannot read scene",
-        ),
+        (&["eval", "--policy", "teleport"][..], "invalid value 'teleport'"),
+        (&["orca-replay", "/nonexistent.json", "--out", "/tmp/x.json"][..], "cannot read scene"),
     ] {
         let o = empowernav(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -92,21 +62,9 @@ fn bad_flags_exit_2() {
 fn a_crowd_that_cannot_be_placed_is_an_error_not_a_hang() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let o = empowernav(&[
-        "eval",
-        "--humans",
-        "50",
-        "--episodes",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = empowernav(&["eval", "--humans", "50", "--episodes", "2", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("could not be placed in circle_crossing"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("could not be placed in circle_crossing"), "{}", stderr(&o));
     assert!(stderr(&o).contains("seed 1000, case 0"), "{}", stderr(&o));
     assert!(!out.exists());
 }
@@ -145,42 +103,27 @@ fn eval_writes_identical_files_for_1_and_2_threads() {
     assert_eq!(&header[..3], ["case", "seed", "outcome"]);
     assert_eq!(episodes.lines().count(), 31);
     let summary: serde_json::Value = serde_json::from_slice(&one[2]).unwrap();
-    for key in [
-        "success_rate",
-        "collision_rate",
-        "timeout_rate",
-        "nav_time",
-        "total_reward",
-        "danger_frequency",
-    ] {
+    for key in
+        ["success_rate", "collision_rate", "timeout_rate", "nav_time", "total_reward", "danger_frequency"]
+    {
         assert!(summary[key].is_number(), "summary.json lacks {key}");
     }
-    let rates =
-        ["success_rate", "collision_rate", "timeout_rate"].map(|k| summary[k].as_f64().unwrap());
+    let rates = ["success_rate", "collision_rate", "timeout_rate"].map(|k| summary[k].as_f64().unwrap());
     assert!((rates.iter().sum::<f64>() - 1.0).abs() < 1e-12);
 }
 
 #[test]
 fn eval_prints_crowdnavs_summary_lines() {
-    let o = empowernav(&[
-        "eval",
-        "--policy",
-        "linear",
-        "--visible",
-        "true",
-        "--episodes",
-        "500",
-    ]);
+    let o = empowernav(&["eval", "--policy", "linear", "--visible", "true", "--episodes", "500"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
-        stdout.contains("TEST  has success rate: 0.98, collision rate: 0.02, nav time: 7.75, total reward: 0.3630"),
+        stdout.contains(
+            "TEST  has success rate: 0.98, collision rate: 0.02, nav time: 7.75, total reward: 0.3630"
+        ),
         "{stdout}"
     );
-    assert!(
-        stdout.contains("Frequency of being in danger: 0.26"),
-        "{stdout}"
-    );
+    assert!(stdout.contains("Frequency of being in danger: 0.26"), "{stdout}");
 }
 
 #[test]
@@ -188,26 +131,15 @@ fn orca_replay_writes_our_trajectory_in_the_reference_schema() {
     let dir = tempfile::tempdir().unwrap();
     let scene = common::reference_dir().join("orca/08_obstacle_square.json");
     let out = dir.path().join("replay.json");
-    let o = empowernav(&[
-        "orca-replay",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = empowernav(&["orca-replay", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let ours: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
-    let reference: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&scene).unwrap()).unwrap();
+    let reference: serde_json::Value = serde_json::from_slice(&std::fs::read(&scene).unwrap()).unwrap();
     assert_eq!(ours["format"], "orca_ref_v1");
     assert_eq!(ours["num_steps"], reference["num_steps"]);
     let steps = ours["steps"].as_array().unwrap();
     for (o, r) in steps.iter().zip(reference["steps"].as_array().unwrap()) {
-        for (p, q) in o["positions"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .zip(r["positions"].as_array().unwrap())
-        {
+        for (p, q) in o["positions"].as_array().unwrap().iter().zip(r["positions"].as_array().unwrap()) {
             for k in 0..2 {
                 assert!((p[k].as_f64().unwrap() - q[k].as_f64().unwrap()).abs() < 1e-4);
             }

@@ -16,16 +16,9 @@ fn xy(state: &Value) -> [f64; 2] {
 
 fn positions(runner: &mut EpisodeRunner) -> ([f64; 2], Vec<[f64; 2]>) {
     let world = runner.world();
-    let robot = world
-        .query_filtered::<&Position, bevy::prelude::With<Robot>>()
-        .single(world)
-        .unwrap()
-        .0;
-    let mut humans: Vec<(usize, [f64; 2])> = world
-        .query::<(&Human, &Position)>()
-        .iter(world)
-        .map(|(h, p)| (h.index, p.0.to_array()))
-        .collect();
+    let robot = world.query_filtered::<&Position, bevy::prelude::With<Robot>>().single(world).unwrap().0;
+    let mut humans: Vec<(usize, [f64; 2])> =
+        world.query::<(&Human, &Position)>().iter(world).map(|(h, p)| (h.index, p.0.to_array())).collect();
     humans.sort_by_key(|h| h.0);
     (robot.to_array(), humans.into_iter().map(|h| h.1).collect())
 }
@@ -35,8 +28,7 @@ fn recorded_episodes_are_reproduced_step_by_step() {
     let files = common::reference_files("crowdnav");
     assert!(files.len() >= 4, "expected CrowdNav episodes");
     for path in files {
-        let episode: Value =
-            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let episode: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let mut config = Config::default();
         config.robot.policy = match episode["robot_policy"].as_str().unwrap() {
@@ -51,11 +43,7 @@ fn recorded_episodes_are_reproduced_step_by_step() {
 
         let scene = generate(&config.scenario_spec(), seed).unwrap();
         // The generated scene is CrowdNav's to the last bit.
-        for (h, r) in scene
-            .humans
-            .iter()
-            .zip(steps[0]["humans"].as_array().unwrap())
-        {
+        for (h, r) in scene.humans.iter().zip(steps[0]["humans"].as_array().unwrap()) {
             assert_eq!(h.position, xy(r), "{name}: initial position");
         }
 
@@ -64,19 +52,14 @@ fn recorded_episodes_are_reproduced_step_by_step() {
         spawn_scene(runner.world(), &scene, policy, config.robot.visible);
         let mut worst: f64 = 0.0;
         for (k, reference) in steps.iter().enumerate().skip(1) {
-            assert!(
-                !runner.world().resource::<Episode>().is_done(),
-                "{name}: ended early at {k}"
-            );
+            assert!(!runner.world().resource::<Episode>().is_done(), "{name}: ended early at {k}");
             runner.step();
             let (robot, humans) = positions(&mut runner);
             let mut err = (robot[0] - xy(&reference["robot"])[0])
                 .abs()
                 .max((robot[1] - xy(&reference["robot"])[1]).abs());
             for (h, r) in humans.iter().zip(reference["humans"].as_array().unwrap()) {
-                err = err
-                    .max((h[0] - xy(r)[0]).abs())
-                    .max((h[1] - xy(r)[1]).abs());
+                err = err.max((h[0] - xy(r)[0]).abs()).max((h[1] - xy(r)[1]).abs());
             }
             if k <= 20 {
                 assert!(err < 1e-3, "{name}: step {k}: error {err:e}");
@@ -88,26 +71,16 @@ fn recorded_episodes_are_reproduced_step_by_step() {
                 StepEvent::Nothing => "Nothing",
                 StepEvent::Danger(dmin) => {
                     let expected = reference["dmin"].as_f64().unwrap();
-                    assert!(
-                        (dmin - expected).abs() < 1e-9,
-                        "{name}: step {k}: dmin {dmin} vs {expected}"
-                    );
+                    assert!((dmin - expected).abs() < 1e-9, "{name}: step {k}: dmin {dmin} vs {expected}");
                     "Too close"
                 }
                 StepEvent::Done(Outcome::Collision) => "Collision",
                 StepEvent::Done(Outcome::Timeout) => "Timeout",
                 StepEvent::Done(Outcome::Success) => "Reaching goal",
             };
-            assert_eq!(
-                info,
-                reference["info"].as_str().unwrap(),
-                "{name}: step {k}: info"
-            );
+            assert_eq!(info, reference["info"].as_str().unwrap(), "{name}: step {k}: info");
             let reward = reference["reward"].as_f64().unwrap();
-            assert!(
-                (judgement.reward - reward).abs() < 1e-12,
-                "{name}: step {k}: reward"
-            );
+            assert!((judgement.reward - reward).abs() < 1e-12, "{name}: step {k}: reward");
         }
         let outcome = runner.world().resource::<Episode>().outcome;
         let expected = match episode["result"].as_str().unwrap() {
@@ -116,9 +89,6 @@ fn recorded_episodes_are_reproduced_step_by_step() {
             _ => Outcome::Success,
         };
         assert_eq!(outcome, Some(expected), "{name}: outcome");
-        eprintln!(
-            "{name:<28} {} steps, worst position error {worst:e}",
-            steps.len() - 1
-        );
+        eprintln!("{name:<28} {} steps, worst position error {worst:e}", steps.len() - 1);
     }
 }

@@ -22,24 +22,16 @@ struct Row {
 }
 
 fn rows() -> Vec<Row> {
-    let readme =
-        std::fs::read_to_string(common::reference_dir().join("crowdnav/README.md")).unwrap();
+    let readme = std::fs::read_to_string(common::reference_dir().join("crowdnav/README.md")).unwrap();
     readme
         .lines()
         .filter_map(|line| {
-            let cells: Vec<&str> = line
-                .trim()
-                .trim_matches('|')
-                .split('|')
-                .map(str::trim)
-                .collect();
+            let cells: Vec<&str> = line.trim().trim_matches('|').split('|').map(str::trim).collect();
             if cells.len() < 9 {
                 return None;
             }
             let (name, kind) = match cells[0].split_once(',') {
-                Some((name, rest)) if rest.contains("square") => {
-                    (name.trim(), ScenarioKind::SquareCrossing)
-                }
+                Some((name, rest)) if rest.contains("square") => (name.trim(), ScenarioKind::SquareCrossing),
                 Some(_) => return None,
                 None => (cells[0], ScenarioKind::CircleCrossing),
             };
@@ -67,35 +59,18 @@ fn rows() -> Vec<Row> {
 #[test]
 fn crowdnav_results_on_500_test_cases_are_reproduced() {
     let rows = rows();
-    assert!(
-        rows.len() >= 6,
-        "expected the ORCA and Linear rows of the table"
-    );
+    assert!(rows.len() >= 6, "expected the ORCA and Linear rows of the table");
     for row in rows {
         let mut config = Config::default();
         config.robot.policy = row.policy;
         config.robot.visible = row.visible;
         config.scenario.kind = row.kind;
-        let options = EvalOptions {
-            config,
-            episodes: 500,
-            seeds: SeedSpec::CrowdNavTest,
-            threads: 2,
-        };
+        let options =
+            EvalOptions { estimator: None, config, episodes: 500, seeds: SeedSpec::CrowdNavTest, threads: 2 };
         let out = run_eval(&options, &|| {}).unwrap();
         let s = &out.summary;
-        let label = format!(
-            "{} visible={} {}",
-            row.policy.name(),
-            row.visible,
-            row.kind.name()
-        );
-        let count = |o: Outcome| {
-            out.episodes
-                .iter()
-                .filter(|e| e.summary.outcome == o)
-                .count()
-        };
+        let label = format!("{} visible={} {}", row.policy.name(), row.visible, row.kind.name());
+        let count = |o: Outcome| out.episodes.iter().filter(|e| e.summary.outcome == o).count();
         // CrowdNav's per-outcome counts follow from its rates (500 episodes).
         let theirs = |rate: f64| (rate * 500.0).round() as usize;
         let same = count(Outcome::Success).min(theirs(row.success))
@@ -114,29 +89,11 @@ fn crowdnav_results_on_500_test_cases_are_reproduced() {
             s.danger_frequency,
             row.danger
         );
-        assert!(
-            (s.success_rate - row.success).abs() <= 0.01,
-            "{label}: success"
-        );
-        assert!(
-            (s.collision_rate - row.collision).abs() <= 0.01,
-            "{label}: collision"
-        );
-        assert!(
-            (s.timeout_rate - row.timeout).abs() <= 0.01,
-            "{label}: timeout"
-        );
-        assert!(
-            (s.nav_time - row.nav_time).abs() <= 0.1,
-            "{label}: nav time"
-        );
-        assert!(
-            (s.total_reward - row.total_reward).abs() <= 0.01,
-            "{label}: total reward"
-        );
-        assert!(
-            (s.danger_frequency - row.danger).abs() <= 0.01,
-            "{label}: danger frequency"
-        );
+        assert!((s.success_rate - row.success).abs() <= 0.01, "{label}: success");
+        assert!((s.collision_rate - row.collision).abs() <= 0.01, "{label}: collision");
+        assert!((s.timeout_rate - row.timeout).abs() <= 0.01, "{label}: timeout");
+        assert!((s.nav_time - row.nav_time).abs() <= 0.1, "{label}: nav time");
+        assert!((s.total_reward - row.total_reward).abs() <= 0.01, "{label}: total reward");
+        assert!((s.danger_frequency - row.danger).abs() <= 0.01, "{label}: danger frequency");
     }
 }

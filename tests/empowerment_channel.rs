@@ -22,12 +22,7 @@ impl Channel {
     }
 
     /// n samples (z, z', a) as tensors.
-    fn sample(
-        &self,
-        n: usize,
-        rng: &mut NoiseRng,
-        device: &Device,
-    ) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
+    fn sample(&self, n: usize, rng: &mut NoiseRng, device: &Device) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
         let (mut z, mut z_next, mut a) = (vec![], vec![], vec![]);
         for _ in 0..n * 2 {
             let zi = rng.normal();
@@ -51,11 +46,7 @@ fn estimate(channel: &Channel, widths: &NetworkWidths, steps: usize) -> f64 {
     let mut rng = NoiseRng::new(42);
     for step in 0..steps {
         let (z, z_next, a) = channel.sample(256, &mut rng, &device);
-        let loss = planning
-            .forward(z, z_next, sigma_min)
-            .log_prob(a)
-            .mean()
-            .neg();
+        let loss = planning.forward(z, z_next, sigma_min).log_prob(a).mean().neg();
         let grads = GradientsParams::from_grads(loss.backward(), &planning);
         let lr = if step < steps * 3 / 4 { 1e-3 } else { 2e-4 };
         planning = optimizer.step(lr, planning, grads);
@@ -74,34 +65,10 @@ fn estimate(channel: &Channel, widths: &NetworkWidths, steps: usize) -> f64 {
 #[test]
 fn e_hat_matches_the_closed_form_within_5_percent() {
     let cases = [
-        (
-            Channel {
-                p: 1.0,
-                dt: 0.25,
-                s: 0.25,
-            },
-            "default",
-            NetworkWidths::default(),
-        ),
-        (
-            Channel {
-                p: 1.0,
-                dt: 0.25,
-                s: 0.05,
-            },
-            "default",
-            NetworkWidths::default(),
-        ),
+        (Channel { p: 1.0, dt: 0.25, s: 0.25 }, "default", NetworkWidths::default()),
+        (Channel { p: 1.0, dt: 0.25, s: 0.05 }, "default", NetworkWidths::default()),
         // The wider nets cost 4x the arithmetic: one setting is enough to show they agree.
-        (
-            Channel {
-                p: 1.0,
-                dt: 0.25,
-                s: 0.25,
-            },
-            "van der Heiden",
-            NetworkWidths::van_der_heiden(),
-        ),
+        (Channel { p: 1.0, dt: 0.25, s: 0.25 }, "van der Heiden", NetworkWidths::van_der_heiden()),
     ];
     for (channel, name, widths) in cases {
         {

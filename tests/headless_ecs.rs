@@ -11,32 +11,18 @@ use empowernav::sim::{
 };
 
 fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
-    AgentInit {
-        position,
-        goal,
-        velocity: [0.0, 0.0],
-        radius: 0.3,
-        v_pref: 1.0,
-        theta: 0.0,
-    }
+    AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0 }
 }
 
 fn human_positions(world: &mut World) -> Vec<DVec2> {
-    let mut humans: Vec<(usize, DVec2)> = world
-        .query::<(&Human, &Position)>()
-        .iter(world)
-        .map(|(h, p)| (h.index, p.0))
-        .collect();
+    let mut humans: Vec<(usize, DVec2)> =
+        world.query::<(&Human, &Position)>().iter(world).map(|(h, p)| (h.index, p.0)).collect();
     humans.sort_by_key(|h| h.0);
     humans.into_iter().map(|h| h.1).collect()
 }
 
 fn robot_position(world: &mut World) -> DVec2 {
-    world
-        .query_filtered::<&Position, With<Robot>>()
-        .single(world)
-        .unwrap()
-        .0
+    world.query_filtered::<&Position, With<Robot>>().single(world).unwrap().0
 }
 
 #[test]
@@ -44,31 +30,18 @@ fn an_app_steps_a_scene_and_entities_move() {
     let config = Config::default();
     let mut app = headless_app(config.clone());
     let scene = Scene {
+        seed: 0,
         robot: agent([0.0, -4.0], [0.0, 4.0]),
-        humans: vec![
-            agent([-3.0, 0.0], [3.0, 0.0]),
-            agent([3.0, 1.0], [-3.0, 1.0]),
-        ],
+        humans: vec![agent([-3.0, 0.0], [3.0, 0.0]), agent([3.0, 1.0], [-3.0, 1.0])],
     };
-    spawn_scene(
-        app.world_mut(),
-        &scene,
-        make_robot_policy(RobotPolicyKind::Linear, &config),
-        false,
-    );
+    spawn_scene(app.world_mut(), &scene, make_robot_policy(RobotPolicyKind::Linear, &config), false);
 
     // Step 1: every agent moves 0.25 s at (at most) v_pref.
     app.world_mut().run_schedule(empowernav::SimStep);
     let humans = human_positions(app.world_mut());
-    assert!(
-        humans[0].x > -3.0 && humans[1].x < 3.0,
-        "humans walk toward their goals: {humans:?}"
-    );
+    assert!(humans[0].x > -3.0 && humans[1].x < 3.0, "humans walk toward their goals: {humans:?}");
     let robot = robot_position(app.world_mut());
-    assert!(
-        robot.distance(DVec2::new(0.0, -3.75)) < 1e-12,
-        "linear robot: 1 m/s north, {robot:?}"
-    );
+    assert!(robot.distance(DVec2::new(0.0, -3.75)) < 1e-12, "linear robot: 1 m/s north, {robot:?}");
     assert_eq!(app.world().resource::<SimClock>().step, 1);
 
     // Steps 2 and 3: the clock follows the steps.
@@ -85,6 +58,7 @@ fn an_overlap_ends_the_episode_in_a_collision() {
     let mut runner = EpisodeRunner::new(config);
     // A human 0.5 m ahead of the robot: the bodies (0.3 + 0.3) already overlap.
     let scene = Scene {
+        seed: 0,
         robot: agent([0.0, -4.0], [0.0, 4.0]),
         humans: vec![agent([0.0, -3.5], [0.0, -3.5])],
     };
@@ -101,18 +75,13 @@ fn an_empty_scene_ends_in_success_and_a_far_goal_in_a_timeout() {
     let mut config = Config::default();
     config.env.time_limit = 5.0;
     let mut runner = EpisodeRunner::new(config);
-    let empty = Scene {
-        robot: agent([0.0, -4.0], [0.0, -3.0]),
-        humans: vec![],
-    };
+    let empty = Scene { seed: 0, robot: agent([0.0, -4.0], [0.0, -3.0]), humans: vec![] };
     let result = runner.run(&empty, Box::new(Linear), false);
     assert_eq!(result.summary.outcome, Outcome::Success);
-    assert_eq!(
-        result.summary.time, 0.75,
-        "1 m to go, within 0.3 m, at 1 m/s: 3 steps"
-    );
+    assert_eq!(result.summary.time, 0.75, "1 m to go, within 0.3 m, at 1 m/s: 3 steps");
 
     let far = Scene {
+        seed: 0,
         robot: agent([0.0, -40.0], [0.0, 40.0]),
         humans: vec![agent([5.0, 5.0], [6.0, 5.0])],
     };
@@ -130,18 +99,10 @@ fn the_robot_policy_can_be_switched_mid_episode() {
     let config = Config::default();
     let mut runner = EpisodeRunner::new(config.clone());
     let scene = empowernav::scenario::generate(&config.scenario_spec(), 1000).unwrap();
-    spawn_scene(
-        runner.world(),
-        &scene,
-        make_robot_policy(RobotPolicyKind::Orca, &config),
-        false,
-    );
+    spawn_scene(runner.world(), &scene, make_robot_policy(RobotPolicyKind::Orca, &config), false);
     runner.step();
     let world = runner.world();
-    let robot = world
-        .query_filtered::<Entity, With<Robot>>()
-        .single(world)
-        .unwrap();
+    let robot = world.query_filtered::<Entity, With<Robot>>().single(world).unwrap();
     world.entity_mut(robot).insert(RobotBrain(Box::new(Linear)));
     let before = robot_position(runner.world());
     runner.step();
@@ -157,6 +118,7 @@ fn the_same_seed_gives_identical_results() {
     config.scenario.humans = 10;
     let run = |threads| {
         let options = EvalOptions {
+            estimator: None,
             config: config.clone(),
             episodes: 40,
             seeds: SeedSpec::Base(7),

@@ -22,11 +22,7 @@ fn simulator(agents: &[(f32, f32, f32, f32, f32, f32, bool)], duplicate_first: b
         .iter()
         .map(|&(x, y, gx, gy, radius, max_speed, at_goal)| {
             let position = Vector2::new(x, y);
-            let goal = if at_goal {
-                position
-            } else {
-                Vector2::new(gx, gy)
-            };
+            let goal = if at_goal { position } else { Vector2::new(gx, gy) };
             OrcaAgent {
                 position,
                 pref_velocity: goal - position,
@@ -58,18 +54,9 @@ fn check(mut sim: Simulator, slack: f32) -> Result<(), TestCaseError> {
     for _ in 0..10 {
         sim.do_step();
         for a in &sim.agents {
-            prop_assert!(
-                a.position.is_finite() && a.velocity.is_finite(),
-                "NaN in {:?}",
-                a
-            );
+            prop_assert!(a.position.is_finite() && a.velocity.is_finite(), "NaN in {:?}", a);
             let speed = (a.velocity.x * a.velocity.x + a.velocity.y * a.velocity.y).sqrt();
-            prop_assert!(
-                speed <= a.max_speed * slack + 1e-5,
-                "speed {} > max {}",
-                speed,
-                a.max_speed
-            );
+            prop_assert!(speed <= a.max_speed * slack + 1e-5, "speed {} > max {}", speed, a.max_speed);
         }
     }
     Ok(())

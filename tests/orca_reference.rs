@@ -11,19 +11,12 @@ fn load(path: &std::path::Path) -> Scene {
 }
 
 fn max_err(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
-    a.iter()
-        .zip(b)
-        .flat_map(|(p, q)| [(p[0] - q[0]).abs(), (p[1] - q[1]).abs()])
-        .fold(0.0, f64::max)
+    a.iter().zip(b).flat_map(|(p, q)| [(p[0] - q[0]).abs(), (p[1] - q[1]).abs()]).fold(0.0, f64::max)
 }
 
 /// The README flags chaotic scenes as degenerate in their description.
 fn is_degenerate(scene: &Scene) -> bool {
-    scene
-        .extra
-        .get("description")
-        .and_then(|d| d.as_str())
-        .is_some_and(|d| d.contains("degenerate"))
+    scene.extra.get("description").and_then(|d| d.as_str()).is_some_and(|d| d.contains("degenerate"))
 }
 
 #[test]
@@ -39,10 +32,7 @@ fn reseeded_every_step_matches_rvo2_to_1e4() {
             let (positions, velocities) = if k == 0 {
                 (&scene.state0.positions, &scene.state0.velocities)
             } else {
-                (
-                    &scene.steps[k - 1].positions,
-                    &scene.steps[k - 1].velocities,
-                )
+                (&scene.steps[k - 1].positions, &scene.steps[k - 1].velocities)
             };
             for (i, agent) in sim.agents.iter_mut().enumerate() {
                 agent.position = Vector2::from_f64(positions[i][0], positions[i][1]);
@@ -51,22 +41,12 @@ fn reseeded_every_step_matches_rvo2_to_1e4() {
                     Vector2::from_f64(step.pref_velocities[i][0], step.pref_velocities[i][1]);
             }
             sim.do_step();
-            let ours_p: Vec<[f64; 2]> = sim
-                .agents
-                .iter()
-                .map(|a| [a.position.x.into(), a.position.y.into()])
-                .collect();
-            let ours_v: Vec<[f64; 2]> = sim
-                .agents
-                .iter()
-                .map(|a| [a.velocity.x.into(), a.velocity.y.into()])
-                .collect();
+            let ours_p: Vec<[f64; 2]> =
+                sim.agents.iter().map(|a| [a.position.x.into(), a.position.y.into()]).collect();
+            let ours_v: Vec<[f64; 2]> =
+                sim.agents.iter().map(|a| [a.velocity.x.into(), a.velocity.y.into()]).collect();
             let err = max_err(&ours_p, &step.positions).max(max_err(&ours_v, &step.velocities));
-            assert!(
-                err <= 1e-4,
-                "{}: step {k}: error {err:e} > 1e-4",
-                scene.name
-            );
+            assert!(err <= 1e-4, "{}: step {k}: error {err:e} > 1e-4", scene.name);
             worst = worst.max(err);
         }
         eprintln!("{:<32} re-seeded: worst error {worst:e}", scene.name);
@@ -81,8 +61,7 @@ fn free_running_matches_rvo2_to_1e3_for_40_steps() {
         let mut worst = 0.0f64;
         let mut first_diverged = None;
         for (k, (o, r)) in ours.iter().zip(&scene.steps).enumerate() {
-            let err =
-                max_err(&o.positions, &r.positions).max(max_err(&o.velocities, &r.velocities));
+            let err = max_err(&o.positions, &r.positions).max(max_err(&o.velocities, &r.velocities));
             if k < 40 {
                 worst = worst.max(err);
             }
@@ -93,18 +72,10 @@ fn free_running_matches_rvo2_to_1e3_for_40_steps() {
         eprintln!(
             "{:<32} free: worst error over 40 steps {worst:e}; first step over 1e-3: {first_diverged:?}{}",
             scene.name,
-            if is_degenerate(&scene) {
-                " (degenerate)"
-            } else {
-                ""
-            }
+            if is_degenerate(&scene) { " (degenerate)" } else { "" }
         );
         if !is_degenerate(&scene) {
-            assert!(
-                worst <= 1e-3,
-                "{}: free-running error {worst:e} > 1e-3",
-                scene.name
-            );
+            assert!(worst <= 1e-3, "{}: free-running error {worst:e} > 1e-3", scene.name);
         }
     }
 }
@@ -119,15 +90,7 @@ fn summary_of_our_replay_matches_the_generators() {
         let ours = scene.with_steps(scene.replay().unwrap());
         let (a, b) = (ours.summary.unwrap(), scene.summary.clone().unwrap());
         assert_eq!(a.reached_goal, b.reached_goal, "{}", scene.name);
-        assert_eq!(
-            a.first_step_all_within_radius, b.first_step_all_within_radius,
-            "{}",
-            scene.name
-        );
-        assert!(
-            (a.min_pairwise_gap - b.min_pairwise_gap).abs() < 1e-3,
-            "{}",
-            scene.name
-        );
+        assert_eq!(a.first_step_all_within_radius, b.first_step_all_within_radius, "{}", scene.name);
+        assert!((a.min_pairwise_gap - b.min_pairwise_gap).abs() < 1e-3, "{}", scene.name);
     }
 }

@@ -14,11 +14,7 @@ pub const MAX_HUMANS: i64 = 50;
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ConfigError {
     #[error("{field} = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        field: String,
-        value: String,
-        allowed: String,
-    },
+    OutOfRange { field: String, value: String, allowed: String },
     #[error("cannot read config {path}: {message}")]
     Read { path: String, message: String },
     #[error("config {path}: {message}")]
@@ -27,11 +23,7 @@ pub enum ConfigError {
 
 impl ConfigError {
     pub fn out_of_range(field: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
-        Self::OutOfRange {
-            field: field.into(),
-            value: value.to_string(),
-            allowed: allowed.into(),
-        }
+        Self::OutOfRange { field: field.into(), value: value.to_string(), allowed: allowed.into() }
     }
 }
 
@@ -100,12 +92,7 @@ pub struct ScenarioConfig {
 
 impl Default for ScenarioConfig {
     fn default() -> Self {
-        Self {
-            kind: ScenarioKind::CircleCrossing,
-            humans: 5,
-            circle_radius: 4.0,
-            square_width: 10.0,
-        }
+        Self { kind: ScenarioKind::CircleCrossing, humans: 5, circle_radius: 4.0, square_width: 10.0 }
     }
 }
 
@@ -130,11 +117,7 @@ pub struct HumanConfig {
 
 impl Default for HumanConfig {
     fn default() -> Self {
-        Self {
-            policy: HumanPolicyKind::Orca,
-            radius: 0.3,
-            v_pref: 1.0,
-        }
+        Self { policy: HumanPolicyKind::Orca, radius: 0.3, v_pref: 1.0 }
     }
 }
 
@@ -172,13 +155,7 @@ pub struct RobotConfig {
 
 impl Default for RobotConfig {
     fn default() -> Self {
-        Self {
-            policy: RobotPolicyKind::Orca,
-            visible: false,
-            radius: 0.3,
-            v_pref: 1.0,
-            safety_space: 0.0,
-        }
+        Self { policy: RobotPolicyKind::Orca, visible: false, radius: 0.3, v_pref: 1.0, safety_space: 0.0 }
     }
 }
 
@@ -226,10 +203,7 @@ pub struct MetricsConfig {
 
 impl Default for MetricsConfig {
     fn default() -> Self {
-        Self {
-            intimate_dist: 0.45,
-            personal_dist: 1.2,
-        }
+        Self { intimate_dist: 0.45, personal_dist: 1.2 }
     }
 }
 
@@ -238,11 +212,7 @@ fn check_open_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Config
     if x.is_finite() && x > lo && x <= hi {
         Ok(())
     } else {
-        Err(ConfigError::out_of_range(
-            field,
-            x,
-            &format!("a number in ({lo}, {hi}]"),
-        ))
+        Err(ConfigError::out_of_range(field, x, &format!("a number in ({lo}, {hi}]")))
     }
 }
 
@@ -251,11 +221,7 @@ fn check_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError
     if x.is_finite() && x >= lo && x <= hi {
         Ok(())
     } else {
-        Err(ConfigError::out_of_range(
-            field,
-            x,
-            &format!("a number in [{lo}, {hi}]"),
-        ))
+        Err(ConfigError::out_of_range(field, x, &format!("a number in [{lo}, {hi}]")))
     }
 }
 
@@ -263,26 +229,19 @@ fn check_int(field: &str, x: i64, lo: i64, hi: i64) -> Result<(), ConfigError> {
     if (lo..=hi).contains(&x) {
         Ok(())
     } else {
-        Err(ConfigError::out_of_range(
-            field,
-            x,
-            &format!("an integer in {lo}..={hi}"),
-        ))
+        Err(ConfigError::out_of_range(field, x, &format!("an integer in {lo}..={hi}")))
     }
 }
 
 impl Config {
     /// Reads and validates a TOML file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })?;
         Self::from_toml(&text).map_err(|e| match e {
-            ConfigError::Parse { message, .. } => ConfigError::Parse {
-                path: path.display().to_string(),
-                message,
-            },
+            ConfigError::Parse { message, .. } => {
+                ConfigError::Parse { path: path.display().to_string(), message }
+            }
             other => other,
         })
     }
@@ -299,30 +258,13 @@ impl Config {
 
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let Self {
-            env,
-            scenario,
-            humans,
-            robot,
-            orca,
-            metrics,
-        } = self;
+        let Self { env, scenario, humans, robot, orca, metrics } = self;
         check_open_closed("env.time_step", env.time_step, 0.0, 1.0)?;
         check_open_closed("env.time_limit", env.time_limit, 1.0, 1000.0)?;
         check_closed("env.success_reward", env.success_reward, -1000.0, 1000.0)?;
-        check_closed(
-            "env.collision_penalty",
-            env.collision_penalty,
-            -1000.0,
-            1000.0,
-        )?;
+        check_closed("env.collision_penalty", env.collision_penalty, -1000.0, 1000.0)?;
         check_closed("env.discomfort_dist", env.discomfort_dist, 0.0, 10.0)?;
-        check_closed(
-            "env.discomfort_penalty_factor",
-            env.discomfort_penalty_factor,
-            0.0,
-            1000.0,
-        )?;
+        check_closed("env.discomfort_penalty_factor", env.discomfort_penalty_factor, 0.0, 1000.0)?;
         check_open_closed("env.gamma", env.gamma, 0.0, 1.0)?;
 
         check_int("scenario.humans", scenario.humans, 0, MAX_HUMANS)?;
@@ -350,10 +292,7 @@ impl Config {
             return Err(ConfigError::out_of_range(
                 "metrics.personal_dist",
                 metrics.personal_dist,
-                &format!(
-                    "a number in (metrics.intimate_dist = {}, 10]",
-                    metrics.intimate_dist
-                ),
+                &format!("a number in (metrics.intimate_dist = {}, 10]", metrics.intimate_dist),
             ));
         }
         Ok(())
@@ -389,18 +328,9 @@ mod tests {
     #[test]
     fn bad_values_name_the_field_and_range() {
         let cases = [
-            (
-                "[scenario]\nhumans = -1",
-                "scenario.humans = -1 is out of range: allowed an integer in 0..=50",
-            ),
-            (
-                "[env]\ntime_step = 0",
-                "env.time_step = 0 is out of range: allowed a number in (0, 1]",
-            ),
-            (
-                "[humans]\nradius = nan",
-                "humans.radius = NaN is out of range: allowed a number in (0, 2]",
-            ),
+            ("[scenario]\nhumans = -1", "scenario.humans = -1 is out of range: allowed an integer in 0..=50"),
+            ("[env]\ntime_step = 0", "env.time_step = 0 is out of range: allowed a number in (0, 1]"),
+            ("[humans]\nradius = nan", "humans.radius = NaN is out of range: allowed a number in (0, 2]"),
         ];
         for (text, message) in cases {
             assert_eq!(Config::from_toml(text).unwrap_err().to_string(), message);
@@ -409,9 +339,7 @@ mod tests {
 
     #[test]
     fn unknown_keys_are_rejected_by_name() {
-        let err = Config::from_toml("[env]\ntime_stepp = 0.25")
-            .unwrap_err()
-            .to_string();
+        let err = Config::from_toml("[env]\ntime_stepp = 0.25").unwrap_err().to_string();
         assert!(err.contains("time_stepp"), "{err}");
     }
 }

@@ -32,7 +32,8 @@ pub struct NetworkWidths {
 }
 
 impl Default for NetworkWidths {
-    /// About a quarter of van der Heiden et al.'s arithmetic, to fit the 2 ms scoring budget.
+    /// About a fifth of van der Heiden et al.'s arithmetic, to fit the 2 ms scoring budget
+    /// (20 humans x 32 samples); EMPOWERMENT.md's example has a 256-wide planning layer (2.0-2.2 ms).
     fn default() -> Self {
         Self {
             source_hidden: vec![256],
@@ -41,7 +42,7 @@ impl Default for NetworkWidths {
             transition_hidden: vec![],
             planning_state: 128,
             planning_next: 128,
-            planning_hidden: vec![256],
+            planning_hidden: vec![192],
         }
     }
 }
@@ -80,13 +81,7 @@ pub struct TrainingConfig {
 
 impl Default for TrainingConfig {
     fn default() -> Self {
-        Self {
-            steps: 4000,
-            batch_size: 256,
-            learning_rate: 1e-3,
-            checkpoint_every: 500,
-            seed: 0,
-        }
+        Self { steps: 12000, batch_size: 256, learning_rate: 1e-3, checkpoint_every: 2000, seed: 0 }
     }
 }
 
@@ -102,10 +97,7 @@ pub struct CollectConfig {
 
 impl Default for CollectConfig {
     fn default() -> Self {
-        Self {
-            episodes_per_policy: 300,
-            humans: vec![5, 10, 15, 20],
-        }
+        Self { episodes_per_policy: 800, humans: vec![5, 10, 15, 20] }
     }
 }
 
@@ -145,11 +137,7 @@ fn range_usize(field: &str, x: usize, lo: usize, hi: usize) -> Result<(), Config
     if (lo..=hi).contains(&x) {
         Ok(())
     } else {
-        Err(ConfigError::out_of_range(
-            field,
-            x,
-            &format!("an integer in {lo}..={hi}"),
-        ))
+        Err(ConfigError::out_of_range(field, x, &format!("an integer in {lo}..={hi}")))
     }
 }
 
@@ -164,46 +152,26 @@ impl EstimatorConfig {
     }
 
     pub fn load(path: &std::path::Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })?;
         Self::from_toml(&text).map_err(|e| match e {
-            ConfigError::Parse { message, .. } => ConfigError::Parse {
-                path: path.display().to_string(),
-                message,
-            },
+            ConfigError::Parse { message, .. } => {
+                ConfigError::Parse { path: path.display().to_string(), message }
+            }
             other => other,
         })
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let Self {
-            map,
-            source: _,
-            samples,
-            sigma_min,
-            squash: _,
-            widths,
-            training,
-            collect,
-        } = self;
+        let Self { map, source: _, samples, sigma_min, squash: _, widths, training, collect } = self;
         range_usize("map.cells_x", map.cells_x, 1, 32)?;
         range_usize("map.cells_y", map.cells_y, 1, 32)?;
         if !(map.cell_size.is_finite() && map.cell_size > 0.0 && map.cell_size <= 10.0) {
-            return Err(ConfigError::out_of_range(
-                "map.cell_size",
-                map.cell_size,
-                "a number in (0, 10]",
-            ));
+            return Err(ConfigError::out_of_range("map.cell_size", map.cell_size, "a number in (0, 10]"));
         }
         range_usize("samples", *samples, 1, 4096)?;
         if !(sigma_min.is_finite() && *sigma_min > 0.0 && *sigma_min <= 10.0) {
-            return Err(ConfigError::out_of_range(
-                "sigma_min",
-                sigma_min,
-                "a number in (0, 10]",
-            ));
+            return Err(ConfigError::out_of_range("sigma_min", sigma_min, "a number in (0, 10]"));
         }
         for (field, w) in [
             ("widths.transition_action", widths.transition_action),
@@ -234,28 +202,37 @@ impl EstimatorConfig {
                 "a number in (0, 1]",
             ));
         }
-        range_usize(
-            "collect.episodes_per_policy",
-            collect.episodes_per_policy,
-            1,
-            100_000,
-        )?;
+        range_usize("collect.episodes_per_policy", collect.episodes_per_policy, 1, 100_000)?;
         if collect.humans.is_empty() {
-            return Err(ConfigError::out_of_range(
-                "collect.humans",
-                "[]",
-                "a list of crowd sizes in 0..=50",
-            ));
+            return Err(ConfigError::out_of_range("collect.humans", "[]", "a list of crowd sizes in 0..=50"));
         }
         for &h in &collect.humans {
             if !(0..=crate::config::MAX_HUMANS).contains(&h) {
-                return Err(ConfigError::out_of_range(
-                    "collect.humans",
-                    h,
-                    "crowd sizes in 0..=50",
-                ));
+                return Err(ConfigError::out_of_range("collect.humans", h, "crowd sizes in 0..=50"));
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_config_is_the_default() {
+        let text = include_str!("../../assets/configs/empowerment.toml");
+        assert_eq!(EstimatorConfig::from_toml(text).unwrap(), EstimatorConfig::default());
+    }
+
+    #[test]
+    fn bad_values_name_the_field() {
+        let err = EstimatorConfig::from_toml("samples = 0").unwrap_err().to_string();
+        assert_eq!(err, "samples = 0 is out of range: allowed an integer in 1..=4096");
+        let err = EstimatorConfig::from_toml("[map]\ncell_size = nan").unwrap_err().to_string();
+        assert!(err.starts_with("map.cell_size = NaN is out of range"), "{err}");
+        assert!(
+            EstimatorConfig::from_toml("[training]\nstepz = 3").unwrap_err().to_string().contains("stepz")
+        );
     }
 }

@@ -27,9 +27,7 @@ pub struct Triples {
 pub enum DataError {
     #[error("{path}: {message}")]
     Io { path: String, message: String },
-    #[error(
-        "{path}: not a triples file ({message}); make it with `empowernav empowerment collect`"
-    )]
+    #[error("{path}: not a triples file ({message}); make it with `empowernav empowerment collect`")]
     Format { path: String, message: String },
 }
 
@@ -37,10 +35,7 @@ const MAGIC: &[u8; 8] = b"ENTRIPv1";
 
 impl Triples {
     pub fn new(z_dim: usize) -> Self {
-        Self {
-            z_dim,
-            ..Default::default()
-        }
+        Self { z_dim, ..Default::default() }
     }
 
     pub fn len(&self) -> usize {
@@ -76,26 +71,16 @@ impl Triples {
                 bytes.extend_from_slice(&x.to_le_bytes());
             }
         }
-        crate::experiment::output::write_atomic(path, &bytes).map_err(|e| DataError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
+        crate::experiment::output::write_atomic(path, &bytes)
+            .map_err(|e| DataError::Io { path: path.display().to_string(), message: e.to_string() })
     }
 
     pub fn load(path: &Path) -> Result<Self, DataError> {
-        let io = |e: std::io::Error| DataError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        };
-        let format = |m: &str| DataError::Format {
-            path: path.display().to_string(),
-            message: m.into(),
-        };
+        let io =
+            |e: std::io::Error| DataError::Io { path: path.display().to_string(), message: e.to_string() };
+        let format = |m: &str| DataError::Format { path: path.display().to_string(), message: m.into() };
         let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .map_err(io)?
-            .read_to_end(&mut bytes)
-            .map_err(io)?;
+        std::fs::File::open(path).map_err(io)?.read_to_end(&mut bytes).map_err(io)?;
         if bytes.len() < 16 || &bytes[..8] != MAGIC {
             return Err(format("wrong header"));
         }
@@ -109,21 +94,13 @@ impl Triples {
                 16 + 4 * floats
             )));
         }
-        let mut values = bytes[16..]
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes(c.try_into().unwrap()));
+        let mut values = bytes[16..].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap()));
         let mut take = |n: usize| values.by_ref().take(n).collect::<Vec<f32>>();
         let z = take(len * z_dim);
         let a = take(len * ACTION_DIM);
         let z_next = take(len * z_dim);
         let v_max = take(len);
-        Ok(Self {
-            z_dim,
-            z,
-            a,
-            z_next,
-            v_max,
-        })
+        Ok(Self { z_dim, z, a, z_next, v_max })
     }
 
     /// A mini-batch of the given rows as tensors: (z, a, z', v_max [n, 1]).
@@ -140,15 +117,9 @@ impl Triples {
             a.extend_from_slice(&self.a[r * ACTION_DIM..(r + 1) * ACTION_DIM]);
             v.push(self.v_max[r]);
         }
-        let t = |data: Vec<f32>, cols: usize| {
-            Tensor::<2>::from_data(TensorData::new(data, [n, cols]), device)
-        };
-        Batch {
-            z: t(z, d),
-            a: t(a, ACTION_DIM),
-            z_next: t(z_next, d),
-            v_max: t(v, 1),
-        }
+        let t =
+            |data: Vec<f32>, cols: usize| Tensor::<2>::from_data(TensorData::new(data, [n, cols]), device);
+        Batch { z: t(z, d), a: t(a, ACTION_DIM), z_next: t(z_next, d), v_max: t(v, 1) }
     }
 
     /// `size` row indices drawn uniformly with replacement.

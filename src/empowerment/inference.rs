@@ -21,11 +21,7 @@ pub struct Estimator {
 impl Estimator {
     pub fn new(config: EstimatorConfig, model: EmpowermentModel) -> Self {
         let device = Device::flex();
-        Self {
-            config,
-            model: model.valid(),
-            device,
-        }
+        Self { config, model: model.valid(), device }
     }
 
     /// Loads `dir/config.toml` and `dir/model.bpk`, refusing weights that do not fit the config.
@@ -37,11 +33,7 @@ impl Estimator {
         })?;
         let device = Device::flex();
         let model = load_weights(&config, &weights_path, &device)?;
-        Ok(Self {
-            config,
-            model,
-            device,
-        })
+        Ok(Self { config, model, device })
     }
 
     /// E_hat (nats) for each of `n` humans: `maps` is [n, z_dim] row-major, `v_max` [n].

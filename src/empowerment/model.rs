@@ -20,10 +20,7 @@ pub struct Mlp {
 
 impl Mlp {
     pub fn new(sizes: &[usize], device: &Device) -> Self {
-        let layers = sizes
-            .windows(2)
-            .map(|w| LinearConfig::new(w[0], w[1]).init(device))
-            .collect();
+        let layers = sizes.windows(2).map(|w| LinearConfig::new(w[0], w[1]).init(device)).collect();
         Self { layers }
     }
 
@@ -65,9 +62,7 @@ impl Gaussian {
     pub fn log_prob(&self, u: Tensor<2>) -> Tensor<2> {
         let z = (u - self.mean.clone()) / self.std.clone();
         let log_norm = 0.5 * (2.0 * std::f64::consts::PI).ln();
-        (z.square().mul_scalar(-0.5) - self.std.clone().log())
-            .sub_scalar(log_norm)
-            .sum_dim(1)
+        (z.square().mul_scalar(-0.5) - self.std.clone().log()).sub_scalar(log_norm).sum_dim(1)
     }
 
     /// u = mean + std * eps (reparameterised).
@@ -77,10 +72,7 @@ impl Gaussian {
 
     /// Rows repeated `m` times each: [n, 2] -> [n * m, 2].
     pub fn repeat_rows(&self, m: usize) -> Self {
-        Self {
-            mean: repeat_rows(self.mean.clone(), m),
-            std: repeat_rows(self.std.clone(), m),
-        }
+        Self { mean: repeat_rows(self.mean.clone(), m), std: repeat_rows(self.std.clone(), m) }
     }
 }
 
@@ -114,9 +106,7 @@ impl SourceNet {
             .chain(widths.source_hidden.iter().copied())
             .chain([2 * ACTION_DIM])
             .collect();
-        Self {
-            body: Mlp::new(&sizes, device),
-        }
+        Self { body: Mlp::new(&sizes, device) }
     }
 
     /// # Shapes
@@ -138,10 +128,8 @@ pub struct TransitionNet {
 impl TransitionNet {
     pub fn new(z_dim: usize, cells: usize, widths: &NetworkWidths, device: &Device) -> Self {
         let joined = widths.transition_action + widths.transition_state;
-        let sizes: Vec<usize> = std::iter::once(joined)
-            .chain(widths.transition_hidden.iter().copied())
-            .chain([z_dim])
-            .collect();
+        let sizes: Vec<usize> =
+            std::iter::once(joined).chain(widths.transition_hidden.iter().copied()).chain([z_dim]).collect();
         Self {
             action_in: LinearConfig::new(ACTION_DIM, widths.transition_action).init(device),
             state_in: LinearConfig::new(z_dim, widths.transition_state).init(device),
@@ -153,13 +141,21 @@ impl TransitionNet {
     /// # Shapes
     /// z [n, z_dim], a [n, 2] -> z' [n, z_dim]
     pub fn forward(&self, z: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
-        let joined = Tensor::cat(
-            vec![
-                relu(self.action_in.forward(a)),
-                relu(self.state_in.forward(z)),
-            ],
-            1,
-        );
+        self.forward_with_state(self.state_features(z), a)
+    }
+
+    /// The state branch alone, so it can be computed once per human for many actions.
+    ///
+    /// # Shapes
+    /// z [n, z_dim] -> [n, transition_state]
+    pub fn state_features(&self, z: Tensor<2>) -> Tensor<2> {
+        relu(self.state_in.forward(z))
+    }
+
+    /// # Shapes
+    /// state features [n, transition_state], a [n, 2] -> z' [n, z_dim]
+    pub fn forward_with_state(&self, state: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
+        let joined = Tensor::cat(vec![relu(self.action_in.forward(a)), state], 1);
         let out = self.body.forward(joined);
         let [_, z_dim] = out.dims();
         if self.cells == 0 {
@@ -196,13 +192,21 @@ impl PlanningNet {
     /// # Shapes
     /// z [n, z_dim], z' [n, z_dim] -> Gaussian over u [n, 2]
     pub fn forward(&self, z: Tensor<2>, z_next: Tensor<2>, sigma_min: f64) -> Gaussian {
-        let joined = Tensor::cat(
-            vec![
-                relu(self.state_in.forward(z)),
-                relu(self.next_in.forward(z_next)),
-            ],
-            1,
-        );
+        self.forward_with_state(self.state_features(z), z_next, sigma_min)
+    }
+
+    /// The z branch alone, computed once per human for many z'.
+    ///
+    /// # Shapes
+    /// z [n, z_dim] -> [n, planning_state]
+    pub fn state_features(&self, z: Tensor<2>) -> Tensor<2> {
+        relu(self.state_in.forward(z))
+    }
+
+    /// # Shapes
+    /// state features [n, planning_state], z' [n, z_dim] -> Gaussian over u [n, 2]
+    pub fn forward_with_state(&self, state: Tensor<2>, z_next: Tensor<2>, sigma_min: f64) -> Gaussian {
+        let joined = Tensor::cat(vec![state, relu(self.next_in.forward(z_next))], 1);
         Gaussian::from_head(self.body.forward(joined), sigma_min)
     }
 }
@@ -231,11 +235,7 @@ impl EmpowermentModel {
 /// # Shapes
 /// u [n, 2], v_max [n, 1] -> a [n, 2]
 pub fn action_of(u: Tensor<2>, v_max: Tensor<2>, squash: bool) -> Tensor<2> {
-    if squash {
-        u.tanh() * v_max.repeat_dim(1, ACTION_DIM)
-    } else {
-        u
-    }
+    if squash { u.tanh() * v_max.repeat_dim(1, ACTION_DIM) } else { u }
 }
 
 /// E_hat per row: the mean over M samples of log q(u | z, T(z, a(u))) - log w(u | z). With
@@ -252,15 +252,14 @@ pub fn empowerment(
     config: &EstimatorConfig,
 ) -> Tensor<1> {
     let [n, _] = z.dims();
-    let w = model
-        .source
-        .forward(z.clone(), config.sigma_min)
-        .repeat_rows(m);
-    let z_rep = repeat_rows(z, m);
+    // Whatever depends on z alone is computed once per human, then repeated for the M samples.
+    let w = model.source.forward(z.clone(), config.sigma_min).repeat_rows(m);
+    let transition_state = repeat_rows(model.transition.state_features(z.clone()), m);
+    let planning_state = repeat_rows(model.planning.state_features(z), m);
     let u = w.sample(eps);
     let a = action_of(u.clone(), repeat_rows(v_max, m), config.squash);
-    let z_next = model.transition.forward(z_rep.clone(), a);
-    let q = model.planning.forward(z_rep, z_next, config.sigma_min);
+    let z_next = model.transition.forward_with_state(transition_state, a);
+    let q = model.planning.forward_with_state(planning_state, z_next, config.sigma_min);
     let bound = q.log_prob(u.clone()) - w.log_prob(u);
     bound.reshape([n, m]).mean_dim(1).reshape([n])
 }

@@ -29,13 +29,7 @@ pub struct OccupancyMapConfig {
 
 impl Default for OccupancyMapConfig {
     fn default() -> Self {
-        Self {
-            cells_x: 4,
-            cells_y: 4,
-            cell_size: 1.0,
-            frame: MapFrame::World,
-            include_robot: true,
-        }
+        Self { cells_x: 4, cells_y: 4, cell_size: 1.0, frame: MapFrame::World, include_robot: true }
     }
 }
 
@@ -63,8 +57,7 @@ impl OccupancyMapConfig {
         let half_y = self.cells_y as f64 * self.cell_size / 2.0;
         let col = ((offset[0] + half_x) / self.cell_size).floor();
         let row = ((offset[1] + half_y) / self.cell_size).floor();
-        let inside =
-            col >= 0.0 && row >= 0.0 && col < self.cells_x as f64 && row < self.cells_y as f64;
+        let inside = col >= 0.0 && row >= 0.0 && col < self.cells_x as f64 && row < self.cells_y as f64;
         inside.then(|| row as usize * self.cells_x + col as usize)
     }
 }
@@ -135,12 +128,7 @@ mod tests {
             ([9.9, 21.9], [-1.0, 0.25]), // column 1, row 3 -> cell 13
         ];
         let mut expected = [0.0f32; 48];
-        for (cell, vx, vy) in [
-            (0, 1.0, 0.0),
-            (3, 0.0, -1.0),
-            (10, 0.5, 0.5),
-            (13, -1.0, 0.25),
-        ] {
+        for (cell, vx, vy) in [(0, 1.0, 0.0), (3, 0.0, -1.0), (10, 0.5, 0.5), (13, -1.0, 0.25)] {
             expected[cell] = 1.0;
             expected[16 + cell] = vx;
             expected[32 + cell] = vy;
@@ -156,41 +144,21 @@ mod tests {
         assert_eq!(m[2], 1.0);
         // On the lower-left outer corner: inside (cell 0); on the upper-right one: outside.
         assert_eq!(map(&config, &[([8.0, 18.0], [0.0, 0.0])])[0], 1.0);
-        assert!(
-            map(&config, &[([12.0, 22.0], [1.0, 1.0])])
-                .iter()
-                .all(|&x| x == 0.0)
-        );
+        assert!(map(&config, &[([12.0, 22.0], [1.0, 1.0])]).iter().all(|&x| x == 0.0));
         // Outside the grid entirely: dropped.
-        assert!(
-            map(&config, &[([30.0, 20.0], [1.0, 1.0])])
-                .iter()
-                .all(|&x| x == 0.0)
-        );
+        assert!(map(&config, &[([30.0, 20.0], [1.0, 1.0])]).iter().all(|&x| x == 0.0));
         // Two agents in one cell: occupancy 1, velocity their mean.
-        let m = map(
-            &config,
-            &[([8.2, 18.2], [1.0, 0.0]), ([8.8, 18.8], [0.0, 0.5])],
-        );
+        let m = map(&config, &[([8.2, 18.2], [1.0, 0.0]), ([8.8, 18.8], [0.0, 0.5])]);
         assert_eq!((m[0], m[16], m[32]), (1.0, 0.5, 0.25));
     }
 
     #[test]
     fn the_heading_frame_rotates_positions_and_velocities() {
-        let config = OccupancyMapConfig {
-            frame: MapFrame::Heading,
-            ..Default::default()
-        };
+        let config = OccupancyMapConfig { frame: MapFrame::Heading, ..Default::default() };
         // Heading north: an agent 1.5 m north (ahead) moving north lands at +x, moving +x.
         let mut out = Vec::new();
         let north = std::f64::consts::FRAC_PI_2;
-        occupancy_map(
-            &config,
-            [0.0, 0.0],
-            north,
-            [([0.0, 1.5], [0.0, 1.0])],
-            &mut out,
-        );
+        occupancy_map(&config, [0.0, 0.0], north, [([0.0, 1.5], [0.0, 1.0])], &mut out);
         let cell = config.cell_of([1.5, 0.0]).unwrap();
         assert_eq!(out[cell], 1.0);
         assert!((out[16 + cell] - 1.0).abs() < 1e-6 && out[32 + cell].abs() < 1e-6);

@@ -17,10 +17,7 @@ impl NoiseRng {
             z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
             z ^ (z >> 31)
         };
-        Self {
-            s: [next(), next(), next(), next()],
-            spare: None,
-        }
+        Self { s: [next(), next(), next(), next()], spare: None }
     }
 
     pub fn next_u64(&mut self) -> u64 {

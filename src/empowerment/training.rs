@@ -75,9 +75,7 @@ fn observed_u(a: Tensor<2>, v_max: Tensor<2>, squash: bool) -> Tensor<2> {
     }
     let x = (a / v_max.repeat_dim(1, ACTION_DIM)).clamp(-0.999, 0.999);
     // atanh(x) = 0.5 ln((1 + x) / (1 - x))
-    ((x.clone().add_scalar(1.0)) / (x.neg().add_scalar(1.0)))
-        .log()
-        .mul_scalar(0.5)
+    ((x.clone().add_scalar(1.0)) / (x.neg().add_scalar(1.0))).log().mul_scalar(0.5)
 }
 
 fn scalar(t: Tensor<1>) -> f64 {
@@ -95,34 +93,20 @@ pub fn train_step(
     let lr = config.training.learning_rate;
     let sigma_min = config.sigma_min;
     let squash = config.squash;
-    let (z, a, z_next, v_max) = (
-        batch.z.clone(),
-        batch.a.clone(),
-        batch.z_next.clone(),
-        batch.v_max.clone(),
-    );
+    let (z, a, z_next, v_max) = (batch.z.clone(), batch.a.clone(), batch.z_next.clone(), batch.v_max.clone());
 
     // 2. Transition.
-    let transition_loss = (model.transition.forward(z.clone(), a.clone()) - z_next)
-        .square()
-        .mean();
+    let transition_loss = (model.transition.forward(z.clone(), a.clone()) - z_next).square().mean();
 
     // 4. Planning, on actions sampled from w with w and T fixed.
     let w = model.source.forward(z.clone(), sigma_min);
     let u = w.sample(eps.clone()).detach();
-    let z_hat = model
-        .transition
-        .forward(z.clone(), action_of(u.clone(), v_max.clone(), squash))
-        .detach();
+    let z_hat = model.transition.forward(z.clone(), action_of(u.clone(), v_max.clone(), squash)).detach();
     let q = model.planning.forward(z.clone(), z_hat, sigma_min);
     let log_q = q.log_prob(u.clone());
     let log_w = w.log_prob(u.clone());
     let bound = (log_q.clone() - log_w.clone()).mean().detach();
-    let jacobian = if squash {
-        squash_log_det(u, v_max.clone())
-    } else {
-        log_q.zeros_like()
-    };
+    let jacobian = if squash { squash_log_det(u, v_max.clone()) } else { log_q.zeros_like() };
     let planning_loss = (jacobian - log_q).mean();
 
     // 3. Source.
@@ -136,8 +120,7 @@ pub fn train_step(
             };
             let loss = (jacobian_obs - w.log_prob(u_obs)).mean();
             // The detached samples keep each loss's gradient on its own network: one backward.
-            let mut grads =
-                (transition_loss.clone() + planning_loss.clone() + loss.clone()).backward();
+            let mut grads = (transition_loss.clone() + planning_loss.clone() + loss.clone()).backward();
             let source_grads = GradientsParams::from_module(&mut grads, &model.source);
             (loss, grads, source_grads)
         }
@@ -145,9 +128,7 @@ pub fn train_step(
             let grads = (transition_loss.clone() + planning_loss.clone()).backward();
             let w = model.source.forward(z.clone(), sigma_min);
             let u = w.sample(eps);
-            let z_hat = model
-                .transition
-                .forward(z.clone(), action_of(u.clone(), v_max, squash));
+            let z_hat = model.transition.forward(z.clone(), action_of(u.clone(), v_max, squash));
             let q = model.planning.forward(z, z_hat, sigma_min);
             let loss = (w.log_prob(u.clone()) - q.log_prob(u)).mean();
             // Only w follows this gradient; T and q keep their own losses.
@@ -166,11 +147,7 @@ pub fn train_step(
         bound: scalar(bound),
     };
     // 5. One Adam step per network.
-    let EmpowermentModel {
-        source,
-        transition,
-        planning,
-    } = model;
+    let EmpowermentModel { source, transition, planning } = model;
     let [opt_source, opt_transition, opt_planning] = optimizers;
     let model = EmpowermentModel {
         source: opt_source.step(lr, source, source_grads),
@@ -196,10 +173,7 @@ fn save_weights(model: &EmpowermentModel, path: &Path) -> Result<(), TrainError>
     let mut store = BurnpackStore::from_file(&tmp).overwrite(true);
     model
         .save_into(&mut store)
-        .map_err(|e| TrainError::Weights {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        .map_err(|e| TrainError::Weights { path: path.display().to_string(), message: e.to_string() })?;
     std::fs::rename(&tmp, path).map_err(|e| TrainError::Io(format!("{}: {e}", path.display())))
 }
 
@@ -209,29 +183,23 @@ pub fn load_weights(
     path: &Path,
     device: &Device,
 ) -> Result<EmpowermentModel, TrainError> {
-    let bad = |message: String| TrainError::Weights {
-        path: path.display().to_string(),
-        message,
-    };
+    let bad = |message: String| TrainError::Weights { path: path.display().to_string(), message };
     if !path.is_file() {
-        return Err(bad(
-            "no such weights file; train one with `empowernav empowerment train`".into(),
-        ));
+        return Err(bad("no such weights file; train one with `empowernav empowerment train`".into()));
     }
     let mut model = EmpowermentModel::new(config, device);
     let mut store = BurnpackStore::from_file(path);
-    let result = model
-        .load_from(&mut store)
-        .map_err(|e| bad(format!("unreadable ({e}); the file may be truncated")))?;
+    let result = model.load_from(&mut store).map_err(|e| {
+        bad(format!(
+            "does not match its config.toml or is damaged ({e}); retrain, or keep the config \
+                 and weights of one training run together"
+        ))
+    })?;
     if !result.errors.is_empty() || !result.missing.is_empty() || !result.unused.is_empty() {
         return Err(bad(format!(
             "does not match its config.toml (errors: {:?}; missing: {:?}; unexpected: {:?}); \
              retrain, or use the config it was trained with",
-            result
-                .errors
-                .iter()
-                .map(|e| e.to_string())
-                .collect::<Vec<_>>(),
+            result.errors.iter().map(|e| e.to_string()).collect::<Vec<_>>(),
             result.missing.iter().map(|m| &m.0).collect::<Vec<_>>(),
             result.unused
         )));
@@ -270,11 +238,7 @@ pub fn train(
             record.resumed_from = Some(state.step);
             (model, state.step, record)
         }
-        None => (
-            EmpowermentModel::new(config, &device),
-            0,
-            TrainingRecord::default(),
-        ),
+        None => (EmpowermentModel::new(config, &device), 0, TrainingRecord::default()),
     };
     let mut optimizers = optimizers();
     // Batches depend only on (seed, step), so a resumed run draws what the uninterrupted one would.
@@ -284,10 +248,7 @@ pub fn train(
         let rows = triples.sample_rows(&mut rng, t.batch_size);
         let batch = triples.batch(&rows, &device);
         let eps = Tensor::<2>::from_data(
-            TensorData::new(
-                rng.normals(rows.len() * ACTION_DIM),
-                [rows.len(), ACTION_DIM],
-            ),
+            TensorData::new(rng.normals(rows.len() * ACTION_DIM), [rows.len(), ACTION_DIM]),
             &device,
         );
         let (next, losses) = train_step(model, &mut optimizers, &batch, eps, config);
@@ -315,32 +276,17 @@ pub fn train(
         }
         if t.checkpoint_every > 0 && (step + 1) % t.checkpoint_every == 0 && step + 1 < t.steps {
             save_weights(&model, &out.join(CHECKPOINT_WEIGHTS))?;
-            let state = CheckpointState {
-                step: step + 1,
-                config: config.clone(),
-                record: record.clone(),
-            };
-            write_text(
-                &state_path,
-                &serde_json::to_string(&state).expect("state serializes"),
-            )
-            .map_err(io)?;
+            let state = CheckpointState { step: step + 1, config: config.clone(), record: record.clone() };
+            write_text(&state_path, &serde_json::to_string(&state).expect("state serializes")).map_err(io)?;
         }
     }
     record.steps = t.steps;
     record.triples = triples.len();
     record.seconds += start.elapsed().as_secs_f64();
     save_weights(&model, &out.join(WEIGHTS_FILE))?;
-    write_text(
-        &out.join(CONFIG_FILE),
-        &toml::to_string(config).expect("config serializes"),
-    )
-    .map_err(io)?;
-    write_text(
-        &out.join(RECORD_FILE),
-        &serde_json::to_string_pretty(&record).expect("record serializes"),
-    )
-    .map_err(io)?;
+    write_text(&out.join(CONFIG_FILE), &toml::to_string(config).expect("config serializes")).map_err(io)?;
+    write_text(&out.join(RECORD_FILE), &serde_json::to_string_pretty(&record).expect("record serializes"))
+        .map_err(io)?;
     for f in [CHECKPOINT_WEIGHTS, CHECKPOINT_STATE] {
         let _ = std::fs::remove_file(out.join(f));
     }

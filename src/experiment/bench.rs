@@ -2,9 +2,16 @@
 
 use std::time::Instant;
 
+use std::sync::Arc;
+
 use crate::config::Config;
+use crate::empowerment::model::EmpowermentModel;
+use crate::empowerment::sampling::NoiseRng;
+use crate::empowerment::training::TrainingRecord;
+use crate::empowerment::{Estimator, EstimatorConfig, Scoring};
 use crate::experiment::eval::run_cases;
 use crate::orca::{Obstacles, OrcaAgent, Simulator, Vector2};
+use crate::policy::make_robot_policy;
 use crate::scenario::generate;
 
 /// Runs `f` repeatedly for about `seconds`; returns (iterations, seconds taken).
@@ -45,25 +52,70 @@ fn circle_simulator(n: usize) -> Simulator {
     sim
 }
 
+/// The shipped estimator, or an untrained one of the default shape (the same arithmetic).
+fn bench_estimator() -> (Estimator, &'static str) {
+    match Estimator::load(std::path::Path::new("assets/models/empowerment")) {
+        Ok(e) => (e, "shipped model"),
+        Err(_) => {
+            let config = EstimatorConfig::default();
+            let model = EmpowermentModel::new(&config, &burn::prelude::Device::flex());
+            (Estimator::new(config, model), "untrained default model")
+        }
+    }
+}
+
+/// One scoring step (maps and E_hat) for `humans` humans, in a crowd mid-episode.
+fn bench_scoring(seconds: f64, humans: i64) {
+    let (estimator, which) = bench_estimator();
+    let samples = estimator.config.samples;
+    let mut config = Config::default();
+    config.scenario.humans = humans;
+    let spec = config.scenario_spec();
+    let seed = (1000..).find(|&s| generate(&spec, s).is_ok()).expect("some seed places");
+    let scene = generate(&spec, seed).expect("placeable");
+    let mut runner = crate::sim::EpisodeRunner::with_estimator(config.clone(), Some(Arc::new(estimator)));
+    crate::sim::spawn_scene(runner.world(), &scene, make_robot_policy(config.robot.policy, &config), false);
+    for _ in 0..12 {
+        runner.step();
+    }
+    let scoring = runner.world().resource::<Scoring>();
+    let (maps, v_max) = (scoring.maps.clone(), scoring.v_max.clone());
+    let estimator = scoring.estimator.clone().expect("an estimator");
+    let mut rng = NoiseRng::new(1);
+    let (n, t) = time_for(seconds, || {
+        std::hint::black_box(estimator.estimate(&maps, &v_max, &mut rng));
+        1
+    });
+    println!("scoring     {humans:>3} humans, M = {samples} ({which}):   {:>9.3} ms", t / n as f64 * 1e3);
+    let (n, t) = time_for(seconds, || {
+        runner.step();
+        if runner.world().resource::<crate::sim::Episode>().is_done() {
+            crate::sim::spawn_scene(
+                runner.world(),
+                &scene,
+                make_robot_policy(config.robot.policy, &config),
+                false,
+            );
+        }
+        1
+    });
+    println!("sim + scoring step, {humans:>2} humans (no rendering):   {:>9.3} ms", t / n as f64 * 1e3);
+}
+
 /// Prints the benchmark lines.
 pub fn run(seconds: f64) {
-    let threads = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     println!("empowernav bench ({threads} threads, {seconds} s per line)");
     for humans in [5, 10, 20] {
         let mut config = Config::default();
         config.scenario.humans = humans;
         // Training seeds whose scene can be placed (a crowded circle sometimes jams).
         let spec = config.scenario_spec();
-        let cases: Vec<(usize, u32)> = (2000..)
-            .filter(|&s| generate(&spec, s).is_ok())
-            .take(2000)
-            .enumerate()
-            .collect();
+        let cases: Vec<(usize, u32)> =
+            (2000..).filter(|&s| generate(&spec, s).is_ok()).take(2000).enumerate().collect();
         for threads in [1, threads] {
             let (n, t) = time_for(seconds, || {
-                run_cases(&config, cases.clone(), threads, &|| {}).expect("these scenes place");
+                run_cases(&config, None, cases.clone(), threads, &|| {}).expect("these scenes place");
                 cases.len()
             });
             println!(
@@ -85,9 +137,17 @@ pub fn run(seconds: f64) {
             steps += 1;
             1
         });
-        println!(
-            "ORCA step   {agents:>3} agents (RVO2 reciprocal):        {:>9.2} us",
-            t / n as f64 * 1e6
-        );
+        println!("ORCA step   {agents:>3} agents (RVO2 reciprocal):        {:>9.2} us", t / n as f64 * 1e6);
+    }
+    bench_scoring(seconds, 20);
+    match std::fs::read_to_string("assets/models/empowerment/record.json")
+        .ok()
+        .and_then(|s| serde_json::from_str::<TrainingRecord>(&s).ok())
+    {
+        Some(r) => println!(
+            "training    shipped estimator: {} steps on {} triples in {:.1} s (record.json)",
+            r.steps, r.triples, r.seconds
+        ),
+        None => println!("training    no record.json beside the shipped estimator"),
     }
 }

@@ -3,11 +3,14 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 use serde::Serialize;
 
 use super::output::{opt, write_atomic};
 use crate::config::Config;
+use crate::empowerment::Estimator;
 use crate::metrics::{EpisodeSummary, Summary};
 use crate::policy::make_robot_policy;
 use crate::scenario::{ScenarioError, generate};
@@ -84,6 +87,8 @@ pub struct EvalOptions {
     pub seeds: SeedSpec,
     /// Worker threads (results do not depend on it).
     pub threads: usize,
+    /// Scores every human each step when present.
+    pub estimator: Option<Arc<Estimator>>,
 }
 
 /// The episodes and their summary.
@@ -95,20 +100,16 @@ pub struct EvalOutput {
 }
 
 /// Runs the episodes in parallel; `progress` is called once per finished episode.
-pub fn run_eval(
-    options: &EvalOptions,
-    progress: &(dyn Fn() + Sync),
-) -> Result<EvalOutput, ScenarioError> {
-    let cases: Vec<(usize, u32)> = (0..options.episodes)
-        .map(|i| (i, options.seeds.seed(i)))
-        .collect();
-    run_cases(&options.config, cases, options.threads, progress)
+pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<EvalOutput, ScenarioError> {
+    let cases: Vec<(usize, u32)> = (0..options.episodes).map(|i| (i, options.seeds.seed(i))).collect();
+    run_cases(&options.config, options.estimator.clone(), cases, options.threads, progress)
 }
 
 /// Runs the given (case, seed) pairs, `threads` worlds in parallel; results come in case order
 /// whatever the thread count.
 pub fn run_cases(
     config: &Config,
+    estimator: Option<Arc<Estimator>>,
     cases: Vec<(usize, u32)>,
     threads: usize,
     progress: &(dyn Fn() + Sync),
@@ -124,7 +125,7 @@ pub fn run_cases(
         cases
             .par_iter()
             .map_init(
-                || EpisodeRunner::new(config.clone()),
+                || EpisodeRunner::with_estimator(config.clone(), estimator.clone()),
                 |runner, &(case, seed)| {
                     let scene = generate(&spec, seed).map_err(|e| e.in_case(case))?;
                     let policy = make_robot_policy(config.robot.policy, config);
@@ -139,16 +140,13 @@ pub fn run_cases(
     let thresholds = crate::sim::SimConfig::new(config.clone()).thresholds;
     let summaries: Vec<EpisodeSummary> = episodes.iter().map(|e| e.summary.clone()).collect();
     let summary = Summary::from_episodes(&summaries, &thresholds);
-    Ok(EvalOutput {
-        cases,
-        episodes,
-        summary,
-    })
+    Ok(EvalOutput { cases, episodes, summary })
 }
 
 /// The columns of `episodes.csv`.
 pub const EPISODE_COLUMNS: &str = "case,seed,outcome,time,steps,total_reward,danger_steps,danger_frequency,\
-min_separation_in_danger,path_length,mean_jerk,min_gap,discomfort_rate,intimate_share,personal_share";
+min_separation_in_danger,path_length,mean_jerk,min_gap,discomfort_rate,intimate_share,personal_share,\
+mean_empowerment";
 
 impl EvalOutput {
     /// `episodes.csv`: a row per episode.
@@ -159,7 +157,7 @@ impl EvalOutput {
             let s = &e.summary;
             writeln!(
                 csv,
-                "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 s.outcome.name(),
                 s.time,
                 s.steps,
@@ -172,26 +170,35 @@ impl EvalOutput {
                 s.min_gap,
                 s.discomfort_rate,
                 s.intimate_share,
-                s.personal_share
+                s.personal_share,
+                opt(s.mean_empowerment)
             )
             .expect("writing to a String cannot fail");
         }
         csv
     }
 
-    /// `steps.csv`: per episode, step and human, the gap to the robot and discomfort (0/1).
+    /// `steps.csv`: per episode, step and human (step k starts at time k * dt): the empowerment of
+    /// the state at that time (empty when not scored), discomfort over the step (0/1: the gap
+    /// below `discomfort_dist`) and the gap itself.
     pub fn steps_csv(&self, discomfort_dist: f64, time_step: f64) -> String {
-        let mut csv = String::from("case,step,time,human,gap,discomfort\n");
+        let mut csv = String::from("case,step,time,human,empowerment,discomfort,gap\n");
         for (&(case, _), e) in self.cases.iter().zip(&self.episodes) {
             let humans = e.metrics.humans;
             if humans == 0 {
                 continue;
             }
             for (step, gaps) in e.metrics.gaps.chunks(humans).enumerate() {
-                let time = (step + 1) as f64 * time_step;
+                let time = step as f64 * time_step;
                 for (human, gap) in gaps.iter().enumerate() {
                     let discomfort = u8::from(*gap < discomfort_dist);
-                    writeln!(csv, "{case},{},{time},{human},{gap},{discomfort}", step + 1)
+                    let empowerment = e
+                        .metrics
+                        .empowerment
+                        .get(step * humans + human)
+                        .map(|v| v.to_string())
+                        .unwrap_or_default();
+                    writeln!(csv, "{case},{step},{time},{human},{empowerment},{discomfort},{gap}")
                         .expect("writing to a String cannot fail");
                 }
             }
@@ -225,10 +232,7 @@ impl EvalOutput {
         let env = &options.config.env;
         let files = [
             ("episodes.csv", self.episodes_csv()),
-            (
-                "steps.csv",
-                self.steps_csv(env.discomfort_dist, env.time_step),
-            ),
+            ("steps.csv", self.steps_csv(env.discomfort_dist, env.time_step)),
             ("summary.json", self.summary_json(options)),
         ];
         let mut written = Vec::new();

@@ -76,17 +76,15 @@ pub struct EpisodeMetrics {
     /// Per step, each human's gap to the robot over the step (row-major, `humans` per step).
     pub gaps: Vec<f64>,
     pub humans: usize,
+    /// Per step, each human's empowerment estimate E_hat(z_t) (row-major), when scored.
+    pub empowerment: Vec<f32>,
     pub outcome: Option<Outcome>,
     pub end_time: f64,
 }
 
 impl EpisodeMetrics {
     pub fn new(humans: usize) -> Self {
-        Self {
-            humans,
-            min_gap: f64::INFINITY,
-            ..Default::default()
-        }
+        Self { humans, min_gap: f64::INFINITY, ..Default::default() }
     }
 
     /// Records one step: the robot's velocity over it, each human's gap, and the judgement.
@@ -141,11 +139,7 @@ impl EpisodeMetrics {
     pub fn finish(&self, t: &MetricThresholds) -> EpisodeSummary {
         let outcome = self.outcome.unwrap_or(Outcome::Timeout);
         // CrowdNav counts a timeout as lasting time_limit.
-        let time = if outcome == Outcome::Timeout {
-            t.time_limit
-        } else {
-            self.end_time
-        };
+        let time = if outcome == Outcome::Timeout { t.time_limit } else { self.end_time };
         let total_reward = self
             .rewards
             .iter()
@@ -162,11 +156,7 @@ impl EpisodeMetrics {
             danger_frequency: self.danger_steps as f64 / (time / t.time_step),
             min_separation_in_danger: mean(&self.danger_dmin),
             path_length: self.path_length,
-            mean_jerk: if self.jerk_count > 0 {
-                self.jerk_sum / self.jerk_count as f64
-            } else {
-                0.0
-            },
+            mean_jerk: if self.jerk_count > 0 { self.jerk_sum / self.jerk_count as f64 } else { 0.0 },
             min_gap: self.min_gap,
             discomfort_rate: if self.human_steps > 0 {
                 self.discomfort_human_steps as f64 / self.human_steps as f64
@@ -176,8 +166,37 @@ impl EpisodeMetrics {
             intimate_share: self.intimate_steps as f64 / steps,
             personal_share: self.personal_steps as f64 / steps,
             danger_dmin_sum: self.danger_dmin.iter().sum(),
+            mean_empowerment: None,
         }
     }
+}
+
+/// The paper's Mean Empowerment of an episode: per human, the mean of E_hat over the steps from
+/// the start until it reaches its goal (all steps if it never does); then the mean over humans.
+/// `reached[i]` is the time human i first reached its goal; step k scores the state at k * dt.
+pub fn mean_empowerment(
+    empowerment: &[f32],
+    humans: usize,
+    reached: &[Option<f64>],
+    time_step: f64,
+) -> Option<f64> {
+    if humans == 0 || empowerment.is_empty() {
+        return None;
+    }
+    let steps = empowerment.len() / humans;
+    let per_human: Vec<f64> = (0..humans)
+        .map(|i| {
+            // A human that reached its goal at time T is scored on the states before T.
+            let until = reached
+                .get(i)
+                .copied()
+                .flatten()
+                .map(|t| ((t / time_step).round() as usize).clamp(1, steps))
+                .unwrap_or(steps);
+            (0..until).map(|k| f64::from(empowerment[k * humans + i])).sum::<f64>() / until as f64
+        })
+        .collect();
+    Some(per_human.iter().sum::<f64>() / humans as f64)
 }
 
 fn mean(xs: &[f64]) -> Option<f64> {
@@ -212,6 +231,8 @@ pub struct EpisodeSummary {
     pub personal_share: f64,
     #[serde(skip)]
     pub danger_dmin_sum: f64,
+    /// The paper's Mean Empowerment (nats), when an estimator scored the episode.
+    pub mean_empowerment: Option<f64>,
 }
 
 /// CrowdNav's test summary over many episodes (explorer.run_k_episodes).
@@ -234,17 +255,16 @@ pub struct Summary {
     pub discomfort_rate: f64,
     pub intimate_share: f64,
     pub personal_share: f64,
+    /// Mean over the scored episodes of their Mean Empowerment (nats).
+    pub mean_empowerment: Option<f64>,
 }
 
 impl Summary {
     pub fn from_episodes(episodes: &[EpisodeSummary], t: &MetricThresholds) -> Self {
         let k = episodes.len().max(1) as f64;
         let count = |o: Outcome| episodes.iter().filter(|e| e.outcome == o).count() as f64;
-        let success_times: Vec<f64> = episodes
-            .iter()
-            .filter(|e| e.outcome == Outcome::Success)
-            .map(|e| e.time)
-            .collect();
+        let success_times: Vec<f64> =
+            episodes.iter().filter(|e| e.outcome == Outcome::Success).map(|e| e.time).collect();
         let avg = |f: fn(&EpisodeSummary) -> f64| episodes.iter().map(f).sum::<f64>() / k;
         let total_steps: f64 = episodes.iter().map(|e| e.time / t.time_step).sum();
         let danger: usize = episodes.iter().map(|e| e.danger_steps).sum();
@@ -256,22 +276,15 @@ impl Summary {
             timeout_rate: count(Outcome::Timeout) / k,
             nav_time: mean(&success_times).unwrap_or(t.time_limit),
             total_reward: avg(|e| e.total_reward),
-            danger_frequency: if total_steps > 0.0 {
-                danger as f64 / total_steps
-            } else {
-                0.0
-            },
-            min_separation_in_danger: if danger > 0 {
-                dmin_sum / danger as f64
-            } else {
-                0.0
-            },
+            danger_frequency: if total_steps > 0.0 { danger as f64 / total_steps } else { 0.0 },
+            min_separation_in_danger: if danger > 0 { dmin_sum / danger as f64 } else { 0.0 },
             path_length: avg(|e| e.path_length),
             mean_jerk: avg(|e| e.mean_jerk),
             min_gap: avg(|e| e.min_gap),
             discomfort_rate: avg(|e| e.discomfort_rate),
             intimate_share: avg(|e| e.intimate_share),
             personal_share: avg(|e| e.personal_share),
+            mean_empowerment: mean(&episodes.iter().filter_map(|e| e.mean_empowerment).collect::<Vec<f64>>()),
         }
     }
 
@@ -293,6 +306,15 @@ impl Summary {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mean_empowerment_stops_at_each_humans_goal() {
+        // 3 steps, 2 humans; human 0 reached its goal after 1 step (t = 0.25), human 1 never.
+        let e = [1.0, 10.0, 5.0, 20.0, 5.0, 30.0];
+        let m = mean_empowerment(&e, 2, &[Some(0.25), None], 0.25).unwrap();
+        assert_eq!(m, (1.0 + 20.0) / 2.0);
+        assert_eq!(mean_empowerment(&[], 0, &[], 0.25), None);
+    }
 
     #[test]
     fn point_to_segment_distance_cases() {

@@ -72,12 +72,7 @@ pub fn compute_new_velocity(
     scratch: &mut OrcaScratch,
 ) -> Vector2 {
     let agent = &agents[me];
-    let OrcaScratch {
-        agent_neighbors,
-        obstacle_neighbors,
-        orca_lines,
-        proj_lines,
-    } = scratch;
+    let OrcaScratch { agent_neighbors, obstacle_neighbors, orca_lines, proj_lines } = scratch;
 
     obstacle_neighbors.clear();
     if !obstacles.is_empty() {
@@ -92,13 +87,8 @@ pub fn compute_new_velocity(
     add_agent_lines(me, agents, agent_neighbors, time_step, orca_lines);
 
     let mut new_velocity = Vector2::ZERO;
-    let line_fail = linear_program_2(
-        orca_lines,
-        agent.max_speed,
-        agent.pref_velocity,
-        false,
-        &mut new_velocity,
-    );
+    let line_fail =
+        linear_program_2(orca_lines, agent.max_speed, agent.pref_velocity, false, &mut new_velocity);
     if line_fail < orca_lines.len() {
         linear_program_3(
             orca_lines,
@@ -119,11 +109,7 @@ pub fn compute_new_velocity(
 /// Used where `strict_max_speed` is set; RVO2 and CrowdNav do not do it.
 pub fn clamp_to_max_speed(v: Vector2, max_speed: f32) -> Vector2 {
     let speed = abs(v);
-    if speed > max_speed + 1e-6 {
-        v * (max_speed / speed)
-    } else {
-        v
-    }
+    if speed > max_speed + 1e-6 { v * (max_speed / speed) } else { v }
 }
 
 /// The ORCA half-planes induced by the other agents (reciprocal: each takes half of the change).
@@ -193,10 +179,7 @@ fn add_agent_lines(
             u = (combined_radius * inv_time_step - w_length) * unit_w;
         }
 
-        orca_lines.push(Line {
-            point: agent.velocity + 0.5 * u,
-            direction,
-        });
+        orca_lines.push(Line { point: agent.velocity + 0.5 * u, direction });
     }
 }
 
@@ -222,15 +205,11 @@ fn add_obstacle_lines(
 
         // Is this obstacle's velocity obstacle already covered by earlier obstacle lines?
         let already_covered = orca_lines.iter().any(|line| {
-            det(
-                inv_time_horizon_obst * relative_position_1 - line.point,
-                line.direction,
-            ) - inv_time_horizon_obst * radius
+            det(inv_time_horizon_obst * relative_position_1 - line.point, line.direction)
+                - inv_time_horizon_obst * radius
                 >= -RVO_EPSILON
-                && det(
-                    inv_time_horizon_obst * relative_position_2 - line.point,
-                    line.direction,
-                ) - inv_time_horizon_obst * radius
+                && det(inv_time_horizon_obst * relative_position_2 - line.point, line.direction)
+                    - inv_time_horizon_obst * radius
                     >= -RVO_EPSILON
         });
         if already_covered {
@@ -250,10 +229,7 @@ fn add_obstacle_lines(
             if obstacle1.is_convex {
                 orca_lines.push(Line {
                     point: Vector2::ZERO,
-                    direction: normalize(Vector2::new(
-                        -relative_position_1.y,
-                        relative_position_1.x,
-                    )),
+                    direction: normalize(Vector2::new(-relative_position_1.y, relative_position_1.x)),
                 });
             }
             continue;
@@ -263,19 +239,13 @@ fn add_obstacle_lines(
             if obstacle2.is_convex && det(relative_position_2, obstacle2.unit_dir) >= 0.0 {
                 orca_lines.push(Line {
                     point: Vector2::ZERO,
-                    direction: normalize(Vector2::new(
-                        -relative_position_2.y,
-                        relative_position_2.x,
-                    )),
+                    direction: normalize(Vector2::new(-relative_position_2.y, relative_position_2.x)),
                 });
             }
             continue;
         } else if s >= 0.0 && s < 1.0 && dist_sq_line <= radius_sq {
             // Collision with obstacle segment.
-            orca_lines.push(Line {
-                point: Vector2::ZERO,
-                direction: -obstacle1.unit_dir,
-            });
+            orca_lines.push(Line { point: Vector2::ZERO, direction: -obstacle1.unit_dir });
             continue;
         }
 
@@ -363,11 +333,7 @@ fn add_obstacle_lines(
         let cutoff_vec = right_cutoff - left_cutoff;
 
         // Project current velocity on velocity obstacle; is it projected on the cut-off circles?
-        let t = if same_vertex {
-            0.5
-        } else {
-            (velocity - left_cutoff).dot(cutoff_vec) / abs_sq(cutoff_vec)
-        };
+        let t = if same_vertex { 0.5 } else { (velocity - left_cutoff).dot(cutoff_vec) / abs_sq(cutoff_vec) };
         let t_left = (velocity - left_cutoff).dot(left_leg_direction);
         let t_right = (velocity - right_cutoff).dot(right_leg_direction);
 
@@ -411,8 +377,7 @@ fn add_obstacle_lines(
             let direction = -obstacle1.unit_dir;
             orca_lines.push(Line {
                 direction,
-                point: left_cutoff
-                    + radius * inv_time_horizon_obst * Vector2::new(-direction.y, direction.x),
+                point: left_cutoff + radius * inv_time_horizon_obst * Vector2::new(-direction.y, direction.x),
             });
         } else if dist_sq_left <= dist_sq_right {
             // Project on left leg.
@@ -422,8 +387,7 @@ fn add_obstacle_lines(
             let direction = left_leg_direction;
             orca_lines.push(Line {
                 direction,
-                point: left_cutoff
-                    + radius * inv_time_horizon_obst * Vector2::new(-direction.y, direction.x),
+                point: left_cutoff + radius * inv_time_horizon_obst * Vector2::new(-direction.y, direction.x),
             });
         } else {
             // Project on right leg.

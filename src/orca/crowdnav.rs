@@ -61,11 +61,7 @@ pub struct ObservedAgent {
 pub fn crowdnav_pref_velocity(position: [f64; 2], goal: [f64; 2]) -> [f64; 2] {
     let d = [goal[0] - position[0], goal[1] - position[1]];
     let speed = (d[0] * d[0] + d[1] * d[1]).sqrt();
-    if speed > 1.0 {
-        [d[0] / speed, d[1] / speed]
-    } else {
-        d
-    }
+    if speed > 1.0 { [d[0] / speed, d[1] / speed] } else { d }
 }
 
 /// Reusable per-thread buffers for [`crowdnav_orca_action`].
@@ -112,18 +108,9 @@ impl CrowdNavOrca {
                 ..base
             });
         }
-        let v = compute_new_velocity(
-            &self.agents,
-            0,
-            &self.no_obstacles,
-            time_step as f32,
-            &mut self.scratch,
-        );
-        let v = if params.strict_max_speed {
-            clamp_to_max_speed(v, self.agents[0].max_speed)
-        } else {
-            v
-        };
+        let v =
+            compute_new_velocity(&self.agents, 0, &self.no_obstacles, time_step as f32, &mut self.scratch);
+        let v = if params.strict_max_speed { clamp_to_max_speed(v, self.agents[0].max_speed) } else { v };
         [f64::from(v.x), f64::from(v.y)]
     }
 }

@@ -43,11 +43,8 @@ impl Obstacles {
             for i in 0..n {
                 let next_i = if i == n - 1 { 0 } else { i + 1 };
                 let prev_i = if i == 0 { n - 1 } else { i - 1 };
-                let is_convex = if n == 2 {
-                    true
-                } else {
-                    left_of(polygon[prev_i], polygon[i], polygon[next_i]) >= 0.0
-                };
+                let is_convex =
+                    if n == 2 { true } else { left_of(polygon[prev_i], polygon[i], polygon[next_i]) >= 0.0 };
                 vertices.push(ObstacleVertex {
                     point: polygon[i],
                     unit_dir: normalize(polygon[next_i] - polygon[i]),
@@ -57,11 +54,7 @@ impl Obstacles {
                 });
             }
         }
-        let mut obstacles = Self {
-            vertices,
-            nodes: Vec::new(),
-            root: None,
-        };
+        let mut obstacles = Self { vertices, nodes: Vec::new(), root: None };
         let all: Vec<usize> = (0..obstacles.vertices.len()).collect();
         obstacles.root = obstacles.build_recursive(&all);
         obstacles
@@ -163,11 +156,7 @@ impl Obstacles {
         }
 
         let node = self.nodes.len();
-        self.nodes.push(ObstacleTreeNode {
-            obstacle: oi,
-            left: None,
-            right: None,
-        });
+        self.nodes.push(ObstacleTreeNode { obstacle: oi, left: None, right: None });
         let left = self.build_recursive(&left_obstacles);
         let right = self.build_recursive(&right_obstacles);
         self.nodes[node].left = left;
@@ -194,11 +183,8 @@ impl Obstacles {
         let o1 = &self.vertices[node.obstacle];
         let o2 = &self.vertices[o1.next];
         let agent_left_of_line = left_of(o1.point, o2.point, position);
-        let (near, far) = if agent_left_of_line >= 0.0 {
-            (node.left, node.right)
-        } else {
-            (node.right, node.left)
-        };
+        let (near, far) =
+            if agent_left_of_line >= 0.0 { (node.left, node.right) } else { (node.right, node.left) };
         self.query_recursive(position, range_sq, near, out);
         let dist_sq_line = sqr(agent_left_of_line) / abs_sq(o2.point - o1.point);
         if dist_sq_line < range_sq {

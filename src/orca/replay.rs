@@ -110,11 +110,7 @@ impl Scene {
     pub fn validate(&self) -> Result<(), SceneError> {
         let name = || self.name.clone();
         if self.agents.len() != self.num_agents {
-            return Err(SceneError::AgentCount(
-                name(),
-                self.num_agents,
-                self.agents.len(),
-            ));
+            return Err(SceneError::AgentCount(name(), self.num_agents, self.agents.len()));
         }
         let dt = self.sim_params.time_step;
         if !(dt.is_finite() && dt > 0.0) {
@@ -135,12 +131,7 @@ impl Scene {
         }
         for (k, s) in self.steps.iter().enumerate() {
             if s.pref_velocities.len() != self.num_agents {
-                return Err(SceneError::PrefCount(
-                    name(),
-                    k,
-                    s.pref_velocities.len(),
-                    self.num_agents,
-                ));
+                return Err(SceneError::PrefCount(name(), k, s.pref_velocities.len(), self.num_agents));
             }
         }
         Ok(())
@@ -163,16 +154,9 @@ impl Scene {
                 time_horizon_obst: a.time_horizon_obst as f32,
             })
             .collect();
-        let polygons: Vec<Vec<Vector2>> = self
-            .obstacles
-            .iter()
-            .map(|poly| poly.iter().map(|&p| v(p)).collect())
-            .collect();
-        Simulator::new(
-            self.sim_params.time_step as f32,
-            agents,
-            Obstacles::new(&polygons),
-        )
+        let polygons: Vec<Vec<Vector2>> =
+            self.obstacles.iter().map(|poly| poly.iter().map(|&p| v(p)).collect()).collect();
+        Simulator::new(self.sim_params.time_step as f32, agents, Obstacles::new(&polygons))
     }
 
     /// Runs the scene free, with the stored preferred velocities, and returns our steps.
@@ -202,13 +186,8 @@ impl Scene {
         scene.summary = Some(summarize(&self.agents, &steps));
         scene.num_steps = steps.len();
         scene.steps = steps;
-        scene.extra.insert(
-            "library".into(),
-            "empowernav orca::Simulator (Rust port of RVO2)".into(),
-        );
-        scene
-            .extra
-            .insert("generator".into(), "empowernav orca-replay".into());
+        scene.extra.insert("library".into(), "empowernav orca::Simulator (Rust port of RVO2)".into());
+        scene.extra.insert("generator".into(), "empowernav orca-replay".into());
         scene
     }
 }
@@ -216,35 +195,21 @@ impl Scene {
 /// The generator's diagnostics, from a trajectory.
 pub fn summarize(agents: &[SceneAgent], steps: &[SceneStep]) -> SceneSummary {
     let dist = |p: [f64; 2], g: [f64; 2]| (p[0] - g[0]).hypot(p[1] - g[1]);
-    let last = steps
-        .last()
-        .map(|s| s.positions.clone())
-        .unwrap_or_default();
-    let final_dist_to_goal: Vec<f64> = agents
-        .iter()
-        .zip(&last)
-        .map(|(a, &p)| dist(p, a.goal))
-        .collect();
-    let reached_goal: Vec<bool> = agents
-        .iter()
-        .zip(&final_dist_to_goal)
-        .map(|(a, &d)| d < a.radius)
-        .collect();
+    let last = steps.last().map(|s| s.positions.clone()).unwrap_or_default();
+    let final_dist_to_goal: Vec<f64> = agents.iter().zip(&last).map(|(a, &p)| dist(p, a.goal)).collect();
+    let reached_goal: Vec<bool> =
+        agents.iter().zip(&final_dist_to_goal).map(|(a, &d)| d < a.radius).collect();
     let mut min_pairwise_gap = f64::INFINITY;
     let mut first_step_all_within_radius = None;
     for (k, s) in steps.iter().enumerate() {
         for i in 0..agents.len() {
             for j in i + 1..agents.len() {
-                let gap =
-                    dist(s.positions[i], s.positions[j]) - agents[i].radius - agents[j].radius;
+                let gap = dist(s.positions[i], s.positions[j]) - agents[i].radius - agents[j].radius;
                 min_pairwise_gap = min_pairwise_gap.min(gap);
             }
         }
         if first_step_all_within_radius.is_none()
-            && agents
-                .iter()
-                .zip(&s.positions)
-                .all(|(a, &p)| dist(p, a.goal) < a.radius)
+            && agents.iter().zip(&s.positions).all(|(a, &p)| dist(p, a.goal) < a.radius)
         {
             first_step_all_within_radius = Some(k);
         }

@@ -19,13 +19,7 @@ pub struct Simulator {
 
 impl Simulator {
     pub fn new(time_step: f32, agents: Vec<OrcaAgent>, obstacles: Obstacles) -> Self {
-        Self {
-            agents,
-            obstacles,
-            time_step,
-            global_time: 0.0,
-            ..Default::default()
-        }
+        Self { agents, obstacles, time_step, global_time: 0.0, ..Default::default() }
     }
 
     /// RVO2's `doStep`: compute every agent's new velocity from the state at the start of the
@@ -33,13 +27,7 @@ impl Simulator {
     pub fn do_step(&mut self) {
         self.new_velocities.clear();
         for i in 0..self.agents.len() {
-            let v = compute_new_velocity(
-                &self.agents,
-                i,
-                &self.obstacles,
-                self.time_step,
-                &mut self.scratch,
-            );
+            let v = compute_new_velocity(&self.agents, i, &self.obstacles, self.time_step, &mut self.scratch);
             let max_speed = self.agents[i].max_speed;
             self.new_velocities.push(if self.strict_max_speed {
                 clamp_to_max_speed(v, max_speed)

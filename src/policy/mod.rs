@@ -32,11 +32,7 @@ pub struct ObservableState {
 
 impl From<FullState> for ObservableState {
     fn from(s: FullState) -> Self {
-        Self {
-            position: s.position,
-            velocity: s.velocity,
-            radius: s.radius,
-        }
+        Self { position: s.position, velocity: s.velocity, radius: s.radius }
     }
 }
 

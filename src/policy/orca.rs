@@ -51,10 +51,7 @@ pub struct OrcaRobot {
 
 impl OrcaRobot {
     pub fn from_config(config: &Config) -> Self {
-        Self {
-            params: orca_params(config, config.robot.safety_space),
-            orca: CrowdNavOrca::default(),
-        }
+        Self { params: orca_params(config, config.robot.safety_space), orca: CrowdNavOrca::default() }
     }
 }
 
@@ -64,12 +61,6 @@ impl RobotPolicy for OrcaRobot {
     }
 
     fn act(&mut self, ob: &RobotObservation) -> DVec2 {
-        orca_velocity(
-            &mut self.orca,
-            &ob.robot,
-            ob.humans,
-            &self.params,
-            ob.time_step,
-        )
+        orca_velocity(&mut self.orca, &ob.robot, ob.humans, &self.params, ob.time_step)
     }
 }

@@ -42,6 +42,9 @@ pub struct AgentInit {
 /// One episode's initial layout.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
+    /// The numpy seed it was drawn with (0 for hand-made scenes); also seeds the estimator's noise.
+    #[serde(default)]
+    pub seed: u32,
     pub robot: AgentInit,
     pub humans: Vec<AgentInit>,
 }
@@ -134,7 +137,7 @@ pub fn generate(spec: &ScenarioSpec, seed: u32) -> Result<Scene, ScenarioError> 
         };
         humans.push(human);
     }
-    Ok(Scene { robot, humans })
+    Ok(Scene { seed, robot, humans })
 }
 
 /// `Human(...)` then `sample_random_attributes()` when asked.
@@ -149,14 +152,7 @@ fn new_human(spec: &ScenarioSpec, rng: &mut NumpyRandomState) -> (f64, f64) {
 }
 
 fn human_at(position: [f64; 2], goal: [f64; 2], radius: f64, v_pref: f64) -> AgentInit {
-    AgentInit {
-        position,
-        goal,
-        velocity: [0.0, 0.0],
-        radius,
-        v_pref,
-        theta: 0.0,
-    }
+    AgentInit { position, goal, velocity: [0.0, 0.0], radius, v_pref, theta: 0.0 }
 }
 
 /// CrowdNav's `generate_circle_crossing_human`.
@@ -238,15 +234,9 @@ mod tests {
     fn randomized_attributes_stay_in_crowdnavs_ranges_and_are_seeded() {
         for kind in [ScenarioKind::CircleCrossing, ScenarioKind::SquareCrossing] {
             let a = generate(&spec(kind, 10, true), 1234).unwrap();
-            assert_eq!(
-                a,
-                generate(&spec(kind, 10, true), 1234).unwrap(),
-                "same seed, same scene"
-            );
+            assert_eq!(a, generate(&spec(kind, 10, true), 1234).unwrap(), "same seed, same scene");
             assert!(
-                a.humans
-                    .iter()
-                    .all(|h| (0.5..1.5).contains(&h.v_pref) && (0.3..0.5).contains(&h.radius))
+                a.humans.iter().all(|h| (0.5..1.5).contains(&h.v_pref) && (0.3..0.5).contains(&h.radius))
             );
             assert!(a.humans.windows(2).any(|w| w[0].radius != w[1].radius));
         }
@@ -256,8 +246,7 @@ mod tests {
     fn placed_agents_keep_their_distance() {
         for kind in [ScenarioKind::CircleCrossing, ScenarioKind::SquareCrossing] {
             let scene = generate(&spec(kind, 10, false), 7).unwrap();
-            let agents: Vec<&AgentInit> =
-                std::iter::once(&scene.robot).chain(&scene.humans).collect();
+            let agents: Vec<&AgentInit> = std::iter::once(&scene.robot).chain(&scene.humans).collect();
             for (i, a) in agents.iter().enumerate() {
                 for b in &agents[i + 1..] {
                     let d = norm(a.position[0] - b.position[0], a.position[1] - b.position[1]);
@@ -271,9 +260,6 @@ mod tests {
     fn zero_humans_is_a_robot_alone() {
         let scene = generate(&spec(ScenarioKind::CircleCrossing, 0, false), 1000).unwrap();
         assert!(scene.humans.is_empty());
-        assert_eq!(
-            (scene.robot.position, scene.robot.goal),
-            ([0.0, -4.0], [0.0, 4.0])
-        );
+        assert_eq!((scene.robot.position, scene.robot.goal), ([0.0, -4.0], [0.0, 4.0]));
     }
 }

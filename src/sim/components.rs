@@ -69,12 +69,5 @@ pub type AgentStateQuery = (
 pub fn full_state(
     (p, v, g, r, s, h): (&Position, &Velocity, &Goal, &Radius, &PrefSpeed, &Heading),
 ) -> FullState {
-    FullState {
-        position: p.0,
-        velocity: v.0,
-        radius: r.0,
-        goal: g.0,
-        v_pref: s.0,
-        theta: h.0,
-    }
+    FullState { position: p.0, velocity: v.0, radius: r.0, goal: g.0, v_pref: s.0, theta: h.0 }
 }

@@ -52,14 +52,7 @@ impl Plugin for SimPlugin {
             .init_resource::<Episode>()
             .configure_sets(
                 SimStep,
-                (
-                    StepSet::Sense,
-                    StepSet::Act,
-                    StepSet::Judge,
-                    StepSet::Move,
-                    StepSet::Score,
-                )
-                    .chain(),
+                (StepSet::Sense, StepSet::Act, StepSet::Judge, StepSet::Move, StepSet::Score).chain(),
             )
             .add_systems(SimStep, systems::sense_system.in_set(StepSet::Sense))
             .add_systems(SimStep, systems::judge_system.in_set(StepSet::Judge))
@@ -72,11 +65,10 @@ pub struct PolicyPlugin;
 
 impl Plugin for PolicyPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<systems::HumanOrcaScratch>()
-            .add_systems(
-                SimStep,
-                (systems::human_act_system, systems::robot_act_system).in_set(StepSet::Act),
-            );
+        app.init_resource::<systems::HumanOrcaScratch>().add_systems(
+            SimStep,
+            (systems::human_act_system, systems::robot_act_system).in_set(StepSet::Act),
+        );
     }
 }
 
@@ -89,9 +81,15 @@ impl Plugin for MetricsPlugin {
     }
 }
 
-/// A headless app with the whole step: simulation, policies, metrics.
+/// A headless app with the whole step: simulation, policies, metrics (no empowerment).
 pub fn headless_app(config: crate::config::Config) -> App {
+    scored_app(config, crate::empowerment::ScoringPlugin { map: Default::default(), estimator: None })
+}
+
+/// A headless app with the whole step and the given scoring (maps, and E_hat when it has an
+/// estimator).
+pub fn scored_app(config: crate::config::Config, scoring: crate::empowerment::ScoringPlugin) -> App {
     let mut app = App::empty();
-    app.add_plugins((SimPlugin { config }, PolicyPlugin, MetricsPlugin));
+    app.add_plugins((SimPlugin { config }, PolicyPlugin, MetricsPlugin, scoring));
     app
 }

@@ -28,11 +28,7 @@ impl SimConfig {
             time_limit: config.env.time_limit,
             robot_v_pref: config.robot.v_pref,
         };
-        Self {
-            config,
-            human_orca,
-            thresholds,
-        }
+        Self { config, human_orca, thresholds }
     }
 }
 
@@ -65,11 +61,7 @@ pub struct StepJudgement {
 
 impl Default for StepJudgement {
     fn default() -> Self {
-        Self {
-            reward: 0.0,
-            event: StepEvent::Nothing,
-            gaps: Vec::new(),
-        }
+        Self { reward: 0.0, event: StepEvent::Nothing, gaps: Vec::new() }
     }
 }
 

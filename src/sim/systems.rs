@@ -27,9 +27,7 @@ pub fn sense_system(
         snapshot.humans[human.index] = full_state(state);
     }
     snapshot.human_observables.clear();
-    snapshot
-        .human_observables
-        .extend(snapshot.humans.iter().map(|&h| ObservableState::from(h)));
+    snapshot.human_observables.extend(snapshot.humans.iter().map(|&h| ObservableState::from(h)));
     if let Ok((state, visible)) = robot.single() {
         snapshot.robot = full_state(state);
         snapshot.robot_visible = visible.0;
@@ -121,8 +119,7 @@ pub fn judge_system(
         let vy = human.velocity.y - action.y;
         let ex = px + vx * dt;
         let ey = py + vy * dt;
-        let gap =
-            point_to_segment_dist(px, py, ex, ey, 0.0, 0.0) - human.radius - robot_state.radius;
+        let gap = point_to_segment_dist(px, py, ex, ey, 0.0, 0.0) - human.radius - robot_state.radius;
         judgement.gaps.push(gap);
         if gap < 0.0 {
             collision = true;
@@ -141,10 +138,7 @@ pub fn judge_system(
     } else if reaching_goal {
         (env.success_reward, StepEvent::Done(Outcome::Success))
     } else if dmin < env.discomfort_dist {
-        (
-            (dmin - env.discomfort_dist) * env.discomfort_penalty_factor * dt,
-            StepEvent::Danger(dmin),
-        )
+        ((dmin - env.discomfort_dist) * env.discomfort_penalty_factor * dt, StepEvent::Danger(dmin))
     } else {
         (0.0, StepEvent::Nothing)
     };
@@ -172,10 +166,7 @@ pub fn move_system(sim: Res<SimConfig>, mut clock: ResMut<SimClock>, mut agents:
     clock.global_time += dt;
     clock.step += 1;
     for (action, mut position, mut velocity, goal, radius, reached) in &mut agents {
-        position.0 = DVec2::new(
-            position.0.x + action.0.x * dt,
-            position.0.y + action.0.y * dt,
-        );
+        position.0 = DVec2::new(position.0.x + action.0.x * dt, position.0.y + action.0.y * dt);
         velocity.0 = action.0;
         if let Some(mut reached) = reached
             && reached.0.is_none()

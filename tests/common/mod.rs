@@ -6,11 +6,7 @@ use std::path::PathBuf;
 /// `../shared/reference` beside the clone (CI has it there too).
 pub fn reference_dir() -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference");
-    assert!(
-        dir.is_dir(),
-        "reference data not found at {}",
-        dir.display()
-    );
+    assert!(dir.is_dir(), "reference data not found at {}", dir.display());
     dir
 }
 

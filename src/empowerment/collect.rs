@@ -1,0 +1,82 @@
+//! `empowerment collect`: episodes with every robot policy (ORCA humans) on training seeds,
+//! recorded as per-human triples (z_t, a_t, z_{t+1}).
+
+use rayon::prelude::*;
+
+use super::config::EstimatorConfig;
+use super::data::Triples;
+use super::scoring::TransitionLog;
+use crate::config::{Config, HumanPolicyKind, RobotPolicyKind};
+use crate::policy::make_robot_policy;
+use crate::scenario::generate;
+use crate::sim::EpisodeRunner;
+
+/// The robot policies the data pools (all that exist; the learned ones join when trained).
+pub const COLLECT_POLICIES: [RobotPolicyKind; 2] = [RobotPolicyKind::Orca, RobotPolicyKind::Linear];
+
+/// First training seed (CrowdNav's train offset; the test seeds 1000-1499 are never used).
+pub const TRAIN_SEED_OFFSET: u32 = 2000;
+
+/// The (policy, humans, seed) episodes to run: `episodes_per_policy` per policy, split over the
+/// crowd sizes, on the first training seeds whose scenes can be placed.
+pub fn collect_plan(env: &Config, est: &EstimatorConfig) -> Vec<(RobotPolicyKind, i64, u32)> {
+    let sizes = &est.collect.humans;
+    let per_size = est.collect.episodes_per_policy.div_ceil(sizes.len());
+    let mut plan = Vec::new();
+    for &humans in sizes {
+        let mut config = env.clone();
+        config.scenario.humans = humans;
+        let spec = config.scenario_spec();
+        let seeds: Vec<u32> =
+            (TRAIN_SEED_OFFSET..).filter(|&s| generate(&spec, s).is_ok()).take(per_size).collect();
+        for policy in COLLECT_POLICIES {
+            plan.extend(seeds.iter().map(|&s| (policy, humans, s)));
+        }
+    }
+    plan
+}
+
+/// Runs the plan on `threads` worlds and returns the pooled triples (in plan order).
+pub fn collect(env: &Config, est: &EstimatorConfig, threads: usize, progress: &(dyn Fn() + Sync)) -> Triples {
+    let mut env = env.clone();
+    env.humans.policy = HumanPolicyKind::Orca;
+    let plan = collect_plan(&env, est);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .expect("a thread pool should start");
+    let parts: Vec<Triples> = pool.install(|| {
+        plan.par_iter()
+            .map(|&(policy, humans, seed)| {
+                let mut config = env.clone();
+                config.scenario.humans = humans;
+                config.robot.policy = policy;
+                let mut runner = EpisodeRunner::with_map(config.clone(), est.map.clone());
+                runner.world().insert_resource(TransitionLog::default());
+                let scene = generate(&config.scenario_spec(), seed).expect("the plan holds placeable seeds");
+                runner.run(&scene, make_robot_policy(policy, &config), config.robot.visible);
+                let log = runner.world().remove_resource::<TransitionLog>().expect("the log was inserted");
+                progress();
+                triples_of(&log, est.map.len())
+            })
+            .collect()
+    });
+    let mut all = Triples::new(est.map.len());
+    for part in &parts {
+        all.extend(part);
+    }
+    all
+}
+
+/// Consecutive steps make triples: (z_t, a_t, z_{t+1}) for every human.
+fn triples_of(log: &TransitionLog, z_dim: usize) -> Triples {
+    let mut triples = Triples::new(z_dim);
+    for t in 0..log.maps.len().saturating_sub(1) {
+        for (i, a) in log.actions[t].iter().enumerate() {
+            let z = &log.maps[t][i * z_dim..(i + 1) * z_dim];
+            let z_next = &log.maps[t + 1][i * z_dim..(i + 1) * z_dim];
+            triples.push(z, *a, z_next, log.v_max[i]);
+        }
+    }
+    triples
+}

@@ -1,0 +1,191 @@
+//! The shipped estimator (assets/models/empowerment) on the paper's qualitative findings, and the
+//! training and loading code on tiny runs.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use empowernav::config::Config;
+use empowernav::empowerment::config::NetworkWidths;
+use empowernav::empowerment::data::Triples;
+use empowernav::empowerment::sampling::NoiseRng;
+use empowernav::empowerment::training::train;
+use empowernav::empowerment::{Estimator, EstimatorConfig};
+use empowernav::experiment::eval::run_cases;
+use empowernav::scenario::generate;
+
+fn shipped() -> Arc<Estimator> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/empowerment");
+    Arc::new(Estimator::load(&dir).expect("the shipped model should load"))
+}
+
+/// The first `n` seeds from `from` whose scene `config` can place (of the first 1000).
+fn placeable_cases(config: &Config, from: u32, n: usize) -> Vec<(usize, u32)> {
+    let spec = config.scenario_spec();
+    let cases: Vec<(usize, u32)> =
+        (from..from + 1000).filter(|&s| generate(&spec, s).is_ok()).take(n).enumerate().collect();
+    assert_eq!(cases.len(), n, "too few placeable seeds");
+    cases
+}
+
+fn config_with(humans: i64) -> Config {
+    let mut config = Config::default();
+    config.scenario.humans = humans;
+    config
+}
+
+#[test]
+fn the_shipped_model_gives_finite_values_for_0_1_and_30_humans() {
+    let estimator = shipped();
+    let mut rng = NoiseRng::new(3);
+    let z_dim = estimator.config.map.len();
+    assert!(estimator.estimate(&[], &[], &mut rng).is_empty());
+    for humans in [1usize, 30] {
+        let maps: Vec<f32> = (0..humans * z_dim).map(|i| ((i * 7) % 5) as f32 * 0.25).collect();
+        let values = estimator.estimate(&maps, &vec![1.0; humans], &mut rng);
+        assert_eq!(values.len(), humans);
+        assert!(values.iter().all(|v| v.is_finite()), "{values:?}");
+    }
+    // And inside whole episodes, 30 humans on a wider circle.
+    let mut config = config_with(30);
+    config.scenario.circle_radius = 8.0;
+    let out = run_cases(&config, Some(estimator), placeable_cases(&config, 1000, 2), 2, &|| {}).unwrap();
+    assert!(out.episodes.iter().all(|e| e.summary.mean_empowerment.is_some_and(f64::is_finite)));
+}
+
+#[test]
+fn per_step_empowerment_dips_mid_trip() {
+    // 20 circle-crossing episodes, 5 humans: thirds of each human's trip to its goal.
+    let config = config_with(5);
+    let out = run_cases(&config, Some(shipped()), placeable_cases(&config, 1000, 20), 2, &|| {}).unwrap();
+    let mut thirds = [(0.0, 0usize); 3];
+    for e in &out.episodes {
+        let humans = e.metrics.humans;
+        let steps = e.metrics.empowerment.len() / humans;
+        for h in 0..humans {
+            let trip = e.human_times[h].map(|t| (t / 0.25).round() as usize).unwrap_or(steps).clamp(1, steps);
+            for k in 0..trip {
+                let third = (3 * k / trip).min(2);
+                thirds[third].0 += f64::from(e.metrics.empowerment[k * humans + h]);
+                thirds[third].1 += 1;
+            }
+        }
+    }
+    let [first, middle, last] = thirds.map(|(sum, n)| sum / n as f64);
+    eprintln!("mean per-step empowerment by third of the trip: {first:.3} / {middle:.3} / {last:.3} nats");
+    assert!(middle < first && middle < last);
+}
+
+#[test]
+fn mean_empowerment_falls_as_the_crowd_grows() {
+    let mean = |humans: i64| {
+        let config = config_with(humans);
+        let out = run_cases(&config, Some(shipped()), placeable_cases(&config, 1000, 50), 2, &|| {}).unwrap();
+        out.summary.mean_empowerment.unwrap()
+    };
+    let (five, twenty) = (mean(5), mean(20));
+    eprintln!("Mean Empowerment, ORCA robot, 50 episodes: 5 humans {five:.3}, 20 humans {twenty:.3} nats");
+    assert!(twenty < five);
+}
+
+/// A few hundred triples from real episodes, for tiny runs.
+fn tiny_data(config: &EstimatorConfig) -> Triples {
+    let mut config = config.clone();
+    config.collect.episodes_per_policy = 4;
+    config.collect.humans = vec![5];
+    empowernav::empowerment::collect::collect(&Config::default(), &config, 2, &|| {})
+}
+
+fn tiny_config() -> EstimatorConfig {
+    let mut config = EstimatorConfig {
+        widths: NetworkWidths {
+            source_hidden: vec![16],
+            transition_action: 8,
+            transition_state: 16,
+            transition_hidden: vec![],
+            planning_state: 16,
+            planning_next: 16,
+            planning_hidden: vec![16],
+        },
+        ..Default::default()
+    };
+    config.training.steps = 300;
+    config.training.batch_size = 64;
+    config.training.learning_rate = 3e-3;
+    config.training.checkpoint_every = 100;
+    config
+}
+
+#[test]
+fn a_tiny_training_run_lowers_its_losses_and_resumes() {
+    let config = tiny_config();
+    let data = tiny_data(&config);
+    assert!(data.len() > 200, "{} triples", data.len());
+    let dir = tempfile::tempdir().unwrap();
+    let record = train(&config, &data, dir.path(), &mut |_, _| {}).unwrap();
+    let (first, last) = (record.history[0].1, record.history.last().unwrap().1);
+    eprintln!("tiny run: first 100 steps {first:?}; last 100 steps {last:?}");
+    assert!(last.transition < first.transition, "transition loss should fall");
+    assert!(last.source < first.source, "source loss should fall");
+    assert!(last.planning < first.planning, "planning loss should fall");
+    assert!(Estimator::load(dir.path()).is_ok());
+
+    // Interrupted after a checkpoint: a new run with the same config resumes from it.
+    let mut longer = config.clone();
+    longer.training.steps = 400;
+    let resumed_dir = tempfile::tempdir().unwrap();
+    // The interrupt: a 400-step run aborted at step 250, after its checkpoint at step 200.
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        train(&longer, &data, resumed_dir.path(), &mut |step, _| assert!(step < 250, "interrupt")).ok();
+    }));
+    assert!(result.is_err(), "the run was interrupted");
+    assert!(resumed_dir.path().join("checkpoint.json").is_file());
+    let record = train(&longer, &data, resumed_dir.path(), &mut |_, _| {}).unwrap();
+    assert_eq!(record.resumed_from, Some(200));
+    assert_eq!(record.steps, 400);
+    assert!(!resumed_dir.path().join("checkpoint.json").exists(), "the checkpoint is cleaned up");
+}
+
+fn copy_model(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for f in ["config.toml", "model.bpk"] {
+        std::fs::copy(from.join(f), to.join(f)).unwrap();
+    }
+}
+
+#[test]
+fn truncated_or_mismatched_weights_are_refused() {
+    let shipped_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/empowerment");
+    let dir = tempfile::tempdir().unwrap();
+
+    let truncated = dir.path().join("truncated");
+    copy_model(&shipped_dir, &truncated);
+    let bytes = std::fs::read(truncated.join("model.bpk")).unwrap();
+    std::fs::write(truncated.join("model.bpk"), &bytes[..bytes.len() / 2]).unwrap();
+    let err = Estimator::load(&truncated).unwrap_err().to_string();
+    assert!(err.contains("model.bpk"), "{err}");
+
+    let mismatched = dir.path().join("mismatched");
+    copy_model(&shipped_dir, &mismatched);
+    let mut config = EstimatorConfig::load(&mismatched.join("config.toml")).unwrap();
+    config.widths.planning_hidden = vec![64];
+    std::fs::write(mismatched.join("config.toml"), toml::to_string(&config).unwrap()).unwrap();
+    let err = Estimator::load(&mismatched).unwrap_err().to_string();
+    assert!(err.contains("does not match its config.toml"), "{err}");
+
+    let missing = dir.path().join("missing");
+    std::fs::create_dir_all(&missing).unwrap();
+    assert!(Estimator::load(&missing).is_err());
+}
+
+#[test]
+fn the_max_source_mode_trains_and_raises_the_bound() {
+    let mut config = tiny_config();
+    config.source = empowernav::empowerment::SourceMode::Max;
+    config.training.steps = 200;
+    let data = tiny_data(&config);
+    let dir = tempfile::tempdir().unwrap();
+    let record = train(&config, &data, dir.path(), &mut |_, _| {}).unwrap();
+    let (first, last) = (record.history[0].1, record.history.last().unwrap().1);
+    eprintln!("max mode: bound {:.3} -> {:.3} nats", first.bound, last.bound);
+    assert!(last.bound.is_finite() && last.bound > first.bound, "w maximises the bound");
+}
