@@ -15,6 +15,7 @@ pub mod orca;
 pub mod policy;
 pub mod scenario;
 pub mod sim;
+pub mod stats;
 
 pub use config::Config;
 pub use sim::{EpisodeRunner, SimStep};

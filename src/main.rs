@@ -36,6 +36,20 @@ enum Command {
     /// Human empowerment: collect training data, train the estimator.
     #[command(subcommand)]
     Empowerment(EmpowermentCommand),
+    /// Shapiro-Wilk per group, Kruskal-Wallis and Dunn's test on a CSV column grouped by another.
+    Stats {
+        /// A CSV with a header line.
+        file: PathBuf,
+        /// The column naming each row's group.
+        #[arg(long)]
+        group: String,
+        /// The numeric column to compare.
+        #[arg(long)]
+        value: String,
+        /// Also write the results as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
     /// Measure speed: episodes/s and one ORCA step.
     Bench {
         /// Seconds spent on each measurement.
@@ -336,12 +350,29 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
     }
 }
 
+fn stats(file: &Path, group: &str, value: &str, json: Option<&Path>) -> Result<(), CliError> {
+    use empowernav::stats::report::{GroupedData, StatsReport};
+    let text =
+        std::fs::read_to_string(file).map_err(|e| input(format!("cannot read {}: {e}", file.display())))?;
+    let data =
+        GroupedData::from_csv(&text, group, value).map_err(|e| input(format!("{}: {e}", file.display())))?;
+    let report = StatsReport::compute(&data);
+    print!("{}", report.table());
+    if let Some(path) = json {
+        let text = serde_json::to_string_pretty(&report).expect("the report serializes") + "\n";
+        empowernav::experiment::output::write_atomic(path, text.as_bytes())
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Eval(args) => eval(args),
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),
         Command::Empowerment(command) => empowerment(command),
+        Command::Stats { file, group, value, json } => stats(file, group, value, json.as_deref()),
         Command::Bench { seconds } => {
             empowernav::experiment::bench::run(*seconds);
             Ok(())

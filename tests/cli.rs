@@ -146,3 +146,57 @@ fn orca_replay_writes_our_trajectory_in_the_reference_schema() {
         }
     }
 }
+
+#[test]
+fn stats_runs_the_three_tests_on_a_csv_and_refuses_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    // Written by eval, read back by stats: the same numbers as the library computes.
+    let csv = dir.path().join("data.csv");
+    let groups = [("orca", [1.0, 2.5, 3.1, 2.2, 1.9]), ("linear", [0.5, 0.7, 1.2, 0.3, 0.9])];
+    let mut text = String::from("policy,mean_empowerment\n");
+    for (g, values) in &groups {
+        for v in values {
+            text += &format!("{g},{v}\n");
+        }
+    }
+    std::fs::write(&csv, &text).unwrap();
+    let json = dir.path().join("out.json");
+    let o = empowernav(&[
+        "stats",
+        csv.to_str().unwrap(),
+        "--group",
+        "policy",
+        "--value",
+        "mean_empowerment",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let values: Vec<Vec<f64>> = groups.iter().map(|(_, v)| v.to_vec()).collect();
+    let kruskal = empowernav::stats::kruskal(&values);
+    assert_eq!(out["kruskal"]["h"].as_f64().unwrap(), kruskal.h);
+    assert_eq!(
+        out["shapiro"]["orca"]["w"].as_f64().unwrap(),
+        empowernav::stats::shapiro(&values[0]).unwrap().w
+    );
+    assert_eq!(out["dunn"]["holm"]["groups"], serde_json::json!(["orca", "linear"]));
+
+    for (text, message) in [
+        ("policy,x\norca,1\n", "column `mean_empowerment` is not in the CSV header"),
+        (
+            "policy,mean_empowerment\norca,1\norca,2\norca,abc\nlinear,1\n",
+            "holds `abc`, which is not a number",
+        ),
+        (
+            "policy,mean_empowerment\norca,1\norca,2\norca,3\nlinear,1\nlinear,2\n",
+            "group `linear` has 2 values",
+        ),
+    ] {
+        std::fs::write(&csv, text).unwrap();
+        let o =
+            empowernav(&["stats", csv.to_str().unwrap(), "--group", "policy", "--value", "mean_empowerment"]);
+        assert_eq!(o.status.code(), Some(2), "{text}");
+        assert!(stderr(&o).contains(message), "{text}: {}", stderr(&o));
+    }
+}
