@@ -207,6 +207,26 @@ impl Default for MetricsConfig {
     }
 }
 
+/// Parses TOML into `T` (unknown keys are refused by `T`'s serde attributes).
+pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| ConfigError::Parse {
+        path: "<text>".into(),
+        message: e.to_string().trim_end().to_string(),
+    })
+}
+
+/// Reads `path` and parses it with `parse`, naming the file in any error.
+pub fn load_toml<T>(path: &Path, parse: fn(&str) -> Result<T, ConfigError>) -> Result<T, ConfigError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })?;
+    parse(&text).map_err(|e| match e {
+        ConfigError::Parse { message, .. } => {
+            ConfigError::Parse { path: path.display().to_string(), message }
+        }
+        other => other,
+    })
+}
+
 /// `lo < x <= hi`, finite.
 fn check_open_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
     if x.is_finite() && x > lo && x <= hi {
@@ -236,22 +256,12 @@ fn check_int(field: &str, x: i64, lo: i64, hi: i64) -> Result<(), ConfigError> {
 impl Config {
     /// Reads and validates a TOML file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })?;
-        Self::from_toml(&text).map_err(|e| match e {
-            ConfigError::Parse { message, .. } => {
-                ConfigError::Parse { path: path.display().to_string(), message }
-            }
-            other => other,
-        })
+        load_toml(path, Self::from_toml)
     }
 
     /// Parses and validates TOML text.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            path: "<text>".into(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let config: Config = parse_toml(text)?;
         config.validate()?;
         Ok(config)
     }

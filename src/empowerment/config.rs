@@ -143,23 +143,13 @@ fn range_usize(field: &str, x: usize, lo: usize, hi: usize) -> Result<(), Config
 
 impl EstimatorConfig {
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            path: "<text>".into(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let config: Self = crate::config::parse_toml(text)?;
         config.validate()?;
         Ok(config)
     }
 
     pub fn load(path: &std::path::Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })?;
-        Self::from_toml(&text).map_err(|e| match e {
-            ConfigError::Parse { message, .. } => {
-                ConfigError::Parse { path: path.display().to_string(), message }
-            }
-            other => other,
-        })
+        crate::config::load_toml(path, Self::from_toml)
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
