@@ -93,6 +93,7 @@ enum EmpowermentCommand {
 enum PolicyArg {
     Orca,
     Linear,
+    Sarl,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -136,6 +137,9 @@ struct EvalArgs {
     /// Do not score empowerment.
     #[arg(long)]
     no_empowerment: bool,
+    /// SARL model folder (default: assets/models/sarl), for --policy sarl.
+    #[arg(long, default_value = "assets/models/sarl")]
+    sarl_model: PathBuf,
 }
 
 /// The shipped estimator's folder.
@@ -188,6 +192,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         config.robot.policy = match policy {
             PolicyArg::Orca => RobotPolicyKind::Orca,
             PolicyArg::Linear => RobotPolicyKind::Linear,
+            PolicyArg::Sarl => RobotPolicyKind::Sarl,
         };
     }
     if let Some(humans) = args.humans {
@@ -214,7 +219,13 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     seeds.check(episodes).map_err(input)?;
     let threads = threads_of(args.threads)?;
     let estimator = estimator_of(args)?;
-    Ok(EvalOptions { config, episodes, seeds, threads, estimator })
+    let mut models = empowernav::policy::LearnedModels::default();
+    if config.robot.policy == RobotPolicyKind::Sarl {
+        let (model, sarl) = empowernav::learn::sarl_training::load_sarl(&args.sarl_model)
+            .map_err(|e| input(format!("--sarl-model: {e}")))?;
+        models.sarl = Some((Arc::new(model), sarl.gamma, sarl.query_env));
+    }
+    Ok(EvalOptions { config, episodes, seeds, threads, estimator, models })
 }
 
 fn eval(args: &EvalArgs) -> Result<(), CliError> {

@@ -48,7 +48,7 @@ fn recorded_episodes_are_reproduced_step_by_step() {
         }
 
         let mut runner = EpisodeRunner::new(config.clone());
-        let policy = make_robot_policy(config.robot.policy, &config);
+        let policy = make_robot_policy(config.robot.policy, &config, &Default::default());
         spawn_scene(runner.world(), &scene, policy, config.robot.visible);
         let mut worst: f64 = 0.0;
         for (k, reference) in steps.iter().enumerate().skip(1) {

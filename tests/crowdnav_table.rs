@@ -65,8 +65,14 @@ fn crowdnav_results_on_500_test_cases_are_reproduced() {
         config.robot.policy = row.policy;
         config.robot.visible = row.visible;
         config.scenario.kind = row.kind;
-        let options =
-            EvalOptions { estimator: None, config, episodes: 500, seeds: SeedSpec::CrowdNavTest, threads: 2 };
+        let options = EvalOptions {
+            estimator: None,
+            models: Default::default(),
+            config,
+            episodes: 500,
+            seeds: SeedSpec::CrowdNavTest,
+            threads: 2,
+        };
         let out = run_eval(&options, &|| {}).unwrap();
         let s = &out.summary;
         let label = format!("{} visible={} {}", row.policy.name(), row.visible, row.kind.name());

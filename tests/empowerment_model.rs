@@ -48,7 +48,15 @@ fn the_shipped_model_gives_finite_values_for_0_1_and_30_humans() {
     // And inside whole episodes, 30 humans on a wider circle.
     let mut config = config_with(30);
     config.scenario.circle_radius = 8.0;
-    let out = run_cases(&config, Some(estimator), placeable_cases(&config, 1000, 2), 2, &|| {}).unwrap();
+    let out = run_cases(
+        &config,
+        Some(estimator),
+        &Default::default(),
+        placeable_cases(&config, 1000, 2),
+        2,
+        &|| {},
+    )
+    .unwrap();
     assert!(out.episodes.iter().all(|e| e.summary.mean_empowerment.is_some_and(f64::is_finite)));
 }
 
@@ -56,7 +64,15 @@ fn the_shipped_model_gives_finite_values_for_0_1_and_30_humans() {
 fn per_step_empowerment_dips_mid_trip() {
     // 20 circle-crossing episodes, 5 humans: thirds of each human's trip to its goal.
     let config = config_with(5);
-    let out = run_cases(&config, Some(shipped()), placeable_cases(&config, 1000, 20), 2, &|| {}).unwrap();
+    let out = run_cases(
+        &config,
+        Some(shipped()),
+        &Default::default(),
+        placeable_cases(&config, 1000, 20),
+        2,
+        &|| {},
+    )
+    .unwrap();
     let mut thirds = [(0.0, 0usize); 3];
     for e in &out.episodes {
         let humans = e.metrics.humans;
@@ -79,7 +95,15 @@ fn per_step_empowerment_dips_mid_trip() {
 fn mean_empowerment_falls_as_the_crowd_grows() {
     let mean = |humans: i64| {
         let config = config_with(humans);
-        let out = run_cases(&config, Some(shipped()), placeable_cases(&config, 1000, 50), 2, &|| {}).unwrap();
+        let out = run_cases(
+            &config,
+            Some(shipped()),
+            &Default::default(),
+            placeable_cases(&config, 1000, 50),
+            2,
+            &|| {},
+        )
+        .unwrap();
         out.summary.mean_empowerment.unwrap()
     };
     let (five, twenty) = (mean(5), mean(20));

@@ -34,7 +34,12 @@ fn an_app_steps_a_scene_and_entities_move() {
         robot: agent([0.0, -4.0], [0.0, 4.0]),
         humans: vec![agent([-3.0, 0.0], [3.0, 0.0]), agent([3.0, 1.0], [-3.0, 1.0])],
     };
-    spawn_scene(app.world_mut(), &scene, make_robot_policy(RobotPolicyKind::Linear, &config), false);
+    spawn_scene(
+        app.world_mut(),
+        &scene,
+        make_robot_policy(RobotPolicyKind::Linear, &config, &Default::default()),
+        false,
+    );
 
     // Step 1: every agent moves 0.25 s at (at most) v_pref.
     app.world_mut().run_schedule(empowernav::SimStep);
@@ -99,7 +104,12 @@ fn the_robot_policy_can_be_switched_mid_episode() {
     let config = Config::default();
     let mut runner = EpisodeRunner::new(config.clone());
     let scene = empowernav::scenario::generate(&config.scenario_spec(), 1000).unwrap();
-    spawn_scene(runner.world(), &scene, make_robot_policy(RobotPolicyKind::Orca, &config), false);
+    spawn_scene(
+        runner.world(),
+        &scene,
+        make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()),
+        false,
+    );
     runner.step();
     let world = runner.world();
     let robot = world.query_filtered::<Entity, With<Robot>>().single(world).unwrap();
@@ -119,6 +129,7 @@ fn the_same_seed_gives_identical_results() {
     let run = |threads| {
         let options = EvalOptions {
             estimator: None,
+            models: Default::default(),
             config: config.clone(),
             episodes: 40,
             seeds: SeedSpec::Base(7),

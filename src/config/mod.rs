@@ -127,6 +127,7 @@ impl Default for HumanConfig {
 pub enum RobotPolicyKind {
     Orca,
     Linear,
+    Sarl,
 }
 
 impl RobotPolicyKind {
@@ -134,6 +135,7 @@ impl RobotPolicyKind {
         match self {
             Self::Orca => "orca",
             Self::Linear => "linear",
+            Self::Sarl => "sarl",
         }
     }
 }

@@ -54,7 +54,11 @@ pub fn collect(env: &Config, est: &EstimatorConfig, threads: usize, progress: &(
                 let mut runner = EpisodeRunner::with_map(config.clone(), est.map.clone());
                 runner.world().insert_resource(TransitionLog::default());
                 let scene = generate(&config.scenario_spec(), seed).expect("the plan holds placeable seeds");
-                runner.run(&scene, make_robot_policy(policy, &config), config.robot.visible);
+                runner.run(
+                    &scene,
+                    make_robot_policy(policy, &config, &Default::default()),
+                    config.robot.visible,
+                );
                 let log = runner.world().remove_resource::<TransitionLog>().expect("the log was inserted");
                 progress();
                 triples_of(&log, est.map.len())

@@ -74,7 +74,12 @@ fn bench_scoring(seconds: f64, humans: i64) {
     let seed = (1000..).find(|&s| generate(&spec, s).is_ok()).expect("some seed places");
     let scene = generate(&spec, seed).expect("placeable");
     let mut runner = crate::sim::EpisodeRunner::with_estimator(config.clone(), Some(Arc::new(estimator)));
-    crate::sim::spawn_scene(runner.world(), &scene, make_robot_policy(config.robot.policy, &config), false);
+    crate::sim::spawn_scene(
+        runner.world(),
+        &scene,
+        make_robot_policy(config.robot.policy, &config, &Default::default()),
+        false,
+    );
     for _ in 0..12 {
         runner.step();
     }
@@ -93,7 +98,7 @@ fn bench_scoring(seconds: f64, humans: i64) {
             crate::sim::spawn_scene(
                 runner.world(),
                 &scene,
-                make_robot_policy(config.robot.policy, &config),
+                make_robot_policy(config.robot.policy, &config, &Default::default()),
                 false,
             );
         }
@@ -115,7 +120,8 @@ pub fn run(seconds: f64) {
             (2000..).filter(|&s| generate(&spec, s).is_ok()).take(2000).enumerate().collect();
         for threads in [1, threads] {
             let (n, t) = time_for(seconds, || {
-                run_cases(&config, None, cases.clone(), threads, &|| {}).expect("these scenes place");
+                run_cases(&config, None, &Default::default(), cases.clone(), threads, &|| {})
+                    .expect("these scenes place");
                 cases.len()
             });
             println!(

@@ -12,7 +12,7 @@ use super::output::{opt, write_atomic};
 use crate::config::Config;
 use crate::empowerment::Estimator;
 use crate::metrics::{EpisodeSummary, Summary};
-use crate::policy::make_robot_policy;
+use crate::policy::{LearnedModels, make_robot_policy};
 use crate::scenario::{ScenarioError, generate};
 use crate::sim::{EpisodeResult, EpisodeRunner};
 
@@ -89,6 +89,8 @@ pub struct EvalOptions {
     pub threads: usize,
     /// Scores every human each step when present.
     pub estimator: Option<Arc<Estimator>>,
+    /// The learned policies' models.
+    pub models: LearnedModels,
 }
 
 /// The episodes and their summary.
@@ -102,7 +104,7 @@ pub struct EvalOutput {
 /// Runs the episodes in parallel; `progress` is called once per finished episode.
 pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<EvalOutput, ScenarioError> {
     let cases: Vec<(usize, u32)> = (0..options.episodes).map(|i| (i, options.seeds.seed(i))).collect();
-    run_cases(&options.config, options.estimator.clone(), cases, options.threads, progress)
+    run_cases(&options.config, options.estimator.clone(), &options.models, cases, options.threads, progress)
 }
 
 /// Runs the given (case, seed) pairs, `threads` worlds in parallel; results come in case order
@@ -110,6 +112,7 @@ pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<E
 pub fn run_cases(
     config: &Config,
     estimator: Option<Arc<Estimator>>,
+    models: &LearnedModels,
     cases: Vec<(usize, u32)>,
     threads: usize,
     progress: &(dyn Fn() + Sync),
@@ -128,7 +131,7 @@ pub fn run_cases(
                 || EpisodeRunner::with_estimator(config.clone(), estimator.clone()),
                 |runner, &(case, seed)| {
                     let scene = generate(&spec, seed).map_err(|e| e.in_case(case))?;
-                    let policy = make_robot_policy(config.robot.policy, config);
+                    let policy = make_robot_policy(config.robot.policy, config, models);
                     let result = runner.run(&scene, policy, config.robot.visible);
                     progress();
                     Ok(result)

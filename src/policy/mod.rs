@@ -3,6 +3,7 @@
 
 pub mod linear;
 pub mod orca;
+pub mod sarl;
 
 use bevy::math::DVec2;
 
@@ -44,6 +45,10 @@ pub struct RobotObservation<'a> {
     pub humans: &'a [ObservableState],
     pub time_step: f64,
     pub global_time: f64,
+    /// The humans' states after this step, when the simulation offers them (CrowdNav's
+    /// `onestep_lookahead`, used by SARL's query_env form). Their actions do not depend on the
+    /// robot's, so one lookahead serves every candidate action.
+    pub human_next: Option<&'a [ObservableState]>,
 }
 
 /// A robot policy: from the observation to the velocity the robot takes this step (holonomic).
@@ -56,10 +61,28 @@ pub trait RobotPolicy: Send + Sync {
     fn reset(&mut self) {}
 }
 
+/// Trained models the learned policies act with (loaded once, shared by every world).
+#[derive(Clone, Debug, Default)]
+pub struct LearnedModels {
+    /// SARL's value network, its discount and its lookahead form.
+    pub sarl: Option<(std::sync::Arc<crate::learn::ValueNetwork>, f64, bool)>,
+}
+
 /// Builds the configured robot policy.
-pub fn make_robot_policy(kind: RobotPolicyKind, config: &Config) -> Box<dyn RobotPolicy> {
+///
+/// # Panics
+/// For a learned policy whose model is not in `models` (callers load it first).
+pub fn make_robot_policy(
+    kind: RobotPolicyKind,
+    config: &Config,
+    models: &LearnedModels,
+) -> Box<dyn RobotPolicy> {
     match kind {
         RobotPolicyKind::Orca => Box::new(OrcaRobot::from_config(config)),
         RobotPolicyKind::Linear => Box::new(Linear),
+        RobotPolicyKind::Sarl => {
+            let (model, gamma, query_env) = models.sarl.clone().expect("the SARL model should be loaded");
+            Box::new(sarl::Sarl::new(model, gamma, query_env))
+        }
     }
 }

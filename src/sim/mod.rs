@@ -67,7 +67,8 @@ impl Plugin for PolicyPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<systems::HumanOrcaScratch>().add_systems(
             SimStep,
-            (systems::human_act_system, systems::robot_act_system).in_set(StepSet::Act),
+            // The robot acts after the humans, so a lookahead policy can see their next states.
+            (systems::human_act_system, systems::robot_act_system).chain().in_set(StepSet::Act),
         );
     }
 }

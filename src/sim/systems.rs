@@ -74,21 +74,31 @@ pub fn human_act_system(
     }
 }
 
-/// Act (robot): its policy's velocity from the robot's observation.
+/// Act (robot): its policy's velocity from the robot's observation, with the humans' next states
+/// (their actions are already chosen: this system runs after the humans').
 pub fn robot_act_system(
     snapshot: Res<Snapshot>,
     sim: Res<SimConfig>,
     clock: Res<SimClock>,
+    mut lookahead: Local<Vec<ObservableState>>,
+    humans: Query<(&Human, &Action), Without<Robot>>,
     mut robot: Query<(&mut RobotBrain, &mut Action), With<Robot>>,
 ) {
-    let Ok((mut brain, mut action)) = robot.single_mut() else {
-        return;
-    };
+    let Ok((mut brain, mut action)) = robot.single_mut() else { return };
+    let dt = sim.config.env.time_step;
+    lookahead.clear();
+    lookahead.extend(snapshot.human_observables.iter().copied());
+    for (human, a) in &humans {
+        let h = &mut lookahead[human.index];
+        h.position += a.0 * dt;
+        h.velocity = a.0;
+    }
     let ob = RobotObservation {
         robot: snapshot.robot,
         humans: &snapshot.human_observables,
-        time_step: sim.config.env.time_step,
+        time_step: dt,
         global_time: clock.global_time,
+        human_next: Some(&lookahead),
     };
     action.0 = brain.0.act(&ob);
 }

@@ -1,0 +1,381 @@
+//! Training SARL as CrowdNav does: imitation learning from ORCA demonstrations, then value-based
+//! reinforcement learning with a target network, epsilon-greedy exploration and replay memory.
+//!
+//! 1. Demonstrations: `il.episodes` episodes of the ORCA robot (safety space `il.safety_space`)
+//!    on training seeds; every step's joint state gets the discounted return from that step.
+//! 2. Imitation: `il.epochs` passes over them, MSE, SGD with momentum 0.9 (dampening 0, as torch).
+//! 3. Reinforcement (intervals in episodes): each episode with the epsilon-greedy SARL robot adds
+//!    (s_t, r_t + gamma^(dt v_pref) V_target(s_{t+1})) to the replay memory, then
+//!    `rl.batches_per_episode` batches train V; the target copies V every `rl.target_update_every`.
+
+use std::sync::Arc;
+
+use burn::optim::{GradientsParams, ModuleOptimizer, SgdConfig, momentum::MomentumConfig};
+use burn::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::value_network::{JOINT_STATE_DIM, ValueNetwork, ValueNetworkConfig};
+use crate::config::{Config, RobotPolicyKind};
+use crate::empowerment::sampling::NoiseRng;
+use crate::policy::orca::OrcaRobot;
+use crate::policy::sarl::Sarl;
+use crate::policy::{FullState, ObservableState, RobotPolicy};
+use crate::scenario::generate;
+use crate::sim::{Episode, EpisodeRunner, Snapshot, StepJudgement, spawn_scene};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImitationConfig {
+    pub episodes: usize,
+    pub epochs: usize,
+    pub learning_rate: f64,
+    /// The demonstrating ORCA robot's safety space (CrowdNav: 0.15 when the robot is invisible).
+    pub safety_space: f64,
+}
+
+impl Default for ImitationConfig {
+    fn default() -> Self {
+        Self { episodes: 3000, epochs: 50, learning_rate: 0.01, safety_space: 0.15 }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReinforcementConfig {
+    pub episodes: usize,
+    pub batches_per_episode: usize,
+    pub learning_rate: f64,
+    pub capacity: usize,
+    pub epsilon_start: f64,
+    pub epsilon_end: f64,
+    /// Episodes over which epsilon falls linearly.
+    pub epsilon_decay: usize,
+    pub target_update_every: usize,
+}
+
+impl Default for ReinforcementConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 10_000,
+            batches_per_episode: 100,
+            learning_rate: 0.001,
+            capacity: 100_000,
+            epsilon_start: 0.5,
+            epsilon_end: 0.1,
+            epsilon_decay: 4000,
+            target_update_every: 50,
+        }
+    }
+}
+
+/// Everything SARL's training uses (CrowdNav's policy.config and train.config in [`Default`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SarlTrainingConfig {
+    pub network: ValueNetworkConfig,
+    pub gamma: f64,
+    pub batch_size: usize,
+    pub humans: i64,
+    pub query_env: bool,
+    pub imitation: ImitationConfig,
+    pub reinforcement: ReinforcementConfig,
+    pub seed: u64,
+}
+
+impl Default for SarlTrainingConfig {
+    fn default() -> Self {
+        Self {
+            network: ValueNetworkConfig::default(),
+            gamma: 0.9,
+            batch_size: 100,
+            humans: 5,
+            query_env: true,
+            imitation: ImitationConfig::default(),
+            reinforcement: ReinforcementConfig::default(),
+            seed: 0,
+        }
+    }
+}
+
+/// Replay memory of (joint states [humans x 13], value target), all with the same crowd size.
+#[derive(Clone, Debug, Default)]
+pub struct Memory {
+    pub humans: usize,
+    pub capacity: usize,
+    states: Vec<Vec<f32>>,
+    values: Vec<f32>,
+    next: usize,
+}
+
+impl Memory {
+    pub fn new(humans: usize, capacity: usize) -> Self {
+        Self { humans, capacity, ..Default::default() }
+    }
+
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Adds a pair, overwriting the oldest when full.
+    pub fn push(&mut self, state: Vec<f32>, value: f32) {
+        if self.values.len() < self.capacity {
+            self.states.push(state);
+            self.values.push(value);
+        } else {
+            self.states[self.next] = state;
+            self.values[self.next] = value;
+            self.next = (self.next + 1) % self.capacity;
+        }
+    }
+
+    fn batch(&self, rows: &[usize], device: &Device) -> (Tensor<3>, Tensor<2>) {
+        let n = rows.len();
+        let mut s = Vec::with_capacity(n * self.humans * JOINT_STATE_DIM);
+        let mut v = Vec::with_capacity(n);
+        for &r in rows {
+            s.extend_from_slice(&self.states[r]);
+            v.push(self.values[r]);
+        }
+        (
+            Tensor::from_data(TensorData::new(s, [n, self.humans, JOINT_STATE_DIM]), device),
+            Tensor::from_data(TensorData::new(v, [n, 1]), device),
+        )
+    }
+}
+
+/// One recorded step: the state at its start and its reward.
+struct Step {
+    robot: FullState,
+    humans: Vec<ObservableState>,
+    reward: f64,
+}
+
+/// Runs one episode to its end, recording every step.
+fn run_recorded(
+    runner: &mut EpisodeRunner,
+    config: &Config,
+    seed: u32,
+    policy: Box<dyn RobotPolicy>,
+) -> Vec<Step> {
+    let scene = generate(&config.scenario_spec(), seed).expect("training seeds are placeable");
+    spawn_scene(runner.world(), &scene, policy, config.robot.visible);
+    let mut steps = Vec::new();
+    while !runner.world().resource::<Episode>().is_done() {
+        runner.step();
+        let world = runner.world();
+        let snapshot = world.resource::<Snapshot>();
+        steps.push(Step {
+            robot: snapshot.robot,
+            humans: snapshot.human_observables.clone(),
+            reward: world.resource::<StepJudgement>().reward,
+        });
+    }
+    steps
+}
+
+fn sgd(learning_rate_unused: f64) -> ModuleOptimizer {
+    let _ = learning_rate_unused;
+    SgdConfig::new()
+        .with_momentum(Some(MomentumConfig { momentum: 0.9, dampening: 0.0, nesterov: false }))
+        .init()
+}
+
+/// One SGD step on a batch; returns the model and the batch's MSE.
+fn fit_batch(
+    model: ValueNetwork,
+    optimizer: &mut ModuleOptimizer,
+    memory: &Memory,
+    rows: &[usize],
+    lr: f64,
+    device: &Device,
+) -> (ValueNetwork, f64) {
+    let (states, values) = memory.batch(rows, device);
+    let loss = (model.forward(states) - values).square().mean();
+    let value = f64::from(loss.clone().into_scalar::<f32>());
+    let grads = GradientsParams::from_grads(loss.backward(), &model);
+    (optimizer.step(lr, model, grads), value)
+}
+
+/// Progress of a training run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SarlProgress {
+    pub phase: &'static str,
+    pub done: usize,
+    pub total: usize,
+    pub loss: f64,
+    pub success_rate: Option<f64>,
+}
+
+/// Trains SARL; returns the value network (on the plain device, ready to act).
+pub fn train_sarl(
+    config: &SarlTrainingConfig,
+    env: &Config,
+    progress: &mut dyn FnMut(SarlProgress),
+) -> ValueNetwork {
+    let device = Device::flex().autodiff();
+    device.seed(config.seed);
+    let mut env = env.clone();
+    env.scenario.humans = config.humans;
+    let spec = env.scenario_spec();
+    let seeds: Vec<u32> = (2000..)
+        .filter(|&s| generate(&spec, s).is_ok())
+        .take(config.imitation.episodes + config.reinforcement.episodes)
+        .collect();
+    let humans = config.humans as usize;
+    let mut runner = EpisodeRunner::new(env.clone());
+    let dt = env.env.time_step;
+    let gamma_bar = config.gamma.powf(dt * env.robot.v_pref);
+
+    // 1. Demonstrations.
+    let mut demo_env = env.clone();
+    demo_env.robot.policy = RobotPolicyKind::Orca;
+    demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };
+    let mut memory = Memory::new(humans, config.reinforcement.capacity.max(1));
+    for (i, &seed) in seeds[..config.imitation.episodes].iter().enumerate() {
+        let steps = run_recorded(&mut runner, &demo_env, seed, Box::new(OrcaRobot::from_config(&demo_env)));
+        let mut value = 0.0;
+        let mut values = vec![0.0; steps.len()];
+        for t in (0..steps.len()).rev() {
+            value = steps[t].reward + gamma_bar * value;
+            values[t] = value;
+        }
+        for (s, v) in steps.iter().zip(values) {
+            memory.push(Sarl::joint_states(&s.robot, &s.humans), v as f32);
+        }
+        progress(SarlProgress {
+            phase: "demonstrations",
+            done: i + 1,
+            total: config.imitation.episodes,
+            ..Default::default()
+        });
+    }
+
+    // 2. Imitation.
+    let mut model = ValueNetwork::new(&config.network, &device);
+    let mut optimizer = sgd(config.imitation.learning_rate);
+    let mut rng = NoiseRng::new(config.seed);
+    for epoch in 0..config.imitation.epochs {
+        let mut order: Vec<usize> = (0..memory.len()).collect();
+        for i in (1..order.len()).rev() {
+            order.swap(i, rng.below(i + 1));
+        }
+        let mut total = 0.0;
+        let mut batches = 0;
+        for rows in order.chunks(config.batch_size) {
+            let (m, loss) =
+                fit_batch(model, &mut optimizer, &memory, rows, config.imitation.learning_rate, &device);
+            model = m;
+            total += loss;
+            batches += 1;
+        }
+        progress(SarlProgress {
+            phase: "imitation",
+            done: epoch + 1,
+            total: config.imitation.epochs,
+            loss: total / batches.max(1) as f64,
+            success_rate: None,
+        });
+    }
+
+    // 3. Reinforcement.
+    let rl = &config.reinforcement;
+    let mut optimizer = sgd(rl.learning_rate);
+    let mut target = Arc::new(model.valid());
+    let mut successes = 0usize;
+    for (episode, &seed) in seeds[config.imitation.episodes..].iter().enumerate() {
+        let fraction = (episode as f64 / rl.epsilon_decay.max(1) as f64).min(1.0);
+        let epsilon = rl.epsilon_start + (rl.epsilon_end - rl.epsilon_start) * fraction;
+        let policy = Sarl::new(Arc::new(model.valid()), config.gamma, config.query_env)
+            .with_exploration(epsilon, config.seed ^ u64::from(seed));
+        let steps = run_recorded(&mut runner, &env, seed, Box::new(policy));
+        if runner.world().resource::<Episode>().outcome == Some(crate::metrics::Outcome::Success) {
+            successes += 1;
+        }
+        // Targets from the target network: r_t + gamma_bar V_target(s_{t+1}); the last is r_T.
+        let plain = Device::flex();
+        let states: Vec<Vec<f32>> = steps.iter().map(|s| Sarl::joint_states(&s.robot, &s.humans)).collect();
+        let next_values: Vec<f32> = if states.len() > 1 {
+            let data: Vec<f32> = states[1..].iter().flatten().copied().collect();
+            let input = Tensor::<3>::from_data(
+                TensorData::new(data, [states.len() - 1, humans, JOINT_STATE_DIM]),
+                &plain,
+            );
+            target.forward(input).into_data().try_to_vec::<f32>().expect("f32 values")
+        } else {
+            Vec::new()
+        };
+        for (t, (state, step)) in states.into_iter().zip(&steps).enumerate() {
+            let value = match next_values.get(t) {
+                Some(v) => step.reward + gamma_bar * f64::from(*v),
+                None => step.reward,
+            };
+            memory.push(state, value as f32);
+        }
+        let mut loss = 0.0;
+        for _ in 0..rl.batches_per_episode {
+            let rows: Vec<usize> = (0..config.batch_size).map(|_| rng.below(memory.len())).collect();
+            let (m, l) = fit_batch(model, &mut optimizer, &memory, &rows, rl.learning_rate, &device);
+            model = m;
+            loss += l;
+        }
+        if (episode + 1) % rl.target_update_every.max(1) == 0 {
+            target = Arc::new(model.valid());
+        }
+        progress(SarlProgress {
+            phase: "reinforcement",
+            done: episode + 1,
+            total: rl.episodes,
+            loss: loss / rl.batches_per_episode.max(1) as f64,
+            success_rate: Some(successes as f64 / (episode + 1) as f64),
+        });
+    }
+    model.valid()
+}
+
+/// Writes the value network and the config it was trained with into `dir`.
+pub fn save_sarl(
+    model: &ValueNetwork,
+    config: &SarlTrainingConfig,
+    dir: &std::path::Path,
+) -> Result<(), String> {
+    use burn::store::{BurnpackStore, ModuleSnapshot};
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let tmp = dir.join("model.bpk.tmp");
+    let mut store = BurnpackStore::from_file(&tmp).overwrite(true);
+    model.save_into(&mut store).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, dir.join("model.bpk")).map_err(|e| format!("{}: {e}", dir.display()))?;
+    crate::empowerment::data::write_text(
+        &dir.join("config.toml"),
+        &toml::to_string(config).expect("serializes"),
+    )
+    .map_err(|e| format!("{}: {e}", dir.display()))
+}
+
+/// Loads a SARL folder, refusing weights that do not fit its config.
+pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), String> {
+    use burn::store::{BurnpackStore, ModuleSnapshot};
+    let config_path = dir.join("config.toml");
+    let text =
+        std::fs::read_to_string(&config_path).map_err(|e| format!("{}: {e}", config_path.display()))?;
+    let config: SarlTrainingConfig =
+        crate::config::parse_toml(&text).map_err(|e| format!("{}: {e}", config_path.display()))?;
+    let weights = dir.join("model.bpk");
+    if !weights.is_file() {
+        return Err(format!(
+            "{}: no such weights file; train one with `empowernav train sarl`",
+            weights.display()
+        ));
+    }
+    let mut model = ValueNetwork::new(&config.network, &Device::flex());
+    let result = model
+        .load_from(&mut BurnpackStore::from_file(&weights))
+        .map_err(|e| format!("{}: does not match its config.toml or is damaged ({e})", weights.display()))?;
+    if !result.errors.is_empty() || !result.missing.is_empty() || !result.unused.is_empty() {
+        return Err(format!("{}: does not match its config.toml", weights.display()));
+    }
+    Ok((model, config))
+}

@@ -1,0 +1,112 @@
+//! SARL's value network (CrowdNav's sarl.py): per-human features, attention over humans with a
+//! global (mean) state, and the value of the joint state.
+
+use burn::nn::{Linear, LinearConfig};
+use burn::prelude::*;
+use burn::tensor::activation::relu;
+use serde::{Deserialize, Serialize};
+
+/// The rotated joint state of the robot and one human (13 numbers).
+pub const JOINT_STATE_DIM: usize = 13;
+/// Its first 6 numbers are the robot's own state.
+pub const SELF_STATE_DIM: usize = 6;
+
+/// Layer sizes (CrowdNav's sarl config in [`Default`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ValueNetworkConfig {
+    pub mlp1: Vec<usize>,
+    pub mlp2: Vec<usize>,
+    pub attention: Vec<usize>,
+    pub mlp3: Vec<usize>,
+}
+
+impl Default for ValueNetworkConfig {
+    fn default() -> Self {
+        Self {
+            mlp1: vec![150, 100],
+            mlp2: vec![100, 50],
+            attention: vec![100, 100, 1],
+            mlp3: vec![150, 100, 100, 1],
+        }
+    }
+}
+
+/// CrowdNav's `mlp`: ReLU after every layer but the last, unless `last_relu`.
+#[derive(Module, Debug)]
+pub struct Mlp {
+    layers: Vec<Linear>,
+    last_relu: bool,
+}
+
+impl Mlp {
+    pub fn new(input: usize, dims: &[usize], last_relu: bool, device: &Device) -> Self {
+        let sizes: Vec<usize> = std::iter::once(input).chain(dims.iter().copied()).collect();
+        let layers = sizes.windows(2).map(|w| LinearConfig::new(w[0], w[1]).init(device)).collect();
+        Self { layers, last_relu }
+    }
+
+    /// # Shapes
+    /// [n, input] -> [n, dims.last()]
+    pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
+        let last = self.layers.len() - 1;
+        for (i, layer) in self.layers.iter().enumerate() {
+            x = layer.forward(x);
+            if i != last || self.last_relu {
+                x = relu(x);
+            }
+        }
+        x
+    }
+}
+
+/// The value network V(joint state).
+#[derive(Module, Debug)]
+pub struct ValueNetwork {
+    mlp1: Mlp,
+    mlp2: Mlp,
+    attention: Mlp,
+    mlp3: Mlp,
+    global_dim: usize,
+}
+
+impl ValueNetwork {
+    pub fn new(config: &ValueNetworkConfig, device: &Device) -> Self {
+        let global_dim = *config.mlp1.last().expect("mlp1 has layers");
+        Self {
+            mlp1: Mlp::new(JOINT_STATE_DIM, &config.mlp1, true, device),
+            mlp2: Mlp::new(global_dim, &config.mlp2, false, device),
+            attention: Mlp::new(2 * global_dim, &config.attention, false, device),
+            mlp3: Mlp::new(
+                config.mlp2.last().expect("mlp2 has layers") + SELF_STATE_DIM,
+                &config.mlp3,
+                false,
+                device,
+            ),
+            global_dim,
+        }
+    }
+
+    /// # Shapes
+    /// states [batch, humans, 13] -> values [batch, 1]
+    pub fn forward(&self, states: Tensor<3>) -> Tensor<2> {
+        let [batch, humans, dim] = states.dims();
+        let self_state =
+            states.clone().narrow(1, 0, 1).narrow(2, 0, SELF_STATE_DIM).reshape([batch, SELF_STATE_DIM]);
+        let mlp1 = self.mlp1.forward(states.reshape([batch * humans, dim]));
+        let mlp2 = self.mlp2.forward(mlp1.clone());
+        // The global state: the mean of the humans' mlp1 features, beside each human's own.
+        let global = mlp1.clone().reshape([batch, humans, self.global_dim]).mean_dim(1).repeat_dim(1, humans);
+        let attention_input = Tensor::cat(vec![mlp1, global.reshape([batch * humans, self.global_dim])], 1);
+        let scores = self.attention.forward(attention_input).reshape([batch, humans]);
+        // Softmax over the humans (stabilised by the row maximum).
+        let scores_exp = (scores.clone() - scores.max_dim(1).repeat_dim(1, humans)).exp();
+        let weights = scores_exp.clone() / scores_exp.sum_dim(1).repeat_dim(1, humans);
+        let [_, feature_dim] = mlp2.dims();
+        let features = mlp2.reshape([batch, humans, feature_dim]);
+        let weighted = (features * weights.reshape([batch, humans, 1]).repeat_dim(2, feature_dim))
+            .sum_dim(1)
+            .reshape([batch, feature_dim]);
+        self.mlp3.forward(Tensor::cat(vec![self_state, weighted], 1))
+    }
+}

@@ -1,0 +1,229 @@
+//! SARL (CrowdNav's sarl.py / multi_human_rl.py): 81 holonomic actions, each valued by a one-step
+//! lookahead, reward(s, a) + gamma^(dt v_pref) V(s'), with V the attention value network.
+
+use std::sync::Arc;
+
+use bevy::math::DVec2;
+use burn::prelude::*;
+
+use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
+use crate::learn::ValueNetwork;
+use crate::learn::value_network::JOINT_STATE_DIM;
+
+/// CrowdNav's holonomic action space: stop, then 16 headings x 5 speeds
+/// (e^((i+1)/5) - 1) / (e - 1) * v_pref.
+pub fn action_space(v_pref: f64) -> Vec<DVec2> {
+    let e = std::f64::consts::E;
+    let speeds: Vec<f64> =
+        (0..5).map(|i| ((((i + 1) as f64) / 5.0).exp() - 1.0) / (e - 1.0) * v_pref).collect();
+    let mut actions = vec![DVec2::ZERO];
+    for k in 0..16 {
+        let rotation = k as f64 * std::f64::consts::TAU / 16.0;
+        for &speed in &speeds {
+            actions.push(DVec2::new(speed * rotation.cos(), speed * rotation.sin()));
+        }
+    }
+    actions
+}
+
+/// CrowdNav's `rotate`: the joint state of the robot and one human, in the frame whose x axis
+/// points from the robot to its goal (13 numbers; theta is 0 for a holonomic robot).
+pub fn rotated_joint_state(robot: &FullState, human: &ObservableState) -> [f32; JOINT_STATE_DIM] {
+    let d = robot.goal - robot.position;
+    let rot = d.y.atan2(d.x);
+    let (s, c) = rot.sin_cos();
+    let dg = d.length();
+    let vx = robot.velocity.x * c + robot.velocity.y * s;
+    let vy = robot.velocity.y * c - robot.velocity.x * s;
+    let vx1 = human.velocity.x * c + human.velocity.y * s;
+    let vy1 = human.velocity.y * c - human.velocity.x * s;
+    let rel = human.position - robot.position;
+    let px1 = rel.x * c + rel.y * s;
+    let py1 = rel.y * c - rel.x * s;
+    let da = rel.length();
+    [
+        dg,
+        robot.v_pref,
+        0.0,
+        robot.radius,
+        vx,
+        vy,
+        px1,
+        py1,
+        vx1,
+        vy1,
+        human.radius,
+        da,
+        robot.radius + human.radius,
+    ]
+    .map(|x| x as f32)
+}
+
+/// CrowdNav's `compute_reward` for a robot at `next` among humans at `humans`.
+pub fn lookahead_reward(next: &FullState, humans: &[ObservableState], time_step: f64) -> f64 {
+    let mut dmin = f64::INFINITY;
+    for h in humans {
+        let dist = (next.position - h.position).length() - next.radius - h.radius;
+        if dist < 0.0 {
+            return -0.25;
+        }
+        dmin = dmin.min(dist);
+    }
+    if (next.position - next.goal).length() < next.radius {
+        1.0
+    } else if dmin < 0.2 {
+        (dmin - 0.2) * 0.5 * time_step
+    } else {
+        0.0
+    }
+}
+
+/// A stand-in human far away, so the network has someone to attend to in an empty scene.
+const FAR_AWAY: ObservableState =
+    ObservableState { position: DVec2::new(1e3, 1e3), velocity: DVec2::ZERO, radius: 0.3 };
+
+/// The SARL robot.
+#[derive(Clone, Debug)]
+pub struct Sarl {
+    pub model: Arc<ValueNetwork>,
+    pub device: Device,
+    pub gamma: f64,
+    /// Take the humans' real next states (CrowdNav's query_env) when the observation has them;
+    /// else propagate them at constant velocity.
+    pub query_env: bool,
+    /// Exploration: with this probability a uniformly random action (training only).
+    pub epsilon: f64,
+    rng: crate::empowerment::sampling::NoiseRng,
+}
+
+impl Sarl {
+    pub fn new(model: Arc<ValueNetwork>, gamma: f64, query_env: bool) -> Self {
+        Self {
+            model,
+            device: Device::flex(),
+            gamma,
+            query_env,
+            epsilon: 0.0,
+            rng: crate::empowerment::sampling::NoiseRng::new(0),
+        }
+    }
+
+    /// Seeds the exploration noise (training).
+    pub fn with_exploration(mut self, epsilon: f64, seed: u64) -> Self {
+        self.epsilon = epsilon;
+        self.rng = crate::empowerment::sampling::NoiseRng::new(seed);
+        self
+    }
+
+    /// The joint states of `robot` with each human, as a [1, humans, 13] tensor's data.
+    pub fn joint_states(robot: &FullState, humans: &[ObservableState]) -> Vec<f32> {
+        let humans: &[ObservableState] =
+            if humans.is_empty() { std::slice::from_ref(&FAR_AWAY) } else { humans };
+        humans.iter().flat_map(|h| rotated_joint_state(robot, h)).collect()
+    }
+}
+
+impl RobotPolicy for Sarl {
+    fn name(&self) -> &'static str {
+        "sarl"
+    }
+
+    fn act(&mut self, ob: &RobotObservation) -> DVec2 {
+        let robot = ob.robot;
+        // Stop once within the radius of the goal.
+        if (robot.position - robot.goal).length() < robot.radius {
+            return DVec2::ZERO;
+        }
+        let actions = action_space(robot.v_pref);
+        if self.epsilon > 0.0 && self.rng.uniform() < self.epsilon {
+            return actions[self.rng.below(actions.len())];
+        }
+        let dt = ob.time_step;
+        let next_humans: Vec<ObservableState> = match (self.query_env, ob.human_next) {
+            (true, Some(next)) => next.to_vec(),
+            _ => ob
+                .humans
+                .iter()
+                .map(|h| ObservableState { position: h.position + h.velocity * dt, ..*h })
+                .collect(),
+        };
+        let count = next_humans.len().max(1);
+        let mut states = Vec::with_capacity(actions.len() * count * JOINT_STATE_DIM);
+        let mut rewards = Vec::with_capacity(actions.len());
+        for &a in &actions {
+            let next = FullState { position: robot.position + a * dt, velocity: a, ..robot };
+            rewards.push(lookahead_reward(&next, &next_humans, dt));
+            states.extend(Self::joint_states(&next, &next_humans));
+        }
+        let input = Tensor::<3>::from_data(
+            TensorData::new(states, [actions.len(), count, JOINT_STATE_DIM]),
+            &self.device,
+        );
+        let values: Vec<f32> =
+            self.model.forward(input).into_data().try_to_vec::<f32>().expect("the values should be f32");
+        let discount = self.gamma.powf(dt * robot.v_pref);
+        let mut best = (f64::NEG_INFINITY, DVec2::ZERO);
+        for ((&a, r), v) in actions.iter().zip(&rewards).zip(&values) {
+            let value = r + discount * f64::from(*v);
+            if value > best.0 {
+                best = (value, a);
+            }
+        }
+        best.1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_action_space_is_crowdnavs() {
+        let actions = action_space(1.0);
+        assert_eq!(actions.len(), 81);
+        assert_eq!(actions[0], DVec2::ZERO, "stop comes first");
+        // Rotation-major: the first heading (0 rad) with the 5 speeds, the fastest being v_pref.
+        let speeds: Vec<f64> = actions[1..6].iter().map(|a| a.length()).collect();
+        assert!((speeds[4] - 1.0).abs() < 1e-12 && speeds.windows(2).all(|w| w[0] < w[1]));
+        assert!((speeds[0] - (0.2f64.exp() - 1.0) / (std::f64::consts::E - 1.0)).abs() < 1e-12);
+        assert!(actions[1..6].iter().all(|a| a.y.abs() < 1e-12));
+    }
+
+    #[test]
+    fn the_joint_state_is_rotated_toward_the_goal() {
+        let robot = FullState {
+            position: DVec2::ZERO,
+            velocity: DVec2::new(0.0, 0.5),
+            radius: 0.3,
+            goal: DVec2::new(0.0, 4.0),
+            v_pref: 1.0,
+            theta: 0.0,
+        };
+        let human =
+            ObservableState { position: DVec2::new(1.0, 0.0), velocity: DVec2::new(0.0, -1.0), radius: 0.3 };
+        let s = rotated_joint_state(&robot, &human);
+        let expected = [4.0, 1.0, 0.0, 0.3, 0.5, 0.0, 0.0, -1.0, -1.0, 0.0, 0.3, 1.0, 0.6];
+        for (a, b) in s.iter().zip(expected) {
+            assert!((a - b).abs() < 1e-6, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn the_lookahead_reward_follows_crowdnav() {
+        let at = |x: f64, y: f64| FullState {
+            position: DVec2::new(x, y),
+            velocity: DVec2::ZERO,
+            radius: 0.3,
+            goal: DVec2::new(0.0, 4.0),
+            v_pref: 1.0,
+            theta: 0.0,
+        };
+        let human =
+            |x: f64| ObservableState { position: DVec2::new(x, 0.0), velocity: DVec2::ZERO, radius: 0.3 };
+        assert_eq!(lookahead_reward(&at(0.0, 0.0), &[human(0.5)], 0.25), -0.25);
+        assert_eq!(lookahead_reward(&at(0.0, 3.9), &[human(5.0)], 0.25), 1.0);
+        let danger = lookahead_reward(&at(0.0, 0.0), &[human(0.7)], 0.25);
+        assert!((danger - (0.1 - 0.2) * 0.5 * 0.25).abs() < 1e-12);
+        assert_eq!(lookahead_reward(&at(0.0, 0.0), &[human(3.0)], 0.25), 0.0);
+    }
+}
