@@ -33,6 +33,9 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Train a learned robot policy.
+    #[command(subcommand)]
+    Train(TrainCommand),
     /// Human empowerment: collect training data, train the estimator.
     #[command(subcommand)]
     Empowerment(EmpowermentCommand),
@@ -55,6 +58,19 @@ enum Command {
         /// Seconds spent on each measurement.
         #[arg(long, default_value_t = 1.0)]
         seconds: f64,
+    },
+}
+
+#[derive(Subcommand)]
+enum TrainCommand {
+    /// SARL: imitation learning from ORCA, then value-based reinforcement learning.
+    Sarl {
+        /// Training config (TOML; default: CrowdNav's settings).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Where the model goes (model.bpk, config.toml).
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -361,6 +377,28 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
     }
 }
 
+fn train(command: &TrainCommand) -> Result<(), CliError> {
+    use empowernav::learn::sarl_training::{SarlTrainingConfig, save_sarl, train_sarl};
+    let TrainCommand::Sarl { config, out } = command;
+    let config: SarlTrainingConfig = match config {
+        Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
+        None => SarlTrainingConfig::default(),
+    };
+    config.validate().map_err(input)?;
+    let bar = progress_bar(1, "{msg} [{bar:30}] {pos}/{len} ({per_sec}, eta {eta})");
+    let start = std::time::Instant::now();
+    let model = train_sarl(&config, &Config::default(), &mut |p| {
+        bar.set_length(p.total as u64);
+        bar.set_position(p.done as u64);
+        let success = p.success_rate.map(|s| format!(" success {s:.2}")).unwrap_or_default();
+        bar.set_message(format!("{} loss {:.5}{success}", p.phase, p.loss));
+    });
+    bar.finish_and_clear();
+    save_sarl(&model, &config, out).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
+    eprintln!("trained SARL in {:.1} s -> {}", start.elapsed().as_secs_f64(), out.display());
+    Ok(())
+}
+
 fn stats(file: &Path, group: &str, value: &str, json: Option<&Path>) -> Result<(), CliError> {
     use empowernav::stats::report::{GroupedData, StatsReport};
     let text =
@@ -383,6 +421,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => eval(args),
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),
         Command::Empowerment(command) => empowerment(command),
+        Command::Train(command) => train(command),
         Command::Stats { file, group, value, json } => stats(file, group, value, json.as_deref()),
         Command::Bench { seconds } => {
             empowernav::experiment::bench::run(*seconds);

@@ -97,6 +97,64 @@ impl Default for SarlTrainingConfig {
     }
 }
 
+impl SarlTrainingConfig {
+    /// Checks the fields a run relies on.
+    pub fn validate(&self) -> Result<(), crate::config::ConfigError> {
+        use crate::config::ConfigError;
+        let int = |field: &str, x: usize, lo: usize, hi: usize| {
+            if (lo..=hi).contains(&x) {
+                Ok(())
+            } else {
+                Err(ConfigError::out_of_range(field, x, &format!("an integer in {lo}..={hi}")))
+            }
+        };
+        let num = |field: &str, x: f64, lo: f64, hi: f64| {
+            if x.is_finite() && x > lo && x <= hi {
+                Ok(())
+            } else {
+                Err(ConfigError::out_of_range(field, x, &format!("a number in ({lo}, {hi}]")))
+            }
+        };
+        num("gamma", self.gamma, 0.0, 1.0)?;
+        int("batch_size", self.batch_size, 1, 65_536)?;
+        if !(1..=crate::config::MAX_HUMANS).contains(&self.humans) {
+            return Err(ConfigError::out_of_range("humans", self.humans, "an integer in 1..=50"));
+        }
+        int("imitation.episodes", self.imitation.episodes, 1, 1_000_000)?;
+        int("imitation.epochs", self.imitation.epochs, 0, 10_000)?;
+        num("imitation.learning_rate", self.imitation.learning_rate, 0.0, 10.0)?;
+        int("reinforcement.episodes", self.reinforcement.episodes, 0, 10_000_000)?;
+        int("reinforcement.capacity", self.reinforcement.capacity, 1, 100_000_000)?;
+        num("reinforcement.learning_rate", self.reinforcement.learning_rate, 0.0, 10.0)?;
+        for (field, list) in [
+            ("network.mlp1", &self.network.mlp1),
+            ("network.mlp2", &self.network.mlp2),
+            ("network.attention", &self.network.attention),
+            ("network.mlp3", &self.network.mlp3),
+        ] {
+            if list.is_empty() || list.iter().any(|&w| w == 0 || w > 4096) {
+                return Err(ConfigError::out_of_range(
+                    field,
+                    format!("{list:?}"),
+                    "a non-empty list of widths in 1..=4096",
+                ));
+            }
+        }
+        for (field, list) in
+            [("network.attention", &self.network.attention), ("network.mlp3", &self.network.mlp3)]
+        {
+            if list.last() != Some(&1) {
+                return Err(ConfigError::out_of_range(
+                    field,
+                    format!("{list:?}"),
+                    "a list ending in 1 (one score or value)",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Replay memory of (joint states [humans x 13], value target), all with the same crowd size.
 #[derive(Clone, Debug, Default)]
 pub struct Memory {

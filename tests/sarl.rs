@@ -1,0 +1,64 @@
+//! SARL's training code on tiny runs, and its model files.
+
+use empowernav::config::Config;
+use empowernav::learn::sarl_training::{SarlTrainingConfig, load_sarl, save_sarl, train_sarl};
+
+fn tiny() -> SarlTrainingConfig {
+    let mut config = SarlTrainingConfig::default();
+    config.imitation.episodes = 8;
+    config.imitation.epochs = 6;
+    config.reinforcement.episodes = 3;
+    config.reinforcement.batches_per_episode = 5;
+    config.reinforcement.epsilon_decay = 2;
+    config
+}
+
+#[test]
+fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
+    let config = tiny();
+    let mut imitation = Vec::new();
+    let mut reinforcement = 0;
+    let model = train_sarl(&config, &Config::default(), &mut |p| match p.phase {
+        "imitation" => imitation.push(p.loss),
+        "reinforcement" => {
+            reinforcement += 1;
+            assert!(p.loss.is_finite() && p.success_rate.is_some());
+        }
+        _ => {}
+    });
+    eprintln!("imitation loss per epoch: {imitation:?}");
+    assert_eq!(imitation.len(), 6);
+    assert!(imitation.last() < imitation.first(), "the imitation loss should fall");
+    assert_eq!(reinforcement, 3);
+
+    let dir = tempfile::tempdir().unwrap();
+    save_sarl(&model, &config, dir.path()).unwrap();
+    let (_, loaded) = load_sarl(dir.path()).unwrap();
+    assert_eq!(loaded, config);
+
+    // A config that does not fit the weights, and a truncated file, are refused.
+    let mut other = config.clone();
+    other.network.mlp3 = vec![64, 1];
+    std::fs::write(dir.path().join("config.toml"), toml::to_string(&other).unwrap()).unwrap();
+    let err = load_sarl(dir.path()).unwrap_err();
+    assert!(err.contains("does not match its config.toml"), "{err}");
+    std::fs::write(dir.path().join("config.toml"), toml::to_string(&config).unwrap()).unwrap();
+    let bytes = std::fs::read(dir.path().join("model.bpk")).unwrap();
+    std::fs::write(dir.path().join("model.bpk"), &bytes[..bytes.len() / 3]).unwrap();
+    assert!(load_sarl(dir.path()).is_err());
+}
+
+#[test]
+fn bad_training_configs_name_the_field() {
+    let config = SarlTrainingConfig { gamma: 1.5, ..Default::default() };
+    assert_eq!(
+        config.validate().unwrap_err().to_string(),
+        "gamma = 1.5 is out of range: allowed a number in (0, 1]"
+    );
+    let mut config = SarlTrainingConfig::default();
+    config.network.mlp3 = vec![150, 2];
+    assert!(
+        config.validate().unwrap_err().to_string().starts_with("network.mlp3 = [150, 2] is out of range")
+    );
+    assert!(SarlTrainingConfig::default().validate().is_ok());
+}
