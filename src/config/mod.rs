@@ -181,14 +181,16 @@ pub struct OrcaConfig {
 }
 
 impl Default for OrcaConfig {
+    /// CrowdNav's orca.py values, as `CrowdNavOrcaParams` holds them.
     fn default() -> Self {
+        let p = crate::orca::crowdnav::CrowdNavOrcaParams::default();
         Self {
-            neighbor_dist: 10.0,
-            max_neighbors: 10,
-            time_horizon: 5.0,
-            time_horizon_obst: 5.0,
-            max_speed: 1.0,
-            strict_max_speed: false,
+            neighbor_dist: p.neighbor_dist,
+            max_neighbors: p.max_neighbors as i64,
+            time_horizon: p.time_horizon,
+            time_horizon_obst: p.time_horizon_obst,
+            max_speed: p.max_speed,
+            strict_max_speed: p.strict_max_speed,
         }
     }
 }

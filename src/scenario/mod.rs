@@ -140,6 +140,22 @@ pub fn generate(spec: &ScenarioSpec, seed: u32) -> Result<Scene, ScenarioError> 
     Ok(Scene { seed, robot, humans })
 }
 
+/// Whether `point` keeps radius + r_agent + discomfort_dist from the chosen point (`at`: start or
+/// goal) of every agent placed so far, the robot first (CrowdNav's rejection test).
+fn clear_of(
+    spec: &ScenarioSpec,
+    point: [f64; 2],
+    radius: f64,
+    robot: &AgentInit,
+    humans: &[AgentInit],
+    at: fn(&AgentInit) -> [f64; 2],
+) -> bool {
+    std::iter::once(robot).chain(humans).all(|agent| {
+        let p = at(agent);
+        norm(point[0] - p[0], point[1] - p[1]) >= radius + agent.radius + spec.discomfort_dist
+    })
+}
+
 /// `Human(...)` then `sample_random_attributes()` when asked.
 fn new_human(spec: &ScenarioSpec, rng: &mut NumpyRandomState) -> (f64, f64) {
     if spec.randomize_attributes {
@@ -170,11 +186,9 @@ fn circle_crossing_human(
         let py_noise = (rng.random_sample() - 0.5) * v_pref;
         let px = spec.circle_radius * angle.cos() + px_noise;
         let py = spec.circle_radius * angle.sin() + py_noise;
-        let collide = std::iter::once(robot).chain(humans).any(|agent| {
-            let min_dist = radius + agent.radius + spec.discomfort_dist;
-            norm(px - agent.position[0], py - agent.position[1]) < min_dist
-                || norm(px - agent.goal[0], py - agent.goal[1]) < min_dist
-        });
+        // Away from every agent's start and goal (the robot's too).
+        let collide = !clear_of(spec, [px, py], radius, robot, humans, |a| a.position)
+            || !clear_of(spec, [px, py], radius, robot, humans, |a| a.goal);
         if !collide {
             return Some(human_at([px, py], [-px, -py], radius, v_pref));
         }
@@ -192,21 +206,15 @@ fn square_crossing_human(
     let (radius, v_pref) = new_human(spec, rng);
     let sign = if rng.random_sample() > 0.5 { -1.0 } else { 1.0 };
     let width = spec.square_width;
-    let clear = |x: f64, y: f64, at: fn(&AgentInit) -> [f64; 2]| {
-        std::iter::once(robot).chain(humans).all(|agent| {
-            let p = at(agent);
-            norm(x - p[0], y - p[1]) >= radius + agent.radius + spec.discomfort_dist
-        })
-    };
     let start = (0..MAX_PLACEMENT_TRIES).find_map(|_| {
         let px = rng.random_sample() * width * 0.5 * sign;
         let py = (rng.random_sample() - 0.5) * width;
-        clear(px, py, |a| a.position).then_some([px, py])
+        clear_of(spec, [px, py], radius, robot, humans, |a| a.position).then_some([px, py])
     })?;
     let goal = (0..MAX_PLACEMENT_TRIES).find_map(|_| {
         let gx = rng.random_sample() * width * 0.5 * -sign;
         let gy = (rng.random_sample() - 0.5) * width;
-        clear(gx, gy, |a| a.goal).then_some([gx, gy])
+        clear_of(spec, [gx, gy], radius, robot, humans, |a| a.goal).then_some([gx, gy])
     })?;
     Some(human_at(start, goal, radius, v_pref))
 }
