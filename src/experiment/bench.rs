@@ -107,6 +107,32 @@ fn bench_scoring(seconds: f64, humans: i64) {
     println!("sim + scoring step, {humans:>2} humans (no rendering):   {:>9.3} ms", t / n as f64 * 1e3);
 }
 
+/// SARL on CrowdNav's 500 test cases (the shipped model, or an untrained one of the same size).
+fn bench_sarl() {
+    let (model, which) =
+        match crate::learn::sarl_training::load_sarl(std::path::Path::new("assets/models/sarl")) {
+            Ok((model, config)) => ((Arc::new(model), config.gamma, config.query_env), "shipped model"),
+            Err(_) => {
+                let network =
+                    crate::learn::ValueNetwork::new(&Default::default(), &burn::prelude::Device::flex());
+                ((Arc::new(network), 0.9, true), "untrained default network")
+            }
+        };
+    let mut config = Config::default();
+    config.robot.policy = crate::config::RobotPolicyKind::Sarl;
+    let models = crate::policy::LearnedModels { sarl: Some(model) };
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let cases: Vec<(usize, u32)> = (0..500).map(|i| (i, 1000 + i as u32)).collect();
+    let start = Instant::now();
+    let out = run_cases(&config, None, &models, cases, threads, &|| {}).expect("the test cases place");
+    let t = start.elapsed().as_secs_f64();
+    println!(
+        "SARL eval   500 test cases, {threads} threads ({which}): {t:>9.2} s ({:.0} episodes/s, success {:.3})",
+        500.0 / t,
+        out.summary.success_rate
+    );
+}
+
 /// Prints the benchmark lines.
 pub fn run(seconds: f64) {
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
@@ -146,6 +172,7 @@ pub fn run(seconds: f64) {
         println!("ORCA step   {agents:>3} agents (RVO2 reciprocal):        {:>9.2} us", t / n as f64 * 1e6);
     }
     bench_scoring(seconds, 20);
+    bench_sarl();
     match std::fs::read_to_string("assets/models/empowerment/record.json")
         .ok()
         .and_then(|s| serde_json::from_str::<TrainingRecord>(&s).ok())
