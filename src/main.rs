@@ -350,11 +350,15 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
                 est.training.steps as u64,
                 "train [{bar:30}] {pos}/{len} steps ({per_sec}, eta {eta}) {msg}",
             );
+            // The running bound: an exponential average over about the last 100 steps.
+            let mut running_bound: Option<f64> = None;
             let record = empowernav::empowerment::training::train(&est, &triples, out, &mut |step, l| {
+                let bound = running_bound.map_or(l.bound, |b| 0.99 * b + 0.01 * l.bound);
+                running_bound = Some(bound);
                 bar.set_position(step as u64);
                 bar.set_message(format!(
-                    "L_source {:.3} L_transition {:.4} L_planning {:.3} bound {:.3} nats",
-                    l.source, l.transition, l.planning, l.bound
+                    "L_source {:.3} L_transition {:.4} L_planning {:.3} running bound {bound:.3} nats",
+                    l.source, l.transition, l.planning
                 ));
             })
             .map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
