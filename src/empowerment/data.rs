@@ -1,7 +1,7 @@
 //! Training data: per-human triples (z_t, a_t, z_{t+1}) with the human's v_max, stored as a small
 //! JSON header and little-endian f32 rows.
 
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::Path;
 
 use burn::prelude::*;
@@ -139,7 +139,5 @@ pub struct Batch {
 
 /// Writes `text` to `path` atomically (used for the config beside data and weights).
 pub fn write_text(path: &Path, text: &str) -> std::io::Result<()> {
-    let mut bytes = Vec::new();
-    bytes.write_all(text.as_bytes())?;
-    crate::experiment::output::write_atomic(path, &bytes)
+    crate::experiment::output::write_atomic(path, text.as_bytes())
 }

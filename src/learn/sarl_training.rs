@@ -235,8 +235,9 @@ fn run_recorded(
     steps
 }
 
-fn sgd(learning_rate_unused: f64) -> ModuleOptimizer {
-    let _ = learning_rate_unused;
+/// SGD with momentum 0.9 and no dampening, as torch's (burn's default dampening is 0.1); the
+/// learning rate is given per step.
+fn sgd() -> ModuleOptimizer {
     SgdConfig::new()
         .with_momentum(Some(MomentumConfig { momentum: 0.9, dampening: 0.0, nesterov: false }))
         .init()
@@ -314,7 +315,7 @@ pub fn train_sarl(
 
     // 2. Imitation.
     let mut model = ValueNetwork::new(&config.network, &device);
-    let mut optimizer = sgd(config.imitation.learning_rate);
+    let mut optimizer = sgd();
     let mut rng = NoiseRng::new(config.seed);
     for epoch in 0..config.imitation.epochs {
         let mut order: Vec<usize> = (0..memory.len()).collect();
@@ -341,7 +342,7 @@ pub fn train_sarl(
 
     // 3. Reinforcement.
     let rl = &config.reinforcement;
-    let mut optimizer = sgd(rl.learning_rate);
+    let mut optimizer = sgd();
     let mut target = Arc::new(model.valid());
     let mut successes = 0usize;
     for (episode, &seed) in seeds[config.imitation.episodes..].iter().enumerate() {
