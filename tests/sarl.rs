@@ -62,3 +62,27 @@ fn bad_training_configs_name_the_field() {
     );
     assert!(SarlTrainingConfig::default().validate().is_ok());
 }
+
+#[test]
+fn the_shipped_sarl_weights_load_and_navigate() {
+    use empowernav::config::RobotPolicyKind;
+    use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
+    use std::sync::Arc;
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sarl");
+    let (model, sarl) = load_sarl(&dir).expect("the shipped SARL model should load");
+    let mut config = Config::default();
+    config.robot.policy = RobotPolicyKind::Sarl;
+    let models =
+        empowernav::policy::LearnedModels { sarl: Some((Arc::new(model), sarl.gamma, sarl.query_env)) };
+    let options = EvalOptions {
+        config,
+        episodes: 50,
+        seeds: SeedSpec::CrowdNavTest,
+        threads: 2,
+        estimator: None,
+        models,
+    };
+    let out = run_eval(&options, &|| {}).unwrap();
+    eprintln!("shipped SARL, 50 test cases: success {:.2}", out.summary.success_rate);
+    assert!(out.summary.success_rate >= 0.9);
+}
