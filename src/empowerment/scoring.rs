@@ -81,8 +81,16 @@ impl Plugin for ScoringPlugin {
     }
 }
 
-/// Sense: z_t for every human, from the snapshot.
-pub fn occupancy_system(snapshot: Res<Snapshot>, mut scoring: ResMut<Scoring>) {
+/// Sense: z_t for every human, from the snapshot (only when something will use the maps: an
+/// estimator or a transition log; plain evaluation skips the work).
+pub fn occupancy_system(
+    snapshot: Res<Snapshot>,
+    mut scoring: ResMut<Scoring>,
+    log: Option<Res<TransitionLog>>,
+) {
+    if scoring.estimator.is_none() && log.is_none() {
+        return;
+    }
     let scoring = &mut *scoring;
     let n = snapshot.humans.len();
     let len = scoring.map.len();
