@@ -232,7 +232,7 @@ pub fn load_toml<T>(path: &Path, parse: fn(&str) -> Result<T, ConfigError>) -> R
 }
 
 /// `lo < x <= hi`, finite.
-fn check_open_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+pub(crate) fn check_open_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
     if x.is_finite() && x > lo && x <= hi {
         Ok(())
     } else {
@@ -241,7 +241,7 @@ fn check_open_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Config
 }
 
 /// `lo <= x <= hi`, finite.
-fn check_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+pub(crate) fn check_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
     if x.is_finite() && x >= lo && x <= hi {
         Ok(())
     } else {
@@ -249,7 +249,17 @@ fn check_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError
     }
 }
 
-fn check_int(field: &str, x: i64, lo: i64, hi: i64) -> Result<(), ConfigError> {
+/// A count in `lo..=hi`.
+pub(crate) fn check_count(field: &str, x: usize, lo: usize, hi: usize) -> Result<(), ConfigError> {
+    if (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(ConfigError::out_of_range(field, x, &format!("an integer in {lo}..={hi}")))
+    }
+}
+
+/// An integer in `lo..=hi`.
+pub(crate) fn check_int(field: &str, x: i64, lo: i64, hi: i64) -> Result<(), ConfigError> {
     if (lo..=hi).contains(&x) {
         Ok(())
     } else {

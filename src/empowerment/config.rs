@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::occupancy::OccupancyMapConfig;
-use crate::config::ConfigError;
+use crate::config::{ConfigError, check_count, check_int, check_open_closed};
 
 /// How the source policy w(a | z) is trained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -133,14 +133,6 @@ impl Default for EstimatorConfig {
     }
 }
 
-fn range_usize(field: &str, x: usize, lo: usize, hi: usize) -> Result<(), ConfigError> {
-    if (lo..=hi).contains(&x) {
-        Ok(())
-    } else {
-        Err(ConfigError::out_of_range(field, x, &format!("an integer in {lo}..={hi}")))
-    }
-}
-
 impl EstimatorConfig {
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
         let config: Self = crate::config::parse_toml(text)?;
@@ -154,22 +146,18 @@ impl EstimatorConfig {
 
     pub fn validate(&self) -> Result<(), ConfigError> {
         let Self { map, source: _, samples, sigma_min, squash: _, widths, training, collect } = self;
-        range_usize("map.cells_x", map.cells_x, 1, 32)?;
-        range_usize("map.cells_y", map.cells_y, 1, 32)?;
-        if !(map.cell_size.is_finite() && map.cell_size > 0.0 && map.cell_size <= 10.0) {
-            return Err(ConfigError::out_of_range("map.cell_size", map.cell_size, "a number in (0, 10]"));
-        }
-        range_usize("samples", *samples, 1, 4096)?;
-        if !(sigma_min.is_finite() && *sigma_min > 0.0 && *sigma_min <= 10.0) {
-            return Err(ConfigError::out_of_range("sigma_min", sigma_min, "a number in (0, 10]"));
-        }
+        check_count("map.cells_x", map.cells_x, 1, 32)?;
+        check_count("map.cells_y", map.cells_y, 1, 32)?;
+        check_open_closed("map.cell_size", map.cell_size, 0.0, 10.0)?;
+        check_count("samples", *samples, 1, 4096)?;
+        check_open_closed("sigma_min", *sigma_min, 0.0, 10.0)?;
         for (field, w) in [
             ("widths.transition_action", widths.transition_action),
             ("widths.transition_state", widths.transition_state),
             ("widths.planning_state", widths.planning_state),
             ("widths.planning_next", widths.planning_next),
         ] {
-            range_usize(field, w, 1, 4096)?;
+            check_count(field, w, 1, 4096)?;
         }
         for (field, list) in [
             ("widths.source_hidden", &widths.source_hidden),
@@ -177,29 +165,18 @@ impl EstimatorConfig {
             ("widths.planning_hidden", &widths.planning_hidden),
         ] {
             for &w in list {
-                range_usize(field, w, 1, 4096)?;
+                check_count(field, w, 1, 4096)?;
             }
         }
-        range_usize("training.steps", training.steps, 1, 10_000_000)?;
-        range_usize("training.batch_size", training.batch_size, 1, 65_536)?;
-        if !(training.learning_rate.is_finite()
-            && training.learning_rate > 0.0
-            && training.learning_rate <= 1.0)
-        {
-            return Err(ConfigError::out_of_range(
-                "training.learning_rate",
-                training.learning_rate,
-                "a number in (0, 1]",
-            ));
-        }
-        range_usize("collect.episodes_per_policy", collect.episodes_per_policy, 1, 100_000)?;
+        check_count("training.steps", training.steps, 1, 10_000_000)?;
+        check_count("training.batch_size", training.batch_size, 1, 65_536)?;
+        check_open_closed("training.learning_rate", training.learning_rate, 0.0, 1.0)?;
+        check_count("collect.episodes_per_policy", collect.episodes_per_policy, 1, 100_000)?;
         if collect.humans.is_empty() {
             return Err(ConfigError::out_of_range("collect.humans", "[]", "a list of crowd sizes in 0..=50"));
         }
         for &h in &collect.humans {
-            if !(0..=crate::config::MAX_HUMANS).contains(&h) {
-                return Err(ConfigError::out_of_range("collect.humans", h, "crowd sizes in 0..=50"));
-            }
+            check_int("collect.humans", h, 0, crate::config::MAX_HUMANS)?;
         }
         Ok(())
     }

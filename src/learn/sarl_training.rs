@@ -100,26 +100,10 @@ impl Default for SarlTrainingConfig {
 impl SarlTrainingConfig {
     /// Checks the fields a run relies on.
     pub fn validate(&self) -> Result<(), crate::config::ConfigError> {
-        use crate::config::ConfigError;
-        let int = |field: &str, x: usize, lo: usize, hi: usize| {
-            if (lo..=hi).contains(&x) {
-                Ok(())
-            } else {
-                Err(ConfigError::out_of_range(field, x, &format!("an integer in {lo}..={hi}")))
-            }
-        };
-        let num = |field: &str, x: f64, lo: f64, hi: f64| {
-            if x.is_finite() && x > lo && x <= hi {
-                Ok(())
-            } else {
-                Err(ConfigError::out_of_range(field, x, &format!("a number in ({lo}, {hi}]")))
-            }
-        };
+        use crate::config::{ConfigError, check_count as int, check_int, check_open_closed as num};
         num("gamma", self.gamma, 0.0, 1.0)?;
         int("batch_size", self.batch_size, 1, 65_536)?;
-        if !(1..=crate::config::MAX_HUMANS).contains(&self.humans) {
-            return Err(ConfigError::out_of_range("humans", self.humans, "an integer in 1..=50"));
-        }
+        check_int("humans", self.humans, 1, crate::config::MAX_HUMANS)?;
         int("imitation.episodes", self.imitation.episodes, 1, 1_000_000)?;
         int("imitation.epochs", self.imitation.epochs, 0, 10_000)?;
         num("imitation.learning_rate", self.imitation.learning_rate, 0.0, 10.0)?;
