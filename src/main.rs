@@ -395,7 +395,8 @@ fn train(command: &TrainCommand) -> Result<(), CliError> {
         bar.set_length(p.total as u64);
         bar.set_position(p.done as u64);
         let success = p.success_rate.map(|s| format!(" success {s:.2}")).unwrap_or_default();
-        bar.set_message(format!("{} loss {:.5}{success}", p.phase, p.loss));
+        let validation = p.validation_success.map(|s| format!(" validation {s:.2}")).unwrap_or_default();
+        bar.set_message(format!("{} loss {:.5}{success}{validation}", p.phase, p.loss));
     });
     bar.finish_and_clear();
     save_sarl(&model, &config, out).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;

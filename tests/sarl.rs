@@ -10,6 +10,8 @@ fn tiny() -> SarlTrainingConfig {
     config.reinforcement.episodes = 3;
     config.reinforcement.batches_per_episode = 5;
     config.reinforcement.epsilon_decay = 2;
+    config.reinforcement.validate_every = 3;
+    config.reinforcement.validation_cases = 2;
     config
 }
 
@@ -23,6 +25,8 @@ fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
         "reinforcement" => {
             reinforcement += 1;
             assert!(p.loss.is_finite() && p.success_rate.is_some());
+            // Validated after the third episode.
+            assert_eq!(p.validation_success.is_some(), p.done == 3);
         }
         _ => {}
     });

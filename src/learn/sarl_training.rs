@@ -51,6 +51,10 @@ pub struct ReinforcementConfig {
     /// Episodes over which epsilon falls linearly.
     pub epsilon_decay: usize,
     pub target_update_every: usize,
+    /// Validate the greedy policy every this many episodes (0: never), on CrowdNav's validation
+    /// seeds (the first `validation_cases` placeable ones from 0). It does not change training.
+    pub validate_every: usize,
+    pub validation_cases: usize,
 }
 
 impl Default for ReinforcementConfig {
@@ -64,6 +68,8 @@ impl Default for ReinforcementConfig {
             epsilon_end: 0.1,
             epsilon_decay: 4000,
             target_update_every: 50,
+            validate_every: 1000,
+            validation_cases: 100,
         }
     }
 }
@@ -250,7 +256,31 @@ pub struct SarlProgress {
     pub done: usize,
     pub total: usize,
     pub loss: f64,
+    /// Training episodes' success rate so far (with exploration).
     pub success_rate: Option<f64>,
+    /// The greedy policy's success rate at the last validation.
+    pub validation_success: Option<f64>,
+}
+
+/// The greedy policy's success rate on CrowdNav's validation seeds (0..validation_cases, placeable).
+fn validate(
+    model: &ValueNetwork,
+    config: &SarlTrainingConfig,
+    env: &Config,
+    runner: &mut EpisodeRunner,
+) -> f64 {
+    let spec = env.scenario_spec();
+    let model = Arc::new(model.clone());
+    let cases = config.reinforcement.validation_cases.max(1);
+    let mut successes = 0;
+    for seed in (0..).filter(|&s| generate(&spec, s).is_ok()).take(cases) {
+        let policy = Sarl::new(model.clone(), config.gamma, config.query_env);
+        run_recorded(runner, env, seed, Box::new(policy));
+        if runner.world().resource::<Episode>().outcome == Some(crate::metrics::Outcome::Success) {
+            successes += 1;
+        }
+    }
+    successes as f64 / cases as f64
 }
 
 /// Trains SARL; returns the value network (on the plain device, ready to act).
@@ -320,7 +350,7 @@ pub fn train_sarl(
             done: epoch + 1,
             total: config.imitation.epochs,
             loss: total / batches.max(1) as f64,
-            success_rate: None,
+            ..Default::default()
         });
     }
 
@@ -329,6 +359,7 @@ pub fn train_sarl(
     let mut optimizer = sgd();
     let mut target = Arc::new(model.valid());
     let mut successes = 0usize;
+    let mut validation_success = None;
     for (episode, &seed) in seeds[config.imitation.episodes..].iter().enumerate() {
         let fraction = (episode as f64 / rl.epsilon_decay.max(1) as f64).min(1.0);
         let epsilon = rl.epsilon_start + (rl.epsilon_end - rl.epsilon_start) * fraction;
@@ -368,12 +399,16 @@ pub fn train_sarl(
         if (episode + 1) % rl.target_update_every.max(1) == 0 {
             target = Arc::new(model.valid());
         }
+        if rl.validate_every > 0 && (episode + 1) % rl.validate_every == 0 {
+            validation_success = Some(validate(&model.valid(), config, &env, &mut runner));
+        }
         progress(SarlProgress {
             phase: "reinforcement",
             done: episode + 1,
             total: rl.episodes,
             loss: loss / rl.batches_per_episode.max(1) as f64,
             success_rate: Some(successes as f64 / (episode + 1) as f64),
+            validation_success,
         });
     }
     model.valid()
