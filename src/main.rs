@@ -72,6 +72,16 @@ enum TrainCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// SAC: ORCA demonstrations, pre-training on them, then soft actor-critic.
+    Sac {
+        /// Training config (TOML; default: the paper's settings).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Where the model goes (actor.bpk, config.toml, record.json); a checkpoint there of the
+        /// same config is resumed.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -110,6 +120,7 @@ enum PolicyArg {
     Orca,
     Linear,
     Sarl,
+    Sac,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -156,6 +167,9 @@ struct EvalArgs {
     /// SARL model folder (default: assets/models/sarl), for --policy sarl.
     #[arg(long, default_value = "assets/models/sarl")]
     sarl_model: PathBuf,
+    /// SAC model folder (default: assets/models/sac), for --policy sac.
+    #[arg(long, default_value = "assets/models/sac")]
+    sac_model: PathBuf,
 }
 
 /// The shipped estimator's folder.
@@ -209,6 +223,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
             PolicyArg::Orca => RobotPolicyKind::Orca,
             PolicyArg::Linear => RobotPolicyKind::Linear,
             PolicyArg::Sarl => RobotPolicyKind::Sarl,
+            PolicyArg::Sac => RobotPolicyKind::Sac,
         };
     }
     if let Some(humans) = args.humans {
@@ -240,6 +255,11 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         let (model, sarl) = empowernav::learn::sarl_training::load_sarl(&args.sarl_model)
             .map_err(|e| input(format!("--sarl-model: {e}")))?;
         models.sarl = Some((Arc::new(model), sarl.gamma, sarl.query_env));
+    }
+    if config.robot.policy == RobotPolicyKind::Sac {
+        let (actor, sac) = empowernav::learn::sac_training::load_sac(&args.sac_model)
+            .map_err(|e| input(format!("--sac-model: {e}")))?;
+        models.sac = Some((Arc::new(actor), sac.network.humans_observed));
     }
     Ok(EvalOptions { config, episodes, seeds, threads, estimator, models })
 }
@@ -382,8 +402,14 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
 }
 
 fn train(command: &TrainCommand) -> Result<(), CliError> {
+    match command {
+        TrainCommand::Sarl { config, out } => train_sarl(config.as_deref(), out),
+        TrainCommand::Sac { config, out } => train_sac(config.as_deref(), out),
+    }
+}
+
+fn train_sarl(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
     use empowernav::learn::sarl_training::{SarlTrainingConfig, save_sarl, train_sarl};
-    let TrainCommand::Sarl { config, out } = command;
     let config: SarlTrainingConfig = match config {
         Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
         None => SarlTrainingConfig::default(),
@@ -391,16 +417,43 @@ fn train(command: &TrainCommand) -> Result<(), CliError> {
     config.validate().map_err(input)?;
     let bar = progress_bar(1, "{msg} [{bar:30}] {pos}/{len} ({per_sec}, eta {eta})");
     let start = std::time::Instant::now();
-    let model = train_sarl(&config, &Config::default(), &mut |p| {
+    let model = train_sarl(&config, &Config::default(), out, &mut |p| {
         bar.set_length(p.total as u64);
         bar.set_position(p.done as u64);
         let success = p.success_rate.map(|s| format!(" success {s:.2}")).unwrap_or_default();
         let validation = p.validation_success.map(|s| format!(" validation {s:.2}")).unwrap_or_default();
         bar.set_message(format!("{} loss {:.5}{success}{validation}", p.phase, p.loss));
-    });
+    })
+    .map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
     bar.finish_and_clear();
     save_sarl(&model, &config, out).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
     eprintln!("trained SARL in {:.1} s -> {}", start.elapsed().as_secs_f64(), out.display());
+    Ok(())
+}
+
+fn train_sac(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
+    use empowernav::learn::sac_training::{SacTrainingConfig, save_sac, train_sac};
+    let config: SacTrainingConfig = match config {
+        Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
+        None => SacTrainingConfig::default(),
+    };
+    config.validate().map_err(input)?;
+    let bar = progress_bar(1, "{msg} [{bar:30}] {pos}/{len} ({per_sec}, eta {eta})");
+    let (actor, record) = train_sac(&config, &Config::default(), out, &mut |p| {
+        bar.set_length(p.total as u64);
+        bar.set_position(p.done as u64);
+        let success = p.success_rate.map(|s| format!(" success {s:.2}")).unwrap_or_default();
+        let validation = p.validation_success.map(|s| format!(" validation {s:.2}")).unwrap_or_default();
+        bar.set_message(format!(
+            "{} critic {:.4} actor {:.4} alpha {:.4}{success}{validation}",
+            p.phase, p.critic_loss, p.actor_loss, p.alpha
+        ));
+    })
+    .map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
+    bar.finish_and_clear();
+    save_sac(&actor, &config, &record, out).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
+    let resumed = record.resumed_from.map(|e| format!(" (resumed at episode {e})")).unwrap_or_default();
+    eprintln!("trained SAC in {:.1} s{resumed} -> {}", record.seconds, out.display());
     Ok(())
 }
 

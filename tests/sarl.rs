@@ -20,7 +20,8 @@ fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
     let config = tiny();
     let mut imitation = Vec::new();
     let mut reinforcement = 0;
-    let model = train_sarl(&config, &Config::default(), &mut |p| match p.phase {
+    let out = tempfile::tempdir().unwrap();
+    let model = train_sarl(&config, &Config::default(), out.path(), &mut |p| match p.phase {
         "imitation" => imitation.push(p.loss),
         "reinforcement" => {
             reinforcement += 1;
@@ -29,7 +30,8 @@ fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
             assert_eq!(p.validation_success.is_some(), p.done == 3);
         }
         _ => {}
-    });
+    })
+    .unwrap();
     eprintln!("imitation loss per epoch: {imitation:?}");
     assert_eq!(imitation.len(), 6);
     assert!(imitation.last() < imitation.first(), "the imitation loss should fall");
@@ -76,8 +78,10 @@ fn the_shipped_sarl_weights_load_and_navigate() {
     let (model, sarl) = load_sarl(&dir).expect("the shipped SARL model should load");
     let mut config = Config::default();
     config.robot.policy = RobotPolicyKind::Sarl;
-    let models =
-        empowernav::policy::LearnedModels { sarl: Some((Arc::new(model), sarl.gamma, sarl.query_env)) };
+    let models = empowernav::policy::LearnedModels {
+        sarl: Some((Arc::new(model), sarl.gamma, sarl.query_env)),
+        ..Default::default()
+    };
     let options = EvalOptions {
         config,
         episodes: 50,
@@ -89,4 +93,25 @@ fn the_shipped_sarl_weights_load_and_navigate() {
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SARL, 50 test cases: success {:.2}", out.summary.success_rate);
     assert!(out.summary.success_rate >= 0.9);
+}
+
+#[test]
+fn an_interrupted_sarl_run_resumes_to_the_same_weights() {
+    use burn::prelude::{Device, Tensor, TensorData};
+    let mut config = tiny();
+    config.reinforcement.episodes = 4;
+    config.reinforcement.checkpoint_every = 2;
+    let env = Config::default();
+    let out = tempfile::tempdir().unwrap();
+    let fingerprint = |model: &empowernav::learn::ValueNetwork| -> Vec<u32> {
+        let data: Vec<f32> = (0..2 * 5 * 13).map(|i| ((i * 31) % 17) as f32 / 4.0 - 2.0).collect();
+        let input = Tensor::<3>::from_data(TensorData::new(data, [2, 5, 13]), &Device::flex());
+        model.forward(input).into_data().try_to_vec::<f32>().unwrap().iter().map(|x| x.to_bits()).collect()
+    };
+    let straight = train_sarl(&config, &env, out.path(), &mut |_| {}).unwrap();
+    assert!(out.path().join("checkpoint/state.json").is_file(), "a checkpoint after episode 2");
+    let mut phases = Vec::new();
+    let resumed = train_sarl(&config, &env, out.path(), &mut |p| phases.push((p.phase, p.done))).unwrap();
+    assert_eq!(phases, [("reinforcement", 3), ("reinforcement", 4)], "only the later episodes run");
+    assert_eq!(fingerprint(&straight), fingerprint(&resumed), "bit-identical to the straight run");
 }

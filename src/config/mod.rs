@@ -128,6 +128,7 @@ pub enum RobotPolicyKind {
     Orca,
     Linear,
     Sarl,
+    Sac,
 }
 
 impl RobotPolicyKind {
@@ -136,6 +137,7 @@ impl RobotPolicyKind {
             Self::Orca => "orca",
             Self::Linear => "linear",
             Self::Sarl => "sarl",
+            Self::Sac => "sac",
         }
     }
 }

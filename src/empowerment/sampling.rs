@@ -1,7 +1,7 @@
 //! Seeded standard-normal noise for the Monte Carlo estimate (no global RNG).
 
 /// xoshiro256** seeded through SplitMix64; Box-Muller for normals.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct NoiseRng {
     s: [u64; 4],
     spare: Option<f64>,

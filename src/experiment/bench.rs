@@ -120,7 +120,7 @@ fn bench_sarl() {
         };
     let mut config = Config::default();
     config.robot.policy = crate::config::RobotPolicyKind::Sarl;
-    let models = crate::policy::LearnedModels { sarl: Some(model) };
+    let models = crate::policy::LearnedModels { sarl: Some(model), ..Default::default() };
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let cases: Vec<(usize, u32)> = (0..500).map(|i| (i, 1000 + i as u32)).collect();
     let start = Instant::now();

@@ -55,6 +55,8 @@ pub struct ReinforcementConfig {
     /// seeds (the first `validation_cases` placeable ones from 0). It does not change training.
     pub validate_every: usize,
     pub validation_cases: usize,
+    /// Checkpoint every this many episodes (0: never); a rerun with the same config resumes.
+    pub checkpoint_every: usize,
 }
 
 impl Default for ReinforcementConfig {
@@ -70,6 +72,7 @@ impl Default for ReinforcementConfig {
             target_update_every: 50,
             validate_every: 1000,
             validation_cases: 100,
+            checkpoint_every: 250,
         }
     }
 }
@@ -146,7 +149,7 @@ impl SarlTrainingConfig {
 }
 
 /// Replay memory of (joint states [humans x 13], value target), all with the same crowd size.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Memory {
     pub humans: usize,
     pub capacity: usize,
@@ -262,33 +265,78 @@ pub struct SarlProgress {
     pub validation_success: Option<f64>,
 }
 
-/// The greedy policy's success rate on CrowdNav's validation seeds (0..validation_cases, placeable).
+/// The greedy policy's success rate on CrowdNav's validation seeds.
 fn validate(
     model: &ValueNetwork,
     config: &SarlTrainingConfig,
     env: &Config,
     runner: &mut EpisodeRunner,
 ) -> f64 {
-    let spec = env.scenario_spec();
     let model = Arc::new(model.clone());
-    let cases = config.reinforcement.validation_cases.max(1);
-    let mut successes = 0;
-    for seed in (0..).filter(|&s| generate(&spec, s).is_ok()).take(cases) {
-        let policy = Sarl::new(model.clone(), config.gamma, config.query_env);
-        run_recorded(runner, env, seed, Box::new(policy));
-        if runner.world().resource::<Episode>().outcome == Some(crate::metrics::Outcome::Success) {
-            successes += 1;
-        }
-    }
-    successes as f64 / cases as f64
+    super::success_rate(runner, env, config.reinforcement.validation_cases, &mut || {
+        Box::new(Sarl::new(model.clone(), config.gamma, config.query_env))
+    })
 }
 
-/// Trains SARL; returns the value network (on the plain device, ready to act).
+/// What a checkpoint holds beside the networks and the optimizer: taken between reinforcement
+/// episodes, after imitation.
+#[derive(Serialize, Deserialize)]
+struct LoopState {
+    config: SarlTrainingConfig,
+    episode: usize,
+    rng: NoiseRng,
+    successes: usize,
+    validation_success: Option<f64>,
+}
+
+fn save_checkpoint(
+    out: &std::path::Path,
+    state: &LoopState,
+    model: &ValueNetwork,
+    target: &ValueNetwork,
+    optimizer: &ModuleOptimizer,
+    memory: &Memory,
+) -> Result<(), String> {
+    use super::checkpoint;
+    let dir = checkpoint::begin(out)?;
+    checkpoint::save_module(model, &dir.join("model.bpk"))?;
+    checkpoint::save_module(target, &dir.join("target.bpk"))?;
+    checkpoint::save_optimizer(optimizer, &dir.join("optimizer.bpk"))?;
+    let write = |name: &str, bytes: Vec<u8>| {
+        std::fs::write(dir.join(name), bytes).map_err(|e| format!("{}: {e}", dir.display()))
+    };
+    write("memory.json", serde_json::to_vec(memory).expect("memory serializes"))?;
+    write("state.json", serde_json::to_vec(state).expect("state serializes"))?;
+    checkpoint::commit(out)
+}
+
+type Resumed = (LoopState, ValueNetwork, ValueNetwork, ModuleOptimizer, Memory);
+
+fn load_checkpoint(out: &std::path::Path, config: &SarlTrainingConfig, device: &Device) -> Option<Resumed> {
+    use super::checkpoint;
+    let dir = checkpoint::dir(out);
+    let state: LoopState = serde_json::from_slice(&std::fs::read(dir.join("state.json")).ok()?).ok()?;
+    if &state.config != config {
+        return None;
+    }
+    let mut model = ValueNetwork::new(&config.network, device);
+    checkpoint::load_module(&mut model, &dir.join("model.bpk")).ok()?;
+    let mut target = ValueNetwork::new(&config.network, &Device::flex());
+    checkpoint::load_module(&mut target, &dir.join("target.bpk")).ok()?;
+    let optimizer = checkpoint::load_optimizer(sgd(), &dir.join("optimizer.bpk")).ok()?;
+    let memory = serde_json::from_slice(&std::fs::read(dir.join("memory.json")).ok()?).ok()?;
+    Some((state, model, target, optimizer, memory))
+}
+
+/// Trains SARL, checkpointing into `out` (and resuming from a checkpoint there made with the
+/// same config); returns the value network (on the plain device, ready to act).
 pub fn train_sarl(
     config: &SarlTrainingConfig,
     env: &Config,
+    out: &std::path::Path,
     progress: &mut dyn FnMut(SarlProgress),
-) -> ValueNetwork {
+) -> Result<ValueNetwork, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let device = Device::flex().autodiff();
     device.seed(config.seed);
     let mut env = env.clone();
@@ -303,64 +351,72 @@ pub fn train_sarl(
     let dt = env.env.time_step;
     let gamma_bar = config.gamma.powf(dt * env.robot.v_pref);
 
-    // 1. Demonstrations.
-    let mut demo_env = env.clone();
-    demo_env.robot.policy = RobotPolicyKind::Orca;
-    demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };
-    let mut memory = Memory::new(humans, config.reinforcement.capacity.max(1));
-    for (i, &seed) in seeds[..config.imitation.episodes].iter().enumerate() {
-        let steps = run_recorded(&mut runner, &demo_env, seed, Box::new(OrcaRobot::from_config(&demo_env)));
-        let mut value = 0.0;
-        let mut values = vec![0.0; steps.len()];
-        for t in (0..steps.len()).rev() {
-            value = steps[t].reward + gamma_bar * value;
-            values[t] = value;
-        }
-        for (s, v) in steps.iter().zip(values) {
-            memory.push(Sarl::joint_states(&s.robot, &s.humans), v as f32);
-        }
-        progress(SarlProgress {
-            phase: "demonstrations",
-            done: i + 1,
-            total: config.imitation.episodes,
-            ..Default::default()
-        });
-    }
+    let rl = &config.reinforcement;
+    let (state, mut model, target, mut optimizer, mut memory) = match load_checkpoint(out, config, &device) {
+        Some(resumed) => resumed,
+        None => {
+            // 1. Demonstrations.
+            let mut demo_env = env.clone();
+            demo_env.robot.policy = RobotPolicyKind::Orca;
+            demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };
+            let mut memory = Memory::new(humans, rl.capacity.max(1));
+            for (i, &seed) in seeds[..config.imitation.episodes].iter().enumerate() {
+                let expert = Box::new(OrcaRobot::from_config(&demo_env));
+                let steps = run_recorded(&mut runner, &demo_env, seed, expert);
+                let mut value = 0.0;
+                let mut values = vec![0.0; steps.len()];
+                for t in (0..steps.len()).rev() {
+                    value = steps[t].reward + gamma_bar * value;
+                    values[t] = value;
+                }
+                for (s, v) in steps.iter().zip(values) {
+                    memory.push(Sarl::joint_states(&s.robot, &s.humans), v as f32);
+                }
+                progress(SarlProgress {
+                    phase: "demonstrations",
+                    done: i + 1,
+                    total: config.imitation.episodes,
+                    ..Default::default()
+                });
+            }
 
-    // 2. Imitation.
-    let mut model = ValueNetwork::new(&config.network, &device);
-    let mut optimizer = sgd();
-    let mut rng = NoiseRng::new(config.seed);
-    for epoch in 0..config.imitation.epochs {
-        let mut order: Vec<usize> = (0..memory.len()).collect();
-        for i in (1..order.len()).rev() {
-            order.swap(i, rng.below(i + 1));
+            // 2. Imitation.
+            let mut model = ValueNetwork::new(&config.network, &device);
+            let mut optimizer = sgd();
+            let mut rng = NoiseRng::new(config.seed);
+            for epoch in 0..config.imitation.epochs {
+                let mut order: Vec<usize> = (0..memory.len()).collect();
+                for i in (1..order.len()).rev() {
+                    order.swap(i, rng.below(i + 1));
+                }
+                let mut total = 0.0;
+                let mut batches = 0;
+                for rows in order.chunks(config.batch_size) {
+                    let lr = config.imitation.learning_rate;
+                    let (m, loss) = fit_batch(model, &mut optimizer, &memory, rows, lr, &device);
+                    model = m;
+                    total += loss;
+                    batches += 1;
+                }
+                progress(SarlProgress {
+                    phase: "imitation",
+                    done: epoch + 1,
+                    total: config.imitation.epochs,
+                    loss: total / batches.max(1) as f64,
+                    ..Default::default()
+                });
+            }
+            let state =
+                LoopState { config: config.clone(), episode: 0, rng, successes: 0, validation_success: None };
+            let target = model.valid();
+            (state, model, target, sgd(), memory)
         }
-        let mut total = 0.0;
-        let mut batches = 0;
-        for rows in order.chunks(config.batch_size) {
-            let (m, loss) =
-                fit_batch(model, &mut optimizer, &memory, rows, config.imitation.learning_rate, &device);
-            model = m;
-            total += loss;
-            batches += 1;
-        }
-        progress(SarlProgress {
-            phase: "imitation",
-            done: epoch + 1,
-            total: config.imitation.epochs,
-            loss: total / batches.max(1) as f64,
-            ..Default::default()
-        });
-    }
+    };
+    let LoopState { episode: first_episode, mut rng, mut successes, mut validation_success, .. } = state;
+    let mut target = Arc::new(target);
 
     // 3. Reinforcement.
-    let rl = &config.reinforcement;
-    let mut optimizer = sgd();
-    let mut target = Arc::new(model.valid());
-    let mut successes = 0usize;
-    let mut validation_success = None;
-    for (episode, &seed) in seeds[config.imitation.episodes..].iter().enumerate() {
+    for (episode, &seed) in seeds[config.imitation.episodes..].iter().enumerate().skip(first_episode) {
         let fraction = (episode as f64 / rl.epsilon_decay.max(1) as f64).min(1.0);
         let epsilon = rl.epsilon_start + (rl.epsilon_end - rl.epsilon_start) * fraction;
         let policy = Sarl::new(Arc::new(model.valid()), config.gamma, config.query_env)
@@ -410,8 +466,19 @@ pub fn train_sarl(
             success_rate: Some(successes as f64 / (episode + 1) as f64),
             validation_success,
         });
+        let next = episode + 1;
+        if rl.checkpoint_every > 0 && next % rl.checkpoint_every == 0 && next < rl.episodes {
+            let state = LoopState {
+                config: config.clone(),
+                episode: next,
+                rng: rng.clone(),
+                successes,
+                validation_success,
+            };
+            save_checkpoint(out, &state, &model, &target, &optimizer, &memory)?;
+        }
     }
-    model.valid()
+    Ok(model.valid())
 }
 
 /// Writes the value network and the config it was trained with into `dir`.
@@ -430,7 +497,9 @@ pub fn save_sarl(
         &dir.join("config.toml"),
         &toml::to_string(config).expect("serializes"),
     )
-    .map_err(|e| format!("{}: {e}", dir.display()))
+    .map_err(|e| format!("{}: {e}", dir.display()))?;
+    super::checkpoint::remove(dir);
+    Ok(())
 }
 
 /// Loads a SARL folder, refusing weights that do not fit its config.

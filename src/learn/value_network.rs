@@ -58,6 +58,23 @@ impl Mlp {
         }
         x
     }
+
+    /// The target network's soft update: `(1 - tau) self + tau online`, keeping self's ids.
+    pub fn polyak(&self, online: &Mlp, tau: f64) -> Mlp {
+        fn blend<const D: usize>(t: Tensor<D>, o: Tensor<D>, tau: f64) -> Tensor<D> {
+            t * (1.0 - tau) + o * tau
+        }
+        let layers = self
+            .layers
+            .iter()
+            .zip(&online.layers)
+            .map(|(t, o)| Linear {
+                weight: t.weight.clone().map(|w| blend(w, o.weight.val(), tau)),
+                bias: t.bias.clone().zip(o.bias.as_ref()).map(|(b, ob)| b.map(|b| blend(b, ob.val(), tau))),
+            })
+            .collect();
+        Mlp { layers, last_relu: self.last_relu }
+    }
 }
 
 /// The value network V(joint state).

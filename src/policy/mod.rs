@@ -3,6 +3,7 @@
 
 pub mod linear;
 pub mod orca;
+pub mod sac;
 pub mod sarl;
 
 use bevy::math::DVec2;
@@ -66,6 +67,8 @@ pub trait RobotPolicy: Send + Sync {
 pub struct LearnedModels {
     /// SARL's value network, its discount and its lookahead form.
     pub sarl: Option<(std::sync::Arc<crate::learn::ValueNetwork>, f64, bool)>,
+    /// SAC's actor and how many humans it observes.
+    pub sac: Option<(std::sync::Arc<crate::learn::sac_network::Actor>, usize)>,
 }
 
 /// Builds the configured robot policy.
@@ -83,6 +86,10 @@ pub fn make_robot_policy(
         RobotPolicyKind::Sarl => {
             let (model, gamma, query_env) = models.sarl.clone().expect("the SARL model should be loaded");
             Box::new(sarl::Sarl::new(model, gamma, query_env))
+        }
+        RobotPolicyKind::Sac => {
+            let (actor, humans_observed) = models.sac.clone().expect("the SAC model should be loaded");
+            Box::new(sac::Sac::new(actor, humans_observed))
         }
     }
 }

@@ -1,0 +1,148 @@
+//! The SAC robot (the paper's Appendix): its observation is the robot's own state and the m nearest
+//! humans' observable states, all in the frame whose x axis points to the goal (the same numbers
+//! as the paper's o_i, made translation- and rotation-free); its action (vx, vy) in [-1, 1]^2 is
+//! scaled by v_pref and clipped to speed v_pref.
+
+use std::sync::{Arc, Mutex};
+
+use bevy::math::DVec2;
+use burn::prelude::*;
+
+use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
+use crate::empowerment::sampling::NoiseRng;
+use crate::learn::sac_network::{ACTION_DIM, Actor, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
+
+/// Stands in for a missing human: still, 20 m behind the robot.
+const PADDING: [f32; HUMAN_STATE_DIM] = [-20.0, 0.0, 0.0, 0.0, 0.3, 20.0, 0.6];
+
+/// The observation vector of `robot` among `humans`, with the `m` nearest humans, nearest first.
+pub fn observation(robot: &FullState, humans: &[ObservableState], m: usize) -> Vec<f32> {
+    let d = robot.goal - robot.position;
+    let (s, c) = d.y.atan2(d.x).sin_cos();
+    let rotate = |v: DVec2| DVec2::new(v.x * c + v.y * s, v.y * c - v.x * s);
+    let v = rotate(robot.velocity);
+    let mut out = Vec::with_capacity(ROBOT_STATE_DIM + HUMAN_STATE_DIM * m);
+    out.extend([d.length(), robot.v_pref, robot.radius, v.x, v.y].map(|x| x as f32));
+    let mut nearest: Vec<(f64, &ObservableState)> =
+        humans.iter().map(|h| ((h.position - robot.position).length(), h)).collect();
+    // Ties keep scene order, so the observation is a function of the state alone.
+    nearest.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for k in 0..m {
+        match nearest.get(k) {
+            Some(&(dist, h)) => {
+                let p = rotate(h.position - robot.position);
+                let hv = rotate(h.velocity);
+                out.extend([p.x, p.y, hv.x, hv.y, h.radius, dist, robot.radius + h.radius].map(|x| x as f32));
+            }
+            None => out.extend(PADDING),
+        }
+    }
+    out
+}
+
+/// The velocity an action in [-1, 1]^2 asks for: scaled by v_pref, never faster than v_pref.
+pub fn velocity_of(action: [f32; ACTION_DIM], v_pref: f64) -> DVec2 {
+    let a = DVec2::new(f64::from(action[0]), f64::from(action[1]));
+    v_pref * a / a.length().max(1.0)
+}
+
+/// The actions a stochastic SAC robot took, in order (read by training).
+pub type ActionLog = Arc<Mutex<Vec<[f32; ACTION_DIM]>>>;
+
+/// The SAC robot: greedy tanh(mean) by default; sampling with a log for training.
+#[derive(Clone, Debug)]
+pub struct Sac {
+    pub actor: Arc<Actor>,
+    pub humans_observed: usize,
+    device: Device,
+    exploration: Option<(NoiseRng, ActionLog)>,
+}
+
+impl Sac {
+    pub fn new(actor: Arc<Actor>, humans_observed: usize) -> Self {
+        Self { actor, humans_observed, device: Device::flex(), exploration: None }
+    }
+
+    /// Samples from the policy instead, recording each action in `log`.
+    pub fn with_exploration(mut self, seed: u64, log: ActionLog) -> Self {
+        self.exploration = Some((NoiseRng::new(seed), log));
+        self
+    }
+}
+
+impl RobotPolicy for Sac {
+    fn name(&self) -> &'static str {
+        "sac"
+    }
+
+    fn act(&mut self, ob: &RobotObservation) -> DVec2 {
+        let robot = ob.robot;
+        let obs = observation(&robot, ob.humans, self.humans_observed);
+        let input = Tensor::<2>::from_data(TensorData::new(obs, [1, self.observation_len()]), &self.device);
+        let action = match &mut self.exploration {
+            Some((rng, log)) => {
+                let eps = Tensor::<2>::from_data(TensorData::new(rng.normals(2), [1, 2]), &self.device);
+                let a = to_action(self.actor.sample(input, eps).0);
+                log.lock().expect("the action log is not poisoned").push(a);
+                a
+            }
+            None => {
+                // Stop once within the radius of the goal, as the other robots do.
+                if (robot.position - robot.goal).length() < robot.radius {
+                    return DVec2::ZERO;
+                }
+                to_action(self.actor.greedy(input))
+            }
+        };
+        velocity_of(action, robot.v_pref)
+    }
+}
+
+impl Sac {
+    fn observation_len(&self) -> usize {
+        ROBOT_STATE_DIM + HUMAN_STATE_DIM * self.humans_observed
+    }
+}
+
+fn to_action(t: Tensor<2>) -> [f32; ACTION_DIM] {
+    let v = t.into_data().try_to_vec::<f32>().expect("actions are f32");
+    [v[0], v[1]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_observation_is_in_the_goal_frame_with_the_nearest_first() {
+        let robot = FullState {
+            position: DVec2::ZERO,
+            velocity: DVec2::new(0.0, 0.5),
+            radius: 0.3,
+            goal: DVec2::new(0.0, 4.0),
+            v_pref: 1.0,
+            theta: 0.0,
+        };
+        let human = |x: f64| ObservableState {
+            position: DVec2::new(x, 0.0),
+            velocity: DVec2::new(0.0, -1.0),
+            radius: 0.3,
+        };
+        let o = observation(&robot, &[human(3.0), human(1.0)], 3);
+        assert_eq!(o.len(), 5 + 7 * 3);
+        let expected_robot = [4.0, 1.0, 0.3, 0.5, 0.0];
+        let expected_first = [0.0, -1.0, -1.0, 0.0, 0.3, 1.0, 0.6];
+        for (a, b) in o.iter().zip(expected_robot.iter().chain(&expected_first)) {
+            assert!((a - b).abs() < 1e-6, "{o:?}");
+        }
+        assert!((o[12 + 5] - 3.0).abs() < 1e-6, "the farther human comes second");
+        assert_eq!(o[19..], PADDING, "a missing third human is padded");
+    }
+
+    #[test]
+    fn actions_are_scaled_by_v_pref_and_clipped_to_it() {
+        assert_eq!(velocity_of([0.5, 0.0], 1.2), DVec2::new(0.6, 0.0));
+        let v = velocity_of([1.0, 1.0], 1.0);
+        assert!((v.length() - 1.0).abs() < 1e-12 && (v.x - v.y).abs() < 1e-12);
+    }
+}
