@@ -53,6 +53,19 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
     },
+    /// The paper's experiment: every policy on the same seeds, the crowd-size sweep, statistics,
+    /// figures and report.md.
+    Experiment {
+        /// Experiment config (TOML; assets/configs/paper.toml is the paper's).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Skip the stages a previous run with the same config and models finished.
+        #[arg(long)]
+        resume: bool,
+    },
     /// Measure speed: episodes/s and one ORCA step.
     Bench {
         /// Seconds spent on each measurement.
@@ -250,17 +263,15 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     seeds.check(episodes).map_err(input)?;
     let threads = threads_of(args.threads)?;
     let estimator = estimator_of(args)?;
-    let mut models = empowernav::policy::LearnedModels::default();
-    if config.robot.policy == RobotPolicyKind::Sarl {
-        let (model, sarl) = empowernav::learn::sarl_training::load_sarl(&args.sarl_model)
-            .map_err(|e| input(format!("--sarl-model: {e}")))?;
-        models.sarl = Some((Arc::new(model), sarl.gamma, sarl.query_env));
-    }
-    if config.robot.policy == RobotPolicyKind::Sac {
-        let (actor, sac) = empowernav::learn::sac_training::load_sac(&args.sac_model)
-            .map_err(|e| input(format!("--sac-model: {e}")))?;
-        models.sac = Some((Arc::new(actor), sac.network.humans_observed));
-    }
+    let models = empowernav::policy::LearnedModels::load_for(
+        &[config.robot.policy],
+        &args.sarl_model,
+        &args.sac_model,
+    )
+    .map_err(|e| {
+        let flag = if config.robot.policy == RobotPolicyKind::Sarl { "--sarl-model" } else { "--sac-model" };
+        input(format!("{flag}: {e}"))
+    })?;
     Ok(EvalOptions { config, episodes, seeds, threads, estimator, models })
 }
 
@@ -473,6 +484,53 @@ fn stats(file: &Path, group: &str, value: &str, json: Option<&Path>) -> Result<(
     Ok(())
 }
 
+/// One progress bar per stage.
+struct StageBars(std::sync::Mutex<Option<indicatif::ProgressBar>>);
+
+impl empowernav::experiment::ExperimentProgress for StageBars {
+    fn stage(&self, name: &str, total: u64) {
+        let mut current = self.0.lock().expect("the bar is not poisoned");
+        if let Some(bar) = current.take() {
+            bar.finish();
+        }
+        let bar = progress_bar(total, "{msg:12} [{bar:40}] {pos}/{len} ({per_sec}, eta {eta})");
+        bar.set_message(name.to_string());
+        *current = Some(bar);
+    }
+
+    fn tick(&self) {
+        if let Some(bar) = self.0.lock().expect("the bar is not poisoned").as_ref() {
+            bar.inc(1);
+        }
+    }
+}
+
+fn experiment(config_path: Option<&Path>, out: &Path, resume: bool) -> Result<(), CliError> {
+    use empowernav::experiment::{ExperimentConfig, ExperimentError, run_experiment};
+    let config: ExperimentConfig = match config_path {
+        Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
+        None => ExperimentConfig::default(),
+    };
+    let start = std::time::Instant::now();
+    let bars = StageBars(std::sync::Mutex::new(None));
+    let timings = run_experiment(&config, config_path, out, resume, &bars).map_err(|e| match e {
+        ExperimentError::Config(_) | ExperimentError::Model(_) => input(e),
+        other => CliError::Run(other.into()),
+    })?;
+    if let Some(bar) = bars.0.lock().expect("the bar is not poisoned").take() {
+        bar.finish_and_clear();
+    }
+    for t in &timings {
+        if t.skipped {
+            println!("stage {:<12} skipped (done, --resume)", t.name);
+        } else {
+            println!("stage {:<12} {:>8.1} s", t.name, t.seconds);
+        }
+    }
+    println!("experiment done in {:.1} s -> {}/report.md", start.elapsed().as_secs_f64(), out.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -481,6 +539,7 @@ fn main() -> ExitCode {
         Command::Empowerment(command) => empowerment(command),
         Command::Train(command) => train(command),
         Command::Stats { file, group, value, json } => stats(file, group, value, json.as_deref()),
+        Command::Experiment { config, out, resume } => experiment(config.as_deref(), out, *resume),
         Command::Bench { seconds } => {
             empowernav::experiment::bench::run(*seconds);
             Ok(())

@@ -1,6 +1,8 @@
 //! SAC's training code on tiny runs (loss, checkpoint and resume), its model files, and the
 //! shipped weights.
 
+use std::path::Path;
+
 use empowernav::config::Config;
 use empowernav::learn::sac_network::Actor;
 use empowernav::learn::sac_training::{SacTrainingConfig, load_sac, save_sac, train_sac};
@@ -105,4 +107,27 @@ fn bad_training_configs_name_the_field() {
     config.network.humans_observed = 0;
     assert!(config.validate().unwrap_err().to_string().starts_with("network.humans_observed = 0"));
     assert!(SacTrainingConfig::default().validate().is_ok());
+}
+
+#[test]
+fn the_shipped_sac_weights_load_and_navigate() {
+    use empowernav::config::RobotPolicyKind;
+    use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
+    use empowernav::policy::LearnedModels;
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sac");
+    let models = LearnedModels::load_for(&[RobotPolicyKind::Sac], Path::new("unused"), &dir)
+        .expect("the shipped SAC model should load");
+    let mut config = Config::default();
+    config.robot.policy = RobotPolicyKind::Sac;
+    let options = EvalOptions {
+        config,
+        episodes: 50,
+        seeds: SeedSpec::CrowdNavTest,
+        threads: 2,
+        estimator: None,
+        models,
+    };
+    let out = run_eval(&options, &|| {}).unwrap();
+    eprintln!("shipped SAC, 50 test cases: success {}", out.summary.success_rate);
+    assert!(out.summary.success_rate >= 0.9, "success {}", out.summary.success_rate);
 }

@@ -97,6 +97,9 @@ pub struct SacTrainingConfig {
     pub validation_cases: usize,
     /// Checkpoint every this many episodes (0: never).
     pub checkpoint_every: usize,
+    /// Ship the actor of the best validation (the latest among ties) rather than the last one;
+    /// SAC's greedy success moves a few points between validations.
+    pub keep_best_validated: bool,
     pub seed: u64,
 }
 
@@ -121,6 +124,7 @@ impl Default for SacTrainingConfig {
             validate_every: 200,
             validation_cases: 100,
             checkpoint_every: 100,
+            keep_best_validated: true,
             seed: 0,
         }
     }
@@ -379,6 +383,8 @@ pub struct SacRecord {
     pub history: Vec<(usize, f64, f64, f64, f64)>,
     /// (episode, validation success).
     pub validation: Vec<(usize, f64)>,
+    /// The episode whose actor was kept, when `keep_best_validated`.
+    pub kept_episode: Option<usize>,
     pub seconds: f64,
     pub resumed_from: Option<usize>,
 }
@@ -606,7 +612,13 @@ pub fn train_sac(
             }
         };
 
-    // 3. Soft actor-critic.
+    // 3. Soft actor-critic. `best` is the best-validated actor so far.
+    let mut best: Option<(f64, Actor)> = None;
+    if record.kept_episode.is_some() {
+        let mut actor = Actor::new(&config.network, &Device::flex());
+        checkpoint::load_module(&mut actor, &checkpoint::dir(out).join("best_actor.bpk"))?;
+        best = Some((record.validation.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max), actor));
+    }
     for episode in first_episode..config.episodes {
         let seed = seeds[demos + episode];
         let log: ActionLog = Arc::new(Mutex::new(Vec::new()));
@@ -637,6 +649,10 @@ pub fn train_sac(
             let v = validate(&learner.actor.valid(), config, &env, &mut runner);
             record.validation.push((episode + 1, v));
             validation_success = Some(v);
+            if config.keep_best_validated && best.as_ref().is_none_or(|(b, _)| v >= *b) {
+                best = Some((v, learner.actor.valid()));
+                record.kept_episode = Some(episode + 1);
+            }
         }
         progress(SacProgress {
             phase: "soft actor-critic",
@@ -654,6 +670,9 @@ pub fn train_sac(
         {
             let dir = checkpoint::begin(out)?;
             learner.save(&dir)?;
+            if let Some((_, actor)) = &best {
+                checkpoint::save_module(actor, &dir.join("best_actor.bpk"))?;
+            }
             replay.save(&dir)?;
             let mut record = record.clone();
             record.seconds += start.elapsed().as_secs_f64();
@@ -679,7 +698,11 @@ pub fn train_sac(
         }
     }
     record.seconds += start.elapsed().as_secs_f64();
-    Ok((learner.actor.valid(), record))
+    let actor = match best {
+        Some((_, actor)) => actor,
+        None => learner.actor.valid(),
+    };
+    Ok((actor, record))
 }
 
 /// The files of a trained SAC folder.
@@ -699,7 +722,7 @@ pub fn save_sac(
             .map_err(|e| format!("{}: {e}", dir.display()))
     };
     write("config.toml", toml::to_string(config).expect("config serializes"))?;
-    write("record.json", serde_json::to_string_pretty(record).expect("record serializes"))?;
+    write("record.json", serde_json::to_string(record).expect("record serializes"))?;
     checkpoint::remove(dir);
     Ok(())
 }

@@ -59,6 +59,18 @@ impl Mlp {
         x
     }
 
+    /// Layers `first..` only (the fast inference path applies layer 0 itself).
+    fn forward_from(&self, mut x: Tensor<2>, first: usize) -> Tensor<2> {
+        let last = self.layers.len() - 1;
+        for (i, layer) in self.layers.iter().enumerate().skip(first) {
+            x = layer.forward(x);
+            if i != last || self.last_relu {
+                x = relu(x);
+            }
+        }
+        x
+    }
+
     /// The target network's soft update: `(1 - tau) self + tau online`, keeping self's ids.
     pub fn polyak(&self, online: &Mlp, tau: f64) -> Mlp {
         fn blend<const D: usize>(t: Tensor<D>, o: Tensor<D>, tau: f64) -> Tensor<D> {
@@ -125,5 +137,58 @@ impl ValueNetwork {
             .sum_dim(1)
             .reshape([batch, feature_dim]);
         self.mlp3.forward(Tensor::cat(vec![self_state, weighted], 1))
+    }
+}
+
+impl ValueNetwork {
+    /// The same values as [`ValueNetwork::forward`], computed with less work for acting: the
+    /// attention's first layer splits into a per-human half and a global half, and the global
+    /// half is computed once per joint state instead of once per human (~12% of the MACs).
+    ///
+    /// # Shapes
+    /// states [batch, humans, 13] -> values [batch, 1]
+    pub fn forward_fast(&self, states: Tensor<3>) -> Tensor<2> {
+        let [batch, humans, dim] = states.dims();
+        let g = self.global_dim;
+        let self_state =
+            states.clone().narrow(1, 0, 1).narrow(2, 0, SELF_STATE_DIM).reshape([batch, SELF_STATE_DIM]);
+        let mlp1 = self.mlp1.forward(states.reshape([batch * humans, dim]));
+        let mlp2 = self.mlp2.forward(mlp1.clone());
+        let global = mlp1.clone().reshape([batch, humans, g]).mean_dim(1).reshape([batch, g]);
+        let first = &self.attention.layers[0];
+        let weight = first.weight.val();
+        let [_, width] = weight.dims();
+        let own = mlp1.matmul(weight.clone().narrow(0, 0, g)).reshape([batch, humans, width]);
+        let mut shared = global.matmul(weight.narrow(0, g, g));
+        if let Some(bias) = &first.bias {
+            shared = shared + bias.val().reshape([1, width]);
+        }
+        let hidden = relu(own + shared.reshape([batch, 1, width])).reshape([batch * humans, width]);
+        let scores = self.attention.forward_from(hidden, 1).reshape([batch, humans]);
+        let weights = burn::tensor::activation::softmax(scores, 1);
+        let [_, feature_dim] = mlp2.dims();
+        let weighted = (mlp2.reshape([batch, humans, feature_dim]) * weights.reshape([batch, humans, 1]))
+            .sum_dim(1)
+            .reshape([batch, feature_dim]);
+        self.mlp3.forward(Tensor::cat(vec![self_state, weighted], 1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fast_path_gives_the_same_values() {
+        let device = Device::flex();
+        device.seed(3);
+        let network = ValueNetwork::new(&ValueNetworkConfig::default(), &device);
+        let data: Vec<f32> = (0..7 * 4 * 13).map(|i| ((i * 37) % 23) as f32 / 5.0 - 2.0).collect();
+        let states = Tensor::<3>::from_data(TensorData::new(data, [7, 4, 13]), &device);
+        let slow = network.forward(states.clone()).into_data().try_to_vec::<f32>().unwrap();
+        let fast = network.forward_fast(states).into_data().try_to_vec::<f32>().unwrap();
+        for (a, b) in slow.iter().zip(&fast) {
+            assert!((a - b).abs() <= 1e-5 * a.abs().max(1.0), "{slow:?} vs {fast:?}");
+        }
     }
 }

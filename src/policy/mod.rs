@@ -71,6 +71,27 @@ pub struct LearnedModels {
     pub sac: Option<(std::sync::Arc<crate::learn::sac_network::Actor>, usize)>,
 }
 
+impl LearnedModels {
+    /// Loads the models `policies` need from their folders (SARL's and SAC's); the error names
+    /// the folder and what is wrong with it.
+    pub fn load_for(
+        policies: &[RobotPolicyKind],
+        sarl_dir: &std::path::Path,
+        sac_dir: &std::path::Path,
+    ) -> Result<Self, String> {
+        let mut models = Self::default();
+        if policies.contains(&RobotPolicyKind::Sarl) {
+            let (model, sarl) = crate::learn::sarl_training::load_sarl(sarl_dir)?;
+            models.sarl = Some((std::sync::Arc::new(model), sarl.gamma, sarl.query_env));
+        }
+        if policies.contains(&RobotPolicyKind::Sac) {
+            let (actor, sac) = crate::learn::sac_training::load_sac(sac_dir)?;
+            models.sac = Some((std::sync::Arc::new(actor), sac.network.humans_observed));
+        }
+        Ok(models)
+    }
+}
+
 /// Builds the configured robot policy.
 ///
 /// # Panics

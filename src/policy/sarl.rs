@@ -160,7 +160,7 @@ impl RobotPolicy for Sarl {
             &self.device,
         );
         let values: Vec<f32> =
-            self.model.forward(input).into_data().try_to_vec::<f32>().expect("the values should be f32");
+            self.model.forward_fast(input).into_data().try_to_vec::<f32>().expect("the values should be f32");
         let discount = self.gamma.powf(dt * robot.v_pref);
         let mut best = (f64::NEG_INFINITY, DVec2::ZERO);
         for ((&a, r), v) in actions.iter().zip(&rewards).zip(&values) {

@@ -1,0 +1,529 @@
+//! The experiment's figures, drawn with plotters from the stage files, each as PNG and SVG:
+//! violin plots of Mean Empowerment, empowerment over time, empowerment against crowd size, the
+//! paper's Fig. 6 (one episode's empowerment above its discomfort) and Dunn's p-values.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::output::write_atomic;
+use super::study::{ExperimentError, ExperimentProgress, column, read_csv, text_column};
+use super::study_config::ExperimentConfig;
+use crate::config::RobotPolicyKind;
+use crate::stats::kde::{gaussian_kde, linspace, percentile};
+
+/// The figures' file stems, in drawing order.
+pub const FIGURES: [&str; 5] = [
+    "violin_mean_empowerment",
+    "empowerment_vs_time",
+    "empowerment_vs_crowd_size",
+    "example_episode",
+    "dunn_bonferroni",
+];
+
+const SIZE: (u32, u32) = (900, 600);
+const FONT: &str = "sans-serif";
+
+/// One colour per policy, whatever order the config lists them in.
+fn colour(policy: &str) -> RGBColor {
+    match policy {
+        "orca" => RGBColor(31, 119, 180),
+        "sac" => RGBColor(255, 127, 14),
+        "sarl" => RGBColor(44, 160, 44),
+        "linear" => RGBColor(214, 39, 40),
+        _ => RGBColor(100, 100, 100),
+    }
+}
+
+fn label(policy: &str) -> String {
+    match policy {
+        "orca" => "ORCA".into(),
+        "sac" => "SAC".into(),
+        "sarl" => "SARL".into(),
+        "linear" => "Linear".into(),
+        other => other.into(),
+    }
+}
+
+fn err(e: impl std::fmt::Debug) -> String {
+    format!("{e:?}")
+}
+
+/// A figure that can draw itself on any plotters backend.
+trait Figure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// Bundled DejaVu Sans, so PNG text needs no system fonts and renders the same everywhere.
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let font: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+        if plotters::style::register_font(FONT, FontStyle::Normal, font).is_err() {
+            eprintln!("warning: the bundled font did not load; PNG text may be missing");
+        }
+    });
+}
+
+/// Writes `figures/{name}.svg` and `.png`, each atomically.
+fn save(out: &Path, name: &str, figure: &impl Figure) -> Result<(), ExperimentError> {
+    register_font();
+    let failed = |e: String| ExperimentError::Io(format!("figure {name}: {e}"));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err).map_err(failed)?;
+        figure.draw(&root).map_err(failed)?;
+        root.present().map_err(err).map_err(failed)?;
+    }
+    let svg_path = out.join("figures").join(format!("{name}.svg"));
+    write_atomic(&svg_path, svg.as_bytes())
+        .map_err(|e| ExperimentError::Io(format!("{}: {e}", svg_path.display())))?;
+    // The bitmap backend writes the file itself: draw into a temporary name, then rename.
+    let png_path = out.join("figures").join(format!("{name}.png"));
+    let tmp = out.join("figures").join(format!(".{name}.tmp-{}.png", std::process::id()));
+    let result = (|| {
+        let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        figure.draw(&root)?;
+        root.present().map_err(err)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(failed(e));
+    }
+    std::fs::rename(&tmp, &png_path).map_err(|e| ExperimentError::Io(format!("{}: {e}", png_path.display())))
+}
+
+/// Draws every figure from the stage files in `out`.
+pub fn draw_all(
+    config: &ExperimentConfig,
+    out: &Path,
+    progress: &dyn ExperimentProgress,
+) -> Result<(), ExperimentError> {
+    progress.stage("figures", FIGURES.len() as u64);
+    let names: Vec<String> = config.policies.iter().map(|p| p.name().to_string()).collect();
+
+    let (h, rows) = read_csv(&out.join("episodes.csv"))?;
+    let policy = text_column(&h, &rows, "policy");
+    let values = column(&h, &rows, "mean_empowerment");
+    let groups: Vec<(String, Vec<f64>)> = names
+        .iter()
+        .map(|n| {
+            (
+                n.clone(),
+                policy
+                    .iter()
+                    .zip(&values)
+                    .filter(|(p, v)| *p == n && v.is_finite())
+                    .map(|(_, v)| *v)
+                    .collect(),
+            )
+        })
+        .collect();
+    save(out, FIGURES[0], &Violin { groups })?;
+    progress.tick();
+
+    let (h, rows) = read_csv(&out.join("empowerment_time.csv"))?;
+    let (policy, time, n, mean, lo, hi) = (
+        text_column(&h, &rows, "policy"),
+        column(&h, &rows, "time"),
+        column(&h, &rows, "n"),
+        column(&h, &rows, "mean"),
+        column(&h, &rows, "ci95_low"),
+        column(&h, &rows, "ci95_high"),
+    );
+    // Late steps hold only a few slow episodes; show steps with at least 30 human-states.
+    let series = names
+        .iter()
+        .map(|name| {
+            let points = (0..policy.len())
+                .filter(|&i| &policy[i] == name && n[i] >= 30.0)
+                .map(|i| (time[i], mean[i], lo[i], hi[i]))
+                .collect();
+            (name.clone(), points)
+        })
+        .collect();
+    save(out, FIGURES[1], &OverTime { series })?;
+    progress.tick();
+
+    let (h, rows) = read_csv(&out.join("crowd_sizes.csv"))?;
+    let (policy, humans, mean, sd) = (
+        text_column(&h, &rows, "policy"),
+        column(&h, &rows, "humans"),
+        column(&h, &rows, "mean_empowerment"),
+        column(&h, &rows, "sd"),
+    );
+    let series = names
+        .iter()
+        .map(|name| {
+            let points = (0..policy.len())
+                .filter(|&i| &policy[i] == name)
+                .map(|i| (humans[i], mean[i], sd[i]))
+                .collect();
+            (name.clone(), points)
+        })
+        .collect();
+    save(out, FIGURES[2], &CrowdSize { series })?;
+    progress.tick();
+
+    let (h, rows) = read_csv(&out.join("example_episode.csv"))?;
+    let (time, human, empowerment, discomfort) = (
+        column(&h, &rows, "time"),
+        column(&h, &rows, "human"),
+        column(&h, &rows, "empowerment"),
+        column(&h, &rows, "discomfort"),
+    );
+    save(
+        out,
+        FIGURES[3],
+        &Example {
+            policy: config.example_policy,
+            case: config.example_case,
+            rows: (0..time.len())
+                .map(|i| (time[i], human[i] as usize, empowerment[i], discomfort[i]))
+                .collect(),
+        },
+    )?;
+    progress.tick();
+
+    let (h, rows) = read_csv(&out.join("dunn_bonferroni.csv"))?;
+    let groups: Vec<String> = h[1..].to_vec();
+    let p = rows.iter().map(|r| r[1..].iter().map(|c| c.parse().unwrap_or(f64::NAN)).collect()).collect();
+    save(out, FIGURES[4], &Heatmap { groups, p })?;
+    progress.tick();
+    Ok(())
+}
+
+/// Violin plots: each policy's KDE (Scott's rule) mirrored, quartiles marked.
+struct Violin {
+    groups: Vec<(String, Vec<f64>)>,
+}
+
+impl Figure for Violin {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let all: Vec<f64> = self.groups.iter().flat_map(|g| g.1.iter().copied()).collect();
+        let (lo, hi) = bounds(&all);
+        let k = self.groups.len();
+        let names: Vec<String> = self.groups.iter().map(|g| label(&g.0)).collect();
+        let mut chart = ChartBuilder::on(root)
+            .caption("Mean Empowerment per policy", (FONT, 24))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-0.5..k as f64 - 0.5, lo..hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(k)
+            .x_label_formatter(&|x| {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && i >= 0.0 {
+                    names.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc("Mean Empowerment (nats)")
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        for (i, (name, x)) in self.groups.iter().enumerate() {
+            if x.len() < 2 {
+                continue;
+            }
+            let c = colour(name);
+            let (min, max) =
+                x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            let grid = if max > min { linspace(min, max, 100) } else { vec![min] };
+            let density = gaussian_kde(x, &grid);
+            let peak = density.iter().copied().fold(0.0, f64::max).max(1e-300);
+            let centre = i as f64;
+            let mut outline: Vec<(f64, f64)> =
+                grid.iter().zip(&density).map(|(&y, &d)| (centre + 0.4 * d / peak, y)).collect();
+            outline.extend(grid.iter().zip(&density).rev().map(|(&y, &d)| (centre - 0.4 * d / peak, y)));
+            chart.draw_series(std::iter::once(Polygon::new(outline.clone(), c.mix(0.45)))).map_err(err)?;
+            outline.push(outline[0]);
+            chart.draw_series(std::iter::once(PathElement::new(outline, c.stroke_width(2)))).map_err(err)?;
+            for (q, width) in [(25.0, 1), (50.0, 3), (75.0, 1)] {
+                let y = percentile(x, q);
+                let d = gaussian_kde(x, &[y])[0];
+                let half = 0.4 * d / peak;
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(centre - half, y), (centre + half, y)],
+                        BLACK.stroke_width(width),
+                    )))
+                    .map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn bounds(values: &[f64]) -> (f64, f64) {
+    let (lo, hi) = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+/// A policy's points: (time, mean, band low, band high).
+type Band = (String, Vec<(f64, f64, f64, f64)>);
+
+/// Mean empowerment at each time step per policy, with its 95% confidence band.
+struct OverTime {
+    series: Vec<Band>,
+}
+
+impl Figure for OverTime {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let ys: Vec<f64> = self.series.iter().flat_map(|s| s.1.iter().flat_map(|p| [p.2, p.3])).collect();
+        let (lo, hi) = bounds(&ys);
+        let t_max = self.series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).fold(1.0, f64::max);
+        let mut chart = ChartBuilder::on(root)
+            .caption("Empowerment over time (mean over episodes and humans, 95% band)", (FONT, 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t_max, lo..hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("empowerment (nats)")
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        for (name, points) in &self.series {
+            if points.is_empty() {
+                continue;
+            }
+            let c = colour(name);
+            let mut band: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.3)).collect();
+            band.extend(points.iter().rev().map(|p| (p.0, p.2)));
+            chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.2)))).map_err(err)?;
+            chart
+                .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), c.stroke_width(2)))
+                .map_err(err)?
+                .label(label(name))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 16))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)
+    }
+}
+
+/// Average Mean Empowerment per crowd size and policy, with one standard deviation.
+struct CrowdSize {
+    /// Per policy: (humans, mean, sd).
+    series: Vec<(String, Vec<Point3>)>,
+}
+
+type Point3 = (f64, f64, f64);
+
+impl Figure for CrowdSize {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let ys: Vec<f64> =
+            self.series.iter().flat_map(|s| s.1.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).collect();
+        let (lo, hi) = bounds(&ys);
+        let xs: Vec<f64> = self.series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).collect();
+        let (x_lo, x_hi) = bounds(&xs);
+        let mut chart = ChartBuilder::on(root)
+            .caption("Average empowerment vs crowd size (mean +- sd over episodes)", (FONT, 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x_lo - 1.0..x_hi + 1.0, lo..hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("humans")
+            .y_desc("Mean Empowerment (nats)")
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        let k = self.series.len().max(1) as f64;
+        for (j, (name, points)) in self.series.iter().enumerate() {
+            let c = colour(name);
+            // Spread the policies a little so their error bars do not overlap.
+            let dx = (j as f64 - (k - 1.0) / 2.0) * 0.15;
+            chart
+                .draw_series(LineSeries::new(points.iter().map(|p| (p.0 + dx, p.1)), c.stroke_width(2)))
+                .map_err(err)?
+                .label(label(name))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|p| ErrorBar::new_vertical(p.0 + dx, p.1 - p.2, p.1, p.1 + p.2, c.filled(), 8)),
+                )
+                .map_err(err)?;
+            chart
+                .draw_series(points.iter().map(|p| Circle::new((p.0 + dx, p.1), 4, c.filled())))
+                .map_err(err)?;
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 16))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)
+    }
+}
+
+/// The paper's Fig. 6: one episode's empowerment per human (and their mean) above the share of
+/// humans in discomfort.
+struct Example {
+    policy: RobotPolicyKind,
+    case: usize,
+    /// (time, human, empowerment, discomfort 0/1)
+    rows: Vec<(f64, usize, f64, f64)>,
+}
+
+impl Figure for Example {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let areas = root.split_evenly((2, 1));
+        let humans = self.rows.iter().map(|r| r.1 + 1).max().unwrap_or(0);
+        let times: Vec<f64> = {
+            let mut t: Vec<f64> = self.rows.iter().map(|r| r.0).collect();
+            t.dedup();
+            t
+        };
+        let t_max = times.last().copied().unwrap_or(1.0).max(0.25);
+        let values: Vec<f64> = self.rows.iter().map(|r| r.2).collect();
+        let (lo, hi) = bounds(&values);
+        let mut top = ChartBuilder::on(&areas[0])
+            .caption(format!("{} episode {}: empowerment", label(self.policy.name()), self.case), (FONT, 20))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t_max, lo..hi)
+            .map_err(err)?;
+        top.configure_mesh().y_desc("empowerment (nats)").label_style((FONT, 14)).draw().map_err(err)?;
+        for i in 0..humans {
+            let points = self.rows.iter().filter(|r| r.1 == i && r.2.is_finite()).map(|r| (r.0, r.2));
+            top.draw_series(LineSeries::new(points, Palette99::pick(i).mix(0.6).stroke_width(1)))
+                .map_err(err)?;
+        }
+        let mean: Vec<(f64, f64)> = times
+            .iter()
+            .map(|&t| {
+                let v: Vec<f64> =
+                    self.rows.iter().filter(|r| r.0 == t && r.2.is_finite()).map(|r| r.2).collect();
+                (t, v.iter().sum::<f64>() / v.len().max(1) as f64)
+            })
+            .collect();
+        top.draw_series(LineSeries::new(mean, BLACK.stroke_width(3)))
+            .map_err(err)?
+            .label("mean over humans")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+        top.configure_series_labels()
+            .label_font((FONT, 14))
+            .background_style(WHITE.mix(0.8))
+            .draw()
+            .map_err(err)?;
+
+        let mut bottom = ChartBuilder::on(&areas[1])
+            .caption("discomfort (share of humans closer than discomfort_dist)", (FONT, 20))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t_max, 0.0..1.05)
+            .map_err(err)?;
+        bottom
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("discomfort rate")
+            .label_style((FONT, 14))
+            .draw()
+            .map_err(err)?;
+        let share: Vec<(f64, f64)> = times
+            .iter()
+            .map(|&t| {
+                let v: Vec<f64> = self.rows.iter().filter(|r| r.0 == t).map(|r| r.3).collect();
+                (t, v.iter().sum::<f64>() / v.len().max(1) as f64)
+            })
+            .collect();
+        bottom.draw_series(LineSeries::new(share, RGBColor(214, 39, 40).stroke_width(2))).map_err(err)?;
+        Ok(())
+    }
+}
+
+/// Dunn's Bonferroni-adjusted p-values as a heat map (darker: smaller p), each cell labelled.
+struct Heatmap {
+    groups: Vec<String>,
+    p: Vec<Vec<f64>>,
+}
+
+impl Figure for Heatmap {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let k = self.groups.len();
+        let names: Vec<String> = self.groups.iter().map(|g| label(g)).collect();
+        let mut chart = ChartBuilder::on(root)
+            .caption("Dunn's test, Bonferroni-adjusted p-values", (FONT, 22))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(80)
+            .build_cartesian_2d(-0.5..k as f64 - 0.5, -0.5..k as f64 - 0.5)
+            .map_err(err)?;
+        let name_of = |x: &f64| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 {
+                names.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
+        let flipped = |y: &f64| name_of(&(k as f64 - 1.0 - y));
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(k)
+            .y_labels(k)
+            .x_label_formatter(&name_of)
+            .y_label_formatter(&flipped)
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        for (i, row) in self.p.iter().enumerate() {
+            for (j, &p) in row.iter().enumerate() {
+                // Shade by -log10 p, saturating at 1e-10; rows top to bottom in group order.
+                let strength = (-p.max(1e-300).log10() / 10.0).clamp(0.0, 1.0);
+                let shade = |full: u8| (255.0 - (255.0 - f64::from(full)) * strength) as u8;
+                let fill = RGBColor(shade(8), shade(48), shade(107));
+                let (x, y) = (j as f64, (k - 1 - i) as f64);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
+                        fill.filled(),
+                    )))
+                    .map_err(err)?;
+                let text_colour = if strength > 0.5 { WHITE } else { BLACK };
+                let text = if p >= 0.01 { format!("{p:.3}") } else { format!("{p:.1e}") };
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        text,
+                        (x - 0.2, y + 0.05),
+                        (FONT, 18).into_font().color(&text_colour),
+                    )))
+                    .map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+}

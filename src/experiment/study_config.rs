@@ -1,0 +1,125 @@
+//! The `experiment` command's config (`assets/configs/paper.toml` holds the paper's).
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use super::eval::SeedSpec;
+use crate::config::{Config, ConfigError, MAX_HUMANS, RobotPolicyKind, check_count, check_int};
+
+/// Where the trained models are.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelPaths {
+    pub empowerment: PathBuf,
+    pub sarl: PathBuf,
+    pub sac: PathBuf,
+}
+
+impl Default for ModelPaths {
+    fn default() -> Self {
+        Self {
+            empowerment: "assets/models/empowerment".into(),
+            sarl: "assets/models/sarl".into(),
+            sac: "assets/models/sac".into(),
+        }
+    }
+}
+
+/// The paper's experiment (Sections V and VI).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExperimentConfig {
+    /// The simulation config (TOML) every episode runs under; none: CrowdNav's defaults.
+    pub env: Option<PathBuf>,
+    /// The robot policies compared, in the order tables and figures show them.
+    pub policies: Vec<RobotPolicyKind>,
+    /// Episodes per policy (the paper: 500).
+    pub episodes: usize,
+    /// Their seeds: `crowdnav-test` (1000 + i), `crowdnav-val`, `train` or an integer base.
+    pub seeds: String,
+    /// Humans in those episodes (the paper: 5).
+    pub humans: i64,
+    /// The crowd-size sweep (the paper: 5, 10, 15, 20).
+    pub crowd_sizes: Vec<i64>,
+    /// Episodes per policy and crowd size; seeds whose crowd cannot be placed are skipped (and
+    /// counted) and the next ones used.
+    pub crowd_size_episodes: usize,
+    /// The episode of the paper's Fig. 6: this policy's case `example_case`.
+    pub example_policy: RobotPolicyKind,
+    pub example_case: usize,
+    /// Worker threads (0: all cores). Results do not depend on it.
+    pub threads: usize,
+    pub models: ModelPaths,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        Self {
+            env: None,
+            policies: vec![
+                RobotPolicyKind::Orca,
+                RobotPolicyKind::Sac,
+                RobotPolicyKind::Sarl,
+                RobotPolicyKind::Linear,
+            ],
+            episodes: 500,
+            seeds: "crowdnav-test".into(),
+            humans: 5,
+            crowd_sizes: vec![5, 10, 15, 20],
+            crowd_size_episodes: 100,
+            example_policy: RobotPolicyKind::Orca,
+            example_case: 0,
+            threads: 0,
+            models: ModelPaths::default(),
+        }
+    }
+}
+
+impl ExperimentConfig {
+    pub fn validate(&self) -> Result<SeedSpec, ConfigError> {
+        if self.policies.is_empty() {
+            return Err(ConfigError::out_of_range("policies", "[]", "a list of orca, linear, sarl, sac"));
+        }
+        for (i, p) in self.policies.iter().enumerate() {
+            if self.policies[..i].contains(p) {
+                return Err(ConfigError::out_of_range("policies", p.name(), "each policy at most once"));
+            }
+        }
+        check_count("episodes", self.episodes, 3, 100_000)?;
+        let seeds = SeedSpec::parse(&self.seeds).map_err(|_| {
+            ConfigError::out_of_range(
+                "seeds",
+                &self.seeds,
+                "crowdnav-test, crowdnav-val, train or an integer",
+            )
+        })?;
+        seeds.check(self.episodes).map_err(|e| ConfigError::out_of_range("episodes", self.episodes, &e))?;
+        check_int("humans", self.humans, 1, MAX_HUMANS)?;
+        for &n in &self.crowd_sizes {
+            check_int("crowd_sizes", n, 1, MAX_HUMANS)?;
+        }
+        check_count("crowd_size_episodes", self.crowd_size_episodes, 1, 100_000)?;
+        if !self.policies.contains(&self.example_policy) {
+            return Err(ConfigError::out_of_range(
+                "example_policy",
+                self.example_policy.name(),
+                "one of the policies listed in `policies`",
+            ));
+        }
+        check_count("example_case", self.example_case, 0, self.episodes - 1)?;
+        check_count("threads", self.threads, 0, 1024)?;
+        Ok(seeds)
+    }
+
+    /// The simulation config of the policy comparison.
+    pub fn base_config(&self) -> Result<Config, ConfigError> {
+        let mut config = match &self.env {
+            Some(path) => Config::load(path)?,
+            None => Config::default(),
+        };
+        config.scenario.humans = self.humans;
+        config.validate()?;
+        Ok(config)
+    }
+}
