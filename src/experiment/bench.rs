@@ -133,6 +133,63 @@ fn bench_sarl() {
     );
 }
 
+/// SAC on CrowdNav's 500 test cases (the shipped actor).
+fn bench_sac() {
+    let dir = std::path::Path::new("assets/models/sac");
+    let models =
+        match crate::policy::LearnedModels::load_for(&[crate::config::RobotPolicyKind::Sac], dir, dir) {
+            Ok(models) => models,
+            Err(e) => {
+                println!("SAC eval    skipped: {e}");
+                return;
+            }
+        };
+    let mut config = Config::default();
+    config.robot.policy = crate::config::RobotPolicyKind::Sac;
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let cases: Vec<(usize, u32)> = (0..500).map(|i| (i, 1000 + i as u32)).collect();
+    let start = Instant::now();
+    let out = run_cases(&config, None, &models, cases, threads, &|| {}).expect("the test cases place");
+    let t = start.elapsed().as_secs_f64();
+    println!(
+        "SAC eval    500 test cases, {threads} threads (shipped model):  {t:>9.2} s ({:.0} episodes/s, success {:.3})",
+        500.0 / t,
+        out.summary.success_rate
+    );
+}
+
+/// The paper's whole experiment (assets/configs/paper.toml), stage by stage, into a scratch folder.
+fn bench_experiment() {
+    struct Quiet;
+    impl super::ExperimentProgress for Quiet {
+        fn stage(&self, _: &str, _: u64) {}
+        fn tick(&self) {}
+    }
+    let path = std::path::Path::new("assets/configs/paper.toml");
+    let config: super::ExperimentConfig = match crate::config::load_toml(path, crate::config::parse_toml) {
+        Ok(c) => c,
+        Err(e) => {
+            println!("experiment  skipped: {e}");
+            return;
+        }
+    };
+    let out = std::env::temp_dir().join(format!("empowernav-bench-{}", std::process::id()));
+    let start = Instant::now();
+    match super::run_experiment(&config, Some(path), &out, false, &Quiet) {
+        Ok(timings) => {
+            for t in timings {
+                println!("experiment  stage {:<12}                      {:>9.2} s", t.name, t.seconds);
+            }
+            println!(
+                "experiment  whole (paper.toml, target 180 s):     {:>9.2} s",
+                start.elapsed().as_secs_f64()
+            );
+        }
+        Err(e) => println!("experiment  failed: {e}"),
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// Prints the benchmark lines.
 pub fn run(seconds: f64) {
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
@@ -173,6 +230,7 @@ pub fn run(seconds: f64) {
     }
     bench_scoring(seconds, 20);
     bench_sarl();
+    bench_sac();
     match std::fs::read_to_string("assets/models/empowerment/record.json")
         .ok()
         .and_then(|s| serde_json::from_str::<TrainingRecord>(&s).ok())
@@ -183,4 +241,5 @@ pub fn run(seconds: f64) {
         ),
         None => println!("training    no record.json beside the shipped estimator"),
     }
+    bench_experiment();
 }
