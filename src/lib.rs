@@ -11,6 +11,7 @@ pub mod config;
 pub mod empowerment;
 pub mod experiment;
 pub mod learn;
+pub mod live;
 pub mod metrics;
 pub mod orca;
 pub mod policy;

@@ -1,0 +1,347 @@
+//! A live session: the simulation as the visualiser drives it, without any rendering, so its
+//! state changes are tested headless. The GUI edits [`LiveSettings`] and sends [`LiveCommand`]s;
+//! [`apply`] brings the world in line; [`advance`] steps it in real time; [`LiveSeries`] keeps
+//! what the plots show. UI-only state (selection, panels) stays in the GUI.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use bevy::prelude::*;
+
+use crate::config::{Config, RobotPolicyKind};
+use crate::empowerment::{Empowerment, Estimator, ScoringPlugin};
+use crate::policy::{LearnedModels, make_robot_policy};
+use crate::scenario::{ScenarioKind, generate};
+use crate::sim::{
+    Episode, Human, MetricsPlugin, PolicyPlugin, Robot, RobotBrain, SimClock, SimConfig, SimPlugin, SimStep,
+    StepJudgement, Visible, spawn_scene,
+};
+
+/// The most humans the crowd slider offers.
+pub const MAX_LIVE_HUMANS: i64 = 30;
+/// Playback speeds offered (x real time).
+pub const SPEED_RANGE: (f64, f64) = (0.25, 8.0);
+/// At most this many simulation steps per frame, so a slow frame never snowballs.
+const MAX_STEPS_PER_FRAME: usize = 16;
+
+/// What the user has chosen.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct LiveSettings {
+    pub policy: RobotPolicyKind,
+    pub humans: i64,
+    pub scenario: ScenarioKind,
+    pub visible: bool,
+    pub seed: u32,
+}
+
+impl Default for LiveSettings {
+    fn default() -> Self {
+        Self {
+            policy: RobotPolicyKind::Orca,
+            humans: 5,
+            scenario: ScenarioKind::CircleCrossing,
+            visible: false,
+            seed: 1000,
+        }
+    }
+}
+
+/// The trained models, and why any is missing (the UI disables that choice and says why).
+#[derive(Resource, Clone, Debug, Default)]
+pub struct LiveModels {
+    pub models: LearnedModels,
+    pub estimator: Option<Arc<Estimator>>,
+    pub sarl_problem: Option<String>,
+    pub sac_problem: Option<String>,
+    pub empowerment_problem: Option<String>,
+}
+
+impl LiveModels {
+    /// Loads whatever of `dir/{empowerment,sarl,sac}` loads; never fails.
+    pub fn load(dir: &Path) -> Self {
+        let mut live = Self::default();
+        match Estimator::load(&dir.join("empowerment")) {
+            Ok(e) => live.estimator = Some(Arc::new(e)),
+            Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
+        }
+        match LearnedModels::load_for(&[RobotPolicyKind::Sarl], &dir.join("sarl"), &dir.join("sac")) {
+            Ok(m) => live.models.sarl = m.sarl,
+            Err(e) => live.sarl_problem = Some(e),
+        }
+        match LearnedModels::load_for(&[RobotPolicyKind::Sac], &dir.join("sarl"), &dir.join("sac")) {
+            Ok(m) => live.models.sac = m.sac,
+            Err(e) => live.sac_problem = Some(e),
+        }
+        live
+    }
+
+    /// Why `policy` cannot be chosen, if it cannot.
+    pub fn problem(&self, policy: RobotPolicyKind) -> Option<&str> {
+        match policy {
+            RobotPolicyKind::Sarl => self.sarl_problem.as_deref(),
+            RobotPolicyKind::Sac => self.sac_problem.as_deref(),
+            _ => None,
+        }
+    }
+}
+
+/// Play, pause, speed.
+#[derive(Resource, Clone, Debug)]
+pub struct Playback {
+    pub playing: bool,
+    /// x real time, in [`SPEED_RANGE`].
+    pub speed: f64,
+    /// Simulated seconds owed to the clock.
+    accumulator: f64,
+}
+
+impl Default for Playback {
+    fn default() -> Self {
+        Self { playing: true, speed: 1.0, accumulator: 0.0 }
+    }
+}
+
+/// What the plots show: per step, each human's empowerment; discomfort events; notes for the user.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct LiveSeries {
+    /// The time of each recorded step's state.
+    pub times: Vec<f64>,
+    /// Per human, E_hat at each recorded step.
+    pub empowerment: Vec<Vec<f32>>,
+    /// (time, human) whenever a human's gap to the robot fell below discomfort_dist.
+    pub discomfort: Vec<(f64, usize)>,
+    /// This step's discomforted humans (the view flashes them).
+    pub discomforted_now: Vec<usize>,
+    /// The scene actually loaded (its seed may differ from the one asked for, see `note`).
+    pub seed: u32,
+    /// A message for the user about the last change (a seed skipped, a circle widened).
+    pub note: Option<String>,
+}
+
+impl LiveSeries {
+    /// Mean over humans at each recorded step.
+    pub fn mean(&self) -> Vec<f64> {
+        (0..self.times.len())
+            .map(|k| {
+                let v: Vec<f64> =
+                    self.empowerment.iter().filter_map(|h| h.get(k)).map(|&x| f64::from(x)).collect();
+                if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+            })
+            .collect()
+    }
+
+    /// Mean Empowerment so far (the paper's: per human, then over humans).
+    pub fn mean_empowerment(&self) -> Option<f64> {
+        let per_human: Vec<f64> = self
+            .empowerment
+            .iter()
+            .filter(|h| !h.is_empty())
+            .map(|h| h.iter().map(|&x| f64::from(x)).sum::<f64>() / h.len() as f64)
+            .collect();
+        (!per_human.is_empty()).then(|| per_human.iter().sum::<f64>() / per_human.len() as f64)
+    }
+}
+
+/// A change the user asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LiveCommand {
+    /// Restart the episode with the current settings.
+    Reset,
+    /// Switch the robot's policy, keeping the episode going.
+    SetPolicy(RobotPolicyKind),
+    /// Change the crowd size (restarts).
+    SetHumans(i64),
+    SetScenario(ScenarioKind),
+    /// Show or hide the robot from the humans, mid-episode.
+    SetVisible(bool),
+    SetSeed(u32),
+    /// CrowdNav's test case i (seed 1000 + i).
+    CrowdNavCase(u32),
+    /// One step, paused or not.
+    Step,
+}
+
+/// The live world: simulation, policies, metrics and scoring plus the session's resources.
+pub struct LivePlugin {
+    pub models: LiveModels,
+}
+
+impl Plugin for LivePlugin {
+    fn build(&self, app: &mut App) {
+        let estimator = self.models.estimator.clone();
+        let map = estimator.as_ref().map(|e| e.config.map.clone()).unwrap_or_default();
+        app.add_plugins((
+            SimPlugin { config: Config::default() },
+            PolicyPlugin,
+            MetricsPlugin,
+            ScoringPlugin { map, estimator },
+        ))
+        .insert_resource(self.models.clone())
+        .init_resource::<LiveSettings>()
+        .init_resource::<Playback>()
+        .init_resource::<LiveSeries>();
+    }
+}
+
+/// A headless live app (tests), with its first episode loaded.
+pub fn headless_live_app(models: LiveModels) -> App {
+    let mut app = App::empty();
+    app.add_plugins(LivePlugin { models });
+    apply(app.world_mut(), LiveCommand::Reset).expect("the default scene loads");
+    app
+}
+
+/// The simulation config the settings ask for.
+fn config_of(settings: &LiveSettings) -> Config {
+    let mut config = Config::default();
+    config.robot.policy = settings.policy;
+    config.robot.visible = settings.visible;
+    config.scenario.humans = settings.humans;
+    config.scenario.kind = settings.scenario;
+    config
+}
+
+/// Applies one command. A refused one (a policy whose model is missing, an out-of-range crowd)
+/// returns the message and changes nothing.
+pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), String> {
+    let mut settings = world.resource::<LiveSettings>().clone();
+    match command {
+        LiveCommand::SetPolicy(policy) => {
+            if let Some(problem) = world.resource::<LiveModels>().problem(policy) {
+                return Err(format!("{} is unavailable: {problem}", policy.name()));
+            }
+            settings.policy = policy;
+            *world.resource_mut::<LiveSettings>() = settings.clone();
+            world.resource_mut::<SimConfig>().config.robot.policy = policy;
+            let config = world.resource::<SimConfig>().config.clone();
+            let robots: Vec<Entity> = world.query_filtered::<Entity, With<Robot>>().iter(world).collect();
+            for robot in robots {
+                let brain = make_robot_policy(policy, &config, &world.resource::<LiveModels>().models);
+                world.entity_mut(robot).insert(RobotBrain(brain));
+            }
+            return Ok(());
+        }
+        LiveCommand::SetVisible(visible) => {
+            settings.visible = visible;
+            *world.resource_mut::<LiveSettings>() = settings;
+            world.resource_mut::<SimConfig>().config.robot.visible = visible;
+            let robots: Vec<Entity> = world.query_filtered::<Entity, With<Robot>>().iter(world).collect();
+            for robot in robots {
+                world.entity_mut(robot).insert(Visible(visible));
+            }
+            return Ok(());
+        }
+        LiveCommand::Step => {
+            step_once(world);
+            return Ok(());
+        }
+        LiveCommand::SetHumans(n) => {
+            if !(0..=MAX_LIVE_HUMANS).contains(&n) {
+                return Err(format!("humans = {n} is out of range: allowed 0..={MAX_LIVE_HUMANS}"));
+            }
+            settings.humans = n;
+        }
+        LiveCommand::SetScenario(kind) => settings.scenario = kind,
+        LiveCommand::SetSeed(seed) => settings.seed = seed,
+        LiveCommand::CrowdNavCase(i) => {
+            if i >= 1000 {
+                return Err(format!("CrowdNav test case {i} is out of range: allowed 0..=999"));
+            }
+            settings.seed = 1000 + i;
+        }
+        LiveCommand::Reset => {}
+    }
+    reset(world, settings)
+}
+
+/// Loads the scene the settings ask for. A crowd that cannot be placed tries the next seeds, then
+/// a wider circle, and says so in [`LiveSeries::note`].
+fn reset(world: &mut World, settings: LiveSettings) -> Result<(), String> {
+    if let Some(problem) = world.resource::<LiveModels>().problem(settings.policy) {
+        return Err(format!("{} is unavailable: {problem}", settings.policy.name()));
+    }
+    let mut config = config_of(&settings);
+    let mut note = None;
+    let scene = 'found: {
+        loop {
+            let spec = config.scenario_spec();
+            for k in 0..20u32 {
+                let seed = settings.seed.wrapping_add(k);
+                if let Ok(scene) = generate(&spec, seed) {
+                    if k > 0 {
+                        note = Some(format!(
+                            "seed {} cannot place {} humans; showing seed {seed}",
+                            settings.seed, settings.humans
+                        ));
+                    }
+                    break 'found scene;
+                }
+            }
+            // Widen the circle (or square) until the crowd fits.
+            if config.scenario.circle_radius >= 20.0 {
+                return Err(format!("cannot place {} humans", settings.humans));
+            }
+            config.scenario.circle_radius += 0.5;
+            config.scenario.square_width += 1.0;
+            note = Some(format!(
+                "{} humans do not fit the default scene; widened to radius {:.1} m / width {:.0} m",
+                settings.humans, config.scenario.circle_radius, config.scenario.square_width
+            ));
+        }
+    };
+    *world.resource_mut::<SimConfig>() = SimConfig::new(config.clone());
+    *world.resource_mut::<LiveSettings>() = settings.clone();
+    let policy = make_robot_policy(settings.policy, &config, &world.resource::<LiveModels>().models);
+    spawn_scene(world, &scene, policy, settings.visible);
+    *world.resource_mut::<LiveSeries>() = LiveSeries {
+        empowerment: vec![Vec::new(); scene.humans.len()],
+        seed: scene.seed,
+        note,
+        ..Default::default()
+    };
+    world.resource_mut::<Playback>().accumulator = 0.0;
+    Ok(())
+}
+
+/// One simulation step (none once the episode is over), recorded into the series.
+fn step_once(world: &mut World) {
+    if world.resource::<Episode>().is_done() {
+        return;
+    }
+    let time = world.resource::<SimClock>().global_time;
+    world.run_schedule(SimStep);
+    let discomfort_dist = world.resource::<SimConfig>().config.env.discomfort_dist;
+    let gaps = world.resource::<StepJudgement>().gaps.clone();
+    let mut values: Vec<(usize, f32)> =
+        world.query::<(&Human, &Empowerment)>().iter(world).map(|(h, e)| (h.index, e.0)).collect();
+    values.sort_by_key(|v| v.0);
+    let mut series = world.resource_mut::<LiveSeries>();
+    series.times.push(time);
+    for (i, v) in values {
+        if let Some(h) = series.empowerment.get_mut(i) {
+            h.push(v);
+        }
+    }
+    series.discomforted_now =
+        gaps.iter().enumerate().filter(|(_, g)| **g < discomfort_dist).map(|(i, _)| i).collect();
+    let now = series.discomforted_now.clone();
+    series.discomfort.extend(now.into_iter().map(|i| (time, i)));
+}
+
+/// Advances the session by `real_seconds` of wall time at the playback speed.
+pub fn advance(world: &mut World, real_seconds: f64) {
+    let dt = world.resource::<SimConfig>().config.env.time_step;
+    let mut playback = world.resource_mut::<Playback>();
+    if !playback.playing {
+        return;
+    }
+    playback.speed = playback.speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
+    playback.accumulator =
+        (playback.accumulator + real_seconds.max(0.0) * playback.speed).min(dt * MAX_STEPS_PER_FRAME as f64);
+    let mut steps = 0;
+    while world.resource::<Playback>().accumulator >= dt && steps < MAX_STEPS_PER_FRAME {
+        world.resource_mut::<Playback>().accumulator -= dt;
+        step_once(world);
+        steps += 1;
+    }
+}

@@ -1,0 +1,111 @@
+//! The visualiser's state changes, headless: switching policy mid-episode, the crowd slider at its
+//! ends, CrowdNav's cases, missing models; none may panic, and each does what it says.
+
+use std::path::{Path, PathBuf};
+
+use bevy::prelude::*;
+use empowernav::config::RobotPolicyKind;
+use empowernav::live::{
+    LiveCommand, LiveModels, LiveSeries, LiveSettings, Playback, advance, apply, headless_live_app,
+};
+use empowernav::scenario::generate;
+use empowernav::sim::{Episode, Human, Position, Robot, SimClock, SimConfig};
+
+fn models() -> LiveModels {
+    LiveModels::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models"))
+}
+
+fn humans(world: &mut World) -> usize {
+    world.query::<&Human>().iter(world).count()
+}
+
+fn robot_position(world: &mut World) -> Vec2 {
+    world.query_filtered::<&Position, With<Robot>>().single(world).unwrap().0.as_vec2()
+}
+
+#[test]
+fn policies_switch_mid_episode_and_keep_the_episode_going() {
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    advance(world, 1.0);
+    let steps = world.resource::<SimClock>().step;
+    assert_eq!(steps, 4, "1 s at 1x is 4 steps of 0.25 s");
+    assert_eq!(world.resource::<LiveSeries>().times.len(), 4);
+    assert!(world.resource::<LiveSeries>().empowerment[0].len() == 4, "every human is scored each step");
+    for policy in
+        [RobotPolicyKind::Sarl, RobotPolicyKind::Sac, RobotPolicyKind::Linear, RobotPolicyKind::Orca]
+    {
+        let before = (world.resource::<SimClock>().step, robot_position(world));
+        apply(world, LiveCommand::SetPolicy(policy)).unwrap();
+        assert_eq!(
+            (world.resource::<SimClock>().step, robot_position(world)),
+            before,
+            "no reset on a switch"
+        );
+        assert_eq!(world.resource::<SimConfig>().config.robot.policy, policy);
+        advance(world, 0.5);
+    }
+    assert!(world.resource::<SimClock>().step > steps);
+    // Faster playback takes more steps per second of wall time.
+    world.resource_mut::<Playback>().speed = 4.0;
+    let before = world.resource::<SimClock>().step;
+    advance(world, 0.5);
+    let after = world.resource::<SimClock>().step;
+    assert!(after - before == 8 || world.resource::<Episode>().is_done(), "{before} -> {after}");
+}
+
+#[test]
+fn the_crowd_slider_goes_to_0_and_30_and_refuses_31() {
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    apply(world, LiveCommand::SetHumans(0)).unwrap();
+    assert_eq!(humans(world), 0);
+    advance(world, 2.0);
+    assert!(world.resource::<SimClock>().step > 0);
+    apply(world, LiveCommand::SetHumans(30)).unwrap();
+    assert_eq!(humans(world), 30);
+    advance(world, 2.0);
+    assert_eq!(world.resource::<LiveSeries>().empowerment.len(), 30);
+    let err = apply(world, LiveCommand::SetHumans(31)).unwrap_err();
+    assert_eq!(err, "humans = 31 is out of range: allowed 0..=30");
+    assert_eq!(humans(world), 30, "a refused change changes nothing");
+}
+
+#[test]
+fn a_crowdnav_case_loads_its_scene() {
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    advance(world, 1.0);
+    apply(world, LiveCommand::CrowdNavCase(3)).unwrap();
+    assert_eq!(world.resource::<LiveSettings>().seed, 1003);
+    assert_eq!(world.resource::<SimClock>().step, 0, "a new episode");
+    let spec = world.resource::<SimConfig>().config.scenario_spec();
+    let scene = generate(&spec, 1003).unwrap();
+    let mut positions: Vec<(usize, [f64; 2])> =
+        world.query::<(&Human, &Position)>().iter(world).map(|(h, p)| (h.index, p.0.to_array())).collect();
+    positions.sort_by_key(|p| p.0);
+    for ((_, p), h) in positions.iter().zip(&scene.humans) {
+        assert_eq!(*p, h.position);
+    }
+    assert!(apply(world, LiveCommand::CrowdNavCase(1000)).is_err());
+    // Paused: no time passes, but a single step still steps.
+    world.resource_mut::<Playback>().playing = false;
+    advance(world, 5.0);
+    assert_eq!(world.resource::<SimClock>().step, 0);
+    apply(world, LiveCommand::Step).unwrap();
+    assert_eq!(world.resource::<SimClock>().step, 1);
+}
+
+#[test]
+fn missing_models_disable_their_policy_without_panicking() {
+    let live = LiveModels::load(Path::new("/nonexistent/models"));
+    assert!(live.sarl_problem.is_some() && live.sac_problem.is_some() && live.empowerment_problem.is_some());
+    let mut app = headless_live_app(live);
+    let world = app.world_mut();
+    let err = apply(world, LiveCommand::SetPolicy(RobotPolicyKind::Sac)).unwrap_err();
+    assert!(err.starts_with("sac is unavailable"), "{err}");
+    assert_eq!(world.resource::<LiveSettings>().policy, RobotPolicyKind::Orca);
+    advance(world, 3.0);
+    assert!(world.resource::<SimClock>().step > 0, "ORCA runs unscored");
+    assert!(world.resource::<LiveSeries>().empowerment.iter().all(|h| h.is_empty()));
+}
