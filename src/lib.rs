@@ -10,6 +10,8 @@
 pub mod config;
 pub mod empowerment;
 pub mod experiment;
+#[cfg(feature = "gui")]
+pub mod gui;
 pub mod learn;
 pub mod live;
 pub mod metrics;

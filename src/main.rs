@@ -17,12 +17,25 @@ use empowernav::scenario::ScenarioKind;
 #[derive(Parser)]
 #[command(name = "empowernav", version, about = "Human empowerment for socially conscious navigation")]
 struct Cli {
+    /// Without a command: the visualiser where there is a display, else the paper's experiment.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// The interactive visualiser (needs the `gui` feature and a display).
+    Gui {
+        /// Folder with empowerment/, sarl/, sac/ (a missing one disables what needs it).
+        #[arg(long, default_value = "assets/models")]
+        models: PathBuf,
+        /// Save a screenshot here after --frames frames, then exit.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Frames before the screenshot.
+        #[arg(long, default_value_t = 120)]
+        frames: u32,
+    },
     /// Run seeded episodes of one robot policy and print CrowdNav's summary.
     Eval(EvalArgs),
     /// Replay an RVO2 reference scene (orca_ref_v1) with our ORCA and write our trajectory.
@@ -531,9 +544,48 @@ fn experiment(config_path: Option<&Path>, out: &Path, resume: bool) -> Result<()
     Ok(())
 }
 
+/// Whether a window can open here.
+fn has_display() -> bool {
+    cfg!(not(target_os = "linux"))
+        || std::env::var_os("DISPLAY").is_some()
+        || std::env::var_os("WAYLAND_DISPLAY").is_some()
+}
+
+/// `empowernav` alone: the visualiser, or the paper's experiment where no window can open.
+fn default_job() -> Result<(), CliError> {
+    if cfg!(feature = "gui") && has_display() {
+        return gui(Path::new("assets/models"), None, 0);
+    }
+    eprintln!("no display (or built without `gui`): running the paper's experiment instead");
+    experiment(Some(Path::new("assets/configs/paper.toml")), Path::new("results/paper"), true)
+}
+
+#[cfg(feature = "gui")]
+fn gui(models: &Path, screenshot: Option<&Path>, frames: u32) -> Result<(), CliError> {
+    let capture =
+        screenshot.map(|path| empowernav::gui::CaptureRequest { path: path.to_path_buf(), frames: frames.max(1) });
+    empowernav::gui::run(empowernav::gui::GuiOptions { models_dir: models.to_path_buf(), capture });
+    Ok(())
+}
+
+#[cfg(not(feature = "gui"))]
+fn gui(_models: &Path, _screenshot: Option<&Path>, _frames: u32) -> Result<(), CliError> {
+    Err(input("this build has no visualiser: build with the `gui` feature (the default)"))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match &cli.command {
+    let Some(command) = &cli.command else {
+        return match default_job() {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("Error: {e:#}");
+                ExitCode::from(1)
+            }
+        };
+    };
+    let result = match command {
+        Command::Gui { models, screenshot, frames } => gui(models, screenshot.as_deref(), *frames),
         Command::Eval(args) => eval(args),
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),
         Command::Empowerment(command) => empowerment(command),

@@ -213,3 +213,24 @@ fn the_max_source_mode_trains_and_raises_the_bound() {
     eprintln!("max mode: bound {:.3} -> {:.3} nats", first.bound, last.bound);
     assert!(last.bound.is_finite() && last.bound > first.bound, "w maximises the bound");
 }
+
+#[test]
+fn a_humans_options_are_bounded_actions_with_plausible_next_maps() {
+    use empowernav::empowerment::sampling::NoiseRng;
+    let estimator = shipped();
+    let cells = estimator.config.map.cells();
+    let mut map = vec![0.0f32; estimator.config.map.len()];
+    // Someone just ahead, walking towards the human.
+    map[2 * 4 + 2] = 1.0;
+    map[cells + 2 * 4 + 2] = -1.0;
+    let mut rng = NoiseRng::new(7);
+    let options = estimator.options(&map, 1.0, 6, &mut rng);
+    assert_eq!(options.len(), 6);
+    for (a, next) in &options {
+        assert!(a.iter().all(|x| x.abs() <= 1.0 + 1e-6), "squashed into [-v_max, v_max]: {a:?}");
+        assert_eq!(next.len(), map.len());
+        assert!(next[..cells].iter().all(|p| (0.0..=1.0).contains(p)), "occupancies are probabilities");
+    }
+    let distinct = options.windows(2).any(|w| w[0].0 != w[1].0);
+    assert!(distinct, "different draws give different actions");
+}

@@ -6,7 +6,7 @@ use std::path::Path;
 use burn::prelude::*;
 
 use super::config::EstimatorConfig;
-use super::model::{ACTION_DIM, EmpowermentModel, empowerment};
+use super::model::{ACTION_DIM, EmpowermentModel, action_of, empowerment};
 use super::sampling::NoiseRng;
 use super::training::{TrainError, load_weights, model_files};
 
@@ -36,6 +36,15 @@ impl Estimator {
         Ok(Self { config, model, device })
     }
 
+    /// An estimator from a config's TOML text and weights embedded in the binary.
+    pub fn from_embedded(config_toml: &str, weights: &'static [u8]) -> Result<Self, String> {
+        let config = EstimatorConfig::from_toml(config_toml).map_err(|e| format!("embedded config: {e}"))?;
+        let device = Device::flex();
+        let mut model = EmpowermentModel::new(&config, &device);
+        crate::learn::checkpoint::load_module_static(&mut model, weights, "embedded empowerment model")?;
+        Ok(Self { config, model, device })
+    }
+
     /// E_hat (nats) for each of `n` humans: `maps` is [n, z_dim] row-major, `v_max` [n].
     /// `rng` draws the M action samples per human.
     pub fn estimate(&self, maps: &[f32], v_max: &[f32], rng: &mut NoiseRng) -> Vec<f32> {
@@ -56,5 +65,25 @@ impl Estimator {
             .into_data()
             .try_to_vec::<f32>()
             .expect("the estimate should be f32")
+    }
+
+    /// One human's options, for the teaching view: `k` actions drawn from its source policy
+    /// w(a | z) (in the map's frame) and, for each, the transition network's predicted next map
+    /// T(z, a) (occupancies in [0, 1], then velocities, as [`super::occupancy_map`]).
+    pub fn options(&self, map: &[f32], v_max: f32, k: usize, rng: &mut NoiseRng) -> Vec<([f32; 2], Vec<f32>)> {
+        let z_dim = self.config.map.len();
+        assert_eq!(map.len(), z_dim, "one map");
+        if k == 0 {
+            return Vec::new();
+        }
+        let z = Tensor::<2>::from_data(TensorData::new(map.repeat(k), [k, z_dim]), &self.device);
+        let v = Tensor::<2>::from_data(TensorData::new(vec![v_max; k], [k, 1]), &self.device);
+        let eps = Tensor::<2>::from_data(TensorData::new(rng.normals(k * ACTION_DIM), [k, ACTION_DIM]), &self.device);
+        let u = self.model.source.forward(z.clone(), self.config.sigma_min).sample(eps);
+        let a = action_of(u, v, self.config.squash);
+        let next = self.model.transition.forward(z, a.clone());
+        let a = a.into_data().try_to_vec::<f32>().expect("f32 actions");
+        let next = next.into_data().try_to_vec::<f32>().expect("f32 maps");
+        (0..k).map(|i| ([a[2 * i], a[2 * i + 1]], next[i * z_dim..(i + 1) * z_dim].to_vec())).collect()
     }
 }

@@ -50,14 +50,22 @@ pub fn load_module<M: Module>(module: &mut M, path: &Path) -> Result<(), String>
     if !path.is_file() {
         return Err(format!("{}: no such weights file", path.display()));
     }
+    load_from_store(module, &mut BurnpackStore::from_file(path), &path.display().to_string())
+}
+
+/// Loads weights embedded in the binary (the browser build has no file system).
+pub fn load_module_static<M: Module>(module: &mut M, bytes: &'static [u8], name: &str) -> Result<(), String> {
+    load_from_store(module, &mut BurnpackStore::from_static(bytes), name)
+}
+
+fn load_from_store<M: Module>(module: &mut M, store: &mut BurnpackStore, name: &str) -> Result<(), String> {
     let result = module
-        .load_from(&mut BurnpackStore::from_file(path))
-        .map_err(|e| format!("{}: does not match its config.toml or is damaged ({e})", path.display()))?;
+        .load_from(store)
+        .map_err(|e| format!("{name}: does not match its config.toml or is damaged ({e})"))?;
     if !result.errors.is_empty() || !result.missing.is_empty() || !result.unused.is_empty() {
         return Err(format!(
-            "{}: does not match its config.toml (missing {:?}, unexpected {:?}); retrain, or use the \
+            "{name}: does not match its config.toml (missing {:?}, unexpected {:?}); retrain, or use the \
              config it was trained with",
-            path.display(),
             result.missing.iter().map(|m| &m.0).collect::<Vec<_>>(),
             result.unused
         ));

@@ -727,6 +727,16 @@ pub fn save_sac(
     Ok(())
 }
 
+/// SAC from a config's TOML text and the actor's weights embedded in the binary.
+pub fn sac_from_embedded(config_toml: &str, weights: &'static [u8]) -> Result<(Actor, SacTrainingConfig), String> {
+    let config: SacTrainingConfig =
+        crate::config::parse_toml(config_toml).map_err(|e| format!("embedded SAC config: {e}"))?;
+    config.validate().map_err(|e| format!("embedded SAC config: {e}"))?;
+    let mut actor = Actor::new(&config.network, &Device::flex());
+    checkpoint::load_module_static(&mut actor, weights, "embedded SAC actor")?;
+    Ok((actor, config))
+}
+
 /// Loads a SAC folder, refusing weights that do not fit its config.
 pub fn load_sac(dir: &Path) -> Result<(Actor, SacTrainingConfig), String> {
     let config_path = dir.join("config.toml");

@@ -502,6 +502,18 @@ pub fn save_sarl(
     Ok(())
 }
 
+/// SARL from a config's TOML text and weights embedded in the binary.
+pub fn sarl_from_embedded(
+    config_toml: &str,
+    weights: &'static [u8],
+) -> Result<(ValueNetwork, SarlTrainingConfig), String> {
+    let config: SarlTrainingConfig =
+        crate::config::parse_toml(config_toml).map_err(|e| format!("embedded SARL config: {e}"))?;
+    let mut model = ValueNetwork::new(&config.network, &Device::flex());
+    super::checkpoint::load_module_static(&mut model, weights, "embedded SARL model")?;
+    Ok((model, config))
+}
+
 /// Loads a SARL folder, refusing weights that do not fit its config.
 pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), String> {
     use burn::store::{BurnpackStore, ModuleSnapshot};

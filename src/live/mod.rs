@@ -75,6 +75,35 @@ impl LiveModels {
         live
     }
 
+    /// The shipped models compiled into the binary (the browser build, which has no files).
+    #[cfg(target_arch = "wasm32")]
+    pub fn embedded() -> Self {
+        use std::sync::Arc;
+        let mut live = Self::default();
+        match Estimator::from_embedded(
+            include_str!("../../assets/models/empowerment/config.toml"),
+            include_bytes!("../../assets/models/empowerment/model.bpk"),
+        ) {
+            Ok(e) => live.estimator = Some(Arc::new(e)),
+            Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
+        }
+        match crate::learn::sarl_training::sarl_from_embedded(
+            include_str!("../../assets/models/sarl/config.toml"),
+            include_bytes!("../../assets/models/sarl/model.bpk"),
+        ) {
+            Ok((model, c)) => live.models.sarl = Some((Arc::new(model), c.gamma, c.query_env)),
+            Err(e) => live.sarl_problem = Some(e),
+        }
+        match crate::learn::sac_training::sac_from_embedded(
+            include_str!("../../assets/models/sac/config.toml"),
+            include_bytes!("../../assets/models/sac/actor.bpk"),
+        ) {
+            Ok((actor, c)) => live.models.sac = Some((Arc::new(actor), c.network.humans_observed)),
+            Err(e) => live.sac_problem = Some(e),
+        }
+        live
+    }
+
     /// Why `policy` cannot be chosen, if it cannot.
     pub fn problem(&self, policy: RobotPolicyKind) -> Option<&str> {
         match policy {

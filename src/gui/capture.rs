@@ -1,0 +1,84 @@
+//! `--screenshot PATH --frames N`: the app saves its own window after N frames and exits (the
+//! desktop test); every 60 frames it logs the frame count and the mean frame time (the browser
+//! test waits for these lines).
+
+use std::path::PathBuf;
+
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+
+/// Where and when to take the screenshot.
+#[derive(Clone, Debug)]
+pub struct CaptureRequest {
+    pub path: PathBuf,
+    pub frames: u32,
+}
+
+pub struct CapturePlugin {
+    pub request: Option<CaptureRequest>,
+}
+
+/// Frames so far and when the last report was made.
+#[derive(Resource, Default)]
+struct FrameCounter {
+    frames: u32,
+    since_report: f64,
+    requested: bool,
+    waited: u32,
+}
+
+#[derive(Resource)]
+struct Request(CaptureRequest);
+
+impl Plugin for CapturePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<FrameCounter>().add_systems(Last, count_system);
+        if let Some(request) = &self.request {
+            app.insert_resource(Request(request.clone())).add_systems(Last, capture_system.after(count_system));
+        }
+    }
+}
+
+fn count_system(mut counter: ResMut<FrameCounter>, time: Res<Time>, clock: Res<crate::sim::SimClock>) {
+    counter.frames += 1;
+    counter.since_report += f64::from(time.delta_secs());
+    if counter.frames % 60 == 0 {
+        info!(
+            "empowernav frame {} (mean frame {:.1} ms), simulation step {}",
+            counter.frames,
+            counter.since_report / 60.0 * 1e3,
+            clock.step
+        );
+        counter.since_report = 0.0;
+    }
+}
+
+/// Requests the screenshot at frame N, then exits once the file is written.
+fn capture_system(
+    mut commands: Commands,
+    mut counter: ResMut<FrameCounter>,
+    request: Res<Request>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let request = &request.0;
+    if counter.frames < request.frames {
+        return;
+    }
+    if !counter.requested {
+        counter.requested = true;
+        let _ = std::fs::remove_file(&request.path);
+        commands.spawn(Screenshot::primary_window()).observe(save_to_disk(request.path.clone()));
+        return;
+    }
+    counter.waited += 1;
+    if request.path.is_file() && std::fs::metadata(&request.path).map(|m| m.len() > 0).unwrap_or(false) {
+        // One more frame for the writer to finish.
+        if counter.waited > 3 {
+            info!("empowernav screenshot saved to {}", request.path.display());
+            exit.write(AppExit::Success);
+        }
+    } else if counter.waited > 600 {
+        error!("empowernav screenshot was not written to {}", request.path.display());
+        exit.write(AppExit::error());
+    }
+}

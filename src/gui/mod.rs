@@ -1,0 +1,87 @@
+//! The visualiser (feature `gui`): the live session ([`crate::live`]) drawn with bevy, controlled
+//! and plotted with egui. It owns no simulation state: the scene view reads the simulation's
+//! entities, the panels edit [`crate::live::LiveSettings`] through commands.
+//!
+//! - `stepping`: real time -> simulation steps, commands applied
+//! - `scene_view`: camera, agents as circles, goals, trails, heading, discomfort flashes
+//! - `panels`: controls, episode metrics, colour legend, notes
+//! - `plots`: empowerment per human and their mean, discomfort events
+//! - `teaching`: a clicked human's occupancy map, sampled actions and predicted next maps
+//! - `capture`: `--screenshot` after N frames (tests), frame-time reports
+
+mod capture;
+mod palette;
+mod panels;
+mod plots;
+mod scene_view;
+mod stepping;
+mod teaching;
+
+use std::path::PathBuf;
+
+use bevy::prelude::*;
+use bevy_egui::EguiPlugin;
+
+use crate::live::{LiveModels, LivePlugin};
+
+pub use capture::CaptureRequest;
+
+/// How the visualiser starts.
+#[derive(Clone, Debug, Default)]
+pub struct GuiOptions {
+    /// Folder with `empowerment/`, `sarl/`, `sac/` (missing ones disable what needs them).
+    pub models_dir: PathBuf,
+    /// Save a screenshot after this many frames, then exit (tests).
+    pub capture: Option<CaptureRequest>,
+}
+
+/// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
+#[derive(Resource, Default)]
+pub struct UiState {
+    pub selected_human: Option<usize>,
+    pub message: Option<String>,
+    pub pending: Vec<crate::live::LiveCommand>,
+}
+
+/// Runs the visualiser until its window closes.
+pub fn run(options: GuiOptions) {
+    // The browser has no files: its build carries the shipped models inside.
+    #[cfg(target_arch = "wasm32")]
+    let models = LiveModels::embedded();
+    #[cfg(not(target_arch = "wasm32"))]
+    let models = LiveModels::load(&options.models_dir);
+    let window = Window {
+        title: "EmpowerNav: human empowerment around a navigating robot".into(),
+        resolution: (1400, 860).into(),
+        // In the browser: draw into web/index.html's canvas and follow its size.
+        canvas: Some("#empowernav".into()),
+        fit_canvas_to_parent: true,
+        ..default()
+    };
+    let mut app = App::new();
+    app.add_plugins(DefaultPlugins.set(WindowPlugin { primary_window: Some(window), ..default() }))
+        .add_plugins(EguiPlugin::default())
+        .add_plugins(LivePlugin { models })
+        .add_plugins(GuiPlugin { capture: options.capture });
+    // The first episode, as the headless app starts it.
+    crate::live::apply(app.world_mut(), crate::live::LiveCommand::Reset).expect("the default scene loads");
+    app.run();
+}
+
+/// Every GUI concern, one plugin each.
+pub struct GuiPlugin {
+    pub capture: Option<CaptureRequest>,
+}
+
+impl Plugin for GuiPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<UiState>().add_plugins((
+            stepping::SteppingPlugin,
+            scene_view::SceneViewPlugin,
+            panels::PanelsPlugin,
+            plots::PlotsPlugin,
+            teaching::TeachingPlugin,
+            capture::CapturePlugin { request: self.capture.clone() },
+        ));
+    }
+}

@@ -1,0 +1,222 @@
+//! The egui layout, drawn by one system so the panels share one viewport: controls and metrics
+//! on the left, plots at the bottom, the teaching view on the right (when a human is selected);
+//! the scene gets what is left ([`super::scene_view::SceneViewport`]).
+
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+
+use super::UiState;
+use super::palette;
+use super::scene_view::SceneViewport;
+use super::teaching::TeachingData;
+use crate::config::RobotPolicyKind;
+use crate::live::{LiveCommand, LiveModels, LiveSeries, LiveSettings, MAX_LIVE_HUMANS, Playback, SPEED_RANGE};
+use crate::scenario::ScenarioKind;
+use crate::sim::{Episode, SimClock, SimConfig};
+
+pub struct PanelsPlugin;
+
+impl Plugin for PanelsPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(EguiPrimaryContextPass, layout_system);
+    }
+}
+
+/// What the panels read of the session.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct Session<'w> {
+    settings: Res<'w, LiveSettings>,
+    models: Res<'w, LiveModels>,
+    playback: ResMut<'w, Playback>,
+    series: Res<'w, LiveSeries>,
+    episode: Res<'w, Episode>,
+    clock: Res<'w, SimClock>,
+    sim: Res<'w, SimConfig>,
+}
+
+fn layout_system(
+    mut contexts: EguiContexts,
+    mut session: Session,
+    mut ui_state: ResMut<UiState>,
+    mut viewport: ResMut<SceneViewport>,
+    teaching: TeachingData,
+    mut case: Local<u32>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?.clone();
+    let mut root = egui::Ui::new(
+        ctx.clone(),
+        "layout".into(),
+        egui::UiBuilder::new().layer_id(egui::LayerId::background()).max_rect(ctx.viewport_rect()),
+    );
+    egui::Panel::left("controls").resizable(true).default_size(290.0).show(&mut root, |ui| {
+        egui::ScrollArea::vertical().show(ui, |ui| controls(ui, &mut session, &mut ui_state, &mut case));
+    });
+    egui::Panel::bottom("plots").resizable(true).default_size(230.0).show(&mut root, |ui| {
+        super::plots::draw(ui, &session.series, session.sim.config.env.time_step, ui_state.selected_human);
+    });
+    if let Some(human) = ui_state.selected_human {
+        let mut close = false;
+        egui::Panel::right("teaching").resizable(true).default_size(340.0).show(&mut root, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                close = super::teaching::draw(ui, human, &teaching);
+            });
+        });
+        if close {
+            ui_state.selected_human = None;
+        }
+    }
+    viewport.0 = Some(root.available_rect_before_wrap()).map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
+    Ok(())
+}
+
+fn policy_label(policy: RobotPolicyKind) -> &'static str {
+    match policy {
+        RobotPolicyKind::Orca => "ORCA",
+        RobotPolicyKind::Linear => "Linear",
+        RobotPolicyKind::Sarl => "SARL",
+        RobotPolicyKind::Sac => "SAC",
+    }
+}
+
+fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &mut u32) {
+    let send = |ui_state: &mut UiState, c: LiveCommand| ui_state.pending.push(c);
+    ui.heading("EmpowerNav");
+    ui.label("A robot crosses a crowd; each human is coloured by their empowerment.");
+    ui.separator();
+
+    ui.label(egui::RichText::new("Robot policy").strong());
+    ui.horizontal_wrapped(|ui| {
+        for policy in [RobotPolicyKind::Orca, RobotPolicyKind::Linear, RobotPolicyKind::Sarl, RobotPolicyKind::Sac] {
+            let problem = s.models.problem(policy);
+            let button = ui.add_enabled(
+                problem.is_none(),
+                egui::Button::selectable(s.settings.policy == policy, policy_label(policy)),
+            );
+            let button = match problem {
+                Some(p) => button.on_disabled_hover_text(p),
+                None => button.on_hover_text("switches now, mid-episode"),
+            };
+            if button.clicked() && s.settings.policy != policy {
+                send(ui_state, LiveCommand::SetPolicy(policy));
+            }
+        }
+    });
+    for (policy, problem) in [(RobotPolicyKind::Sarl, &s.models.sarl_problem), (RobotPolicyKind::Sac, &s.models.sac_problem)] {
+        if let Some(p) = problem {
+            ui.colored_label(egui::Color32::DARK_RED, format!("{} disabled: {p}", policy_label(policy)));
+        }
+    }
+    if let Some(p) = &s.models.empowerment_problem {
+        ui.colored_label(egui::Color32::DARK_RED, p);
+    }
+
+    ui.separator();
+    let mut humans = s.settings.humans;
+    if ui.add(egui::Slider::new(&mut humans, 0..=MAX_LIVE_HUMANS).text("humans")).changed() {
+        send(ui_state, LiveCommand::SetHumans(humans));
+    }
+    ui.horizontal(|ui| {
+        for (kind, label) in [(ScenarioKind::CircleCrossing, "circle"), (ScenarioKind::SquareCrossing, "square")] {
+            if ui.selectable_label(s.settings.scenario == kind, label).clicked() && s.settings.scenario != kind {
+                send(ui_state, LiveCommand::SetScenario(kind));
+            }
+        }
+    });
+    let mut visible = s.settings.visible;
+    if ui.checkbox(&mut visible, "robot visible to humans").changed() {
+        send(ui_state, LiveCommand::SetVisible(visible));
+    }
+    let mut seed = s.settings.seed;
+    ui.horizontal(|ui| {
+        ui.label("seed");
+        if ui.add(egui::DragValue::new(&mut seed)).changed() {
+            send(ui_state, LiveCommand::SetSeed(seed));
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.label("CrowdNav test case");
+        ui.add(egui::DragValue::new(case).range(0..=999));
+        if ui.button("load").clicked() {
+            send(ui_state, LiveCommand::CrowdNavCase(*case));
+        }
+    });
+
+    ui.separator();
+    ui.horizontal(|ui| {
+        let label = if s.playback.playing { "pause" } else { "play" };
+        if ui.button(label).clicked() {
+            s.playback.playing = !s.playback.playing;
+        }
+        if ui.button("step").clicked() {
+            send(ui_state, LiveCommand::Step);
+        }
+        if ui.button("reset").clicked() {
+            send(ui_state, LiveCommand::Reset);
+        }
+    });
+    ui.add(egui::Slider::new(&mut s.playback.speed, SPEED_RANGE.0..=SPEED_RANGE.1).logarithmic(true).text("x speed"));
+    if let Some(message) = &ui_state.message {
+        ui.colored_label(egui::Color32::DARK_RED, message);
+    }
+    if let Some(note) = &s.series.note {
+        ui.colored_label(egui::Color32::from_rgb(150, 90, 0), note);
+    }
+
+    ui.separator();
+    ui.label(egui::RichText::new("This episode").strong());
+    let outcome = s.episode.outcome.map(|o| o.name()).unwrap_or("running");
+    let min_gap = s.episode.metrics.min_gap;
+    egui::Grid::new("metrics").num_columns(2).show(ui, |ui| {
+        ui.label("outcome");
+        ui.label(outcome);
+        ui.end_row();
+        ui.label("time");
+        ui.label(format!("{:.2} s", s.clock.global_time));
+        ui.end_row();
+        ui.label("min distance");
+        ui.label(if min_gap.is_finite() { format!("{min_gap:.2} m") } else { "-".into() });
+        ui.end_row();
+        ui.label("Mean Empowerment");
+        ui.label(s.series.mean_empowerment().map(|m| format!("{m:.3} nats")).unwrap_or_else(|| "-".into()));
+        ui.end_row();
+        ui.label("discomfort events");
+        ui.label(s.series.discomfort.len().to_string());
+        ui.end_row();
+        ui.label("seed");
+        ui.label(s.series.seed.to_string());
+        ui.end_row();
+    });
+
+    ui.separator();
+    legend(ui);
+    ui.label("Click a human to see its options (the teaching view).");
+    ui.label(format!("{} humans, {} steps", s.sim.config.scenario.humans, s.clock.step));
+}
+
+/// The colour scale of the humans, with its ticks.
+fn legend(ui: &mut egui::Ui) {
+    ui.label(egui::RichText::new("Empowerment (nats)").strong());
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(240.0), 16.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let n = 48;
+    for k in 0..n {
+        let t0 = k as f32 / n as f32;
+        let x0 = rect.left() + rect.width() * t0;
+        let x1 = rect.left() + rect.width() * (k + 1) as f32 / n as f32;
+        painter.rect_filled(
+            egui::Rect::from_min_max(egui::pos2(x0, rect.top()), egui::pos2(x1 + 0.5, rect.bottom())),
+            0.0,
+            palette::egui_colour(palette::scale(t0)),
+        );
+    }
+    ui.horizontal(|ui| {
+        let (lo, hi) = palette::EMPOWERMENT_RANGE;
+        ui.label(format!("{lo:.0} (boxed in)"));
+        ui.add_space(40.0);
+        ui.label(format!("{hi:.0}+ (free)"));
+    });
+    ui.horizontal(|ui| {
+        ui.colored_label(egui::Color32::from_rgb(230, 25, 25), "red ring");
+        ui.label("= discomfort (robot too close)");
+    });
+}

@@ -1,0 +1,58 @@
+//! Live plots: each human's empowerment over the episode and their mean, and the discomfort
+//! events beneath on the same time axis.
+
+use bevy::prelude::*;
+use bevy_egui::egui;
+use egui_plot::{Legend, Line, MarkerShape, Plot, PlotPoints, Points};
+
+use super::palette;
+use crate::live::LiveSeries;
+
+pub struct PlotsPlugin;
+
+impl Plugin for PlotsPlugin {
+    fn build(&self, _app: &mut App) {
+        // Drawn inside the shared layout (see `panels`); nothing to schedule on its own.
+    }
+}
+
+/// Draws the plots into `ui`; the selected human's line is drawn thicker.
+pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Option<usize>) {
+    let height = (ui.available_height() - 70.0).max(80.0);
+    ui.horizontal(|ui| {
+        ui.label(egui::RichText::new("Empowerment over time").strong());
+        ui.label("(thin: each human; black: their mean; red dots below: discomfort)");
+    });
+    let mean: Vec<[f64; 2]> =
+        series.times.iter().zip(series.mean()).filter(|(_, m)| m.is_finite()).map(|(&t, m)| [t, m]).collect();
+    let humans = series.empowerment.len();
+    Plot::new("empowerment")
+        .height(height)
+        .legend(Legend::default())
+        .x_axis_label("time (s)")
+        .y_axis_label("nats")
+        .include_y(0.0)
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            for (i, values) in series.empowerment.iter().enumerate() {
+                let points: Vec<[f64; 2]> =
+                    series.times.iter().zip(values).map(|(&t, &v)| [t, f64::from(v)]).collect();
+                let width = if selected == Some(i) { 3.0 } else { 1.0 };
+                // Past a dozen humans the legend would crowd the plot; they stay unnamed.
+                let name = if humans <= 12 || selected == Some(i) { format!("human {i}") } else { String::new() };
+                plot.line(Line::new(name, PlotPoints::from(points)).color(palette::human_colour(i)).width(width));
+            }
+            if !mean.is_empty() {
+                plot.line(Line::new("mean", PlotPoints::from(mean.clone())).color(egui::Color32::BLACK).width(3.0));
+            }
+            let events: Vec<[f64; 2]> = series.discomfort.iter().map(|&(t, _)| [t + time_step / 2.0, -0.15]).collect();
+            if !events.is_empty() {
+                plot.points(
+                    Points::new("discomfort", PlotPoints::from(events))
+                        .color(egui::Color32::from_rgb(220, 30, 30))
+                        .shape(MarkerShape::Circle)
+                        .radius(3.0),
+                );
+            }
+        });
+}

@@ -1,0 +1,325 @@
+//! The scene: the simulation's own entities get circle meshes (humans coloured by their current
+//! empowerment, the robot blue with a heading bar), plus goals, short trails and a red ring that
+//! flashes on a human in discomfort.
+
+use bevy::camera::visibility::RenderLayers;
+use bevy::camera::{CameraOutputMode, ScalingMode, Viewport};
+use bevy::prelude::*;
+use bevy::render::render_resource::BlendState;
+use bevy::window::PrimaryWindow;
+use bevy_egui::PrimaryEguiContext;
+
+use super::palette;
+use crate::empowerment::Empowerment;
+use crate::live::LiveSeries;
+use crate::sim::{Goal, Human, Position, Radius, Robot, SimClock, SimConfig, Velocity, Visible};
+
+/// Seconds of trail behind each agent.
+const TRAIL_SECONDS: f64 = 2.5;
+
+pub struct SceneViewPlugin;
+
+impl Plugin for SceneViewPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<SceneViewport>()
+            .add_systems(Startup, setup_system)
+            .add_systems(
+                Update,
+                (
+                    decorate_new_agents_system,
+                    follow_simulation_system,
+                    trail_system,
+                    camera_viewport_system,
+                )
+                    .chain()
+                    .after(super::stepping::Stepping),
+            );
+    }
+}
+
+/// The part of the window left to the scene by the panels (logical pixels), set by the panels.
+#[derive(Resource, Clone, Copy, Debug, Default)]
+pub struct SceneViewport(pub Option<Rect>);
+
+/// Shared meshes and materials.
+#[derive(Resource)]
+struct SceneAssets {
+    unit_circle: Handle<Mesh>,
+    ring: Handle<Mesh>,
+    bar: Handle<Mesh>,
+    dot: Handle<Mesh>,
+    star: Handle<Mesh>,
+    scale: Vec<Handle<ColorMaterial>>,
+    robot: Handle<ColorMaterial>,
+    robot_hidden: Handle<ColorMaterial>,
+    red: Handle<ColorMaterial>,
+    goal: Handle<ColorMaterial>,
+    trail_human: Handle<ColorMaterial>,
+    trail_robot: Handle<ColorMaterial>,
+    unscored: Handle<ColorMaterial>,
+}
+
+/// The camera that draws the scene (egui has its own).
+#[derive(Component)]
+pub struct SceneCamera;
+
+/// Goals and trail dots: despawned with their episode.
+#[derive(Component)]
+struct Decoration {
+    born: f64,
+    trail: bool,
+}
+
+/// A human's discomfort ring (a child of the human).
+#[derive(Component)]
+struct DiscomfortRing;
+
+fn setup_system(
+    mut commands: Commands,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<ColorMaterial>>,
+    mut egui_settings: ResMut<bevy_egui::EguiGlobalSettings>,
+) {
+    let mut material = |c: Color| materials.add(ColorMaterial::from_color(c));
+    let assets = SceneAssets {
+        unit_circle: meshes.add(Circle::new(1.0)),
+        ring: meshes.add(Annulus::new(1.05, 1.35)),
+        bar: meshes.add(Rectangle::new(1.0, 0.18)),
+        dot: meshes.add(Circle::new(0.04)),
+        star: meshes.add(RegularPolygon::new(0.22, 5)),
+        scale: (0..palette::STEPS)
+            .map(|k| material(palette::bevy_colour(palette::scale(k as f32 / (palette::STEPS - 1) as f32))))
+            .collect(),
+        robot: material(Color::srgb(0.12, 0.47, 0.85)),
+        robot_hidden: material(Color::srgba(0.12, 0.47, 0.85, 0.45)),
+        red: material(Color::srgb(0.9, 0.1, 0.1)),
+        goal: material(Color::srgba(0.3, 0.3, 0.3, 0.5)),
+        trail_human: material(Color::srgba(0.35, 0.35, 0.35, 0.5)),
+        trail_robot: material(Color::srgba(0.12, 0.47, 0.85, 0.6)),
+        unscored: material(Color::srgb(0.6, 0.6, 0.6)),
+    };
+    commands.insert_resource(assets);
+    commands.insert_resource(ClearColor(Color::srgb(0.96, 0.96, 0.94)));
+    // The scene's camera: metres, the scene always fits.
+    egui_settings.auto_create_primary_context = false;
+    commands.spawn((
+        SceneCamera,
+        Camera2d,
+        Projection::Orthographic(OrthographicProjection {
+            scaling_mode: ScalingMode::AutoMin { min_width: 11.0, min_height: 11.0 },
+            ..OrthographicProjection::default_2d()
+        }),
+    ));
+    // egui's camera draws the panels over the whole window.
+    commands.spawn((
+        PrimaryEguiContext,
+        Camera2d,
+        RenderLayers::none(),
+        Camera {
+            order: 1,
+            output_mode: CameraOutputMode::Write {
+                blend_state: Some(BlendState::ALPHA_BLENDING),
+                clear_color: ClearColorConfig::None,
+            },
+            clear_color: ClearColorConfig::Custom(Color::NONE),
+            ..default()
+        },
+    ));
+}
+
+type NewAgent = (Entity, &'static Radius, &'static Goal, Option<&'static Human>);
+
+/// New agents (a new episode) get their meshes; the old episode's goals and trails go.
+fn decorate_new_agents_system(
+    mut commands: Commands,
+    assets: Res<SceneAssets>,
+    new_agents: Query<NewAgent, Or<(Added<Human>, Added<Robot>)>>,
+    decorations: Query<Entity, With<Decoration>>,
+    clock: Res<SimClock>,
+) {
+    if new_agents.is_empty() {
+        return;
+    }
+    for entity in &decorations {
+        commands.entity(entity).despawn();
+    }
+    for (entity, radius, goal, human) in &new_agents {
+        let r = radius.0 as f32;
+        let goal_at = goal.0.as_vec2();
+        match human {
+            Some(_) => {
+                commands
+                    .entity(entity)
+                    .insert((
+                        Mesh2d(assets.unit_circle.clone()),
+                        MeshMaterial2d(assets.unscored.clone()),
+                        Transform::from_scale(Vec3::splat(r)),
+                    ))
+                    .with_children(|c| {
+                        c.spawn((
+                            DiscomfortRing,
+                            Mesh2d(assets.ring.clone()),
+                            MeshMaterial2d(assets.red.clone()),
+                            Transform::from_xyz(0.0, 0.0, 0.5),
+                            Visibility::Hidden,
+                        ));
+                    });
+                commands.spawn((
+                    Decoration { born: clock.global_time, trail: false },
+                    Mesh2d(assets.dot.clone()),
+                    MeshMaterial2d(assets.goal.clone()),
+                    Transform::from_translation(goal_at.extend(1.0)).with_scale(Vec3::splat(2.0)),
+                ));
+            }
+            None => {
+                commands
+                    .entity(entity)
+                    .insert((
+                        Mesh2d(assets.unit_circle.clone()),
+                        MeshMaterial2d(assets.robot.clone()),
+                        Transform::from_scale(Vec3::splat(r)),
+                    ))
+                    .with_children(|c| {
+                        // The heading: a bar from the centre to the rim along local +x.
+                        c.spawn((
+                            Mesh2d(assets.bar.clone()),
+                            MeshMaterial2d(assets.red.clone()),
+                            Transform::from_xyz(0.5, 0.0, 0.5),
+                        ));
+                    });
+                commands.spawn((
+                    Decoration { born: clock.global_time, trail: false },
+                    Mesh2d(assets.star.clone()),
+                    MeshMaterial2d(assets.red.clone()),
+                    Transform::from_translation(goal_at.extend(1.0)),
+                ));
+            }
+        }
+    }
+}
+
+type HumanView = (
+    &'static Human,
+    &'static Position,
+    &'static Radius,
+    Option<&'static Empowerment>,
+    &'static mut Transform,
+    &'static mut MeshMaterial2d<ColorMaterial>,
+    &'static Children,
+);
+type RobotView = (
+    &'static Position,
+    &'static Velocity,
+    &'static Radius,
+    &'static Visible,
+    &'static mut Transform,
+    &'static mut MeshMaterial2d<ColorMaterial>,
+);
+
+/// Every frame: positions, the robot's heading and visibility, empowerment colours, rings.
+fn follow_simulation_system(
+    assets: Res<SceneAssets>,
+    series: Res<LiveSeries>,
+    mut humans: Query<HumanView, Without<Robot>>,
+    mut robot: Query<RobotView, (With<Robot>, Without<Human>)>,
+    mut rings: Query<&mut Visibility, With<DiscomfortRing>>,
+) {
+    for (human, position, radius, empowerment, mut transform, mut material, children) in &mut humans {
+        transform.translation = position.0.as_vec2().extend(2.0);
+        transform.scale = Vec3::splat(radius.0 as f32);
+        let wanted = match empowerment {
+            Some(e) => &assets.scale[palette::step_of(e.0)],
+            None => &assets.unscored,
+        };
+        if material.0 != *wanted {
+            material.0 = wanted.clone();
+        }
+        let flashing = series.discomforted_now.contains(&human.index);
+        for child in children.iter() {
+            if let Ok(mut visibility) = rings.get_mut(child) {
+                *visibility = if flashing { Visibility::Inherited } else { Visibility::Hidden };
+            }
+        }
+    }
+    if let Ok((position, velocity, radius, visible, mut transform, mut material)) = robot.single_mut() {
+        transform.translation = position.0.as_vec2().extend(2.5);
+        transform.scale = Vec3::splat(radius.0 as f32);
+        if velocity.0.length_squared() > 1e-12 {
+            transform.rotation = Quat::from_rotation_z(velocity.0.y.atan2(velocity.0.x) as f32);
+        }
+        let wanted = if visible.0 { &assets.robot } else { &assets.robot_hidden };
+        if material.0 != *wanted {
+            material.0 = wanted.clone();
+        }
+    }
+}
+
+/// A dot behind every agent each step; dots older than [`TRAIL_SECONDS`] go.
+fn trail_system(
+    mut commands: Commands,
+    assets: Res<SceneAssets>,
+    clock: Res<SimClock>,
+    mut last_step: Local<Option<usize>>,
+    agents: Query<(&Position, Has<Robot>), Or<(With<Human>, With<Robot>)>>,
+    dots: Query<(Entity, &Decoration)>,
+) {
+    if *last_step == Some(clock.step) {
+        return;
+    }
+    *last_step = Some(clock.step);
+    for (entity, dot) in &dots {
+        if dot.trail && (clock.global_time - dot.born > TRAIL_SECONDS || dot.born > clock.global_time) {
+            commands.entity(entity).despawn();
+        }
+    }
+    for (position, is_robot) in &agents {
+        let material = if is_robot { &assets.trail_robot } else { &assets.trail_human };
+        commands.spawn((
+            Decoration { born: clock.global_time, trail: true },
+            Mesh2d(assets.dot.clone()),
+            MeshMaterial2d(material.clone()),
+            Transform::from_translation(position.0.as_vec2().extend(0.0)),
+        ));
+    }
+}
+
+/// The scene camera renders into the area the panels leave, zoomed so the whole scene fits.
+fn camera_viewport_system(
+    viewport: Res<SceneViewport>,
+    sim: Res<SimConfig>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    mut camera: Query<(&mut Camera, &mut Projection), With<SceneCamera>>,
+) {
+    let Ok((mut camera, mut projection)) = camera.single_mut() else { return };
+    let scale = window.scale_factor();
+    let physical = UVec2::new(window.physical_width(), window.physical_height());
+    camera.viewport = viewport.0.and_then(|rect| {
+        let min = (rect.min * scale).as_uvec2().min(physical);
+        let max = (rect.max * scale).as_uvec2().min(physical);
+        (max.x > min.x + 8 && max.y > min.y + 8).then(|| Viewport {
+            physical_position: min,
+            physical_size: max - min,
+            ..default()
+        })
+    });
+    let s = &sim.config.scenario;
+    let extent = 2.0 * (s.circle_radius.max(s.square_width / 2.0) as f32 + 1.5);
+    if let Projection::Orthographic(ortho) = &mut *projection {
+        let current = match ortho.scaling_mode {
+            ScalingMode::AutoMin { min_width, .. } => Some(min_width),
+            _ => None,
+        };
+        if current != Some(extent) {
+            ortho.scaling_mode = ScalingMode::AutoMin { min_width: extent, min_height: extent };
+        }
+    }
+}
+
+/// The world point under a window position (logical pixels), if it is in the scene.
+pub fn world_at(
+    camera: &Camera,
+    transform: &GlobalTransform,
+    window_position: Vec2,
+) -> Option<Vec2> {
+    camera.viewport_to_world_2d(transform, window_position - camera.logical_viewport_rect()?.min).ok()
+}

@@ -1,0 +1,43 @@
+//! Real time -> simulation steps: queued commands first, then [`crate::live::advance`].
+
+use bevy::prelude::*;
+
+use super::UiState;
+
+pub struct SteppingPlugin;
+
+/// The stepping system's set: the views run after it, so they show this frame's state.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Stepping;
+
+impl Plugin for SteppingPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(Update, step_system.in_set(Stepping));
+    }
+}
+
+/// Applies the panels' commands (a refusal becomes the UI's message), then advances the clock.
+fn step_system(world: &mut World) {
+    let pending = std::mem::take(&mut world.resource_mut::<UiState>().pending);
+    for command in pending {
+        let reset = !matches!(
+            command,
+            crate::live::LiveCommand::SetPolicy(_)
+                | crate::live::LiveCommand::SetVisible(_)
+                | crate::live::LiveCommand::Step
+        );
+        let result = crate::live::apply(world, command);
+        let mut ui = world.resource_mut::<UiState>();
+        match result {
+            Ok(()) => {
+                ui.message = None;
+                if reset {
+                    ui.selected_human = None;
+                }
+            }
+            Err(message) => ui.message = Some(message),
+        }
+    }
+    let dt = f64::from(world.resource::<Time>().delta_secs());
+    crate::live::advance(world, dt);
+}

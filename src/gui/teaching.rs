@@ -1,0 +1,207 @@
+//! The teaching view: click a human to see what empowerment is made of for it: its occupancy map
+//! z (what it sees), a handful of actions drawn from its source policy w(a | z) (what it could
+//! do), and the transition network's predicted next map T(z, a) for each (where each would lead).
+
+use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+use bevy_egui::egui;
+use bevy_egui::input::EguiWantsInput;
+
+use super::UiState;
+use super::palette;
+use super::scene_view::{SceneCamera, world_at};
+use crate::empowerment::sampling::NoiseRng;
+use crate::empowerment::{Empowerment, MapFrame, Scoring};
+use crate::live::{LiveModels, LiveSeries};
+use crate::sim::{Human, Position, Radius, SimClock};
+
+/// Actions sampled for the view.
+const OPTIONS: usize = 5;
+
+pub struct TeachingPlugin;
+
+impl Plugin for TeachingPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<TeachingOptions>()
+            .add_systems(Update, (select_system, options_system).chain().after(super::stepping::Stepping));
+    }
+}
+
+/// The selected human's options at the current step (recomputed when either changes).
+#[derive(Resource, Clone, Debug, Default)]
+pub struct TeachingOptions {
+    pub key: Option<(usize, usize, u32)>,
+    pub map: Vec<f32>,
+    pub empowerment: Option<f32>,
+    pub options: Vec<([f32; 2], Vec<f32>)>,
+    pub cells_x: usize,
+    pub cells_y: usize,
+    pub frame: Option<MapFrame>,
+}
+
+impl TeachingOptions {
+    pub const EXPLANATION: &'static str = "Empowerment is how much a person's choice of action \
+        decides what they will see next. Someone with room to move can step left, right, fast or \
+        slow, and each leads somewhere different: many distinguishable futures, high empowerment. \
+        Someone hemmed in by others (or by a robot) ends up in much the same place whatever they do: \
+        low empowerment. The estimator sees the person's 4 x 4 occupancy map (who is around, and how \
+        they move), samples actions from the source network, predicts each action's next map with \
+        the transition network, and measures how well the planning network can tell the action back \
+        from that prediction: the mutual information I(a; z') in nats.";
+}
+
+/// What the teaching view reads.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct TeachingData<'w> {
+    options: Res<'w, TeachingOptions>,
+}
+
+/// A left click on a human selects it (clicks on the panels are egui's).
+fn select_system(
+    buttons: Res<ButtonInput<MouseButton>>,
+    wants: Res<EguiWantsInput>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    camera: Query<(&Camera, &GlobalTransform), With<SceneCamera>>,
+    humans: Query<(&Human, &Position, &Radius)>,
+    mut ui_state: ResMut<UiState>,
+) {
+    if !buttons.just_pressed(MouseButton::Left) || wants.is_pointer_over_area() {
+        return;
+    }
+    let (Some(cursor), Ok((camera, transform))) = (window.cursor_position(), camera.single()) else { return };
+    let Some(at) = world_at(camera, transform, cursor) else { return };
+    let nearest = humans
+        .iter()
+        .map(|(h, p, r)| (h.index, p.0.as_vec2().distance(at) - r.0 as f32))
+        .filter(|&(_, d)| d < 0.3)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((index, _)) = nearest {
+        ui_state.selected_human = Some(index);
+    }
+}
+
+/// Samples the selected human's options once per step.
+fn options_system(
+    ui_state: Res<UiState>,
+    scoring: Res<Scoring>,
+    models: Res<LiveModels>,
+    clock: Res<SimClock>,
+    series: Res<LiveSeries>,
+    humans: Query<(&Human, Option<&Empowerment>)>,
+    mut view: ResMut<TeachingOptions>,
+) {
+    let Some(human) = ui_state.selected_human else { return };
+    let key = Some((human, clock.step, series.seed));
+    if view.key == key {
+        return;
+    }
+    let map = &scoring.map;
+    let len = map.len();
+    let empowerment = humans.iter().find(|(h, _)| h.index == human).and_then(|(_, e)| e.map(|e| e.0));
+    let mut next = TeachingOptions {
+        key,
+        empowerment,
+        cells_x: map.cells_x,
+        cells_y: map.cells_y,
+        frame: Some(map.frame),
+        ..default()
+    };
+    if let (Some(estimator), Some(z)) = (&models.estimator, scoring.maps.get(human * len..(human + 1) * len)) {
+        let v_max = scoring.v_max.get(human).copied().unwrap_or(1.0);
+        // Seeded by scene, step and human: the same options every time this moment is shown.
+        let mut rng = NoiseRng::new(u64::from(series.seed) << 32 ^ (clock.step as u64) << 8 ^ human as u64);
+        next.options = estimator.options(z, v_max, OPTIONS, &mut rng);
+        next.map = z.to_vec();
+    }
+    *view = next;
+}
+
+/// Draws the view; returns true when the user closes it.
+pub fn draw(ui: &mut egui::Ui, human: usize, data: &TeachingData) -> bool {
+    let view = &*data.options;
+    let mut close = false;
+    ui.horizontal(|ui| {
+        ui.heading(format!("Human {human}"));
+        close = ui.button("close").clicked();
+    });
+    match view.empowerment {
+        Some(e) => ui.label(format!("empowerment now: {e:.2} nats")),
+        None => ui.label("not scored (no empowerment model)"),
+    };
+    ui.label(TeachingOptions::EXPLANATION);
+    if view.map.is_empty() {
+        ui.label("Its map appears once the estimator has scored a step.");
+        return close;
+    }
+    ui.separator();
+    let frame = match view.frame {
+        Some(MapFrame::Heading) => "x along its heading",
+        _ => "north up",
+    };
+    ui.label(egui::RichText::new(format!("What it sees: its occupancy map z ({frame})")).strong());
+    ui.label("dark cell: someone there; arrow: how they move");
+    draw_map(ui, view, &view.map, 150.0, None);
+    ui.separator();
+    ui.label(egui::RichText::new("What it could do: actions from its source policy").strong());
+    draw_actions(ui, &view.options);
+    ui.label(egui::RichText::new("Where each leads: predicted next maps T(z, a)").strong());
+    ui.label("grey level: predicted chance the cell is occupied");
+    ui.horizontal_wrapped(|ui| {
+        for (i, (_, next)) in view.options.iter().enumerate() {
+            draw_map(ui, view, next, 90.0, Some(option_colour(i)));
+        }
+    });
+    ui.label(
+        "If these predictions differ a lot from one action to another, the person's choice matters: \
+         high empowerment. If they all look alike, it does not.",
+    );
+    close
+}
+
+fn option_colour(i: usize) -> egui::Color32 {
+    palette::human_colour(i + 3)
+}
+
+/// A map's occupancy (grey level) and velocities (arrows), the human at the centre.
+fn draw_map(ui: &mut egui::Ui, view: &TeachingOptions, map: &[f32], size: f32, border: Option<egui::Color32>) {
+    let (cx, cy) = (view.cells_x.max(1), view.cells_y.max(1));
+    let cells = cx * cy;
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(size, size * cy as f32 / cx as f32), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let cell = rect.width() / cx as f32;
+    for row in 0..cy {
+        for col in 0..cx {
+            let k = row * cx + col;
+            let occupied = map.get(k).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+            let grey = (235.0 - 180.0 * occupied) as u8;
+            // Row 0 is the bottom of the map (y up), the top of the screen is the last row.
+            let min = egui::pos2(rect.left() + col as f32 * cell, rect.top() + (cy - 1 - row) as f32 * cell);
+            let r = egui::Rect::from_min_size(min, egui::vec2(cell, cell));
+            painter.rect_filled(r.shrink(1.0), 2.0, egui::Color32::from_gray(grey));
+            if occupied > 0.5 {
+                let v = egui::vec2(map.get(cells + k).copied().unwrap_or(0.0), -map.get(2 * cells + k).copied().unwrap_or(0.0));
+                if v.length() > 1e-3 {
+                    painter.arrow(r.center(), v * cell * 0.4, egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 200, 60)));
+                }
+            }
+        }
+    }
+    painter.circle_filled(rect.center(), cell * 0.15, egui::Color32::from_rgb(30, 120, 220));
+    if let Some(c) = border {
+        painter.rect_stroke(rect, 2.0, egui::Stroke::new(3.0, c), egui::StrokeKind::Inside);
+    }
+}
+
+/// The sampled actions as arrows from the human (one colour each, matching the maps below).
+fn draw_actions(ui: &mut egui::Ui, options: &[([f32; 2], Vec<f32>)]) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(150.0, 150.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let scale = rect.width() * 0.4;
+    painter.circle_stroke(rect.center(), scale, egui::Stroke::new(1.0, egui::Color32::GRAY));
+    painter.circle_filled(rect.center(), 5.0, egui::Color32::from_rgb(30, 120, 220));
+    for (i, (a, _)) in options.iter().enumerate() {
+        let v = egui::vec2(a[0], -a[1]) * scale;
+        painter.arrow(rect.center(), v, egui::Stroke::new(3.0, option_colour(i)));
+    }
+    ui.label("circle: walking at its preferred speed");
+}

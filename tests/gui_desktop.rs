@@ -1,0 +1,45 @@
+//! The desktop visualiser under Xvfb (software Vulkan): it runs, steps, takes its own screenshot
+//! and exits; the screenshot shows the robot and coloured humans. Needs `xvfb-run` (.ci/run
+//! installs it) and the `gui` feature: `cargo test --release --test gui_desktop`.
+#![cfg(feature = "gui")]
+
+use std::process::Command;
+
+#[test]
+fn the_desktop_app_draws_agents_and_takes_its_screenshot() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let shot = dir.join("docs/screenshot-desktop.png");
+    std::fs::create_dir_all(shot.parent().unwrap()).unwrap();
+    let _ = std::fs::remove_file(&shot);
+    let started = std::time::Instant::now();
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x860x24"])
+        .arg(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["gui", "--frames", "150", "--screenshot"])
+        .arg(&shot)
+        .current_dir(&dir)
+        .output()
+        .expect("xvfb-run should start (apt install xvfb xauth mesa-vulkan-drivers)");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "the app failed: {log}");
+    assert!(!log.contains("panicked"), "{log}");
+    eprintln!("150 frames and a screenshot in {:.1} s", started.elapsed().as_secs_f64());
+
+    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
+    let (mut robot, mut coloured) = (0usize, 0usize);
+    let mut colours = std::collections::HashSet::new();
+    for p in image.pixels() {
+        let [r, g, b] = p.0.map(i32::from);
+        colours.insert((r, g, b));
+        if (r - 31).abs() < 40 && (g - 120).abs() < 40 && b > 180 {
+            robot += 1;
+        }
+        if r.max(g).max(b) - r.min(g).min(b) > 80 {
+            coloured += 1;
+        }
+    }
+    eprintln!("{} colours, {robot} robot pixels, {coloured} saturated pixels", colours.len());
+    assert!(colours.len() > 50, "the window is blank");
+    assert!(robot > 50, "the robot is drawn");
+    assert!(coloured > 500, "the humans (coloured by empowerment) are drawn");
+}
