@@ -35,6 +35,9 @@ enum Command {
         /// Frames before the screenshot.
         #[arg(long, default_value_t = 120)]
         frames: u32,
+        /// Open the teaching view on this human.
+        #[arg(long)]
+        select: Option<usize>,
     },
     /// Run seeded episodes of one robot policy and print CrowdNav's summary.
     Eval(EvalArgs),
@@ -554,22 +557,27 @@ fn has_display() -> bool {
 /// `empowernav` alone: the visualiser, or the paper's experiment where no window can open.
 fn default_job() -> Result<(), CliError> {
     if cfg!(feature = "gui") && has_display() {
-        return gui(Path::new("assets/models"), None, 0);
+        return gui(Path::new("assets/models"), None, 0, None);
     }
     eprintln!("no display (or built without `gui`): running the paper's experiment instead");
     experiment(Some(Path::new("assets/configs/paper.toml")), Path::new("results/paper"), true)
 }
 
 #[cfg(feature = "gui")]
-fn gui(models: &Path, screenshot: Option<&Path>, frames: u32) -> Result<(), CliError> {
-    let capture =
-        screenshot.map(|path| empowernav::gui::CaptureRequest { path: path.to_path_buf(), frames: frames.max(1) });
-    empowernav::gui::run(empowernav::gui::GuiOptions { models_dir: models.to_path_buf(), capture });
+fn gui(models: &Path, screenshot: Option<&Path>, frames: u32, select: Option<usize>) -> Result<(), CliError> {
+    let capture = screenshot
+        .map(|path| empowernav::gui::CaptureRequest { path: path.to_path_buf(), frames: frames.max(1) });
+    empowernav::gui::run(empowernav::gui::GuiOptions { models_dir: models.to_path_buf(), capture, select });
     Ok(())
 }
 
 #[cfg(not(feature = "gui"))]
-fn gui(_models: &Path, _screenshot: Option<&Path>, _frames: u32) -> Result<(), CliError> {
+fn gui(
+    _models: &Path,
+    _screenshot: Option<&Path>,
+    _frames: u32,
+    _select: Option<usize>,
+) -> Result<(), CliError> {
     Err(input("this build has no visualiser: build with the `gui` feature (the default)"))
 }
 
@@ -585,7 +593,9 @@ fn main() -> ExitCode {
         };
     };
     let result = match command {
-        Command::Gui { models, screenshot, frames } => gui(models, screenshot.as_deref(), *frames),
+        Command::Gui { models, screenshot, frames, select } => {
+            gui(models, screenshot.as_deref(), *frames, *select)
+        }
         Command::Eval(args) => eval(args),
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),
         Command::Empowerment(command) => empowerment(command),

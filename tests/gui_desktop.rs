@@ -31,7 +31,9 @@ fn the_desktop_app_draws_agents_and_takes_its_screenshot() {
     for p in image.pixels() {
         let [r, g, b] = p.0.map(i32::from);
         colours.insert((r, g, b));
-        if (r - 31).abs() < 40 && (g - 120).abs() < 40 && b > 180 {
+        // The robot's blue, opaque (visible to humans) or pale over the background (invisible).
+        let near = |c: [i32; 3]| (r - c[0]).abs() < 20 && (g - c[1]).abs() < 20 && (b - c[2]).abs() < 20;
+        if near([31, 120, 217]) || near([149, 189, 230]) {
             robot += 1;
         }
         if r.max(g).max(b) - r.min(g).min(b) > 80 {

@@ -109,3 +109,29 @@ fn missing_models_disable_their_policy_without_panicking() {
     assert!(world.resource::<SimClock>().step > 0, "ORCA runs unscored");
     assert!(world.resource::<LiveSeries>().empowerment.iter().all(|h| h.is_empty()));
 }
+
+#[test]
+fn a_finished_episode_moves_on_to_the_next_seed() {
+    use empowernav::live::LINGER_SECONDS;
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    world.resource_mut::<Playback>().speed = 8.0;
+    let mut guard = 0;
+    while !world.resource::<Episode>().is_done() && guard < 1000 {
+        advance(world, 0.25);
+        guard += 1;
+    }
+    assert!(world.resource::<Episode>().is_done(), "an episode ends within its time limit");
+    advance(world, LINGER_SECONDS / 2.0);
+    assert!(world.resource::<Episode>().is_done(), "the outcome stays on screen a moment");
+    advance(world, LINGER_SECONDS);
+    assert_eq!(world.resource::<LiveSeries>().seed, 1001);
+    assert_eq!(world.resource::<SimClock>().step, 0);
+    // With auto_next off, the finished episode stays.
+    world.resource_mut::<Playback>().auto_next = false;
+    while !world.resource::<Episode>().is_done() {
+        advance(world, 0.25);
+    }
+    advance(world, 10.0);
+    assert_eq!(world.resource::<LiveSeries>().seed, 1001);
+}

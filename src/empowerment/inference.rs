@@ -70,7 +70,13 @@ impl Estimator {
     /// One human's options, for the teaching view: `k` actions drawn from its source policy
     /// w(a | z) (in the map's frame) and, for each, the transition network's predicted next map
     /// T(z, a) (occupancies in [0, 1], then velocities, as [`super::occupancy_map`]).
-    pub fn options(&self, map: &[f32], v_max: f32, k: usize, rng: &mut NoiseRng) -> Vec<([f32; 2], Vec<f32>)> {
+    pub fn options(
+        &self,
+        map: &[f32],
+        v_max: f32,
+        k: usize,
+        rng: &mut NoiseRng,
+    ) -> Vec<([f32; 2], Vec<f32>)> {
         let z_dim = self.config.map.len();
         assert_eq!(map.len(), z_dim, "one map");
         if k == 0 {
@@ -78,7 +84,10 @@ impl Estimator {
         }
         let z = Tensor::<2>::from_data(TensorData::new(map.repeat(k), [k, z_dim]), &self.device);
         let v = Tensor::<2>::from_data(TensorData::new(vec![v_max; k], [k, 1]), &self.device);
-        let eps = Tensor::<2>::from_data(TensorData::new(rng.normals(k * ACTION_DIM), [k, ACTION_DIM]), &self.device);
+        let eps = Tensor::<2>::from_data(
+            TensorData::new(rng.normals(k * ACTION_DIM), [k, ACTION_DIM]),
+            &self.device,
+        );
         let u = self.model.source.forward(z.clone(), self.config.sigma_min).sample(eps);
         let a = action_of(u, v, self.config.squash);
         let next = self.model.transition.forward(z, a.clone());

@@ -133,6 +133,34 @@ fn bench_sarl() {
     );
 }
 
+/// One visualiser frame's simulation work (one step, scoring, the plots' series), no rendering.
+fn bench_live_frame(seconds: f64) {
+    use crate::live::{LiveCommand, LiveModels, apply, headless_live_app};
+    let models = LiveModels::load(std::path::Path::new("assets/models"));
+    for humans in [20, 30] {
+        let mut app = headless_live_app(models.clone());
+        let world = app.world_mut();
+        if apply(world, LiveCommand::SetHumans(humans)).is_err() {
+            continue;
+        }
+        world.resource_mut::<crate::live::Playback>().auto_next = false;
+        let dt = world.resource::<crate::sim::SimConfig>().config.env.time_step;
+        let mut seed = 1000;
+        let (n, t) = time_for(seconds, || {
+            if world.resource::<crate::sim::Episode>().is_done() {
+                seed += 1;
+                let _ = apply(world, LiveCommand::SetSeed(seed));
+            }
+            crate::live::advance(world, dt);
+            1
+        });
+        println!(
+            "GUI frame   {humans} humans, one step + scoring (no rendering): {:>7.3} ms (target 4 ms)",
+            t / n as f64 * 1e3
+        );
+    }
+}
+
 /// SAC on CrowdNav's 500 test cases (the shipped actor).
 fn bench_sac() {
     let dir = std::path::Path::new("assets/models/sac");
@@ -229,6 +257,7 @@ pub fn run(seconds: f64) {
         println!("ORCA step   {agents:>3} agents (RVO2 reciprocal):        {:>9.2} us", t / n as f64 * 1e6);
     }
     bench_scoring(seconds, 20);
+    bench_live_frame(seconds);
     bench_sarl();
     bench_sac();
     match std::fs::read_to_string("assets/models/empowerment/record.json")

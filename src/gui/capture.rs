@@ -34,7 +34,8 @@ impl Plugin for CapturePlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<FrameCounter>().add_systems(Last, count_system);
         if let Some(request) = &self.request {
-            app.insert_resource(Request(request.clone())).add_systems(Last, capture_system.after(count_system));
+            app.insert_resource(Request(request.clone()))
+                .add_systems(Last, capture_system.after(count_system));
         }
     }
 }
@@ -42,7 +43,7 @@ impl Plugin for CapturePlugin {
 fn count_system(mut counter: ResMut<FrameCounter>, time: Res<Time>, clock: Res<crate::sim::SimClock>) {
     counter.frames += 1;
     counter.since_report += f64::from(time.delta_secs());
-    if counter.frames % 60 == 0 {
+    if counter.frames.is_multiple_of(60) {
         info!(
             "empowernav frame {} (mean frame {:.1} ms), simulation step {}",
             counter.frames,

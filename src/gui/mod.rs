@@ -33,6 +33,8 @@ pub struct GuiOptions {
     pub models_dir: PathBuf,
     /// Save a screenshot after this many frames, then exit (tests).
     pub capture: Option<CaptureRequest>,
+    /// Open the teaching view on this human at start.
+    pub select: Option<usize>,
 }
 
 /// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
@@ -63,6 +65,7 @@ pub fn run(options: GuiOptions) {
         .add_plugins(EguiPlugin::default())
         .add_plugins(LivePlugin { models })
         .add_plugins(GuiPlugin { capture: options.capture });
+    app.world_mut().resource_mut::<UiState>().selected_human = options.select;
     // The first episode, as the headless app starts it.
     crate::live::apply(app.world_mut(), crate::live::LiveCommand::Reset).expect("the default scene loads");
     app.run();

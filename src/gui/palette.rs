@@ -8,8 +8,13 @@ pub const EMPOWERMENT_RANGE: (f32, f32) = (0.0, 4.0);
 pub const STEPS: usize = 32;
 
 /// Viridis-like stops: low empowerment dark purple, high bright yellow.
-const STOPS: [[f32; 3]; 5] =
-    [[0.267, 0.005, 0.329], [0.231, 0.322, 0.545], [0.129, 0.569, 0.549], [0.369, 0.788, 0.384], [0.992, 0.906, 0.145]];
+const STOPS: [[f32; 3]; 5] = [
+    [0.267, 0.005, 0.329],
+    [0.231, 0.322, 0.545],
+    [0.129, 0.569, 0.549],
+    [0.369, 0.788, 0.384],
+    [0.992, 0.906, 0.145],
+];
 
 /// The colour of `t` in [0, 1].
 pub fn scale(t: f32) -> [f32; 3] {

@@ -10,7 +10,9 @@ use super::palette;
 use super::scene_view::SceneViewport;
 use super::teaching::TeachingData;
 use crate::config::RobotPolicyKind;
-use crate::live::{LiveCommand, LiveModels, LiveSeries, LiveSettings, MAX_LIVE_HUMANS, Playback, SPEED_RANGE};
+use crate::live::{
+    LiveCommand, LiveModels, LiveSeries, LiveSettings, MAX_LIVE_HUMANS, Playback, SPEED_RANGE,
+};
 use crate::scenario::ScenarioKind;
 use crate::sim::{Episode, SimClock, SimConfig};
 
@@ -51,7 +53,7 @@ fn layout_system(
     egui::Panel::left("controls").resizable(true).default_size(290.0).show(&mut root, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| controls(ui, &mut session, &mut ui_state, &mut case));
     });
-    egui::Panel::bottom("plots").resizable(true).default_size(230.0).show(&mut root, |ui| {
+    egui::Panel::bottom("plots").resizable(true).default_size(240.0).min_size(180.0).show(&mut root, |ui| {
         super::plots::draw(ui, &session.series, session.sim.config.env.time_step, ui_state.selected_human);
     });
     if let Some(human) = ui_state.selected_human {
@@ -65,7 +67,8 @@ fn layout_system(
             ui_state.selected_human = None;
         }
     }
-    viewport.0 = Some(root.available_rect_before_wrap()).map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
+    viewport.0 =
+        Some(root.available_rect_before_wrap()).map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
     Ok(())
 }
 
@@ -86,7 +89,9 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
 
     ui.label(egui::RichText::new("Robot policy").strong());
     ui.horizontal_wrapped(|ui| {
-        for policy in [RobotPolicyKind::Orca, RobotPolicyKind::Linear, RobotPolicyKind::Sarl, RobotPolicyKind::Sac] {
+        for policy in
+            [RobotPolicyKind::Orca, RobotPolicyKind::Linear, RobotPolicyKind::Sarl, RobotPolicyKind::Sac]
+        {
             let problem = s.models.problem(policy);
             let button = ui.add_enabled(
                 problem.is_none(),
@@ -101,7 +106,9 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
             }
         }
     });
-    for (policy, problem) in [(RobotPolicyKind::Sarl, &s.models.sarl_problem), (RobotPolicyKind::Sac, &s.models.sac_problem)] {
+    for (policy, problem) in
+        [(RobotPolicyKind::Sarl, &s.models.sarl_problem), (RobotPolicyKind::Sac, &s.models.sac_problem)]
+    {
         if let Some(p) = problem {
             ui.colored_label(egui::Color32::DARK_RED, format!("{} disabled: {p}", policy_label(policy)));
         }
@@ -116,8 +123,12 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
         send(ui_state, LiveCommand::SetHumans(humans));
     }
     ui.horizontal(|ui| {
-        for (kind, label) in [(ScenarioKind::CircleCrossing, "circle"), (ScenarioKind::SquareCrossing, "square")] {
-            if ui.selectable_label(s.settings.scenario == kind, label).clicked() && s.settings.scenario != kind {
+        for (kind, label) in
+            [(ScenarioKind::CircleCrossing, "circle"), (ScenarioKind::SquareCrossing, "square")]
+        {
+            if ui.selectable_label(s.settings.scenario == kind, label).clicked()
+                && s.settings.scenario != kind
+            {
                 send(ui_state, LiveCommand::SetScenario(kind));
             }
         }
@@ -154,7 +165,12 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
             send(ui_state, LiveCommand::Reset);
         }
     });
-    ui.add(egui::Slider::new(&mut s.playback.speed, SPEED_RANGE.0..=SPEED_RANGE.1).logarithmic(true).text("x speed"));
+    ui.add(
+        egui::Slider::new(&mut s.playback.speed, SPEED_RANGE.0..=SPEED_RANGE.1)
+            .logarithmic(true)
+            .text("x speed"),
+    );
+    ui.checkbox(&mut s.playback.auto_next, "next seed when an episode ends");
     if let Some(message) = &ui_state.message {
         ui.colored_label(egui::Color32::DARK_RED, message);
     }
@@ -196,7 +212,8 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
 /// The colour scale of the humans, with its ticks.
 fn legend(ui: &mut egui::Ui) {
     ui.label(egui::RichText::new("Empowerment (nats)").strong());
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(240.0), 16.0), egui::Sense::hover());
+    let (rect, _) =
+        ui.allocate_exact_size(egui::vec2(ui.available_width().min(240.0), 16.0), egui::Sense::hover());
     let painter = ui.painter_at(rect);
     let n = 48;
     for k in 0..n {
@@ -218,5 +235,9 @@ fn legend(ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         ui.colored_label(egui::Color32::from_rgb(230, 25, 25), "red ring");
         ui.label("= discomfort (robot too close)");
+    });
+    ui.horizontal(|ui| {
+        ui.colored_label(egui::Color32::from_rgb(31, 120, 217), "blue");
+        ui.label("= robot (pale: invisible to humans), red star = its goal");
     });
 }

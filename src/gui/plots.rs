@@ -18,10 +18,11 @@ impl Plugin for PlotsPlugin {
 
 /// Draws the plots into `ui`; the selected human's line is drawn thicker.
 pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Option<usize>) {
-    let height = (ui.available_height() - 70.0).max(80.0);
+    let height = (ui.available_height() - 30.0).max(140.0);
+    let mean_colour = ui.visuals().strong_text_color();
     ui.horizontal(|ui| {
         ui.label(egui::RichText::new("Empowerment over time").strong());
-        ui.label("(thin: each human; black: their mean; red dots below: discomfort)");
+        ui.label("(thin: each human; thick: their mean; red dots below: discomfort events)");
     });
     let mean: Vec<[f64; 2]> =
         series.times.iter().zip(series.mean()).filter(|(_, m)| m.is_finite()).map(|(&t, m)| [t, m]).collect();
@@ -39,13 +40,17 @@ pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Op
                     series.times.iter().zip(values).map(|(&t, &v)| [t, f64::from(v)]).collect();
                 let width = if selected == Some(i) { 3.0 } else { 1.0 };
                 // Past a dozen humans the legend would crowd the plot; they stay unnamed.
-                let name = if humans <= 12 || selected == Some(i) { format!("human {i}") } else { String::new() };
-                plot.line(Line::new(name, PlotPoints::from(points)).color(palette::human_colour(i)).width(width));
+                let name =
+                    if humans <= 12 || selected == Some(i) { format!("human {i}") } else { String::new() };
+                plot.line(
+                    Line::new(name, PlotPoints::from(points)).color(palette::human_colour(i)).width(width),
+                );
             }
             if !mean.is_empty() {
-                plot.line(Line::new("mean", PlotPoints::from(mean.clone())).color(egui::Color32::BLACK).width(3.0));
+                plot.line(Line::new("mean", PlotPoints::from(mean.clone())).color(mean_colour).width(3.0));
             }
-            let events: Vec<[f64; 2]> = series.discomfort.iter().map(|&(t, _)| [t + time_step / 2.0, -0.15]).collect();
+            let events: Vec<[f64; 2]> =
+                series.discomfort.iter().map(|&(t, _)| [t + time_step / 2.0, -0.15]).collect();
             if !events.is_empty() {
                 plot.points(
                     Points::new("discomfort", PlotPoints::from(events))

@@ -21,19 +21,12 @@ pub struct SceneViewPlugin;
 
 impl Plugin for SceneViewPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<SceneViewport>()
-            .add_systems(Startup, setup_system)
-            .add_systems(
-                Update,
-                (
-                    decorate_new_agents_system,
-                    follow_simulation_system,
-                    trail_system,
-                    camera_viewport_system,
-                )
-                    .chain()
-                    .after(super::stepping::Stepping),
-            );
+        app.init_resource::<SceneViewport>().add_systems(Startup, setup_system).add_systems(
+            Update,
+            (decorate_new_agents_system, follow_simulation_system, trail_system, camera_viewport_system)
+                .chain()
+                .after(super::stepping::Stepping),
+        );
     }
 }
 
@@ -46,6 +39,7 @@ pub struct SceneViewport(pub Option<Rect>);
 struct SceneAssets {
     unit_circle: Handle<Mesh>,
     ring: Handle<Mesh>,
+    outer_ring: Handle<Mesh>,
     bar: Handle<Mesh>,
     dot: Handle<Mesh>,
     star: Handle<Mesh>,
@@ -54,6 +48,7 @@ struct SceneAssets {
     robot_hidden: Handle<ColorMaterial>,
     red: Handle<ColorMaterial>,
     goal: Handle<ColorMaterial>,
+    selection: Handle<ColorMaterial>,
     trail_human: Handle<ColorMaterial>,
     trail_robot: Handle<ColorMaterial>,
     unscored: Handle<ColorMaterial>,
@@ -74,6 +69,10 @@ struct Decoration {
 #[derive(Component)]
 struct DiscomfortRing;
 
+/// The ring around the human the teaching view shows (a child of the human).
+#[derive(Component)]
+struct SelectionRing;
+
 fn setup_system(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
@@ -84,6 +83,7 @@ fn setup_system(
     let assets = SceneAssets {
         unit_circle: meshes.add(Circle::new(1.0)),
         ring: meshes.add(Annulus::new(1.05, 1.35)),
+        outer_ring: meshes.add(Annulus::new(1.45, 1.65)),
         bar: meshes.add(Rectangle::new(1.0, 0.18)),
         dot: meshes.add(Circle::new(0.04)),
         star: meshes.add(RegularPolygon::new(0.22, 5)),
@@ -94,6 +94,7 @@ fn setup_system(
         robot_hidden: material(Color::srgba(0.12, 0.47, 0.85, 0.45)),
         red: material(Color::srgb(0.9, 0.1, 0.1)),
         goal: material(Color::srgba(0.3, 0.3, 0.3, 0.5)),
+        selection: material(Color::srgb(0.1, 0.1, 0.1)),
         trail_human: material(Color::srgba(0.35, 0.35, 0.35, 0.5)),
         trail_robot: material(Color::srgba(0.12, 0.47, 0.85, 0.6)),
         unscored: material(Color::srgb(0.6, 0.6, 0.6)),
@@ -128,12 +129,15 @@ fn setup_system(
 }
 
 type NewAgent = (Entity, &'static Radius, &'static Goal, Option<&'static Human>);
+/// Humans and the robot.
+type AnyAgent = Or<(With<Human>, With<Robot>)>;
+type JustSpawned = Or<(Added<Human>, Added<Robot>)>;
 
 /// New agents (a new episode) get their meshes; the old episode's goals and trails go.
 fn decorate_new_agents_system(
     mut commands: Commands,
     assets: Res<SceneAssets>,
-    new_agents: Query<NewAgent, Or<(Added<Human>, Added<Robot>)>>,
+    new_agents: Query<NewAgent, JustSpawned>,
     decorations: Query<Entity, With<Decoration>>,
     clock: Res<SimClock>,
 ) {
@@ -160,6 +164,13 @@ fn decorate_new_agents_system(
                             DiscomfortRing,
                             Mesh2d(assets.ring.clone()),
                             MeshMaterial2d(assets.red.clone()),
+                            Transform::from_xyz(0.0, 0.0, 0.5),
+                            Visibility::Hidden,
+                        ));
+                        c.spawn((
+                            SelectionRing,
+                            Mesh2d(assets.outer_ring.clone()),
+                            MeshMaterial2d(assets.selection.clone()),
                             Transform::from_xyz(0.0, 0.0, 0.5),
                             Visibility::Hidden,
                         ));
@@ -220,9 +231,11 @@ type RobotView = (
 fn follow_simulation_system(
     assets: Res<SceneAssets>,
     series: Res<LiveSeries>,
+    ui_state: Res<super::UiState>,
     mut humans: Query<HumanView, Without<Robot>>,
     mut robot: Query<RobotView, (With<Robot>, Without<Human>)>,
-    mut rings: Query<&mut Visibility, With<DiscomfortRing>>,
+    mut rings: Query<&mut Visibility, (With<DiscomfortRing>, Without<SelectionRing>)>,
+    mut selection: Query<&mut Visibility, (With<SelectionRing>, Without<DiscomfortRing>)>,
 ) {
     for (human, position, radius, empowerment, mut transform, mut material, children) in &mut humans {
         transform.translation = position.0.as_vec2().extend(2.0);
@@ -235,9 +248,14 @@ fn follow_simulation_system(
             material.0 = wanted.clone();
         }
         let flashing = series.discomforted_now.contains(&human.index);
+        let selected = ui_state.selected_human == Some(human.index);
+        let show = |on: bool| if on { Visibility::Inherited } else { Visibility::Hidden };
         for child in children.iter() {
             if let Ok(mut visibility) = rings.get_mut(child) {
-                *visibility = if flashing { Visibility::Inherited } else { Visibility::Hidden };
+                *visibility = show(flashing);
+            }
+            if let Ok(mut visibility) = selection.get_mut(child) {
+                *visibility = show(selected);
             }
         }
     }
@@ -260,7 +278,7 @@ fn trail_system(
     assets: Res<SceneAssets>,
     clock: Res<SimClock>,
     mut last_step: Local<Option<usize>>,
-    agents: Query<(&Position, Has<Robot>), Or<(With<Human>, With<Robot>)>>,
+    agents: Query<(&Position, Has<Robot>), AnyAgent>,
     dots: Query<(Entity, &Decoration)>,
 ) {
     if *last_step == Some(clock.step) {
@@ -316,10 +334,6 @@ fn camera_viewport_system(
 }
 
 /// The world point under a window position (logical pixels), if it is in the scene.
-pub fn world_at(
-    camera: &Camera,
-    transform: &GlobalTransform,
-    window_position: Vec2,
-) -> Option<Vec2> {
+pub fn world_at(camera: &Camera, transform: &GlobalTransform, window_position: Vec2) -> Option<Vec2> {
     camera.viewport_to_world_2d(transform, window_position - camera.logical_viewport_rect()?.min).ok()
 }

@@ -106,7 +106,8 @@ fn options_system(
         frame: Some(map.frame),
         ..default()
     };
-    if let (Some(estimator), Some(z)) = (&models.estimator, scoring.maps.get(human * len..(human + 1) * len)) {
+    if let (Some(estimator), Some(z)) = (&models.estimator, scoring.maps.get(human * len..(human + 1) * len))
+    {
         let v_max = scoring.v_max.get(human).copied().unwrap_or(1.0);
         // Seeded by scene, step and human: the same options every time this moment is shown.
         let mut rng = NoiseRng::new(u64::from(series.seed) << 32 ^ (clock.step as u64) << 8 ^ human as u64);
@@ -128,7 +129,6 @@ pub fn draw(ui: &mut egui::Ui, human: usize, data: &TeachingData) -> bool {
         Some(e) => ui.label(format!("empowerment now: {e:.2} nats")),
         None => ui.label("not scored (no empowerment model)"),
     };
-    ui.label(TeachingOptions::EXPLANATION);
     if view.map.is_empty() {
         ui.label("Its map appears once the estimator has scored a step.");
         return close;
@@ -155,6 +155,10 @@ pub fn draw(ui: &mut egui::Ui, human: usize, data: &TeachingData) -> bool {
         "If these predictions differ a lot from one action to another, the person's choice matters: \
          high empowerment. If they all look alike, it does not.",
     );
+    ui.separator();
+    egui::CollapsingHeader::new("What is empowerment?").default_open(true).show(ui, |ui| {
+        ui.label(TeachingOptions::EXPLANATION);
+    });
     close
 }
 
@@ -163,10 +167,17 @@ fn option_colour(i: usize) -> egui::Color32 {
 }
 
 /// A map's occupancy (grey level) and velocities (arrows), the human at the centre.
-fn draw_map(ui: &mut egui::Ui, view: &TeachingOptions, map: &[f32], size: f32, border: Option<egui::Color32>) {
+fn draw_map(
+    ui: &mut egui::Ui,
+    view: &TeachingOptions,
+    map: &[f32],
+    size: f32,
+    border: Option<egui::Color32>,
+) {
     let (cx, cy) = (view.cells_x.max(1), view.cells_y.max(1));
     let cells = cx * cy;
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(size, size * cy as f32 / cx as f32), egui::Sense::hover());
+    let (rect, _) =
+        ui.allocate_exact_size(egui::vec2(size, size * cy as f32 / cx as f32), egui::Sense::hover());
     let painter = ui.painter_at(rect);
     let cell = rect.width() / cx as f32;
     for row in 0..cy {
@@ -179,9 +190,16 @@ fn draw_map(ui: &mut egui::Ui, view: &TeachingOptions, map: &[f32], size: f32, b
             let r = egui::Rect::from_min_size(min, egui::vec2(cell, cell));
             painter.rect_filled(r.shrink(1.0), 2.0, egui::Color32::from_gray(grey));
             if occupied > 0.5 {
-                let v = egui::vec2(map.get(cells + k).copied().unwrap_or(0.0), -map.get(2 * cells + k).copied().unwrap_or(0.0));
+                let v = egui::vec2(
+                    map.get(cells + k).copied().unwrap_or(0.0),
+                    -map.get(2 * cells + k).copied().unwrap_or(0.0),
+                );
                 if v.length() > 1e-3 {
-                    painter.arrow(r.center(), v * cell * 0.4, egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 200, 60)));
+                    painter.arrow(
+                        r.center(),
+                        v * cell * 0.4,
+                        egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 200, 60)),
+                    );
                 }
             }
         }

@@ -728,7 +728,10 @@ pub fn save_sac(
 }
 
 /// SAC from a config's TOML text and the actor's weights embedded in the binary.
-pub fn sac_from_embedded(config_toml: &str, weights: &'static [u8]) -> Result<(Actor, SacTrainingConfig), String> {
+pub fn sac_from_embedded(
+    config_toml: &str,
+    weights: &'static [u8],
+) -> Result<(Actor, SacTrainingConfig), String> {
     let config: SacTrainingConfig =
         crate::config::parse_toml(config_toml).map_err(|e| format!("embedded SAC config: {e}"))?;
     config.validate().map_err(|e| format!("embedded SAC config: {e}"))?;

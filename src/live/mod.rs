@@ -118,15 +118,22 @@ impl LiveModels {
 #[derive(Resource, Clone, Debug)]
 pub struct Playback {
     pub playing: bool,
+    /// After an episode ends, load the next seed (after a short pause to show the outcome).
+    pub auto_next: bool,
     /// x real time, in [`SPEED_RANGE`].
     pub speed: f64,
     /// Simulated seconds owed to the clock.
     accumulator: f64,
+    /// Wall seconds the finished episode has been shown.
+    shown_finished: f64,
 }
+
+/// Wall seconds a finished episode stays on screen before the next one (with `auto_next`).
+pub const LINGER_SECONDS: f64 = 2.0;
 
 impl Default for Playback {
     fn default() -> Self {
-        Self { playing: true, speed: 1.0, accumulator: 0.0 }
+        Self { playing: true, auto_next: true, speed: 1.0, accumulator: 0.0, shown_finished: 0.0 }
     }
 }
 
@@ -328,7 +335,9 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), String> {
         note,
         ..Default::default()
     };
-    world.resource_mut::<Playback>().accumulator = 0.0;
+    let mut playback = world.resource_mut::<Playback>();
+    playback.accumulator = 0.0;
+    playback.shown_finished = 0.0;
     Ok(())
 }
 
@@ -365,6 +374,17 @@ pub fn advance(world: &mut World, real_seconds: f64) {
         return;
     }
     playback.speed = playback.speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
+    if world.resource::<Episode>().is_done() {
+        let mut playback = world.resource_mut::<Playback>();
+        playback.shown_finished += real_seconds.max(0.0);
+        if playback.auto_next && playback.shown_finished >= LINGER_SECONDS {
+            let seed = world.resource::<LiveSeries>().seed.wrapping_add(1);
+            // The next seed always loads (a crowd that does not fit moves on or widens).
+            let _ = apply(world, LiveCommand::SetSeed(seed));
+        }
+        return;
+    }
+    let mut playback = world.resource_mut::<Playback>();
     playback.accumulator =
         (playback.accumulator + real_seconds.max(0.0) * playback.speed).min(dt * MAX_STEPS_PER_FRAME as f64);
     let mut steps = 0;

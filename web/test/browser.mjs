@@ -37,8 +37,9 @@ let robot = 0, coloured = 0;
 for (let i = 0; i < png.data.length; i += 4) {
   const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
   colours.add((r << 16) | (g << 8) | b);
-  // The robot's blue (0.12, 0.47, 0.85), possibly half transparent over the background.
-  if (Math.abs(r - 31) < 40 && Math.abs(g - 120) < 40 && b > 180) robot++;
+  // The robot's blue (0.12, 0.47, 0.85): opaque, or pale when invisible to the humans.
+  const near = (c) => Math.abs(r - c[0]) < 20 && Math.abs(g - c[1]) < 20 && Math.abs(b - c[2]) < 20;
+  if (near([31, 120, 217]) || near([149, 189, 230])) robot++;
   // Saturated pixels: agents, the legend, the plots (the background and panels are grey).
   if (Math.max(r, g, b) - Math.min(r, g, b) > 80) coloured++;
 }
