@@ -16,6 +16,9 @@ impl Plugin for SteppingPlugin {
     }
 }
 
+/// The most wall time one frame may account for.
+const MAX_FRAME_SECONDS: f64 = 0.25;
+
 /// Applies the panels' commands (a refusal becomes the UI's message), then advances the clock.
 fn step_system(world: &mut World) {
     let pending = std::mem::take(&mut world.resource_mut::<UiState>().pending);
@@ -38,6 +41,7 @@ fn step_system(world: &mut World) {
             Err(message) => ui.message = Some(message),
         }
     }
-    let dt = f64::from(world.resource::<Time>().delta_secs());
+    // A stalled frame (start-up, a dragged window) must not make the scene jump ahead.
+    let dt = f64::from(world.resource::<Time>().delta_secs()).min(MAX_FRAME_SECONDS);
     crate::live::advance(world, dt);
 }

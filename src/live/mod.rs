@@ -79,24 +79,31 @@ impl LiveModels {
     #[cfg(target_arch = "wasm32")]
     pub fn embedded() -> Self {
         use std::sync::Arc;
+        /// Weights are read as f32 slices in place: keep the embedded bytes aligned.
+        #[repr(C, align(256))]
+        struct Aligned<B: ?Sized>(B);
+        static EMPOWERMENT: &Aligned<[u8]> =
+            &Aligned(*include_bytes!("../../assets/models/empowerment/model.bpk"));
+        static SARL: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sarl/model.bpk"));
+        static SAC: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sac/actor.bpk"));
         let mut live = Self::default();
         match Estimator::from_embedded(
             include_str!("../../assets/models/empowerment/config.toml"),
-            include_bytes!("../../assets/models/empowerment/model.bpk"),
+            &EMPOWERMENT.0,
         ) {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
         }
         match crate::learn::sarl_training::sarl_from_embedded(
             include_str!("../../assets/models/sarl/config.toml"),
-            include_bytes!("../../assets/models/sarl/model.bpk"),
+            &SARL.0,
         ) {
             Ok((model, c)) => live.models.sarl = Some((Arc::new(model), c.gamma, c.query_env)),
             Err(e) => live.sarl_problem = Some(e),
         }
         match crate::learn::sac_training::sac_from_embedded(
             include_str!("../../assets/models/sac/config.toml"),
-            include_bytes!("../../assets/models/sac/actor.bpk"),
+            &SAC.0,
         ) {
             Ok((actor, c)) => live.models.sac = Some((Arc::new(actor), c.network.humans_observed)),
             Err(e) => live.sac_problem = Some(e),
