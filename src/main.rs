@@ -444,7 +444,7 @@ fn train_sarl(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
     config.validate().map_err(input)?;
     let bar = progress_bar(1, "{msg} [{bar:30}] {pos}/{len} ({per_sec}, eta {eta})");
     let start = std::time::Instant::now();
-    let model = train_sarl(&config, &Config::default(), out, &mut |p| {
+    let (model, record) = train_sarl(&config, &Config::default(), out, &mut |p| {
         bar.set_length(p.total as u64);
         bar.set_position(p.done as u64);
         let success = p.success_rate.map(|s| format!(" success {s:.2}")).unwrap_or_default();
@@ -453,8 +453,9 @@ fn train_sarl(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
     })
     .map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
     bar.finish_and_clear();
-    save_sarl(&model, &config, out).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
-    eprintln!("trained SARL in {:.1} s -> {}", start.elapsed().as_secs_f64(), out.display());
+    save_sarl(&model, &config, &record, out).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
+    let resumed = record.resumed_from.map(|e| format!(" (resumed at episode {e})")).unwrap_or_default();
+    eprintln!("trained SARL in {:.1} s{resumed} -> {}", start.elapsed().as_secs_f64(), out.display());
     Ok(())
 }
 

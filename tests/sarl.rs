@@ -21,7 +21,7 @@ fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
     let mut imitation = Vec::new();
     let mut reinforcement = 0;
     let out = tempfile::tempdir().unwrap();
-    let model = train_sarl(&config, &Config::default(), out.path(), &mut |p| match p.phase {
+    let (model, record) = train_sarl(&config, &Config::default(), out.path(), &mut |p| match p.phase {
         "imitation" => imitation.push(p.loss),
         "reinforcement" => {
             reinforcement += 1;
@@ -38,9 +38,14 @@ fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
     assert_eq!(reinforcement, 3);
 
     let dir = tempfile::tempdir().unwrap();
-    save_sarl(&model, &config, dir.path()).unwrap();
+    assert_eq!(record.imitation.len(), 6);
+    assert_eq!(record.validation.len(), 1);
+    save_sarl(&model, &config, &record, dir.path()).unwrap();
     let (_, loaded) = load_sarl(dir.path()).unwrap();
     assert_eq!(loaded, config);
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("record.json")).unwrap()).unwrap();
+    assert_eq!(saved["imitation"].as_array().unwrap().len(), 6, "record.json beside the weights");
 
     // A config that does not fit the weights, and a truncated file, are refused.
     let mut other = config.clone();
@@ -108,10 +113,12 @@ fn an_interrupted_sarl_run_resumes_to_the_same_weights() {
         let input = Tensor::<3>::from_data(TensorData::new(data, [2, 5, 13]), &Device::flex());
         model.forward(input).into_data().try_to_vec::<f32>().unwrap().iter().map(|x| x.to_bits()).collect()
     };
-    let straight = train_sarl(&config, &env, out.path(), &mut |_| {}).unwrap();
+    let (straight, _) = train_sarl(&config, &env, out.path(), &mut |_| {}).unwrap();
     assert!(out.path().join("checkpoint/state.json").is_file(), "a checkpoint after episode 2");
     let mut phases = Vec::new();
-    let resumed = train_sarl(&config, &env, out.path(), &mut |p| phases.push((p.phase, p.done))).unwrap();
+    let (resumed, record) =
+        train_sarl(&config, &env, out.path(), &mut |p| phases.push((p.phase, p.done))).unwrap();
+    assert_eq!(record.resumed_from, Some(2));
     assert_eq!(phases, [("reinforcement", 3), ("reinforcement", 4)], "only the later episodes run");
     assert_eq!(fingerprint(&straight), fingerprint(&resumed), "bit-identical to the straight run");
 }

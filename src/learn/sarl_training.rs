@@ -278,10 +278,25 @@ fn validate(
     })
 }
 
+/// What `record.json` keeps of a run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SarlRecord {
+    pub demonstration_states: usize,
+    /// Mean imitation loss per epoch.
+    pub imitation: Vec<f64>,
+    /// (episode, mean loss, training success so far) every 10 reinforcement episodes.
+    pub reinforcement: Vec<(usize, f64, f64)>,
+    /// (episode, validation success).
+    pub validation: Vec<(usize, f64)>,
+    pub seconds: f64,
+    pub resumed_from: Option<usize>,
+}
+
 /// What a checkpoint holds beside the networks and the optimizer: taken between reinforcement
 /// episodes, after imitation.
 #[derive(Serialize, Deserialize)]
 struct LoopState {
+    record: SarlRecord,
     config: SarlTrainingConfig,
     episode: usize,
     rng: NoiseRng,
@@ -335,8 +350,9 @@ pub fn train_sarl(
     env: &Config,
     out: &std::path::Path,
     progress: &mut dyn FnMut(SarlProgress),
-) -> Result<ValueNetwork, String> {
+) -> Result<(ValueNetwork, SarlRecord), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let start = std::time::Instant::now();
     let device = Device::flex().autodiff();
     device.seed(config.seed);
     let mut env = env.clone();
@@ -380,6 +396,7 @@ pub fn train_sarl(
                 });
             }
 
+            let mut record = SarlRecord { demonstration_states: memory.len(), ..Default::default() };
             // 2. Imitation.
             let mut model = ValueNetwork::new(&config.network, &device);
             let mut optimizer = sgd();
@@ -398,21 +415,34 @@ pub fn train_sarl(
                     total += loss;
                     batches += 1;
                 }
+                let loss = total / batches.max(1) as f64;
+                record.imitation.push(loss);
                 progress(SarlProgress {
                     phase: "imitation",
                     done: epoch + 1,
                     total: config.imitation.epochs,
-                    loss: total / batches.max(1) as f64,
+                    loss,
                     ..Default::default()
                 });
             }
-            let state =
-                LoopState { config: config.clone(), episode: 0, rng, successes: 0, validation_success: None };
+            let state = LoopState {
+                record,
+                config: config.clone(),
+                episode: 0,
+                rng,
+                successes: 0,
+                validation_success: None,
+            };
             let target = model.valid();
             (state, model, target, sgd(), memory)
         }
     };
-    let LoopState { episode: first_episode, mut rng, mut successes, mut validation_success, .. } = state;
+    let LoopState {
+        episode: first_episode, mut rng, mut successes, mut validation_success, mut record, ..
+    } = state;
+    if first_episode > 0 {
+        record.resumed_from = Some(first_episode);
+    }
     let mut target = Arc::new(target);
 
     // 3. Reinforcement.
@@ -456,7 +486,13 @@ pub fn train_sarl(
             target = Arc::new(model.valid());
         }
         if rl.validate_every > 0 && (episode + 1) % rl.validate_every == 0 {
-            validation_success = Some(validate(&model.valid(), config, &env, &mut runner));
+            let v = validate(&model.valid(), config, &env, &mut runner);
+            record.validation.push((episode + 1, v));
+            validation_success = Some(v);
+        }
+        if (episode + 1) % 10 == 0 || episode + 1 == rl.episodes {
+            let success = successes as f64 / (episode + 1) as f64;
+            record.reinforcement.push((episode + 1, loss / rl.batches_per_episode.max(1) as f64, success));
         }
         progress(SarlProgress {
             phase: "reinforcement",
@@ -468,7 +504,10 @@ pub fn train_sarl(
         });
         let next = episode + 1;
         if rl.checkpoint_every > 0 && next % rl.checkpoint_every == 0 && next < rl.episodes {
+            let mut record = record.clone();
+            record.seconds += start.elapsed().as_secs_f64();
             let state = LoopState {
+                record,
                 config: config.clone(),
                 episode: next,
                 rng: rng.clone(),
@@ -478,13 +517,15 @@ pub fn train_sarl(
             save_checkpoint(out, &state, &model, &target, &optimizer, &memory)?;
         }
     }
-    Ok(model.valid())
+    record.seconds += start.elapsed().as_secs_f64();
+    Ok((model.valid(), record))
 }
 
-/// Writes the value network and the config it was trained with into `dir`.
+/// Writes the value network, the config it was trained with and the run's record into `dir`.
 pub fn save_sarl(
     model: &ValueNetwork,
     config: &SarlTrainingConfig,
+    record: &SarlRecord,
     dir: &std::path::Path,
 ) -> Result<(), String> {
     use burn::store::{BurnpackStore, ModuleSnapshot};
@@ -496,6 +537,11 @@ pub fn save_sarl(
     crate::empowerment::data::write_text(
         &dir.join("config.toml"),
         &toml::to_string(config).expect("serializes"),
+    )
+    .map_err(|e| format!("{}: {e}", dir.display()))?;
+    crate::empowerment::data::write_text(
+        &dir.join("record.json"),
+        &serde_json::to_string(record).expect("the record serializes"),
     )
     .map_err(|e| format!("{}: {e}", dir.display()))?;
     super::checkpoint::remove(dir);
