@@ -118,16 +118,26 @@ fn bench_sarl() {
                 ((Arc::new(network), 0.9, true), "untrained default network")
             }
         };
-    let mut config = Config::default();
-    config.robot.policy = crate::config::RobotPolicyKind::Sarl;
     let models = crate::policy::LearnedModels { sarl: Some(model), ..Default::default() };
+    bench_test_cases("SARL", crate::config::RobotPolicyKind::Sarl, &models, which);
+}
+
+/// A learned policy on CrowdNav's 500 test cases, all threads.
+fn bench_test_cases(
+    label: &str,
+    policy: crate::config::RobotPolicyKind,
+    models: &crate::policy::LearnedModels,
+    which: &str,
+) {
+    let mut config = Config::default();
+    config.robot.policy = policy;
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let cases: Vec<(usize, u32)> = (0..500).map(|i| (i, 1000 + i as u32)).collect();
     let start = Instant::now();
-    let out = run_cases(&config, None, &models, cases, threads, &|| {}).expect("the test cases place");
+    let out = run_cases(&config, None, models, cases, threads, &|| {}).expect("the test cases place");
     let t = start.elapsed().as_secs_f64();
     println!(
-        "SARL eval   500 test cases, {threads} threads ({which}): {t:>9.2} s ({:.0} episodes/s, success {:.3})",
+        "{label:<4} eval   500 test cases, {threads} threads ({which}): {t:>9.2} s ({:.0} episodes/s, success {:.3})",
         500.0 / t,
         out.summary.success_rate
     );
@@ -172,18 +182,7 @@ fn bench_sac() {
                 return;
             }
         };
-    let mut config = Config::default();
-    config.robot.policy = crate::config::RobotPolicyKind::Sac;
-    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    let cases: Vec<(usize, u32)> = (0..500).map(|i| (i, 1000 + i as u32)).collect();
-    let start = Instant::now();
-    let out = run_cases(&config, None, &models, cases, threads, &|| {}).expect("the test cases place");
-    let t = start.elapsed().as_secs_f64();
-    println!(
-        "SAC eval    500 test cases, {threads} threads (shipped model):  {t:>9.2} s ({:.0} episodes/s, success {:.3})",
-        500.0 / t,
-        out.summary.success_rate
-    );
+    bench_test_cases("SAC", crate::config::RobotPolicyKind::Sac, &models, "shipped model");
 }
 
 /// The paper's whole experiment (assets/configs/paper.toml), stage by stage, into a scratch folder.

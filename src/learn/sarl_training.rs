@@ -528,12 +528,8 @@ pub fn save_sarl(
     record: &SarlRecord,
     dir: &std::path::Path,
 ) -> Result<(), String> {
-    use burn::store::{BurnpackStore, ModuleSnapshot};
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let tmp = dir.join("model.bpk.tmp");
-    let mut store = BurnpackStore::from_file(&tmp).overwrite(true);
-    model.save_into(&mut store).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, dir.join("model.bpk")).map_err(|e| format!("{}: {e}", dir.display()))?;
+    super::checkpoint::save_module(model, &dir.join("model.bpk"))?;
     crate::empowerment::data::write_text(
         &dir.join("config.toml"),
         &toml::to_string(config).expect("serializes"),
@@ -562,25 +558,13 @@ pub fn sarl_from_embedded(
 
 /// Loads a SARL folder, refusing weights that do not fit its config.
 pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), String> {
-    use burn::store::{BurnpackStore, ModuleSnapshot};
     let config_path = dir.join("config.toml");
     let text =
         std::fs::read_to_string(&config_path).map_err(|e| format!("{}: {e}", config_path.display()))?;
     let config: SarlTrainingConfig =
         crate::config::parse_toml(&text).map_err(|e| format!("{}: {e}", config_path.display()))?;
-    let weights = dir.join("model.bpk");
-    if !weights.is_file() {
-        return Err(format!(
-            "{}: no such weights file; train one with `empowernav train sarl`",
-            weights.display()
-        ));
-    }
     let mut model = ValueNetwork::new(&config.network, &Device::flex());
-    let result = model
-        .load_from(&mut BurnpackStore::from_file(&weights))
-        .map_err(|e| format!("{}: does not match its config.toml or is damaged ({e})", weights.display()))?;
-    if !result.errors.is_empty() || !result.missing.is_empty() || !result.unused.is_empty() {
-        return Err(format!("{}: does not match its config.toml", weights.display()));
-    }
+    super::checkpoint::load_module(&mut model, &dir.join("model.bpk"))
+        .map_err(|e| format!("{e}; train one with `empowernav train sarl`"))?;
     Ok((model, config))
 }
