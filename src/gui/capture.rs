@@ -40,17 +40,24 @@ impl Plugin for CapturePlugin {
     }
 }
 
-fn count_system(mut counter: ResMut<FrameCounter>, time: Res<Time>, clock: Res<crate::sim::SimClock>) {
+fn count_system(
+    mut counter: ResMut<FrameCounter>,
+    time: Res<Time>,
+    clock: Res<crate::sim::SimClock>,
+    mut simulation: ResMut<super::stepping::SimulationTime>,
+) {
     counter.frames += 1;
     counter.since_report += f64::from(time.delta_secs());
     if counter.frames.is_multiple_of(60) {
         info!(
-            "empowernav frame {} (mean frame {:.1} ms), simulation step {}",
+            "empowernav frame {} (mean frame {:.1} ms, of it simulation + scoring {:.2} ms), simulation step {}",
             counter.frames,
             counter.since_report / 60.0 * 1e3,
+            simulation.seconds / f64::from(simulation.frames.max(1)) * 1e3,
             clock.step
         );
         counter.since_report = 0.0;
+        *simulation = Default::default();
     }
 }
 

@@ -12,8 +12,15 @@ pub struct Stepping;
 
 impl Plugin for SteppingPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, step_system.in_set(Stepping));
+        app.init_resource::<SimulationTime>().add_systems(Update, step_system.in_set(Stepping));
     }
+}
+
+/// Wall time spent in the simulation and scoring (no rendering), summed since the last report.
+#[derive(Resource, Default)]
+pub struct SimulationTime {
+    pub seconds: f64,
+    pub frames: u32,
 }
 
 /// The most wall time one frame may account for.
@@ -21,6 +28,8 @@ const MAX_FRAME_SECONDS: f64 = 0.25;
 
 /// Applies the panels' commands (a refusal becomes the UI's message), then advances the clock.
 fn step_system(world: &mut World) {
+    // bevy's Instant also works in the browser (std's panics there).
+    let start = bevy::platform::time::Instant::now();
     let pending = std::mem::take(&mut world.resource_mut::<UiState>().pending);
     for command in pending {
         let reset = !matches!(
@@ -44,4 +53,7 @@ fn step_system(world: &mut World) {
     // A stalled frame (start-up, a dragged window) must not make the scene jump ahead.
     let dt = f64::from(world.resource::<Time>().delta_secs()).min(MAX_FRAME_SECONDS);
     crate::live::advance(world, dt);
+    let mut time = world.resource_mut::<SimulationTime>();
+    time.seconds += start.elapsed().as_secs_f64();
+    time.frames += 1;
 }

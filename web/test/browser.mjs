@@ -15,12 +15,12 @@ const browser = await chromium.launch({
 });
 const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
 const errors = [];
-let frames = 0, step = 0, frameMs = null;
+let frames = 0, step = 0, frameMs = null, simulationMs = null;
 page.on('console', (m) => {
   const text = m.text();
   if (m.type() === 'error' || /panicked/.test(text)) errors.push(text);
-  const f = text.match(/empowernav frame (\d+) \(mean frame ([\d.]+) ms\), simulation step (\d+)/);
-  if (f) { frames = +f[1]; frameMs = +f[2]; step = +f[3]; }
+  const f = text.match(/empowernav frame (\d+) \(mean frame ([\d.]+) ms, of it simulation \+ scoring ([\d.]+) ms\), simulation step (\d+)/);
+  if (f) { frames = +f[1]; frameMs = +f[2]; simulationMs = +f[3]; step = +f[4]; }
 });
 page.on('pageerror', (e) => errors.push(String(e)));
 await page.goto(url);
@@ -43,7 +43,7 @@ for (let i = 0; i < png.data.length; i += 4) {
   // Saturated pixels: agents, the legend, the plots (the background and panels are grey).
   if (Math.max(r, g, b) - Math.min(r, g, b) > 80) coloured++;
 }
-const result = { frames, step, frameMs, colours: colours.size, robot, coloured, errors };
+const result = { frames, step, frameMs, simulationMs, colours: colours.size, robot, coloured, errors };
 console.log(JSON.stringify(result));
 const failures = [];
 if (frames < 120 || step < 1) failures.push(`the app did not report 120 frames and a step (frames ${frames}, step ${step})`);
