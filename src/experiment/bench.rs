@@ -155,15 +155,25 @@ fn bench_live_frame(seconds: f64) {
         }
         world.resource_mut::<crate::live::Playback>().auto_next = false;
         let dt = world.resource::<crate::sim::SimConfig>().config.env.time_step;
-        let mut seed = 1000;
-        let (n, t) = time_for(seconds, || {
+        // Frames only: placing a new episode's crowd is timed on its own below.
+        let (mut n, mut t, mut seed) = (0usize, 0.0f64, 1000);
+        let started = Instant::now();
+        while started.elapsed().as_secs_f64() < seconds {
             if world.resource::<crate::sim::Episode>().is_done() {
                 seed += 1;
                 let _ = apply(world, LiveCommand::SetSeed(seed));
             }
+            let frame = Instant::now();
             crate::live::advance(world, dt);
-            1
-        });
+            t += frame.elapsed().as_secs_f64();
+            n += 1;
+        }
+        let reset = Instant::now();
+        let _ = apply(world, LiveCommand::SetSeed(seed + 1));
+        println!(
+            "GUI reset   {humans} humans (a new crowd placed):                {:>7.3} ms",
+            reset.elapsed().as_secs_f64() * 1e3
+        );
         println!(
             "GUI frame   {humans} humans, one step + scoring (no rendering): {:>7.3} ms (target 4 ms)",
             t / n as f64 * 1e3

@@ -297,6 +297,25 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), String> {
     reset(world, settings)
 }
 
+/// Share of the circle's circumference a crowd may take (20 humans on CrowdNav's 4 m circle
+/// take 0.64 and are usually placed; denser crowds mostly fail, each failure costing 10,000 tries
+/// per human: a visible stall).
+const MAX_CIRCLE_PACKING: f64 = 0.65;
+
+/// Widens a circle too small for its crowd up front (in 0.5 m steps); true if it did.
+fn widen_for_crowd(config: &mut Config) -> bool {
+    if config.scenario.kind != ScenarioKind::CircleCrossing {
+        return false;
+    }
+    let spacing = 2.0 * config.humans.radius + config.env.discomfort_dist;
+    let needed = config.scenario.humans as f64 * spacing / (std::f64::consts::TAU * MAX_CIRCLE_PACKING);
+    if needed <= config.scenario.circle_radius {
+        return false;
+    }
+    config.scenario.circle_radius = (needed * 2.0).ceil() / 2.0;
+    true
+}
+
 /// Loads the scene the settings ask for. A crowd that cannot be placed tries the next seeds, then
 /// a wider circle, and says so in [`LiveSeries::note`].
 fn reset(world: &mut World, settings: LiveSettings) -> Result<(), String> {
@@ -304,11 +323,16 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), String> {
         return Err(format!("{} is unavailable: {problem}", settings.policy.name()));
     }
     let mut config = config_of(&settings);
-    let mut note = None;
+    let mut note = widen_for_crowd(&mut config).then(|| {
+        format!(
+            "{} humans do not fit the default circle; widened to radius {:.1} m",
+            settings.humans, config.scenario.circle_radius
+        )
+    });
     let scene = 'found: {
         loop {
             let spec = config.scenario_spec();
-            for k in 0..20u32 {
+            for k in 0..5u32 {
                 let seed = settings.seed.wrapping_add(k);
                 if let Ok(scene) = generate(&spec, seed) {
                     if k > 0 {

@@ -26,37 +26,56 @@ pub fn action_space(v_pref: f64) -> Vec<DVec2> {
     actions
 }
 
+/// The robot's goal frame: x from the robot to its goal (CrowdNav's `rotate`), computed once per
+/// robot state and shared by its joint states with every human.
+struct GoalFrame {
+    s: f64,
+    c: f64,
+    dg: f64,
+    vx: f64,
+    vy: f64,
+}
+
+impl GoalFrame {
+    fn of(robot: &FullState) -> Self {
+        let d = robot.goal - robot.position;
+        let (s, c) = d.y.atan2(d.x).sin_cos();
+        let vx = robot.velocity.x * c + robot.velocity.y * s;
+        let vy = robot.velocity.y * c - robot.velocity.x * s;
+        Self { s, c, dg: d.length(), vx, vy }
+    }
+
+    fn joint_state(&self, robot: &FullState, human: &ObservableState) -> [f32; JOINT_STATE_DIM] {
+        let (s, c) = (self.s, self.c);
+        let vx1 = human.velocity.x * c + human.velocity.y * s;
+        let vy1 = human.velocity.y * c - human.velocity.x * s;
+        let rel = human.position - robot.position;
+        let px1 = rel.x * c + rel.y * s;
+        let py1 = rel.y * c - rel.x * s;
+        let da = rel.length();
+        [
+            self.dg,
+            robot.v_pref,
+            0.0,
+            robot.radius,
+            self.vx,
+            self.vy,
+            px1,
+            py1,
+            vx1,
+            vy1,
+            human.radius,
+            da,
+            robot.radius + human.radius,
+        ]
+        .map(|x| x as f32)
+    }
+}
+
 /// CrowdNav's `rotate`: the joint state of the robot and one human, in the frame whose x axis
 /// points from the robot to its goal (13 numbers; theta is 0 for a holonomic robot).
 pub fn rotated_joint_state(robot: &FullState, human: &ObservableState) -> [f32; JOINT_STATE_DIM] {
-    let d = robot.goal - robot.position;
-    let rot = d.y.atan2(d.x);
-    let (s, c) = rot.sin_cos();
-    let dg = d.length();
-    let vx = robot.velocity.x * c + robot.velocity.y * s;
-    let vy = robot.velocity.y * c - robot.velocity.x * s;
-    let vx1 = human.velocity.x * c + human.velocity.y * s;
-    let vy1 = human.velocity.y * c - human.velocity.x * s;
-    let rel = human.position - robot.position;
-    let px1 = rel.x * c + rel.y * s;
-    let py1 = rel.y * c - rel.x * s;
-    let da = rel.length();
-    [
-        dg,
-        robot.v_pref,
-        0.0,
-        robot.radius,
-        vx,
-        vy,
-        px1,
-        py1,
-        vx1,
-        vy1,
-        human.radius,
-        da,
-        robot.radius + human.radius,
-    ]
-    .map(|x| x as f32)
+    GoalFrame::of(robot).joint_state(robot, human)
 }
 
 /// CrowdNav's `compute_reward` for a robot at `next` among humans at `humans`.
@@ -117,9 +136,19 @@ impl Sarl {
 
     /// The joint states of `robot` with each human, as a [1, humans, 13] tensor's data.
     pub fn joint_states(robot: &FullState, humans: &[ObservableState]) -> Vec<f32> {
+        let mut out = Vec::with_capacity(humans.len().max(1) * JOINT_STATE_DIM);
+        Self::push_joint_states(robot, humans, &mut out);
+        out
+    }
+
+    /// The same, appended to `out`.
+    fn push_joint_states(robot: &FullState, humans: &[ObservableState], out: &mut Vec<f32>) {
         let humans: &[ObservableState] =
             if humans.is_empty() { std::slice::from_ref(&FAR_AWAY) } else { humans };
-        humans.iter().flat_map(|h| rotated_joint_state(robot, h)).collect()
+        let frame = GoalFrame::of(robot);
+        for h in humans {
+            out.extend_from_slice(&frame.joint_state(robot, h));
+        }
     }
 }
 
@@ -153,7 +182,7 @@ impl RobotPolicy for Sarl {
         for &a in &actions {
             let next = FullState { position: robot.position + a * dt, velocity: a, ..robot };
             rewards.push(lookahead_reward(&next, &next_humans, dt));
-            states.extend(Self::joint_states(&next, &next_humans));
+            Self::push_joint_states(&next, &next_humans, &mut states);
         }
         let input = Tensor::<3>::from_data(
             TensorData::new(states, [actions.len(), count, JOINT_STATE_DIM]),
