@@ -38,6 +38,9 @@ enum Command {
         /// Open the teaching view on this human.
         #[arg(long)]
         select: Option<usize>,
+        /// Resize the window to WIDTHxHEIGHT half-way to the screenshot (tests the layout).
+        #[arg(long, value_parser = parse_size)]
+        resize: Option<(u32, u32)>,
     },
     /// Run seeded episodes of one robot policy and print CrowdNav's summary.
     Eval(EvalArgs),
@@ -548,6 +551,17 @@ fn experiment(config_path: Option<&Path>, out: &Path, resume: bool) -> Result<()
     Ok(())
 }
 
+/// `WIDTHxHEIGHT` in 200..=8000 pixels each.
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("{s}: expected WIDTHxHEIGHT, each in 200..=8000 (e.g. 900x600)");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if !(200..=8000).contains(&w) || !(200..=8000).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
 /// Whether a window can open here.
 fn has_display() -> bool {
     cfg!(not(target_os = "linux"))
@@ -558,16 +572,25 @@ fn has_display() -> bool {
 /// `empowernav` alone: the visualiser, or the paper's experiment where no window can open.
 fn default_job() -> Result<(), CliError> {
     if cfg!(feature = "gui") && has_display() {
-        return gui(Path::new("assets/models"), None, 0, None);
+        return gui(Path::new("assets/models"), None, 0, None, None);
     }
     eprintln!("no display (or built without `gui`): running the paper's experiment instead");
     experiment(Some(Path::new("assets/configs/paper.toml")), Path::new("results/paper"), true)
 }
 
 #[cfg(feature = "gui")]
-fn gui(models: &Path, screenshot: Option<&Path>, frames: u32, select: Option<usize>) -> Result<(), CliError> {
-    let capture = screenshot
-        .map(|path| empowernav::gui::CaptureRequest { path: path.to_path_buf(), frames: frames.max(1) });
+fn gui(
+    models: &Path,
+    screenshot: Option<&Path>,
+    frames: u32,
+    select: Option<usize>,
+    resize_to: Option<(u32, u32)>,
+) -> Result<(), CliError> {
+    let capture = screenshot.map(|path| empowernav::gui::CaptureRequest {
+        path: path.to_path_buf(),
+        frames: frames.max(1),
+        resize_to,
+    });
     empowernav::gui::run(empowernav::gui::GuiOptions { models_dir: models.to_path_buf(), capture, select });
     Ok(())
 }
@@ -578,6 +601,7 @@ fn gui(
     _screenshot: Option<&Path>,
     _frames: u32,
     _select: Option<usize>,
+    _resize: Option<(u32, u32)>,
 ) -> Result<(), CliError> {
     Err(input("this build has no visualiser: build with the `gui` feature (the default)"))
 }
@@ -594,8 +618,8 @@ fn main() -> ExitCode {
         };
     };
     let result = match command {
-        Command::Gui { models, screenshot, frames, select } => {
-            gui(models, screenshot.as_deref(), *frames, *select)
+        Command::Gui { models, screenshot, frames, select, resize } => {
+            gui(models, screenshot.as_deref(), *frames, *select, *resize)
         }
         Command::Eval(args) => eval(args),
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),

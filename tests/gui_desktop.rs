@@ -45,3 +45,27 @@ fn the_desktop_app_draws_agents_and_takes_its_screenshot() {
     assert!(robot > 50, "the robot is drawn");
     assert!(coloured > 500, "the humans (coloured by empowerment) are drawn");
 }
+
+#[test]
+fn the_layout_follows_a_resized_window() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    let shot = tmp.path().join("resized.png");
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x860x24"])
+        .arg(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["gui", "--frames", "80", "--resize", "900x640", "--screenshot"])
+        .arg(&shot)
+        .current_dir(&dir)
+        .output()
+        .expect("xvfb-run should start");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !log.contains("panicked"), "{log}");
+    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
+    assert_eq!(image.dimensions(), (900, 640), "the window was resized");
+    let coloured = image.pixels().filter(|p| {
+        let [r, g, b] = p.0.map(i32::from);
+        r.max(g).max(b) - r.min(g).min(b) > 80
+    });
+    assert!(coloured.count() > 300, "agents are still drawn after the resize");
+}

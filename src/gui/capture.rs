@@ -12,6 +12,8 @@ use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 pub struct CaptureRequest {
     pub path: PathBuf,
     pub frames: u32,
+    /// Resize the window to this (logical pixels) half-way, to test that the layout follows.
+    pub resize_to: Option<(u32, u32)>,
 }
 
 pub struct CapturePlugin {
@@ -35,6 +37,7 @@ impl Plugin for CapturePlugin {
         app.init_resource::<FrameCounter>().add_systems(Last, count_system);
         if let Some(request) = &self.request {
             app.insert_resource(Request(request.clone()))
+                .add_systems(First, resize_system)
                 .add_systems(Last, capture_system.after(count_system));
         }
     }
@@ -58,6 +61,20 @@ fn count_system(
         );
         counter.since_report = 0.0;
         *simulation = Default::default();
+    }
+}
+
+/// Half-way, the requested resize: at the start of a frame, as the OS's resizes arrive, so the
+/// frame's layout and viewports see the new size.
+fn resize_system(
+    counter: Res<FrameCounter>,
+    request: Res<Request>,
+    mut window: Single<&mut Window, With<bevy::window::PrimaryWindow>>,
+) {
+    if let Some((w, h)) = request.0.resize_to
+        && counter.frames == request.0.frames / 2
+    {
+        window.resolution.set(w as f32, h as f32);
     }
 }
 
