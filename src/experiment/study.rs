@@ -233,8 +233,7 @@ fn time_series(output: &EvalOutput, time_step: f64) -> Vec<Vec<f64>> {
         let steps = e.metrics.empowerment.len() / humans;
         for i in 0..humans {
             // The same rule as Mean Empowerment: scored until the human reaches its goal.
-            let until =
-                e.human_times[i].map(|t| ((t / time_step).round() as usize).clamp(1, steps)).unwrap_or(steps);
+            let until = crate::metrics::scored_steps(e.human_times[i], time_step, steps);
             for k in 0..until {
                 if per_step.len() <= k {
                     per_step.resize(k + 1, Vec::new());

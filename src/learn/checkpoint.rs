@@ -73,6 +73,34 @@ fn load_from_store<M: Module>(module: &mut M, store: &mut BurnpackStore, name: &
     Ok(())
 }
 
+/// Writes a trained model folder: `weights_name`, `config.toml` and `record.json` (each
+/// atomically), and drops the run's checkpoint.
+pub fn save_model_folder<M: Module>(
+    dir: &Path,
+    weights_name: &str,
+    model: &M,
+    config: &impl serde::Serialize,
+    record: &impl serde::Serialize,
+) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    save_module(model, &dir.join(weights_name))?;
+    let write = |name: &str, text: String| {
+        crate::empowerment::data::write_text(&dir.join(name), &text)
+            .map_err(|e| format!("{}: {e}", dir.display()))
+    };
+    write("config.toml", toml::to_string(config).expect("the config serializes"))?;
+    write("record.json", serde_json::to_string(record).expect("the record serializes"))?;
+    remove(dir);
+    Ok(())
+}
+
+/// A model folder's `config.toml`, parsed (unknown keys refused).
+pub fn read_model_config<C: serde::de::DeserializeOwned>(dir: &Path) -> Result<C, String> {
+    let path = dir.join("config.toml");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    crate::config::parse_toml(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
 pub fn save_optimizer(optimizer: &ModuleOptimizer, path: &Path) -> Result<(), String> {
     optimizer.to_record().save(path).map_err(|e| format!("{}: {e:?}", path.display()))
 }

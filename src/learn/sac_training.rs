@@ -715,16 +715,7 @@ pub fn save_sac(
     record: &SacRecord,
     dir: &Path,
 ) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    checkpoint::save_module(actor, &dir.join(WEIGHTS))?;
-    let write = |name: &str, text: String| {
-        crate::empowerment::data::write_text(&dir.join(name), &text)
-            .map_err(|e| format!("{}: {e}", dir.display()))
-    };
-    write("config.toml", toml::to_string(config).expect("config serializes"))?;
-    write("record.json", serde_json::to_string(record).expect("record serializes"))?;
-    checkpoint::remove(dir);
-    Ok(())
+    checkpoint::save_model_folder(dir, WEIGHTS, actor, config, record)
 }
 
 /// SAC from a config's TOML text and the actor's weights embedded in the binary.
@@ -742,12 +733,8 @@ pub fn sac_from_embedded(
 
 /// Loads a SAC folder, refusing weights that do not fit its config.
 pub fn load_sac(dir: &Path) -> Result<(Actor, SacTrainingConfig), String> {
-    let config_path = dir.join("config.toml");
-    let text =
-        std::fs::read_to_string(&config_path).map_err(|e| format!("{}: {e}", config_path.display()))?;
-    let config: SacTrainingConfig =
-        crate::config::parse_toml(&text).map_err(|e| format!("{}: {e}", config_path.display()))?;
-    config.validate().map_err(|e| format!("{}: {e}", config_path.display()))?;
+    let config: SacTrainingConfig = checkpoint::read_model_config(dir)?;
+    config.validate().map_err(|e| format!("{}: {e}", dir.join("config.toml").display()))?;
     let mut actor = Actor::new(&config.network, &Device::flex());
     checkpoint::load_module(&mut actor, &dir.join(WEIGHTS))
         .map_err(|e| format!("{e}; train one with `empowernav train sac`"))?;

@@ -528,20 +528,7 @@ pub fn save_sarl(
     record: &SarlRecord,
     dir: &std::path::Path,
 ) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    super::checkpoint::save_module(model, &dir.join("model.bpk"))?;
-    crate::empowerment::data::write_text(
-        &dir.join("config.toml"),
-        &toml::to_string(config).expect("serializes"),
-    )
-    .map_err(|e| format!("{}: {e}", dir.display()))?;
-    crate::empowerment::data::write_text(
-        &dir.join("record.json"),
-        &serde_json::to_string(record).expect("the record serializes"),
-    )
-    .map_err(|e| format!("{}: {e}", dir.display()))?;
-    super::checkpoint::remove(dir);
-    Ok(())
+    super::checkpoint::save_model_folder(dir, "model.bpk", model, config, record)
 }
 
 /// SARL from a config's TOML text and weights embedded in the binary.
@@ -558,11 +545,7 @@ pub fn sarl_from_embedded(
 
 /// Loads a SARL folder, refusing weights that do not fit its config.
 pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), String> {
-    let config_path = dir.join("config.toml");
-    let text =
-        std::fs::read_to_string(&config_path).map_err(|e| format!("{}: {e}", config_path.display()))?;
-    let config: SarlTrainingConfig =
-        crate::config::parse_toml(&text).map_err(|e| format!("{}: {e}", config_path.display()))?;
+    let config: SarlTrainingConfig = super::checkpoint::read_model_config(dir)?;
     let mut model = ValueNetwork::new(&config.network, &Device::flex());
     super::checkpoint::load_module(&mut model, &dir.join("model.bpk"))
         .map_err(|e| format!("{e}; train one with `empowernav train sarl`"))?;

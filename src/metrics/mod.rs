@@ -171,6 +171,12 @@ impl EpisodeMetrics {
     }
 }
 
+/// How many of a human's `steps` scored states count: a human that reached its goal at time T is
+/// scored on the states before T (at least one), else on all of them.
+pub fn scored_steps(reached: Option<f64>, time_step: f64, steps: usize) -> usize {
+    reached.map(|t| ((t / time_step).round() as usize).clamp(1, steps)).unwrap_or(steps)
+}
+
 /// The paper's Mean Empowerment of an episode: per human, the mean of E_hat over the steps from
 /// the start until it reaches its goal (all steps if it never does); then the mean over humans.
 /// `reached[i]` is the time human i first reached its goal; step k scores the state at k * dt.
@@ -186,13 +192,7 @@ pub fn mean_empowerment(
     let steps = empowerment.len() / humans;
     let per_human: Vec<f64> = (0..humans)
         .map(|i| {
-            // A human that reached its goal at time T is scored on the states before T.
-            let until = reached
-                .get(i)
-                .copied()
-                .flatten()
-                .map(|t| ((t / time_step).round() as usize).clamp(1, steps))
-                .unwrap_or(steps);
+            let until = scored_steps(reached.get(i).copied().flatten(), time_step, steps);
             (0..until).map(|k| f64::from(empowerment[k * humans + i])).sum::<f64>() / until as f64
         })
         .collect();
