@@ -1,25 +1,45 @@
 //! EmpowerNav: CrowdNav-exact crowd simulation, robot navigation policies, and human empowerment.
 //!
-//! - [`orca`]: RVO2's ORCA in `f32` (no bevy);
-//! - [`scenario`]: CrowdNav's scene generators and numpy's RNG stream;
-//! - [`config`]: the TOML configuration and its validation;
-//! - [`policy`]: robot and human policies behind one seam;
-//! - [`sim`]: the bevy ECS world and its step schedule;
-//! - [`metrics`]: per-episode metrics and CrowdNav's summary.
+//! The modules, bottom up; each imports only from the ones above it in this list
+//! (`docs/ARCHITECTURE.md`, checked by `tests/layering.rs`):
+//!
+//! - [`rng`]: every random stream: numpy's MT19937 (CrowdNav's scenes) and the sampling noise;
+//! - [`orca`]: RVO2's ORCA in `f32`, line for line (plain Rust);
+//! - [`scenario`]: CrowdNav's scene generators and its seed sets (plain Rust);
+//! - [`metrics`]: per-episode metrics, CrowdNav's summary, Mean Empowerment's rule (plain Rust);
+//! - [`stats`]: Shapiro-Wilk, Kruskal-Wallis, Dunn, Mann-Whitney, KDE (plain Rust);
+//! - [`config`]: every TOML configuration and its validation;
+//! - [`store`]: atomic file writes and model folders (weights + the config they fit);
+//! - [`empowerment`]: occupancy maps, the source / transition / planning networks, E_hat;
+//! - [`policy`]: the robot's policies (ORCA, Linear, SARL, SAC) with their networks and loaders;
+//! - [`sim`]: the ECS world, its step schedule, scoring, and the environment API ([`sim::Env`]);
+//! - [`learn`]: training SARL and SAC, collecting the estimator's data (used only by the CLI);
+//! - [`experiment`]: parallel evaluation, results files, the paper's experiment, figures, report;
+//! - [`live`]: the visualiser's session without rendering (settings, commands, plotted series);
+//! - [`gui`]: (feature `gui`) rendering, panels, plots, teaching view, capture;
+//! - [`bench`]: `empowernav bench`, speed printed as numbers.
 
-pub mod config;
-pub mod empowerment;
-pub mod experiment;
-#[cfg(feature = "gui")]
-pub mod gui;
-pub mod learn;
-pub mod live;
+pub mod rng;
+
 pub mod metrics;
 pub mod orca;
-pub mod policy;
 pub mod scenario;
-pub mod sim;
 pub mod stats;
 
+pub mod config;
+pub mod store;
+
+pub mod empowerment;
+pub mod policy;
+pub mod sim;
+
+pub mod experiment;
+pub mod learn;
+pub mod live;
+
+pub mod bench;
+#[cfg(feature = "gui")]
+pub mod gui;
+
 pub use config::Config;
-pub use sim::{EpisodeRunner, SimStep};
+pub use sim::{Env, SimStep};

@@ -11,8 +11,8 @@ use std::sync::Arc;
 
 use empowernav::config::{Config, MAX_HUMANS, RobotPolicyKind};
 use empowernav::empowerment::{Estimator, EstimatorConfig};
-use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
-use empowernav::scenario::ScenarioKind;
+use empowernav::experiment::{EvalOptions, run_eval};
+use empowernav::scenario::{ScenarioKind, SeedError, SeedSpec};
 
 #[derive(Parser)]
 #[command(name = "empowernav", version, about = "Human empowerment for socially conscious navigation")]
@@ -148,14 +148,6 @@ enum EmpowermentCommand {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
-enum PolicyArg {
-    Orca,
-    Linear,
-    Sarl,
-    Sac,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
 enum ScenarioArg {
     Circle,
     Square,
@@ -167,8 +159,8 @@ struct EvalArgs {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Robot policy (overrides robot.policy).
-    #[arg(long, value_enum)]
-    policy: Option<PolicyArg>,
+    #[arg(long, value_parser = policy_parser())]
+    policy: Option<RobotPolicyKind>,
     /// Number of humans, 0..=50 (overrides scenario.humans).
     #[arg(long, allow_negative_numbers = true)]
     humans: Option<i64>,
@@ -202,6 +194,13 @@ struct EvalArgs {
     /// SAC model folder (default: assets/models/sac), for --policy sac.
     #[arg(long, default_value = "assets/models/sac")]
     sac_model: PathBuf,
+}
+
+/// `--policy`: one of [`RobotPolicyKind::ALL`], by name.
+fn policy_parser() -> impl clap::builder::TypedValueParser<Value = RobotPolicyKind> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(RobotPolicyKind::ALL.map(RobotPolicyKind::name))
+        .map(|name| RobotPolicyKind::parse(&name).expect("a possible value names a policy"))
 }
 
 /// The shipped estimator's folder.
@@ -251,12 +250,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         None => Config::default(),
     };
     if let Some(policy) = args.policy {
-        config.robot.policy = match policy {
-            PolicyArg::Orca => RobotPolicyKind::Orca,
-            PolicyArg::Linear => RobotPolicyKind::Linear,
-            PolicyArg::Sarl => RobotPolicyKind::Sarl,
-            PolicyArg::Sac => RobotPolicyKind::Sac,
-        };
+        config.robot.policy = policy;
     }
     if let Some(humans) = args.humans {
         if !(0..=MAX_HUMANS).contains(&humans) {
@@ -278,8 +272,14 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         return Err(input(format!("--episodes {} is out of range: allowed 1 or more", args.episodes)));
     }
     let episodes = args.episodes as usize;
-    let seeds = SeedSpec::parse(&args.seeds).map_err(input)?;
-    seeds.check(episodes).map_err(input)?;
+    let seeds = SeedSpec::parse(&args.seeds).map_err(|e| input(format!("--{e}")))?;
+    seeds.check(episodes).map_err(|e| match e {
+        SeedError::TooMany { capacity, base, .. } => input(format!(
+            "--episodes {episodes} does not fit --seeds {}: allowed 1..={capacity} (seeds {base}.. must stay below 2^32)",
+            seeds.label()
+        )),
+        other => input(other),
+    })?;
     let threads = threads_of(args.threads)?;
     let estimator = estimator_of(args)?;
     let models = empowernav::policy::LearnedModels::load_for(
@@ -329,8 +329,8 @@ fn orca_replay(scene: &Path, out: &Path) -> Result<(), CliError> {
     let steps = reference.replay().map_err(input)?;
     let ours = reference.with_steps(steps);
     let json = serde_json::to_string_pretty(&ours).expect("the scene should serialize");
-    empowernav::experiment::output::write_atomic(out, json.as_bytes())
-        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
+    empowernav::store::write_atomic(out, json.as_bytes())
+        .map_err(|e| anyhow::anyhow!("cannot write: {e}"))?;
     eprintln!("wrote {} ({} steps, {} agents)", out.display(), ours.num_steps, ours.num_agents);
     Ok(())
 }
@@ -358,13 +358,13 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
                 None => Config::default(),
             };
             let threads = threads_of(*threads)?;
-            let plan = empowernav::empowerment::collect::collect_plan(&env, &est);
+            let plan = empowernav::learn::collect::collect_plan(&env, &est);
             let bar = progress_bar(
                 plan.len() as u64,
                 "collect [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})",
             );
             let start = std::time::Instant::now();
-            let triples = empowernav::empowerment::collect::collect(&env, &est, threads, &|| bar.inc(1));
+            let triples = empowernav::learn::collect::collect(&env, &est, threads, &|| bar.inc(1));
             bar.finish_and_clear();
             let write = |e: String| CliError::Run(anyhow::anyhow!(e));
             triples.save(&out.join("triples.bin")).map_err(|e| write(e.to_string()))?;
@@ -372,8 +372,7 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
                 ("estimator.toml", toml::to_string(&est).expect("config serializes")),
                 ("env.toml", toml::to_string(&env).expect("config serializes")),
             ] {
-                empowernav::empowerment::data::write_text(&out.join(name), &text)
-                    .map_err(|e| write(format!("{}: {e}", out.display())))?;
+                empowernav::store::write_text(&out.join(name), &text).map_err(|e| write(e.to_string()))?;
             }
             eprintln!(
                 "{} episodes, {} triples in {:.1} s -> {}",
@@ -439,7 +438,8 @@ fn train(command: &TrainCommand) -> Result<(), CliError> {
 }
 
 fn train_sarl(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
-    use empowernav::learn::sarl_training::{SarlTrainingConfig, save_sarl, train_sarl};
+    use empowernav::config::sarl::SarlTrainingConfig;
+    use empowernav::learn::sarl_training::{save_sarl, train_sarl};
     let config: SarlTrainingConfig = match config {
         Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
         None => SarlTrainingConfig::default(),
@@ -463,7 +463,8 @@ fn train_sarl(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
 }
 
 fn train_sac(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
-    use empowernav::learn::sac_training::{SacTrainingConfig, save_sac, train_sac};
+    use empowernav::config::sac::SacTrainingConfig;
+    use empowernav::learn::sac_training::{save_sac, train_sac};
     let config: SacTrainingConfig = match config {
         Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
         None => SacTrainingConfig::default(),
@@ -498,8 +499,8 @@ fn stats(file: &Path, group: &str, value: &str, json: Option<&Path>) -> Result<(
     print!("{}", report.table());
     if let Some(path) = json {
         let text = serde_json::to_string_pretty(&report).expect("the report serializes") + "\n";
-        empowernav::experiment::output::write_atomic(path, text.as_bytes())
-            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+        empowernav::store::write_atomic(path, text.as_bytes())
+            .map_err(|e| anyhow::anyhow!("cannot write: {e}"))?;
     }
     Ok(())
 }
@@ -628,7 +629,7 @@ fn main() -> ExitCode {
         Command::Stats { file, group, value, json } => stats(file, group, value, json.as_deref()),
         Command::Experiment { config, out, resume } => experiment(config.as_deref(), out, *resume),
         Command::Bench { seconds } => {
-            empowernav::experiment::bench::run(*seconds);
+            empowernav::bench::run(*seconds);
             Ok(())
         }
     };

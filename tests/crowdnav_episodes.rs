@@ -7,20 +7,18 @@ use empowernav::metrics::Outcome;
 use empowernav::metrics::StepEvent;
 use empowernav::policy::make_robot_policy;
 use empowernav::scenario::generate;
-use empowernav::sim::{Episode, EpisodeRunner, Human, Position, Robot, StepJudgement, spawn_scene};
+use empowernav::sim::{Env, Observation};
 use serde_json::Value;
 
 fn xy(state: &Value) -> [f64; 2] {
     [state["px"].as_f64().unwrap(), state["py"].as_f64().unwrap()]
 }
 
-fn positions(runner: &mut EpisodeRunner) -> ([f64; 2], Vec<[f64; 2]>) {
-    let world = runner.world();
-    let robot = world.query_filtered::<&Position, bevy::prelude::With<Robot>>().single(world).unwrap().0;
-    let mut humans: Vec<(usize, [f64; 2])> =
-        world.query::<(&Human, &Position)>().iter(world).map(|(h, p)| (h.index, p.0.to_array())).collect();
-    humans.sort_by_key(|h| h.0);
-    (robot.to_array(), humans.into_iter().map(|h| h.1).collect())
+fn positions(observation: &Observation) -> ([f64; 2], Vec<[f64; 2]>) {
+    (
+        observation.robot.position.to_array(),
+        observation.humans.iter().map(|h| h.position.to_array()).collect(),
+    )
 }
 
 #[test]
@@ -47,14 +45,14 @@ fn recorded_episodes_are_reproduced_step_by_step() {
             assert_eq!(h.position, xy(r), "{name}: initial position");
         }
 
-        let mut runner = EpisodeRunner::new(config.clone());
+        let mut env = Env::new(config.clone());
         let policy = make_robot_policy(config.robot.policy, &config, &Default::default());
-        spawn_scene(runner.world(), &scene, policy, config.robot.visible);
+        env.reset(&scene, policy, config.robot.visible);
         let mut worst: f64 = 0.0;
         for (k, reference) in steps.iter().enumerate().skip(1) {
-            assert!(!runner.world().resource::<Episode>().is_done(), "{name}: ended early at {k}");
-            runner.step();
-            let (robot, humans) = positions(&mut runner);
+            assert!(!env.is_done(), "{name}: ended early at {k}");
+            let step = env.step();
+            let (robot, humans) = positions(&step.observation);
             let mut err = (robot[0] - xy(&reference["robot"])[0])
                 .abs()
                 .max((robot[1] - xy(&reference["robot"])[1]).abs());
@@ -66,8 +64,7 @@ fn recorded_episodes_are_reproduced_step_by_step() {
             }
             worst = worst.max(err);
             // The same reward and info as CrowdNav's env.step.
-            let judgement = runner.world().resource::<StepJudgement>().clone();
-            let info = match judgement.event {
+            let info = match step.event {
                 StepEvent::Nothing => "Nothing",
                 StepEvent::Danger(dmin) => {
                     let expected = reference["dmin"].as_f64().unwrap();
@@ -80,9 +77,9 @@ fn recorded_episodes_are_reproduced_step_by_step() {
             };
             assert_eq!(info, reference["info"].as_str().unwrap(), "{name}: step {k}: info");
             let reward = reference["reward"].as_f64().unwrap();
-            assert!((judgement.reward - reward).abs() < 1e-12, "{name}: step {k}: reward");
+            assert!((step.reward - reward).abs() < 1e-12, "{name}: step {k}: reward");
         }
-        let outcome = runner.world().resource::<Episode>().outcome;
+        let outcome = env.outcome();
         let expected = match episode["result"].as_str().unwrap() {
             "Collision" => Outcome::Collision,
             "Timeout" => Outcome::Timeout,

@@ -4,9 +4,10 @@
 mod common;
 
 use empowernav::config::{Config, RobotPolicyKind};
-use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
+use empowernav::experiment::{EvalOptions, run_eval};
 use empowernav::metrics::Outcome;
 use empowernav::scenario::ScenarioKind;
+use empowernav::scenario::SeedSpec;
 
 /// One row of the README's results table.
 struct Row {

@@ -8,7 +8,7 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;
 use empowernav::empowerment::config::NetworkWidths;
 use empowernav::empowerment::model::{Gaussian, PlanningNet};
-use empowernav::empowerment::sampling::NoiseRng;
+use empowernav::rng::NoiseRng;
 
 struct Channel {
     p: f64,

@@ -7,10 +7,10 @@ use std::sync::Arc;
 use empowernav::config::Config;
 use empowernav::empowerment::config::NetworkWidths;
 use empowernav::empowerment::data::Triples;
-use empowernav::empowerment::sampling::NoiseRng;
 use empowernav::empowerment::training::train;
 use empowernav::empowerment::{Estimator, EstimatorConfig};
 use empowernav::experiment::eval::run_cases;
+use empowernav::rng::NoiseRng;
 use empowernav::scenario::generate;
 
 fn shipped() -> Arc<Estimator> {
@@ -116,7 +116,7 @@ fn tiny_data(config: &EstimatorConfig) -> Triples {
     let mut config = config.clone();
     config.collect.episodes_per_policy = 4;
     config.collect.humans = vec![5];
-    empowernav::empowerment::collect::collect(&Config::default(), &config, 2, &|| {})
+    empowernav::learn::collect::collect(&Config::default(), &config, 2, &|| {})
 }
 
 fn tiny_config() -> EstimatorConfig {
@@ -216,7 +216,7 @@ fn the_max_source_mode_trains_and_raises_the_bound() {
 
 #[test]
 fn a_humans_options_are_bounded_actions_with_plausible_next_maps() {
-    use empowernav::empowerment::sampling::NoiseRng;
+    use empowernav::rng::NoiseRng;
     let estimator = shipped();
     let cells = estimator.config.map.cells();
     let mut map = vec![0.0f32; estimator.config.map.len()];

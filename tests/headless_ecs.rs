@@ -1,87 +1,90 @@
 //! The simulation as a headless bevy app, driven step by step.
 
 use bevy::math::DVec2;
-use bevy::prelude::*;
-use empowernav::config::{Config, RobotPolicyKind};
-use empowernav::metrics::Outcome;
+use empowernav::config::{CollisionRule, Config, RobotPolicyKind};
+use empowernav::metrics::{Outcome, StepEvent};
 use empowernav::policy::{Linear, make_robot_policy};
 use empowernav::scenario::{AgentInit, Scene};
-use empowernav::sim::{
-    Episode, EpisodeRunner, Human, Position, Robot, RobotBrain, SimClock, headless_app, spawn_scene,
-};
+use empowernav::sim::{Env, SimClock};
 
 fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
     AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0 }
 }
 
-fn human_positions(world: &mut World) -> Vec<DVec2> {
-    let mut humans: Vec<(usize, DVec2)> =
-        world.query::<(&Human, &Position)>().iter(world).map(|(h, p)| (h.index, p.0)).collect();
-    humans.sort_by_key(|h| h.0);
-    humans.into_iter().map(|h| h.1).collect()
-}
-
-fn robot_position(world: &mut World) -> DVec2 {
-    world.query_filtered::<&Position, With<Robot>>().single(world).unwrap().0
-}
-
 #[test]
-fn an_app_steps_a_scene_and_entities_move() {
+fn an_env_steps_a_scene_and_entities_move() {
     let config = Config::default();
-    let mut app = headless_app(config.clone());
+    let mut env = Env::new(config.clone());
     let scene = Scene {
         seed: 0,
         robot: agent([0.0, -4.0], [0.0, 4.0]),
         humans: vec![agent([-3.0, 0.0], [3.0, 0.0]), agent([3.0, 1.0], [-3.0, 1.0])],
     };
-    spawn_scene(
-        app.world_mut(),
-        &scene,
-        make_robot_policy(RobotPolicyKind::Linear, &config, &Default::default()),
-        false,
-    );
+    let start =
+        env.reset(&scene, make_robot_policy(RobotPolicyKind::Linear, &config, &Default::default()), false);
+    assert_eq!(start.robot.position, DVec2::new(0.0, -4.0));
+    assert_eq!(start.humans.len(), 2);
 
     // Step 1: every agent moves 0.25 s at (at most) v_pref.
-    app.world_mut().run_schedule(empowernav::SimStep);
-    let humans = human_positions(app.world_mut());
+    let step = env.step();
+    let humans: Vec<DVec2> = step.observation.humans.iter().map(|h| h.position).collect();
     assert!(humans[0].x > -3.0 && humans[1].x < 3.0, "humans walk toward their goals: {humans:?}");
-    let robot = robot_position(app.world_mut());
+    let robot = step.observation.robot.position;
     assert!(robot.distance(DVec2::new(0.0, -3.75)) < 1e-12, "linear robot: 1 m/s north, {robot:?}");
-    assert_eq!(app.world().resource::<SimClock>().step, 1);
+    assert!(step.action.distance(DVec2::new(0.0, 1.0)) < 1e-12, "the velocity taken: {:?}", step.action);
+    assert_eq!(env.world().resource::<SimClock>().step, 1);
+    assert!(!step.done && step.gaps.len() == 2);
 
     // Steps 2 and 3: the clock follows the steps.
-    app.world_mut().run_schedule(empowernav::SimStep);
-    app.world_mut().run_schedule(empowernav::SimStep);
-    let clock = *app.world().resource::<SimClock>();
+    env.step();
+    let step = env.step();
+    let clock = *env.world().resource::<SimClock>();
     assert_eq!((clock.step, clock.global_time), (3, 0.75));
-    assert!(!app.world().resource::<Episode>().is_done());
+    assert_eq!(step.observation.time, 0.75);
+    assert!(!env.is_done());
+}
+
+/// A human 0.5 m ahead of the robot: the bodies (0.3 + 0.3) already overlap.
+fn overlapping() -> Scene {
+    Scene { seed: 0, robot: agent([0.0, -4.0], [0.0, 4.0]), humans: vec![agent([0.0, -3.5], [0.0, -3.5])] }
 }
 
 #[test]
 fn an_overlap_ends_the_episode_in_a_collision() {
-    let config = Config::default();
-    let mut runner = EpisodeRunner::new(config);
-    // A human 0.5 m ahead of the robot: the bodies (0.3 + 0.3) already overlap.
-    let scene = Scene {
-        seed: 0,
-        robot: agent([0.0, -4.0], [0.0, 4.0]),
-        humans: vec![agent([0.0, -3.5], [0.0, -3.5])],
-    };
-    let result = runner.run(&scene, Box::new(Linear), false);
+    let mut env = Env::new(Config::default());
+    let result = env.run(&overlapping(), Box::new(Linear), false);
     assert_eq!(result.summary.outcome, Outcome::Collision);
     assert_eq!(result.summary.steps, 1, "judged on the first step");
     assert!(result.summary.min_gap < 0.0);
     // CrowdNav still moves every agent on the terminal step.
-    assert!(robot_position(runner.world()).distance(DVec2::new(0.0, -3.75)) < 1e-12);
+    assert!(env.observe().robot.position.distance(DVec2::new(0.0, -3.75)) < 1e-12);
+}
+
+#[test]
+fn under_collision_rule_continue_a_collision_is_reported_and_the_episode_goes_on() {
+    let mut config = Config::default();
+    config.env.collision = CollisionRule::Continue;
+    let mut env = Env::new(config.clone());
+    env.reset(&overlapping(), Box::new(Linear), false);
+    let step = env.step();
+    assert_eq!(step.event, StepEvent::Done(Outcome::Collision));
+    assert_eq!(step.reward, config.env.collision_penalty);
+    assert!(!step.done && !env.is_done(), "the episode goes on");
+    assert!(step.gaps[0] < 0.0);
+    // It still ends at the time limit (or the goal).
+    while !env.is_done() {
+        env.step();
+    }
+    assert_ne!(env.outcome(), Some(Outcome::Collision));
 }
 
 #[test]
 fn an_empty_scene_ends_in_success_and_a_far_goal_in_a_timeout() {
     let mut config = Config::default();
     config.env.time_limit = 5.0;
-    let mut runner = EpisodeRunner::new(config);
+    let mut env = Env::new(config);
     let empty = Scene { seed: 0, robot: agent([0.0, -4.0], [0.0, -3.0]), humans: vec![] };
-    let result = runner.run(&empty, Box::new(Linear), false);
+    let result = env.run(&empty, Box::new(Linear), false);
     assert_eq!(result.summary.outcome, Outcome::Success);
     assert_eq!(result.summary.time, 0.75, "1 m to go, within 0.3 m, at 1 m/s: 3 steps");
 
@@ -90,7 +93,7 @@ fn an_empty_scene_ends_in_success_and_a_far_goal_in_a_timeout() {
         robot: agent([0.0, -40.0], [0.0, 40.0]),
         humans: vec![agent([5.0, 5.0], [6.0, 5.0])],
     };
-    let result = runner.run(&far, Box::new(Linear), false);
+    let result = env.run(&far, Box::new(Linear), false);
     assert_eq!(result.summary.outcome, Outcome::Timeout);
     // CrowdNav: timeout once global_time >= time_limit - 1, i.e. on the 17th step at 4 s.
     assert_eq!(result.summary.steps, 17);
@@ -102,28 +105,21 @@ fn an_empty_scene_ends_in_success_and_a_far_goal_in_a_timeout() {
 #[test]
 fn the_robot_policy_can_be_switched_mid_episode() {
     let config = Config::default();
-    let mut runner = EpisodeRunner::new(config.clone());
+    let mut env = Env::new(config.clone());
     let scene = empowernav::scenario::generate(&config.scenario_spec(), 1000).unwrap();
-    spawn_scene(
-        runner.world(),
-        &scene,
-        make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()),
-        false,
-    );
-    runner.step();
-    let world = runner.world();
-    let robot = world.query_filtered::<Entity, With<Robot>>().single(world).unwrap();
-    world.entity_mut(robot).insert(RobotBrain(Box::new(Linear)));
-    let before = robot_position(runner.world());
-    runner.step();
-    let moved = robot_position(runner.world()) - before;
+    env.reset(&scene, make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()), false);
+    let before = env.step().observation.robot.position;
+    env.set_policy(Box::new(Linear));
+    assert_eq!(env.config().robot.policy, RobotPolicyKind::Linear);
+    let moved = env.step().observation.robot.position - before;
     // Linear heads straight for the goal at v_pref: (goal - p) direction, 0.25 m.
     assert!((moved.length() - 0.25).abs() < 1e-12, "moved {moved:?}");
 }
 
 #[test]
 fn the_same_seed_gives_identical_results() {
-    use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
+    use empowernav::experiment::{EvalOptions, run_eval};
+    use empowernav::scenario::SeedSpec;
     let mut config = Config::default();
     config.scenario.humans = 10;
     let run = |threads| {

@@ -67,7 +67,7 @@ fn the_crowd_slider_goes_to_0_and_30_and_refuses_31() {
     advance(world, 2.0);
     assert_eq!(world.resource::<LiveSeries>().empowerment.len(), 30);
     let err = apply(world, LiveCommand::SetHumans(31)).unwrap_err();
-    assert_eq!(err, "humans = 31 is out of range: allowed 0..=30");
+    assert_eq!(err.to_string(), "humans = 31 is out of range: allowed 0..=30");
     assert_eq!(humans(world), 30, "a refused change changes nothing");
 }
 
@@ -103,7 +103,7 @@ fn missing_models_disable_their_policy_without_panicking() {
     let mut app = headless_live_app(live);
     let world = app.world_mut();
     let err = apply(world, LiveCommand::SetPolicy(RobotPolicyKind::Sac)).unwrap_err();
-    assert!(err.starts_with("sac is unavailable"), "{err}");
+    assert!(err.to_string().starts_with("sac is unavailable"), "{err}");
     assert_eq!(world.resource::<LiveSettings>().policy, RobotPolicyKind::Orca);
     advance(world, 3.0);
     assert!(world.resource::<SimClock>().step > 0, "ORCA runs unscored");
@@ -134,4 +134,52 @@ fn a_finished_episode_moves_on_to_the_next_seed() {
     }
     advance(world, 10.0);
     assert_eq!(world.resource::<LiveSeries>().seed, 1001);
+}
+
+#[test]
+fn the_live_mean_empowerment_is_evals_for_the_same_episode() {
+    use empowernav::config::Config;
+    use empowernav::empowerment::Estimator;
+    use empowernav::experiment::eval::run_cases;
+    use empowernav::policy::LearnedModels;
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models");
+    let estimator = std::sync::Arc::new(Estimator::load(&dir.join("empowerment")).unwrap());
+    let mut rule_mattered = 0;
+    let cases = [(RobotPolicyKind::Orca, 3u32), (RobotPolicyKind::Orca, 11), (RobotPolicyKind::Sarl, 7)];
+    for (policy, case) in cases {
+        let mut app = headless_live_app(models());
+        let world = app.world_mut();
+        world.resource_mut::<Playback>().auto_next = false;
+        apply(world, LiveCommand::SetPolicy(policy)).unwrap();
+        apply(world, LiveCommand::CrowdNavCase(case)).unwrap();
+        while !world.resource::<Episode>().is_done() {
+            advance(world, 1.0);
+        }
+        let live = world.resource::<LiveSeries>().clone();
+
+        let mut config = Config::default();
+        config.robot.policy = policy;
+        let models = LearnedModels::load_for(&[policy], &dir.join("sarl"), &dir.join("sac")).unwrap();
+        let seed = 1000 + case;
+        let out = run_cases(&config, Some(estimator.clone()), &models, vec![(0, seed)], 1, &|| {}).unwrap();
+        let eval = out.episodes[0].summary.mean_empowerment.unwrap();
+        assert_eq!(
+            live.mean_empowerment,
+            Some(eval),
+            "{policy:?} case {case}: the number on screen is eval's"
+        );
+
+        // Averaging every scored step (the old on-screen number) differs once a human reaches its
+        // goal before the episode ends: from then on it stops counting.
+        let all_steps = live
+            .empowerment
+            .iter()
+            .map(|h| h.iter().map(|&x| f64::from(x)).sum::<f64>() / h.len() as f64)
+            .sum::<f64>()
+            / live.empowerment.len() as f64;
+        if (all_steps - eval).abs() > 1e-6 {
+            rule_mattered += 1;
+        }
+    }
+    assert!(rule_mattered > 0, "no case tells the two rules apart: pick cases where humans arrive early");
 }

@@ -4,8 +4,10 @@
 use std::path::Path;
 
 use empowernav::config::Config;
-use empowernav::learn::sac_network::Actor;
-use empowernav::learn::sac_training::{SacTrainingConfig, load_sac, save_sac, train_sac};
+use empowernav::config::sac::SacTrainingConfig;
+use empowernav::learn::sac_training::{save_sac, train_sac};
+use empowernav::policy::sac::load_sac;
+use empowernav::policy::sac_network::Actor;
 
 fn tiny() -> SacTrainingConfig {
     let mut config =
@@ -62,7 +64,7 @@ fn a_tiny_run_lowers_its_pretraining_loss_validates_and_saves() {
     other.network.actor = vec![32];
     std::fs::write(out.path().join("config.toml"), toml::to_string(&other).unwrap()).unwrap();
     let err = load_sac(out.path()).unwrap_err();
-    assert!(err.contains("does not match its config.toml"), "{err}");
+    assert!(err.to_string().contains("does not match its config.toml"), "{err}");
     std::fs::write(out.path().join("config.toml"), toml::to_string(&config).unwrap()).unwrap();
     let bytes = std::fs::read(out.path().join("actor.bpk")).unwrap();
     std::fs::write(out.path().join("actor.bpk"), &bytes[..bytes.len() / 2]).unwrap();
@@ -112,8 +114,9 @@ fn bad_training_configs_name_the_field() {
 #[test]
 fn the_shipped_sac_weights_load_and_navigate() {
     use empowernav::config::RobotPolicyKind;
-    use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
+    use empowernav::experiment::{EvalOptions, run_eval};
     use empowernav::policy::LearnedModels;
+    use empowernav::scenario::SeedSpec;
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sac");
     let models = LearnedModels::load_for(&[RobotPolicyKind::Sac], Path::new("unused"), &dir)
         .expect("the shipped SAC model should load");

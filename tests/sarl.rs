@@ -1,7 +1,9 @@
 //! SARL's training code on tiny runs, and its model files.
 
 use empowernav::config::Config;
-use empowernav::learn::sarl_training::{SarlTrainingConfig, load_sarl, save_sarl, train_sarl};
+use empowernav::config::sarl::SarlTrainingConfig;
+use empowernav::learn::sarl_training::{save_sarl, train_sarl};
+use empowernav::policy::sarl::load_sarl;
 
 fn tiny() -> SarlTrainingConfig {
     let mut config = SarlTrainingConfig::default();
@@ -52,7 +54,7 @@ fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
     other.network.mlp3 = vec![64, 1];
     std::fs::write(dir.path().join("config.toml"), toml::to_string(&other).unwrap()).unwrap();
     let err = load_sarl(dir.path()).unwrap_err();
-    assert!(err.contains("does not match its config.toml"), "{err}");
+    assert!(err.to_string().contains("does not match its config.toml"), "{err}");
     std::fs::write(dir.path().join("config.toml"), toml::to_string(&config).unwrap()).unwrap();
     let bytes = std::fs::read(dir.path().join("model.bpk")).unwrap();
     std::fs::write(dir.path().join("model.bpk"), &bytes[..bytes.len() / 3]).unwrap();
@@ -77,7 +79,8 @@ fn bad_training_configs_name_the_field() {
 #[test]
 fn the_shipped_sarl_weights_load_and_navigate() {
     use empowernav::config::RobotPolicyKind;
-    use empowernav::experiment::{EvalOptions, SeedSpec, run_eval};
+    use empowernav::experiment::{EvalOptions, run_eval};
+    use empowernav::scenario::SeedSpec;
     use std::sync::Arc;
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sarl");
     let (model, sarl) = load_sarl(&dir).expect("the shipped SARL model should load");
@@ -108,7 +111,7 @@ fn an_interrupted_sarl_run_resumes_to_the_same_weights() {
     config.reinforcement.checkpoint_every = 2;
     let env = Config::default();
     let out = tempfile::tempdir().unwrap();
-    let fingerprint = |model: &empowernav::learn::ValueNetwork| -> Vec<u32> {
+    let fingerprint = |model: &empowernav::policy::sarl_network::ValueNetwork| -> Vec<u32> {
         let data: Vec<f32> = (0..2 * 5 * 13).map(|i| ((i * 31) % 17) as f32 / 4.0 - 2.0).collect();
         let input = Tensor::<3>::from_data(TensorData::new(data, [2, 5, 13]), &Device::flex());
         model.forward(input).into_data().try_to_vec::<f32>().unwrap().iter().map(|x| x.to_bits()).collect()

@@ -1,6 +1,9 @@
 //! The TOML configuration (`assets/configs/crowdnav.toml` holds CrowdNav's defaults) and its
 //! validation. Every field has a documented range; an error names the field and that range.
 
+pub mod sac;
+pub mod sarl;
+
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -59,6 +62,27 @@ pub struct EnvConfig {
     pub discomfort_penalty_factor: f64,
     /// Discount of the total reward, per second at v_pref 1 (CrowdNav's test.py: 0.9). Range (0, 1].
     pub gamma: f64,
+    /// Whether a collision ends the episode: `end` (CrowdNav, every evaluation) or `continue`
+    /// (training, where ending would make a collision cheaper than the distance still to go).
+    #[serde(skip_serializing_if = "CollisionRule::is_end")]
+    pub collision: CollisionRule,
+}
+
+/// What a collision does to the episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CollisionRule {
+    /// The episode ends (CrowdNav's rule).
+    #[default]
+    End,
+    /// The step is judged a collision, and the episode goes on.
+    Continue,
+}
+
+impl CollisionRule {
+    fn is_end(&self) -> bool {
+        *self == Self::End
+    }
 }
 
 impl Default for EnvConfig {
@@ -72,6 +96,7 @@ impl Default for EnvConfig {
             discomfort_dist: 0.2,
             discomfort_penalty_factor: 0.5,
             gamma: 0.9,
+            collision: CollisionRule::End,
         }
     }
 }
@@ -132,6 +157,19 @@ pub enum RobotPolicyKind {
 }
 
 impl RobotPolicyKind {
+    /// Every robot policy, in the order tables and menus list them.
+    pub const ALL: [Self; 4] = [Self::Orca, Self::Linear, Self::Sarl, Self::Sac];
+
+    /// The policy `name` spells (as [`Self::name`] writes it).
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// Whether it acts with trained weights (SARL, SAC).
+    pub fn is_learned(self) -> bool {
+        matches!(self, Self::Sarl | Self::Sac)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Self::Orca => "orca",

@@ -7,7 +7,7 @@ use std::path::Path;
 use burn::prelude::*;
 
 use super::model::ACTION_DIM;
-use super::sampling::NoiseRng;
+use crate::rng::NoiseRng;
 
 /// The triples of many episodes.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -25,6 +25,8 @@ pub struct Triples {
 
 #[derive(Debug, thiserror::Error)]
 pub enum DataError {
+    #[error(transparent)]
+    Store(#[from] crate::store::StoreError),
     #[error("{path}: {message}")]
     Io { path: String, message: String },
     #[error("{path}: not a triples file ({message}); make it with `empowernav empowerment collect`")]
@@ -71,8 +73,7 @@ impl Triples {
                 bytes.extend_from_slice(&x.to_le_bytes());
             }
         }
-        crate::experiment::output::write_atomic(path, &bytes)
-            .map_err(|e| DataError::Io { path: path.display().to_string(), message: e.to_string() })
+        Ok(crate::store::write_atomic(path, &bytes)?)
     }
 
     pub fn load(path: &Path) -> Result<Self, DataError> {
@@ -135,9 +136,4 @@ pub struct Batch {
     pub a: Tensor<2>,
     pub z_next: Tensor<2>,
     pub v_max: Tensor<2>,
-}
-
-/// Writes `text` to `path` atomically (used for the config beside data and weights).
-pub fn write_text(path: &Path, text: &str) -> std::io::Result<()> {
-    crate::experiment::output::write_atomic(path, text.as_bytes())
 }

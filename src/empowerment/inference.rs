@@ -7,8 +7,8 @@ use burn::prelude::*;
 
 use super::config::EstimatorConfig;
 use super::model::{ACTION_DIM, EmpowermentModel, action_of, empowerment};
-use super::sampling::NoiseRng;
 use super::training::{TrainError, load_weights, model_files};
+use crate::rng::NoiseRng;
 
 /// The estimator, ready to score (no autodiff).
 #[derive(Debug)]
@@ -27,21 +27,18 @@ impl Estimator {
     /// Loads `dir/config.toml` and `dir/model.bpk`, refusing weights that do not fit the config.
     pub fn load(dir: &Path) -> Result<Self, TrainError> {
         let (config_path, weights_path) = model_files(dir);
-        let config = EstimatorConfig::load(&config_path).map_err(|e| TrainError::Weights {
-            path: config_path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let config = EstimatorConfig::load(&config_path)?;
         let device = Device::flex();
         let model = load_weights(&config, &weights_path, &device)?;
         Ok(Self { config, model, device })
     }
 
     /// An estimator from a config's TOML text and weights embedded in the binary.
-    pub fn from_embedded(config_toml: &str, weights: &'static [u8]) -> Result<Self, String> {
-        let config = EstimatorConfig::from_toml(config_toml).map_err(|e| format!("embedded config: {e}"))?;
+    pub fn from_embedded(config_toml: &str, weights: &'static [u8]) -> Result<Self, TrainError> {
+        let config = EstimatorConfig::from_toml(config_toml)?;
         let device = Device::flex();
         let mut model = EmpowermentModel::new(&config, &device);
-        crate::learn::checkpoint::load_module_static(&mut model, weights, "embedded empowerment model")?;
+        crate::store::load_weights_static(&mut model, weights, "embedded empowerment model")?;
         Ok(Self { config, model, device })
     }
 

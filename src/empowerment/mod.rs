@@ -1,18 +1,14 @@
-//! Human empowerment: occupancy maps, the source / transition / planning networks, training, the
-//! estimate E_hat, and the scoring plugin that puts it on every human each step.
+//! Human empowerment, as plain functions over plain data (no ECS): each human's occupancy map,
+//! the source / transition / planning networks (burn: model, data, training, inference) and the
+//! estimate E_hat. The simulation's scoring system (`sim::scoring`) calls the estimator each step.
 
-pub mod collect;
 pub mod config;
-pub mod model;
-pub mod occupancy;
-pub mod sampling;
-pub mod scoring;
-
-pub use config::{EstimatorConfig, SourceMode};
-pub use occupancy::{MapFrame, OccupancyMapConfig, occupancy_map};
 pub mod data;
 pub mod inference;
+pub mod model;
+pub mod occupancy;
 pub mod training;
 
+pub use config::{EstimatorConfig, SourceMode};
 pub use inference::Estimator;
-pub use scoring::{Empowerment, Scoring, ScoringPlugin, TransitionLog};
+pub use occupancy::{MapFrame, OccupancyMapConfig, occupancy_map};

@@ -15,27 +15,25 @@ use std::path::{Path, PathBuf};
 
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;
-use burn::store::{BurnpackStore, ModuleSnapshot};
 use serde::{Deserialize, Serialize};
 
 use super::config::{EstimatorConfig, SourceMode};
-use super::data::{Triples, write_text};
+use super::data::Triples;
 use super::model::{ACTION_DIM, EmpowermentModel, action_of, squash_log_det};
-use super::sampling::NoiseRng;
+use crate::rng::NoiseRng;
+use crate::store::{self, StoreError};
 
-/// File names in a model folder.
+/// The three networks' weights in a model folder (beside the store's `config.toml`).
 pub const WEIGHTS_FILE: &str = "model.bpk";
-pub const CONFIG_FILE: &str = "config.toml";
-pub const RECORD_FILE: &str = "record.json";
 const CHECKPOINT_WEIGHTS: &str = "checkpoint.bpk";
 const CHECKPOINT_STATE: &str = "checkpoint.json";
 
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
-    #[error("{0}")]
-    Io(String),
-    #[error("{path}: {message}")]
-    Weights { path: String, message: String },
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
     #[error("no triples to train on in {0}; run `empowernav empowerment collect` first")]
     NoData(String),
 }
@@ -168,42 +166,14 @@ pub fn training_device() -> Device {
     Device::flex().autodiff()
 }
 
-fn save_weights(model: &EmpowermentModel, path: &Path) -> Result<(), TrainError> {
-    let tmp = path.with_extension("bpk.tmp");
-    let mut store = BurnpackStore::from_file(&tmp).overwrite(true);
-    model
-        .save_into(&mut store)
-        .map_err(|e| TrainError::Weights { path: path.display().to_string(), message: e.to_string() })?;
-    std::fs::rename(&tmp, path).map_err(|e| TrainError::Io(format!("{}: {e}", path.display())))
-}
-
 /// Loads weights into a model built from `config`, refusing missing, extra or mis-shaped tensors.
 pub fn load_weights(
     config: &EstimatorConfig,
     path: &Path,
     device: &Device,
 ) -> Result<EmpowermentModel, TrainError> {
-    let bad = |message: String| TrainError::Weights { path: path.display().to_string(), message };
-    if !path.is_file() {
-        return Err(bad("no such weights file; train one with `empowernav empowerment train`".into()));
-    }
     let mut model = EmpowermentModel::new(config, device);
-    let mut store = BurnpackStore::from_file(path);
-    let result = model.load_from(&mut store).map_err(|e| {
-        bad(format!(
-            "does not match its config.toml or is damaged ({e}); retrain, or keep the config \
-                 and weights of one training run together"
-        ))
-    })?;
-    if !result.errors.is_empty() || !result.missing.is_empty() || !result.unused.is_empty() {
-        return Err(bad(format!(
-            "does not match its config.toml (errors: {:?}; missing: {:?}; unexpected: {:?}); \
-             retrain, or use the config it was trained with",
-            result.errors.iter().map(|e| e.to_string()).collect::<Vec<_>>(),
-            result.missing.iter().map(|m| &m.0).collect::<Vec<_>>(),
-            result.unused
-        )));
-    }
+    store::load_weights(&mut model, path, "train one with `empowernav empowerment train`")?;
     Ok(model)
 }
 
@@ -218,8 +188,7 @@ pub fn train(
     if triples.is_empty() {
         return Err(TrainError::NoData(out.display().to_string()));
     }
-    let io = |e: std::io::Error| TrainError::Io(format!("{}: {e}", out.display()));
-    std::fs::create_dir_all(out).map_err(io)?;
+    std::fs::create_dir_all(out).map_err(StoreError::io(out))?;
     let device = training_device();
     let t = &config.training;
     let start = std::time::Instant::now();
@@ -275,25 +244,22 @@ pub fn train(
             window = (0, StepLosses::default());
         }
         if t.checkpoint_every > 0 && (step + 1) % t.checkpoint_every == 0 && step + 1 < t.steps {
-            save_weights(&model, &out.join(CHECKPOINT_WEIGHTS))?;
+            store::save_weights(&model, &out.join(CHECKPOINT_WEIGHTS))?;
             let state = CheckpointState { step: step + 1, config: config.clone(), record: record.clone() };
-            write_text(&state_path, &serde_json::to_string(&state).expect("state serializes")).map_err(io)?;
+            store::write_text(&state_path, &serde_json::to_string(&state).expect("state serializes"))?;
         }
     }
     record.steps = t.steps;
     record.triples = triples.len();
     record.seconds += start.elapsed().as_secs_f64();
-    save_weights(&model, &out.join(WEIGHTS_FILE))?;
-    write_text(&out.join(CONFIG_FILE), &toml::to_string(config).expect("config serializes")).map_err(io)?;
-    write_text(&out.join(RECORD_FILE), &serde_json::to_string_pretty(&record).expect("record serializes"))
-        .map_err(io)?;
+    store::save_model_folder(out, WEIGHTS_FILE, &model, config, &record)?;
     for f in [CHECKPOINT_WEIGHTS, CHECKPOINT_STATE] {
         let _ = std::fs::remove_file(out.join(f));
     }
     Ok(record)
 }
 
-/// The files of a trained model folder.
+/// The files of a trained model folder: its config and its weights.
 pub fn model_files(dir: &Path) -> (PathBuf, PathBuf) {
-    (dir.join(CONFIG_FILE), dir.join(WEIGHTS_FILE))
+    (dir.join(store::CONFIG_FILE), dir.join(WEIGHTS_FILE))
 }

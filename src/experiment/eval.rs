@@ -8,76 +8,14 @@ use std::sync::Arc;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::output::{opt, write_atomic};
+use super::output::opt;
 use crate::config::Config;
 use crate::empowerment::Estimator;
 use crate::metrics::{EpisodeSummary, Summary};
 use crate::policy::{LearnedModels, make_robot_policy};
-use crate::scenario::{ScenarioError, generate};
-use crate::sim::{EpisodeResult, EpisodeRunner};
-
-/// Which seeds the episodes use: case i gets seed `offset + i`, as CrowdNav's `reset` does.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum SeedSpec {
-    /// CrowdNav's test cases: seed 1000 + i (capacity 1000).
-    CrowdNavTest,
-    /// CrowdNav's validation cases: seed i (capacity 1000).
-    CrowdNavVal,
-    /// CrowdNav's training cases: seed 2000 + i.
-    CrowdNavTrain,
-    /// Seed `base + i`.
-    Base(u64),
-}
-
-impl SeedSpec {
-    /// Parses `crowdnav-test`, `crowdnav-val`, `train`, `test`, `val` or an integer.
-    pub fn parse(s: &str) -> Result<Self, String> {
-        match s {
-            "crowdnav-test" | "test" => Ok(Self::CrowdNavTest),
-            "crowdnav-val" | "val" => Ok(Self::CrowdNavVal),
-            "crowdnav-train" | "train" => Ok(Self::CrowdNavTrain),
-            other => other.parse::<u64>().map(Self::Base).map_err(|_| {
-                format!("--seeds {other}: expected crowdnav-test, crowdnav-val, train or an integer in 0..=4294967295")
-            }),
-        }
-    }
-
-    fn range(self) -> (u64, u64) {
-        match self {
-            Self::CrowdNavVal => (0, 1000),
-            Self::CrowdNavTest => (1000, 1000),
-            Self::CrowdNavTrain => (2000, u64::from(u32::MAX) + 1 - 2000),
-            Self::Base(base) => (base, (u64::from(u32::MAX) + 1).saturating_sub(base)),
-        }
-    }
-
-    /// Checks that `episodes` cases fit (numpy seeds are 32-bit; CrowdNav's sets have capacities).
-    pub fn check(self, episodes: usize) -> Result<(), String> {
-        let (base, capacity) = self.range();
-        if (episodes as u64) <= capacity {
-            Ok(())
-        } else {
-            Err(format!(
-                "--episodes {episodes} does not fit --seeds {}: allowed 1..={capacity} (seeds {base}.. must stay below 2^32)",
-                self.label()
-            ))
-        }
-    }
-
-    /// The numpy seed of case `i`.
-    pub fn seed(self, case: usize) -> u32 {
-        (self.range().0 + case as u64) as u32
-    }
-
-    pub fn label(self) -> String {
-        match self {
-            Self::CrowdNavTest => "crowdnav-test".into(),
-            Self::CrowdNavVal => "crowdnav-val".into(),
-            Self::CrowdNavTrain => "train".into(),
-            Self::Base(b) => b.to_string(),
-        }
-    }
-}
+use crate::scenario::{ScenarioError, SeedSpec, generate};
+use crate::sim::{Env, EpisodeResult};
+use crate::store::{StoreError, write_atomic};
 
 /// Everything `eval` needs, validated.
 #[derive(Clone, Debug)]
@@ -128,7 +66,7 @@ pub fn run_cases(
         cases
             .par_iter()
             .map_init(
-                || EpisodeRunner::with_estimator(config.clone(), estimator.clone()),
+                || Env::with_estimator(config.clone(), estimator.clone()),
                 |runner, &(case, seed)| {
                     let scene = generate(&spec, seed).map_err(|e| e.in_case(case))?;
                     let policy = make_robot_policy(config.robot.policy, config, models);
@@ -231,7 +169,7 @@ impl EvalOutput {
     }
 
     /// Writes `episodes.csv`, `steps.csv` and `summary.json` into `dir`, each atomically.
-    pub fn write(&self, dir: &Path, options: &EvalOptions) -> std::io::Result<Vec<PathBuf>> {
+    pub fn write(&self, dir: &Path, options: &EvalOptions) -> Result<Vec<PathBuf>, StoreError> {
         let env = &options.config.env;
         let files = [
             ("episodes.csv", self.episodes_csv()),

@@ -10,11 +10,11 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::output::write_atomic;
-use super::study::{ExperimentError, ExperimentProgress, column, read_csv, text_column};
+use super::stage_files::{ExperimentError, ExperimentProgress, column, read_csv, text_column};
 use super::study_config::ExperimentConfig;
 use crate::config::RobotPolicyKind;
 use crate::stats::kde::{gaussian_kde, linspace, percentile};
+use crate::store::write_atomic;
 
 /// The figures' file stems, in drawing order.
 pub const FIGURES: [&str; 5] = [
@@ -49,13 +49,18 @@ fn label(policy: &str) -> String {
     }
 }
 
-fn err(e: impl std::fmt::Debug) -> String {
-    format!("{e:?}")
+/// What plotters reported while drawing a figure.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct DrawError(String);
+
+fn err(e: impl std::fmt::Debug) -> DrawError {
+    DrawError(format!("{e:?}"))
 }
 
 /// A figure that can draw itself on any plotters backend.
 trait Figure {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError>;
 }
 
 /// Bundled DejaVu Sans, so PNG text needs no system fonts and renders the same everywhere.
@@ -80,7 +85,7 @@ fn save(_: &Path, name: &str, _: &impl Figure) -> Result<(), ExperimentError> {
 #[cfg(not(target_arch = "wasm32"))]
 fn save(out: &Path, name: &str, figure: &impl Figure) -> Result<(), ExperimentError> {
     register_font();
-    let failed = |e: String| ExperimentError::Io(format!("figure {name}: {e}"));
+    let failed = |e: DrawError| ExperimentError::Io(format!("figure {name}: {e}"));
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
@@ -89,22 +94,20 @@ fn save(out: &Path, name: &str, figure: &impl Figure) -> Result<(), ExperimentEr
         root.present().map_err(err).map_err(failed)?;
     }
     let svg_path = out.join("figures").join(format!("{name}.svg"));
-    write_atomic(&svg_path, svg.as_bytes())
-        .map_err(|e| ExperimentError::Io(format!("{}: {e}", svg_path.display())))?;
-    // The bitmap backend writes the file itself: draw into a temporary name, then rename.
+    write_atomic(&svg_path, svg.as_bytes())?;
+    // The bitmap backend encodes only into a file: draw into a scratch file, then place its bytes
+    // with the one atomic writer.
     let png_path = out.join("figures").join(format!("{name}.png"));
-    let tmp = out.join("figures").join(format!(".{name}.tmp-{}.png", std::process::id()));
+    let scratch = out.join("figures").join(format!(".{name}.draw-{}.png", std::process::id()));
     let result = (|| {
-        let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
+        let root = BitMapBackend::new(&scratch, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         figure.draw(&root)?;
         root.present().map_err(err)
     })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(failed(e));
-    }
-    std::fs::rename(&tmp, &png_path).map_err(|e| ExperimentError::Io(format!("{}: {e}", png_path.display())))
+    let bytes = result.and_then(|()| std::fs::read(&scratch).map_err(err));
+    let _ = std::fs::remove_file(&scratch);
+    Ok(write_atomic(&png_path, &bytes.map_err(failed)?)?)
 }
 
 /// Draws every figure from the stage files in `out`.
@@ -117,8 +120,8 @@ pub fn draw_all(
     let names: Vec<String> = config.policies.iter().map(|p| p.name().to_string()).collect();
 
     let (h, rows) = read_csv(&out.join("episodes.csv"))?;
-    let policy = text_column(&h, &rows, "policy");
-    let values = column(&h, &rows, "mean_empowerment");
+    let policy = text_column(&h, &rows, "policy")?;
+    let values = column(&h, &rows, "mean_empowerment")?;
     let groups: Vec<(String, Vec<f64>)> = names
         .iter()
         .map(|n| {
@@ -138,12 +141,12 @@ pub fn draw_all(
 
     let (h, rows) = read_csv(&out.join("empowerment_time.csv"))?;
     let (policy, time, n, mean, lo, hi) = (
-        text_column(&h, &rows, "policy"),
-        column(&h, &rows, "time"),
-        column(&h, &rows, "n"),
-        column(&h, &rows, "mean"),
-        column(&h, &rows, "ci95_low"),
-        column(&h, &rows, "ci95_high"),
+        text_column(&h, &rows, "policy")?,
+        column(&h, &rows, "time")?,
+        column(&h, &rows, "n")?,
+        column(&h, &rows, "mean")?,
+        column(&h, &rows, "ci95_low")?,
+        column(&h, &rows, "ci95_high")?,
     );
     // Late steps hold only a few slow episodes; show steps with at least 30 human-states.
     let series = names
@@ -161,10 +164,10 @@ pub fn draw_all(
 
     let (h, rows) = read_csv(&out.join("crowd_sizes.csv"))?;
     let (policy, humans, mean, sd) = (
-        text_column(&h, &rows, "policy"),
-        column(&h, &rows, "humans"),
-        column(&h, &rows, "mean_empowerment"),
-        column(&h, &rows, "sd"),
+        text_column(&h, &rows, "policy")?,
+        column(&h, &rows, "humans")?,
+        column(&h, &rows, "mean_empowerment")?,
+        column(&h, &rows, "sd")?,
     );
     let series = names
         .iter()
@@ -181,10 +184,10 @@ pub fn draw_all(
 
     let (h, rows) = read_csv(&out.join("example_episode.csv"))?;
     let (time, human, empowerment, discomfort) = (
-        column(&h, &rows, "time"),
-        column(&h, &rows, "human"),
-        column(&h, &rows, "empowerment"),
-        column(&h, &rows, "discomfort"),
+        column(&h, &rows, "time")?,
+        column(&h, &rows, "human")?,
+        column(&h, &rows, "empowerment")?,
+        column(&h, &rows, "discomfort")?,
     );
     save(
         out,
@@ -200,8 +203,8 @@ pub fn draw_all(
     progress.tick();
 
     let (h, rows) = read_csv(&out.join("dunn_bonferroni.csv"))?;
-    let groups: Vec<String> = h[1..].to_vec();
-    let p = rows.iter().map(|r| r[1..].iter().map(|c| c.parse().unwrap_or(f64::NAN)).collect()).collect();
+    let groups: Vec<String> = h.iter().skip(1).cloned().collect();
+    let p = rows.iter().map(|r| r.iter().skip(1).map(|c| c.parse().unwrap_or(f64::NAN)).collect()).collect();
     save(out, FIGURES[4], &Heatmap { groups, p })?;
     progress.tick();
     Ok(())
@@ -213,7 +216,7 @@ struct Violin {
 }
 
 impl Figure for Violin {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let all: Vec<f64> = self.groups.iter().flat_map(|g| g.1.iter().copied()).collect();
         let (lo, hi) = bounds(&all);
         let k = self.groups.len();
@@ -295,7 +298,7 @@ struct OverTime {
 }
 
 impl Figure for OverTime {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let ys: Vec<f64> = self.series.iter().flat_map(|s| s.1.iter().flat_map(|p| [p.2, p.3])).collect();
         let (lo, hi) = bounds(&ys);
         let t_max = self.series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).fold(1.0, f64::max);
@@ -346,7 +349,7 @@ struct CrowdSize {
 type Point3 = (f64, f64, f64);
 
 impl Figure for CrowdSize {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let ys: Vec<f64> =
             self.series.iter().flat_map(|s| s.1.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).collect();
         let (lo, hi) = bounds(&ys);
@@ -407,7 +410,7 @@ struct Example {
 }
 
 impl Figure for Example {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let areas = root.split_evenly((2, 1));
         let humans = self.rows.iter().map(|r| r.1 + 1).max().unwrap_or(0);
         let times: Vec<f64> = {
@@ -482,7 +485,7 @@ struct Heatmap {
 }
 
 impl Figure for Heatmap {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let k = self.groups.len();
         let names: Vec<String> = self.groups.iter().map(|g| label(g)).collect();
         let mut chart = ChartBuilder::on(root)

@@ -18,40 +18,20 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::eval::{EPISODE_COLUMNS, EvalOutput, SeedSpec, run_cases};
-use super::output::write_atomic;
+use super::eval::{EPISODE_COLUMNS, EvalOutput, run_cases};
+use super::paper::paper_success;
+use super::stage_files::{ExperimentError, ExperimentProgress, io, write};
 use super::study_config::ExperimentConfig;
 use crate::config::{Config, ConfigError, RobotPolicyKind};
 use crate::empowerment::Estimator;
 use crate::policy::LearnedModels;
-use crate::scenario::{ScenarioError, generate};
+use crate::scenario::SeedSpec;
+use crate::scenario::generate;
 use crate::stats::report::{GroupedData, StatsReport};
+use crate::store::write_atomic;
 
 /// The stages, in order.
 pub const STAGES: [&str; 5] = ["episodes", "crowd_sizes", "statistics", "figures", "report"];
-
-#[derive(Debug, thiserror::Error)]
-pub enum ExperimentError {
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// A model folder that is missing or does not load.
-    #[error("{0}")]
-    Model(String),
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    #[error("{0}")]
-    Io(String),
-}
-
-fn io(path: &Path) -> impl Fn(std::io::Error) -> ExperimentError + '_ {
-    move |e| ExperimentError::Io(format!("{}: {e}", path.display()))
-}
-
-/// Progress reports: a stage starts with `total` units, then one `tick` per unit (from any thread).
-pub trait ExperimentProgress: Sync {
-    fn stage(&self, name: &str, total: u64);
-    fn tick(&self);
-}
 
 /// How long each stage took (or that it was skipped by `--resume`).
 #[derive(Clone, Debug)]
@@ -175,7 +155,7 @@ pub fn run_experiment(
                 let text =
                     super::study_report::report(&inputs.config, config_path, &inputs.model_files, out)?;
                 let path = out.join("report.md");
-                write_atomic(&path, text.as_bytes()).map_err(io(&path))?;
+                write_atomic(&path, text.as_bytes())?;
                 progress.tick();
             }
             _ => unreachable!("STAGES lists the stages"),
@@ -183,7 +163,7 @@ pub fn run_experiment(
         timings.push(StageTiming { name, seconds: start.elapsed().as_secs_f64(), skipped: false });
         stages.done.push(name.to_string());
         let text = serde_json::to_string_pretty(&stages).expect("stages serialize") + "\n";
-        write_atomic(&stages_path, text.as_bytes()).map_err(io(&stages_path))?;
+        write_atomic(&stages_path, text.as_bytes())?;
     }
     Ok(timings)
 }
@@ -205,21 +185,6 @@ pub fn stage_files(stage: &str, config: &ExperimentConfig) -> Vec<String> {
     };
     let _ = config;
     list.iter().map(|s| s.to_string()).collect()
-}
-
-fn write(out: &Path, name: &str, text: &str) -> Result<(), ExperimentError> {
-    let path = out.join(name);
-    write_atomic(&path, text.as_bytes()).map_err(io(&path))
-}
-
-/// The paper's success rates (Table II), for the report and success.csv.
-pub fn paper_success(policy: RobotPolicyKind) -> f64 {
-    match policy {
-        RobotPolicyKind::Orca => 0.456,
-        RobotPolicyKind::Sac => 0.99,
-        RobotPolicyKind::Sarl => 0.44,
-        RobotPolicyKind::Linear => 0.05,
-    }
 }
 
 /// Per time step, the empowerment of every human still on its way, over all episodes.
@@ -412,25 +377,4 @@ fn statistics_stage(out: &Path, progress: &dyn ExperimentProgress) -> Result<(),
     }
     progress.tick();
     Ok(())
-}
-
-/// A CSV file of ours read back: header and rows of cells.
-pub fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), ExperimentError> {
-    let text = std::fs::read_to_string(path).map_err(io(path))?;
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or_default().split(',').map(str::to_string).collect();
-    let rows = lines.filter(|l| !l.is_empty()).map(|l| l.split(',').map(str::to_string).collect()).collect();
-    Ok((header, rows))
-}
-
-/// One column of a CSV read back, as numbers (empty cells are NaN).
-pub fn column(header: &[String], rows: &[Vec<String>], name: &str) -> Vec<f64> {
-    let i = header.iter().position(|h| h == name).unwrap_or_else(|| panic!("our CSV has column {name}"));
-    rows.iter().map(|r| r.get(i).and_then(|c| c.parse().ok()).unwrap_or(f64::NAN)).collect()
-}
-
-/// One text column of a CSV read back.
-pub fn text_column(header: &[String], rows: &[Vec<String>], name: &str) -> Vec<String> {
-    let i = header.iter().position(|h| h == name).unwrap_or_else(|| panic!("our CSV has column {name}"));
-    rows.iter().map(|r| r.get(i).cloned().unwrap_or_default()).collect()
 }

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use super::eval::SeedSpec;
 use crate::config::{Config, ConfigError, MAX_HUMANS, RobotPolicyKind, check_count, check_int};
+use crate::scenario::SeedSpec;
 
 /// Where the trained models are.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -94,7 +94,10 @@ impl ExperimentConfig {
                 "crowdnav-test, crowdnav-val, train or an integer",
             )
         })?;
-        seeds.check(self.episodes).map_err(|e| ConfigError::out_of_range("episodes", self.episodes, &e))?;
+        seeds.check(self.episodes).map_err(|_| {
+            let allowed = format!("1..={} for seeds = {:?}", seeds.capacity(), self.seeds);
+            ConfigError::out_of_range("episodes", self.episodes, &allowed)
+        })?;
         check_int("humans", self.humans, 1, MAX_HUMANS)?;
         for &n in &self.crowd_sizes {
             check_int("crowd_sizes", n, 1, MAX_HUMANS)?;

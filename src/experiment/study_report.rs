@@ -5,28 +5,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::figures::FIGURES;
-use super::study::{ExperimentError, column, paper_success, read_csv, text_column};
+use super::paper::{PAPER_KRUSKAL, paper_shapiro, paper_success};
+use super::stage_files::{ExperimentError, column, read_csv, text_column};
 use super::study_config::ExperimentConfig;
 use crate::config::RobotPolicyKind;
-
-/// The paper's Shapiro-Wilk results (Table III): W and p.
-fn paper_shapiro(policy: RobotPolicyKind) -> (f64, f64) {
-    match policy {
-        RobotPolicyKind::Orca => (0.940, 2.5e-13),
-        RobotPolicyKind::Sac => (0.632, 2.4e-31),
-        RobotPolicyKind::Sarl => (0.942, 5.2e-13),
-        RobotPolicyKind::Linear => (0.911, 1.5e-16),
-    }
-}
-
-/// The paper's Kruskal-Wallis result across the four policies.
-const PAPER_KRUSKAL: (f64, f64) = (1233.4, 8.9e-266);
-
-fn policy_of(name: &str) -> Option<RobotPolicyKind> {
-    [RobotPolicyKind::Orca, RobotPolicyKind::Linear, RobotPolicyKind::Sarl, RobotPolicyKind::Sac]
-        .into_iter()
-        .find(|p| p.name() == name)
-}
 
 /// A short, stable digest of a file (FNV-1a 64), so the report names the exact weights.
 fn digest(path: &Path) -> String {
@@ -62,15 +44,16 @@ pub fn report(
 
     // Success.
     let (h, rows) = read_csv(&out.join("success.csv"))?;
-    let names = text_column(&h, &rows, "policy");
+    let names = text_column(&h, &rows, "policy")?;
     let cols =
         ["success_rate", "collision_rate", "timeout_rate", "nav_time", "mean_empowerment", "discomfort_rate"];
-    let values: Vec<Vec<f64>> = cols.iter().map(|c| column(&h, &rows, c)).collect();
+    let values: Vec<Vec<f64>> = cols.iter().map(|c| column(&h, &rows, c)).collect::<Result<_, _>>()?;
     r += "## Success and Mean Empowerment (Table II)\n\n";
     r += "| policy | success | paper success | collision | timeout | nav time (s) | Mean Empowerment (nats) | discomfort rate |\n";
     r += "|---|---|---|---|---|---|---|---|\n";
     for (i, name) in names.iter().enumerate() {
-        let paper = policy_of(name).map(|p| format!("{:.3}", paper_success(p))).unwrap_or_default();
+        let paper =
+            RobotPolicyKind::parse(name).map(|p| format!("{:.3}", paper_success(p))).unwrap_or_default();
         writeln!(
             r,
             "| {name} | {:.3} | {paper} | {:.3} | {:.3} | {:.2} | {:.4} | {:.4} |",
@@ -92,7 +75,7 @@ pub fn report(
         .unwrap_or_default();
     for g in &groups {
         let s = &stats["shapiro"][g];
-        let (pw, pp) = policy_of(g)
+        let (pw, pp) = RobotPolicyKind::parse(g)
             .map(paper_shapiro)
             .map(|(w, p)| (format!("{w:.3}"), format!("{p:.1e}")))
             .unwrap_or_default();
@@ -137,11 +120,11 @@ pub fn report(
     // Crowd sizes.
     let (h, rows) = read_csv(&out.join("crowd_sizes.csv"))?;
     let (policy, humans, mean, sd, skipped) = (
-        text_column(&h, &rows, "policy"),
-        column(&h, &rows, "humans"),
-        column(&h, &rows, "mean_empowerment"),
-        column(&h, &rows, "sd"),
-        column(&h, &rows, "skipped_seeds"),
+        text_column(&h, &rows, "policy")?,
+        column(&h, &rows, "humans")?,
+        column(&h, &rows, "mean_empowerment")?,
+        column(&h, &rows, "sd")?,
+        column(&h, &rows, "skipped_seeds")?,
     );
     r += "\n## Average empowerment vs crowd size (Fig. 5)\n\n| policy |";
     for n in &config.crowd_sizes {

@@ -89,9 +89,7 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
 
     ui.label(egui::RichText::new("Robot policy").strong());
     ui.horizontal_wrapped(|ui| {
-        for policy in
-            [RobotPolicyKind::Orca, RobotPolicyKind::Linear, RobotPolicyKind::Sarl, RobotPolicyKind::Sac]
-        {
+        for policy in RobotPolicyKind::ALL {
             let problem = s.models.problem(policy);
             let button = ui.add_enabled(
                 problem.is_none(),
@@ -193,7 +191,7 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
         ui.label(if min_gap.is_finite() { format!("{min_gap:.2} m") } else { "-".into() });
         ui.end_row();
         ui.label("Mean Empowerment");
-        ui.label(s.series.mean_empowerment().map(|m| format!("{m:.3} nats")).unwrap_or_else(|| "-".into()));
+        ui.label(s.series.mean_empowerment.map(|m| format!("{m:.3} nats")).unwrap_or_else(|| "-".into()));
         ui.end_row();
         ui.label("discomfort events");
         ui.label(s.series.discomfort.len().to_string());

@@ -10,9 +10,8 @@ use bevy::window::PrimaryWindow;
 use bevy_egui::PrimaryEguiContext;
 
 use super::palette;
-use crate::empowerment::Empowerment;
 use crate::live::LiveSeries;
-use crate::sim::{Goal, Human, Position, Radius, Robot, SimClock, SimConfig, Velocity, Visible};
+use crate::sim::{Empowerment, Goal, Human, Position, Radius, Robot, SimClock, SimConfig, Velocity, Visible};
 
 /// Seconds of trail behind each agent.
 const TRAIL_SECONDS: f64 = 2.5;

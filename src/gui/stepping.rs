@@ -47,7 +47,7 @@ fn step_system(world: &mut World) {
                     ui.selected_human = None;
                 }
             }
-            Err(message) => ui.message = Some(message),
+            Err(refused) => ui.message = Some(refused.to_string()),
         }
     }
     // A stalled frame (start-up, a dragged window) must not make the scene jump ahead.

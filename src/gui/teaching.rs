@@ -10,10 +10,10 @@ use bevy_egui::input::EguiWantsInput;
 use super::UiState;
 use super::palette;
 use super::scene_view::{SceneCamera, world_at};
-use crate::empowerment::sampling::NoiseRng;
-use crate::empowerment::{Empowerment, MapFrame, Scoring};
+use crate::empowerment::MapFrame;
 use crate::live::{LiveModels, LiveSeries};
-use crate::sim::{Human, Position, Radius, SimClock};
+use crate::rng::NoiseRng;
+use crate::sim::{Empowerment, Human, Position, Radius, Scoring, SimClock};
 
 /// Actions sampled for the view.
 const OPTIONS: usize = 5;

@@ -2,23 +2,20 @@
 //! learning; SAC's actor and twin critics, pre-trained on ORCA demonstrations; their checkpoints.
 
 pub mod checkpoint;
-pub mod sac_network;
+pub mod collect;
 pub mod sac_training;
 pub mod sarl_training;
-pub mod value_network;
-
-pub use value_network::{ValueNetwork, ValueNetworkConfig};
 
 use crate::config::Config;
 use crate::metrics::Outcome;
 use crate::policy::RobotPolicy;
-use crate::scenario::generate;
-use crate::sim::{Episode, EpisodeRunner, spawn_scene};
+use crate::scenario::{SeedSpec, generate};
+use crate::sim::Env;
 
 /// The success rate of `policy` under CrowdNav's rules on CrowdNav's validation seeds (the first
-/// `cases` placeable ones from 0), as training's periodic validation reports it.
+/// `cases` placeable ones), as training's periodic validation reports it.
 pub fn success_rate(
-    runner: &mut EpisodeRunner,
+    runner: &mut Env,
     env: &Config,
     cases: usize,
     policy: &mut dyn FnMut() -> Box<dyn RobotPolicy>,
@@ -26,13 +23,9 @@ pub fn success_rate(
     let spec = env.scenario_spec();
     let cases = cases.max(1);
     let mut successes = 0;
-    for seed in (0..).filter(|&s| generate(&spec, s).is_ok()).take(cases) {
-        let scene = generate(&spec, seed).expect("filtered to placeable seeds");
-        spawn_scene(runner.world(), &scene, policy(), env.robot.visible);
-        while !runner.world().resource::<Episode>().is_done() {
-            runner.step();
-        }
-        if runner.world().resource::<Episode>().outcome == Some(Outcome::Success) {
+    for seed in SeedSpec::CrowdNavVal.placeable(&spec, cases) {
+        let scene = generate(&spec, seed).expect("placeable seeds");
+        if runner.run(&scene, policy(), env.robot.visible).summary.outcome == Outcome::Success {
             successes += 1;
         }
     }

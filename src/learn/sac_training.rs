@@ -16,154 +16,21 @@
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
-use bevy::ecs::system::RunSystemOnce;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::checkpoint;
-use super::sac_network::{ACTION_DIM, Actor, SacNetworkConfig, TwinCritic};
-use crate::config::{Config, ConfigError, RobotPolicyKind};
-use crate::empowerment::sampling::NoiseRng;
+use super::checkpoint::{self, TrainError};
+use crate::config::sac::SacTrainingConfig;
+use crate::config::{CollisionRule, Config, RobotPolicyKind};
 use crate::metrics::{Outcome, StepEvent};
 use crate::policy::RobotPolicy;
 use crate::policy::orca::OrcaRobot;
-use crate::policy::sac::{ActionLog, Sac, observation};
-use crate::scenario::generate;
-use crate::sim::{Action, Episode, EpisodeRunner, Robot, Snapshot, StepJudgement, spawn_scene};
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SacRewards {
-    /// r_s, on reaching the goal.
-    pub success: f64,
-    /// r_c, per human overlapped in a step.
-    pub collision: f64,
-    /// Weight of r_g = -d_g (the distance to the goal after the step).
-    pub goal_distance: f64,
-    /// Every reward is multiplied by this (keeps Q in a range the networks learn quickly).
-    pub scale: f64,
-}
-
-impl Default for SacRewards {
-    fn default() -> Self {
-        Self { success: 20.0, collision: -20.0, goal_distance: 1.0, scale: 0.1 }
-    }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DemonstrationConfig {
-    /// ORCA episodes recorded into the replay memory before training.
-    pub episodes: usize,
-    /// The demonstrating ORCA robot's safety space (0 when the robot is visible).
-    pub safety_space: f64,
-    /// Gradient steps of pre-training on the demonstrations.
-    pub pretrain_steps: usize,
-}
-
-impl Default for DemonstrationConfig {
-    fn default() -> Self {
-        Self { episodes: 200, safety_space: 0.15, pretrain_steps: 2000 }
-    }
-}
-
-/// Everything SAC's training uses.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SacTrainingConfig {
-    pub network: SacNetworkConfig,
-    /// Humans in the training scenes.
-    pub humans: i64,
-    /// Discount per step.
-    pub gamma: f64,
-    pub batch_size: usize,
-    pub actor_learning_rate: f64,
-    pub critic_learning_rate: f64,
-    pub alpha_learning_rate: f64,
-    /// Polyak factor of the target critics.
-    pub tau: f64,
-    /// H-bar (nats); -2 = -|A| as Haarnoja et al.
-    pub target_entropy: f64,
-    pub initial_alpha: f64,
-    pub capacity: usize,
-    pub rewards: SacRewards,
-    pub demonstrations: DemonstrationConfig,
-    /// SAC episodes after pre-training.
-    pub episodes: usize,
-    pub updates_per_step: f64,
-    /// Validate the greedy policy every this many episodes (0: never) on CrowdNav's validation seeds.
-    pub validate_every: usize,
-    pub validation_cases: usize,
-    /// Checkpoint every this many episodes (0: never).
-    pub checkpoint_every: usize,
-    /// Ship the actor of the best validation (the latest among ties) rather than the last one;
-    /// SAC's greedy success moves a few points between validations.
-    pub keep_best_validated: bool,
-    pub seed: u64,
-}
-
-impl Default for SacTrainingConfig {
-    fn default() -> Self {
-        Self {
-            network: SacNetworkConfig::default(),
-            humans: 5,
-            gamma: 0.99,
-            batch_size: 256,
-            actor_learning_rate: 3e-4,
-            critic_learning_rate: 3e-4,
-            alpha_learning_rate: 3e-4,
-            tau: 0.005,
-            target_entropy: -2.0,
-            initial_alpha: 0.1,
-            capacity: 200_000,
-            rewards: SacRewards::default(),
-            demonstrations: DemonstrationConfig::default(),
-            episodes: 3000,
-            updates_per_step: 1.0,
-            validate_every: 200,
-            validation_cases: 100,
-            checkpoint_every: 100,
-            keep_best_validated: true,
-            seed: 0,
-        }
-    }
-}
-
-impl SacTrainingConfig {
-    /// Checks the fields a run relies on.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        use crate::config::{check_closed, check_count as int, check_int, check_open_closed as num};
-        int("network.humans_observed", self.network.humans_observed, 1, 50)?;
-        for (field, list) in
-            [("network.actor", &self.network.actor), ("network.critic", &self.network.critic)]
-        {
-            if list.is_empty() || list.iter().any(|&w| w == 0 || w > 4096) {
-                return Err(ConfigError::out_of_range(
-                    field,
-                    format!("{list:?}"),
-                    "a non-empty list of widths in 1..=4096",
-                ));
-            }
-        }
-        check_int("humans", self.humans, 1, crate::config::MAX_HUMANS)?;
-        num("gamma", self.gamma, 0.0, 1.0)?;
-        int("batch_size", self.batch_size, 1, 65_536)?;
-        num("actor_learning_rate", self.actor_learning_rate, 0.0, 1.0)?;
-        num("critic_learning_rate", self.critic_learning_rate, 0.0, 1.0)?;
-        check_closed("alpha_learning_rate", self.alpha_learning_rate, 0.0, 1.0)?;
-        num("tau", self.tau, 0.0, 1.0)?;
-        check_closed("target_entropy", self.target_entropy, -100.0, 100.0)?;
-        num("initial_alpha", self.initial_alpha, 0.0, 1e3)?;
-        int("capacity", self.capacity, 1, 100_000_000)?;
-        num("rewards.scale", self.rewards.scale, 0.0, 1e3)?;
-        int("demonstrations.episodes", self.demonstrations.episodes, 0, 1_000_000)?;
-        check_closed("demonstrations.safety_space", self.demonstrations.safety_space, 0.0, 2.0)?;
-        int("episodes", self.episodes, 0, 10_000_000)?;
-        check_closed("updates_per_step", self.updates_per_step, 0.0, 100.0)?;
-        Ok(())
-    }
-}
+use crate::policy::sac::{self, ActionLog, Sac};
+use crate::policy::sac_network::{ACTION_DIM, Actor, TwinCritic};
+use crate::rng::NoiseRng;
+use crate::scenario::{SeedSpec, generate};
+use crate::sim::Env;
 
 /// One step of experience.
 #[derive(Clone, Debug)]
@@ -261,19 +128,22 @@ impl Replay {
         }
     }
 
-    fn save(&self, dir: &Path) -> Result<(), String> {
+    fn save(&self, dir: &Path) -> Result<(), TrainError> {
         for (k, column) in self.columns.iter().enumerate() {
             checkpoint::write_f32s(&dir.join(format!("replay{k}.f32")), column)?;
         }
         Ok(())
     }
 
-    fn load(dim: usize, capacity: usize, len: usize, next: usize, dir: &Path) -> Result<Self, String> {
+    fn load(dim: usize, capacity: usize, len: usize, next: usize, dir: &Path) -> Result<Self, TrainError> {
         let mut replay = Self { dim, capacity, len, next, ..Default::default() };
         for (k, width) in widths(dim).into_iter().enumerate() {
             let column = checkpoint::read_f32s(&dir.join(format!("replay{k}.f32")))?;
             if column.len() != len * width {
-                return Err(format!("{}: replay memory is truncated", dir.display()));
+                return Err(TrainError::Checkpoint {
+                    path: dir.display().to_string(),
+                    message: "replay memory is truncated".into(),
+                });
             }
             replay.columns[k] = column;
         }
@@ -285,46 +155,35 @@ impl Replay {
 /// the goal was reached. With `log`, the policy's raw actions are read from it; else the executed
 /// velocity over v_pref is the action (the ORCA expert).
 fn training_episode(
-    runner: &mut EpisodeRunner,
+    runner: &mut Env,
     env: &Config,
     config: &SacTrainingConfig,
     seed: u32,
     policy: Box<dyn RobotPolicy>,
     log: Option<&ActionLog>,
 ) -> (Vec<Transition>, bool) {
+    debug_assert_eq!(runner.config().env.collision, CollisionRule::Continue);
     let scene = generate(&env.scenario_spec(), seed).expect("training seeds are placeable");
-    spawn_scene(runner.world(), &scene, policy, env.robot.visible);
+    let mut observation = runner.reset(&scene, policy, env.robot.visible);
     let m = config.network.humans_observed;
     let r = &config.rewards;
     let dt = env.env.time_step;
     let mut steps: Vec<Transition> = Vec::new();
     let mut reached = false;
-    while !runner.world().resource::<Episode>().is_done() {
-        runner.step();
-        let world = runner.world();
-        let velocity = world
-            .query_filtered::<&Action, bevy::prelude::With<Robot>>()
-            .single(world)
-            .map(|a| a.0)
-            .unwrap_or_default();
-        let snapshot = world.resource::<Snapshot>();
-        let robot = snapshot.robot;
-        let obs = observation(&robot, &snapshot.human_observables, m);
-        let judgement = world.resource::<StepJudgement>();
-        let collisions = judgement.gaps.iter().filter(|&&g| g < 0.0).count();
-        let success = matches!(judgement.event, StepEvent::Done(Outcome::Success));
-        let d_g = (robot.position + velocity * dt - robot.goal).length();
+    while !runner.is_done() {
+        let step = runner.step();
+        let robot = observation.robot;
+        let obs = sac::observation(&robot, &observation.humans, m);
+        let collisions = step.gaps.iter().filter(|&&g| g < 0.0).count();
+        let success = matches!(step.event, StepEvent::Done(Outcome::Success));
+        let d_g = (robot.position + step.action * dt - robot.goal).length();
         let reward =
             if success { r.success } else { -r.goal_distance * d_g + r.collision * collisions as f64 }
                 * r.scale;
-        let mut episode = world.resource_mut::<Episode>();
-        if episode.outcome == Some(Outcome::Collision) {
-            episode.outcome = None;
-        }
         let action = match log {
             Some(log) => log.lock().expect("the action log is not poisoned")[steps.len()],
             None => {
-                let a = velocity / robot.v_pref;
+                let a = step.action / robot.v_pref;
                 [a.x as f32, a.y as f32]
             }
         };
@@ -341,20 +200,17 @@ fn training_episode(
             next_action: action,
         });
         reached |= success;
+        observation = step.observation;
     }
     // The state after the last step (bootstrapped from on a timeout).
-    let world = runner.world();
-    world.run_system_once(crate::sim::systems::sense_system).expect("sense runs");
-    let snapshot = world.resource::<Snapshot>();
-    let last_obs = observation(&snapshot.robot, &snapshot.human_observables, m);
     if let Some(last) = steps.last_mut() {
-        last.next_observation = last_obs;
+        last.next_observation = sac::observation(&observation.robot, &observation.humans, m);
     }
     (steps, reached)
 }
 
 /// The greedy policy's success rate under CrowdNav's rules on the validation seeds.
-fn validate(actor: &Actor, config: &SacTrainingConfig, env: &Config, runner: &mut EpisodeRunner) -> f64 {
+fn validate(actor: &Actor, config: &SacTrainingConfig, env: &Config, runner: &mut Env) -> f64 {
     let actor = Arc::new(actor.clone());
     super::success_rate(runner, env, config.validation_cases, &mut || {
         Box::new(Sac::new(actor.clone(), config.network.humans_observed))
@@ -502,10 +358,10 @@ impl Learner {
         (self, critic_value, actor_value)
     }
 
-    fn save(&self, dir: &Path) -> Result<(), String> {
-        checkpoint::save_module(&self.actor, &dir.join("actor.bpk"))?;
-        checkpoint::save_module(&self.critic, &dir.join("critic.bpk"))?;
-        checkpoint::save_module(&self.target, &dir.join("target.bpk"))?;
+    fn save(&self, dir: &Path) -> Result<(), TrainError> {
+        crate::store::save_weights(&self.actor, &dir.join("actor.bpk"))?;
+        crate::store::save_weights(&self.critic, &dir.join("critic.bpk"))?;
+        crate::store::save_weights(&self.target, &dir.join("target.bpk"))?;
         checkpoint::save_optimizer(&self.actor_optimizer, &dir.join("actor_optimizer.bpk"))?;
         checkpoint::save_optimizer(&self.critic_optimizer, &dir.join("critic_optimizer.bpk"))
     }
@@ -515,7 +371,7 @@ impl Learner {
         dir: &Path,
         state: &LoopState,
         device: &Device,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, TrainError> {
         let mut learner = Self::new(config, device);
         checkpoint::load_module(&mut learner.actor, &dir.join("actor.bpk"))?;
         checkpoint::load_module(&mut learner.critic, &dir.join("critic.bpk"))?;
@@ -537,9 +393,9 @@ pub fn train_sac(
     env: &Config,
     out: &Path,
     progress: &mut dyn FnMut(SacProgress),
-) -> Result<(Actor, SacRecord), String> {
-    config.validate().map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+) -> Result<(Actor, SacRecord), TrainError> {
+    config.validate()?;
+    std::fs::create_dir_all(out).map_err(crate::store::StoreError::io(out))?;
     let start = std::time::Instant::now();
     let device = Device::flex().autodiff();
     device.seed(config.seed);
@@ -547,9 +403,14 @@ pub fn train_sac(
     env.scenario.humans = config.humans;
     let spec = env.scenario_spec();
     let demos = config.demonstrations.episodes;
-    let seeds: Vec<u32> =
-        (2000..).filter(|&s| generate(&spec, s).is_ok()).take(demos + config.episodes).collect();
-    let mut runner = EpisodeRunner::new(env.clone());
+    let seeds = SeedSpec::CrowdNavTrain.placeable(&spec, demos + config.episodes);
+    // Training episodes go on through a collision; validation ends them, as CrowdNav does.
+    let mut training = {
+        let mut env = env.clone();
+        env.env.collision = CollisionRule::Continue;
+        Env::new(env)
+    };
+    let mut runner = Env::new(env.clone());
     let dim = config.network.observation_dim();
 
     let resume = std::fs::read_to_string(checkpoint::dir(out).join("state.json"))
@@ -577,7 +438,7 @@ pub fn train_sac(
                 let mut replay = Replay::new(dim, config.capacity);
                 for (i, &seed) in seeds[..demos].iter().enumerate() {
                     let expert = Box::new(OrcaRobot::from_config(&demo_env));
-                    let (steps, _) = training_episode(&mut runner, &demo_env, config, seed, expert, None);
+                    let (steps, _) = training_episode(&mut training, &demo_env, config, seed, expert, None);
                     steps.iter().for_each(|t| replay.push(t));
                     progress(SacProgress {
                         phase: "demonstrations",
@@ -625,7 +486,7 @@ pub fn train_sac(
         let policy = Sac::new(Arc::new(learner.actor.valid()), config.network.humans_observed)
             .with_exploration(config.seed ^ (u64::from(seed) << 20), log.clone());
         let (steps, reached) =
-            training_episode(&mut runner, &env, config, seed, Box::new(policy), Some(&log));
+            training_episode(&mut training, &env, config, seed, Box::new(policy), Some(&log));
         steps.iter().for_each(|t| replay.push(t));
         recent.push(reached);
         if recent.len() > 100 {
@@ -671,7 +532,7 @@ pub fn train_sac(
             let dir = checkpoint::begin(out)?;
             learner.save(&dir)?;
             if let Some((_, actor)) = &best {
-                checkpoint::save_module(actor, &dir.join("best_actor.bpk"))?;
+                crate::store::save_weights(actor, &dir.join("best_actor.bpk"))?;
             }
             replay.save(&dir)?;
             let mut record = record.clone();
@@ -689,11 +550,10 @@ pub fn train_sac(
                 record,
                 validation_success,
             };
-            crate::empowerment::data::write_text(
+            crate::store::write_text(
                 &dir.join("state.json"),
                 &serde_json::to_string(&state).expect("state serializes"),
-            )
-            .map_err(|e| format!("{}: {e}", dir.display()))?;
+            )?;
             checkpoint::commit(out)?;
         }
     }
@@ -705,38 +565,14 @@ pub fn train_sac(
     Ok((actor, record))
 }
 
-/// The files of a trained SAC folder.
-const WEIGHTS: &str = "actor.bpk";
-
 /// Writes the actor, its config and the record into `dir`, and drops the checkpoint.
 pub fn save_sac(
     actor: &Actor,
     config: &SacTrainingConfig,
     record: &SacRecord,
     dir: &Path,
-) -> Result<(), String> {
-    checkpoint::save_model_folder(dir, WEIGHTS, actor, config, record)
-}
-
-/// SAC from a config's TOML text and the actor's weights embedded in the binary.
-pub fn sac_from_embedded(
-    config_toml: &str,
-    weights: &'static [u8],
-) -> Result<(Actor, SacTrainingConfig), String> {
-    let config: SacTrainingConfig =
-        crate::config::parse_toml(config_toml).map_err(|e| format!("embedded SAC config: {e}"))?;
-    config.validate().map_err(|e| format!("embedded SAC config: {e}"))?;
-    let mut actor = Actor::new(&config.network, &Device::flex());
-    checkpoint::load_module_static(&mut actor, weights, "embedded SAC actor")?;
-    Ok((actor, config))
-}
-
-/// Loads a SAC folder, refusing weights that do not fit its config.
-pub fn load_sac(dir: &Path) -> Result<(Actor, SacTrainingConfig), String> {
-    let config: SacTrainingConfig = checkpoint::read_model_config(dir)?;
-    config.validate().map_err(|e| format!("{}: {e}", dir.join("config.toml").display()))?;
-    let mut actor = Actor::new(&config.network, &Device::flex());
-    checkpoint::load_module(&mut actor, &dir.join(WEIGHTS))
-        .map_err(|e| format!("{e}; train one with `empowernav train sac`"))?;
-    Ok((actor, config))
+) -> Result<(), crate::store::StoreError> {
+    crate::store::save_model_folder(dir, crate::policy::sac::WEIGHTS_FILE, actor, config, record)?;
+    checkpoint::remove(dir);
+    Ok(())
 }

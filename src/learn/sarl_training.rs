@@ -14,139 +14,16 @@ use burn::optim::{GradientsParams, ModuleOptimizer, SgdConfig, momentum::Momentu
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::value_network::{JOINT_STATE_DIM, ValueNetwork, ValueNetworkConfig};
+use super::checkpoint::{self, TrainError};
+use crate::config::sarl::SarlTrainingConfig;
 use crate::config::{Config, RobotPolicyKind};
-use crate::empowerment::sampling::NoiseRng;
 use crate::policy::orca::OrcaRobot;
 use crate::policy::sarl::Sarl;
+use crate::policy::sarl_network::{JOINT_STATE_DIM, ValueNetwork};
 use crate::policy::{FullState, ObservableState, RobotPolicy};
-use crate::scenario::generate;
-use crate::sim::{Episode, EpisodeRunner, Snapshot, StepJudgement, spawn_scene};
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ImitationConfig {
-    pub episodes: usize,
-    pub epochs: usize,
-    pub learning_rate: f64,
-    /// The demonstrating ORCA robot's safety space (CrowdNav: 0.15 when the robot is invisible).
-    pub safety_space: f64,
-}
-
-impl Default for ImitationConfig {
-    fn default() -> Self {
-        Self { episodes: 3000, epochs: 50, learning_rate: 0.01, safety_space: 0.15 }
-    }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ReinforcementConfig {
-    pub episodes: usize,
-    pub batches_per_episode: usize,
-    pub learning_rate: f64,
-    pub capacity: usize,
-    pub epsilon_start: f64,
-    pub epsilon_end: f64,
-    /// Episodes over which epsilon falls linearly.
-    pub epsilon_decay: usize,
-    pub target_update_every: usize,
-    /// Validate the greedy policy every this many episodes (0: never), on CrowdNav's validation
-    /// seeds (the first `validation_cases` placeable ones from 0). It does not change training.
-    pub validate_every: usize,
-    pub validation_cases: usize,
-    /// Checkpoint every this many episodes (0: never); a rerun with the same config resumes.
-    pub checkpoint_every: usize,
-}
-
-impl Default for ReinforcementConfig {
-    fn default() -> Self {
-        Self {
-            episodes: 10_000,
-            batches_per_episode: 100,
-            learning_rate: 0.001,
-            capacity: 100_000,
-            epsilon_start: 0.5,
-            epsilon_end: 0.1,
-            epsilon_decay: 4000,
-            target_update_every: 50,
-            validate_every: 1000,
-            validation_cases: 100,
-            checkpoint_every: 250,
-        }
-    }
-}
-
-/// Everything SARL's training uses (CrowdNav's policy.config and train.config in [`Default`]).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SarlTrainingConfig {
-    pub network: ValueNetworkConfig,
-    pub gamma: f64,
-    pub batch_size: usize,
-    pub humans: i64,
-    pub query_env: bool,
-    pub imitation: ImitationConfig,
-    pub reinforcement: ReinforcementConfig,
-    pub seed: u64,
-}
-
-impl Default for SarlTrainingConfig {
-    fn default() -> Self {
-        Self {
-            network: ValueNetworkConfig::default(),
-            gamma: 0.9,
-            batch_size: 100,
-            humans: 5,
-            query_env: true,
-            imitation: ImitationConfig::default(),
-            reinforcement: ReinforcementConfig::default(),
-            seed: 0,
-        }
-    }
-}
-
-impl SarlTrainingConfig {
-    /// Checks the fields a run relies on.
-    pub fn validate(&self) -> Result<(), crate::config::ConfigError> {
-        use crate::config::{ConfigError, check_count as int, check_int, check_open_closed as num};
-        num("gamma", self.gamma, 0.0, 1.0)?;
-        int("batch_size", self.batch_size, 1, 65_536)?;
-        check_int("humans", self.humans, 1, crate::config::MAX_HUMANS)?;
-        int("imitation.episodes", self.imitation.episodes, 1, 1_000_000)?;
-        int("imitation.epochs", self.imitation.epochs, 0, 10_000)?;
-        num("imitation.learning_rate", self.imitation.learning_rate, 0.0, 10.0)?;
-        int("reinforcement.episodes", self.reinforcement.episodes, 0, 10_000_000)?;
-        int("reinforcement.capacity", self.reinforcement.capacity, 1, 100_000_000)?;
-        num("reinforcement.learning_rate", self.reinforcement.learning_rate, 0.0, 10.0)?;
-        for (field, list) in [
-            ("network.mlp1", &self.network.mlp1),
-            ("network.mlp2", &self.network.mlp2),
-            ("network.attention", &self.network.attention),
-            ("network.mlp3", &self.network.mlp3),
-        ] {
-            if list.is_empty() || list.iter().any(|&w| w == 0 || w > 4096) {
-                return Err(ConfigError::out_of_range(
-                    field,
-                    format!("{list:?}"),
-                    "a non-empty list of widths in 1..=4096",
-                ));
-            }
-        }
-        for (field, list) in
-            [("network.attention", &self.network.attention), ("network.mlp3", &self.network.mlp3)]
-        {
-            if list.last() != Some(&1) {
-                return Err(ConfigError::out_of_range(
-                    field,
-                    format!("{list:?}"),
-                    "a list ending in 1 (one score or value)",
-                ));
-            }
-        }
-        Ok(())
-    }
-}
+use crate::rng::NoiseRng;
+use crate::scenario::{SeedSpec, generate};
+use crate::sim::Env;
 
 /// Replay memory of (joint states [humans x 13], value target), all with the same crowd size.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -206,24 +83,14 @@ struct Step {
 }
 
 /// Runs one episode to its end, recording every step.
-fn run_recorded(
-    runner: &mut EpisodeRunner,
-    config: &Config,
-    seed: u32,
-    policy: Box<dyn RobotPolicy>,
-) -> Vec<Step> {
+fn run_recorded(runner: &mut Env, config: &Config, seed: u32, policy: Box<dyn RobotPolicy>) -> Vec<Step> {
     let scene = generate(&config.scenario_spec(), seed).expect("training seeds are placeable");
-    spawn_scene(runner.world(), &scene, policy, config.robot.visible);
+    let mut observation = runner.reset(&scene, policy, config.robot.visible);
     let mut steps = Vec::new();
-    while !runner.world().resource::<Episode>().is_done() {
-        runner.step();
-        let world = runner.world();
-        let snapshot = world.resource::<Snapshot>();
-        steps.push(Step {
-            robot: snapshot.robot,
-            humans: snapshot.human_observables.clone(),
-            reward: world.resource::<StepJudgement>().reward,
-        });
+    while !runner.is_done() {
+        let step = runner.step();
+        steps.push(Step { robot: observation.robot, humans: observation.humans, reward: step.reward });
+        observation = step.observation;
     }
     steps
 }
@@ -266,12 +133,7 @@ pub struct SarlProgress {
 }
 
 /// The greedy policy's success rate on CrowdNav's validation seeds.
-fn validate(
-    model: &ValueNetwork,
-    config: &SarlTrainingConfig,
-    env: &Config,
-    runner: &mut EpisodeRunner,
-) -> f64 {
+fn validate(model: &ValueNetwork, config: &SarlTrainingConfig, env: &Config, runner: &mut Env) -> f64 {
     let model = Arc::new(model.clone());
     super::success_rate(runner, env, config.reinforcement.validation_cases, &mut || {
         Box::new(Sarl::new(model.clone(), config.gamma, config.query_env))
@@ -311,15 +173,12 @@ fn save_checkpoint(
     target: &ValueNetwork,
     optimizer: &ModuleOptimizer,
     memory: &Memory,
-) -> Result<(), String> {
-    use super::checkpoint;
+) -> Result<(), TrainError> {
     let dir = checkpoint::begin(out)?;
-    checkpoint::save_module(model, &dir.join("model.bpk"))?;
-    checkpoint::save_module(target, &dir.join("target.bpk"))?;
+    crate::store::save_weights(model, &dir.join("model.bpk"))?;
+    crate::store::save_weights(target, &dir.join("target.bpk"))?;
     checkpoint::save_optimizer(optimizer, &dir.join("optimizer.bpk"))?;
-    let write = |name: &str, bytes: Vec<u8>| {
-        std::fs::write(dir.join(name), bytes).map_err(|e| format!("{}: {e}", dir.display()))
-    };
+    let write = |name: &str, bytes: Vec<u8>| crate::store::write_atomic(&dir.join(name), &bytes);
     write("memory.json", serde_json::to_vec(memory).expect("memory serializes"))?;
     write("state.json", serde_json::to_vec(state).expect("state serializes"))?;
     checkpoint::commit(out)
@@ -328,7 +187,6 @@ fn save_checkpoint(
 type Resumed = (LoopState, ValueNetwork, ValueNetwork, ModuleOptimizer, Memory);
 
 fn load_checkpoint(out: &std::path::Path, config: &SarlTrainingConfig, device: &Device) -> Option<Resumed> {
-    use super::checkpoint;
     let dir = checkpoint::dir(out);
     let state: LoopState = serde_json::from_slice(&std::fs::read(dir.join("state.json")).ok()?).ok()?;
     if &state.config != config {
@@ -350,20 +208,18 @@ pub fn train_sarl(
     env: &Config,
     out: &std::path::Path,
     progress: &mut dyn FnMut(SarlProgress),
-) -> Result<(ValueNetwork, SarlRecord), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+) -> Result<(ValueNetwork, SarlRecord), TrainError> {
+    std::fs::create_dir_all(out).map_err(crate::store::StoreError::io(out))?;
     let start = std::time::Instant::now();
     let device = Device::flex().autodiff();
     device.seed(config.seed);
     let mut env = env.clone();
     env.scenario.humans = config.humans;
     let spec = env.scenario_spec();
-    let seeds: Vec<u32> = (2000..)
-        .filter(|&s| generate(&spec, s).is_ok())
-        .take(config.imitation.episodes + config.reinforcement.episodes)
-        .collect();
+    let seeds =
+        SeedSpec::CrowdNavTrain.placeable(&spec, config.imitation.episodes + config.reinforcement.episodes);
     let humans = config.humans as usize;
-    let mut runner = EpisodeRunner::new(env.clone());
+    let mut runner = Env::new(env.clone());
     let dt = env.env.time_step;
     let gamma_bar = config.gamma.powf(dt * env.robot.v_pref);
 
@@ -452,7 +308,7 @@ pub fn train_sarl(
         let policy = Sarl::new(Arc::new(model.valid()), config.gamma, config.query_env)
             .with_exploration(epsilon, config.seed ^ u64::from(seed));
         let steps = run_recorded(&mut runner, &env, seed, Box::new(policy));
-        if runner.world().resource::<Episode>().outcome == Some(crate::metrics::Outcome::Success) {
+        if runner.outcome() == Some(crate::metrics::Outcome::Success) {
             successes += 1;
         }
         // Targets from the target network: r_t + gamma_bar V_target(s_{t+1}); the last is r_T.
@@ -527,27 +383,8 @@ pub fn save_sarl(
     config: &SarlTrainingConfig,
     record: &SarlRecord,
     dir: &std::path::Path,
-) -> Result<(), String> {
-    super::checkpoint::save_model_folder(dir, "model.bpk", model, config, record)
-}
-
-/// SARL from a config's TOML text and weights embedded in the binary.
-pub fn sarl_from_embedded(
-    config_toml: &str,
-    weights: &'static [u8],
-) -> Result<(ValueNetwork, SarlTrainingConfig), String> {
-    let config: SarlTrainingConfig =
-        crate::config::parse_toml(config_toml).map_err(|e| format!("embedded SARL config: {e}"))?;
-    let mut model = ValueNetwork::new(&config.network, &Device::flex());
-    super::checkpoint::load_module_static(&mut model, weights, "embedded SARL model")?;
-    Ok((model, config))
-}
-
-/// Loads a SARL folder, refusing weights that do not fit its config.
-pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), String> {
-    let config: SarlTrainingConfig = super::checkpoint::read_model_config(dir)?;
-    let mut model = ValueNetwork::new(&config.network, &Device::flex());
-    super::checkpoint::load_module(&mut model, &dir.join("model.bpk"))
-        .map_err(|e| format!("{e}; train one with `empowernav train sarl`"))?;
-    Ok((model, config))
+) -> Result<(), crate::store::StoreError> {
+    crate::store::save_model_folder(dir, crate::policy::sarl::WEIGHTS_FILE, model, config, record)?;
+    checkpoint::remove(dir);
+    Ok(())
 }

@@ -9,12 +9,12 @@ use std::sync::Arc;
 use bevy::prelude::*;
 
 use crate::config::{Config, RobotPolicyKind};
-use crate::empowerment::{Empowerment, Estimator, ScoringPlugin};
+use crate::empowerment::Estimator;
 use crate::policy::{LearnedModels, make_robot_policy};
-use crate::scenario::{ScenarioKind, generate};
+use crate::scenario::{ScenarioKind, SeedSpec, generate};
+use crate::sim::env::{self, mean_empowerment_of};
 use crate::sim::{
-    Episode, Human, MetricsPlugin, PolicyPlugin, Robot, RobotBrain, SimClock, SimConfig, SimPlugin, SimStep,
-    StepJudgement, Visible, spawn_scene,
+    Empowerment, Episode, Human, MetricsPlugin, PolicyPlugin, ScoringPlugin, SimClock, SimConfig, SimPlugin,
 };
 
 /// The most humans the crowd slider offers.
@@ -41,7 +41,7 @@ impl Default for LiveSettings {
             humans: 5,
             scenario: ScenarioKind::CircleCrossing,
             visible: false,
-            seed: 1000,
+            seed: SeedSpec::CrowdNavTest.seed(0),
         }
     }
 }
@@ -66,11 +66,11 @@ impl LiveModels {
         }
         match LearnedModels::load_for(&[RobotPolicyKind::Sarl], &dir.join("sarl"), &dir.join("sac")) {
             Ok(m) => live.models.sarl = m.sarl,
-            Err(e) => live.sarl_problem = Some(e),
+            Err(e) => live.sarl_problem = Some(e.to_string()),
         }
         match LearnedModels::load_for(&[RobotPolicyKind::Sac], &dir.join("sarl"), &dir.join("sac")) {
             Ok(m) => live.models.sac = m.sac,
-            Err(e) => live.sac_problem = Some(e),
+            Err(e) => live.sac_problem = Some(e.to_string()),
         }
         live
     }
@@ -94,19 +94,19 @@ impl LiveModels {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
         }
-        match crate::learn::sarl_training::sarl_from_embedded(
+        match crate::policy::sarl::sarl_from_embedded(
             include_str!("../../assets/models/sarl/config.toml"),
             &SARL.0,
         ) {
             Ok((model, c)) => live.models.sarl = Some((Arc::new(model), c.gamma, c.query_env)),
-            Err(e) => live.sarl_problem = Some(e),
+            Err(e) => live.sarl_problem = Some(e.to_string()),
         }
-        match crate::learn::sac_training::sac_from_embedded(
+        match crate::policy::sac::sac_from_embedded(
             include_str!("../../assets/models/sac/config.toml"),
             &SAC.0,
         ) {
             Ok((actor, c)) => live.models.sac = Some((Arc::new(actor), c.network.humans_observed)),
-            Err(e) => live.sac_problem = Some(e),
+            Err(e) => live.sac_problem = Some(e.to_string()),
         }
         live
     }
@@ -159,6 +159,9 @@ pub struct LiveSeries {
     pub seed: u32,
     /// A message for the user about the last change (a seed skipped, a circle widened).
     pub note: Option<String>,
+    /// The paper's Mean Empowerment of the episode so far (`metrics::mean_empowerment`: each
+    /// human until it reaches its goal), the number `eval` writes for the same episode.
+    pub mean_empowerment: Option<f64>,
 }
 
 impl LiveSeries {
@@ -172,17 +175,19 @@ impl LiveSeries {
             })
             .collect()
     }
+}
 
-    /// Mean Empowerment so far (the paper's: per human, then over humans).
-    pub fn mean_empowerment(&self) -> Option<f64> {
-        let per_human: Vec<f64> = self
-            .empowerment
-            .iter()
-            .filter(|h| !h.is_empty())
-            .map(|h| h.iter().map(|&x| f64::from(x)).sum::<f64>() / h.len() as f64)
-            .collect();
-        (!per_human.is_empty()).then(|| per_human.iter().sum::<f64>() / per_human.len() as f64)
-    }
+/// Why a command was refused (nothing changed).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LiveError {
+    #[error("{policy} is unavailable: {problem}")]
+    Unavailable { policy: &'static str, problem: String },
+    #[error("humans = {0} is out of range: allowed 0..={MAX_LIVE_HUMANS}")]
+    Humans(i64),
+    #[error("CrowdNav test case {case} is out of range: allowed 0..={last}")]
+    Case { case: u32, last: u64 },
+    #[error("cannot place {0} humans")]
+    Unplaceable(i64),
 }
 
 /// A change the user asked for.
@@ -246,32 +251,25 @@ fn config_of(settings: &LiveSettings) -> Config {
 
 /// Applies one command. A refused one (a policy whose model is missing, an out-of-range crowd)
 /// returns the message and changes nothing.
-pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), String> {
+pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
     let mut settings = world.resource::<LiveSettings>().clone();
     match command {
         LiveCommand::SetPolicy(policy) => {
             if let Some(problem) = world.resource::<LiveModels>().problem(policy) {
-                return Err(format!("{} is unavailable: {problem}", policy.name()));
+                return Err(LiveError::Unavailable { policy: policy.name(), problem: problem.into() });
             }
             settings.policy = policy;
             *world.resource_mut::<LiveSettings>() = settings.clone();
-            world.resource_mut::<SimConfig>().config.robot.policy = policy;
-            let config = world.resource::<SimConfig>().config.clone();
-            let robots: Vec<Entity> = world.query_filtered::<Entity, With<Robot>>().iter(world).collect();
-            for robot in robots {
-                let brain = make_robot_policy(policy, &config, &world.resource::<LiveModels>().models);
-                world.entity_mut(robot).insert(RobotBrain(brain));
-            }
+            let mut config = world.resource::<SimConfig>().config.clone();
+            config.robot.policy = policy;
+            let brain = make_robot_policy(policy, &config, &world.resource::<LiveModels>().models);
+            env::set_policy(world, brain);
             return Ok(());
         }
         LiveCommand::SetVisible(visible) => {
             settings.visible = visible;
             *world.resource_mut::<LiveSettings>() = settings;
-            world.resource_mut::<SimConfig>().config.robot.visible = visible;
-            let robots: Vec<Entity> = world.query_filtered::<Entity, With<Robot>>().iter(world).collect();
-            for robot in robots {
-                world.entity_mut(robot).insert(Visible(visible));
-            }
+            env::set_visible(world, visible);
             return Ok(());
         }
         LiveCommand::Step => {
@@ -280,17 +278,18 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), String> {
         }
         LiveCommand::SetHumans(n) => {
             if !(0..=MAX_LIVE_HUMANS).contains(&n) {
-                return Err(format!("humans = {n} is out of range: allowed 0..={MAX_LIVE_HUMANS}"));
+                return Err(LiveError::Humans(n));
             }
             settings.humans = n;
         }
         LiveCommand::SetScenario(kind) => settings.scenario = kind,
         LiveCommand::SetSeed(seed) => settings.seed = seed,
         LiveCommand::CrowdNavCase(i) => {
-            if i >= 1000 {
-                return Err(format!("CrowdNav test case {i} is out of range: allowed 0..=999"));
-            }
-            settings.seed = 1000 + i;
+            let cases = SeedSpec::CrowdNavTest;
+            cases
+                .check(i as usize + 1)
+                .map_err(|_| LiveError::Case { case: i, last: cases.capacity() - 1 })?;
+            settings.seed = SeedSpec::CrowdNavTest.seed(i as usize);
         }
         LiveCommand::Reset => {}
     }
@@ -318,9 +317,9 @@ fn widen_for_crowd(config: &mut Config) -> bool {
 
 /// Loads the scene the settings ask for. A crowd that cannot be placed tries the next seeds, then
 /// a wider circle, and says so in [`LiveSeries::note`].
-fn reset(world: &mut World, settings: LiveSettings) -> Result<(), String> {
+fn reset(world: &mut World, settings: LiveSettings) -> Result<(), LiveError> {
     if let Some(problem) = world.resource::<LiveModels>().problem(settings.policy) {
-        return Err(format!("{} is unavailable: {problem}", settings.policy.name()));
+        return Err(LiveError::Unavailable { policy: settings.policy.name(), problem: problem.into() });
     }
     let mut config = config_of(&settings);
     let mut note = widen_for_crowd(&mut config).then(|| {
@@ -346,7 +345,7 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), String> {
             }
             // Widen the circle (or square) until the crowd fits.
             if config.scenario.circle_radius >= 20.0 {
-                return Err(format!("cannot place {} humans", settings.humans));
+                return Err(LiveError::Unplaceable(settings.humans));
             }
             config.scenario.circle_radius += 0.5;
             config.scenario.square_width += 1.0;
@@ -356,10 +355,10 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), String> {
             ));
         }
     };
-    *world.resource_mut::<SimConfig>() = SimConfig::new(config.clone());
+    env::configure(world, config.clone());
     *world.resource_mut::<LiveSettings>() = settings.clone();
     let policy = make_robot_policy(settings.policy, &config, &world.resource::<LiveModels>().models);
-    spawn_scene(world, &scene, policy, settings.visible);
+    env::reset_world(world, &scene, policy, settings.visible);
     *world.resource_mut::<LiveSeries>() = LiveSeries {
         empowerment: vec![Vec::new(); scene.humans.len()],
         seed: scene.seed,
@@ -378,13 +377,14 @@ fn step_once(world: &mut World) {
         return;
     }
     let time = world.resource::<SimClock>().global_time;
-    world.run_schedule(SimStep);
+    let gaps = env::step_world(world).gaps;
     let discomfort_dist = world.resource::<SimConfig>().config.env.discomfort_dist;
-    let gaps = world.resource::<StepJudgement>().gaps.clone();
     let mut values: Vec<(usize, f32)> =
         world.query::<(&Human, &Empowerment)>().iter(world).map(|(h, e)| (h.index, e.0)).collect();
     values.sort_by_key(|v| v.0);
+    let mean_empowerment = mean_empowerment_of(world);
     let mut series = world.resource_mut::<LiveSeries>();
+    series.mean_empowerment = mean_empowerment;
     series.times.push(time);
     for (i, v) in values {
         if let Some(h) = series.empowerment.get_mut(i) {

@@ -4,7 +4,9 @@
 pub mod linear;
 pub mod orca;
 pub mod sac;
+pub mod sac_network;
 pub mod sarl;
+pub mod sarl_network;
 
 use bevy::math::DVec2;
 
@@ -66,9 +68,9 @@ pub trait RobotPolicy: Send + Sync {
 #[derive(Clone, Debug, Default)]
 pub struct LearnedModels {
     /// SARL's value network, its discount and its lookahead form.
-    pub sarl: Option<(std::sync::Arc<crate::learn::ValueNetwork>, f64, bool)>,
+    pub sarl: Option<(std::sync::Arc<sarl_network::ValueNetwork>, f64, bool)>,
     /// SAC's actor and how many humans it observes.
-    pub sac: Option<(std::sync::Arc<crate::learn::sac_network::Actor>, usize)>,
+    pub sac: Option<(std::sync::Arc<sac_network::Actor>, usize)>,
 }
 
 impl LearnedModels {
@@ -78,14 +80,14 @@ impl LearnedModels {
         policies: &[RobotPolicyKind],
         sarl_dir: &std::path::Path,
         sac_dir: &std::path::Path,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, crate::store::StoreError> {
         let mut models = Self::default();
         if policies.contains(&RobotPolicyKind::Sarl) {
-            let (model, sarl) = crate::learn::sarl_training::load_sarl(sarl_dir)?;
+            let (model, sarl) = sarl::load_sarl(sarl_dir)?;
             models.sarl = Some((std::sync::Arc::new(model), sarl.gamma, sarl.query_env));
         }
         if policies.contains(&RobotPolicyKind::Sac) {
-            let (actor, sac) = crate::learn::sac_training::load_sac(sac_dir)?;
+            let (actor, sac) = sac::load_sac(sac_dir)?;
             models.sac = Some((std::sync::Arc::new(actor), sac.network.humans_observed));
         }
         Ok(models)

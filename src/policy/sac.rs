@@ -8,9 +8,34 @@ use std::sync::{Arc, Mutex};
 use bevy::math::DVec2;
 use burn::prelude::*;
 
+use super::sac_network::{ACTION_DIM, Actor, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
-use crate::empowerment::sampling::NoiseRng;
-use crate::learn::sac_network::{ACTION_DIM, Actor, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
+use crate::config::sac::SacTrainingConfig;
+use crate::rng::NoiseRng;
+use crate::store::{self, StoreError};
+
+/// The actor's weights in a SAC model folder (beside its `config.toml`).
+pub const WEIGHTS_FILE: &str = "actor.bpk";
+
+/// Loads a SAC model folder, refusing a config out of range or weights that do not fit it.
+pub fn load_sac(dir: &std::path::Path) -> Result<(Actor, SacTrainingConfig), StoreError> {
+    let config = store::read_model_config(dir, SacTrainingConfig::from_toml)?;
+    let mut actor = Actor::new(&config.network, &Device::flex());
+    store::load_weights(&mut actor, &dir.join(WEIGHTS_FILE), "train one with `empowernav train sac`")?;
+    Ok((actor, config))
+}
+
+/// SAC from a config's TOML text and the actor's weights embedded in the binary (the browser).
+pub fn sac_from_embedded(
+    config_toml: &str,
+    weights: &'static [u8],
+) -> Result<(Actor, SacTrainingConfig), StoreError> {
+    let config = SacTrainingConfig::from_toml(config_toml)
+        .map_err(|e| StoreError::Config { path: "embedded SAC config".into(), message: e.to_string() })?;
+    let mut actor = Actor::new(&config.network, &Device::flex());
+    store::load_weights_static(&mut actor, weights, "embedded SAC actor")?;
+    Ok((actor, config))
+}
 
 /// Stands in for a missing human: still, 20 m behind the robot.
 const PADDING: [f32; HUMAN_STATE_DIM] = [-20.0, 0.0, 0.0, 0.0, 0.3, 20.0, 0.6];

@@ -6,9 +6,33 @@ use std::sync::Arc;
 use bevy::math::DVec2;
 use burn::prelude::*;
 
+use super::sarl_network::{JOINT_STATE_DIM, ValueNetwork};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
-use crate::learn::ValueNetwork;
-use crate::learn::value_network::JOINT_STATE_DIM;
+use crate::config::sarl::SarlTrainingConfig;
+use crate::store::{self, StoreError};
+
+/// The value network's weights in a SARL model folder (beside its `config.toml`).
+pub const WEIGHTS_FILE: &str = "model.bpk";
+
+/// Loads a SARL model folder, refusing a config out of range or weights that do not fit it.
+pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
+    let config = store::read_model_config(dir, SarlTrainingConfig::from_toml)?;
+    let mut model = ValueNetwork::new(&config.network, &Device::flex());
+    store::load_weights(&mut model, &dir.join(WEIGHTS_FILE), "train one with `empowernav train sarl`")?;
+    Ok((model, config))
+}
+
+/// SARL from a config's TOML text and weights embedded in the binary (the browser build).
+pub fn sarl_from_embedded(
+    config_toml: &str,
+    weights: &'static [u8],
+) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
+    let config = SarlTrainingConfig::from_toml(config_toml)
+        .map_err(|e| StoreError::Config { path: "embedded SARL config".into(), message: e.to_string() })?;
+    let mut model = ValueNetwork::new(&config.network, &Device::flex());
+    store::load_weights_static(&mut model, weights, "embedded SARL model")?;
+    Ok((model, config))
+}
 
 /// CrowdNav's holonomic action space: stop, then 16 headings x 5 speeds
 /// (e^((i+1)/5) - 1) / (e - 1) * v_pref.
@@ -112,7 +136,7 @@ pub struct Sarl {
     pub query_env: bool,
     /// Exploration: with this probability a uniformly random action (training only).
     pub epsilon: f64,
-    rng: crate::empowerment::sampling::NoiseRng,
+    rng: crate::rng::NoiseRng,
 }
 
 impl Sarl {
@@ -123,14 +147,14 @@ impl Sarl {
             gamma,
             query_env,
             epsilon: 0.0,
-            rng: crate::empowerment::sampling::NoiseRng::new(0),
+            rng: crate::rng::NoiseRng::new(0),
         }
     }
 
     /// Seeds the exploration noise (training).
     pub fn with_exploration(mut self, epsilon: f64, seed: u64) -> Self {
         self.epsilon = epsilon;
-        self.rng = crate::empowerment::sampling::NoiseRng::new(seed);
+        self.rng = crate::rng::NoiseRng::new(seed);
         self
     }
 

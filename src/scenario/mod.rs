@@ -3,11 +3,12 @@
 //! `numpy.random.seed(offset + case)`, then per human (in order): circle_crossing or
 //! square_crossing with rejection against every agent placed so far (the robot first). No bevy.
 
-pub mod rng;
+pub mod seeds;
 
 use serde::{Deserialize, Serialize};
 
-pub use rng::NumpyRandomState;
+use crate::rng::NumpyRandomState;
+pub use seeds::{SeedError, SeedSpec};
 
 /// How the crowd is laid out.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

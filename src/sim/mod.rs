@@ -1,18 +1,21 @@
 //! The simulation as a bevy ECS: humans and the robot are entities, one step is the [`SimStep`]
-//! schedule, a fixed chain sense -> act -> judge -> move -> score. The CLI, the tests and the GUI
-//! all run this one schedule (the GUI from its frame loop, the others through [`EpisodeRunner`]).
+//! schedule, a fixed chain sense -> act -> judge -> move -> score (the score phase puts each
+//! human's empowerment on it, [`scoring`]). Everything drives it through the environment API
+//! ([`env`]: [`Env`] for a headless world, the `*_world` functions for the visualiser's).
 
 pub mod components;
-pub mod episode;
+pub mod env;
 pub mod resources;
+pub mod scoring;
 pub mod systems;
 
 use bevy::ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
 use bevy::prelude::*;
 
 pub use components::*;
-pub use episode::{EpisodeResult, EpisodeRunner, spawn_scene};
+pub use env::{Env, EpisodeResult, Observation, Step};
 pub use resources::*;
+pub use scoring::{Empowerment, Scoring, ScoringPlugin, TransitionLog};
 
 /// One simulation step. Run it with `world.run_schedule(SimStep)`.
 #[derive(ScheduleLabel, Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -80,17 +83,4 @@ impl Plugin for MetricsPlugin {
     fn build(&self, app: &mut App) {
         app.add_systems(SimStep, systems::metrics_system.in_set(StepSet::Score));
     }
-}
-
-/// A headless app with the whole step: simulation, policies, metrics (no empowerment).
-pub fn headless_app(config: crate::config::Config) -> App {
-    scored_app(config, crate::empowerment::ScoringPlugin { map: Default::default(), estimator: None })
-}
-
-/// A headless app with the whole step and the given scoring (maps, and E_hat when it has an
-/// estimator).
-pub fn scored_app(config: crate::config::Config, scoring: crate::empowerment::ScoringPlugin) -> App {
-    let mut app = App::empty();
-    app.add_plugins((SimPlugin { config }, PolicyPlugin, MetricsPlugin, scoring));
-    app
 }

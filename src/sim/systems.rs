@@ -6,7 +6,7 @@ use bevy::prelude::*;
 
 use super::components::*;
 use super::resources::*;
-use crate::config::HumanPolicyKind;
+use crate::config::{CollisionRule, HumanPolicyKind};
 use crate::metrics::{Outcome, StepEvent, point_to_segment_dist};
 use crate::orca::crowdnav::CrowdNavOrca;
 use crate::policy::linear::linear_velocity;
@@ -154,7 +154,9 @@ pub fn judge_system(
     };
     judgement.reward = reward;
     judgement.event = event;
-    if let StepEvent::Done(outcome) = event {
+    if let StepEvent::Done(outcome) = event
+        && !(outcome == Outcome::Collision && env.collision == CollisionRule::Continue)
+    {
         episode.outcome = Some(outcome);
     }
 }

@@ -4,33 +4,13 @@
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::relu;
-use serde::{Deserialize, Serialize};
+
+pub use crate::config::sarl::ValueNetworkConfig;
 
 /// The rotated joint state of the robot and one human (13 numbers).
 pub const JOINT_STATE_DIM: usize = 13;
 /// Its first 6 numbers are the robot's own state.
 pub const SELF_STATE_DIM: usize = 6;
-
-/// Layer sizes (CrowdNav's sarl config in [`Default`]).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ValueNetworkConfig {
-    pub mlp1: Vec<usize>,
-    pub mlp2: Vec<usize>,
-    pub attention: Vec<usize>,
-    pub mlp3: Vec<usize>,
-}
-
-impl Default for ValueNetworkConfig {
-    fn default() -> Self {
-        Self {
-            mlp1: vec![150, 100],
-            mlp2: vec![100, 50],
-            attention: vec![100, 100, 1],
-            mlp3: vec![150, 100, 100, 1],
-        }
-    }
-}
 
 /// CrowdNav's `mlp`: ReLU after every layer but the last, unless `last_relu`.
 #[derive(Module, Debug)]

@@ -1,4 +1,5 @@
-//! `empowernav bench`: speed of whole episodes and of one ORCA step, printed as numbers.
+//! `empowernav bench`: speed of whole episodes, one ORCA step, scoring, a visualiser frame (no
+//! rendering), the learned policies and the experiment's stages, printed as numbers.
 
 use std::time::Instant;
 
@@ -6,13 +7,15 @@ use std::sync::Arc;
 
 use crate::config::Config;
 use crate::empowerment::model::EmpowermentModel;
-use crate::empowerment::sampling::NoiseRng;
 use crate::empowerment::training::TrainingRecord;
-use crate::empowerment::{Estimator, EstimatorConfig, Scoring};
+use crate::empowerment::{Estimator, EstimatorConfig};
 use crate::experiment::eval::run_cases;
 use crate::orca::{Obstacles, OrcaAgent, Simulator, Vector2};
 use crate::policy::make_robot_policy;
+use crate::rng::NoiseRng;
+use crate::scenario::SeedSpec;
 use crate::scenario::generate;
+use crate::sim::Env;
 
 /// Runs `f` repeatedly for about `seconds`; returns (iterations, seconds taken).
 fn time_for(seconds: f64, mut f: impl FnMut() -> usize) -> (usize, f64) {
@@ -71,19 +74,14 @@ fn bench_scoring(seconds: f64, humans: i64) {
     let mut config = Config::default();
     config.scenario.humans = humans;
     let spec = config.scenario_spec();
-    let seed = (1000..).find(|&s| generate(&spec, s).is_ok()).expect("some seed places");
+    let seed = SeedSpec::CrowdNavTest.placeable(&spec, 1)[0];
     let scene = generate(&spec, seed).expect("placeable");
-    let mut runner = crate::sim::EpisodeRunner::with_estimator(config.clone(), Some(Arc::new(estimator)));
-    crate::sim::spawn_scene(
-        runner.world(),
-        &scene,
-        make_robot_policy(config.robot.policy, &config, &Default::default()),
-        false,
-    );
+    let mut runner = Env::with_estimator(config.clone(), Some(Arc::new(estimator)));
+    runner.reset(&scene, make_robot_policy(config.robot.policy, &config, &Default::default()), false);
     for _ in 0..12 {
         runner.step();
     }
-    let scoring = runner.world().resource::<Scoring>();
+    let scoring = runner.scoring();
     let (maps, v_max) = (scoring.maps.clone(), scoring.v_max.clone());
     let estimator = scoring.estimator.clone().expect("an estimator");
     let mut rng = NoiseRng::new(1);
@@ -94,13 +92,8 @@ fn bench_scoring(seconds: f64, humans: i64) {
     println!("scoring     {humans:>3} humans, M = {samples} ({which}):   {:>9.3} ms", t / n as f64 * 1e3);
     let (n, t) = time_for(seconds, || {
         runner.step();
-        if runner.world().resource::<crate::sim::Episode>().is_done() {
-            crate::sim::spawn_scene(
-                runner.world(),
-                &scene,
-                make_robot_policy(config.robot.policy, &config, &Default::default()),
-                false,
-            );
+        if runner.is_done() {
+            runner.reset(&scene, make_robot_policy(config.robot.policy, &config, &Default::default()), false);
         }
         1
     });
@@ -109,15 +102,16 @@ fn bench_scoring(seconds: f64, humans: i64) {
 
 /// SARL on CrowdNav's 500 test cases (the shipped model, or an untrained one of the same size).
 fn bench_sarl() {
-    let (model, which) =
-        match crate::learn::sarl_training::load_sarl(std::path::Path::new("assets/models/sarl")) {
-            Ok((model, config)) => ((Arc::new(model), config.gamma, config.query_env), "shipped model"),
-            Err(_) => {
-                let network =
-                    crate::learn::ValueNetwork::new(&Default::default(), &burn::prelude::Device::flex());
-                ((Arc::new(network), 0.9, true), "untrained default network")
-            }
-        };
+    let (model, which) = match crate::policy::sarl::load_sarl(std::path::Path::new("assets/models/sarl")) {
+        Ok((model, config)) => ((Arc::new(model), config.gamma, config.query_env), "shipped model"),
+        Err(_) => {
+            let network = crate::policy::sarl_network::ValueNetwork::new(
+                &Default::default(),
+                &burn::prelude::Device::flex(),
+            );
+            ((Arc::new(network), 0.9, true), "untrained default network")
+        }
+    };
     let models = crate::policy::LearnedModels { sarl: Some(model), ..Default::default() };
     bench_test_cases("SARL", crate::config::RobotPolicyKind::Sarl, &models, which);
 }
@@ -132,7 +126,7 @@ fn bench_test_cases(
     let mut config = Config::default();
     config.robot.policy = policy;
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    let cases: Vec<(usize, u32)> = (0..500).map(|i| (i, 1000 + i as u32)).collect();
+    let cases: Vec<(usize, u32)> = (0..500).map(|i| (i, SeedSpec::CrowdNavTest.seed(i))).collect();
     let start = Instant::now();
     let out = run_cases(&config, None, models, cases, threads, &|| {}).expect("the test cases place");
     let t = start.elapsed().as_secs_f64();
@@ -156,7 +150,7 @@ fn bench_live_frame(seconds: f64) {
         world.resource_mut::<crate::live::Playback>().auto_next = false;
         let dt = world.resource::<crate::sim::SimConfig>().config.env.time_step;
         // Frames only: placing a new episode's crowd is timed on its own below.
-        let (mut n, mut t, mut seed) = (0usize, 0.0f64, 1000);
+        let (mut n, mut t, mut seed) = (0usize, 0.0f64, SeedSpec::CrowdNavTest.seed(0));
         let started = Instant::now();
         while started.elapsed().as_secs_f64() < seconds {
             if world.resource::<crate::sim::Episode>().is_done() {
@@ -198,21 +192,22 @@ fn bench_sac() {
 /// The paper's whole experiment (assets/configs/paper.toml), stage by stage, into a scratch folder.
 fn bench_experiment() {
     struct Quiet;
-    impl super::ExperimentProgress for Quiet {
+    impl crate::experiment::ExperimentProgress for Quiet {
         fn stage(&self, _: &str, _: u64) {}
         fn tick(&self) {}
     }
     let path = std::path::Path::new("assets/configs/paper.toml");
-    let config: super::ExperimentConfig = match crate::config::load_toml(path, crate::config::parse_toml) {
-        Ok(c) => c,
-        Err(e) => {
-            println!("experiment  skipped: {e}");
-            return;
-        }
-    };
+    let config: crate::experiment::ExperimentConfig =
+        match crate::config::load_toml(path, crate::config::parse_toml) {
+            Ok(c) => c,
+            Err(e) => {
+                println!("experiment  skipped: {e}");
+                return;
+            }
+        };
     let out = std::env::temp_dir().join(format!("empowernav-bench-{}", std::process::id()));
     let start = Instant::now();
-    match super::run_experiment(&config, Some(path), &out, false, &Quiet) {
+    match crate::experiment::run_experiment(&config, Some(path), &out, false, &Quiet) {
         Ok(timings) => {
             for t in timings {
                 println!("experiment  stage {:<12}                      {:>9.2} s", t.name, t.seconds);
@@ -237,7 +232,7 @@ pub fn run(seconds: f64) {
         // Training seeds whose scene can be placed (a crowded circle sometimes jams).
         let spec = config.scenario_spec();
         let cases: Vec<(usize, u32)> =
-            (2000..).filter(|&s| generate(&spec, s).is_ok()).take(2000).enumerate().collect();
+            SeedSpec::CrowdNavTrain.placeable(&spec, 2000).into_iter().enumerate().collect();
         for threads in [1, threads] {
             let (n, t) = time_for(seconds, || {
                 run_cases(&config, None, &Default::default(), cases.clone(), threads, &|| {})

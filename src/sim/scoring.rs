@@ -1,14 +1,14 @@
-//! The scoring plugin: every step, each human's occupancy map z_t (sense phase) and its
+//! The scoring plugin (the score phase's empowerment): every step, each human's occupancy map z_t (sense phase) and its
 //! empowerment E_hat(z_t) (score phase, all humans in one forward pass).
 
 use std::sync::Arc;
 
 use bevy::prelude::*;
 
-use super::inference::Estimator;
-use super::occupancy::{OccupancyMapConfig, into_frame, occupancy_map};
-use super::sampling::NoiseRng;
-use crate::sim::{Episode, Human, SimStep, Snapshot, StepSet, Velocity};
+use super::{Episode, Human, SimStep, Snapshot, StepSet, Velocity};
+use crate::empowerment::Estimator;
+use crate::empowerment::occupancy::{MapFrame, OccupancyMapConfig, into_frame, occupancy_map};
+use crate::rng::NoiseRng;
 
 /// A human's latest empowerment estimate (nats).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
@@ -73,10 +73,7 @@ impl Plugin for ScoringPlugin {
     fn build(&self, app: &mut App) {
         app.insert_resource(Scoring::new(self.map.clone(), self.estimator.clone()))
             // The maps read the snapshot, so they follow it within the sense phase.
-            .add_systems(
-                SimStep,
-                occupancy_system.in_set(StepSet::Sense).after(crate::sim::systems::sense_system),
-            )
+            .add_systems(SimStep, occupancy_system.in_set(StepSet::Sense).after(super::systems::sense_system))
             .add_systems(SimStep, (empowerment_system, transition_log_system).in_set(StepSet::Score));
     }
 }
@@ -158,8 +155,8 @@ pub fn transition_log_system(
     for (human, velocity) in &humans {
         let v = velocity.0.to_array();
         let v = match scoring.map.frame {
-            super::MapFrame::World => v,
-            super::MapFrame::Heading => into_frame(v, scoring.headings[human.index]),
+            MapFrame::World => v,
+            MapFrame::Heading => into_frame(v, scoring.headings[human.index]),
         };
         actions[human.index] = [v[0] as f32, v[1] as f32];
     }

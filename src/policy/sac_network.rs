@@ -4,9 +4,9 @@
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::softplus;
-use serde::{Deserialize, Serialize};
 
-use super::value_network::Mlp;
+use super::sarl_network::Mlp;
+pub use crate::config::sac::SacNetworkConfig;
 
 /// The robot's own part of the observation: d_g, v_pref, radius, vx, vy (goal frame).
 pub const ROBOT_STATE_DIM: usize = 5;
@@ -14,22 +14,6 @@ pub const ROBOT_STATE_DIM: usize = 5;
 pub const HUMAN_STATE_DIM: usize = 7;
 /// (vx, vy) before scaling by v_pref.
 pub const ACTION_DIM: usize = 2;
-
-/// Layer sizes and how many humans the robot observes (the paper's m).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SacNetworkConfig {
-    /// The m nearest humans in the observation (fewer are padded with a far-away one).
-    pub humans_observed: usize,
-    pub actor: Vec<usize>,
-    pub critic: Vec<usize>,
-}
-
-impl Default for SacNetworkConfig {
-    fn default() -> Self {
-        Self { humans_observed: 5, actor: vec![256, 256], critic: vec![256, 256] }
-    }
-}
 
 impl SacNetworkConfig {
     pub fn observation_dim(&self) -> usize {

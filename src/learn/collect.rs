@@ -3,22 +3,19 @@
 
 use rayon::prelude::*;
 
-use super::config::EstimatorConfig;
-use super::data::Triples;
-use super::scoring::TransitionLog;
 use crate::config::{Config, HumanPolicyKind, RobotPolicyKind};
+use crate::empowerment::EstimatorConfig;
+use crate::empowerment::data::Triples;
 use crate::policy::make_robot_policy;
-use crate::scenario::generate;
-use crate::sim::EpisodeRunner;
+use crate::scenario::{SeedSpec, generate};
+use crate::sim::Env;
+use crate::sim::TransitionLog;
 
 /// The robot policies the data pools (all that exist; the learned ones join when trained).
 pub const COLLECT_POLICIES: [RobotPolicyKind; 2] = [RobotPolicyKind::Orca, RobotPolicyKind::Linear];
 
-/// First training seed (CrowdNav's train offset; the test seeds 1000-1499 are never used).
-pub const TRAIN_SEED_OFFSET: u32 = 2000;
-
 /// The (policy, humans, seed) episodes to run: `episodes_per_policy` per policy, split over the
-/// crowd sizes, on the first training seeds whose scenes can be placed.
+/// crowd sizes, on the first training seeds whose scenes can be placed (never a test seed).
 pub fn collect_plan(env: &Config, est: &EstimatorConfig) -> Vec<(RobotPolicyKind, i64, u32)> {
     let sizes = &est.collect.humans;
     let per_size = est.collect.episodes_per_policy.div_ceil(sizes.len());
@@ -27,8 +24,7 @@ pub fn collect_plan(env: &Config, est: &EstimatorConfig) -> Vec<(RobotPolicyKind
         let mut config = env.clone();
         config.scenario.humans = humans;
         let spec = config.scenario_spec();
-        let seeds: Vec<u32> =
-            (TRAIN_SEED_OFFSET..).filter(|&s| generate(&spec, s).is_ok()).take(per_size).collect();
+        let seeds = SeedSpec::CrowdNavTrain.placeable(&spec, per_size);
         for policy in COLLECT_POLICIES {
             plan.extend(seeds.iter().map(|&s| (policy, humans, s)));
         }
@@ -51,15 +47,14 @@ pub fn collect(env: &Config, est: &EstimatorConfig, threads: usize, progress: &(
                 let mut config = env.clone();
                 config.scenario.humans = humans;
                 config.robot.policy = policy;
-                let mut runner = EpisodeRunner::with_map(config.clone(), est.map.clone());
-                runner.world().insert_resource(TransitionLog::default());
+                let mut env = Env::recording_transitions(config.clone(), est.map.clone());
                 let scene = generate(&config.scenario_spec(), seed).expect("the plan holds placeable seeds");
-                runner.run(
+                env.run(
                     &scene,
                     make_robot_policy(policy, &config, &Default::default()),
                     config.robot.visible,
                 );
-                let log = runner.world().remove_resource::<TransitionLog>().expect("the log was inserted");
+                let log = env.take_transitions();
                 progress();
                 triples_of(&log, est.map.len())
             })

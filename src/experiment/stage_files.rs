@@ -1,0 +1,76 @@
+//! What the experiment's stages share: their error, progress reports, and the stage files they
+//! write (atomically) and read back.
+
+use std::path::Path;
+
+use crate::config::ConfigError;
+use crate::scenario::ScenarioError;
+use crate::store::{StoreError, write_atomic};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A model folder that is missing or does not load.
+    #[error("{0}")]
+    Model(String),
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("{0}")]
+    Io(String),
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// A stage file that cannot be read back as written.
+    #[error("{0}")]
+    Stage(String),
+}
+
+pub fn io(path: &Path) -> impl Fn(std::io::Error) -> ExperimentError + '_ {
+    move |e| ExperimentError::Io(format!("{}: {e}", path.display()))
+}
+
+/// Progress reports: a stage starts with `total` units, then one `tick` per unit (from any thread).
+pub trait ExperimentProgress: Sync {
+    fn stage(&self, name: &str, total: u64);
+    fn tick(&self);
+}
+
+/// Writes `out/name` atomically.
+pub fn write(out: &Path, name: &str, text: &str) -> Result<(), ExperimentError> {
+    let path = out.join(name);
+    Ok(write_atomic(&path, text.as_bytes())?)
+}
+
+/// A CSV file of ours read back: header and rows of cells.
+pub fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), ExperimentError> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default().split(',').map(str::to_string).collect();
+    let rows = lines.filter(|l| !l.is_empty()).map(|l| l.split(',').map(str::to_string).collect()).collect();
+    Ok((header, rows))
+}
+
+/// One column of a CSV read back, as numbers (empty cells are NaN).
+pub fn column(header: &[String], rows: &[Vec<String>], name: &str) -> Result<Vec<f64>, ExperimentError> {
+    let i = position(header, name)?;
+    Ok(rows.iter().map(|r| r.get(i).and_then(|c| c.parse().ok()).unwrap_or(f64::NAN)).collect())
+}
+
+/// One text column of a CSV read back.
+pub fn text_column(
+    header: &[String],
+    rows: &[Vec<String>],
+    name: &str,
+) -> Result<Vec<String>, ExperimentError> {
+    let i = position(header, name)?;
+    Ok(rows.iter().map(|r| r.get(i).cloned().unwrap_or_default()).collect())
+}
+
+/// Where column `name` is; a stage file without it is damaged or foreign.
+fn position(header: &[String], name: &str) -> Result<usize, ExperimentError> {
+    header.iter().position(|h| h == name).ok_or_else(|| {
+        ExperimentError::Stage(format!(
+            "a stage file has no column {name} (damaged, or from another version): rerun without --resume"
+        ))
+    })
+}

@@ -1,0 +1,295 @@
+//! The environment API: everything that drives episodes (evaluation, the experiment, training, the
+//! live session and the GUI) resets and steps the world through these functions, never by editing
+//! the episode's resources. [`Env`] owns a headless world; the `*_world` functions act on any
+//! world the sim plugins were added to (the visualiser's, whose entities are drawn).
+
+use std::sync::Arc;
+
+use bevy::math::DVec2;
+use bevy::prelude::*;
+
+use super::components::*;
+use super::resources::*;
+use super::scoring::{Scoring, ScoringPlugin, TransitionLog};
+use super::{MetricsPlugin, PolicyPlugin, SimPlugin, SimStep};
+use crate::config::Config;
+use crate::empowerment::{Estimator, OccupancyMapConfig};
+use crate::metrics::{EpisodeMetrics, EpisodeSummary, Outcome, StepEvent, mean_empowerment};
+use crate::policy::{FullState, ObservableState, RobotPolicy};
+use crate::scenario::{AgentInit, Scene};
+
+/// What the robot knows after a reset or a step: its own full state and every human's
+/// observable state (index order), at simulated time `time`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Observation {
+    pub robot: FullState,
+    pub humans: Vec<ObservableState>,
+    pub time: f64,
+}
+
+/// One step's result, CrowdNav's `(ob, reward, done, info)`.
+#[derive(Clone, Debug)]
+pub struct Step {
+    /// The state after the step.
+    pub observation: Observation,
+    pub reward: f64,
+    /// CrowdNav's info. Under `CollisionRule::Continue` a collision is reported here and the
+    /// episode goes on.
+    pub event: StepEvent,
+    /// The velocity the robot took over the step.
+    pub action: DVec2,
+    /// Per human: the smallest gap between its body and the robot's over the step.
+    pub gaps: Vec<f64>,
+    /// The episode has ended (its outcome is [`Env::outcome`]).
+    pub done: bool,
+}
+
+/// One finished episode.
+#[derive(Clone, Debug)]
+pub struct EpisodeResult {
+    pub summary: EpisodeSummary,
+    /// The step-by-step metrics (gaps per human per step).
+    pub metrics: EpisodeMetrics,
+    /// When each human first reached its goal.
+    pub human_times: Vec<Option<f64>>,
+}
+
+/// A headless world and its step schedule: simulation, policies, metrics and scoring.
+pub struct Env {
+    app: App,
+}
+
+impl Env {
+    /// A world that scores nothing (no occupancy maps, no empowerment).
+    pub fn new(config: Config) -> Self {
+        Self::with_scoring(config, ScoringPlugin { map: Default::default(), estimator: None })
+    }
+
+    /// A world whose humans are scored by `estimator` each step (none: nothing is scored).
+    pub fn with_estimator(config: Config, estimator: Option<Arc<Estimator>>) -> Self {
+        let map = estimator.as_ref().map(|e| e.config.map.clone()).unwrap_or_default();
+        Self::with_scoring(config, ScoringPlugin { map, estimator })
+    }
+
+    /// A world that records every human's (z_t, a_t) in `map`'s shape (`empowerment collect`).
+    pub fn recording_transitions(config: Config, map: OccupancyMapConfig) -> Self {
+        let mut env = Self::with_scoring(config, ScoringPlugin { map, estimator: None });
+        env.app.world_mut().insert_resource(TransitionLog::default());
+        env
+    }
+
+    fn with_scoring(config: Config, scoring: ScoringPlugin) -> Self {
+        let mut app = App::empty();
+        app.add_plugins((SimPlugin { config }, PolicyPlugin, MetricsPlugin, scoring));
+        Self { app }
+    }
+
+    /// The world, to read (components, resources); change it only through this API.
+    pub fn world(&self) -> &World {
+        self.app.world()
+    }
+
+    /// The configuration the world runs under.
+    pub fn config(&self) -> &Config {
+        &self.world().resource::<SimConfig>().config
+    }
+
+    /// Starts `scene` with the robot driven by `policy` (reset first).
+    pub fn reset(&mut self, scene: &Scene, mut policy: Box<dyn RobotPolicy>, visible: bool) -> Observation {
+        policy.reset();
+        reset_world(self.app.world_mut(), scene, policy, visible)
+    }
+
+    /// One step, the robot acting with its policy.
+    pub fn step(&mut self) -> Step {
+        step_world(self.app.world_mut())
+    }
+
+    /// Replaces the robot's policy, keeping the episode going.
+    pub fn set_policy(&mut self, policy: Box<dyn RobotPolicy>) {
+        set_policy(self.app.world_mut(), policy);
+    }
+
+    /// Whether the episode has ended.
+    pub fn is_done(&self) -> bool {
+        self.world().resource::<Episode>().is_done()
+    }
+
+    /// How the episode ended, once it has.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.world().resource::<Episode>().outcome
+    }
+
+    /// The state now.
+    pub fn observe(&self) -> Observation {
+        observe_world(self.world())
+    }
+
+    /// Runs `scene` until it ends (the time limit always ends it).
+    pub fn run(&mut self, scene: &Scene, policy: Box<dyn RobotPolicy>, visible: bool) -> EpisodeResult {
+        self.reset(scene, policy, visible);
+        while !self.is_done() {
+            self.step();
+        }
+        self.result()
+    }
+
+    /// The episode's result so far.
+    pub fn result(&self) -> EpisodeResult {
+        result_of(self.world())
+    }
+
+    /// The occupancy maps of this step's humans (`[humans, map len]`) and their v_max.
+    pub fn scoring(&self) -> &Scoring {
+        self.world().resource::<Scoring>()
+    }
+
+    /// The transitions recorded so far (a world made by [`Self::recording_transitions`]),
+    /// leaving an empty log.
+    pub fn take_transitions(&mut self) -> TransitionLog {
+        self.app
+            .world_mut()
+            .get_resource_mut::<TransitionLog>()
+            .map(|mut log| std::mem::take(&mut *log))
+            .unwrap_or_default()
+    }
+}
+
+/// Replaces every agent in `world` by the scene's and starts a new episode: clock, episode and
+/// scoring reset (the scoring noise seeded by the scene's seed).
+pub fn reset_world(
+    world: &mut World,
+    scene: &Scene,
+    policy: Box<dyn RobotPolicy>,
+    visible: bool,
+) -> Observation {
+    let agents: Vec<Entity> =
+        world.query_filtered::<Entity, Or<(With<Human>, With<Robot>)>>().iter(world).collect();
+    for entity in agents {
+        world.despawn(entity);
+    }
+    let agent = |a: &AgentInit| {
+        (
+            Position(DVec2::from_array(a.position)),
+            Velocity(DVec2::from_array(a.velocity)),
+            Goal(DVec2::from_array(a.goal)),
+            Radius(a.radius),
+            PrefSpeed(a.v_pref),
+            Heading(a.theta),
+            Action::default(),
+        )
+    };
+    world.spawn((Robot, agent(&scene.robot), Visible(visible), RobotBrain(policy)));
+    for (index, human) in scene.humans.iter().enumerate() {
+        world.spawn((Human { index }, agent(human), ReachedGoal(None)));
+    }
+    *world.resource_mut::<SimClock>() = SimClock::default();
+    if let Some(mut scoring) = world.get_resource_mut::<Scoring>() {
+        scoring.reset(scene.seed);
+    }
+    *world.resource_mut::<Episode>() =
+        Episode { outcome: None, metrics: EpisodeMetrics::new(scene.humans.len()) };
+    observe_world(world)
+}
+
+/// Runs one step of the schedule (sense -> act -> judge -> move -> score).
+pub fn step_world(world: &mut World) -> Step {
+    world.run_schedule(SimStep);
+    let judgement = world.resource::<StepJudgement>().clone();
+    let action =
+        world.query_filtered::<&Action, With<Robot>>().single(world).map(|a| a.0).unwrap_or_default();
+    Step {
+        observation: observe_world(world),
+        reward: judgement.reward,
+        event: judgement.event,
+        action,
+        gaps: judgement.gaps,
+        done: world.resource::<Episode>().is_done(),
+    }
+}
+
+/// The robot's state and the humans' observable states, now.
+pub fn observe_world(world: &World) -> Observation {
+    let mut humans: Vec<(usize, ObservableState)> = Vec::new();
+    let mut robot = FullState::default();
+    for entity in world.iter_entities() {
+        let state = (
+            entity.get::<Position>(),
+            entity.get::<Velocity>(),
+            entity.get::<Goal>(),
+            entity.get::<Radius>(),
+            entity.get::<PrefSpeed>(),
+            entity.get::<Heading>(),
+        );
+        let (Some(p), Some(v), Some(g), Some(r), Some(s), Some(h)) = state else { continue };
+        let state = full_state((p, v, g, r, s, h));
+        if let Some(human) = entity.get::<Human>() {
+            humans.push((human.index, state.into()));
+        } else if entity.contains::<Robot>() {
+            robot = state;
+        }
+    }
+    humans.sort_by_key(|&(i, _)| i);
+    Observation {
+        robot,
+        humans: humans.into_iter().map(|(_, h)| h).collect(),
+        time: world.resource::<SimClock>().global_time,
+    }
+}
+
+/// Replaces the robot's policy, keeping the episode going.
+pub fn set_policy(world: &mut World, policy: Box<dyn RobotPolicy>) {
+    if let Some(kind) = crate::config::RobotPolicyKind::parse(policy.name()) {
+        world.resource_mut::<SimConfig>().config.robot.policy = kind;
+    }
+    let robots: Vec<Entity> = world.query_filtered::<Entity, With<Robot>>().iter(world).collect();
+    if let Some(&robot) = robots.first() {
+        world.entity_mut(robot).insert(RobotBrain(policy));
+    }
+}
+
+/// Shows or hides the robot from the humans, from the next step on.
+pub fn set_visible(world: &mut World, visible: bool) {
+    world.resource_mut::<SimConfig>().config.robot.visible = visible;
+    let robots: Vec<Entity> = world.query_filtered::<Entity, With<Robot>>().iter(world).collect();
+    for robot in robots {
+        world.entity_mut(robot).insert(Visible(visible));
+    }
+}
+
+/// The configuration the next [`reset_world`] runs under.
+pub fn configure(world: &mut World, config: Config) {
+    *world.resource_mut::<SimConfig>() = SimConfig::new(config);
+}
+
+/// The episode's result so far: CrowdNav's metrics, ours, and the paper's Mean Empowerment.
+pub fn result_of(world: &World) -> EpisodeResult {
+    let thresholds = world.resource::<SimConfig>().thresholds;
+    let episode = world.resource::<Episode>();
+    let human_times = human_times(world);
+    let mut summary = episode.metrics.finish(&thresholds);
+    summary.mean_empowerment = mean_empowerment(
+        &episode.metrics.empowerment,
+        episode.metrics.humans,
+        &human_times,
+        thresholds.time_step,
+    );
+    EpisodeResult { summary, metrics: episode.metrics.clone(), human_times }
+}
+
+/// The paper's Mean Empowerment of the episode so far (None before the first scored step).
+pub fn mean_empowerment_of(world: &World) -> Option<f64> {
+    let episode = world.resource::<Episode>();
+    let time_step = world.resource::<SimConfig>().config.env.time_step;
+    mean_empowerment(&episode.metrics.empowerment, episode.metrics.humans, &human_times(world), time_step)
+}
+
+/// When each human first reached its goal, in index order.
+fn human_times(world: &World) -> Vec<Option<f64>> {
+    let mut times: Vec<(usize, Option<f64>)> = world
+        .iter_entities()
+        .filter_map(|e| Some((e.get::<Human>()?.index, e.get::<ReachedGoal>()?.0)))
+        .collect();
+    times.sort_by_key(|&(i, _)| i);
+    times.into_iter().map(|(_, t)| t).collect()
+}
