@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 use empowernav::config::{Config, MAX_HUMANS, RobotPolicyKind};
 use empowernav::empowerment::{Estimator, EstimatorConfig};
+use empowernav::experiment::eval::{EvalError, MAX_THREADS};
 use empowernav::experiment::{EvalOptions, run_eval};
 use empowernav::scenario::{ScenarioKind, SeedError, SeedSpec};
 
@@ -208,7 +209,9 @@ const DEFAULT_EMPOWERMENT_MODEL: &str = "assets/models/empowerment";
 
 fn threads_of(threads: Option<usize>) -> Result<usize, CliError> {
     match threads {
-        Some(0) => Err(input("--threads 0 is out of range: allowed 1 or more")),
+        Some(n) if !(1..=MAX_THREADS).contains(&n) => {
+            Err(input(format!("--threads {n} is out of range: allowed 1..={MAX_THREADS}")))
+        }
         Some(n) => Ok(n),
         None => Ok(std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
     }
@@ -291,6 +294,10 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         let flag = if config.robot.policy == RobotPolicyKind::Sarl { "--sarl-model" } else { "--sac-model" };
         input(format!("{flag}: {e}"))
     })?;
+    // The output folder last (it is created here), and before any episode runs.
+    if let Some(out) = &args.out {
+        empowernav::store::check_writable_folder(out).map_err(|e| input(format!("--out: {e}")))?;
+    }
     Ok(EvalOptions { config, episodes, seeds, threads, estimator, models })
 }
 
@@ -300,7 +307,10 @@ fn eval(args: &EvalArgs) -> Result<(), CliError> {
         progress_bar(options.episodes as u64, "{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})");
     bar.set_message(options.config.robot.policy.name());
     let start = std::time::Instant::now();
-    let output = run_eval(&options, &|| bar.inc(1)).map_err(input)?;
+    let output = run_eval(&options, &|| bar.inc(1)).map_err(|e| match e {
+        EvalError::Scenario(e) => input(e),
+        other => CliError::Run(other.into()),
+    })?;
     bar.finish_and_clear();
     let elapsed = start.elapsed().as_secs_f64();
     println!("{}", output.summary.crowdnav_lines());

@@ -42,6 +42,48 @@ fn bad_configs_exit_2_naming_the_field_and_write_nothing() {
 }
 
 #[test]
+fn a_bad_output_folder_or_thread_count_is_refused_before_any_episode_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let under_file = file.join("sub");
+    for (args, message) in [
+        (vec!["--out", file.to_str().unwrap()], "exists and is not a folder"),
+        (vec!["--out", under_file.to_str().unwrap()], "--out: "),
+        (vec!["--out", "/proc/empowernav"], "--out: "),
+        (vec!["--threads", "100000"], "--threads 100000 is out of range: allowed 1..=1024"),
+        (vec!["--threads", "0"], "--threads 0 is out of range: allowed 1..=1024"),
+    ] {
+        // A refusal comes before the 1000 episodes (and the "N episodes in ..." line).
+        let mut all = vec!["eval", "--episodes", "1000"];
+        all.extend(&args);
+        let o = empowernav(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(message), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("episodes in"), "{args:?}: no episode may run: {}", stderr(&o));
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x", "the file is left alone");
+}
+
+#[test]
+fn no_results_file_holds_a_non_finite_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("alone");
+    let o = empowernav(&["eval", "--humans", "0", "--episodes", "3", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let min_gap = header.iter().position(|c| *c == "min_gap").unwrap();
+    for row in csv.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[min_gap], "", "no human, no gap: an empty cell, not inf: {row}");
+        for cell in cells {
+            assert!(!["inf", "-inf", "NaN"].contains(&cell), "{row}");
+        }
+    }
+}
+
+#[test]
 fn bad_flags_exit_2() {
     for (args, message) in [
         (&["eval", "--humans", "-1"][..], "--humans -1 is out of range: allowed 0..=50"),
@@ -191,6 +233,10 @@ fn stats_runs_the_three_tests_on_a_csv_and_refuses_bad_input() {
         (
             "policy,mean_empowerment\norca,1\norca,2\norca,3\nlinear,1\nlinear,2\n",
             "group `linear` has 2 values",
+        ),
+        (
+            "policy,mean_empowerment\na,2\na,2\na,2\nb,2\nb,2\nb,2\nc,2\nc,2\nc,2\n",
+            "every value of `mean_empowerment` is 2",
         ),
     ] {
         std::fs::write(&csv, text).unwrap();

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::output::opt;
+use super::output::{num, opt};
 use crate::config::Config;
 use crate::empowerment::Estimator;
 use crate::metrics::{EpisodeSummary, Summary};
@@ -39,8 +39,20 @@ pub struct EvalOutput {
     pub summary: Summary,
 }
 
+/// Most worker threads a run may ask for.
+pub const MAX_THREADS: usize = 1024;
+
+/// Why a batch of episodes did not run.
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("cannot start {threads} worker threads ({message}); ask for fewer")]
+    Threads { threads: usize, message: String },
+}
+
 /// Runs the episodes in parallel; `progress` is called once per finished episode.
-pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<EvalOutput, ScenarioError> {
+pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<EvalOutput, EvalError> {
     let cases: Vec<(usize, u32)> = (0..options.episodes).map(|i| (i, options.seeds.seed(i))).collect();
     run_cases(&options.config, options.estimator.clone(), &options.models, cases, options.threads, progress)
 }
@@ -54,12 +66,13 @@ pub fn run_cases(
     cases: Vec<(usize, u32)>,
     threads: usize,
     progress: &(dyn Fn() + Sync),
-) -> Result<EvalOutput, ScenarioError> {
+) -> Result<EvalOutput, EvalError> {
     let spec = config.scenario_spec();
+    let threads = threads.clamp(1, MAX_THREADS);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
+        .num_threads(threads)
         .build()
-        .expect("a thread pool should start");
+        .map_err(|e| EvalError::Threads { threads, message: e.to_string() })?;
     // Collect every result before looking for errors, so the error reported (the first case's)
     // does not depend on the thread count.
     let episodes: Vec<Result<EpisodeResult, ScenarioError>> = pool.install(|| {
@@ -100,18 +113,18 @@ impl EvalOutput {
                 csv,
                 "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 s.outcome.name(),
-                s.time,
+                num(s.time),
                 s.steps,
-                s.total_reward,
+                num(s.total_reward),
                 s.danger_steps,
-                s.danger_frequency,
+                num(s.danger_frequency),
                 opt(s.min_separation_in_danger),
-                s.path_length,
-                s.mean_jerk,
-                s.min_gap,
-                s.discomfort_rate,
-                s.intimate_share,
-                s.personal_share,
+                num(s.path_length),
+                num(s.mean_jerk),
+                num(s.min_gap),
+                num(s.discomfort_rate),
+                num(s.intimate_share),
+                num(s.personal_share),
                 opt(s.mean_empowerment)
             )
             .expect("writing to a String cannot fail");

@@ -16,6 +16,8 @@ pub enum ExperimentError {
     Model(String),
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Eval(#[from] super::eval::EvalError),
     #[error("{0}")]
     Io(String),
     #[error(transparent)]

@@ -23,6 +23,10 @@ pub enum StatsInputError {
     Empty,
     #[error("fewer than 2 groups in column `{0}`; the tests compare groups")]
     OneGroup(String),
+    #[error(
+        "every value of `{column}` is {value}: rank tests cannot compare groups without differences (scipy refuses this too)"
+    )]
+    AllEqual { column: String, value: f64 },
 }
 
 fn split(line: &str) -> Vec<String> {
@@ -66,6 +70,10 @@ impl GroupedData {
             if g.len() < 3 {
                 return Err(StatsInputError::TooFew { group: name.clone(), n: g.len() });
             }
+        }
+        let first = data.groups[0][0];
+        if data.groups.iter().flatten().all(|&v| v == first) {
+            return Err(StatsInputError::AllEqual { column: value.into(), value: first });
         }
         Ok(data)
     }

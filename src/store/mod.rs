@@ -31,6 +31,8 @@ pub enum StoreError {
     Mismatch { name: String, missing: Vec<String>, unexpected: Vec<String>, errors: Vec<String> },
     #[error("{path}: {message}")]
     Config { path: String, message: String },
+    #[error("{0}: exists and is not a folder; name a folder (it is created if missing)")]
+    NotAFolder(PathBuf),
 }
 
 impl StoreError {
@@ -56,6 +58,28 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), StoreError> {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(StoreError::io(path))
+}
+
+/// Checks that `dir` can become a folder of results: it is a folder, or its nearest existing
+/// ancestor is a folder that files can be written into. Nothing is left behind, so a run can refuse
+/// a bad output folder before its work, and still write nothing when it fails later.
+pub fn check_writable_folder(dir: &Path) -> Result<(), StoreError> {
+    let mut existing = dir;
+    while !existing.exists() {
+        match existing.parent() {
+            Some(parent) if !parent.as_os_str().is_empty() => existing = parent,
+            _ => {
+                existing = Path::new(".");
+                break;
+            }
+        }
+    }
+    if !existing.is_dir() {
+        return Err(StoreError::NotAFolder(existing.to_path_buf()));
+    }
+    let probe = existing.join(format!(".empowernav-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(StoreError::io(existing))?;
+    std::fs::remove_file(&probe).map_err(StoreError::io(&probe))
 }
 
 /// [`write_atomic`] for text.
