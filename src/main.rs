@@ -197,6 +197,20 @@ struct EvalArgs {
     sac_model: PathBuf,
 }
 
+/// Refuses an output folder that cannot be written, before any work (nothing is created).
+fn check_out(flag: &str, dir: &Path) -> Result<(), CliError> {
+    empowernav::store::check_writable_folder(dir).map_err(|e| input(format!("{flag}: {e}")))
+}
+
+/// The same for an output file: its folder must be writable and the path not a folder.
+fn check_out_file(flag: &str, file: &Path) -> Result<(), CliError> {
+    if file.is_dir() {
+        return Err(input(format!("{flag} {}: is a folder; name a file", file.display())));
+    }
+    let dir = file.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    check_out(flag, dir)
+}
+
 /// `--policy`: one of [`RobotPolicyKind::ALL`], by name.
 fn policy_parser() -> impl clap::builder::TypedValueParser<Value = RobotPolicyKind> {
     use clap::builder::TypedValueParser;
@@ -332,6 +346,7 @@ fn eval(args: &EvalArgs) -> Result<(), CliError> {
 }
 
 fn orca_replay(scene: &Path, out: &Path) -> Result<(), CliError> {
+    check_out_file("--out", out)?;
     let text = std::fs::read_to_string(scene)
         .map_err(|e| input(format!("cannot read scene {}: {e}", scene.display())))?;
     let reference: empowernav::orca::replay::Scene = serde_json::from_str(&text)
@@ -368,6 +383,7 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
                 None => Config::default(),
             };
             let threads = threads_of(*threads)?;
+            check_out("--out", out)?;
             let plan = empowernav::learn::collect::collect_plan(&env, &est);
             let bar = progress_bar(
                 plan.len() as u64,
@@ -397,6 +413,12 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
             let est = estimator_config(config)?;
             let triples =
                 empowernav::empowerment::data::Triples::load(&data.join("triples.bin")).map_err(input)?;
+            if triples.is_empty() {
+                return Err(input(format!(
+                    "--data {}: triples.bin holds no triples; run `empowernav empowerment collect` first",
+                    data.display()
+                )));
+            }
             if triples.z_dim != est.map.len() {
                 return Err(input(format!(
                     "--data {}: maps of {} numbers, but the config's map has {}; collect with the same map",
@@ -405,6 +427,7 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
                     est.map.len()
                 )));
             }
+            check_out("--out", out)?;
             let bar = progress_bar(
                 est.training.steps as u64,
                 "train [{bar:30}] {pos}/{len} steps ({per_sec}, eta {eta}) {msg}",
@@ -455,6 +478,7 @@ fn train_sarl(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
         None => SarlTrainingConfig::default(),
     };
     config.validate().map_err(input)?;
+    check_out("--out", out)?;
     let bar = progress_bar(1, "{msg} [{bar:30}] {pos}/{len} ({per_sec}, eta {eta})");
     let start = std::time::Instant::now();
     let (model, record) = train_sarl(&config, &Config::default(), out, &mut |p| {
@@ -480,6 +504,7 @@ fn train_sac(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
         None => SacTrainingConfig::default(),
     };
     config.validate().map_err(input)?;
+    check_out("--out", out)?;
     let bar = progress_bar(1, "{msg} [{bar:30}] {pos}/{len} ({per_sec}, eta {eta})");
     let (actor, record) = train_sac(&config, &Config::default(), out, &mut |p| {
         bar.set_length(p.total as u64);
@@ -500,6 +525,9 @@ fn train_sac(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
 }
 
 fn stats(file: &Path, group: &str, value: &str, json: Option<&Path>) -> Result<(), CliError> {
+    if let Some(path) = json {
+        check_out_file("--json", path)?;
+    }
     use empowernav::stats::report::{GroupedData, StatsReport};
     let text =
         std::fs::read_to_string(file).map_err(|e| input(format!("cannot read {}: {e}", file.display())))?;
@@ -542,10 +570,11 @@ fn experiment(config_path: Option<&Path>, out: &Path, resume: bool) -> Result<()
         Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
         None => ExperimentConfig::default(),
     };
+    check_out("--out", out)?;
     let start = std::time::Instant::now();
     let bars = StageBars(std::sync::Mutex::new(None));
     let timings = run_experiment(&config, config_path, out, resume, &bars).map_err(|e| match e {
-        ExperimentError::Config(_) | ExperimentError::Model(_) => input(e),
+        ExperimentError::Config(_) | ExperimentError::Model(_) | ExperimentError::Stage(_) => input(e),
         other => CliError::Run(other.into()),
     })?;
     if let Some(bar) = bars.0.lock().expect("the bar is not poisoned").take() {
@@ -585,8 +614,22 @@ fn default_job() -> Result<(), CliError> {
     if cfg!(feature = "gui") && has_display() {
         return gui(Path::new("assets/models"), None, 0, None, None);
     }
+    let config = Path::new("assets/configs/paper.toml");
+    if !config.is_file() {
+        let here = std::env::current_dir().map(|d| d.display().to_string()).unwrap_or_else(|_| "here".into());
+        return Err(input(format!(
+            "no {} under {here}: run `empowernav` from the EmpowerNav repository's folder (it reads \
+             assets/configs and assets/models), or name them: `empowernav experiment --config FILE --out DIR`",
+            config.display()
+        )));
+    }
     eprintln!("no display (or built without `gui`): running the paper's experiment instead");
-    experiment(Some(Path::new("assets/configs/paper.toml")), Path::new("results/paper"), true)
+    experiment(Some(config), Path::new("results/paper"), true)?;
+    eprintln!(
+        "the report: results/paper/report.md; the visualiser: `cargo run --release` where a display is \
+         (or `web/serve.sh` for the browser version)"
+    );
+    Ok(())
 }
 
 #[cfg(feature = "gui")]
@@ -619,16 +662,24 @@ fn gui(
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let Some(command) = &cli.command else {
-        return match default_job() {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("Error: {e:#}");
-                ExitCode::from(1)
-            }
-        };
+    let result = match &cli.command {
+        None => default_job(),
+        Some(command) => run(command),
     };
-    let result = match command {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e:#}");
+            match e {
+                CliError::Input(_) => ExitCode::from(2),
+                CliError::Run(_) => ExitCode::from(1),
+            }
+        }
+    }
+}
+
+fn run(command: &Command) -> Result<(), CliError> {
+    match command {
         Command::Gui { models, screenshot, frames, select, resize } => {
             gui(models, screenshot.as_deref(), *frames, *select, *resize)
         }
@@ -639,18 +690,11 @@ fn main() -> ExitCode {
         Command::Stats { file, group, value, json } => stats(file, group, value, json.as_deref()),
         Command::Experiment { config, out, resume } => experiment(config.as_deref(), out, *resume),
         Command::Bench { seconds } => {
+            if !(seconds.is_finite() && (0.01..=3600.0).contains(seconds)) {
+                return Err(input(format!("--seconds {seconds} is out of range: allowed 0.01..=3600")));
+            }
             empowernav::bench::run(*seconds);
             Ok(())
-        }
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("Error: {e:#}");
-            match e {
-                CliError::Input(_) => ExitCode::from(2),
-                CliError::Run(_) => ExitCode::from(1),
-            }
         }
     }
 }

@@ -1,6 +1,8 @@
 //! The shipped estimator (assets/models/empowerment) on the paper's qualitative findings, and the
 //! training and loading code on tiny runs.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -193,6 +195,7 @@ fn truncated_or_mismatched_weights_are_refused() {
     let mut config = EstimatorConfig::load(&mismatched.join("config.toml")).unwrap();
     config.widths.planning_hidden = vec![64];
     std::fs::write(mismatched.join("config.toml"), toml::to_string(&config).unwrap()).unwrap();
+    common::reseal(&mismatched, "model.bpk");
     let err = Estimator::load(&mismatched).unwrap_err().to_string();
     assert!(err.contains("does not match its config.toml"), "{err}");
 

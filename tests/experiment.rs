@@ -130,7 +130,14 @@ fn bad_experiment_configs_exit_2_naming_the_field() {
         ("episodes = 2\n", "episodes = 2 is out of range"),
         ("policies = [\"teleport\"]\n", "unknown variant `teleport`"),
         ("policies = []\n", "policies = [] is out of range"),
-        ("example_policy = \"sac\"\npolicies = [\"orca\"]\n", "example_policy = sac is out of range"),
+        (
+            "example_policy = \"sac\"\npolicies = [\"orca\", \"linear\"]\n",
+            "example_policy = sac is out of range",
+        ),
+        // One policy: nothing to compare (it used to run every episode, then fail in statistics).
+        ("policies = [\"orca\"]\nexample_policy = \"orca\"\n", "at least 2 of orca, linear, sarl, sac"),
+        // A crowd the circle cannot hold (it used to search seeds for minutes).
+        ("crowd_sizes = [50]\n", "crowd_sizes = 50 is out of range: allowed at most 20 humans"),
         ("episodes = 10\nexample_case = 10\n", "example_case = 10 is out of range"),
         ("crowd_sizes = [0]\n", "crowd_sizes = 0 is out of range"),
         ("[models]\nsac = \"/nonexistent/sac\"\n", "/nonexistent/sac"),

@@ -1,6 +1,8 @@
 //! SAC's training code on tiny runs (loss, checkpoint and resume), its model files, and the
 //! shipped weights.
 
+mod common;
+
 use std::path::Path;
 
 use empowernav::config::Config;
@@ -63,6 +65,7 @@ fn a_tiny_run_lowers_its_pretraining_loss_validates_and_saves() {
     let mut other = config.clone();
     other.network.actor = vec![32];
     std::fs::write(out.path().join("config.toml"), toml::to_string(&other).unwrap()).unwrap();
+    common::reseal(out.path(), "actor.bpk");
     let err = load_sac(out.path()).unwrap_err();
     assert!(err.to_string().contains("does not match its config.toml"), "{err}");
     std::fs::write(out.path().join("config.toml"), toml::to_string(&config).unwrap()).unwrap();
@@ -133,4 +136,13 @@ fn the_shipped_sac_weights_load_and_navigate() {
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SAC, 50 test cases: success {}", out.summary.success_rate);
     assert!(out.summary.success_rate >= 0.9, "success {}", out.summary.success_rate);
+    // Small crowds too (the slider offers 0-30): an empty scene, a lone human, three.
+    for humans in [0, 1, 3] {
+        let mut options = options.clone();
+        options.config.scenario.humans = humans;
+        options.episodes = 40;
+        let out = run_eval(&options, &|| {}).unwrap();
+        eprintln!("shipped SAC, {humans} humans, 40 test cases: success {}", out.summary.success_rate);
+        assert!(out.summary.success_rate >= 0.9, "{humans} humans: success {}", out.summary.success_rate);
+    }
 }

@@ -1,5 +1,7 @@
 //! SARL's training code on tiny runs, and its model files.
 
+mod common;
+
 use empowernav::config::Config;
 use empowernav::config::sarl::SarlTrainingConfig;
 use empowernav::learn::sarl_training::{save_sarl, train_sarl};
@@ -53,6 +55,7 @@ fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
     let mut other = config.clone();
     other.network.mlp3 = vec![64, 1];
     std::fs::write(dir.path().join("config.toml"), toml::to_string(&other).unwrap()).unwrap();
+    common::reseal(dir.path(), "model.bpk");
     let err = load_sarl(dir.path()).unwrap_err();
     assert!(err.to_string().contains("does not match its config.toml"), "{err}");
     std::fs::write(dir.path().join("config.toml"), toml::to_string(&config).unwrap()).unwrap();
@@ -101,6 +104,15 @@ fn the_shipped_sarl_weights_load_and_navigate() {
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SARL, 50 test cases: success {:.2}", out.summary.success_rate);
     assert!(out.summary.success_rate >= 0.9);
+    // Small crowds too (the slider offers 0-30): an empty scene, a lone human, three.
+    for humans in [0, 1, 3] {
+        let mut options = options.clone();
+        options.config.scenario.humans = humans;
+        options.episodes = 20;
+        let out = run_eval(&options, &|| {}).unwrap();
+        eprintln!("shipped SARL, {humans} humans, 20 test cases: success {:.2}", out.summary.success_rate);
+        assert!(out.summary.success_rate >= 0.9, "{humans} humans: success {}", out.summary.success_rate);
+    }
 }
 
 #[test]

@@ -62,8 +62,12 @@ impl Default for DemonstrationConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct SacTrainingConfig {
     pub network: SacNetworkConfig,
-    /// Humans in the training scenes.
+    /// The most humans in a training scene, 1..=50.
     pub humans: i64,
+    /// The fewest, 0..=humans (absent: every scene has `humans`). Episode i has
+    /// `humans_min + i mod (humans - humans_min + 1)` humans, so every size is trained on equally.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub humans_min: Option<i64>,
     /// Discount per step.
     pub gamma: f64,
     pub batch_size: usize,
@@ -97,6 +101,7 @@ impl Default for SacTrainingConfig {
         Self {
             network: SacNetworkConfig::default(),
             humans: 5,
+            humans_min: None,
             gamma: 0.99,
             batch_size: 256,
             actor_learning_rate: 3e-4,
@@ -120,6 +125,11 @@ impl Default for SacTrainingConfig {
 }
 
 impl SacTrainingConfig {
+    /// The crowd sizes training cycles through.
+    pub fn crowd_sizes(&self) -> std::ops::RangeInclusive<i64> {
+        self.humans_min.unwrap_or(self.humans)..=self.humans
+    }
+
     /// Parses a TOML text (unknown keys refused) and checks every field's range.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
         let config: Self = super::parse_toml(text)?;
@@ -143,6 +153,14 @@ impl SacTrainingConfig {
             }
         }
         check_int("humans", self.humans, 1, super::MAX_HUMANS)?;
+        if let Some(min) = self.humans_min {
+            check_int("humans_min", min, 0, self.humans)?;
+        }
+        let r = &self.rewards;
+        check_closed("rewards.success", r.success, -1e6, 1e6)?;
+        check_closed("rewards.collision", r.collision, -1e6, 1e6)?;
+        check_closed("rewards.goal_distance", r.goal_distance, -1e6, 1e6)?;
+        int("validation_cases", self.validation_cases, 1, 1000)?;
         num("gamma", self.gamma, 0.0, 1.0)?;
         int("batch_size", self.batch_size, 1, 65_536)?;
         num("actor_learning_rate", self.actor_learning_rate, 0.0, 1.0)?;

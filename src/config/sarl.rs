@@ -87,7 +87,12 @@ pub struct SarlTrainingConfig {
     pub network: ValueNetworkConfig,
     pub gamma: f64,
     pub batch_size: usize,
+    /// The most humans in a training scene, 1..=50.
     pub humans: i64,
+    /// The fewest, 0..=humans (absent: every scene has `humans`). Episode i has
+    /// `humans_min + i mod (humans - humans_min + 1)` humans, so every size is trained on equally.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub humans_min: Option<i64>,
     pub query_env: bool,
     pub imitation: ImitationConfig,
     pub reinforcement: ReinforcementConfig,
@@ -101,6 +106,7 @@ impl Default for SarlTrainingConfig {
             gamma: 0.9,
             batch_size: 100,
             humans: 5,
+            humans_min: None,
             query_env: true,
             imitation: ImitationConfig::default(),
             reinforcement: ReinforcementConfig::default(),
@@ -110,6 +116,11 @@ impl Default for SarlTrainingConfig {
 }
 
 impl SarlTrainingConfig {
+    /// The crowd sizes training cycles through.
+    pub fn crowd_sizes(&self) -> std::ops::RangeInclusive<i64> {
+        self.humans_min.unwrap_or(self.humans)..=self.humans
+    }
+
     /// Parses a TOML text (unknown keys refused) and checks every field's range.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
         let config: Self = super::parse_toml(text)?;
@@ -123,6 +134,14 @@ impl SarlTrainingConfig {
         num("gamma", self.gamma, 0.0, 1.0)?;
         int("batch_size", self.batch_size, 1, 65_536)?;
         check_int("humans", self.humans, 1, super::MAX_HUMANS)?;
+        if let Some(min) = self.humans_min {
+            check_int("humans_min", min, 0, self.humans)?;
+        }
+        let rl = &self.reinforcement;
+        super::check_closed("reinforcement.epsilon_start", rl.epsilon_start, 0.0, 1.0)?;
+        super::check_closed("reinforcement.epsilon_end", rl.epsilon_end, 0.0, 1.0)?;
+        int("reinforcement.batches_per_episode", rl.batches_per_episode, 0, 100_000)?;
+        int("reinforcement.validation_cases", rl.validation_cases, 1, 1000)?;
         int("imitation.episodes", self.imitation.episodes, 1, 1_000_000)?;
         int("imitation.epochs", self.imitation.epochs, 0, 10_000)?;
         num("imitation.learning_rate", self.imitation.learning_rate, 0.0, 10.0)?;

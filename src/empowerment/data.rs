@@ -101,6 +101,12 @@ impl Triples {
         let a = take(len * ACTION_DIM);
         let z_next = take(len * z_dim);
         let v_max = take(len);
+        if [&z, &a, &z_next, &v_max].iter().any(|block| block.iter().any(|x| !x.is_finite())) {
+            return Err(format("holds NaN or infinite values"));
+        }
+        if v_max.iter().any(|&v| v <= 0.0) {
+            return Err(format("holds a v_max that is not positive"));
+        }
         Ok(Self { z_dim, z, a, z_next, v_max })
     }
 

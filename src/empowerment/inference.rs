@@ -27,14 +27,23 @@ impl Estimator {
     /// Loads `dir/config.toml` and `dir/model.bpk`, refusing weights that do not fit the config.
     pub fn load(dir: &Path) -> Result<Self, TrainError> {
         let (config_path, weights_path) = model_files(dir);
+        crate::store::verify_model_folder(
+            dir,
+            super::training::WEIGHTS_FILE,
+            "train one with `empowernav empowerment train`",
+        )?;
         let config = EstimatorConfig::load(&config_path)?;
         let device = Device::flex();
         let model = load_weights(&config, &weights_path, &device)?;
         Ok(Self { config, model, device })
     }
 
-    /// An estimator from a config's TOML text and weights embedded in the binary.
-    pub fn from_embedded(config_toml: &str, weights: &'static [u8]) -> Result<Self, TrainError> {
+    /// An estimator from a config's TOML text and weights embedded in the binary, checked against
+    /// the folder's `SHA256SUMS` text.
+    pub fn from_embedded(config_toml: &str, weights: &'static [u8], sums: &str) -> Result<Self, TrainError> {
+        let files =
+            [(super::training::WEIGHTS_FILE, weights), (crate::store::CONFIG_FILE, config_toml.as_bytes())];
+        crate::store::verify_checksums("embedded empowerment model", sums, &files)?;
         let config = EstimatorConfig::from_toml(config_toml)?;
         let device = Device::flex();
         let mut model = EmpowermentModel::new(&config, &device);

@@ -15,7 +15,7 @@ use crate::metrics::{EpisodeSummary, Summary};
 use crate::policy::{LearnedModels, make_robot_policy};
 use crate::scenario::{ScenarioError, SeedSpec, generate};
 use crate::sim::{Env, EpisodeResult};
-use crate::store::{StoreError, write_atomic};
+use crate::store::StoreError;
 
 /// Everything `eval` needs, validated.
 #[derive(Clone, Debug)]
@@ -181,20 +181,19 @@ impl EvalOutput {
         serde_json::to_string_pretty(&file).expect("the summary should serialize") + "\n"
     }
 
-    /// Writes `episodes.csv`, `steps.csv` and `summary.json` into `dir`, each atomically.
+    /// Writes `episodes.csv`, `steps.csv` and `summary.json` into `dir` as one set
+    /// ([`crate::store::write_set`]: each atomically, then `SHA256SUMS` over the three).
     pub fn write(&self, dir: &Path, options: &EvalOptions) -> Result<Vec<PathBuf>, StoreError> {
         let env = &options.config.env;
-        let files = [
-            ("episodes.csv", self.episodes_csv()),
-            ("steps.csv", self.steps_csv(env.discomfort_dist, env.time_step)),
-            ("summary.json", self.summary_json(options)),
-        ];
-        let mut written = Vec::new();
-        for (name, contents) in files {
-            let path = dir.join(name);
-            write_atomic(&path, contents.as_bytes())?;
-            written.push(path);
-        }
-        Ok(written)
+        let (episodes, steps) = (self.episodes_csv(), self.steps_csv(env.discomfort_dist, env.time_step));
+        let summary = self.summary_json(options);
+        crate::store::write_set(
+            dir,
+            &[
+                ("episodes.csv", episodes.as_bytes()),
+                ("steps.csv", steps.as_bytes()),
+                ("summary.json", summary.as_bytes()),
+            ],
+        )
     }
 }

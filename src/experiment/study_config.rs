@@ -78,8 +78,13 @@ impl Default for ExperimentConfig {
 
 impl ExperimentConfig {
     pub fn validate(&self) -> Result<SeedSpec, ConfigError> {
-        if self.policies.is_empty() {
-            return Err(ConfigError::out_of_range("policies", "[]", "a list of orca, linear, sarl, sac"));
+        if self.policies.len() < 2 {
+            let names: Vec<&str> = self.policies.iter().map(|p| p.name()).collect();
+            return Err(ConfigError::out_of_range(
+                "policies",
+                format!("{names:?}"),
+                "at least 2 of orca, linear, sarl, sac (the statistics compare policies)",
+            ));
         }
         for (i, p) in self.policies.iter().enumerate() {
             if self.policies[..i].contains(p) {
@@ -123,6 +128,26 @@ impl ExperimentConfig {
         };
         config.scenario.humans = self.humans;
         config.validate()?;
+        // A crowd the circle cannot hold would search seeds for minutes: refuse it up front.
+        if config.scenario.kind == crate::scenario::ScenarioKind::CircleCrossing {
+            for (field, n) in std::iter::once(("humans", self.humans))
+                .chain(self.crowd_sizes.iter().map(|&n| ("crowd_sizes", n)))
+            {
+                let mut sized = config.clone();
+                sized.scenario.humans = n;
+                let max = sized.scenario_spec().max_circle_crowd();
+                if n as usize > max {
+                    return Err(ConfigError::out_of_range(
+                        field,
+                        n,
+                        &format!(
+                            "at most {max} humans on a circle of radius {} m (raise scenario.circle_radius in the env config)",
+                            config.scenario.circle_radius
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(config)
     }
 }

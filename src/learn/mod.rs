@@ -9,25 +9,46 @@ pub mod sarl_training;
 use crate::config::Config;
 use crate::metrics::Outcome;
 use crate::policy::RobotPolicy;
-use crate::scenario::{SeedSpec, generate};
+use crate::scenario::{Scene, SeedSpec, generate};
 use crate::sim::Env;
 
+/// The crowd size of training episode (or validation case) `i`: the sizes cycle, so each is
+/// trained and validated on equally.
+pub fn crowd_size(sizes: &std::ops::RangeInclusive<i64>, i: usize) -> i64 {
+    let span = (sizes.end() - sizes.start() + 1).max(1) as usize;
+    sizes.start() + (i % span) as i64
+}
+
+/// `n` scenes from `seeds`, scene i with [`crowd_size`]`(sizes, i)` humans, each on the next seed
+/// of the set whose scene places (a seed is used at most once).
+pub fn scenes(env: &Config, seeds: SeedSpec, sizes: &std::ops::RangeInclusive<i64>, n: usize) -> Vec<Scene> {
+    let mut out = Vec::with_capacity(n);
+    let mut case = 0;
+    while out.len() < n && (case as u64) < seeds.capacity() {
+        let mut config = env.clone();
+        config.scenario.humans = crowd_size(sizes, out.len());
+        if let Ok(scene) = generate(&config.scenario_spec(), seeds.seed(case)) {
+            out.push(scene);
+        }
+        case += 1;
+    }
+    out
+}
+
 /// The success rate of `policy` under CrowdNav's rules on CrowdNav's validation seeds (the first
-/// `cases` placeable ones), as training's periodic validation reports it.
+/// `cases` that place, their crowds cycling through `sizes`), as training's periodic validation
+/// reports it.
 pub fn success_rate(
     runner: &mut Env,
     env: &Config,
     cases: usize,
+    sizes: &std::ops::RangeInclusive<i64>,
     policy: &mut dyn FnMut() -> Box<dyn RobotPolicy>,
 ) -> f64 {
-    let spec = env.scenario_spec();
-    let cases = cases.max(1);
-    let mut successes = 0;
-    for seed in SeedSpec::CrowdNavVal.placeable(&spec, cases) {
-        let scene = generate(&spec, seed).expect("placeable seeds");
-        if runner.run(&scene, policy(), env.robot.visible).summary.outcome == Outcome::Success {
-            successes += 1;
-        }
-    }
-    successes as f64 / cases as f64
+    let scenes = scenes(env, SeedSpec::CrowdNavVal, sizes, cases.max(1));
+    let successes = scenes
+        .iter()
+        .filter(|scene| runner.run(scene, policy(), env.robot.visible).summary.outcome == Outcome::Success)
+        .count();
+    successes as f64 / scenes.len().max(1) as f64
 }

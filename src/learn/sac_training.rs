@@ -29,7 +29,7 @@ use crate::policy::orca::OrcaRobot;
 use crate::policy::sac::{self, ActionLog, Sac};
 use crate::policy::sac_network::{ACTION_DIM, Actor, TwinCritic};
 use crate::rng::NoiseRng;
-use crate::scenario::{SeedSpec, generate};
+use crate::scenario::{Scene, SeedSpec};
 use crate::sim::Env;
 
 /// One step of experience.
@@ -158,13 +158,12 @@ fn training_episode(
     runner: &mut Env,
     env: &Config,
     config: &SacTrainingConfig,
-    seed: u32,
+    scene: &Scene,
     policy: Box<dyn RobotPolicy>,
     log: Option<&ActionLog>,
 ) -> (Vec<Transition>, bool) {
     debug_assert_eq!(runner.config().env.collision, CollisionRule::Continue);
-    let scene = generate(&env.scenario_spec(), seed).expect("training seeds are placeable");
-    let mut observation = runner.reset(&scene, policy, env.robot.visible);
+    let mut observation = runner.reset(scene, policy, env.robot.visible);
     let m = config.network.humans_observed;
     let r = &config.rewards;
     let dt = env.env.time_step;
@@ -212,7 +211,7 @@ fn training_episode(
 /// The greedy policy's success rate under CrowdNav's rules on the validation seeds.
 fn validate(actor: &Actor, config: &SacTrainingConfig, env: &Config, runner: &mut Env) -> f64 {
     let actor = Arc::new(actor.clone());
-    super::success_rate(runner, env, config.validation_cases, &mut || {
+    super::success_rate(runner, env, config.validation_cases, &config.crowd_sizes(), &mut || {
         Box::new(Sac::new(actor.clone(), config.network.humans_observed))
     })
 }
@@ -399,11 +398,9 @@ pub fn train_sac(
     let start = std::time::Instant::now();
     let device = Device::flex().autodiff();
     device.seed(config.seed);
-    let mut env = env.clone();
-    env.scenario.humans = config.humans;
-    let spec = env.scenario_spec();
+    let env = env.clone();
     let demos = config.demonstrations.episodes;
-    let seeds = SeedSpec::CrowdNavTrain.placeable(&spec, demos + config.episodes);
+    let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &config.crowd_sizes(), demos + config.episodes);
     // Training episodes go on through a collision; validation ends them, as CrowdNav does.
     let mut training = {
         let mut env = env.clone();
@@ -436,9 +433,9 @@ pub fn train_sac(
                 demo_env.robot.safety_space =
                     if env.robot.visible { 0.0 } else { config.demonstrations.safety_space };
                 let mut replay = Replay::new(dim, config.capacity);
-                for (i, &seed) in seeds[..demos].iter().enumerate() {
+                for (i, scene) in scenes[..demos].iter().enumerate() {
                     let expert = Box::new(OrcaRobot::from_config(&demo_env));
-                    let (steps, _) = training_episode(&mut training, &demo_env, config, seed, expert, None);
+                    let (steps, _) = training_episode(&mut training, &demo_env, config, scene, expert, None);
                     steps.iter().for_each(|t| replay.push(t));
                     progress(SacProgress {
                         phase: "demonstrations",
@@ -481,12 +478,13 @@ pub fn train_sac(
         best = Some((record.validation.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max), actor));
     }
     for episode in first_episode..config.episodes {
-        let seed = seeds[demos + episode];
+        let scene = &scenes[demos + episode];
+        let seed = scene.seed;
         let log: ActionLog = Arc::new(Mutex::new(Vec::new()));
         let policy = Sac::new(Arc::new(learner.actor.valid()), config.network.humans_observed)
             .with_exploration(config.seed ^ (u64::from(seed) << 20), log.clone());
         let (steps, reached) =
-            training_episode(&mut training, &env, config, seed, Box::new(policy), Some(&log));
+            training_episode(&mut training, &env, config, scene, Box::new(policy), Some(&log));
         steps.iter().for_each(|t| replay.push(t));
         recent.push(reached);
         if recent.len() > 100 {

@@ -22,13 +22,13 @@ use crate::policy::sarl::Sarl;
 use crate::policy::sarl_network::{JOINT_STATE_DIM, ValueNetwork};
 use crate::policy::{FullState, ObservableState, RobotPolicy};
 use crate::rng::NoiseRng;
-use crate::scenario::{SeedSpec, generate};
+use crate::scenario::{Scene, SeedSpec};
 use crate::sim::Env;
 
-/// Replay memory of (joint states [humans x 13], value target), all with the same crowd size.
+/// Replay memory of (joint states [humans x 13], value target); states of different crowd
+/// sizes live side by side (a batch is fitted one crowd size at a time).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Memory {
-    pub humans: usize,
     pub capacity: usize,
     states: Vec<Vec<f32>>,
     values: Vec<f32>,
@@ -36,8 +36,8 @@ pub struct Memory {
 }
 
 impl Memory {
-    pub fn new(humans: usize, capacity: usize) -> Self {
-        Self { humans, capacity, ..Default::default() }
+    pub fn new(capacity: usize) -> Self {
+        Self { capacity, ..Default::default() }
     }
 
     pub fn len(&self) -> usize {
@@ -60,18 +60,32 @@ impl Memory {
         }
     }
 
-    fn batch(&self, rows: &[usize], device: &Device) -> (Tensor<3>, Tensor<2>) {
-        let n = rows.len();
-        let mut s = Vec::with_capacity(n * self.humans * JOINT_STATE_DIM);
-        let mut v = Vec::with_capacity(n);
+    /// The rows as batches of one crowd size each: ([n, humans, 13] states, [n, 1] targets),
+    /// in the order each size first appears among `rows`.
+    fn batches(&self, rows: &[usize], device: &Device) -> Vec<(Tensor<3>, Tensor<2>)> {
+        let mut sizes: Vec<usize> = Vec::new();
         for &r in rows {
-            s.extend_from_slice(&self.states[r]);
-            v.push(self.values[r]);
+            let humans = self.states[r].len() / JOINT_STATE_DIM;
+            if !sizes.contains(&humans) {
+                sizes.push(humans);
+            }
         }
-        (
-            Tensor::from_data(TensorData::new(s, [n, self.humans, JOINT_STATE_DIM]), device),
-            Tensor::from_data(TensorData::new(v, [n, 1]), device),
-        )
+        sizes
+            .into_iter()
+            .map(|humans| {
+                let rows: Vec<usize> = rows
+                    .iter()
+                    .copied()
+                    .filter(|&r| self.states[r].len() == humans * JOINT_STATE_DIM)
+                    .collect();
+                let s: Vec<f32> = rows.iter().flat_map(|&r| self.states[r].iter().copied()).collect();
+                let v: Vec<f32> = rows.iter().map(|&r| self.values[r]).collect();
+                (
+                    Tensor::from_data(TensorData::new(s, [rows.len(), humans, JOINT_STATE_DIM]), device),
+                    Tensor::from_data(TensorData::new(v, [rows.len(), 1]), device),
+                )
+            })
+            .collect()
     }
 }
 
@@ -83,9 +97,8 @@ struct Step {
 }
 
 /// Runs one episode to its end, recording every step.
-fn run_recorded(runner: &mut Env, config: &Config, seed: u32, policy: Box<dyn RobotPolicy>) -> Vec<Step> {
-    let scene = generate(&config.scenario_spec(), seed).expect("training seeds are placeable");
-    let mut observation = runner.reset(&scene, policy, config.robot.visible);
+fn run_recorded(runner: &mut Env, scene: &Scene, policy: Box<dyn RobotPolicy>, visible: bool) -> Vec<Step> {
+    let mut observation = runner.reset(scene, policy, visible);
     let mut steps = Vec::new();
     while !runner.is_done() {
         let step = runner.step();
@@ -112,8 +125,15 @@ fn fit_batch(
     lr: f64,
     device: &Device,
 ) -> (ValueNetwork, f64) {
-    let (states, values) = memory.batch(rows, device);
-    let loss = (model.forward(states) - values).square().mean();
+    // The batch's mean squared error, summed over its crowd sizes.
+    let n = rows.len() as f64;
+    let loss = memory
+        .batches(rows, device)
+        .into_iter()
+        .map(|(states, values)| (model.forward(states) - values).square().sum())
+        .reduce(|a, b| a + b)
+        .expect("a batch has rows")
+        .div_scalar(n);
     let value = f64::from(loss.clone().into_scalar::<f32>());
     let grads = GradientsParams::from_grads(loss.backward(), &model);
     (optimizer.step(lr, model, grads), value)
@@ -135,7 +155,8 @@ pub struct SarlProgress {
 /// The greedy policy's success rate on CrowdNav's validation seeds.
 fn validate(model: &ValueNetwork, config: &SarlTrainingConfig, env: &Config, runner: &mut Env) -> f64 {
     let model = Arc::new(model.clone());
-    super::success_rate(runner, env, config.reinforcement.validation_cases, &mut || {
+    let sizes = config.crowd_sizes();
+    super::success_rate(runner, env, config.reinforcement.validation_cases, &sizes, &mut || {
         Box::new(Sarl::new(model.clone(), config.gamma, config.query_env))
     })
 }
@@ -213,12 +234,9 @@ pub fn train_sarl(
     let start = std::time::Instant::now();
     let device = Device::flex().autodiff();
     device.seed(config.seed);
-    let mut env = env.clone();
-    env.scenario.humans = config.humans;
-    let spec = env.scenario_spec();
-    let seeds =
-        SeedSpec::CrowdNavTrain.placeable(&spec, config.imitation.episodes + config.reinforcement.episodes);
-    let humans = config.humans as usize;
+    let env = env.clone();
+    let episodes = config.imitation.episodes + config.reinforcement.episodes;
+    let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &config.crowd_sizes(), episodes);
     let mut runner = Env::new(env.clone());
     let dt = env.env.time_step;
     let gamma_bar = config.gamma.powf(dt * env.robot.v_pref);
@@ -231,10 +249,10 @@ pub fn train_sarl(
             let mut demo_env = env.clone();
             demo_env.robot.policy = RobotPolicyKind::Orca;
             demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };
-            let mut memory = Memory::new(humans, rl.capacity.max(1));
-            for (i, &seed) in seeds[..config.imitation.episodes].iter().enumerate() {
+            let mut memory = Memory::new(rl.capacity.max(1));
+            for (i, scene) in scenes[..config.imitation.episodes].iter().enumerate() {
                 let expert = Box::new(OrcaRobot::from_config(&demo_env));
-                let steps = run_recorded(&mut runner, &demo_env, seed, expert);
+                let steps = run_recorded(&mut runner, scene, expert, demo_env.robot.visible);
                 let mut value = 0.0;
                 let mut values = vec![0.0; steps.len()];
                 for t in (0..steps.len()).rev() {
@@ -302,12 +320,13 @@ pub fn train_sarl(
     let mut target = Arc::new(target);
 
     // 3. Reinforcement.
-    for (episode, &seed) in seeds[config.imitation.episodes..].iter().enumerate().skip(first_episode) {
+    for (episode, scene) in scenes[config.imitation.episodes..].iter().enumerate().skip(first_episode) {
+        let seed = scene.seed;
         let fraction = (episode as f64 / rl.epsilon_decay.max(1) as f64).min(1.0);
         let epsilon = rl.epsilon_start + (rl.epsilon_end - rl.epsilon_start) * fraction;
         let policy = Sarl::new(Arc::new(model.valid()), config.gamma, config.query_env)
             .with_exploration(epsilon, config.seed ^ u64::from(seed));
-        let steps = run_recorded(&mut runner, &env, seed, Box::new(policy));
+        let steps = run_recorded(&mut runner, scene, Box::new(policy), env.robot.visible);
         if runner.outcome() == Some(crate::metrics::Outcome::Success) {
             successes += 1;
         }
@@ -317,7 +336,7 @@ pub fn train_sarl(
         let next_values: Vec<f32> = if states.len() > 1 {
             let data: Vec<f32> = states[1..].iter().flatten().copied().collect();
             let input = Tensor::<3>::from_data(
-                TensorData::new(data, [states.len() - 1, humans, JOINT_STATE_DIM]),
+                TensorData::new(data, [states.len() - 1, states[1].len() / JOINT_STATE_DIM, JOINT_STATE_DIM]),
                 &plain,
             );
             target.forward(input).into_data().try_to_vec::<f32>().expect("f32 values")

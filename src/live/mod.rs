@@ -90,6 +90,7 @@ impl LiveModels {
         match Estimator::from_embedded(
             include_str!("../../assets/models/empowerment/config.toml"),
             &EMPOWERMENT.0,
+            include_str!("../../assets/models/empowerment/SHA256SUMS"),
         ) {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
@@ -97,6 +98,7 @@ impl LiveModels {
         match crate::policy::sarl::sarl_from_embedded(
             include_str!("../../assets/models/sarl/config.toml"),
             &SARL.0,
+            include_str!("../../assets/models/sarl/SHA256SUMS"),
         ) {
             Ok((model, c)) => live.models.sarl = Some((Arc::new(model), c.gamma, c.query_env)),
             Err(e) => live.sarl_problem = Some(e.to_string()),
@@ -104,6 +106,7 @@ impl LiveModels {
         match crate::policy::sac::sac_from_embedded(
             include_str!("../../assets/models/sac/config.toml"),
             &SAC.0,
+            include_str!("../../assets/models/sac/SHA256SUMS"),
         ) {
             Ok((actor, c)) => live.models.sac = Some((Arc::new(actor), c.network.humans_observed)),
             Err(e) => live.sac_problem = Some(e.to_string()),
@@ -296,18 +299,12 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
     reset(world, settings)
 }
 
-/// Share of the circle's circumference a crowd may take (20 humans on CrowdNav's 4 m circle
-/// take 0.64 and are usually placed; denser crowds mostly fail, each failure costing 10,000 tries
-/// per human: a visible stall).
-const MAX_CIRCLE_PACKING: f64 = 0.65;
-
 /// Widens a circle too small for its crowd up front (in 0.5 m steps); true if it did.
 fn widen_for_crowd(config: &mut Config) -> bool {
     if config.scenario.kind != ScenarioKind::CircleCrossing {
         return false;
     }
-    let spacing = 2.0 * config.humans.radius + config.env.discomfort_dist;
-    let needed = config.scenario.humans as f64 * spacing / (std::f64::consts::TAU * MAX_CIRCLE_PACKING);
+    let needed = config.scenario_spec().circle_radius_needed();
     if needed <= config.scenario.circle_radius {
         return false;
     }

@@ -95,7 +95,15 @@ pub enum SceneError {
     TimeStep(String, f64),
     #[error("{0}: agents[{1}].{2} = {3} must be finite and >= 0")]
     AgentField(String, usize, &'static str, f64),
+    #[error(
+        "{0}: {1} = {2} is out of range: allowed a finite coordinate within +-{MAX_COORDINATE} (RVO2 computes in f32)"
+    )]
+    Coordinate(String, String, f64),
 }
+
+/// The largest coordinate (m, m/s) a scene may hold: RVO2 computes in `f32`, whose squares
+/// overflow past ~1e19; a million metres keeps every product finite.
+pub const MAX_COORDINATE: f64 = 1e6;
 
 fn v(p: [f64; 2]) -> Vector2 {
     Vector2::from_f64(p[0], p[1])
@@ -132,6 +140,30 @@ impl Scene {
         for (k, s) in self.steps.iter().enumerate() {
             if s.pref_velocities.len() != self.num_agents {
                 return Err(SceneError::PrefCount(name(), k, s.pref_velocities.len(), self.num_agents));
+            }
+        }
+        let mut points: Vec<(String, [f64; 2])> = Vec::new();
+        for (i, a) in self.agents.iter().enumerate() {
+            points.push((format!("agents[{i}].position"), a.position));
+            points.push((format!("agents[{i}].velocity"), a.velocity));
+            points.push((format!("agents[{i}].goal"), a.goal));
+        }
+        for (k, s) in self.steps.iter().enumerate() {
+            points.extend(
+                s.pref_velocities
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &p)| (format!("steps[{k}].pref_velocities[{i}]"), p)),
+            );
+        }
+        for (j, polygon) in self.obstacles.iter().enumerate() {
+            points.extend(polygon.iter().enumerate().map(|(i, &p)| (format!("obstacles[{j}][{i}]"), p)));
+        }
+        for (what, p) in points {
+            for x in p {
+                if !(x.is_finite() && x.abs() <= MAX_COORDINATE) {
+                    return Err(SceneError::Coordinate(name(), what, x));
+                }
             }
         }
         Ok(())

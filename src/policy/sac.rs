@@ -19,19 +19,25 @@ pub const WEIGHTS_FILE: &str = "actor.bpk";
 
 /// Loads a SAC model folder, refusing a config out of range or weights that do not fit it.
 pub fn load_sac(dir: &std::path::Path) -> Result<(Actor, SacTrainingConfig), StoreError> {
+    const FIX: &str = "train one with `empowernav train sac`";
+    store::verify_model_folder(dir, WEIGHTS_FILE, FIX)?;
     let config = store::read_model_config(dir, SacTrainingConfig::from_toml)?;
     let mut actor = Actor::new(&config.network, &Device::flex());
-    store::load_weights(&mut actor, &dir.join(WEIGHTS_FILE), "train one with `empowernav train sac`")?;
+    store::load_weights(&mut actor, &dir.join(WEIGHTS_FILE), FIX)?;
     Ok((actor, config))
 }
 
-/// SAC from a config's TOML text and the actor's weights embedded in the binary (the browser).
+/// SAC from a config's TOML text and the actor's weights embedded in the binary (the browser),
+/// checked against the folder's `SHA256SUMS` text.
 pub fn sac_from_embedded(
     config_toml: &str,
     weights: &'static [u8],
+    sums: &str,
 ) -> Result<(Actor, SacTrainingConfig), StoreError> {
+    let files = [(WEIGHTS_FILE, weights), (store::CONFIG_FILE, config_toml.as_bytes())];
+    store::verify_checksums("embedded SAC actor", sums, &files)?;
     let config = SacTrainingConfig::from_toml(config_toml)
-        .map_err(|e| StoreError::Config { path: "embedded SAC config".into(), message: e.to_string() })?;
+        .map_err(|e| store::config_error("embedded SAC config", e))?;
     let mut actor = Actor::new(&config.network, &Device::flex());
     store::load_weights_static(&mut actor, weights, "embedded SAC actor")?;
     Ok((actor, config))

@@ -16,19 +16,25 @@ pub const WEIGHTS_FILE: &str = "model.bpk";
 
 /// Loads a SARL model folder, refusing a config out of range or weights that do not fit it.
 pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
+    const FIX: &str = "train one with `empowernav train sarl`";
+    store::verify_model_folder(dir, WEIGHTS_FILE, FIX)?;
     let config = store::read_model_config(dir, SarlTrainingConfig::from_toml)?;
     let mut model = ValueNetwork::new(&config.network, &Device::flex());
-    store::load_weights(&mut model, &dir.join(WEIGHTS_FILE), "train one with `empowernav train sarl`")?;
+    store::load_weights(&mut model, &dir.join(WEIGHTS_FILE), FIX)?;
     Ok((model, config))
 }
 
-/// SARL from a config's TOML text and weights embedded in the binary (the browser build).
+/// SARL from a config's TOML text and weights embedded in the binary (the browser build),
+/// checked against the folder's `SHA256SUMS` text.
 pub fn sarl_from_embedded(
     config_toml: &str,
     weights: &'static [u8],
+    sums: &str,
 ) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
+    let files = [(WEIGHTS_FILE, weights), (store::CONFIG_FILE, config_toml.as_bytes())];
+    store::verify_checksums("embedded SARL model", sums, &files)?;
     let config = SarlTrainingConfig::from_toml(config_toml)
-        .map_err(|e| StoreError::Config { path: "embedded SARL config".into(), message: e.to_string() })?;
+        .map_err(|e| store::config_error("embedded SARL config", e))?;
     let mut model = ValueNetwork::new(&config.network, &Device::flex());
     store::load_weights_static(&mut model, weights, "embedded SARL model")?;
     Ok((model, config))
@@ -121,9 +127,12 @@ pub fn lookahead_reward(next: &FullState, humans: &[ObservableState], time_step:
     }
 }
 
-/// A stand-in human far away, so the network has someone to attend to in an empty scene.
-const FAR_AWAY: ObservableState =
-    ObservableState { position: DVec2::new(1e3, 1e3), velocity: DVec2::ZERO, radius: 0.3 };
+/// The stand-in human of an empty scene, so the network has someone to attend to: still, 10 m
+/// behind the robot (away from its goal), so its joint state stays in the range training sees.
+fn stand_in(robot: &FullState) -> ObservableState {
+    let away = (robot.position - robot.goal).try_normalize().unwrap_or(DVec2::NEG_Y);
+    ObservableState { position: robot.position + 10.0 * away, velocity: DVec2::ZERO, radius: 0.3 }
+}
 
 /// The SARL robot.
 #[derive(Clone, Debug)]
@@ -167,8 +176,8 @@ impl Sarl {
 
     /// The same, appended to `out`.
     fn push_joint_states(robot: &FullState, humans: &[ObservableState], out: &mut Vec<f32>) {
-        let humans: &[ObservableState] =
-            if humans.is_empty() { std::slice::from_ref(&FAR_AWAY) } else { humans };
+        let alone = [stand_in(robot)];
+        let humans: &[ObservableState] = if humans.is_empty() { &alone } else { humans };
         let frame = GoalFrame::of(robot);
         for h in humans {
             out.extend_from_slice(&frame.joint_state(robot, h));

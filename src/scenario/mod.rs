@@ -66,6 +66,25 @@ pub struct ScenarioSpec {
     pub robot_v_pref: f64,
 }
 
+/// Share of the circle's circumference a crowd may take: 20 humans on CrowdNav's 4 m circle take
+/// 0.64 and are usually placed; denser crowds mostly fail, each failure costing 10,000 tries per
+/// human.
+pub const MAX_CIRCLE_PACKING: f64 = 0.65;
+
+impl ScenarioSpec {
+    /// The radius a circle needs for this crowd (at most [`MAX_CIRCLE_PACKING`] of it taken).
+    pub fn circle_radius_needed(&self) -> f64 {
+        let spacing = 2.0 * self.human_radius + self.discomfort_dist;
+        self.humans as f64 * spacing / (std::f64::consts::TAU * MAX_CIRCLE_PACKING)
+    }
+
+    /// The most humans this circle holds by that rule.
+    pub fn max_circle_crowd(&self) -> usize {
+        let spacing = 2.0 * self.human_radius + self.discomfort_dist;
+        (self.circle_radius * std::f64::consts::TAU * MAX_CIRCLE_PACKING / spacing).floor() as usize
+    }
+}
+
 /// Tries per human before the generator gives up (CrowdNav would loop forever).
 pub const MAX_PLACEMENT_TRIES: usize = 10_000;
 

@@ -128,8 +128,10 @@ impl Env {
     /// Runs `scene` until it ends (the time limit always ends it).
     pub fn run(&mut self, scene: &Scene, policy: Box<dyn RobotPolicy>, visible: bool) -> EpisodeResult {
         self.reset(scene, policy, visible);
-        while !self.is_done() {
-            self.step();
+        let world = self.app.world_mut();
+        // The schedule alone: evaluation needs the episode's result, not each step's observation.
+        while !world.resource::<Episode>().is_done() {
+            world.run_schedule(SimStep);
         }
         self.result()
     }

@@ -13,6 +13,9 @@ use burn::store::{BurnpackStore, ModuleSnapshot};
 pub const CONFIG_FILE: &str = "config.toml";
 /// A model folder's training record (losses, validations, time).
 pub const RECORD_FILE: &str = "record.json";
+/// A model folder's checksums: `sha256sum` lines for its weights and its config, written with
+/// them and checked before they load (`sha256sum -c SHA256SUMS` checks them by hand).
+pub const CHECKSUMS_FILE: &str = "SHA256SUMS";
 
 /// What can go wrong reading or writing files; each names the file.
 #[derive(Debug, thiserror::Error)]
@@ -33,6 +36,16 @@ pub enum StoreError {
     Config { path: String, message: String },
     #[error("{0}: exists and is not a folder; name a folder (it is created if missing)")]
     NotAFolder(PathBuf),
+    #[error(
+        "{path}: damaged (its SHA-256 is {found}, {CHECKSUMS_FILE} says {expected}); retrain, or restore the folder"
+    )]
+    Corrupt { path: String, expected: String, found: String },
+    #[error(
+        "{dir}: no {CHECKSUMS_FILE} entry for {file}, so its integrity cannot be checked; retrain to write one"
+    )]
+    NoChecksum { dir: String, file: String },
+    #[error("{name}: tensor {tensor} holds a NaN or infinite value; retrain (the run diverged)")]
+    NonFinite { name: String, tensor: String },
 }
 
 impl StoreError {
@@ -80,6 +93,64 @@ pub fn check_writable_folder(dir: &Path) -> Result<(), StoreError> {
     let probe = existing.join(format!(".empowernav-write-probe-{}", std::process::id()));
     std::fs::write(&probe, b"").map_err(StoreError::io(existing))?;
     std::fs::remove_file(&probe).map_err(StoreError::io(&probe))
+}
+
+/// Writes a set of files into `dir` that belongs together (one run's results): stale temporaries
+/// of runs that died are removed, the old set's `SHA256SUMS` goes first (from then on the folder
+/// reads as incomplete), each file is written atomically, and a new `SHA256SUMS` listing them all
+/// comes last. A run killed part-way leaves no checksums file, never a mix that looks whole:
+/// `sha256sum -c SHA256SUMS` (or [`verify_set`]) tells.
+pub fn write_set(dir: &Path, files: &[(&str, &[u8])]) -> Result<Vec<PathBuf>, StoreError> {
+    std::fs::create_dir_all(dir).map_err(StoreError::io(dir))?;
+    remove_stale_temporaries(dir);
+    let sums_path = dir.join(CHECKSUMS_FILE);
+    match std::fs::remove_file(&sums_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(StoreError::io(&sums_path)(e)),
+        _ => {}
+    }
+    let mut written = Vec::new();
+    let mut sums = String::new();
+    for &(name, contents) in files {
+        let path = dir.join(name);
+        write_atomic(&path, contents)?;
+        sums += &format!("{}  {name}\n", sha256_hex(contents));
+        written.push(path);
+    }
+    write_text(&sums_path, &sums)?;
+    Ok(written)
+}
+
+/// Checks that `names` in `dir` are the set its `SHA256SUMS` lists.
+pub fn verify_set(dir: &Path, names: &[&str]) -> Result<(), StoreError> {
+    let sums = std::fs::read_to_string(dir.join(CHECKSUMS_FILE))
+        .map_err(|_| StoreError::NoChecksum { dir: dir.display().to_string(), file: names.join(", ") })?;
+    let contents: Vec<Vec<u8>> = names
+        .iter()
+        .map(|n| std::fs::read(dir.join(n)).map_err(StoreError::io(&dir.join(n))))
+        .collect::<Result<_, _>>()?;
+    let files: Vec<(&str, &[u8])> = names.iter().copied().zip(contents.iter().map(Vec::as_slice)).collect();
+    verify_checksums(&dir.display().to_string(), &sums, &files)
+}
+
+/// Removes `.NAME.tmp-PID` files that [`write_atomic`] left when process PID died mid-write.
+fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name.strip_prefix('.').and_then(|n| n.rsplit_once(".tmp-")).map(|(_, pid)| pid)
+        else {
+            continue;
+        };
+        let Ok(pid) = pid.parse::<u32>() else { continue };
+        if pid != std::process::id() && !process_alive(pid) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Whether process `pid` runs (where that can be told; elsewhere assume it does).
+fn process_alive(pid: u32) -> bool {
+    if cfg!(target_os = "linux") { Path::new(&format!("/proc/{pid}")).exists() } else { true }
 }
 
 /// [`write_atomic`] for text.
@@ -141,6 +212,59 @@ pub fn load_weights_static<M: Module>(
     load_from_store(module, &mut BurnpackStore::from_static(bytes), name)
 }
 
+/// SHA-256 of `bytes`, as lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Checks `files` (name, contents) against a `SHA256SUMS` text: each must be listed, with the hash
+/// of its contents. `dir` names the folder in errors.
+pub fn verify_checksums(dir: &str, sums: &str, files: &[(&str, &[u8])]) -> Result<(), StoreError> {
+    for &(file, bytes) in files {
+        let expected = sums
+            .lines()
+            .filter_map(|l| l.split_once("  "))
+            .find(|(_, name)| name.trim() == file)
+            .map(|(hash, _)| hash.trim().to_ascii_lowercase())
+            .ok_or_else(|| StoreError::NoChecksum { dir: dir.into(), file: file.into() })?;
+        let found = sha256_hex(bytes);
+        if found != expected {
+            return Err(StoreError::Corrupt { path: format!("{dir}/{file}"), expected, found });
+        }
+    }
+    Ok(())
+}
+
+/// Checks a model folder's weights file and config against its `SHA256SUMS`.
+pub fn verify_model_folder(dir: &Path, weights_name: &str, fix: &str) -> Result<(), StoreError> {
+    let weights_path = dir.join(weights_name);
+    if !weights_path.is_file() {
+        return Err(StoreError::MissingWeights { path: weights_path.display().to_string(), fix: fix.into() });
+    }
+    let read = |path: &Path| std::fs::read(path).map_err(StoreError::io(path));
+    let sums = std::fs::read_to_string(dir.join(CHECKSUMS_FILE))
+        .map_err(|_| StoreError::NoChecksum { dir: dir.display().to_string(), file: weights_name.into() })?;
+    let (weights, config) = (read(&weights_path)?, read(&dir.join(CONFIG_FILE))?);
+    verify_checksums(
+        &dir.display().to_string(),
+        &sums,
+        &[(weights_name, weights.as_slice()), (CONFIG_FILE, config.as_slice())],
+    )
+}
+
+/// Refuses a module with a NaN or infinite parameter (a diverged training run saves one).
+pub fn check_finite<M: Module>(module: &M, name: &str) -> Result<(), StoreError> {
+    for tensor in module.collect(None, None, false) {
+        let data = burn::store::bridge::to_data(&tensor)
+            .map_err(|e| StoreError::Damaged { name: name.into(), message: e.to_string() })?;
+        if !data.iter::<f32>().all(f32::is_finite) {
+            return Err(StoreError::NonFinite { name: name.into(), tensor: tensor.name.clone() });
+        }
+    }
+    Ok(())
+}
+
 fn load_from_store<M: Module>(
     module: &mut M,
     store: &mut BurnpackStore,
@@ -157,11 +281,11 @@ fn load_from_store<M: Module>(
             errors: result.errors.iter().map(|e| e.to_string()).collect(),
         });
     }
-    Ok(())
+    check_finite(module, name)
 }
 
-/// Writes a trained model folder: `weights_name`, `config.toml` (TOML of `config`) and
-/// `record.json`, each atomically.
+/// Writes a trained model folder: `weights_name`, `config.toml` (TOML of `config`),
+/// `record.json` and `SHA256SUMS`, each atomically.
 pub fn save_model_folder<M: Module>(
     dir: &Path,
     weights_name: &str,
@@ -177,7 +301,12 @@ pub fn save_model_folder<M: Module>(
         message: e.to_string(),
     })?;
     write_text(&config_path, &text)?;
-    write_text(&dir.join(RECORD_FILE), &serde_json::to_string_pretty(record).expect("a record serializes"))
+    write_text(&dir.join(RECORD_FILE), &serde_json::to_string_pretty(record).expect("a record serializes"))?;
+    // The checksums last: a folder interrupted before them is refused, not half-trusted.
+    let weights = std::fs::read(dir.join(weights_name)).map_err(StoreError::io(&dir.join(weights_name)))?;
+    let sums =
+        format!("{}  {weights_name}\n{}  {CONFIG_FILE}\n", sha256_hex(&weights), sha256_hex(text.as_bytes()));
+    write_text(&dir.join(CHECKSUMS_FILE), &sums)
 }
 
 /// A model folder's `config.toml`, parsed by `parse` (which refuses unknown keys and checks
@@ -188,5 +317,14 @@ pub fn read_model_config<C>(
 ) -> Result<C, StoreError> {
     let path = dir.join(CONFIG_FILE);
     let text = std::fs::read_to_string(&path).map_err(StoreError::io(&path))?;
-    parse(&text).map_err(|e| StoreError::Config { path: path.display().to_string(), message: e.to_string() })
+    parse(&text).map_err(|e| config_error(&path.display().to_string(), e))
+}
+
+/// A config error, named by where the config came from (a file, or an embedded text).
+pub fn config_error(source: &str, e: crate::config::ConfigError) -> StoreError {
+    let message = match e {
+        crate::config::ConfigError::Parse { message, .. } => message,
+        other => other.to_string(),
+    };
+    StoreError::Config { path: source.into(), message }
 }

@@ -21,3 +21,11 @@ pub fn reference_files(folder: &str) -> Vec<PathBuf> {
     files.sort();
     files
 }
+
+/// Rewrites a model folder's `SHA256SUMS` after a test edited it on purpose, so the check under
+/// test (a config that does not fit its weights) is reached rather than the checksum's.
+pub fn reseal(dir: &std::path::Path, weights: &str) {
+    let sum = |name: &str| empowernav::store::sha256_hex(&std::fs::read(dir.join(name)).unwrap());
+    let text = format!("{}  {weights}\n{}  config.toml\n", sum(weights), sum("config.toml"));
+    std::fs::write(dir.join("SHA256SUMS"), text).unwrap();
+}
