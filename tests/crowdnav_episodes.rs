@@ -1,4 +1,4 @@
-//! CrowdNav's own recorded episodes (shared/reference/crowdnav), reproduced step by step.
+//! CrowdNav's own recorded episodes (tests/data/crowdnav), reproduced step by step.
 
 mod common;
 

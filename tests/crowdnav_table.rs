@@ -1,5 +1,5 @@
 //! Acceptance: CrowdNav's results on its 500 test cases (the table in
-//! shared/reference/crowdnav/README.md), reproduced for the ORCA and Linear robots.
+//! tests/data/crowdnav/README.md), reproduced for the ORCA and Linear robots.
 
 mod common;
 

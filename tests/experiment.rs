@@ -128,6 +128,11 @@ fn bad_experiment_configs_exit_2_naming_the_field() {
     let dir = tempfile::tempdir().unwrap();
     for (i, (text, message)) in [
         ("episodes = 2\n", "episodes = 2 is out of range"),
+        // A config field's message names the field, not a command-line flag.
+        (
+            "episodes = 1001\n",
+            "episodes = 1001 is out of range: allowed 1..=1000 for seeds = \"crowdnav-test\"",
+        ),
         ("policies = [\"teleport\"]\n", "unknown variant `teleport`"),
         ("policies = []\n", "policies = [] is out of range"),
         (

@@ -231,11 +231,7 @@ fn absurd_scenes_and_bench_durations_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let scene: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(
-            std::fs::read_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/orca"))
-                .unwrap()
-                .map(|e| e.unwrap().path())
-                .find(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("02_")))
-                .unwrap(),
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/orca/02_circle_5.json"),
         )
         .unwrap(),
     )

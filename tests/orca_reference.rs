@@ -1,4 +1,4 @@
-//! Our ORCA against RVO2's own trajectories (shared/reference/orca).
+//! Our ORCA against RVO2's own trajectories (tests/data/orca).
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! Our statistics against scipy / scikit-posthocs (shared/reference/stats).
+//! Our statistics against scipy / scikit-posthocs (tests/data/stats, copied from the reference libraries).
 
 mod common;
 

@@ -299,10 +299,10 @@ fn crowd_sizes_stage(
     progress: &dyn ExperimentProgress,
 ) -> Result<(), ExperimentError> {
     let c = &inputs.config;
-    progress.stage("crowd_sizes", (c.policies.len() * c.crowd_sizes.len() * c.crowd_size_episodes) as u64);
     let mut csv = String::from("policy,humans,episodes,skipped_seeds,mean_empowerment,sd,success_rate\n");
     // The seeds per size: the first placeable ones (a crowded circle sometimes cannot be placed).
     let mut seeds_by_size = Vec::new();
+    progress.stage("placing", c.crowd_sizes.len() as u64);
     for &humans in &c.crowd_sizes {
         let mut config = inputs.base.clone();
         config.scenario.humans = humans;
@@ -311,7 +311,11 @@ fn crowd_sizes_stage(
         let mut skipped = 0;
         let mut i = 0usize;
         while cases.len() < c.crowd_size_episodes {
-            if (i as u64) >= u64::from(u32::MAX) - u64::from(inputs.seeds.seed(0)) || skipped > 100_000 {
+            // The circle's capacity was checked up front; a crowd that still jams this often is refused
+            // rather than searched for minutes.
+            if (i as u64) >= u64::from(u32::MAX) - u64::from(inputs.seeds.seed(0))
+                || skipped > 100 + 10 * c.crowd_size_episodes
+            {
                 return Err(ConfigError::out_of_range(
                     "crowd_sizes",
                     humans,
@@ -328,7 +332,9 @@ fn crowd_sizes_stage(
             i += 1;
         }
         seeds_by_size.push((humans, config, cases, skipped));
+        progress.tick();
     }
+    progress.stage("crowd_sizes", (c.policies.len() * c.crowd_sizes.len() * c.crowd_size_episodes) as u64);
     for &policy in &c.policies {
         for (humans, config, cases, skipped) in &seeds_by_size {
             let mut config = config.clone();

@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
-/// `../shared/reference` beside the clone (CI has it there too).
+/// The reference data copied into the repository (`tests/data/README.md` names its provenance).
 pub fn reference_dir() -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     assert!(dir.is_dir(), "reference data not found at {}", dir.display());
     dir
 }
