@@ -188,15 +188,20 @@ fn resume_over_a_damaged_stage_file_is_refused_not_a_panic() {
     let args = ["experiment", "--config", config.to_str().unwrap(), "--out", out.to_str().unwrap()];
     let o = empowernav(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // A foreign example_episode.csv, and a figure missing: --resume redoes the figures stage,
+    // which reads the damaged file (this panicked). Now it is refused with the fix.
     std::fs::write(out.join("example_episode.csv"), "a,b\n").unwrap();
-    // The figures stage is redone from the damaged file: refused with the fix.
-    std::fs::remove_file(out.join("stages.json")).ok();
+    std::fs::remove_file(out.join("figures/example_episode.png")).unwrap();
     let mut resume = args.to_vec();
     resume.push("--resume");
     let o = empowernav(&resume);
     let err = stderr(&o);
     assert!(!err.contains("panicked"), "{err}");
-    assert!(o.status.code() == Some(0) || err.contains("rerun without --resume"), "{err}");
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("no column time") && err.contains("rerun without --resume"), "{err}");
+    // Rerun without --resume: everything is redone, and the run ends well.
+    let o = empowernav(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 
 #[test]

@@ -60,6 +60,25 @@ impl Memory {
         }
     }
 
+    /// The crowd size of row `r`'s joint state.
+    pub fn humans_of(&self, r: usize) -> usize {
+        self.states[r].len() / JOINT_STATE_DIM
+    }
+
+    /// `n` rows drawn uniformly among those of one crowd size, the size that of a uniformly drawn
+    /// row (so sizes are met in proportion to their share of the memory).
+    pub fn sample_one_size(&self, rng: &mut NoiseRng, n: usize) -> Vec<usize> {
+        let humans = self.humans_of(rng.below(self.len()));
+        let mut rows = Vec::with_capacity(n);
+        while rows.len() < n {
+            let r = rng.below(self.len());
+            if self.humans_of(r) == humans {
+                rows.push(r);
+            }
+        }
+        rows
+    }
+
     /// The rows as batches of one crowd size each: ([n, humans, 13] states, [n, 1] targets),
     /// in the order each size first appears among `rows`.
     fn batches(&self, rows: &[usize], device: &Device) -> Vec<(Tensor<3>, Tensor<2>)> {
@@ -280,6 +299,9 @@ pub fn train_sarl(
                 for i in (1..order.len()).rev() {
                     order.swap(i, rng.below(i + 1));
                 }
+                // Shuffled within each crowd size, so (nearly) every batch is one size: one forward
+                // pass per batch.
+                order.sort_by_key(|&r| memory.humans_of(r));
                 let mut total = 0.0;
                 let mut batches = 0;
                 for rows in order.chunks(config.batch_size) {
@@ -352,7 +374,7 @@ pub fn train_sarl(
         }
         let mut loss = 0.0;
         for _ in 0..rl.batches_per_episode {
-            let rows: Vec<usize> = (0..config.batch_size).map(|_| rng.below(memory.len())).collect();
+            let rows = memory.sample_one_size(&mut rng, config.batch_size);
             let (m, l) = fit_batch(model, &mut optimizer, &memory, &rows, rl.learning_rate, &device);
             model = m;
             loss += l;
