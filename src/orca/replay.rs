@@ -162,7 +162,9 @@ impl Scene {
         for (what, p) in points {
             for x in p {
                 if !(x.is_finite() && x.abs() <= MAX_COORDINATE) {
-                    return Err(SceneError::Coordinate(name(), what, x));
+                    // Huge values in exponent form (1e300, not 300 digits).
+                    let shown = if x.is_finite() { format!("{x:e}") } else { x.to_string() };
+                    return Err(SceneError::Coordinate(name(), what, shown));
                 }
             }
         }
