@@ -13,7 +13,7 @@ use empowernav::stats::report::{GroupedData, StatsReport};
 use proptest::prelude::*;
 
 /// Every leaf of a config's TOML form, as (section path, key).
-fn leaves(value: &toml::Value, path: &mut Vec<String>, out: &mut Vec<(Vec<String>, String)>) {
+fn leaves(value: &toml::Value, path: &mut Vec<String>, out: &mut Vec<Field>) {
     if let toml::Value::Table(table) = value {
         for (key, v) in table {
             if v.is_table() {
@@ -27,7 +27,7 @@ fn leaves(value: &toml::Value, path: &mut Vec<String>, out: &mut Vec<(Vec<String
     }
 }
 
-fn fields_of<T: serde::Serialize>(config: &T) -> Vec<(Vec<String>, String)> {
+fn fields_of<T: serde::Serialize>(config: &T) -> Vec<Field> {
     let mut out = Vec::new();
     leaves(&toml::Value::try_from(config).unwrap(), &mut Vec::new(), &mut out);
     out
@@ -36,7 +36,10 @@ fn fields_of<T: serde::Serialize>(config: &T) -> Vec<(Vec<String>, String)> {
 /// A loader: the TOML text in, the refusal's message out.
 type Loader = fn(&str) -> Result<(), String>;
 
-fn loaders() -> Vec<(&'static str, Loader, Vec<(Vec<String>, String)>)> {
+/// A field: its section path and key.
+type Field = (Vec<String>, String);
+
+fn loaders() -> Vec<(&'static str, Loader, Vec<Field>)> {
     vec![
         (
             "env",

@@ -104,14 +104,16 @@ fn the_shipped_sarl_weights_load_and_navigate() {
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SARL, 50 test cases: success {:.2}", out.summary.success_rate);
     assert!(out.summary.success_rate >= 0.9);
-    // Small crowds too (the slider offers 0-30): an empty scene, a lone human, three.
-    for humans in [0, 1, 3] {
+    // Small crowds too (the slider offers 0-30): an empty scene, a lone human, three. A lone human
+    // is SARL's known weak spot (0.86 on 100 cases, README): it may time out, never collide.
+    for (humans, floor) in [(0, 0.95), (1, 0.8), (3, 0.95)] {
         let mut options = options.clone();
         options.config.scenario.humans = humans;
         options.episodes = 20;
         let out = run_eval(&options, &|| {}).unwrap();
         eprintln!("shipped SARL, {humans} humans, 20 test cases: success {:.2}", out.summary.success_rate);
-        assert!(out.summary.success_rate >= 0.9, "{humans} humans: success {}", out.summary.success_rate);
+        assert!(out.summary.success_rate >= floor, "{humans} humans: success {}", out.summary.success_rate);
+        assert_eq!(out.summary.collision_rate, 0.0, "{humans} humans");
     }
 }
 

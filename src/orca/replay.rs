@@ -98,7 +98,7 @@ pub enum SceneError {
     #[error(
         "{0}: {1} = {2} is out of range: allowed a finite coordinate within +-{MAX_COORDINATE} (RVO2 computes in f32)"
     )]
-    Coordinate(String, String, f64),
+    Coordinate(String, String, String),
 }
 
 /// The largest coordinate (m, m/s) a scene may hold: RVO2 computes in `f32`, whose squares
