@@ -251,9 +251,9 @@ fn absurd_scenes_and_bench_durations_are_refused() {
     assert!(stderr(&o).contains("agents[0].position = 1e300 is out of range"), "{}", stderr(&o));
     assert!(!out.exists());
 
-    for seconds in ["0", "nan", "-1", "1e9"] {
+    for (seconds, shown) in [("0", "0"), ("nan", "NaN"), ("-1", "-1"), ("1e9", "1000000000")] {
         let o = empowernav(&["bench", "--seconds", seconds]);
         assert_eq!(o.status.code(), Some(2), "--seconds {seconds}: {}", stderr(&o));
-        assert!(stderr(&o).contains(&format!("--seconds {seconds} is out of range")), "{}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("--seconds {shown} is out of range")), "{}", stderr(&o));
     }
 }
