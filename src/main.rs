@@ -88,8 +88,8 @@ enum Command {
     },
     /// Measure speed: episodes/s and one ORCA step.
     Bench {
-        /// Seconds spent on each measurement.
-        #[arg(long, default_value_t = 1.0)]
+        /// Seconds spent on each measurement, 0.01..=3600.
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         seconds: f64,
     },
 }
