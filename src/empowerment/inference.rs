@@ -7,7 +7,7 @@ use burn::prelude::*;
 
 use super::config::EstimatorConfig;
 use super::model::{ACTION_DIM, EmpowermentModel, action_of, empowerment};
-use super::training::{TrainError, load_weights, model_files};
+use super::training::{TrainError, WEIGHTS_FILE};
 use crate::rng::NoiseRng;
 
 /// The estimator, ready to score (no autodiff).
@@ -24,30 +24,29 @@ impl Estimator {
         Self { config, model: model.valid(), device }
     }
 
-    /// Loads `dir/config.toml` and `dir/model.bpk`, refusing weights that do not fit the config.
+    /// Loads a model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
     pub fn load(dir: &Path) -> Result<Self, TrainError> {
-        let (config_path, weights_path) = model_files(dir);
-        crate::store::verify_model_folder(
-            dir,
-            super::training::WEIGHTS_FILE,
-            "train one with `empowernav empowerment train`",
-        )?;
-        let config = EstimatorConfig::load(&config_path)?;
         let device = Device::flex();
-        let model = load_weights(&config, &weights_path, &device)?;
+        let build = |c: &EstimatorConfig| EmpowermentModel::new(c, &device);
+        let fix = "train one with `empowernav empowerment train`";
+        let (model, config) =
+            crate::store::load_model(dir, WEIGHTS_FILE, fix, EstimatorConfig::from_toml, build)?;
         Ok(Self { config, model, device })
     }
 
-    /// An estimator from a config's TOML text and weights embedded in the binary, checked against
-    /// the folder's `SHA256SUMS` text.
+    /// An estimator compiled into the binary (the browser build): config text, weights and the
+    /// folder's `SHA256SUMS` text.
     pub fn from_embedded(config_toml: &str, weights: &'static [u8], sums: &str) -> Result<Self, TrainError> {
-        let files =
-            [(super::training::WEIGHTS_FILE, weights), (crate::store::CONFIG_FILE, config_toml.as_bytes())];
-        crate::store::verify_checksums("embedded empowerment model", sums, &files)?;
-        let config = EstimatorConfig::from_toml(config_toml)?;
         let device = Device::flex();
-        let mut model = EmpowermentModel::new(&config, &device);
-        crate::store::load_weights_static(&mut model, weights, "embedded empowerment model")?;
+        let build = |c: &EstimatorConfig| EmpowermentModel::new(c, &device);
+        let files = (config_toml, weights, sums);
+        let (model, config) = crate::store::load_embedded_model(
+            "embedded empowerment model",
+            WEIGHTS_FILE,
+            files,
+            EstimatorConfig::from_toml,
+            build,
+        )?;
         Ok(Self { config, model, device })
     }
 

@@ -11,7 +11,7 @@
 //!    bound (see EMPOWERMENT.md);
 //! 5. one Adam step per network; every `checkpoint_every` steps a checkpoint is written.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;
@@ -257,9 +257,4 @@ pub fn train(
         let _ = std::fs::remove_file(out.join(f));
     }
     Ok(record)
-}
-
-/// The files of a trained model folder: its config and its weights.
-pub fn model_files(dir: &Path) -> (PathBuf, PathBuf) {
-    (dir.join(store::CONFIG_FILE), dir.join(WEIGHTS_FILE))
 }

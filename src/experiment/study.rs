@@ -85,12 +85,14 @@ fn load_inputs(config: &ExperimentConfig) -> Result<Inputs, ExperimentError> {
     let models = LearnedModels::load_for(&config.policies, &m.sarl, &m.sac).map_err(|e| {
         ExperimentError::Model(format!("{e} (set models.sarl / models.sac in the experiment config)"))
     })?;
-    let mut model_files = vec![m.empowerment.join("model.bpk"), m.empowerment.join("config.toml")];
+    use crate::store::CONFIG_FILE;
+    let mut model_files =
+        vec![m.empowerment.join(crate::empowerment::training::WEIGHTS_FILE), m.empowerment.join(CONFIG_FILE)];
     if config.policies.contains(&RobotPolicyKind::Sarl) {
-        model_files.extend([m.sarl.join("model.bpk"), m.sarl.join("config.toml")]);
+        model_files.extend([m.sarl.join(crate::policy::sarl::WEIGHTS_FILE), m.sarl.join(CONFIG_FILE)]);
     }
     if config.policies.contains(&RobotPolicyKind::Sac) {
-        model_files.extend([m.sac.join("actor.bpk"), m.sac.join("config.toml")]);
+        model_files.extend([m.sac.join(crate::policy::sac::WEIGHTS_FILE), m.sac.join(CONFIG_FILE)]);
     }
     let mut fp = Fingerprint::new();
     fp.add(env!("CARGO_PKG_VERSION").as_bytes());

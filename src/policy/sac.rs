@@ -17,30 +17,27 @@ use crate::store::{self, StoreError};
 /// The actor's weights in a SAC model folder (beside its `config.toml`).
 pub const WEIGHTS_FILE: &str = "actor.bpk";
 
-/// Loads a SAC model folder, refusing a config out of range or weights that do not fit it.
+/// Loads a SAC model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
 pub fn load_sac(dir: &std::path::Path) -> Result<(Actor, SacTrainingConfig), StoreError> {
-    const FIX: &str = "train one with `empowernav train sac`";
-    store::verify_model_folder(dir, WEIGHTS_FILE, FIX)?;
-    let config = store::read_model_config(dir, SacTrainingConfig::from_toml)?;
-    let mut actor = Actor::new(&config.network, &Device::flex());
-    store::load_weights(&mut actor, &dir.join(WEIGHTS_FILE), FIX)?;
-    Ok((actor, config))
+    let build = |c: &SacTrainingConfig| Actor::new(&c.network, &Device::flex());
+    store::load_model(
+        dir,
+        WEIGHTS_FILE,
+        "train one with `empowernav train sac`",
+        SacTrainingConfig::from_toml,
+        build,
+    )
 }
 
-/// SAC from a config's TOML text and the actor's weights embedded in the binary (the browser),
-/// checked against the folder's `SHA256SUMS` text.
+/// SAC compiled into the binary (the browser build): config text, weights, `SHA256SUMS` text.
 pub fn sac_from_embedded(
     config_toml: &str,
     weights: &'static [u8],
     sums: &str,
 ) -> Result<(Actor, SacTrainingConfig), StoreError> {
-    let files = [(WEIGHTS_FILE, weights), (store::CONFIG_FILE, config_toml.as_bytes())];
-    store::verify_checksums("embedded SAC actor", sums, &files)?;
-    let config = SacTrainingConfig::from_toml(config_toml)
-        .map_err(|e| store::config_error("embedded SAC config", e))?;
-    let mut actor = Actor::new(&config.network, &Device::flex());
-    store::load_weights_static(&mut actor, weights, "embedded SAC actor")?;
-    Ok((actor, config))
+    let build = |c: &SacTrainingConfig| Actor::new(&c.network, &Device::flex());
+    let files = (config_toml, weights, sums);
+    store::load_embedded_model("embedded SAC actor", WEIGHTS_FILE, files, SacTrainingConfig::from_toml, build)
 }
 
 /// Stands in for a missing human: still, 20 m behind the robot.

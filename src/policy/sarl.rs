@@ -14,30 +14,33 @@ use crate::store::{self, StoreError};
 /// The value network's weights in a SARL model folder (beside its `config.toml`).
 pub const WEIGHTS_FILE: &str = "model.bpk";
 
-/// Loads a SARL model folder, refusing a config out of range or weights that do not fit it.
+/// Loads a SARL model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
 pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
-    const FIX: &str = "train one with `empowernav train sarl`";
-    store::verify_model_folder(dir, WEIGHTS_FILE, FIX)?;
-    let config = store::read_model_config(dir, SarlTrainingConfig::from_toml)?;
-    let mut model = ValueNetwork::new(&config.network, &Device::flex());
-    store::load_weights(&mut model, &dir.join(WEIGHTS_FILE), FIX)?;
-    Ok((model, config))
+    let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, &Device::flex());
+    store::load_model(
+        dir,
+        WEIGHTS_FILE,
+        "train one with `empowernav train sarl`",
+        SarlTrainingConfig::from_toml,
+        build,
+    )
 }
 
-/// SARL from a config's TOML text and weights embedded in the binary (the browser build),
-/// checked against the folder's `SHA256SUMS` text.
+/// SARL compiled into the binary (the browser build): config text, weights, `SHA256SUMS` text.
 pub fn sarl_from_embedded(
     config_toml: &str,
     weights: &'static [u8],
     sums: &str,
 ) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
-    let files = [(WEIGHTS_FILE, weights), (store::CONFIG_FILE, config_toml.as_bytes())];
-    store::verify_checksums("embedded SARL model", sums, &files)?;
-    let config = SarlTrainingConfig::from_toml(config_toml)
-        .map_err(|e| store::config_error("embedded SARL config", e))?;
-    let mut model = ValueNetwork::new(&config.network, &Device::flex());
-    store::load_weights_static(&mut model, weights, "embedded SARL model")?;
-    Ok((model, config))
+    let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, &Device::flex());
+    let files = (config_toml, weights, sums);
+    store::load_embedded_model(
+        "embedded SARL model",
+        WEIGHTS_FILE,
+        files,
+        SarlTrainingConfig::from_toml,
+        build,
+    )
 }
 
 /// CrowdNav's holonomic action space: stop, then 16 headings x 5 speeds

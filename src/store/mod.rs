@@ -309,6 +309,39 @@ pub fn save_model_folder<M: Module>(
     write_text(&dir.join(CHECKSUMS_FILE), &sums)
 }
 
+/// Loads a model folder: checks its `SHA256SUMS`, parses its config with `parse` (unknown keys and
+/// out-of-range fields refused), builds the module the config describes with `build` and loads the
+/// weights into it (refused unless they fit exactly and are finite). `fix` says how to get one.
+pub fn load_model<M: Module, C>(
+    dir: &Path,
+    weights_name: &str,
+    fix: &str,
+    parse: impl FnOnce(&str) -> Result<C, crate::config::ConfigError>,
+    build: impl FnOnce(&C) -> M,
+) -> Result<(M, C), StoreError> {
+    verify_model_folder(dir, weights_name, fix)?;
+    let config = read_model_config(dir, parse)?;
+    let mut module = build(&config);
+    load_weights(&mut module, &dir.join(weights_name), fix)?;
+    Ok((module, config))
+}
+
+/// [`load_model`] for a folder compiled into the binary (the browser build has no files): its
+/// config text, weights and `SHA256SUMS` text; `name` names it in errors.
+pub fn load_embedded_model<M: Module, C>(
+    name: &str,
+    weights_name: &str,
+    (config_toml, weights, sums): (&str, &'static [u8], &str),
+    parse: impl FnOnce(&str) -> Result<C, crate::config::ConfigError>,
+    build: impl FnOnce(&C) -> M,
+) -> Result<(M, C), StoreError> {
+    verify_checksums(name, sums, &[(weights_name, weights), (CONFIG_FILE, config_toml.as_bytes())])?;
+    let config = parse(config_toml).map_err(|e| config_error(&format!("{name} config"), e))?;
+    let mut module = build(&config);
+    load_weights_static(&mut module, weights, name)?;
+    Ok((module, config))
+}
+
 /// A model folder's `config.toml`, parsed by `parse` (which refuses unknown keys and checks
 /// ranges); the error names the file.
 pub fn read_model_config<C>(
