@@ -271,6 +271,20 @@ pub fn load_toml<T>(path: &Path, parse: fn(&str) -> Result<T, ConfigError>) -> R
     })
 }
 
+/// The crowd sizes a training run cycles through: `humans_min..=humans` (no minimum: `humans` only).
+pub fn training_crowd(humans: i64, humans_min: Option<i64>) -> std::ops::RangeInclusive<i64> {
+    humans_min.unwrap_or(humans)..=humans
+}
+
+/// Checks a training config's `humans` (1..=MAX_HUMANS) and `humans_min` (0..=humans).
+pub(crate) fn check_training_crowd(humans: i64, humans_min: Option<i64>) -> Result<(), ConfigError> {
+    check_int("humans", humans, 1, MAX_HUMANS)?;
+    match humans_min {
+        Some(min) => check_int("humans_min", min, 0, humans),
+        None => Ok(()),
+    }
+}
+
 /// `lo < x <= hi`, finite.
 pub(crate) fn check_open_closed(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
     if x.is_finite() && x > lo && x <= hi {

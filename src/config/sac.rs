@@ -127,7 +127,7 @@ impl Default for SacTrainingConfig {
 impl SacTrainingConfig {
     /// The crowd sizes training cycles through.
     pub fn crowd_sizes(&self) -> std::ops::RangeInclusive<i64> {
-        self.humans_min.unwrap_or(self.humans)..=self.humans
+        super::training_crowd(self.humans, self.humans_min)
     }
 
     /// Parses a TOML text (unknown keys refused) and checks every field's range.
@@ -139,7 +139,7 @@ impl SacTrainingConfig {
 
     /// Checks the fields a run relies on.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        use super::{check_closed, check_count as int, check_int, check_open_closed as num};
+        use super::{check_closed, check_count as int, check_open_closed as num};
         int("network.humans_observed", self.network.humans_observed, 1, 50)?;
         for (field, list) in
             [("network.actor", &self.network.actor), ("network.critic", &self.network.critic)]
@@ -152,10 +152,7 @@ impl SacTrainingConfig {
                 ));
             }
         }
-        check_int("humans", self.humans, 1, super::MAX_HUMANS)?;
-        if let Some(min) = self.humans_min {
-            check_int("humans_min", min, 0, self.humans)?;
-        }
+        super::check_training_crowd(self.humans, self.humans_min)?;
         let r = &self.rewards;
         check_closed("rewards.success", r.success, -1e6, 1e6)?;
         check_closed("rewards.collision", r.collision, -1e6, 1e6)?;

@@ -118,7 +118,7 @@ impl Default for SarlTrainingConfig {
 impl SarlTrainingConfig {
     /// The crowd sizes training cycles through.
     pub fn crowd_sizes(&self) -> std::ops::RangeInclusive<i64> {
-        self.humans_min.unwrap_or(self.humans)..=self.humans
+        super::training_crowd(self.humans, self.humans_min)
     }
 
     /// Parses a TOML text (unknown keys refused) and checks every field's range.
@@ -130,13 +130,10 @@ impl SarlTrainingConfig {
 
     /// Checks the fields a run relies on.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        use super::{check_count as int, check_int, check_open_closed as num};
+        use super::{check_count as int, check_open_closed as num};
         num("gamma", self.gamma, 0.0, 1.0)?;
         int("batch_size", self.batch_size, 1, 65_536)?;
-        check_int("humans", self.humans, 1, super::MAX_HUMANS)?;
-        if let Some(min) = self.humans_min {
-            check_int("humans_min", min, 0, self.humans)?;
-        }
+        super::check_training_crowd(self.humans, self.humans_min)?;
         let rl = &self.reinforcement;
         super::check_closed("reinforcement.epsilon_start", rl.epsilon_start, 0.0, 1.0)?;
         super::check_closed("reinforcement.epsilon_end", rl.epsilon_end, 0.0, 1.0)?;

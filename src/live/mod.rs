@@ -374,7 +374,7 @@ fn step_once(world: &mut World) {
         return;
     }
     let time = world.resource::<SimClock>().global_time;
-    let gaps = env::step_world(world).gaps;
+    let gaps = env::step_world(world).gaps.clone();
     let discomfort_dist = world.resource::<SimConfig>().config.env.discomfort_dist;
     let mut values: Vec<(usize, f32)> =
         world.query::<(&Human, &Empowerment)>().iter(world).map(|(h, e)| (h.index, e.0)).collect();

@@ -102,7 +102,18 @@ impl Env {
 
     /// One step, the robot acting with its policy.
     pub fn step(&mut self) -> Step {
-        step_world(self.app.world_mut())
+        let world = self.app.world_mut();
+        let judgement = step_world(world).clone();
+        let action =
+            world.query_filtered::<&Action, With<Robot>>().single(world).map(|a| a.0).unwrap_or_default();
+        Step {
+            observation: observe_world(world),
+            reward: judgement.reward,
+            event: judgement.event,
+            action,
+            gaps: judgement.gaps,
+            done: world.resource::<Episode>().is_done(),
+        }
     }
 
     /// Replaces the robot's policy, keeping the episode going.
@@ -194,20 +205,11 @@ pub fn reset_world(
     observe_world(world)
 }
 
-/// Runs one step of the schedule (sense -> act -> judge -> move -> score).
-pub fn step_world(world: &mut World) -> Step {
+/// Runs one step of the schedule (sense -> act -> judge -> move -> score) and returns its
+/// judgement; the visualiser's world needs no observation built ([`Env::step`] builds one).
+pub fn step_world(world: &mut World) -> &StepJudgement {
     world.run_schedule(SimStep);
-    let judgement = world.resource::<StepJudgement>().clone();
-    let action =
-        world.query_filtered::<&Action, With<Robot>>().single(world).map(|a| a.0).unwrap_or_default();
-    Step {
-        observation: observe_world(world),
-        reward: judgement.reward,
-        event: judgement.event,
-        action,
-        gaps: judgement.gaps,
-        done: world.resource::<Episode>().is_done(),
-    }
+    world.resource::<StepJudgement>()
 }
 
 /// The robot's state and the humans' observable states, now.
