@@ -59,7 +59,8 @@ enum Command {
     /// Human empowerment: collect training data, train the estimator.
     #[command(subcommand)]
     Empowerment(EmpowermentCommand),
-    /// Shapiro-Wilk per group, Kruskal-Wallis and Dunn's test on a CSV column grouped by another.
+    /// Shapiro-Wilk per group, Kruskal-Wallis and Dunn's test on a CSV column grouped by another;
+    /// with --block, the paired tests (Friedman, Kendall's W, Nemenyi, Conover, Wilcoxon).
     Stats {
         /// A CSV with a header line.
         file: PathBuf,
@@ -72,6 +73,13 @@ enum Command {
         /// Also write the results as JSON here.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// The column naming each row's block (e.g. `case`: every policy ran the same seeds):
+        /// runs the paired tests instead.
+        #[arg(long)]
+        block: Option<String>,
+        /// How the Wilcoxon test treats zero differences (with --block).
+        #[arg(long, default_value = "wilcox", value_parser = clap::builder::PossibleValuesParser::new(empowernav::stats::ZeroMethod::NAMES))]
+        zero_method: String,
     },
     /// The paper's experiment: every policy on the same seeds, the crowd-size sweep, statistics,
     /// figures and report.md.
@@ -543,6 +551,33 @@ fn stats(file: &Path, group: &str, value: &str, json: Option<&Path>) -> Result<(
     Ok(())
 }
 
+fn paired_stats(
+    file: &Path,
+    group: &str,
+    value: &str,
+    block: &str,
+    zero_method: empowernav::stats::ZeroMethod,
+    json: Option<&Path>,
+) -> Result<(), CliError> {
+    if let Some(path) = json {
+        check_out_file("--json", path)?;
+    }
+    use empowernav::stats::report::{BlockedData, PairedReport};
+    let text =
+        std::fs::read_to_string(file).map_err(|e| input(format!("cannot read {}: {e}", file.display())))?;
+    let data = BlockedData::from_csv(&text, group, value, block)
+        .map_err(|e| input(format!("{}: {e}", file.display())))?;
+    let report =
+        PairedReport::compute(&data, zero_method).map_err(|e| input(format!("{}: {e}", file.display())))?;
+    print!("{}", report.table());
+    if let Some(path) = json {
+        let text = serde_json::to_string_pretty(&report).expect("the report serializes") + "\n";
+        empowernav::store::write_atomic(path, text.as_bytes())
+            .map_err(|e| anyhow::anyhow!("cannot write: {e}"))?;
+    }
+    Ok(())
+}
+
 /// One progress bar per stage.
 struct StageBars(std::sync::Mutex<Option<indicatif::ProgressBar>>);
 
@@ -687,7 +722,13 @@ fn run(command: &Command) -> Result<(), CliError> {
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),
         Command::Empowerment(command) => empowerment(command),
         Command::Train(command) => train(command),
-        Command::Stats { file, group, value, json } => stats(file, group, value, json.as_deref()),
+        Command::Stats { file, group, value, json, block, zero_method } => {
+            let zero_method = empowernav::stats::ZeroMethod::parse(zero_method).expect("clap checked it");
+            match block {
+                Some(block) => paired_stats(file, group, value, block, zero_method, json.as_deref()),
+                None => stats(file, group, value, json.as_deref()),
+            }
+        }
         Command::Experiment { config, out, resume } => experiment(config.as_deref(), out, *resume),
         Command::Bench { seconds } => {
             if !(seconds.is_finite() && (0.01..=3600.0).contains(seconds)) {

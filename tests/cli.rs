@@ -246,3 +246,67 @@ fn stats_runs_the_three_tests_on_a_csv_and_refuses_bad_input() {
         assert!(stderr(&o).contains(message), "{text}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn stats_with_blocks_runs_the_paired_tests_and_refuses_broken_designs() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("paired.csv");
+    // 12 seeds (blocks) x 3 policies, rows shuffled by policy: the blocks are matched by name.
+    let value = |case: usize, p: usize| ((case * 7 + p * 3) % 11) as f64 / 10.0 + p as f64 * 0.2;
+    let mut text = String::from("policy,case,mean_empowerment\n");
+    for (p, name) in ["orca", "sac", "sarl"].iter().enumerate() {
+        for case in 0..12 {
+            text += &format!("{name},{case},{}\n", value(case, p));
+        }
+    }
+    std::fs::write(&csv, &text).unwrap();
+    let json = dir.path().join("paired.json");
+    let args = |csv: &Path| {
+        vec![
+            "stats".to_string(),
+            csv.display().to_string(),
+            "--group".into(),
+            "policy".into(),
+            "--value".into(),
+            "mean_empowerment".into(),
+            "--block".into(),
+            "case".into(),
+        ]
+    };
+    let mut with_json = args(&csv);
+    with_json.extend(["--json".into(), json.display().to_string(), "--zero-method".into(), "pratt".into()]);
+    let o = empowernav(&with_json.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows: Vec<Vec<f64>> = (0..12).map(|case| (0..3).map(|p| value(case, p)).collect()).collect();
+    let friedman = empowernav::stats::friedman(&rows).unwrap();
+    assert_eq!(out["friedman"]["statistic"].as_f64().unwrap(), friedman.statistic);
+    assert_eq!(out["friedman"]["kendall_w"].as_f64().unwrap(), friedman.kendall_w);
+    assert_eq!(out["nemenyi"]["groups"], serde_json::json!(["orca", "sac", "sarl"]));
+    let column = |p: usize| rows.iter().map(|r| r[p]).collect::<Vec<_>>();
+    let w = empowernav::stats::wilcoxon(
+        &column(0),
+        &column(2),
+        empowernav::stats::ZeroMethod::Pratt,
+        empowernav::stats::WilcoxonMethod::Auto,
+    )
+    .unwrap();
+    assert_eq!(out["wilcoxon"]["p"][0][2].as_f64().unwrap(), w.p);
+    assert_eq!(out["wilcoxon"]["rank_biserial"][0][2].as_f64().unwrap(), w.rank_biserial);
+    assert_eq!(out["wilcoxon"]["rank_biserial"][2][0].as_f64().unwrap(), -w.rank_biserial);
+    assert!(out["wilcoxon"]["statistic"][1][1].is_null());
+
+    let header = "policy,case,mean_empowerment\n";
+    for (body, message) in [
+        ("orca,0,1\nsac,0,2\n", "2 groups in column `policy`"),
+        ("orca,0,1\nsac,0,2\nsarl,0,3\norca,1,1\nsac,1,2\n", "block `1` has no row of group `sarl`"),
+        ("orca,0,1\nsac,0,2\nsarl,0,3\nsac,0,4\n", "block `0` has a second row of group `sac`"),
+        ("", "no rows"),
+        ("orca,0,1\nsac,0,1\nsarl,0,1\n", "every value of `mean_empowerment` is 1"),
+    ] {
+        std::fs::write(&csv, format!("{header}{body}")).unwrap();
+        let o = empowernav(&args(&csv).iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(o.status.code(), Some(2), "{body}");
+        assert!(stderr(&o).contains(message), "{body}: {}", stderr(&o));
+    }
+}

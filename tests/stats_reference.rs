@@ -119,3 +119,61 @@ fn edge_cases_behave_as_scipy() {
     // All groups identical: H is NaN (scipy); identical distributions: p near 1.
     assert!(kruskal(&[vec![1.0; 5], vec![1.0; 4]]).h.is_nan());
 }
+
+#[test]
+fn friedman_and_its_post_hoc_tests_match_scipy_and_scikit_posthocs() {
+    let (mut worst_nemenyi, mut worst_conover) = (0.0f64, 0.0f64);
+    for c in cases("friedman") {
+        let id = c["id"].as_str().unwrap();
+        let rows = groups(&c["rows"]);
+        if c["statistic"].is_null() {
+            // k = 2: scipy refuses; so do we, with a message naming the treatments.
+            let err = friedman(&rows).unwrap_err().to_string();
+            assert!(err.contains("treatments"), "{id}: {err}");
+            continue;
+        }
+        let f = friedman(&rows).unwrap();
+        let want = c["statistic"].as_f64().unwrap();
+        assert!(rel(f.statistic, want) < 1e-9, "{id} statistic: {} vs {want}", f.statistic);
+        let want = c["p_value"].as_f64().unwrap();
+        assert!(rel(f.p, want) < 1e-9, "{id} p: {} vs {want}", f.p);
+        let want = c["kendall_w"].as_f64().unwrap();
+        assert!(rel(f.kendall_w, want) < 1e-9, "{id} W: {} vs {want}", f.kendall_w);
+        let nemenyi = nemenyi_friedman(&rows).unwrap();
+        let conover = conover_friedman(&rows, Adjustment::Holm).unwrap();
+        for (i, row) in c["nemenyi"].as_array().unwrap().iter().enumerate() {
+            for (j, p) in floats(row).into_iter().enumerate() {
+                let err = (nemenyi[i][j] - p).abs();
+                worst_nemenyi = worst_nemenyi.max(err);
+                assert!(err < 1e-6, "{id} nemenyi[{i}][{j}]: {} vs {p}", nemenyi[i][j]);
+            }
+        }
+        for (i, row) in c["conover_holm"].as_array().unwrap().iter().enumerate() {
+            for (j, p) in floats(row).into_iter().enumerate() {
+                let err = rel(conover[i][j], p);
+                worst_conover = worst_conover.max(err);
+                assert!(err < 1e-9, "{id} conover_holm[{i}][{j}]: {} vs {p}", conover[i][j]);
+            }
+        }
+    }
+    eprintln!("worst Nemenyi |error| {worst_nemenyi:.1e}, worst Conover relative error {worst_conover:.1e}");
+}
+
+#[test]
+fn wilcoxon_signed_rank_matches_scipy() {
+    for c in cases("wilcoxon") {
+        let id = c["id"].as_str().unwrap();
+        let (x, y) = (floats(&c["x"]), floats(&c["y"]));
+        let zero_method = ZeroMethod::parse(c["zero_method"].as_str().unwrap()).unwrap();
+        for (key, method) in [("auto", WilcoxonMethod::Auto), ("approx", WilcoxonMethod::Approx)] {
+            let r = wilcoxon(&x, &y, zero_method, method).unwrap();
+            let want = &c["results"][key];
+            let (s, p) = (want["statistic"].as_f64().unwrap(), want["p_value"].as_f64().unwrap());
+            assert!(rel(r.statistic, s) < 1e-9, "{id} {key} statistic: {} vs {s}", r.statistic);
+            assert!(rel(r.p, p) < 1e-9, "{id} {key} p: {} vs {p}", r.p);
+            assert_eq!(r.zeros, c["zeros"].as_u64().unwrap() as usize, "{id}");
+            let rb = c["rank_biserial"].as_f64().unwrap();
+            assert!((r.rank_biserial - rb).abs() < 1e-12, "{id} rank-biserial: {} vs {rb}", r.rank_biserial);
+        }
+    }
+}

@@ -126,6 +126,88 @@ pub fn chi2_sf(x: f64, df: f64) -> f64 {
     gamma_q(df / 2.0, x / 2.0)
 }
 
+/// The regularized incomplete beta function I_x(a, b) (continued fraction, modified Lentz).
+pub fn beta_inc(a: f64, b: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    let ln_front = libm::lgamma(a + b) - libm::lgamma(a) - libm::lgamma(b) + a * x.ln() + b * (1.0 - x).ln();
+    // The fraction converges fast for x < (a + 1) / (a + b + 2); else use the symmetry.
+    if x > (a + 1.0) / (a + b + 2.0) {
+        return 1.0 - ln_front.exp() * beta_fraction(b, a, 1.0 - x) / b;
+    }
+    ln_front.exp() * beta_fraction(a, b, x) / a
+}
+
+fn beta_fraction(a: f64, b: f64, x: f64) -> f64 {
+    let tiny = 1e-300;
+    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
+    let mut c = 1.0;
+    let mut d = 1.0 - qab * x / qap;
+    if d.abs() < tiny {
+        d = tiny;
+    }
+    d = 1.0 / d;
+    let mut h = d;
+    for m in 1..10_000 {
+        let m = m as f64;
+        let m2 = 2.0 * m;
+        for aa in
+            [m * (b - m) * x / ((qam + m2) * (a + m2)), -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))]
+        {
+            d = 1.0 + aa * d;
+            if d.abs() < tiny {
+                d = tiny;
+            }
+            c = 1.0 + aa / c;
+            if c.abs() < tiny {
+                c = tiny;
+            }
+            d = 1.0 / d;
+            h *= d * c;
+        }
+        if (d * c - 1.0).abs() < 1e-16 {
+            break;
+        }
+    }
+    h
+}
+
+/// P(T > t) for Student's t with `df` degrees of freedom.
+pub fn student_t_sf(t: f64, df: f64) -> f64 {
+    let tail = 0.5 * beta_inc(df / 2.0, 0.5, df / (df + t * t));
+    if t >= 0.0 { tail } else { 1.0 - tail }
+}
+
+/// P(Q > q) for the studentized range of `k` standard normals with infinite degrees of freedom
+/// (scipy's `studentized_range.sf(q, k, inf)`): 1 - k ∫ φ(z) [Φ(z) - Φ(z - q)]^(k-1) dz, by
+/// composite Simpson over the integrand's support.
+pub fn studentized_range_sf(q: f64, k: usize) -> f64 {
+    if q <= 0.0 || k < 2 {
+        return 1.0;
+    }
+    let phi = |z: f64| (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    // k φ(z) (Φ(z)^(k-1) - [Φ(z) - Φ(z - q)]^(k-1)) integrates to the upper tail directly, so small
+    // p-values keep their digits.
+    let f = |z: f64| {
+        let (upper, lower) = (normal_cdf(z), normal_cdf(z - q));
+        let e = (k - 1) as i32;
+        k as f64 * phi(z) * (upper.powi(e) - (upper - lower).powi(e))
+    };
+    let (lo, hi) = (-12.0, q + 12.0);
+    let intervals = 8000;
+    let h = (hi - lo) / intervals as f64;
+    let mut sum = f(lo) + f(hi);
+    for i in 1..intervals {
+        let w = if i % 2 == 1 { 4.0 } else { 2.0 };
+        sum += w * f(lo + i as f64 * h);
+    }
+    (sum * h / 3.0).clamp(0.0, 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -150,3 +150,207 @@ impl StatsReport {
         s
     }
 }
+
+/// A column's values in a block design: one value per (block, group), groups and blocks in order
+/// of first appearance (`empowernav stats --block`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockedData {
+    pub groups: Vec<String>,
+    pub blocks: Vec<String>,
+    /// rows[b][g]: block b's value of group g.
+    pub rows: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum BlockedInputError {
+    #[error(transparent)]
+    Input(#[from] StatsInputError),
+    #[error("block `{block}` has no row of group `{group}`: paired tests need every group in every block")]
+    Missing { block: String, group: String },
+    #[error("line {line}: block `{block}` has a second row of group `{group}`; each pair must appear once")]
+    Duplicate { line: usize, block: String, group: String },
+    #[error(
+        "{k} groups in column `{column}`: Friedman's test needs at least 3 (for 2, compare them with the unpaired tests, without --block)"
+    )]
+    TooFewGroups { column: String, k: usize },
+    #[error("no rows: the paired tests need at least one block")]
+    NoBlocks,
+}
+
+impl BlockedData {
+    pub fn from_csv(text: &str, group: &str, value: &str, block: &str) -> Result<Self, BlockedInputError> {
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or(StatsInputError::Empty)?;
+        let header = split(header);
+        let find = |name: &str| {
+            header
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| StatsInputError::MissingColumn(name.into(), header.join(", ")))
+        };
+        let (gi, vi, bi) = (find(group)?, find(value)?, find(block)?);
+        let mut groups: Vec<String> = Vec::new();
+        let mut blocks: Vec<String> = Vec::new();
+        let mut cells: Vec<Vec<Option<f64>>> = Vec::new();
+        for (i, line) in lines {
+            let row = split(line);
+            let cell = |j: usize| row.get(j).cloned().unwrap_or_default();
+            let (g, b, raw) = (cell(gi), cell(bi), cell(vi));
+            let v: f64 = raw.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
+                StatsInputError::NotANumber { line: i + 1, column: value.into(), value: raw.clone() }
+            })?;
+            let gk = groups.iter().position(|n| *n == g).unwrap_or_else(|| {
+                groups.push(g.clone());
+                cells.iter_mut().for_each(|r| r.push(None));
+                groups.len() - 1
+            });
+            let bk = blocks.iter().position(|n| *n == b).unwrap_or_else(|| {
+                blocks.push(b.clone());
+                cells.push(vec![None; groups.len()]);
+                blocks.len() - 1
+            });
+            if cells[bk][gk].replace(v).is_some() {
+                return Err(BlockedInputError::Duplicate { line: i + 1, block: b, group: g });
+            }
+        }
+        if blocks.is_empty() {
+            return Err(BlockedInputError::NoBlocks);
+        }
+        if groups.len() < 3 {
+            return Err(BlockedInputError::TooFewGroups { column: group.into(), k: groups.len() });
+        }
+        let mut rows = Vec::with_capacity(blocks.len());
+        for (b, row) in blocks.iter().zip(cells) {
+            let mut values = Vec::with_capacity(groups.len());
+            for (g, v) in groups.iter().zip(row) {
+                values.push(
+                    v.ok_or_else(|| BlockedInputError::Missing { block: b.clone(), group: g.clone() })?,
+                );
+            }
+            rows.push(values);
+        }
+        let first = rows[0][0];
+        if rows.iter().flatten().all(|&v| v == first) {
+            return Err(StatsInputError::AllEqual { column: value.into(), value: first }.into());
+        }
+        Ok(Self { groups, blocks, rows })
+    }
+
+    /// Group g's values, block order.
+    pub fn column(&self, g: usize) -> Vec<f64> {
+        self.rows.iter().map(|r| r[g]).collect()
+    }
+}
+
+/// Pairwise Wilcoxon signed-rank tests, x = group i, y = group j. `None` on the diagonal and for
+/// a pair without a non-zero difference (no test).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WilcoxonMatrix {
+    pub groups: Vec<String>,
+    pub zero_method: super::ZeroMethod,
+    pub statistic: Vec<Vec<Option<f64>>>,
+    pub p: Vec<Vec<Option<f64>>>,
+    /// Holm over the k (k - 1) / 2 pairs.
+    pub p_holm: Vec<Vec<Option<f64>>>,
+    pub rank_biserial: Vec<Vec<Option<f64>>>,
+}
+
+/// The paired tests of a block design: Friedman with Kendall's W, Nemenyi and Conover (Holm),
+/// pairwise Wilcoxon with effect sizes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairedReport {
+    pub groups: Vec<String>,
+    pub blocks: usize,
+    pub friedman: super::FriedmanResult,
+    pub nemenyi: DunnMatrix,
+    pub conover_holm: DunnMatrix,
+    pub wilcoxon: WilcoxonMatrix,
+}
+
+impl PairedReport {
+    pub fn compute(data: &BlockedData, zero_method: super::ZeroMethod) -> Result<Self, super::StatsError> {
+        use super::paired::{WilcoxonMethod, conover_friedman, friedman, nemenyi_friedman, wilcoxon};
+        let k = data.groups.len();
+        let matrix = |p| DunnMatrix { groups: data.groups.clone(), p };
+        let columns: Vec<Vec<f64>> = (0..k).map(|g| data.column(g)).collect();
+        let mut statistic = vec![vec![None; k]; k];
+        let mut p = vec![vec![None; k]; k];
+        let mut rank_biserial = vec![vec![None; k]; k];
+        for i in 0..k {
+            p[i][i] = Some(1.0);
+            for j in 0..k {
+                if i == j {
+                    continue;
+                }
+                if let Ok(r) = wilcoxon(&columns[i], &columns[j], zero_method, WilcoxonMethod::Auto) {
+                    statistic[i][j] = Some(r.statistic);
+                    p[i][j] = Some(r.p);
+                    rank_biserial[i][j] = Some(r.rank_biserial);
+                }
+            }
+        }
+        // Holm over the tested pairs of the upper triangle (row-major), mirrored.
+        let pairs: Vec<(usize, usize)> = (0..k)
+            .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
+            .filter(|&(i, j)| p[i][j].is_some())
+            .collect();
+        let upper: Vec<f64> = pairs.iter().filter_map(|&(i, j)| p[i][j]).collect();
+        let mut p_holm = vec![vec![None; k]; k];
+        for (i, row) in p_holm.iter_mut().enumerate() {
+            row[i] = Some(1.0);
+        }
+        for (&(i, j), q) in pairs.iter().zip(super::nonparametric::adjust(&upper, Adjustment::Holm)) {
+            p_holm[i][j] = Some(q);
+            p_holm[j][i] = Some(q);
+        }
+        Ok(Self {
+            groups: data.groups.clone(),
+            blocks: data.rows.len(),
+            friedman: friedman(&data.rows)?,
+            nemenyi: matrix(nemenyi_friedman(&data.rows)?),
+            conover_holm: matrix(conover_friedman(&data.rows, Adjustment::Holm)?),
+            wilcoxon: WilcoxonMatrix {
+                groups: data.groups.clone(),
+                zero_method,
+                statistic,
+                p,
+                p_holm,
+                rank_biserial,
+            },
+        })
+    }
+
+    /// A plain-text table.
+    pub fn table(&self) -> String {
+        let f = &self.friedman;
+        let mut s = format!(
+            "Friedman ({} blocks)\n  chi2 = {:.4}, df = {}, p = {:.4e}, Kendall's W = {:.4}\n",
+            self.blocks, f.statistic, f.df, f.p, f.kendall_w
+        );
+        let square = |s: &mut String, title: &str, m: &[Vec<Option<f64>>]| {
+            *s += &format!("{title}\n  {:<16}", "");
+            for name in &self.groups {
+                *s += &format!(" {name:>12}");
+            }
+            s.push('\n');
+            for (i, name) in self.groups.iter().enumerate() {
+                *s += &format!("  {name:<16}");
+                for v in &m[i] {
+                    *s += &match v {
+                        Some(v) => format!(" {v:>12.4e}"),
+                        None => format!(" {:>12}", "-"),
+                    };
+                }
+                s.push('\n');
+            }
+        };
+        let some = |m: &[Vec<f64>]| -> Vec<Vec<Option<f64>>> {
+            m.iter().map(|r| r.iter().map(|&v| Some(v)).collect()).collect()
+        };
+        square(&mut s, "Nemenyi", &some(&self.nemenyi.p));
+        square(&mut s, "Conover (Holm)", &some(&self.conover_holm.p));
+        square(&mut s, "Wilcoxon signed-rank (Holm)", &self.wilcoxon.p_holm);
+        square(&mut s, "rank-biserial correlation (row vs column)", &self.wilcoxon.rank_biserial);
+        s
+    }
+}

@@ -13,6 +13,8 @@ pub struct ShapiroResult {
 pub enum StatsError {
     #[error("{what}: {n} values, at least {min} are needed")]
     TooFew { what: String, n: usize, min: usize },
+    #[error("{0}")]
+    Invalid(String),
 }
 
 /// R's `poly`: cc[0] + x (cc[1] + x (cc[2] + ...)).
