@@ -13,7 +13,8 @@
 //! - [`empowerment`]: occupancy maps, the source / transition / planning networks, E_hat;
 //! - [`policy`]: the robot's policies (ORCA, Linear, SARL, SAC) with their networks and loaders;
 //! - [`sim`]: the ECS world, its step schedule, scoring, and the environment API ([`sim::Env`]);
-//! - [`learn`]: training SARL and SAC, collecting the estimator's data (used only by the CLI);
+//! - [`learn`]: training SARL and SAC, collecting the estimator's data (native only, as are
+//!   `experiment` and `bench`: the browser build is inference and rendering);
 //! - [`experiment`]: parallel evaluation, results files, the paper's experiment, figures, report;
 //! - [`live`]: the visualiser's session without rendering (settings, commands, plotted series);
 //! - [`gui`]: (feature `gui`) rendering, panels, plots, teaching view, capture;
@@ -33,10 +34,14 @@ pub mod empowerment;
 pub mod policy;
 pub mod sim;
 
+// Native only: training, the experiment and the benchmark (the browser build runs inference).
+#[cfg(not(target_arch = "wasm32"))]
 pub mod experiment;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod learn;
 pub mod live;
 
+#[cfg(not(target_arch = "wasm32"))]
 pub mod bench;
 #[cfg(feature = "gui")]
 pub mod gui;

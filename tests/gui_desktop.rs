@@ -1,6 +1,6 @@
 //! The desktop visualiser under Xvfb (software Vulkan): it runs, steps, takes its own screenshot
 //! and exits; the screenshot shows the robot and coloured humans. Needs `xvfb-run` (.ci/run
-//! installs it) and the `gui` feature: `cargo test --release --test gui_desktop`.
+//! installs it) and the `gui` feature: `cargo test --test gui_desktop`.
 #![cfg(feature = "gui")]
 
 use std::process::Command;

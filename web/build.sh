@@ -1,21 +1,60 @@
 #!/usr/bin/env bash
-# Builds the visualiser for the browser into web/pkg/ (release, sized for download: opt-level s,
-# LTO). Needs the wasm32 target and wasm-bindgen-cli at the lock's wasm-bindgen version:
-#   rustup target add wasm32-unknown-unknown
-#   cargo install wasm-bindgen-cli --version "$(web/build.sh --wasm-bindgen-version)"
+# Builds the visualiser for the browser into web/dist/, a folder any static host serves as is:
+# index.html, the module (empowernav_web_bg.wasm, inference and rendering only) and its JS glue.
+# The shipped models are compiled into the module. Prints the module's size, raw and gzipped.
+#
+# Needs the wasm32 target and wasm-bindgen-cli at the lock's wasm-bindgen version (web/setup.sh
+# installs both, and wasm-opt). wasm-opt (Debian's binaryen) shrinks the module further when it is
+# installed; without it the module is only larger.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 want=$(awk '/^name = "wasm-bindgen"$/{getline; gsub(/version = |"/,""); print; exit}' Cargo.lock)
 if [[ "${1:-}" == "--wasm-bindgen-version" ]]; then echo "$want"; exit 0; fi
+export PATH="${EMPOWERNAV_TOOLS:-$HOME/.cache/empowernav-tools}/bin:$PATH"
 have=$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)
 if [[ "$have" != "$want" ]]; then
-  echo "wasm-bindgen-cli $want is needed (found: ${have:-none}): cargo install wasm-bindgen-cli --version $want" >&2
+  echo "wasm-bindgen-cli $want is needed (found: ${have:-none}): run web/setup.sh" >&2
   exit 2
 fi
+rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown || {
+  echo "the wasm32 target is needed: run web/setup.sh (or rustup target add wasm32-unknown-unknown)" >&2
+  exit 2
+}
+
+# Log lines and panics name source files: strip this machine's paths from them (the cargo registry
+# and this checkout), so a visitor's console shows crate-relative paths only.
+registry="${CARGO_HOME:-$HOME/.cargo}/registry/src"
+flags=(--remap-path-prefix "$PWD=empowernav")
+for index in "$registry"/*/; do
+  [[ -d "$index" ]] && flags+=(--remap-path-prefix "${index%/}=crates")
+done
+export RUSTFLAGS="${RUSTFLAGS:-} ${flags[*]}"
+
 target_dir=${CARGO_TARGET_DIR:-target}
 cargo build --profile web-release --target wasm32-unknown-unknown --features web --bin empowernav-web
 wasm=$target_dir/wasm32-unknown-unknown/web-release/empowernav-web.wasm
-rm -rf web/pkg
-wasm-bindgen --target web --no-typescript --out-dir web/pkg --out-name empowernav_web "$wasm"
-bytes=$(stat -c %s web/pkg/empowernav_web_bg.wasm)
-echo "web/pkg/empowernav_web_bg.wasm: $bytes bytes ($((bytes / 1048576)) MiB)"
+
+staging=web/.dist-staging
+rm -rf "$staging"
+mkdir -p "$staging"
+wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \
+  --out-dir "$staging" --out-name empowernav_web "$wasm"
+module=$staging/empowernav_web_bg.wasm
+size() { stat -c %s "$1"; }
+gz() { gzip -9 -c "$1" | wc -c; }
+echo "module after wasm-bindgen: $(size "$module") bytes, gzip $(gz "$module")"
+if command -v wasm-opt >/dev/null; then
+  # The features rustc's wasm32 target emits; -Oz for size (the simulation's cost per frame is
+  # measured by the browser test).
+  wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+    --enable-mutable-globals --enable-reference-types --enable-multivalue \
+    "$module" -o "$module.opt"
+  mv "$module.opt" "$module"
+  echo "module after wasm-opt -Oz: $(size "$module") bytes, gzip $(gz "$module")"
+fi
+sed "s/__MODULE_BYTES__/$(size "$module")/" web/index.html > "$staging/index.html"
+rm -rf web/dist
+mv "$staging" web/dist
+bytes=$(size web/dist/empowernav_web_bg.wasm)
+gzipped=$(gz web/dist/empowernav_web_bg.wasm)
+echo "web/dist/empowernav_web_bg.wasm: $bytes bytes ($((bytes / 1048576)) MiB), gzip $gzipped bytes ($((gzipped / 1048576)) MiB)"

@@ -6,9 +6,9 @@ use std::path::Path;
 use burn::prelude::*;
 
 use super::config::EstimatorConfig;
-use super::model::{ACTION_DIM, EmpowermentModel, action_of, empowerment};
-use super::training::{TrainError, WEIGHTS_FILE};
+use super::model::{ACTION_DIM, EmpowermentModel, WEIGHTS_FILE, action_of, empowerment};
 use crate::rng::NoiseRng;
+use crate::store::StoreError;
 
 /// The estimator, ready to score (no autodiff).
 #[derive(Debug)]
@@ -25,7 +25,7 @@ impl Estimator {
     }
 
     /// Loads a model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
-    pub fn load(dir: &Path) -> Result<Self, TrainError> {
+    pub fn load(dir: &Path) -> Result<Self, StoreError> {
         let device = Device::flex();
         let build = |c: &EstimatorConfig| EmpowermentModel::new(c, &device);
         let fix = "train one with `empowernav empowerment train`";
@@ -36,7 +36,7 @@ impl Estimator {
 
     /// An estimator compiled into the binary (the browser build): config text, weights and the
     /// folder's `SHA256SUMS` text.
-    pub fn from_embedded(config_toml: &str, weights: &'static [u8], sums: &str) -> Result<Self, TrainError> {
+    pub fn from_embedded(config_toml: &str, weights: &'static [u8], sums: &str) -> Result<Self, StoreError> {
         let device = Device::flex();
         let build = |c: &EstimatorConfig| EmpowermentModel::new(c, &device);
         let files = (config_toml, weights, sums);

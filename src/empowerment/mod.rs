@@ -7,6 +7,7 @@ pub mod data;
 pub mod inference;
 pub mod model;
 pub mod occupancy;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod training;
 
 pub use config::{EstimatorConfig, SourceMode};

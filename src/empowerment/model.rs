@@ -12,6 +12,9 @@ use super::config::{EstimatorConfig, NetworkWidths};
 /// Actions are 2-d velocities.
 pub const ACTION_DIM: usize = 2;
 
+/// The three networks' weights in a model folder (beside the store's `config.toml`).
+pub const WEIGHTS_FILE: &str = "model.bpk";
+
 /// A multi-layer perceptron: ReLU between layers, none after the last.
 #[derive(Module, Debug)]
 pub struct Mlp {

@@ -23,8 +23,7 @@ use super::model::{ACTION_DIM, EmpowermentModel, action_of, squash_log_det};
 use crate::rng::NoiseRng;
 use crate::store::{self, StoreError};
 
-/// The three networks' weights in a model folder (beside the store's `config.toml`).
-pub const WEIGHTS_FILE: &str = "model.bpk";
+pub use super::model::WEIGHTS_FILE;
 const CHECKPOINT_WEIGHTS: &str = "checkpoint.bpk";
 const CHECKPOINT_STATE: &str = "checkpoint.json";
 

@@ -1,6 +1,6 @@
 //! `--screenshot PATH --frames N`: the app saves its own window after N frames and exits (the
-//! desktop test); every 60 frames it logs the frame count and the mean frame time (the browser
-//! test waits for these lines).
+//! desktop test); it logs its first frame, then every 60 frames the frame count and the mean frame
+//! time (the browser test waits for these lines).
 
 use std::path::PathBuf;
 
@@ -51,6 +51,10 @@ fn count_system(
 ) {
     counter.frames += 1;
     counter.since_report += f64::from(time.delta_secs());
+    if counter.frames == 1 {
+        // The browser test times the page from navigation to this line.
+        info!("empowernav first frame (simulation step {})", clock.step);
+    }
     if counter.frames.is_multiple_of(60) {
         info!(
             "empowernav frame {} (mean frame {:.1} ms, of it simulation + scoring {:.2} ms), simulation step {}",

@@ -6,6 +6,7 @@
 //! - `scene_view`: camera, agents as circles, goals, trails, heading, discomfort flashes
 //! - `panels`: controls, episode metrics, colour legend, notes
 //! - `plots`: empowerment per human and their mean, discomfort events
+//! - `pointer`: tap / click a human to select it, drag to pan, wheel / pinch to zoom
 //! - `teaching`: a clicked human's occupancy map, sampled actions and predicted next maps
 //! - `capture`: `--screenshot` after N frames (tests), frame-time reports
 
@@ -13,6 +14,7 @@ mod capture;
 mod palette;
 mod panels;
 mod plots;
+mod pointer;
 mod scene_view;
 mod stepping;
 mod teaching;
@@ -41,6 +43,8 @@ pub struct GuiOptions {
 #[derive(Resource, Default)]
 pub struct UiState {
     pub selected_human: Option<usize>,
+    /// Which panels the user has opened (narrower windows show one side panel at a time).
+    pub drawers: crate::live::view::Drawers,
     pub message: Option<String>,
     pub pending: Vec<crate::live::LiveCommand>,
 }
@@ -65,7 +69,11 @@ pub fn run(options: GuiOptions) {
         .add_plugins(EguiPlugin::default())
         .add_plugins(LivePlugin { models })
         .add_plugins(GuiPlugin { capture: options.capture });
-    app.world_mut().resource_mut::<UiState>().selected_human = options.select;
+    let mut ui_state = app.world_mut().resource_mut::<UiState>();
+    ui_state.selected_human = options.select;
+    if options.select.is_some() {
+        ui_state.drawers.side = crate::live::view::Side::Teaching;
+    }
     // The first episode, as the headless app starts it.
     crate::live::apply(app.world_mut(), crate::live::LiveCommand::Reset).expect("the default scene loads");
     app.run();
@@ -83,6 +91,7 @@ impl Plugin for GuiPlugin {
             scene_view::SceneViewPlugin,
             panels::PanelsPlugin,
             plots::PlotsPlugin,
+            pointer::PointerPlugin,
             teaching::TeachingPlugin,
             capture::CapturePlugin { request: self.capture.clone() },
         ));

@@ -1,6 +1,7 @@
 //! The egui layout, drawn by one system so the panels share one viewport: controls and metrics
 //! on the left, plots at the bottom, the teaching view on the right (when a human is selected);
-//! the scene gets what is left ([`super::scene_view::SceneViewport`]).
+//! the scene gets what is left ([`super::scene_view::SceneViewport`]). Narrower windows
+//! ([`PanelPlan`]) get a top bar of toggles and one side panel at a time.
 
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
@@ -10,6 +11,7 @@ use super::palette;
 use super::scene_view::SceneViewport;
 use super::teaching::TeachingData;
 use crate::config::RobotPolicyKind;
+use crate::live::view::{BAR_HEIGHT, PanelPlan, SceneView, Side};
 use crate::live::{
     LiveCommand, LiveModels, LiveSeries, LiveSettings, MAX_LIVE_HUMANS, Playback, SPEED_RANGE,
 };
@@ -20,8 +22,26 @@ pub struct PanelsPlugin;
 
 impl Plugin for PanelsPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(EguiPrimaryContextPass, layout_system);
+        app.add_systems(EguiPrimaryContextPass, (fonts_system, layout_system).chain());
     }
+}
+
+/// One font for all text: egui's proportional Ubuntu Light (its emoji, icon and monospace fonts
+/// would only make the browser's download larger).
+fn fonts_system(mut contexts: EguiContexts, mut done: Local<bool>) -> Result {
+    if *done {
+        return Ok(());
+    }
+    let mut fonts = egui::FontDefinitions::empty();
+    let name = "Ubuntu-Light".to_string();
+    let data = egui::FontData::from_static(epaint_default_fonts::UBUNTU_LIGHT);
+    fonts.font_data.insert(name.clone(), std::sync::Arc::new(data));
+    for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+        fonts.families.insert(family, vec![name.clone()]);
+    }
+    contexts.ctx_mut()?.set_fonts(fonts);
+    *done = true;
+    Ok(())
 }
 
 /// What the panels read of the session.
@@ -41,35 +61,81 @@ fn layout_system(
     mut session: Session,
     mut ui_state: ResMut<UiState>,
     mut viewport: ResMut<SceneViewport>,
+    mut view: ResMut<SceneView>,
     teaching: TeachingData,
     mut case: Local<u32>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
+    let screen = ctx.viewport_rect();
     let mut root = egui::Ui::new(
         ctx.clone(),
         "layout".into(),
-        egui::UiBuilder::new().layer_id(egui::LayerId::background()).max_rect(ctx.viewport_rect()),
+        egui::UiBuilder::new().layer_id(egui::LayerId::background()).max_rect(screen),
     );
-    egui::Panel::left("controls").resizable(true).default_size(290.0).show(&mut root, |ui| {
-        egui::ScrollArea::vertical().show(ui, |ui| controls(ui, &mut session, &mut ui_state, &mut case));
-    });
-    egui::Panel::bottom("plots").resizable(true).default_size(240.0).min_size(180.0).show(&mut root, |ui| {
-        super::plots::draw(ui, &session.series, session.sim.config.env.time_step, ui_state.selected_human);
-    });
-    if let Some(human) = ui_state.selected_human {
+    let plan =
+        PanelPlan::of(screen.width(), screen.height(), ui_state.drawers, ui_state.selected_human.is_some());
+    if plan.bar {
+        egui::Panel::top("bar").exact_size(BAR_HEIGHT).show(&mut root, |ui| {
+            ui.horizontal_centered(|ui| bar(ui, &mut ui_state, &plan, &mut view));
+        });
+    }
+    if let Some(width) = plan.controls {
+        let panel = egui::Panel::left("controls").default_size(width);
+        // A drawer on a narrow screen has its planned width; side by side, the user may resize.
+        let panel = if plan.bar { panel.exact_size(width) } else { panel.resizable(true) };
+        panel.show(&mut root, |ui| {
+            egui::ScrollArea::vertical()
+                .show(ui, |ui| controls(ui, &mut session, &mut ui_state, &mut view, &mut case));
+        });
+    }
+    if let Some(height) = plan.plots {
+        let panel = egui::Panel::bottom("plots").default_size(height).min_size(100.0);
+        let panel = if plan.bar { panel.exact_size(height) } else { panel.resizable(true) };
+        panel.show(&mut root, |ui| {
+            super::plots::draw(
+                ui,
+                &session.series,
+                session.sim.config.env.time_step,
+                ui_state.selected_human,
+            );
+        });
+    }
+    if let (Some(width), Some(human)) = (plan.teaching, ui_state.selected_human) {
         let mut close = false;
-        egui::Panel::right("teaching").resizable(true).default_size(340.0).show(&mut root, |ui| {
+        let panel = egui::Panel::right("teaching").default_size(width);
+        let panel = if plan.bar { panel.exact_size(width) } else { panel.resizable(true) };
+        panel.show(&mut root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 close = super::teaching::draw(ui, human, &teaching);
             });
         });
         if close {
             ui_state.selected_human = None;
+            ui_state.drawers.side = Side::Auto;
         }
     }
     viewport.0 =
         Some(root.available_rect_before_wrap()).map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
     Ok(())
+}
+
+/// The top bar of narrower windows: toggles for the side panel and the plot, and the view's reset.
+fn bar(ui: &mut egui::Ui, ui_state: &mut UiState, plan: &PanelPlan, view: &mut SceneView) {
+    let drawers = &mut ui_state.drawers;
+    if ui.selectable_label(plan.controls.is_some(), "Controls").clicked() {
+        drawers.side = if plan.controls.is_some() { Side::Closed } else { Side::Controls };
+    }
+    if let Some(human) = ui_state.selected_human
+        && ui.selectable_label(plan.teaching.is_some(), format!("Human {human}")).clicked()
+    {
+        drawers.side = if plan.teaching.is_some() { Side::Closed } else { Side::Teaching };
+    }
+    if ui.selectable_label(plan.plots.is_some(), "Plot").clicked() {
+        drawers.plots = !drawers.plots;
+    }
+    if *view != SceneView::default() && ui.button("Fit scene").clicked() {
+        *view = SceneView::default();
+    }
 }
 
 fn policy_label(policy: RobotPolicyKind) -> &'static str {
@@ -81,7 +147,13 @@ fn policy_label(policy: RobotPolicyKind) -> &'static str {
     }
 }
 
-fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &mut u32) {
+fn controls(
+    ui: &mut egui::Ui,
+    s: &mut Session,
+    ui_state: &mut UiState,
+    view: &mut SceneView,
+    case: &mut u32,
+) {
     let send = |ui_state: &mut UiState, c: LiveCommand| ui_state.pending.push(c);
     ui.heading("EmpowerNav");
     ui.label("A robot crosses a crowd; each human is coloured by their empowerment.");
@@ -162,6 +234,9 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
         if ui.button("reset").clicked() {
             send(ui_state, LiveCommand::Reset);
         }
+        if ui.add_enabled(*view != SceneView::default(), egui::Button::new("fit scene")).clicked() {
+            *view = SceneView::default();
+        }
     });
     ui.add(
         egui::Slider::new(&mut s.playback.speed, SPEED_RANGE.0..=SPEED_RANGE.1)
@@ -203,7 +278,9 @@ fn controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, case: &m
 
     ui.separator();
     legend(ui);
-    ui.label("Click a human to see its options (the teaching view).");
+    ui.label(
+        "Click or tap a human to see its options (the teaching view). Drag to pan; wheel or pinch to zoom.",
+    );
     ui.label(format!("{} humans, {} steps", s.sim.config.scenario.humans, s.clock.step));
 }
 

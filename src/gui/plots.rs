@@ -20,7 +20,7 @@ impl Plugin for PlotsPlugin {
 pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Option<usize>) {
     let height = (ui.available_height() - 30.0).max(140.0);
     let mean_colour = ui.visuals().strong_text_color();
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.label(egui::RichText::new("Empowerment over time").strong());
         ui.label("(thin: each human; thick: their mean; red dots below: discomfort events)");
     });

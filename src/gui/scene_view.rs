@@ -11,6 +11,7 @@ use bevy_egui::PrimaryEguiContext;
 
 use super::palette;
 use crate::live::LiveSeries;
+use crate::live::view::SceneView;
 use crate::sim::{Empowerment, Goal, Human, Position, Radius, Robot, SimClock, SimConfig, Velocity, Visible};
 
 /// Seconds of trail behind each agent.
@@ -300,14 +301,19 @@ fn trail_system(
     }
 }
 
-/// The scene camera renders into the area the panels leave, zoomed so the whole scene fits.
+/// The scene camera renders into the area the panels leave: at zoom 1 the whole scene fits, then
+/// the user's pan and zoom ([`SceneView`]).
 fn camera_viewport_system(
     viewport: Res<SceneViewport>,
+    view: Res<SceneView>,
     sim: Res<SimConfig>,
     window: Single<&Window, With<PrimaryWindow>>,
-    mut camera: Query<(&mut Camera, &mut Projection), With<SceneCamera>>,
+    mut camera: Query<(&mut Camera, &mut Projection, &mut Transform), With<SceneCamera>>,
 ) {
-    let Ok((mut camera, mut projection)) = camera.single_mut() else { return };
+    let Ok((mut camera, mut projection, mut transform)) = camera.single_mut() else { return };
+    if transform.translation.truncate() != view.centre {
+        transform.translation = view.centre.extend(transform.translation.z);
+    }
     let scale = window.scale_factor();
     let physical = UVec2::new(window.physical_width(), window.physical_height());
     camera.viewport = viewport.0.and_then(|rect| {
@@ -328,6 +334,9 @@ fn camera_viewport_system(
         };
         if current != Some(extent) {
             ortho.scaling_mode = ScalingMode::AutoMin { min_width: extent, min_height: extent };
+        }
+        if ortho.scale != view.projection_scale() {
+            ortho.scale = view.projection_scale();
         }
     }
 }

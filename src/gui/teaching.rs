@@ -1,19 +1,16 @@
-//! The teaching view: click a human to see what empowerment is made of for it: its occupancy map
+//! The teaching view: click or tap a human (`pointer`) to see what empowerment is made of for it: its occupancy map
 //! z (what it sees), a handful of actions drawn from its source policy w(a | z) (what it could
 //! do), and the transition network's predicted next map T(z, a) for each (where each would lead).
 
 use bevy::prelude::*;
-use bevy::window::PrimaryWindow;
 use bevy_egui::egui;
-use bevy_egui::input::EguiWantsInput;
 
 use super::UiState;
 use super::palette;
-use super::scene_view::{SceneCamera, world_at};
 use crate::empowerment::MapFrame;
 use crate::live::{LiveModels, LiveSeries};
 use crate::rng::NoiseRng;
-use crate::sim::{Empowerment, Human, Position, Radius, Scoring, SimClock};
+use crate::sim::{Empowerment, Human, Scoring, SimClock};
 
 /// Actions sampled for the view.
 const OPTIONS: usize = 5;
@@ -23,7 +20,7 @@ pub struct TeachingPlugin;
 impl Plugin for TeachingPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<TeachingOptions>()
-            .add_systems(Update, (select_system, options_system).chain().after(super::stepping::Stepping));
+            .add_systems(Update, options_system.after(super::stepping::Stepping));
     }
 }
 
@@ -54,30 +51,6 @@ impl TeachingOptions {
 #[derive(bevy::ecs::system::SystemParam)]
 pub struct TeachingData<'w> {
     options: Res<'w, TeachingOptions>,
-}
-
-/// A left click on a human selects it (clicks on the panels are egui's).
-fn select_system(
-    buttons: Res<ButtonInput<MouseButton>>,
-    wants: Res<EguiWantsInput>,
-    window: Single<&Window, With<PrimaryWindow>>,
-    camera: Query<(&Camera, &GlobalTransform), With<SceneCamera>>,
-    humans: Query<(&Human, &Position, &Radius)>,
-    mut ui_state: ResMut<UiState>,
-) {
-    if !buttons.just_pressed(MouseButton::Left) || wants.is_pointer_over_area() {
-        return;
-    }
-    let (Some(cursor), Ok((camera, transform))) = (window.cursor_position(), camera.single()) else { return };
-    let Some(at) = world_at(camera, transform, cursor) else { return };
-    let nearest = humans
-        .iter()
-        .map(|(h, p, r)| (h.index, p.0.as_vec2().distance(at) - r.0 as f32))
-        .filter(|&(_, d)| d < 0.3)
-        .min_by(|a, b| a.1.total_cmp(&b.1));
-    if let Some((index, _)) = nearest {
-        ui_state.selected_human = Some(index);
-    }
 }
 
 /// Samples the selected human's options once per step.

@@ -1,7 +1,10 @@
 //! A live session: the simulation as the visualiser drives it, without any rendering, so its
 //! state changes are tested headless. The GUI edits [`LiveSettings`] and sends [`LiveCommand`]s;
 //! [`apply`] brings the world in line; [`advance`] steps it in real time; [`LiveSeries`] keeps
-//! what the plots show. UI-only state (selection, panels) stays in the GUI.
+//! what the plots show. UI-only state (selection, panels) stays in the GUI; [`view`] is the math
+//! of its pan, zoom and gestures, here so that it is tested headless.
+
+pub mod view;
 
 use std::path::Path;
 use std::sync::Arc;

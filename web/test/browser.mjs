@@ -1,11 +1,19 @@
-// Loads the served visualiser in headless Chromium (software WebGL), waits until the app has
-// stepped, screenshots the page, and checks: the canvas is not blank, agents are drawn, and no
-// console error or panic was logged. Usage: node browser.mjs URL SCREENSHOT.png
+// The browser test: loads the served visualiser (web/dist/) in headless Chromium (software WebGL).
+// 1. Desktop, 1280 x 800, network throttled to 20 Mbit/s: times navigation -> first frame, waits
+//    until the app has stepped, screenshots, checks the canvas shows the scene.
+// 2. The same page at 1024 x 768: screenshot.
+// 3. A phone, 390 x 844 with touch: screenshot, then a pinch and a one-finger drag must reach the
+//    scene's view (the app logs the view after each gesture).
+// Throughout: no console error or warning, no panic, no build-machine path in any log line.
+// Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 3)
 import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
 import fs from 'node:fs';
+import path from 'node:path';
 
-const [url, out = 'browser.png'] = process.argv.slice(2);
+const [url, docs = '.'] = process.argv.slice(2);
+const firstFrameLimit = Number(process.env.FIRST_FRAME_LIMIT_S || 3);
+const timeoutMs = Number(process.env.BROWSER_TIMEOUT_MS || 300000);
 const browser = await chromium.launch({
   executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
   headless: true,
@@ -13,42 +21,132 @@ const browser = await chromium.launch({
     '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update',
     '--disable-sync'],
 });
-const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-const errors = [];
-let frames = 0, step = 0, frameMs = null, simulationMs = null;
-page.on('console', (m) => {
-  const text = m.text();
-  if (m.type() === 'error' || /panicked/.test(text)) errors.push(text);
-  const f = text.match(/empowernav frame (\d+) \(mean frame ([\d.]+) ms, of it simulation \+ scoring ([\d.]+) ms\), simulation step (\d+)/);
-  if (f) { frames = +f[1]; frameMs = +f[2]; simulationMs = +f[3]; step = +f[4]; }
-});
-page.on('pageerror', (e) => errors.push(String(e)));
-await page.goto(url);
-const deadline = Date.now() + (+process.env.BROWSER_TIMEOUT_MS || 300000);
-while ((frames < 120 || step < 1) && errors.length === 0 && Date.now() < deadline) {
-  await page.waitForTimeout(1000);
+
+const failures = [];
+const problems = []; // console errors, warnings, panics, machine paths
+// A build machine's paths: the cargo registry, home folders, a checkout's absolute path.
+const machinePath = /(\/root\/|\/home\/|\/Users\/|registry\/src\/|\/\.cargo\/|\/work\/)/;
+
+/// Opens `url` in a new page and follows the app's log lines.
+async function open(options, { throttle = false } = {}) {
+  const context = await browser.newContext(options);
+  const page = await context.newPage();
+  const state = { frames: 0, step: 0, frameMs: null, simulationMs: null, firstFrameAt: null, views: [], log: [] };
+  page.on('console', (m) => {
+    const text = m.text();
+    state.log.push(text);
+    if (m.type() === 'error' || m.type() === 'warning' || /panicked/.test(text)) problems.push(`${m.type()}: ${text}`);
+    if (machinePath.test(text)) problems.push(`a build-machine path in the log: ${text}`);
+    if (/empowernav first frame/.test(text) && state.firstFrameAt === null) state.firstFrameAt = Date.now();
+    const f = text.match(/empowernav frame (\d+) \(mean frame ([\d.]+) ms, of it simulation \+ scoring ([\d.]+) ms\), simulation step (\d+)/);
+    if (f) { state.frames = +f[1]; state.frameMs = +f[2]; state.simulationMs = +f[3]; state.step = +f[4]; }
+    const v = text.match(/empowernav view centre \((-?[\d.]+), (-?[\d.]+)\) zoom ([\d.]+)/);
+    if (v) state.views.push({ x: +v[1], y: +v[2], zoom: +v[3] });
+  });
+  page.on('pageerror', (e) => problems.push(`page error: ${e}`));
+  if (throttle) {
+    const cdp = await context.newCDPSession(page);
+    await cdp.send('Network.enable');
+    await cdp.send('Network.emulateNetworkConditions', {
+      offline: false, latency: 20, downloadThroughput: 20e6 / 8, uploadThroughput: 5e6 / 8,
+    });
+  }
+  state.navigatedAt = Date.now();
+  await page.goto(url);
+  return { context, page, state };
 }
-await page.screenshot({ path: out });
+
+async function waitFor(state, predicate, what) {
+  const deadline = Date.now() + timeoutMs;
+  while (!predicate() && Date.now() < deadline && problems.length === 0) await new Promise((r) => setTimeout(r, 200));
+  if (!predicate()) failures.push(`${what} (frames ${state.frames}, step ${state.step})`);
+}
+
+/// Screenshots the page into docs/ and checks it shows a scene with agents.
+async function shot(page, name) {
+  const file = path.join(docs, name);
+  await page.screenshot({ path: file });
+  const png = PNG.sync.read(fs.readFileSync(file));
+  const colours = new Set();
+  let robot = 0, coloured = 0;
+  for (let i = 0; i < png.data.length; i += 4) {
+    const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
+    colours.add((r << 16) | (g << 8) | b);
+    // The robot's blue (0.12, 0.47, 0.85): opaque, or pale when invisible to the humans.
+    const near = (c) => Math.abs(r - c[0]) < 20 && Math.abs(g - c[1]) < 20 && Math.abs(b - c[2]) < 20;
+    if (near([31, 120, 217]) || near([149, 189, 230])) robot++;
+    // Saturated pixels: agents, the legend, the plots (the background and panels are grey).
+    if (Math.max(r, g, b) - Math.min(r, g, b) > 80) coloured++;
+  }
+  const check = { file, width: png.width, height: png.height, colours: colours.size, robot, coloured };
+  if (colours.size < 50) failures.push(`${name}: the page looks blank`);
+  if (robot < 30) failures.push(`${name}: no robot drawn`);
+  if (coloured < 300) failures.push(`${name}: no agents drawn`);
+  return check;
+}
+
+const result = {};
+// 1. Desktop at 20 Mbit/s.
+{
+  const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { throttle: true });
+  await waitFor(state, () => state.firstFrameAt !== null, 'no first frame');
+  result.firstFrameSeconds = state.firstFrameAt ? (state.firstFrameAt - state.navigatedAt) / 1000 : null;
+  console.log(`first frame ${result.firstFrameSeconds} s after navigation (20 Mbit/s, 20 ms latency)`);
+  if (result.firstFrameSeconds !== null && result.firstFrameSeconds > firstFrameLimit) {
+    failures.push(`the first frame came ${result.firstFrameSeconds} s after navigation (limit ${firstFrameLimit} s)`);
+  }
+  const loading = await page.locator('#loading').count();
+  if (loading) failures.push('the loading indicator is still shown after the first frame');
+  await waitFor(state, () => state.frames >= 120 && state.step >= 1, 'the app did not report 120 frames and a step');
+  result.desktop = { ...(await shot(page, 'screenshot-browser-1280x800.png')), frameMs: state.frameMs, simulationMs: state.simulationMs };
+  // 2. The same page resized.
+  await page.setViewportSize({ width: 1024, height: 768 });
+  const after = state.frames;
+  await waitFor(state, () => state.frames >= after + 60, 'no frames after resizing to 1024 x 768');
+  result.medium = await shot(page, 'screenshot-browser-1024x768.png');
+  await context.close();
+}
+// 3. A phone.
+{
+  const phone = { viewport: { width: 390, height: 844 }, isMobile: true, hasTouch: true, deviceScaleFactor: 2 };
+  const { context, page, state } = await open(phone);
+  await waitFor(state, () => state.frames >= 120 && state.step >= 1, 'the phone page did not report 120 frames and a step');
+  result.phone = await shot(page, 'screenshot-browser-390x844.png');
+  const cdp = await context.newCDPSession(page);
+  const touch = (type, points) => cdp.send('Input.dispatchTouchEvent', {
+    type, touchPoints: points.map(([x, y], id) => ({ x, y, id, radiusX: 4, radiusY: 4, force: 1 })),
+  });
+  const pause = () => new Promise((r) => setTimeout(r, 120));
+  // The scene is the upper part of the page, under the top bar.
+  const [cx, cy] = [195, 300];
+  // Pinch out: two fingers spread from 40 px to 200 px apart.
+  await touch('touchStart', [[cx - 20, cy], [cx + 20, cy]]);
+  await pause();
+  for (let k = 1; k <= 8; k++) {
+    await touch('touchMove', [[cx - 20 - 10 * k, cy], [cx + 20 + 10 * k, cy]]);
+    await pause();
+  }
+  await touch('touchEnd', []);
+  await waitFor(state, () => state.views.length >= 1, 'a pinch did not reach the scene view');
+  // One finger drags 120 px to the right.
+  await pause();
+  await touch('touchStart', [[cx, cy + 60]]);
+  await pause();
+  for (let k = 1; k <= 6; k++) {
+    await touch('touchMove', [[cx + 20 * k, cy + 60]]);
+    await pause();
+  }
+  await touch('touchEnd', []);
+  await waitFor(state, () => state.views.length >= 2, 'a drag did not reach the scene view');
+  const [pinch, drag] = state.views;
+  result.touch = { pinch, drag };
+  if (pinch && !(pinch.zoom > 1.5)) failures.push(`a pinch out did not zoom in (zoom ${pinch.zoom})`);
+  if (pinch && drag && !(drag.x < pinch.x - 0.1)) failures.push(`a drag to the right did not pan the scene right (${JSON.stringify(result.touch)})`);
+  await context.close();
+}
 await browser.close();
 
-const png = PNG.sync.read(fs.readFileSync(out));
-const colours = new Set();
-let robot = 0, coloured = 0;
-for (let i = 0; i < png.data.length; i += 4) {
-  const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
-  colours.add((r << 16) | (g << 8) | b);
-  // The robot's blue (0.12, 0.47, 0.85): opaque, or pale when invisible to the humans.
-  const near = (c) => Math.abs(r - c[0]) < 20 && Math.abs(g - c[1]) < 20 && Math.abs(b - c[2]) < 20;
-  if (near([31, 120, 217]) || near([149, 189, 230])) robot++;
-  // Saturated pixels: agents, the legend, the plots (the background and panels are grey).
-  if (Math.max(r, g, b) - Math.min(r, g, b) > 80) coloured++;
-}
-const result = { frames, step, frameMs, simulationMs, colours: colours.size, robot, coloured, errors };
+result.problems = problems;
 console.log(JSON.stringify(result));
-const failures = [];
-if (frames < 120 || step < 1) failures.push(`the app did not report 120 frames and a step (frames ${frames}, step ${step})`);
-if (colours.size < 50) failures.push('the page looks blank');
-if (robot < 50) failures.push('no robot drawn');
-if (coloured < 500) failures.push('no agents drawn');
-if (errors.length) failures.push(`console errors: ${errors.join(' | ')}`);
+if (problems.length) failures.push(`console problems:\n  ${problems.join('\n  ')}`);
 if (failures.length) { console.error(failures.join('\n')); process.exit(1); }

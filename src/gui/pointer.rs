@@ -1,0 +1,169 @@
+//! Pointing at the scene, by mouse or by touch (`crate::live::view` holds the math): a tap or
+//! click on a human selects it for the teaching view, a drag pans, the wheel or a two-finger pinch
+//! zooms about the pointer. Presses that start on a panel are egui's.
+
+use bevy::input::mouse::{AccumulatedMouseScroll, MouseScrollUnit};
+use bevy::input::touch::Touches;
+use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+use bevy_egui::input::EguiWantsInput;
+
+use super::UiState;
+use super::scene_view::{SceneCamera, world_at};
+use crate::live::view::{PointerGesture, SceneView};
+use crate::sim::{Human, Position, Radius};
+
+/// A tap selects the nearest human whose body is within this of the tapped point (metres).
+const SELECT_REACH: f32 = 0.3;
+
+pub struct PointerPlugin;
+
+impl Plugin for PointerPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<SceneView>()
+            .init_resource::<Pointers>()
+            .add_systems(Update, (mouse_system, touch_system).after(super::stepping::Stepping));
+    }
+}
+
+/// The gestures in progress: the mouse's, the first finger's, and whether two fingers are down.
+#[derive(Resource, Default)]
+struct Pointers {
+    mouse: PointerGesture,
+    finger: Option<(u64, PointerGesture)>,
+    pinching: bool,
+}
+
+/// What the pointer systems read and change.
+#[derive(bevy::ecs::system::SystemParam)]
+struct Scene<'w, 's> {
+    camera: Query<'w, 's, (&'static Camera, &'static GlobalTransform), With<SceneCamera>>,
+    humans: Query<'w, 's, (&'static Human, &'static Position, &'static Radius)>,
+    view: ResMut<'w, SceneView>,
+    ui_state: ResMut<'w, UiState>,
+}
+
+impl Scene<'_, '_> {
+    /// Logged when a drag or pinch ends (the browser test checks that gestures reach the view).
+    fn report(&self) {
+        let v = *self.view;
+        info!("empowernav view centre ({:.2}, {:.2}) zoom {:.2}", v.centre.x, v.centre.y, v.zoom);
+    }
+
+    fn world(&self, at: Vec2) -> Option<Vec2> {
+        let (camera, transform) = self.camera.single().ok()?;
+        world_at(camera, transform, at)
+    }
+
+    fn pan(&mut self, from: Vec2, to: Vec2) {
+        if let (Some(a), Some(b)) = (self.world(from), self.world(to)) {
+            self.view.pan(b - a);
+        }
+    }
+
+    fn zoom(&mut self, factor: f32, at: Vec2) {
+        if let Some(anchor) = self.world(at) {
+            self.view.zoom_about(factor, anchor);
+        }
+    }
+
+    /// Selects the human under `at`, if any (a tap elsewhere keeps the selection).
+    fn select(&mut self, at: Vec2) {
+        let Some(point) = self.world(at) else { return };
+        let nearest = self
+            .humans
+            .iter()
+            .map(|(h, p, r)| (h.index, p.0.as_vec2().distance(point) - r.0 as f32))
+            .filter(|&(_, d)| d < SELECT_REACH)
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((index, _)) = nearest {
+            self.ui_state.selected_human = Some(index);
+            self.ui_state.drawers.side = crate::live::view::Side::Teaching;
+            info!("empowernav selected human {index}");
+        }
+    }
+}
+
+fn mouse_system(
+    buttons: Res<ButtonInput<MouseButton>>,
+    scroll: Res<AccumulatedMouseScroll>,
+    wants: Res<EguiWantsInput>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    mut pointers: ResMut<Pointers>,
+    mut scene: Scene,
+) {
+    let Some(cursor) = window.cursor_position() else { return };
+    let gesture = &mut pointers.mouse;
+    if buttons.just_pressed(MouseButton::Left) && !wants.is_pointer_over_area() {
+        gesture.press(cursor);
+    }
+    if gesture.is_pressed()
+        && let Some((from, to)) = gesture.moved(cursor)
+    {
+        scene.pan(from, to);
+    }
+    if buttons.just_released(MouseButton::Left) && gesture.is_pressed() {
+        if gesture.release() {
+            scene.select(cursor);
+        } else {
+            scene.report();
+        }
+    }
+    if scroll.delta.y != 0.0 && !wants.is_pointer_over_area() {
+        // A wheel notch (line) zooms by 10 %; touchpads report pixels.
+        let notches = match scroll.unit {
+            MouseScrollUnit::Line => scroll.delta.y,
+            MouseScrollUnit::Pixel => scroll.delta.y / 40.0,
+        };
+        scene.zoom(1.1f32.powf(notches.clamp(-10.0, 10.0)), cursor);
+    }
+}
+
+fn touch_system(
+    touches: Res<Touches>,
+    wants: Res<EguiWantsInput>,
+    mut pointers: ResMut<Pointers>,
+    mut scene: Scene,
+) {
+    let down: Vec<_> = touches.iter().collect();
+    if pointers.pinching && down.len() < 2 {
+        pointers.pinching = false;
+        scene.report();
+    }
+    for touch in touches.iter_just_pressed() {
+        if pointers.finger.is_none() && !wants.is_pointer_over_area() {
+            let mut gesture = PointerGesture::default();
+            gesture.press(touch.position());
+            pointers.finger = Some((touch.id(), gesture));
+        }
+    }
+    if down.len() >= 2 && pointers.finger.is_some() {
+        pointers.pinching = true;
+    }
+    let Some((id, gesture)) = &mut pointers.finger else { return };
+    if down.len() >= 2 {
+        // A pinch, from the first two fingers' last positions to their current ones.
+        gesture.cancel();
+        let (a, b) = (down[0], down[1]);
+        let before = (scene.world(a.previous_position()), scene.world(b.previous_position()));
+        let after = (scene.world(a.position()), scene.world(b.position()));
+        if let ((Some(a0), Some(b0)), (Some(a1), Some(b1))) = (before, after) {
+            scene.view.pinch((a0, b0), (a1, b1));
+        }
+    } else if let Some(touch) = touches.get_pressed(*id)
+        && let Some((from, to)) = gesture.moved(touch.position())
+    {
+        scene.pan(from, to);
+    }
+    let id = *id;
+    if touches.iter_just_canceled().any(|t| t.id() == id) {
+        pointers.finger = None;
+    } else if let Some(touch) = touches.iter_just_released().find(|t| t.id() == id) {
+        let was_pinch = pointers.pinching;
+        match pointers.finger.take().map(|(_, mut g)| (g.is_pressed(), g.release())) {
+            Some((_, true)) => scene.select(touch.position()),
+            Some((true, false)) if !was_pinch => scene.report(),
+            _ => {}
+        }
+    }
+}
