@@ -197,6 +197,10 @@ struct EvalArgs {
     /// Do not score empowerment.
     #[arg(long)]
     no_empowerment: bool,
+    /// Also run each seed's crowd with no robot and write baseline_mean_empowerment and
+    /// empowerment_cost (the baseline minus the episode's Mean Empowerment); doubles the work.
+    #[arg(long)]
+    baseline: bool,
     /// SARL model folder (default: assets/models/sarl), for --policy sarl.
     #[arg(long, default_value = "assets/models/sarl")]
     sarl_model: PathBuf,
@@ -307,6 +311,12 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     })?;
     let threads = threads_of(args.threads)?;
     let estimator = estimator_of(args)?;
+    if args.baseline && estimator.is_none() {
+        return Err(input(
+            "--baseline compares empowerment with and without the robot: it needs the empowerment model \
+             (drop --no-empowerment, or give --empowerment-model)",
+        ));
+    }
     let models = empowernav::policy::LearnedModels::load_for(
         &[config.robot.policy],
         &args.sarl_model,
@@ -320,13 +330,13 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     if let Some(out) = &args.out {
         empowernav::store::check_writable_folder(out).map_err(|e| input(format!("--out: {e}")))?;
     }
-    Ok(EvalOptions { config, episodes, seeds, threads, estimator, models })
+    Ok(EvalOptions { config, episodes, seeds, threads, estimator, models, baseline: args.baseline })
 }
 
 fn eval(args: &EvalArgs) -> Result<(), CliError> {
     let options = eval_options(args)?;
-    let bar =
-        progress_bar(options.episodes as u64, "{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})");
+    let runs = options.episodes * if options.baseline { 2 } else { 1 };
+    let bar = progress_bar(runs as u64, "{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})");
     bar.set_message(options.config.robot.policy.name());
     let start = std::time::Instant::now();
     let output = run_eval(&options, &|| bar.inc(1)).map_err(|e| match e {
@@ -662,7 +672,7 @@ fn default_job() -> Result<(), CliError> {
     experiment(Some(config), Path::new("results/paper"), true)?;
     eprintln!(
         "the report: results/paper/report.md; the visualiser: `cargo run --release` where a display is \
-         (or `web/serve.sh` for the browser version)"
+         (or `web/setup.sh && web/serve.sh` for the browser version)"
     );
     Ok(())
 }

@@ -310,3 +310,56 @@ fn stats_with_blocks_runs_the_paired_tests_and_refuses_broken_designs() {
         assert!(stderr(&o).contains(message), "{body}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn the_baseline_is_the_same_crowd_without_the_robot() {
+    // Invisible robot: the humans move as if it were not there, so a human's empowerment differs
+    // from the no-robot world's only while the robot is inside its occupancy map.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = empowernav(&[
+        "eval",
+        "--policy",
+        "linear",
+        "--episodes",
+        "6",
+        "--baseline",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    let mut lines = steps.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (e, b, gap) = (col("empowerment"), col("baseline_empowerment"), col("gap"));
+    let (mut far, mut near_differ) = (0, 0);
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        let (with, without): (f32, f32) = (cells[e].parse().unwrap(), cells[b].parse().unwrap());
+        // 4 x 4 cells of 1 m: nothing farther than 2.9 m from the human's centre is in its map.
+        if cells[gap].parse::<f64>().unwrap() > 3.0 {
+            assert_eq!(with, without, "{line}: the robot is out of this human's map");
+            far += 1;
+        } else if with != without {
+            near_differ += 1;
+        }
+    }
+    assert!(far > 100 && near_differ > 0, "far {far}, near and different {near_differ}");
+
+    let episodes = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    let mut lines = episodes.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        let num = |name: &str| cells[col(name)].parse::<f64>().unwrap();
+        assert_eq!(cells[col("visible")], "false");
+        let cost = num("baseline_mean_empowerment") - num("mean_empowerment");
+        assert!((num("empowerment_cost") - cost).abs() < 1e-12, "{line}");
+    }
+
+    let o = empowernav(&["eval", "--episodes", "2", "--baseline", "--no-empowerment"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--baseline"), "{}", stderr(&o));
+}

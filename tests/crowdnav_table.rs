@@ -73,6 +73,7 @@ fn crowdnav_results_on_500_test_cases_are_reproduced() {
             episodes: 500,
             seeds: SeedSpec::CrowdNavTest,
             threads: 2,
+            baseline: false,
         };
         let out = run_eval(&options, &|| {}).unwrap();
         let s = &out.summary;

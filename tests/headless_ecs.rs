@@ -130,6 +130,7 @@ fn the_same_seed_gives_identical_results() {
             episodes: 40,
             seeds: SeedSpec::Base(7),
             threads,
+            baseline: false,
         };
         let out = run_eval(&options, &|| {}).unwrap();
         (out.episodes_csv(), out.steps_csv(0.2, 0.25))

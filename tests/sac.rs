@@ -132,6 +132,7 @@ fn the_shipped_sac_weights_load_and_navigate() {
         threads: 2,
         estimator: None,
         models,
+        baseline: false,
     };
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SAC, 50 test cases: success {}", out.summary.success_rate);

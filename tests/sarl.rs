@@ -100,6 +100,7 @@ fn the_shipped_sarl_weights_load_and_navigate() {
         threads: 2,
         estimator: None,
         models,
+        baseline: false,
     };
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SARL, 50 test cases: success {:.2}", out.summary.success_rate);

@@ -4,8 +4,8 @@
 # The shipped models are compiled into the module. Prints the module's size, raw and gzipped.
 #
 # Needs the wasm32 target and wasm-bindgen-cli at the lock's wasm-bindgen version (web/setup.sh
-# installs both, and wasm-opt). wasm-opt (Debian's binaryen) shrinks the module further when it is
-# installed; without it the module is only larger.
+# installs both). No wasm-opt: Debian's binaryen 108 with -Oz took 12 % off the raw module but
+# 0.2 % off the gzipped download, and its output broke wasm-bindgen's externref table at start.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 want=$(awk '/^name = "wasm-bindgen"$/{getline; gsub(/version = |"/,""); print; exit}' Cargo.lock)
@@ -43,15 +43,6 @@ module=$staging/empowernav_web_bg.wasm
 size() { stat -c %s "$1"; }
 gz() { gzip -9 -c "$1" | wc -c; }
 echo "module after wasm-bindgen: $(size "$module") bytes, gzip $(gz "$module")"
-if command -v wasm-opt >/dev/null; then
-  # The features rustc's wasm32 target emits; -Oz for size (the simulation's cost per frame is
-  # measured by the browser test).
-  wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
-    --enable-mutable-globals --enable-reference-types --enable-multivalue \
-    "$module" -o "$module.opt"
-  mv "$module.opt" "$module"
-  echo "module after wasm-opt -Oz: $(size "$module") bytes, gzip $(gz "$module")"
-fi
 sed "s/__MODULE_BYTES__/$(size "$module")/" web/index.html > "$staging/index.html"
 rm -rf web/dist
 mv "$staging" web/dist

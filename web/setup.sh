@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs what web/build.sh needs, once per machine: the wasm32 target, wasm-bindgen-cli at the
 # lock's wasm-bindgen version (built with --locked into a cache folder that build.sh puts on its
-# PATH: $EMPOWERNAV_TOOLS, default ~/.cache/empowernav-tools) and, where apt can install it,
-# binaryen's wasm-opt. CI (.ci/run) and the GitHub Pages workflow both run it.
+# PATH: $EMPOWERNAV_TOOLS, default ~/.cache/empowernav-tools). CI (.ci/run) and the GitHub Pages
+# workflow both run it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools=${EMPOWERNAV_TOOLS:-$HOME/.cache/empowernav-tools}
@@ -14,10 +14,4 @@ if [[ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$want" ]]; 
   CARGO_TARGET_DIR="$tools/target" cargo install --locked --root "$tools" wasm-bindgen-cli --version "$want"
   rm -rf "$tools/target"
 fi
-if ! command -v wasm-opt >/dev/null; then
-  sudo=""; [[ "$(id -u)" -eq 0 ]] || sudo="sudo"
-  { $sudo apt-get install -y -qq binaryen >/dev/null 2>&1 ||
-    { $sudo apt-get update -qq && $sudo apt-get install -y -qq binaryen >/dev/null; }; } ||
-    echo "binaryen (wasm-opt) could not be installed: the module will be larger" >&2
-fi
-echo "wasm-bindgen $(wasm-bindgen --version | awk '{print $2}'), $(command -v wasm-opt >/dev/null && wasm-opt --version || echo 'no wasm-opt')"
+echo "wasm-bindgen $(wasm-bindgen --version | awk '{print $2}') in $(dirname "$(command -v wasm-bindgen)")"

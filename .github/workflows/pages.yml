@@ -26,7 +26,7 @@ jobs:
             ~/.cache/empowernav-tools
             target
           key: web-${{ hashFiles('Cargo.lock') }}
-      - name: Tools (wasm32 target, wasm-bindgen-cli, wasm-opt)
+      - name: Tools (wasm32 target, wasm-bindgen-cli)
         run: web/setup.sh
       - name: Build web/dist/
         run: web/build.sh

@@ -29,6 +29,8 @@ pub struct EvalOptions {
     pub estimator: Option<Arc<Estimator>>,
     /// The learned policies' models.
     pub models: LearnedModels,
+    /// Also score each seed's crowd with no robot (`eval --baseline`): the empowerment cost.
+    pub baseline: bool,
 }
 
 /// The episodes and their summary.
@@ -37,6 +39,74 @@ pub struct EvalOutput {
     pub cases: Vec<(usize, u32)>,
     pub episodes: Vec<EpisodeResult>,
     pub summary: Summary,
+    /// Whether the robot was visible to the humans.
+    pub visible: bool,
+    /// The step length the episodes ran with (s).
+    pub time_step: f64,
+    /// Per case, when asked for: the same crowd with no robot.
+    pub baseline: Option<Vec<Baseline>>,
+}
+
+/// One seed's crowd in the no-robot world ([`Env::without_robot`]): E_hat of every human at every
+/// step to the time limit, `[steps, humans]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Baseline {
+    pub empowerment: Vec<f32>,
+    pub humans: usize,
+}
+
+impl Baseline {
+    /// Mean Empowerment of this crowd over exactly the (human, step) pairs that `policy`'s
+    /// episode scores (the paper's rule, the policy episode's window).
+    pub fn mean_over(&self, policy: &EpisodeResult, time_step: f64) -> Option<f64> {
+        let humans = policy.metrics.humans;
+        if humans != self.humans || humans == 0 {
+            return None;
+        }
+        let steps = (policy.metrics.empowerment.len() / humans).min(self.empowerment.len() / humans);
+        crate::metrics::mean_empowerment(
+            &self.empowerment[..steps * humans],
+            humans,
+            &policy.human_times,
+            time_step,
+        )
+    }
+
+    /// E_hat of `human` at `step` in the no-robot world.
+    pub fn at(&self, step: usize, human: usize) -> Option<f32> {
+        self.empowerment.get(step * self.humans + human).copied()
+    }
+}
+
+/// The no-robot baseline of each (case, seed): the policy does not matter, so one run per seed.
+pub fn run_baselines(
+    config: &Config,
+    estimator: Arc<Estimator>,
+    cases: &[(usize, u32)],
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Baseline>, EvalError> {
+    let spec = config.scenario_spec();
+    let threads = threads.clamp(1, MAX_THREADS);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| EvalError::Threads { threads, message: e.to_string() })?;
+    let baselines: Vec<Result<Baseline, ScenarioError>> = pool.install(|| {
+        cases
+            .par_iter()
+            .map_init(
+                || Env::without_robot(config.clone(), Some(estimator.clone())),
+                |runner, &(case, seed)| {
+                    let scene = generate(&spec, seed).map_err(|e| e.in_case(case))?;
+                    let result = runner.run_without_robot(&scene);
+                    progress();
+                    Ok(Baseline { empowerment: result.metrics.empowerment, humans: result.metrics.humans })
+                },
+            )
+            .collect()
+    });
+    baselines.into_iter().collect::<Result<Vec<_>, _>>().map_err(EvalError::from)
 }
 
 /// Most worker threads a run may ask for.
@@ -54,7 +124,19 @@ pub enum EvalError {
 /// Runs the episodes in parallel; `progress` is called once per finished episode.
 pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<EvalOutput, EvalError> {
     let cases: Vec<(usize, u32)> = (0..options.episodes).map(|i| (i, options.seeds.seed(i))).collect();
-    run_cases(&options.config, options.estimator.clone(), &options.models, cases, options.threads, progress)
+    let mut output = run_cases(
+        &options.config,
+        options.estimator.clone(),
+        &options.models,
+        cases,
+        options.threads,
+        progress,
+    )?;
+    if let (true, Some(estimator)) = (options.baseline, options.estimator.clone()) {
+        output.baseline =
+            Some(run_baselines(&options.config, estimator, &output.cases, options.threads, progress)?);
+    }
+    Ok(output)
 }
 
 /// Runs the given (case, seed) pairs, `threads` worlds in parallel; results come in case order
@@ -94,24 +176,35 @@ pub fn run_cases(
     let thresholds = crate::sim::SimConfig::new(config.clone()).thresholds;
     let summaries: Vec<EpisodeSummary> = episodes.iter().map(|e| e.summary.clone()).collect();
     let summary = Summary::from_episodes(&summaries, &thresholds);
-    Ok(EvalOutput { cases, episodes, summary })
+    Ok(EvalOutput {
+        cases,
+        episodes,
+        summary,
+        visible: config.robot.visible,
+        time_step: config.env.time_step,
+        baseline: None,
+    })
 }
 
 /// The columns of `episodes.csv`.
 pub const EPISODE_COLUMNS: &str = "case,seed,outcome,time,steps,total_reward,danger_steps,danger_frequency,\
 min_separation_in_danger,path_length,mean_jerk,min_gap,discomfort_rate,intimate_share,personal_share,\
-mean_empowerment";
+mean_empowerment,visible,baseline_mean_empowerment,empowerment_cost";
 
 impl EvalOutput {
     /// `episodes.csv`: a row per episode.
     pub fn episodes_csv(&self) -> String {
         let mut csv = String::from(EPISODE_COLUMNS);
         csv.push('\n');
-        for (&(case, seed), e) in self.cases.iter().zip(&self.episodes) {
+        let dt = self.time_step;
+        for (i, (&(case, seed), e)) in self.cases.iter().zip(&self.episodes).enumerate() {
             let s = &e.summary;
+            let baseline = self.baseline.as_ref().and_then(|b| b[i].mean_over(e, dt));
+            // Positive: the robot took options away from the humans.
+            let cost = baseline.zip(s.mean_empowerment).map(|(b, m)| b - m);
             writeln!(
                 csv,
-                "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 s.outcome.name(),
                 num(s.time),
                 s.steps,
@@ -125,7 +218,10 @@ impl EvalOutput {
                 num(s.discomfort_rate),
                 num(s.intimate_share),
                 num(s.personal_share),
-                opt(s.mean_empowerment)
+                opt(s.mean_empowerment),
+                self.visible,
+                opt(baseline),
+                opt(cost)
             )
             .expect("writing to a String cannot fail");
         }
@@ -134,10 +230,12 @@ impl EvalOutput {
 
     /// `steps.csv`: per episode, step and human (step k starts at time k * dt): the empowerment of
     /// the state at that time (empty when not scored), discomfort over the step (0/1: the gap
-    /// below `discomfort_dist`) and the gap itself.
+    /// below `discomfort_dist`), the gap itself, and the same human's empowerment at the same step
+    /// in the no-robot world (empty without `--baseline`).
     pub fn steps_csv(&self, discomfort_dist: f64, time_step: f64) -> String {
-        let mut csv = String::from("case,step,time,human,empowerment,discomfort,gap\n");
-        for (&(case, _), e) in self.cases.iter().zip(&self.episodes) {
+        let mut csv = String::from("case,step,time,human,empowerment,discomfort,gap,baseline_empowerment\n");
+        for (i, (&(case, _), e)) in self.cases.iter().zip(&self.episodes).enumerate() {
+            let baseline = self.baseline.as_ref().map(|b| &b[i]);
             let humans = e.metrics.humans;
             if humans == 0 {
                 continue;
@@ -152,7 +250,9 @@ impl EvalOutput {
                         .get(step * humans + human)
                         .map(|v| v.to_string())
                         .unwrap_or_default();
-                    writeln!(csv, "{case},{step},{time},{human},{empowerment},{discomfort},{gap}")
+                    let base =
+                        baseline.and_then(|b| b.at(step, human)).map(|v| v.to_string()).unwrap_or_default();
+                    writeln!(csv, "{case},{step},{time},{human},{empowerment},{discomfort},{gap},{base}")
                         .expect("writing to a String cannot fail");
                 }
             }

@@ -285,6 +285,9 @@ fn episodes_stage(
                 cases: vec![output.cases[c.example_case]],
                 episodes: vec![output.episodes[c.example_case].clone()],
                 summary: output.summary.clone(),
+                visible: output.visible,
+                time_step: output.time_step,
+                baseline: None,
             };
             example = one.steps_csv(inputs.base.env.discomfort_dist, dt);
         }

@@ -307,11 +307,11 @@ fn legend(ui: &mut egui::Ui) {
         ui.add_space(40.0);
         ui.label(format!("{hi:.0}+ (free)"));
     });
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.colored_label(egui::Color32::from_rgb(230, 25, 25), "red ring");
         ui.label("= discomfort (robot too close)");
     });
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.colored_label(egui::Color32::from_rgb(31, 120, 217), "blue");
         ui.label("= robot (pale: invisible to humans), red star = its goal");
     });

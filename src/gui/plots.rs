@@ -18,12 +18,15 @@ impl Plugin for PlotsPlugin {
 
 /// Draws the plots into `ui`; the selected human's line is drawn thicker.
 pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Option<usize>) {
-    let height = (ui.available_height() - 30.0).max(140.0);
     let mean_colour = ui.visuals().strong_text_color();
     ui.horizontal_wrapped(|ui| {
         ui.label(egui::RichText::new("Empowerment over time").strong());
-        ui.label("(thin: each human; thick: their mean; red dots below: discomfort events)");
+        // A phone-wide plot keeps its height for the lines; the legend names them.
+        if ui.available_width() > 420.0 {
+            ui.label("(thin: each human; thick: their mean; red dots below: discomfort events)");
+        }
     });
+    let height = (ui.available_height() - 4.0).max(80.0);
     let mean: Vec<[f64; 2]> =
         series.times.iter().zip(series.mean()).filter(|(_, m)| m.is_finite()).map(|(&t, m)| [t, m]).collect();
     let humans = series.empowerment.len();

@@ -64,6 +64,21 @@ pub trait RobotPolicy: Send + Sync {
     fn reset(&mut self) {}
 }
 
+/// No robot: the stand-in of the no-robot baseline world ([`crate::sim::Env::without_robot`]),
+/// which leaves it out of every occupancy map and every human's sight. It never moves.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Absent;
+
+impl RobotPolicy for Absent {
+    fn name(&self) -> &'static str {
+        "none"
+    }
+
+    fn act(&mut self, _: &RobotObservation) -> DVec2 {
+        DVec2::ZERO
+    }
+}
+
 /// Trained models the learned policies act with (loaded once, shared by every world).
 #[derive(Clone, Debug, Default)]
 pub struct LearnedModels {

@@ -71,6 +71,21 @@ impl Env {
         Self::with_scoring(config, ScoringPlugin { map, estimator })
     }
 
+    /// The no-robot world of the baseline: the same humans with the robot absent, not only
+    /// invisible: out of every occupancy map and every human's sight, and no collision of its ends
+    /// the episode, which runs to the time limit ([`Self::run_without_robot`]).
+    pub fn without_robot(mut config: Config, estimator: Option<Arc<Estimator>>) -> Self {
+        config.env.collision = crate::config::CollisionRule::Continue;
+        let mut map = estimator.as_ref().map(|e| e.config.map.clone()).unwrap_or_default();
+        map.include_robot = false;
+        Self::with_scoring(config, ScoringPlugin { map, estimator })
+    }
+
+    /// Runs `scene` in a world made by [`Self::without_robot`]: the crowd alone.
+    pub fn run_without_robot(&mut self, scene: &Scene) -> EpisodeResult {
+        self.run(scene, Box::new(crate::policy::Absent), false)
+    }
+
     /// A world that records every human's (z_t, a_t) in `map`'s shape (`empowerment collect`).
     pub fn recording_transitions(config: Config, map: OccupancyMapConfig) -> Self {
         let mut env = Self::with_scoring(config, ScoringPlugin { map, estimator: None });

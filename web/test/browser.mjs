@@ -5,7 +5,8 @@
 // 3. A phone, 390 x 844 with touch: screenshot, then a pinch and a one-finger drag must reach the
 //    scene's view (the app logs the view after each gesture).
 // Throughout: no console error or warning, no panic, no build-machine path in any log line.
-// Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 3)
+// Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 3; THROTTLE_MBIT,
+// default 20, 0 = no throttling)
 import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
 import fs from 'node:fs';
@@ -13,6 +14,7 @@ import path from 'node:path';
 
 const [url, docs = '.'] = process.argv.slice(2);
 const firstFrameLimit = Number(process.env.FIRST_FRAME_LIMIT_S || 3);
+const mbit = Number(process.env.THROTTLE_MBIT ?? 20);
 const timeoutMs = Number(process.env.BROWSER_TIMEOUT_MS || 300000);
 const browser = await chromium.launch({
   executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
@@ -44,11 +46,11 @@ async function open(options, { throttle = false } = {}) {
     if (v) state.views.push({ x: +v[1], y: +v[2], zoom: +v[3] });
   });
   page.on('pageerror', (e) => problems.push(`page error: ${e}`));
-  if (throttle) {
+  if (throttle && mbit > 0) {
     const cdp = await context.newCDPSession(page);
     await cdp.send('Network.enable');
     await cdp.send('Network.emulateNetworkConditions', {
-      offline: false, latency: 20, downloadThroughput: 20e6 / 8, uploadThroughput: 5e6 / 8,
+      offline: false, latency: 20, downloadThroughput: mbit * 1e6 / 8, uploadThroughput: 5e6 / 8,
     });
   }
   state.navigatedAt = Date.now();
@@ -91,7 +93,7 @@ const result = {};
   const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { throttle: true });
   await waitFor(state, () => state.firstFrameAt !== null, 'no first frame');
   result.firstFrameSeconds = state.firstFrameAt ? (state.firstFrameAt - state.navigatedAt) / 1000 : null;
-  console.log(`first frame ${result.firstFrameSeconds} s after navigation (20 Mbit/s, 20 ms latency)`);
+  console.log(`first frame ${result.firstFrameSeconds} s after navigation (${mbit > 0 ? `${mbit} Mbit/s, 20 ms latency` : 'not throttled'})`);
   if (result.firstFrameSeconds !== null && result.firstFrameSeconds > firstFrameLimit) {
     failures.push(`the first frame came ${result.firstFrameSeconds} s after navigation (limit ${firstFrameLimit} s)`);
   }
