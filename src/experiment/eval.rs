@@ -87,11 +87,7 @@ pub fn run_baselines(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Baseline>, EvalError> {
     let spec = config.scenario_spec();
-    let threads = threads.clamp(1, MAX_THREADS);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| EvalError::Threads { threads, message: e.to_string() })?;
+    let pool = worker_pool(threads)?;
     let baselines: Vec<Result<Baseline, ScenarioError>> = pool.install(|| {
         cases
             .par_iter()
@@ -107,6 +103,15 @@ pub fn run_baselines(
             .collect()
     });
     baselines.into_iter().collect::<Result<Vec<_>, _>>().map_err(EvalError::from)
+}
+
+/// A pool of `threads` workers (clamped to 1..=MAX_THREADS); failing to start them is an error.
+fn worker_pool(threads: usize) -> Result<rayon::ThreadPool, EvalError> {
+    let threads = threads.clamp(1, MAX_THREADS);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| EvalError::Threads { threads, message: e.to_string() })
 }
 
 /// Most worker threads a run may ask for.
@@ -150,11 +155,7 @@ pub fn run_cases(
     progress: &(dyn Fn() + Sync),
 ) -> Result<EvalOutput, EvalError> {
     let spec = config.scenario_spec();
-    let threads = threads.clamp(1, MAX_THREADS);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| EvalError::Threads { threads, message: e.to_string() })?;
+    let pool = worker_pool(threads)?;
     // Collect every result before looking for errors, so the error reported (the first case's)
     // does not depend on the thread count.
     let episodes: Vec<Result<EpisodeResult, ScenarioError>> = pool.install(|| {

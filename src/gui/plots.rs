@@ -30,9 +30,10 @@ pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Op
     let mean: Vec<[f64; 2]> =
         series.times.iter().zip(series.mean()).filter(|(_, m)| m.is_finite()).map(|(&t, m)| [t, m]).collect();
     let humans = series.empowerment.len();
-    Plot::new("empowerment")
-        .height(height)
-        .legend(Legend::default())
+    // On a phone-wide plot the legend would cover the lines; the colours match the humans.
+    let plot = Plot::new("empowerment");
+    let plot = if ui.available_width() > 420.0 { plot.legend(Legend::default()) } else { plot };
+    plot.height(height)
         .x_axis_label("time (s)")
         .y_axis_label("nats")
         .include_y(0.0)
