@@ -547,14 +547,22 @@ fn stats(file: &Path, group: &str, value: &str, json: Option<&Path>) -> Result<(
         check_out_file("--json", path)?;
     }
     use empowernav::stats::report::{GroupedData, StatsReport};
-    let text =
-        std::fs::read_to_string(file).map_err(|e| input(format!("cannot read {}: {e}", file.display())))?;
+    let text = read_csv(file)?;
     let data =
         GroupedData::from_csv(&text, group, value).map_err(|e| input(format!("{}: {e}", file.display())))?;
     let report = StatsReport::compute(&data);
     print!("{}", report.table());
+    write_json(json, &report)
+}
+
+fn read_csv(file: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(file).map_err(|e| input(format!("cannot read {}: {e}", file.display())))
+}
+
+/// Writes a report as JSON (atomically) when `--json` named a file.
+fn write_json(json: Option<&Path>, report: &impl serde::Serialize) -> Result<(), CliError> {
     if let Some(path) = json {
-        let text = serde_json::to_string_pretty(&report).expect("the report serializes") + "\n";
+        let text = serde_json::to_string_pretty(report).expect("the report serializes") + "\n";
         empowernav::store::write_atomic(path, text.as_bytes())
             .map_err(|e| anyhow::anyhow!("cannot write: {e}"))?;
     }
@@ -573,19 +581,13 @@ fn paired_stats(
         check_out_file("--json", path)?;
     }
     use empowernav::stats::report::{BlockedData, PairedReport};
-    let text =
-        std::fs::read_to_string(file).map_err(|e| input(format!("cannot read {}: {e}", file.display())))?;
+    let text = read_csv(file)?;
     let data = BlockedData::from_csv(&text, group, value, block)
         .map_err(|e| input(format!("{}: {e}", file.display())))?;
     let report =
         PairedReport::compute(&data, zero_method).map_err(|e| input(format!("{}: {e}", file.display())))?;
     print!("{}", report.table());
-    if let Some(path) = json {
-        let text = serde_json::to_string_pretty(&report).expect("the report serializes") + "\n";
-        empowernav::store::write_atomic(path, text.as_bytes())
-            .map_err(|e| anyhow::anyhow!("cannot write: {e}"))?;
-    }
-    Ok(())
+    write_json(json, &report)
 }
 
 /// One progress bar per stage.

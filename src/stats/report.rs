@@ -34,18 +34,31 @@ fn split(line: &str) -> Vec<String> {
     line.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect()
 }
 
-impl GroupedData {
-    pub fn from_csv(text: &str, group: &str, value: &str) -> Result<Self, StatsInputError> {
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-        let (_, header) = lines.next().ok_or(StatsInputError::Empty)?;
-        let header = split(header);
-        let find = |name: &str| {
+/// The CSV's non-empty lines after the header (numbered from 0 = the file's first line), and the
+/// positions of the `names` columns in the header.
+fn columns<'a>(
+    text: &'a str,
+    names: &[&str],
+) -> Result<(impl Iterator<Item = (usize, &'a str)> + use<'a>, Vec<usize>), StatsInputError> {
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines.next().ok_or(StatsInputError::Empty)?;
+    let header = split(header);
+    let found = names
+        .iter()
+        .map(|&name| {
             header
                 .iter()
                 .position(|h| h == name)
                 .ok_or_else(|| StatsInputError::MissingColumn(name.into(), header.join(", ")))
-        };
-        let (gi, vi) = (find(group)?, find(value)?);
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((lines, found))
+}
+
+impl GroupedData {
+    pub fn from_csv(text: &str, group: &str, value: &str) -> Result<Self, StatsInputError> {
+        let (lines, found) = columns(text, &[group, value])?;
+        let (gi, vi) = (found[0], found[1]);
         let mut data = GroupedData { names: Vec::new(), groups: Vec::new() };
         for (i, line) in lines {
             let cells = split(line);
@@ -179,16 +192,8 @@ pub enum BlockedInputError {
 
 impl BlockedData {
     pub fn from_csv(text: &str, group: &str, value: &str, block: &str) -> Result<Self, BlockedInputError> {
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-        let (_, header) = lines.next().ok_or(StatsInputError::Empty)?;
-        let header = split(header);
-        let find = |name: &str| {
-            header
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| StatsInputError::MissingColumn(name.into(), header.join(", ")))
-        };
-        let (gi, vi, bi) = (find(group)?, find(value)?, find(block)?);
+        let (lines, found) = columns(text, &[group, value, block])?;
+        let (gi, vi, bi) = (found[0], found[1], found[2]);
         let mut groups: Vec<String> = Vec::new();
         let mut blocks: Vec<String> = Vec::new();
         let mut cells: Vec<Vec<Option<f64>>> = Vec::new();
