@@ -60,23 +60,33 @@ pub fn dunn(groups: &[Vec<f64>], adjustment: Adjustment) -> Vec<Vec<f64>> {
         offset += g.len();
     }
     let tie_term = tie_sum / (12.0 * (n - 1.0));
-    // The upper triangle in row-major order (numpy's triu_indices), as scikit-posthocs adjusts it.
+    let raw = pairwise(k, |i, j| {
+        let (ni, nj) = (groups[i].len() as f64, groups[j].len() as f64);
+        let z = (mean_ranks[i] - mean_ranks[j]).abs()
+            / ((n * (n + 1.0) / 12.0 - tie_term) * (1.0 / ni + 1.0 / nj)).sqrt();
+        2.0 * normal_sf(z)
+    });
+    adjusted(&raw, adjustment)
+}
+
+/// A k x k matrix, diagonal 1, with `p(i, j)` above and mirrored below.
+pub(crate) fn pairwise(k: usize, p: impl Fn(usize, usize) -> f64) -> Vec<Vec<f64>> {
+    let upper: Vec<Vec<f64>> =
+        (0..k).map(|i| (0..k).map(|j| if j > i { p(i, j) } else { 1.0 }).collect()).collect();
+    (0..k).map(|i| (0..k).map(|j| if j < i { upper[j][i] } else { upper[i][j] }).collect()).collect()
+}
+
+/// The upper triangle adjusted as statsmodels' `multipletests` (row-major order), mirrored.
+pub(crate) fn adjusted(m: &[Vec<f64>], adjustment: Adjustment) -> Vec<Vec<f64>> {
+    let k = m.len();
     let pairs: Vec<(usize, usize)> = (0..k).flat_map(|i| (i + 1..k).map(move |j| (i, j))).collect();
-    let upper: Vec<f64> = pairs
-        .iter()
-        .map(|&(i, j)| {
-            let (ni, nj) = (groups[i].len() as f64, groups[j].len() as f64);
-            let z = (mean_ranks[i] - mean_ranks[j]).abs()
-                / ((n * (n + 1.0) / 12.0 - tie_term) * (1.0 / ni + 1.0 / nj)).sqrt();
-            2.0 * normal_sf(z)
-        })
-        .collect();
-    let mut matrix = vec![vec![1.0; k]; k];
+    let upper: Vec<f64> = pairs.iter().map(|&(i, j)| m[i][j]).collect();
+    let mut out = m.to_vec();
     for (&(i, j), p) in pairs.iter().zip(adjust(&upper, adjustment)) {
-        matrix[i][j] = p;
-        matrix[j][i] = p;
+        out[i][j] = p;
+        out[j][i] = p;
     }
-    matrix
+    out
 }
 
 /// statsmodels' `multipletests` for Bonferroni and Holm.

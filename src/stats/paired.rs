@@ -5,7 +5,7 @@
 //! scikit-posthocs 0.17 (tests/data/stats).
 
 use super::distributions::{chi2_sf, normal_sf, student_t_sf, studentized_range_sf};
-use super::nonparametric::{Adjustment, adjust};
+use super::nonparametric::{Adjustment, adjusted, pairwise};
 use super::ranks::average_ranks;
 use super::shapiro::StatsError;
 use crate::rng::NoiseRng;
@@ -116,26 +116,6 @@ pub fn conover_friedman(rows: &[Vec<f64>], adjustment: Adjustment) -> Result<Vec
     }
     let raw = pairwise(k, |i, j| 2.0 * student_t_sf((sums[i] - sums[j]).abs() / a.sqrt() / b.sqrt(), df));
     Ok(adjusted(&raw, adjustment))
-}
-
-/// A k x k matrix, diagonal 1, with `p(i, j)` above and mirrored below.
-fn pairwise(k: usize, p: impl Fn(usize, usize) -> f64) -> Vec<Vec<f64>> {
-    let upper: Vec<Vec<f64>> =
-        (0..k).map(|i| (0..k).map(|j| if j > i { p(i, j) } else { 1.0 }).collect()).collect();
-    (0..k).map(|i| (0..k).map(|j| if j < i { upper[j][i] } else { upper[i][j] }).collect()).collect()
-}
-
-/// The upper triangle adjusted as statsmodels' `multipletests` (row-major order), mirrored.
-fn adjusted(m: &[Vec<f64>], adjustment: Adjustment) -> Vec<Vec<f64>> {
-    let k = m.len();
-    let pairs: Vec<(usize, usize)> = (0..k).flat_map(|i| (i + 1..k).map(move |j| (i, j))).collect();
-    let upper: Vec<f64> = pairs.iter().map(|&(i, j)| m[i][j]).collect();
-    let mut out = m.to_vec();
-    for (&(i, j), p) in pairs.iter().zip(adjust(&upper, adjustment)) {
-        out[i][j] = p;
-        out[j][i] = p;
-    }
-    out
 }
 
 /// How the Wilcoxon test treats zero differences (scipy's `zero_method`).
