@@ -80,25 +80,49 @@ enum Command {
         /// How the Wilcoxon test treats zero differences (with --block).
         #[arg(long, default_value = "wilcox", value_parser = clap::builder::PossibleValuesParser::new(empowernav::stats::ZeroMethod::NAMES))]
         zero_method: String,
+        /// Only the rows whose COLUMN holds VALUE (e.g. `visible=false`); repeat to require several.
+        #[arg(long = "where", value_name = "COLUMN=VALUE", value_parser = parse_where)]
+        filter: Vec<(String, String)>,
     },
-    /// The paper's experiment: every policy on the same seeds, the crowd-size sweep, statistics,
-    /// figures and report.md.
+    /// The paper's experiment: every policy under each visibility setting on the same seeds, each
+    /// seed's no-robot baseline, the crowd-size sweep, statistics, figures and report.md.
+    #[command(subcommand_negates_reqs = true, args_conflicts_with_subcommands = true)]
     Experiment {
         /// Experiment config (TOML; assets/configs/paper.toml is the paper's).
         #[arg(long)]
         config: Option<PathBuf>,
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
+        /// Output folder (with --shard: the slice folder).
+        #[arg(long, required = true)]
+        out: Option<PathBuf>,
         /// Skip the stages a previous run with the same config and models finished.
         #[arg(long)]
         resume: bool,
+        /// Run only the I-th of N disjoint slices of the seeds (1-based) and write that slice;
+        /// `experiment merge` makes the results from all N.
+        #[arg(long, value_name = "I/N", value_parser = empowernav::experiment::Shard::parse)]
+        shard: Option<empowernav::experiment::Shard>,
+        #[command(subcommand)]
+        merge: Option<ExperimentCommand>,
     },
     /// Measure speed: episodes/s and one ORCA step.
     Bench {
         /// Seconds spent on each measurement, 0.01..=3600.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         seconds: f64,
+    },
+}
+
+#[derive(Subcommand)]
+enum ExperimentCommand {
+    /// Gathers the slices of `experiment --shard I/N` runs (all N, of one config) and writes the
+    /// statistics, figures and report: the same files as one run, byte for byte.
+    Merge {
+        /// The slice folders.
+        #[arg(required = true)]
+        slices: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -542,14 +566,28 @@ fn train_sac(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
-fn stats(file: &Path, group: &str, value: &str, json: Option<&Path>) -> Result<(), CliError> {
+/// `--where COLUMN=VALUE`.
+fn parse_where(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((c, v)) if !c.trim().is_empty() => Ok((c.trim().to_string(), v.trim().to_string())),
+        _ => Err(format!("{s}: expected COLUMN=VALUE (e.g. visible=false)")),
+    }
+}
+
+fn stats(
+    file: &Path,
+    group: &str,
+    value: &str,
+    filter: &[(String, String)],
+    json: Option<&Path>,
+) -> Result<(), CliError> {
     if let Some(path) = json {
         check_out_file("--json", path)?;
     }
     use empowernav::stats::report::{GroupedData, StatsReport};
     let text = read_csv(file)?;
-    let data =
-        GroupedData::from_csv(&text, group, value).map_err(|e| input(format!("{}: {e}", file.display())))?;
+    let data = GroupedData::from_csv_where(&text, group, value, filter)
+        .map_err(|e| input(format!("{}: {e}", file.display())))?;
     let report = StatsReport::compute(&data);
     print!("{}", report.table());
     write_json(json, &report)
@@ -575,6 +613,7 @@ fn paired_stats(
     value: &str,
     block: &str,
     zero_method: empowernav::stats::ZeroMethod,
+    filter: &[(String, String)],
     json: Option<&Path>,
 ) -> Result<(), CliError> {
     if let Some(path) = json {
@@ -582,7 +621,7 @@ fn paired_stats(
     }
     use empowernav::stats::report::{BlockedData, PairedReport};
     let text = read_csv(file)?;
-    let data = BlockedData::from_csv(&text, group, value, block)
+    let data = BlockedData::from_csv_where(&text, group, value, block, filter)
         .map_err(|e| input(format!("{}: {e}", file.display())))?;
     let report =
         PairedReport::compute(&data, zero_method).map_err(|e| input(format!("{}: {e}", file.display())))?;
@@ -611,8 +650,13 @@ impl empowernav::experiment::ExperimentProgress for StageBars {
     }
 }
 
-fn experiment(config_path: Option<&Path>, out: &Path, resume: bool) -> Result<(), CliError> {
-    use empowernav::experiment::{ExperimentConfig, ExperimentError, run_experiment};
+fn experiment(
+    config_path: Option<&Path>,
+    out: &Path,
+    resume: bool,
+    shard: Option<empowernav::experiment::Shard>,
+) -> Result<(), CliError> {
+    use empowernav::experiment::{ExperimentConfig, run_experiment};
     let config: ExperimentConfig = match config_path {
         Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
         None => ExperimentConfig::default(),
@@ -620,22 +664,65 @@ fn experiment(config_path: Option<&Path>, out: &Path, resume: bool) -> Result<()
     check_out("--out", out)?;
     let start = std::time::Instant::now();
     let bars = StageBars(std::sync::Mutex::new(None));
-    let timings = run_experiment(&config, config_path, out, resume, &bars).map_err(|e| match e {
-        ExperimentError::Config(_) | ExperimentError::Model(_) | ExperimentError::Stage(_) => input(e),
+    let timings =
+        run_experiment(&config, config_path, out, resume, shard, &bars).map_err(experiment_error)?;
+    finish_stages(&bars, &timings);
+    match shard {
+        Some(shard) => println!(
+            "shard {shard} done in {:.1} s -> {} (gather all with `empowernav experiment merge`)",
+            start.elapsed().as_secs_f64(),
+            out.display()
+        ),
+        None => {
+            println!(
+                "experiment done in {:.1} s -> {}/report.md",
+                start.elapsed().as_secs_f64(),
+                out.display()
+            )
+        }
+    }
+    Ok(())
+}
+
+fn merge(slices: &[PathBuf], out: &Path) -> Result<(), CliError> {
+    check_out("--out", out)?;
+    let start = std::time::Instant::now();
+    let bars = StageBars(std::sync::Mutex::new(None));
+    let timings = empowernav::experiment::merge_slices(slices, out, &bars).map_err(experiment_error)?;
+    finish_stages(&bars, &timings);
+    println!(
+        "merged {} slices in {:.1} s -> {}/report.md",
+        slices.len(),
+        start.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// Bad configs, models, slices and stage files are the user's to fix (exit 2); the rest failed.
+fn experiment_error(e: empowernav::experiment::ExperimentError) -> CliError {
+    use empowernav::experiment::ExperimentError as E;
+    match e {
+        E::Config(_) | E::Model(_) | E::Stage(_) | E::Input(_) => input(e),
         other => CliError::Run(other.into()),
-    })?;
+    }
+}
+
+/// Clears the bars and prints each stage's time (and its parts').
+fn finish_stages(bars: &StageBars, timings: &[empowernav::experiment::StageTiming]) {
     if let Some(bar) = bars.0.lock().expect("the bar is not poisoned").take() {
         bar.finish_and_clear();
     }
-    for t in &timings {
+    for t in timings {
         if t.skipped {
             println!("stage {:<12} skipped (done, --resume)", t.name);
         } else {
             println!("stage {:<12} {:>8.1} s", t.name, t.seconds);
+            for (part, seconds) in &t.parts {
+                println!("  {part:<16} {seconds:>8.1} s");
+            }
         }
     }
-    println!("experiment done in {:.1} s -> {}/report.md", start.elapsed().as_secs_f64(), out.display());
-    Ok(())
 }
 
 /// `WIDTHxHEIGHT` in 200..=8000 pixels each.
@@ -671,7 +758,7 @@ fn default_job() -> Result<(), CliError> {
         )));
     }
     eprintln!("no display (or built without `gui`): running the paper's experiment instead");
-    experiment(Some(config), Path::new("results/paper"), true)?;
+    experiment(Some(config), Path::new("results/paper"), true, None)?;
     eprintln!(
         "the report: results/paper/report.md; the visualiser: `cargo run --release` where a display is \
          (or `web/setup.sh && web/serve.sh` for the browser version)"
@@ -734,14 +821,20 @@ fn run(command: &Command) -> Result<(), CliError> {
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),
         Command::Empowerment(command) => empowerment(command),
         Command::Train(command) => train(command),
-        Command::Stats { file, group, value, json, block, zero_method } => {
+        Command::Stats { file, group, value, json, block, zero_method, filter } => {
             let zero_method = empowernav::stats::ZeroMethod::parse(zero_method).expect("clap checked it");
             match block {
-                Some(block) => paired_stats(file, group, value, block, zero_method, json.as_deref()),
-                None => stats(file, group, value, json.as_deref()),
+                Some(block) => paired_stats(file, group, value, block, zero_method, filter, json.as_deref()),
+                None => stats(file, group, value, filter, json.as_deref()),
             }
         }
-        Command::Experiment { config, out, resume } => experiment(config.as_deref(), out, *resume),
+        Command::Experiment { merge: Some(ExperimentCommand::Merge { slices, out }), .. } => {
+            merge(slices, out)
+        }
+        Command::Experiment { config, out, resume, shard, merge: None } => {
+            let out = out.as_deref().expect("clap requires --out");
+            experiment(config.as_deref(), out, *resume, *shard)
+        }
         Command::Bench { seconds } => {
             if !(seconds.is_finite() && (0.01..=3600.0).contains(seconds)) {
                 return Err(input(format!("--seconds {seconds} is out of range: allowed 0.01..=3600")));

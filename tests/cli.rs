@@ -309,6 +309,44 @@ fn stats_with_blocks_runs_the_paired_tests_and_refuses_broken_designs() {
         assert_eq!(o.status.code(), Some(2), "{body}");
         assert!(stderr(&o).contains(message), "{body}: {}", stderr(&o));
     }
+    // --where keeps one setting's rows: the paired tests of a two-setting file, and its errors.
+    let header = "policy,case,visible,mean_empowerment\n";
+    let mut body = String::new();
+    for case in 0..12 {
+        for (p, name) in ["orca", "sac", "sarl"].iter().enumerate() {
+            body += &format!(
+                "{name},{case},false,{}\n{name},{case},true,{}\n",
+                value(case, p),
+                10.0 - value(case, p)
+            );
+        }
+    }
+    std::fs::write(&csv, format!("{header}{body}")).unwrap();
+    let run = |extra: &[&str]| {
+        let mut a = args(&csv);
+        a.extend(extra.iter().map(|s| s.to_string()));
+        empowernav(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(2), "both settings' rows in one block design");
+    assert!(stderr(&o).contains("has a second row"), "{}", stderr(&o));
+    let o = run(&["--where", "visible=false", "--json", json.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let kept: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(
+        kept["friedman"]["statistic"].as_f64().unwrap(),
+        friedman.statistic,
+        "the same rows as before"
+    );
+    for (filter, message) in [
+        ("visible=maybe", "no row has visible = maybe"),
+        ("colour=red", "column `colour` is not in the CSV header"),
+        ("visible", "expected COLUMN=VALUE"),
+    ] {
+        let o = run(&["--where", filter]);
+        assert_eq!(o.status.code(), Some(2), "{filter}");
+        assert!(stderr(&o).contains(message), "{filter}: {}", stderr(&o));
+    }
 }
 
 #[test]

@@ -67,60 +67,193 @@ fn a_tiny_experiment_writes_every_file_identically_and_resumes() {
         }
     }
     let episodes = std::fs::read_to_string(a.join("episodes.csv")).unwrap();
-    assert_eq!(episodes.lines().count(), 1 + 4 * 6, "a row per policy and episode");
+    assert_eq!(episodes.lines().count(), 1 + 2 * 4 * 6, "a row per setting, policy and episode");
+    let header: Vec<&str> = episodes.lines().next().unwrap().split(',').collect();
+    for column in
+        ["policy", "case", "visible", "mean_empowerment", "baseline_mean_empowerment", "empowerment_cost"]
+    {
+        assert!(header.contains(&column), "episodes.csv has {column}");
+    }
+    // Every episode has its baseline and cost, and cost = baseline - Mean Empowerment.
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for line in episodes.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let num = |name: &str| cells[col(name)].parse::<f64>().unwrap_or_else(|_| panic!("{name} in {line}"));
+        let cost = num("baseline_mean_empowerment") - num("mean_empowerment");
+        assert_eq!(num("empowerment_cost"), cost, "{line}");
+    }
+    assert_eq!(episodes.matches(",true,").count(), 4 * 6, "half the rows are visible");
     let crowd = std::fs::read_to_string(a.join("crowd_sizes.csv")).unwrap();
-    assert_eq!(crowd.lines().count(), 1 + 4 * 2);
+    assert_eq!(crowd.lines().count(), 1 + 2 * 4 * 2);
     let report = std::fs::read_to_string(a.join("report.md")).unwrap();
-    for needle in ["0.456", "1233.4", "figures/violin_mean_empowerment.png", "Shapiro-Wilk", "tiny.toml"] {
+    for needle in [
+        "0.456",
+        "1233.4",
+        "figures/violin_mean_empowerment_invisible.png",
+        "figures/paired_differences_visible.png",
+        "Shapiro-Wilk",
+        "tiny.toml",
+        "## Invisible robot",
+        "## Visible robot",
+        "Paired tests on the empowerment cost",
+        "Kendall's W",
+        "**In words.**",
+        "seed 2024",
+    ] {
         assert!(report.contains(needle), "report.md mentions {needle}");
     }
 
     // The same config again, from scratch: the same bytes, tables and figures alike; into another
-    // folder too (only report.md, which quotes --out, may differ there).
+    // folder too (the report quotes no output folder).
     let first: Vec<Vec<u8>> = all_files(&config).iter().map(|f| std::fs::read(a.join(f)).unwrap()).collect();
     run(&config_path, &a, &[]);
     run(&config_path, &b, &[]);
     for (f, bytes) in all_files(&config).iter().zip(&first) {
         assert!(std::fs::read(a.join(f)).unwrap() == *bytes, "{f} differs on rerun");
-        if f != "report.md" {
-            assert!(std::fs::read(b.join(f)).unwrap() == *bytes, "{f} differs in another folder");
-        }
+        assert!(std::fs::read(b.join(f)).unwrap() == *bytes, "{f} differs in another folder");
     }
 
     // --resume skips every finished stage; a missing figure reruns only its stage.
     let stdout = run(&config_path, &a, &["--resume"]);
     assert_eq!(stdout.matches("skipped").count(), STAGES.len(), "{stdout}");
-    std::fs::remove_file(a.join("figures/violin_mean_empowerment.png")).unwrap();
+    std::fs::remove_file(a.join("figures/violin_mean_empowerment_visible.png")).unwrap();
     let stdout = run(&config_path, &a, &["--resume"]);
     assert_eq!(stdout.matches("skipped").count(), STAGES.len() - 1, "{stdout}");
     assert!(stdout.contains("stage figures") && !stdout.contains("figures      skipped"), "{stdout}");
-    assert!(a.join("figures/violin_mean_empowerment.png").is_file());
+    assert!(a.join("figures/violin_mean_empowerment_visible.png").is_file());
     // No temporary files are left behind.
     for entry in std::fs::read_dir(a.join("figures")).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();
         assert!(!name.contains(".tmp"), "left behind: {name}");
     }
 
-    // `stats` on the experiment's CSV gives the experiment's numbers.
-    let json = dir.path().join("stats.json");
-    let o = empowernav(&[
-        "stats",
-        a.join("episodes.csv").to_str().unwrap(),
-        "--group",
-        "policy",
-        "--value",
-        "mean_empowerment",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // `stats` on the experiment's CSV (one setting's rows) gives the experiment's numbers, unpaired
+    // and paired: the Friedman statistic of statistics.json is the command's on the same rows.
     let ours: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.join("statistics.json")).unwrap()).unwrap();
-    let theirs: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for key in ["shapiro", "kruskal", "dunn"] {
-        assert_eq!(ours[key], theirs[key], "{key}");
+    let csv = a.join("episodes.csv");
+    for (setting, visible) in [("invisible", "visible=false"), ("visible", "visible=true")] {
+        for value in ["mean_empowerment", "empowerment_cost"] {
+            let json = dir.path().join(format!("stats-{setting}-{value}.json"));
+            let mut args = vec!["stats", csv.to_str().unwrap(), "--group", "policy", "--value", value];
+            args.extend(["--where", visible, "--json", json.to_str().unwrap()]);
+            let o = empowernav(&args);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let theirs: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+            assert_eq!(ours[setting][value]["unpaired"], theirs, "{setting} {value} unpaired");
+            args.extend(["--block", "case"]);
+            let o = empowernav(&args);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let theirs: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+            assert_eq!(ours[setting][value]["paired"], theirs, "{setting} {value} paired");
+            let statistic = theirs["friedman"]["statistic"].as_f64().unwrap();
+            assert!(statistic.is_finite() && statistic >= 0.0);
+        }
     }
-    assert!(ours["kruskal"]["h"].as_f64().unwrap().is_finite());
+    assert!(ours["invisible"]["mean_empowerment"]["unpaired"]["kruskal"]["h"].as_f64().unwrap().is_finite());
+    let ci = &ours["visible"]["empowerment_cost"]["paired_differences"];
+    for i in 0..4 {
+        for j in 0..4 {
+            if i != j {
+                let (lo, m, hi) = (
+                    ci["ci_low"][i][j].as_f64().unwrap(),
+                    ci["median"][i][j].as_f64().unwrap(),
+                    ci["ci_high"][i][j].as_f64().unwrap(),
+                );
+                assert!(lo <= m && m <= hi, "the interval holds the median: {lo} {m} {hi}");
+                assert_eq!(ci["median"][j][i].as_f64().unwrap(), -m, "antisymmetric");
+            }
+        }
+    }
+}
+
+fn try_run(args: &[&str]) -> (Option<i32>, String) {
+    let o = empowernav(args);
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn three_shards_merged_equal_one_run_byte_for_byte_and_bad_slices_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let config_path = tiny_config(dir.path());
+    let config: ExperimentConfig = toml::from_str(&std::fs::read_to_string(&config_path).unwrap()).unwrap();
+    let whole = dir.path().join("whole");
+    run(&config_path, &whole, &[]);
+    let shards: Vec<PathBuf> = (1..=3).map(|i| dir.path().join(format!("shard{i}"))).collect();
+    for (i, d) in shards.iter().enumerate() {
+        let stdout = run(&config_path, d, &["--shard", &format!("{}/3", i + 1)]);
+        assert!(stdout.contains(&format!("shard {}/3 done", i + 1)), "{stdout}");
+        assert!(!d.join("episodes.csv").exists(), "a shard writes only its slice");
+    }
+    let merged = dir.path().join("merged");
+    let s: Vec<&str> = shards.iter().map(|p| p.to_str().unwrap()).collect();
+    // Any order of the slices.
+    let o = empowernav(&["experiment", "merge", s[2], s[0], s[1], "--out", merged.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut files = all_files(&config);
+    files.push("stages.json".into());
+    for f in &files {
+        let (a, b) = (std::fs::read(whole.join(f)).unwrap(), std::fs::read(merged.join(f)).unwrap());
+        assert!(a == b, "{f}: the merged folder differs from the single run");
+    }
+    // The merged folder is whole: --resume there skips every stage.
+    let stdout = run(&config_path, &merged, &["--resume"]);
+    assert_eq!(stdout.matches("skipped").count(), STAGES.len(), "{stdout}");
+
+    let out = dir.path().join("bad-merge");
+    let o = out.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec![s[0], s[2]], "shard 2/3 missing"),
+        (vec![s[0], s[1], s[1], s[2]], "are both shard 2/3"),
+        (vec![s[0], "/nonexistent/slice", s[2]], "/nonexistent/slice: no such folder"),
+    ];
+    for (slices, message) in cases {
+        let mut args = vec!["experiment", "merge"];
+        args.extend(slices);
+        args.extend(["--out", o]);
+        let (code, stderr) = try_run(&args);
+        assert_eq!(code, Some(2), "{message}: {stderr}");
+        assert!(stderr.contains(message), "{message}: {stderr}");
+        assert!(!out.join("report.md").exists(), "{message}: nothing is written");
+    }
+    // A slice of another config (one more episode) is foreign.
+    let other = dir.path().join("other.toml");
+    std::fs::write(
+        &other,
+        std::fs::read_to_string(&config_path).unwrap().replace("episodes = 6", "episodes = 7"),
+    )
+    .unwrap();
+    let foreign = dir.path().join("foreign");
+    run(&other, &foreign, &["--shard", "2/3"]);
+    let (code, stderr) = try_run(&["experiment", "merge", s[0], foreign.to_str().unwrap(), s[2], "--out", o]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("foreign") && stderr.contains("another experiment"), "{stderr}");
+    // A damaged slice: its checksums no longer match.
+    let records = shards[1].join("records.jsonl");
+    let text = std::fs::read_to_string(&records).unwrap();
+    std::fs::write(&records, text.replacen("\"case\":", "\"case\": ", 1)).unwrap();
+    let (code, stderr) = try_run(&["experiment", "merge", s[0], s[1], s[2], "--out", o]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("shard2: not a whole slice"), "{stderr}");
+
+    // Bad --shard values, before any work.
+    for (shard, message) in [("0/3", "1 <= I <= N"), ("4/3", "1 <= I <= N"), ("13/13", "at most 12 shards")] {
+        let d = dir.path().join("never");
+        let (code, stderr) = try_run(&[
+            "experiment",
+            "--config",
+            config_path.to_str().unwrap(),
+            "--out",
+            d.to_str().unwrap(),
+            "--shard",
+            shard,
+        ]);
+        assert_eq!(code, Some(2), "{shard}: {stderr}");
+        assert!(stderr.contains(message), "{shard}: {stderr}");
+        assert!(!d.join("slice.json").exists());
+    }
 }
 
 #[test]
@@ -136,11 +269,17 @@ fn bad_experiment_configs_exit_2_naming_the_field() {
         ("policies = [\"teleport\"]\n", "unknown variant `teleport`"),
         ("policies = []\n", "policies = [] is out of range"),
         (
-            "example_policy = \"sac\"\npolicies = [\"orca\", \"linear\"]\n",
+            "example_policy = \"sac\"\npolicies = [\"orca\", \"linear\", \"sarl\"]\n",
             "example_policy = sac is out of range",
         ),
         // One policy: nothing to compare (it used to run every episode, then fail in statistics).
-        ("policies = [\"orca\"]\nexample_policy = \"orca\"\n", "at least 2 of orca, linear, sarl, sac"),
+        ("policies = [\"orca\"]\nexample_policy = \"orca\"\n", "at least 3 of orca, linear, sarl, sac"),
+        // Two: Friedman's test needs three.
+        ("policies = [\"orca\", \"sarl\"]\nexample_policy = \"orca\"\n", "at least 3 of orca"),
+        ("visible = []\n", "visible = [] is out of range"),
+        ("visible = [true, true]\n", "each setting once"),
+        ("bootstrap_resamples = 5\n", "bootstrap_resamples = 5 is out of range"),
+        ("zero_method = \"drop\"\n", "unknown variant `drop`"),
         // A crowd the circle cannot hold (it used to search seeds for minutes).
         ("crowd_sizes = [50]\n", "crowd_sizes = 50 is out of range: allowed at most 20 humans"),
         ("episodes = 10\nexample_case = 10\n", "example_case = 10 is out of range"),

@@ -139,3 +139,26 @@ fn the_same_seed_gives_identical_results() {
     assert_eq!(a, b, "same seed, same thread count");
     assert_eq!(a, c, "1 and 2 threads");
 }
+
+#[test]
+fn a_baseline_cut_short_is_the_start_of_the_whole_one() {
+    // The experiment runs each seed's no-robot world only as long as its longest episode: that is
+    // sound only if every step's values are those of the run to the time limit.
+    let estimator = empowernav::empowerment::Estimator::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/models/empowerment"
+    )))
+    .expect("the shipped estimator loads");
+    let estimator = std::sync::Arc::new(estimator);
+    let config = Config::default();
+    let scene = empowernav::scenario::generate(&config.scenario_spec(), 1003).unwrap();
+    let mut env = Env::without_robot(config.clone(), Some(estimator.clone()));
+    let whole = env.run_without_robot(&scene, usize::MAX);
+    let humans = whole.metrics.humans;
+    assert_eq!(whole.summary.outcome, Outcome::Timeout, "the crowd alone runs to the time limit");
+    assert!(whole.metrics.steps > 90, "{}", whole.metrics.steps);
+    let short = env.run_without_robot(&scene, 37);
+    assert_eq!(short.metrics.steps, 37);
+    assert_eq!(short.metrics.empowerment.len(), 37 * humans);
+    assert_eq!(short.metrics.empowerment[..], whole.metrics.empowerment[..37 * humans]);
+}

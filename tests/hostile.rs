@@ -176,7 +176,7 @@ fn resume_over_a_damaged_stage_file_is_refused_not_a_panic() {
     std::fs::write(
         &config,
         format!(
-            "policies = [\"orca\", \"linear\"]\nepisodes = 4\ncrowd_sizes = [3]\ncrowd_size_episodes = 3\n\
+            "policies = [\"orca\", \"linear\", \"sac\"]\nepisodes = 4\ncrowd_sizes = [3]\ncrowd_size_episodes = 3\n\
              threads = 2\n[models]\nempowerment = \"{}\"\nsarl = \"{}\"\nsac = \"{}\"\n",
             m.join("empowerment").display(),
             m.join("sarl").display(),
@@ -191,14 +191,14 @@ fn resume_over_a_damaged_stage_file_is_refused_not_a_panic() {
     // A foreign example_episode.csv, and a figure missing: --resume redoes the figures stage,
     // which reads the damaged file (this panicked). Now it is refused with the fix.
     std::fs::write(out.join("example_episode.csv"), "a,b\n").unwrap();
-    std::fs::remove_file(out.join("figures/example_episode.png")).unwrap();
+    std::fs::remove_file(out.join("figures/example_episode_invisible.png")).unwrap();
     let mut resume = args.to_vec();
     resume.push("--resume");
     let o = empowernav(&resume);
     let err = stderr(&o);
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("no column time") && err.contains("rerun without --resume"), "{err}");
+    assert!(err.contains("no column visible") && err.contains("rerun without --resume"), "{err}");
     // Rerun without --resume: everything is redone, and the run ends well.
     let o = empowernav(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));

@@ -207,10 +207,13 @@ fn bench_experiment() {
         };
     let out = std::env::temp_dir().join(format!("empowernav-bench-{}", std::process::id()));
     let start = Instant::now();
-    match crate::experiment::run_experiment(&config, Some(path), &out, false, &Quiet) {
+    match crate::experiment::run_experiment(&config, Some(path), &out, false, None, &Quiet) {
         Ok(timings) => {
             for t in timings {
                 println!("experiment  stage {:<12}                      {:>9.2} s", t.name, t.seconds);
+                for (part, seconds) in &t.parts {
+                    println!("experiment    {part:<16}                    {seconds:>9.2} s");
+                }
             }
             println!(
                 "experiment  whole (paper.toml, target 180 s):     {:>9.2} s",

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::output::{num, opt};
-use crate::config::Config;
+use crate::config::{Config, RobotPolicyKind};
 use crate::empowerment::Estimator;
 use crate::metrics::{EpisodeSummary, Summary};
 use crate::policy::{LearnedModels, make_robot_policy};
@@ -78,11 +78,12 @@ impl Baseline {
     }
 }
 
-/// The no-robot baseline of each (case, seed): the policy does not matter, so one run per seed.
+/// The no-robot baseline of each (case, seed, steps): the policy does not matter, so one run per
+/// seed, as long as the longest episode it is compared with (`steps`).
 pub fn run_baselines(
     config: &Config,
     estimator: Arc<Estimator>,
-    cases: &[(usize, u32)],
+    cases: &[(usize, u32, usize)],
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Baseline>, EvalError> {
@@ -93,9 +94,9 @@ pub fn run_baselines(
             .par_iter()
             .map_init(
                 || Env::without_robot(config.clone(), Some(estimator.clone())),
-                |runner, &(case, seed)| {
+                |runner, &(case, seed, steps)| {
                     let scene = generate(&spec, seed).map_err(|e| e.in_case(case))?;
-                    let result = runner.run_without_robot(&scene);
+                    let result = runner.run_without_robot(&scene, steps);
                     progress();
                     Ok(Baseline { empowerment: result.metrics.empowerment, humans: result.metrics.humans })
                 },
@@ -138,14 +139,54 @@ pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<E
         progress,
     )?;
     if let (true, Some(estimator)) = (options.baseline, options.estimator.clone()) {
-        output.baseline =
-            Some(run_baselines(&options.config, estimator, &output.cases, options.threads, progress)?);
+        let cases: Vec<(usize, u32, usize)> =
+            output.cases.iter().zip(&output.episodes).map(|(&(c, s), e)| (c, s, e.summary.steps)).collect();
+        output.baseline = Some(run_baselines(&options.config, estimator, &cases, options.threads, progress)?);
     }
     Ok(output)
 }
 
-/// Runs the given (case, seed) pairs, `threads` worlds in parallel; results come in case order
-/// whatever the thread count.
+/// One episode to run: a policy, whether humans see the robot, and the (case, seed) of its scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Job {
+    pub policy: RobotPolicyKind,
+    pub visible: bool,
+    pub case: usize,
+    pub seed: u32,
+}
+
+/// Runs `jobs`, `threads` worlds in parallel (each `config` but for the job's policy and
+/// visibility); results come in job order whatever the thread count.
+pub fn run_jobs(
+    config: &Config,
+    estimator: Option<Arc<Estimator>>,
+    models: &LearnedModels,
+    jobs: &[Job],
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<EpisodeResult>, EvalError> {
+    let spec = config.scenario_spec();
+    let pool = worker_pool(threads)?;
+    // Collect every result before looking for errors, so the error reported (the first job's)
+    // does not depend on the thread count.
+    let episodes: Vec<Result<EpisodeResult, ScenarioError>> = pool.install(|| {
+        jobs.par_iter()
+            .map_init(
+                || Env::with_estimator(config.clone(), estimator.clone()),
+                |runner, job| {
+                    let scene = generate(&spec, job.seed).map_err(|e| e.in_case(job.case))?;
+                    let policy = make_robot_policy(job.policy, config, models);
+                    let result = runner.run(&scene, policy, job.visible);
+                    progress();
+                    Ok(result)
+                },
+            )
+            .collect()
+    });
+    Ok(episodes.into_iter().collect::<Result<Vec<_>, _>>()?)
+}
+
+/// Runs the given (case, seed) pairs with `config`'s policy and visibility.
 pub fn run_cases(
     config: &Config,
     estimator: Option<Arc<Estimator>>,
@@ -154,43 +195,56 @@ pub fn run_cases(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<EvalOutput, EvalError> {
-    let spec = config.scenario_spec();
-    let pool = worker_pool(threads)?;
-    // Collect every result before looking for errors, so the error reported (the first case's)
-    // does not depend on the thread count.
-    let episodes: Vec<Result<EpisodeResult, ScenarioError>> = pool.install(|| {
-        cases
-            .par_iter()
-            .map_init(
-                || Env::with_estimator(config.clone(), estimator.clone()),
-                |runner, &(case, seed)| {
-                    let scene = generate(&spec, seed).map_err(|e| e.in_case(case))?;
-                    let policy = make_robot_policy(config.robot.policy, config, models);
-                    let result = runner.run(&scene, policy, config.robot.visible);
-                    progress();
-                    Ok(result)
-                },
-            )
-            .collect()
-    });
-    let episodes = episodes.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let thresholds = crate::sim::SimConfig::new(config.clone()).thresholds;
+    let (policy, visible) = (config.robot.policy, config.robot.visible);
+    let jobs: Vec<Job> = cases.iter().map(|&(case, seed)| Job { policy, visible, case, seed }).collect();
+    let episodes = run_jobs(config, estimator, models, &jobs, threads, progress)?;
     let summaries: Vec<EpisodeSummary> = episodes.iter().map(|e| e.summary.clone()).collect();
-    let summary = Summary::from_episodes(&summaries, &thresholds);
-    Ok(EvalOutput {
-        cases,
-        episodes,
-        summary,
-        visible: config.robot.visible,
-        time_step: config.env.time_step,
-        baseline: None,
-    })
+    let summary = summarize(config, &summaries);
+    Ok(EvalOutput { cases, episodes, summary, visible, time_step: config.env.time_step, baseline: None })
+}
+
+/// CrowdNav's summary of some episodes run under `config`.
+pub fn summarize(config: &Config, episodes: &[EpisodeSummary]) -> Summary {
+    let thresholds = crate::sim::SimConfig::new(config.clone()).thresholds;
+    Summary::from_episodes(episodes, &thresholds)
 }
 
 /// The columns of `episodes.csv`.
 pub const EPISODE_COLUMNS: &str = "case,seed,outcome,time,steps,total_reward,danger_steps,danger_frequency,\
 min_separation_in_danger,path_length,mean_jerk,min_gap,discomfort_rate,intimate_share,personal_share,\
 mean_empowerment,visible,baseline_mean_empowerment,empowerment_cost";
+
+/// One line of `episodes.csv` (see [`EPISODE_COLUMNS`]), newline included; `baseline` is the
+/// no-robot crowd's Mean Empowerment over the same window, when run.
+pub fn episode_row(
+    case: usize,
+    seed: u32,
+    s: &EpisodeSummary,
+    visible: bool,
+    baseline: Option<f64>,
+) -> String {
+    // Positive: the robot took options away from the humans.
+    let cost = baseline.zip(s.mean_empowerment).map(|(b, m)| b - m);
+    format!(
+        "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{visible},{},{}\n",
+        s.outcome.name(),
+        num(s.time),
+        s.steps,
+        num(s.total_reward),
+        s.danger_steps,
+        num(s.danger_frequency),
+        opt(s.min_separation_in_danger),
+        num(s.path_length),
+        num(s.mean_jerk),
+        num(s.min_gap),
+        num(s.discomfort_rate),
+        num(s.intimate_share),
+        num(s.personal_share),
+        opt(s.mean_empowerment),
+        opt(baseline),
+        opt(cost)
+    )
+}
 
 impl EvalOutput {
     /// `episodes.csv`: a row per episode.
@@ -199,32 +253,8 @@ impl EvalOutput {
         csv.push('\n');
         let dt = self.time_step;
         for (i, (&(case, seed), e)) in self.cases.iter().zip(&self.episodes).enumerate() {
-            let s = &e.summary;
             let baseline = self.baseline.as_ref().and_then(|b| b[i].mean_over(e, dt));
-            // Positive: the robot took options away from the humans.
-            let cost = baseline.zip(s.mean_empowerment).map(|(b, m)| b - m);
-            writeln!(
-                csv,
-                "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                s.outcome.name(),
-                num(s.time),
-                s.steps,
-                num(s.total_reward),
-                s.danger_steps,
-                num(s.danger_frequency),
-                opt(s.min_separation_in_danger),
-                num(s.path_length),
-                num(s.mean_jerk),
-                num(s.min_gap),
-                num(s.discomfort_rate),
-                num(s.intimate_share),
-                num(s.personal_share),
-                opt(s.mean_empowerment),
-                self.visible,
-                opt(baseline),
-                opt(cost)
-            )
-            .expect("writing to a String cannot fail");
+            csv += &episode_row(case, seed, &e.summary, self.visible, baseline);
         }
         csv
     }

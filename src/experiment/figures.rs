@@ -11,18 +11,20 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::stage_files::{ExperimentError, ExperimentProgress, column, read_csv, text_column};
-use super::study_config::ExperimentConfig;
+use super::study_config::{ExperimentConfig, setting_name};
 use crate::config::RobotPolicyKind;
 use crate::stats::kde::{gaussian_kde, linspace, percentile};
 use crate::store::write_atomic;
 
 /// The figures' file stems, in drawing order.
-pub const FIGURES: [&str; 5] = [
+pub const FIGURES: [&str; 7] = [
     "violin_mean_empowerment",
+    "violin_empowerment_cost",
     "empowerment_vs_time",
     "empowerment_vs_crowd_size",
     "example_episode",
     "dunn_bonferroni",
+    "paired_differences",
 ];
 
 const SIZE: (u32, u32) = (900, 600);
@@ -110,119 +112,273 @@ fn save(out: &Path, name: &str, figure: &impl Figure) -> Result<(), ExperimentEr
     Ok(write_atomic(&png_path, &bytes.map_err(failed)?)?)
 }
 
+/// Every figure file of a config: each stem per visibility setting, PNG and SVG.
+pub fn figure_files(config: &ExperimentConfig) -> Vec<String> {
+    config
+        .visible
+        .iter()
+        .flat_map(|&v| FIGURES.iter().map(move |f| figure_name(f, v)))
+        .flat_map(|n| [format!("figures/{n}.png"), format!("figures/{n}.svg")])
+        .collect()
+}
+
+/// `{stem}_{setting}`, e.g. `violin_mean_empowerment_invisible`.
+pub fn figure_name(stem: &str, visible: bool) -> String {
+    format!("{stem}_{}", setting_name(visible))
+}
+
+/// The rows of a stage file in one setting (its `visible` column).
+fn of_setting(
+    h: &[String],
+    rows: &[Vec<String>],
+    visible: bool,
+) -> Result<Vec<Vec<String>>, ExperimentError> {
+    let v = text_column(h, rows, "visible")?;
+    Ok(rows.iter().zip(v).filter(|(_, v)| *v == visible.to_string()).map(|(r, _)| r.clone()).collect())
+}
+
 /// Draws every figure from the stage files in `out`.
 pub fn draw_all(
     config: &ExperimentConfig,
     out: &Path,
     progress: &dyn ExperimentProgress,
 ) -> Result<(), ExperimentError> {
-    progress.stage("figures", FIGURES.len() as u64);
+    progress.stage("figures", (FIGURES.len() * config.visible.len()) as u64);
     let names: Vec<String> = config.policies.iter().map(|p| p.name().to_string()).collect();
+    let path = out.join("statistics.json");
+    let text = std::fs::read_to_string(&path).map_err(super::stage_files::io(&path))?;
+    let stats: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| ExperimentError::Stage(format!("{}: {e}", path.display())))?;
+    let (episodes_h, episodes) = read_csv(&out.join("episodes.csv"))?;
+    let (time_h, time_rows) = read_csv(&out.join("empowerment_time.csv"))?;
+    let (crowd_h, crowd_rows) = read_csv(&out.join("crowd_sizes.csv"))?;
+    let (example_h, example_rows) = read_csv(&out.join("example_episode.csv"))?;
+    for &visible in &config.visible {
+        let setting = setting_name(visible);
+        let name = |stem: &str| figure_name(stem, visible);
 
-    let (h, rows) = read_csv(&out.join("episodes.csv"))?;
-    let policy = text_column(&h, &rows, "policy")?;
-    let values = column(&h, &rows, "mean_empowerment")?;
-    let groups: Vec<(String, Vec<f64>)> = names
-        .iter()
-        .map(|n| {
+        let rows = of_setting(&episodes_h, &episodes, visible)?;
+        let policy = text_column(&episodes_h, &rows, "policy")?;
+        for (stem, value, title, y_desc) in [
+            (FIGURES[0], "mean_empowerment", "Mean Empowerment per policy", "Mean Empowerment (nats)"),
             (
-                n.clone(),
-                policy
-                    .iter()
-                    .zip(&values)
-                    .filter(|(p, v)| *p == n && v.is_finite())
-                    .map(|(_, v)| *v)
-                    .collect(),
-            )
-        })
-        .collect();
-    save(out, FIGURES[0], &Violin { groups })?;
-    progress.tick();
-
-    let (h, rows) = read_csv(&out.join("empowerment_time.csv"))?;
-    let (policy, time, n, mean, lo, hi) = (
-        text_column(&h, &rows, "policy")?,
-        column(&h, &rows, "time")?,
-        column(&h, &rows, "n")?,
-        column(&h, &rows, "mean")?,
-        column(&h, &rows, "ci95_low")?,
-        column(&h, &rows, "ci95_high")?,
-    );
-    // Late steps hold only a few slow episodes; show steps with at least 30 human-states.
-    let series = names
-        .iter()
-        .map(|name| {
-            let points = (0..policy.len())
-                .filter(|&i| &policy[i] == name && n[i] >= 30.0)
-                .map(|i| (time[i], mean[i], lo[i], hi[i]))
+                FIGURES[1],
+                "empowerment_cost",
+                "Empowerment cost per policy (no-robot baseline minus Mean Empowerment)",
+                "empowerment cost (nats)",
+            ),
+        ] {
+            let values = column(&episodes_h, &rows, value)?;
+            let groups: Vec<(String, Vec<f64>)> = names
+                .iter()
+                .map(|n| {
+                    let x =
+                        policy.iter().zip(&values).filter(|(p, v)| *p == n && v.is_finite()).map(|(_, v)| *v);
+                    (n.clone(), x.collect())
+                })
                 .collect();
-            (name.clone(), points)
-        })
-        .collect();
-    save(out, FIGURES[1], &OverTime { series })?;
-    progress.tick();
+            let title = format!("{title}, {setting} robot");
+            save(
+                out,
+                &name(stem),
+                &Violin { groups, title, y_desc, zero_line: value == "empowerment_cost" },
+            )?;
+            progress.tick();
+        }
 
-    let (h, rows) = read_csv(&out.join("crowd_sizes.csv"))?;
-    let (policy, humans, mean, sd) = (
-        text_column(&h, &rows, "policy")?,
-        column(&h, &rows, "humans")?,
-        column(&h, &rows, "mean_empowerment")?,
-        column(&h, &rows, "sd")?,
-    );
-    let series = names
-        .iter()
-        .map(|name| {
-            let points = (0..policy.len())
-                .filter(|&i| &policy[i] == name)
-                .map(|i| (humans[i], mean[i], sd[i]))
-                .collect();
-            (name.clone(), points)
-        })
-        .collect();
-    save(out, FIGURES[2], &CrowdSize { series })?;
-    progress.tick();
+        let rows = of_setting(&time_h, &time_rows, visible)?;
+        let (policy, time, n, mean, lo, hi) = (
+            text_column(&time_h, &rows, "policy")?,
+            column(&time_h, &rows, "time")?,
+            column(&time_h, &rows, "n")?,
+            column(&time_h, &rows, "mean")?,
+            column(&time_h, &rows, "ci95_low")?,
+            column(&time_h, &rows, "ci95_high")?,
+        );
+        // Late steps hold only a few slow episodes; show steps with at least 30 human-states.
+        let series = names
+            .iter()
+            .map(|name| {
+                let points = (0..policy.len())
+                    .filter(|&i| &policy[i] == name && n[i] >= 30.0)
+                    .map(|i| (time[i], mean[i], lo[i], hi[i]))
+                    .collect();
+                (name.clone(), points)
+            })
+            .collect();
+        save(out, &name(FIGURES[2]), &OverTime { series, setting })?;
+        progress.tick();
 
-    let (h, rows) = read_csv(&out.join("example_episode.csv"))?;
-    let (time, human, empowerment, discomfort) = (
-        column(&h, &rows, "time")?,
-        column(&h, &rows, "human")?,
-        column(&h, &rows, "empowerment")?,
-        column(&h, &rows, "discomfort")?,
-    );
-    save(
-        out,
-        FIGURES[3],
-        &Example {
+        let rows = of_setting(&crowd_h, &crowd_rows, visible)?;
+        let (policy, humans, mean, sd) = (
+            text_column(&crowd_h, &rows, "policy")?,
+            column(&crowd_h, &rows, "humans")?,
+            column(&crowd_h, &rows, "mean_empowerment")?,
+            column(&crowd_h, &rows, "sd")?,
+        );
+        let series = names
+            .iter()
+            .map(|name| {
+                let points = (0..policy.len())
+                    .filter(|&i| &policy[i] == name)
+                    .map(|i| (humans[i], mean[i], sd[i]))
+                    .collect();
+                (name.clone(), points)
+            })
+            .collect();
+        save(out, &name(FIGURES[3]), &CrowdSize { series, setting })?;
+        progress.tick();
+
+        let rows = of_setting(&example_h, &example_rows, visible)?;
+        let (time, human, empowerment, discomfort) = (
+            column(&example_h, &rows, "time")?,
+            column(&example_h, &rows, "human")?,
+            column(&example_h, &rows, "empowerment")?,
+            column(&example_h, &rows, "discomfort")?,
+        );
+        let example = Example {
             policy: config.example_policy,
             case: config.example_case,
+            setting,
             rows: (0..time.len())
                 .map(|i| (time[i], human[i] as usize, empowerment[i], discomfort[i]))
                 .collect(),
-        },
-    )?;
-    progress.tick();
+        };
+        save(out, &name(FIGURES[4]), &example)?;
+        progress.tick();
 
-    let (h, rows) = read_csv(&out.join("dunn_bonferroni.csv"))?;
-    let groups: Vec<String> = h.iter().skip(1).cloned().collect();
-    let p = rows.iter().map(|r| r.iter().skip(1).map(|c| c.parse().unwrap_or(f64::NAN)).collect()).collect();
-    save(out, FIGURES[4], &Heatmap { groups, p })?;
-    progress.tick();
+        let dunn = &stats[setting]["mean_empowerment"]["unpaired"]["dunn"]["bonferroni"];
+        let (groups, p) = (strings(&dunn["groups"]), numbers(&dunn["p"]));
+        save(out, &name(FIGURES[5]), &Heatmap { groups, p, setting })?;
+        progress.tick();
+
+        let panels = ["mean_empowerment", "empowerment_cost"].map(|value| {
+            let d = &stats[setting][value]["paired_differences"];
+            let groups = strings(&d["groups"]);
+            let (m, lo, hi) = (numbers(&d["median"]), numbers(&d["ci_low"]), numbers(&d["ci_high"]));
+            let k = groups.len();
+            (0..k)
+                .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    (format!("{} - {}", label(&groups[i]), label(&groups[j])), m[i][j], lo[i][j], hi[i][j])
+                })
+                .collect::<Vec<_>>()
+        });
+        save(out, &name(FIGURES[6]), &Forest { panels, setting, resamples: config.bootstrap_resamples })?;
+        progress.tick();
+    }
     Ok(())
+}
+
+/// A JSON array of strings (empty when it is not one).
+fn strings(v: &serde_json::Value) -> Vec<String> {
+    v.as_array().into_iter().flatten().filter_map(|g| g.as_str().map(str::to_string)).collect()
+}
+
+/// A JSON matrix of numbers (null: NaN).
+fn numbers(v: &serde_json::Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .into_iter()
+        .flatten()
+        .map(|r| r.as_array().into_iter().flatten().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
+        .collect()
+}
+
+/// Per policy pair, the median paired difference over seeds with its bootstrap 95% interval: Mean
+/// Empowerment (left) and the empowerment cost (right). An interval clear of 0 is a difference.
+struct Forest {
+    /// Per panel: (pair label, median, low, high).
+    panels: [Vec<(String, f64, f64, f64)>; 2],
+    setting: &'static str,
+    resamples: usize,
+}
+
+impl Figure for Forest {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
+        let (title, body) = root.split_vertically(40);
+        title
+            .titled(
+                &format!(
+                    "Paired differences, {} robot: median over seeds, bootstrap 95% CI ({} resamples)",
+                    self.setting, self.resamples
+                ),
+                (FONT, 20),
+            )
+            .map_err(err)?;
+        let areas = body.split_evenly((1, 2));
+        for (area, (pairs, what)) in
+            areas.iter().zip(self.panels.iter().zip(["Mean Empowerment", "empowerment cost"]))
+        {
+            let xs: Vec<f64> = pairs.iter().flat_map(|p| [p.2, p.3, 0.0]).collect();
+            let (lo, hi) = bounds(&xs);
+            let k = pairs.len();
+            let names: Vec<String> = pairs.iter().map(|p| p.0.clone()).collect();
+            let mut chart = ChartBuilder::on(area)
+                .margin(10)
+                .x_label_area_size(45)
+                .y_label_area_size(120)
+                .build_cartesian_2d(lo..hi, -0.5..k as f64 - 0.5)
+                .map_err(err)?;
+            let name_of = |y: &f64| {
+                let i = y.round();
+                if (y - i).abs() < 1e-6 && i >= 0.0 {
+                    names.get(k - 1 - i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            };
+            chart
+                .configure_mesh()
+                .disable_y_mesh()
+                .y_labels(k.max(1))
+                .y_label_formatter(&name_of)
+                .x_desc(format!("{what}: row - column (nats)"))
+                .label_style((FONT, 14))
+                .draw()
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(0.0, -0.5), (0.0, k as f64 - 0.5)],
+                    BLACK.mix(0.5).stroke_width(1),
+                )))
+                .map_err(err)?;
+            for (i, &(_, m, l, h)) in pairs.iter().enumerate() {
+                if !(m.is_finite() && l.is_finite() && h.is_finite()) {
+                    continue;
+                }
+                let y = (k - 1 - i) as f64;
+                // Blue: the interval excludes 0; grey: it does not.
+                let c = if l > 0.0 || h < 0.0 { RGBColor(31, 119, 180) } else { RGBColor(120, 120, 120) };
+                chart
+                    .draw_series(std::iter::once(ErrorBar::new_horizontal(y, l, m, h, c.stroke_width(2), 10)))
+                    .map_err(err)?;
+                chart.draw_series(std::iter::once(Circle::new((m, y), 5, c.filled()))).map_err(err)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Violin plots: each policy's KDE (Scott's rule) mirrored, quartiles marked.
 struct Violin {
     groups: Vec<(String, Vec<f64>)>,
+    title: String,
+    y_desc: &'static str,
+    /// Marks 0 (no effect), for differences.
+    zero_line: bool,
 }
 
 impl Figure for Violin {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
-        let all: Vec<f64> = self.groups.iter().flat_map(|g| g.1.iter().copied()).collect();
+        let mut all: Vec<f64> = self.groups.iter().flat_map(|g| g.1.iter().copied()).collect();
+        if self.zero_line {
+            all.push(0.0);
+        }
         let (lo, hi) = bounds(&all);
         let k = self.groups.len();
         let names: Vec<String> = self.groups.iter().map(|g| label(&g.0)).collect();
         let mut chart = ChartBuilder::on(root)
-            .caption("Mean Empowerment per policy", (FONT, 24))
+            .caption(&self.title, (FONT, 20))
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(60)
@@ -240,10 +396,18 @@ impl Figure for Violin {
                     String::new()
                 }
             })
-            .y_desc("Mean Empowerment (nats)")
+            .y_desc(self.y_desc)
             .label_style((FONT, 16))
             .draw()
             .map_err(err)?;
+        if self.zero_line {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(-0.5, 0.0), (k as f64 - 0.5, 0.0)],
+                    BLACK.mix(0.5).stroke_width(1),
+                )))
+                .map_err(err)?;
+        }
         for (i, (name, x)) in self.groups.iter().enumerate() {
             if x.len() < 2 {
                 continue;
@@ -295,6 +459,7 @@ type Band = (String, Vec<(f64, f64, f64, f64)>);
 /// Mean empowerment at each time step per policy, with its 95% confidence band.
 struct OverTime {
     series: Vec<Band>,
+    setting: &'static str,
 }
 
 impl Figure for OverTime {
@@ -303,7 +468,13 @@ impl Figure for OverTime {
         let (lo, hi) = bounds(&ys);
         let t_max = self.series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).fold(1.0, f64::max);
         let mut chart = ChartBuilder::on(root)
-            .caption("Empowerment over time (mean over episodes and humans, 95% band)", (FONT, 22))
+            .caption(
+                format!(
+                    "Empowerment over time, {} robot (mean over episodes and humans, 95% band)",
+                    self.setting
+                ),
+                (FONT, 18),
+            )
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(60)
@@ -344,6 +515,7 @@ impl Figure for OverTime {
 struct CrowdSize {
     /// Per policy: (humans, mean, sd).
     series: Vec<(String, Vec<Point3>)>,
+    setting: &'static str,
 }
 
 type Point3 = (f64, f64, f64);
@@ -356,7 +528,13 @@ impl Figure for CrowdSize {
         let xs: Vec<f64> = self.series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).collect();
         let (x_lo, x_hi) = bounds(&xs);
         let mut chart = ChartBuilder::on(root)
-            .caption("Average empowerment vs crowd size (mean +- sd over episodes)", (FONT, 22))
+            .caption(
+                format!(
+                    "Average empowerment vs crowd size, {} robot (mean +- sd over episodes)",
+                    self.setting
+                ),
+                (FONT, 18),
+            )
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(60)
@@ -405,6 +583,7 @@ impl Figure for CrowdSize {
 struct Example {
     policy: RobotPolicyKind,
     case: usize,
+    setting: &'static str,
     /// (time, human, empowerment, discomfort 0/1)
     rows: Vec<(f64, usize, f64, f64)>,
 }
@@ -422,7 +601,15 @@ impl Figure for Example {
         let values: Vec<f64> = self.rows.iter().map(|r| r.2).collect();
         let (lo, hi) = bounds(&values);
         let mut top = ChartBuilder::on(&areas[0])
-            .caption(format!("{} episode {}: empowerment", label(self.policy.name()), self.case), (FONT, 20))
+            .caption(
+                format!(
+                    "{} episode {}, {} robot: empowerment",
+                    label(self.policy.name()),
+                    self.case,
+                    self.setting
+                ),
+                (FONT, 20),
+            )
             .margin(10)
             .x_label_area_size(30)
             .y_label_area_size(60)
@@ -482,6 +669,7 @@ impl Figure for Example {
 struct Heatmap {
     groups: Vec<String>,
     p: Vec<Vec<f64>>,
+    setting: &'static str,
 }
 
 impl Figure for Heatmap {
@@ -489,7 +677,7 @@ impl Figure for Heatmap {
         let k = self.groups.len();
         let names: Vec<String> = self.groups.iter().map(|g| label(g)).collect();
         let mut chart = ChartBuilder::on(root)
-            .caption("Dunn's test, Bonferroni-adjusted p-values", (FONT, 22))
+            .caption(format!("Dunn's test, Bonferroni-adjusted p-values, {} robot", self.setting), (FONT, 20))
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(80)

@@ -25,6 +25,9 @@ pub enum ExperimentError {
     /// A stage file that cannot be read back as written.
     #[error("{0}")]
     Stage(String),
+    /// A flag or folder named on the command line that cannot be used (a shard, a slice).
+    #[error("{0}")]
+    Input(String),
 }
 
 pub fn io(path: &Path) -> impl Fn(std::io::Error) -> ExperimentError + '_ {

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{Config, ConfigError, MAX_HUMANS, RobotPolicyKind, check_count, check_int};
 use crate::scenario::SeedSpec;
+use crate::stats::ZeroMethod;
 
 /// Where the trained models are.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -48,9 +49,23 @@ pub struct ExperimentConfig {
     /// The episode of the paper's Fig. 6: this policy's case `example_case`.
     pub example_policy: RobotPolicyKind,
     pub example_case: usize,
+    /// The visibility settings every policy runs under: `false` is the paper's (and CrowdNav's)
+    /// invisible robot, which humans never react to; `true` a robot they see and avoid.
+    pub visible: Vec<bool>,
+    /// Resamples of the bootstrap interval of each pair's median paired difference.
+    pub bootstrap_resamples: usize,
+    /// The bootstrap's seed (quoted in the report).
+    pub bootstrap_seed: u64,
+    /// How the Wilcoxon signed-rank test treats zero differences: wilcox, pratt or zsplit.
+    pub zero_method: ZeroMethod,
     /// Worker threads (0: all cores). Results do not depend on it.
     pub threads: usize,
     pub models: ModelPaths,
+}
+
+/// A visibility setting's name in files and tables.
+pub fn setting_name(visible: bool) -> &'static str {
+    if visible { "visible" } else { "invisible" }
 }
 
 impl Default for ExperimentConfig {
@@ -70,6 +85,10 @@ impl Default for ExperimentConfig {
             crowd_size_episodes: 100,
             example_policy: RobotPolicyKind::Orca,
             example_case: 0,
+            visible: vec![false, true],
+            bootstrap_resamples: 10_000,
+            bootstrap_seed: 2024,
+            zero_method: ZeroMethod::Wilcox,
             threads: 0,
             models: ModelPaths::default(),
         }
@@ -78,12 +97,13 @@ impl Default for ExperimentConfig {
 
 impl ExperimentConfig {
     pub fn validate(&self) -> Result<SeedSpec, ConfigError> {
-        if self.policies.len() < 2 {
+        if self.policies.len() < 3 {
             let names: Vec<&str> = self.policies.iter().map(|p| p.name()).collect();
             return Err(ConfigError::out_of_range(
                 "policies",
                 format!("{names:?}"),
-                "at least 2 of orca, linear, sarl, sac (the statistics compare policies)",
+                "at least 3 of orca, linear, sarl, sac (Friedman's test compares 3 or more; for 2, \
+                 run `eval` on each and `stats` on the rows)",
             ));
         }
         for (i, p) in self.policies.iter().enumerate() {
@@ -116,6 +136,15 @@ impl ExperimentConfig {
             ));
         }
         check_count("example_case", self.example_case, 0, self.episodes - 1)?;
+        let v = &self.visible;
+        if !(1..=2).contains(&v.len()) || (v.len() == 2 && v[0] == v[1]) {
+            return Err(ConfigError::out_of_range(
+                "visible",
+                format!("{:?}", self.visible),
+                "[false], [true] or [false, true] (each setting once)",
+            ));
+        }
+        check_count("bootstrap_resamples", self.bootstrap_resamples, 100, 1_000_000)?;
         check_count("threads", self.threads, 0, 1024)?;
         Ok(seeds)
     }

@@ -1,189 +1,435 @@
-//! `report.md`: every table of the experiment with the paper's numbers beside ours, the figures,
-//! and what produced them (command, config, model files).
+//! `report.md`: per visibility setting, every table of the experiment (the paper's numbers beside
+//! ours), the paired tests with effect sizes and intervals, plain sentences on what they say, the
+//! figures, and what produced them (command, config, model files).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use super::figures::FIGURES;
+use serde_json::Value;
+
+use super::figures::{FIGURES, figure_name};
 use super::paper::{PAPER_KRUSKAL, paper_shapiro, paper_success};
 use super::stage_files::{ExperimentError, column, read_csv, text_column};
-use super::study_config::ExperimentConfig;
+use super::statistics::VALUES;
+use super::study::RunInfo;
+use super::study_config::setting_name;
 use crate::config::RobotPolicyKind;
 
-/// A short, stable digest of a file (FNV-1a 64), so the report names the exact weights.
-fn digest(path: &Path) -> String {
-    match std::fs::read(path) {
-        Ok(bytes) => {
-            let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-            for b in &bytes {
-                h = (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
-            }
-            format!("{} bytes, fnv1a64 {h:016x}", bytes.len())
-        }
-        Err(e) => format!("unreadable: {e}"),
+/// The significance level of the plain sentences.
+const ALPHA: f64 = 0.05;
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+fn strings(v: &Value) -> Vec<String> {
+    v.as_array().into_iter().flatten().filter_map(|g| g.as_str().map(str::to_string)).collect()
+}
+
+fn label(policy: &str) -> String {
+    match RobotPolicyKind::parse(policy) {
+        Some(RobotPolicyKind::Orca) => "ORCA".into(),
+        Some(RobotPolicyKind::Sac) => "SAC".into(),
+        Some(RobotPolicyKind::Sarl) => "SARL".into(),
+        Some(RobotPolicyKind::Linear) => "Linear".into(),
+        None => policy.into(),
     }
 }
 
-pub fn report(
-    config: &ExperimentConfig,
-    config_path: Option<&Path>,
-    model_files: &[PathBuf],
-    out: &Path,
-) -> Result<String, ExperimentError> {
+/// A p-value as tables show it.
+fn p_text(p: f64) -> String {
+    if !p.is_finite() {
+        "-".into()
+    } else if p >= 0.001 {
+        format!("{p:.3}")
+    } else {
+        format!("{p:.1e}")
+    }
+}
+
+/// A k x k matrix of p-values as a markdown table.
+fn matrix(r: &mut String, groups: &[String], m: &Value) {
+    let names: Vec<String> = groups.iter().map(|g| label(g)).collect();
+    writeln!(r, "| | {} |\n|---|{}", names.join(" | "), "---|".repeat(groups.len())).ok();
+    for (i, g) in names.iter().enumerate() {
+        let cells: Vec<String> = (0..groups.len()).map(|j| p_text(f(&m[i][j]))).collect();
+        writeln!(r, "| {g} | {} |", cells.join(" | ")).ok();
+    }
+    r.push('\n');
+}
+
+/// How strongly the seeds agree on the policies' order (Kendall's W), in words.
+fn agreement(w: f64) -> &'static str {
+    match w {
+        w if w < 0.1 => "very weak",
+        w if w < 0.3 => "weak",
+        w if w < 0.5 => "moderate",
+        _ => "strong",
+    }
+}
+
+/// The size of a rank-biserial correlation or Cliff's delta, in words (|r| < 0.1 negligible,
+/// < 0.3 small, < 0.5 medium, else large).
+fn size(r: f64) -> &'static str {
+    match r.abs() {
+        a if a < 0.1 => "negligible",
+        a if a < 0.3 => "small",
+        a if a < 0.5 => "medium",
+        _ => "large",
+    }
+}
+
+pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
+    let config = &info.config;
     let mut r = String::from("# Human empowerment across robot policies: the paper's experiment\n\n");
-    let config_arg = config_path.map(|p| format!(" --config {}", p.display())).unwrap_or_default();
-    writeln!(r, "Produced by:\n\n```\nempowernav experiment{config_arg} --out {}\n```\n", out.display()).ok();
+    let config_arg =
+        info.config_path.as_ref().map(|p| format!(" --config {}", p.display())).unwrap_or_default();
     writeln!(
         r,
-        "{} episodes per policy ({} humans, seeds `{}`), crowd sizes {:?} with {} episodes each. \
-         \"paper\" columns quote the paper (its Tables II-III and Section VI); the paper's numbers come \
-         from its own trained policies and estimator, so agreement is expected in shape, not digits.\n",
-        config.episodes, config.humans, config.seeds, config.crowd_sizes, config.crowd_size_episodes
+        "Produced by:\n\n```\nempowernav experiment{config_arg} --out DIR\n```\n\n(or by `--shard I/N` runs \
+         merged with `empowernav experiment merge`: the same files, byte for byte).\n"
+    )
+    .ok();
+    let settings: Vec<&str> = config.visible.iter().map(|&v| setting_name(v)).collect();
+    writeln!(
+        r,
+        "{} episodes per policy and setting ({} humans, seeds `{}`), settings: {}; crowd sizes {:?} with {} \
+         episodes each. Every seed also runs once with **no robot** (absent, not only invisible): the \
+         **empowerment cost** of an episode is that crowd's Mean Empowerment over the same steps minus the \
+         episode's (nats; positive: the robot took options away from the humans). Every policy runs the \
+         same seeds, so a seed is a block: the paired tests (Friedman, Wilcoxon) compare policies within \
+         seeds. \"paper\" columns quote the paper (its Tables II-III and Section VI, invisible robot); its \
+         numbers come from its own trained policies and estimator, so agreement is expected in shape, not \
+         digits.\n",
+        config.episodes,
+        config.humans,
+        config.seeds,
+        settings.join(", "),
+        config.crowd_sizes,
+        config.crowd_size_episodes
     )
     .ok();
 
-    // Success.
-    let (h, rows) = read_csv(&out.join("success.csv"))?;
-    let names = text_column(&h, &rows, "policy")?;
-    let cols =
-        ["success_rate", "collision_rate", "timeout_rate", "nav_time", "mean_empowerment", "discomfort_rate"];
-    let values: Vec<Vec<f64>> = cols.iter().map(|c| column(&h, &rows, c)).collect::<Result<_, _>>()?;
-    r += "## Success and Mean Empowerment (Table II)\n\n";
-    r += "| policy | success | paper success | collision | timeout | nav time (s) | Mean Empowerment (nats) | discomfort rate |\n";
-    r += "|---|---|---|---|---|---|---|---|\n";
-    for (i, name) in names.iter().enumerate() {
-        let paper =
-            RobotPolicyKind::parse(name).map(|p| format!("{:.3}", paper_success(p))).unwrap_or_default();
-        writeln!(
-            r,
-            "| {name} | {:.3} | {paper} | {:.3} | {:.3} | {:.2} | {:.4} | {:.4} |",
-            values[0][i], values[1][i], values[2][i], values[3][i], values[4][i], values[5][i]
-        )
-        .ok();
-    }
-
-    // Statistics.
     let path = out.join("statistics.json");
     let text = std::fs::read_to_string(&path)
         .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
-    let stats: serde_json::Value =
+    let stats: Value =
         serde_json::from_str(&text).map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
-    r += "\n## Shapiro-Wilk per policy (Table III)\n\n| policy | W | p | paper W | paper p |\n|---|---|---|---|---|\n";
-    let groups: Vec<String> = stats["groups"]
-        .as_array()
-        .map(|a| a.iter().filter_map(|g| g.as_str().map(str::to_string)).collect())
-        .unwrap_or_default();
-    for g in &groups {
-        let s = &stats["shapiro"][g];
-        let (pw, pp) = RobotPolicyKind::parse(g)
-            .map(paper_shapiro)
-            .map(|(w, p)| (format!("{w:.3}"), format!("{p:.1e}")))
-            .unwrap_or_default();
+    let (sh, success) = read_csv(&out.join("success.csv"))?;
+    let (ch, crowd) = read_csv(&out.join("crowd_sizes.csv"))?;
+    let mut summary_lines = Vec::new();
+
+    for &visible in &config.visible {
+        let setting = setting_name(visible);
+        let s = &stats[setting];
+        if visible {
+            r += "## Visible robot (`visible = true`)\n\nHumans see the robot and avoid it (ORCA): a policy changes \
+                  what they can do, not only what their occupancy maps show.\n\n";
+        } else {
+            r += "## Invisible robot (`visible = false`, the paper's setting)\n\nHumans never react to the robot; a \
+                  policy reaches a human's empowerment only through its footprint in that human's occupancy map.\n\n";
+        }
+
+        // Success.
+        let keep: Vec<Vec<String>> = {
+            let v = text_column(&sh, &success, "visible")?;
+            success
+                .iter()
+                .zip(v)
+                .filter(|(_, v)| *v == visible.to_string())
+                .map(|(row, _)| row.clone())
+                .collect()
+        };
+        let names = text_column(&sh, &keep, "policy")?;
+        let cols = [
+            "success_rate",
+            "collision_rate",
+            "timeout_rate",
+            "nav_time",
+            "mean_empowerment",
+            "baseline_mean_empowerment",
+            "empowerment_cost",
+            "discomfort_rate",
+        ];
+        let v: Vec<Vec<f64>> = cols.iter().map(|c| column(&sh, &keep, c)).collect::<Result<_, _>>()?;
+        r += "### Success, Mean Empowerment and its cost (Table II)\n\n";
+        r += "| policy | success | paper success | collision | timeout | nav time (s) | Mean Empowerment (nats) | \
+              no-robot baseline (nats) | empowerment cost (nats) | discomfort rate |\n";
+        r += "|---|---|---|---|---|---|---|---|---|---|\n";
+        for (i, name) in names.iter().enumerate() {
+            let paper = RobotPolicyKind::parse(name)
+                .filter(|_| !visible)
+                .map(|p| format!("{:.3}", paper_success(p)))
+                .unwrap_or_default();
+            writeln!(
+                r,
+                "| {} | {:.3} | {paper} | {:.3} | {:.3} | {:.2} | {:.4} | {:.4} | {:+.4} | {:.4} |",
+                label(name),
+                v[0][i],
+                v[1][i],
+                v[2][i],
+                v[3][i],
+                v[4][i],
+                v[5][i],
+                v[6][i],
+                v[7][i]
+            )
+            .ok();
+        }
+
+        // Unpaired (the paper's tests).
+        let u = &s["mean_empowerment"]["unpaired"];
+        let groups = strings(&u["groups"]);
+        r += "\n### The paper's unpaired tests on Mean Empowerment\n\nShapiro-Wilk per policy (Table III):\n\n\
+              | policy | W | p | paper W | paper p |\n|---|---|---|---|---|\n";
+        for g in &groups {
+            let sw = &u["shapiro"][g];
+            let (pw, pp) = RobotPolicyKind::parse(g)
+                .filter(|_| !visible)
+                .map(paper_shapiro)
+                .map(|(w, p)| (format!("{w:.3}"), format!("{p:.1e}")))
+                .unwrap_or_default();
+            writeln!(r, "| {} | {:.4} | {:.3e} | {pw} | {pp} |", label(g), f(&sw["w"]), f(&sw["p"])).ok();
+        }
+        let k = &u["kruskal"];
+        let paper_kw = if visible {
+            String::new()
+        } else {
+            format!(" (paper: H = {}, p = {:.1e})", PAPER_KRUSKAL.0, PAPER_KRUSKAL.1)
+        };
         writeln!(
             r,
-            "| {g} | {:.4} | {:.3e} | {pw} | {pp} |",
-            s["w"].as_f64().unwrap_or(f64::NAN),
-            s["p"].as_f64().unwrap_or(f64::NAN)
+            "\nKruskal-Wallis: H = {:.1}, df = {}, p = {:.3e}{paper_kw}.\n\nDunn's test, Bonferroni (Fig. 8):\n",
+            f(&k["h"]),
+            k["df"],
+            f(&k["p"])
         )
         .ok();
-    }
-    let k = &stats["kruskal"];
-    writeln!(
-        r,
-        "\n## Kruskal-Wallis across policies\n\nH = {:.1}, df = {}, p = {:.3e} (paper: H = {}, p = {:.1e})\n",
-        k["h"].as_f64().unwrap_or(f64::NAN),
-        k["df"],
-        k["p"].as_f64().unwrap_or(f64::NAN),
-        PAPER_KRUSKAL.0,
-        PAPER_KRUSKAL.1
-    )
-    .ok();
-    r += "## Dunn's post-hoc test, Bonferroni (Fig. 8)\n\n| | ";
-    r += &groups.join(" | ");
-    r += " |\n|---|";
-    r += &"---|".repeat(groups.len());
-    r.push('\n');
-    if let Some(matrix) = stats["dunn"]["bonferroni"]["p"].as_array() {
-        for (g, row) in groups.iter().zip(matrix) {
-            let cells: Vec<String> = row
-                .as_array()
-                .into_iter()
-                .flatten()
-                .map(|p| format!("{:.3e}", p.as_f64().unwrap_or(f64::NAN)))
-                .collect();
-            writeln!(r, "| {g} | {} |", cells.join(" | ")).ok();
+        matrix(&mut r, &groups, &u["dunn"]["bonferroni"]["p"]);
+        r += "Cliff's delta (row vs column: P(row > column) - P(row < column) over all pairs of episodes):\n\n";
+        {
+            let names: Vec<String> = groups.iter().map(|g| label(g)).collect();
+            let d = &s["mean_empowerment"]["cliffs_delta"]["values"];
+            writeln!(r, "| | {} |\n|---|{}", names.join(" | "), "---|".repeat(groups.len())).ok();
+            for (i, g) in names.iter().enumerate() {
+                let cells: Vec<String> = (0..groups.len())
+                    .map(|j| if i == j { "-".into() } else { format!("{:+.3}", f(&d[i][j])) })
+                    .collect();
+                writeln!(r, "| {g} | {} |", cells.join(" | ")).ok();
+            }
         }
-    }
-    r += "\nThe paper finds SAC and Linear different from every other policy (p < 0.05). Holm and unadjusted \
-          matrices: `dunn_holm.csv`, `dunn_none.csv`.\n";
 
-    // Crowd sizes.
-    let (h, rows) = read_csv(&out.join("crowd_sizes.csv"))?;
-    let (policy, humans, mean, sd, skipped) = (
-        text_column(&h, &rows, "policy")?,
-        column(&h, &rows, "humans")?,
-        column(&h, &rows, "mean_empowerment")?,
-        column(&h, &rows, "sd")?,
-        column(&h, &rows, "skipped_seeds")?,
-    );
-    r += "\n## Average empowerment vs crowd size (Fig. 5)\n\n| policy |";
-    for n in &config.crowd_sizes {
-        write!(r, " {n} humans |").ok();
-    }
-    r += "\n|---|";
-    r += &"---|".repeat(config.crowd_sizes.len());
-    r.push('\n');
-    for p in &config.policies {
-        write!(r, "| {} |", p.name()).ok();
-        for &n in &config.crowd_sizes {
-            match (0..policy.len()).find(|&i| policy[i] == p.name() && humans[i] == n as f64) {
-                Some(i) => write!(r, " {:.3} +- {:.3} |", mean[i], sd[i]).ok(),
-                None => write!(r, " |").ok(),
-            };
+        // Paired.
+        for value in VALUES {
+            let what = if value == "mean_empowerment" { "Mean Empowerment" } else { "the empowerment cost" };
+            let p = &s[value]["paired"];
+            let d = &s[value]["paired_differences"];
+            let groups = strings(&p["groups"]);
+            let fr = &p["friedman"];
+            writeln!(
+                r,
+                "\n### Paired tests on {what} ({} seeds as blocks)\n\nFriedman: chi2 = {:.2}, df = {}, p = {}; \
+                 Kendall's W = {:.4}.\n\nNemenyi:\n",
+                p["blocks"],
+                f(&fr["statistic"]),
+                fr["df"],
+                p_text(f(&fr["p"])),
+                f(&fr["kendall_w"])
+            )
+            .ok();
+            matrix(&mut r, &groups, &p["nemenyi"]["p"]);
+            r += "Conover (Holm):\n\n";
+            matrix(&mut r, &groups, &p["conover_holm"]["p"]);
+            writeln!(
+                r,
+                "Wilcoxon signed-rank per pair (two-sided, zero_method = {}, Holm over the pairs), the \
+                 matched-pairs rank-biserial correlation r (positive: the first policy higher on more seeds), \
+                 and the median paired difference with its bootstrap 95% interval:\n\n\
+                 | pair | median difference (nats) | 95% CI | W | p | p (Holm) | r |\n|---|---|---|---|---|---|---|",
+                p["wilcoxon"]["zero_method"].as_str().unwrap_or("wilcox")
+            )
+            .ok();
+            let w = &p["wilcoxon"];
+            let n = groups.len();
+            let mut differ = Vec::new();
+            let mut same = Vec::new();
+            for i in 0..n {
+                for j in i + 1..n {
+                    let (m, lo, hi) = (f(&d["median"][i][j]), f(&d["ci_low"][i][j]), f(&d["ci_high"][i][j]));
+                    let (stat, pv, ph, rb) = (
+                        f(&w["statistic"][i][j]),
+                        f(&w["p"][i][j]),
+                        f(&w["p_holm"][i][j]),
+                        f(&w["rank_biserial"][i][j]),
+                    );
+                    let pair = format!("{} - {}", label(&groups[i]), label(&groups[j]));
+                    writeln!(
+                        r,
+                        "| {pair} | {m:+.4} | [{lo:+.4}, {hi:+.4}] | {stat:.1} | {} | {} | {rb:+.3} |",
+                        p_text(pv),
+                        p_text(ph)
+                    )
+                    .ok();
+                    if ph < ALPHA {
+                        let (hi_name, lo_name) = if rb > 0.0 { (i, j) } else { (j, i) };
+                        differ.push(format!(
+                            "{} above {} (median difference {:+.4} nats, 95% CI [{lo:+.4}, {hi:+.4}]; r = {rb:+.2}, {})",
+                            label(&groups[hi_name]),
+                            label(&groups[lo_name]),
+                            if hi_name == i { m } else { -m },
+                            size(rb)
+                        ));
+                    } else {
+                        same.push(format!(
+                            "{} and {} (p Holm = {})",
+                            label(&groups[i]),
+                            label(&groups[j]),
+                            p_text(ph)
+                        ));
+                    }
+                }
+            }
+            // Plain sentences: what the tests say, whatever it is.
+            let (fp, fw) = (f(&fr["p"]), f(&fr["kendall_w"]));
+            write!(
+                r,
+                "\n**In words.** {} Kendall's W = {fw:.3}: {} agreement between seeds on the policies' order. ",
+                if fp < ALPHA {
+                    format!("Friedman's test finds the policies differ in {what} (p = {}).", p_text(fp))
+                } else {
+                    format!("Friedman's test finds no difference between the policies in {what} (p = {}).", p_text(fp))
+                },
+                agreement(fw)
+            )
+            .ok();
+            if !differ.is_empty() {
+                write!(r, "Pairs that differ (Wilcoxon, Holm, p < {ALPHA}): {}. ", differ.join("; ")).ok();
+            }
+            if !same.is_empty() {
+                write!(r, "No detectable difference: {}.", same.join("; ")).ok();
+            }
+            r += "\n";
+            summary_lines.push(format!(
+                "- {setting}, {what}: Friedman p = {}, W = {fw:.3}; {} of {} pairs differ.",
+                p_text(fp),
+                differ.len(),
+                differ.len() + same.len()
+            ));
+        }
+        // The cost, in words.
+        let costs: Vec<String> =
+            names.iter().enumerate().map(|(i, n)| format!("{} {:+.4}", label(n), v[6][i])).collect();
+        let positive = v[6].iter().filter(|c| **c > 0.0).count();
+        writeln!(
+            r,
+            "\nMean empowerment cost per policy (nats): {}. {} of {} policies take options away from the humans on \
+             average (positive cost){}.",
+            costs.join(", "),
+            positive,
+            names.len(),
+            if positive < names.len() { "; a negative cost means the humans had more options with that robot than without any" } else { "" }
+        )
+        .ok();
+
+        // Crowd sizes.
+        let keep: Vec<Vec<String>> = {
+            let v = text_column(&ch, &crowd, "visible")?;
+            crowd
+                .iter()
+                .zip(v)
+                .filter(|(_, v)| *v == visible.to_string())
+                .map(|(row, _)| row.clone())
+                .collect()
+        };
+        let (policy, humans, mean, sd, cost, skipped) = (
+            text_column(&ch, &keep, "policy")?,
+            column(&ch, &keep, "humans")?,
+            column(&ch, &keep, "mean_empowerment")?,
+            column(&ch, &keep, "sd")?,
+            column(&ch, &keep, "empowerment_cost")?,
+            column(&ch, &keep, "skipped_seeds")?,
+        );
+        r += "\n### Average empowerment (and cost) vs crowd size (Fig. 5)\n\n| policy |";
+        for n in &config.crowd_sizes {
+            write!(r, " {n} humans |").ok();
+        }
+        r += "\n|---|";
+        r += &"---|".repeat(config.crowd_sizes.len());
+        r.push('\n');
+        for p in &config.policies {
+            write!(r, "| {} |", label(p.name())).ok();
+            for &n in &config.crowd_sizes {
+                match (0..policy.len()).find(|&i| policy[i] == p.name() && humans[i] == n as f64) {
+                    Some(i) => write!(r, " {:.3} +- {:.3} (cost {:+.3}) |", mean[i], sd[i], cost[i]).ok(),
+                    None => write!(r, " |").ok(),
+                };
+            }
+            r.push('\n');
+        }
+        let skips: Vec<String> = config
+            .crowd_sizes
+            .iter()
+            .filter_map(|&n| {
+                (0..humans.len())
+                    .find(|&i| humans[i] == n as f64)
+                    .filter(|&i| skipped[i] > 0.0)
+                    .map(|i| format!("{n} humans: {}", skipped[i]))
+            })
+            .collect();
+        if !skips.is_empty() {
+            writeln!(
+                r,
+                "\nSeeds skipped because their crowd cannot be placed on the circle (the next seeds used instead): {}.",
+                skips.join(", ")
+            )
+            .ok();
+        }
+
+        // Figures.
+        r += "\n### Figures\n\n";
+        for (stem, caption) in FIGURES.iter().zip([
+            "Violin plots of Mean Empowerment per policy (Gaussian KDE, Scott's rule; quartiles marked) - the paper's Fig. 7",
+            "Violin plots of the empowerment cost per policy (0 marked: no effect)",
+            "Empowerment over time per policy, mean over episodes and humans with a 95% band - Fig. 3",
+            "Average empowerment vs crowd size - Fig. 5",
+            "Empowerment (top) and discomfort (bottom) over one episode - Fig. 6",
+            "Dunn's test p-values (Bonferroni) as a heat map - Fig. 8",
+            "Median paired difference per policy pair with its bootstrap 95% interval (forest plot)",
+        ]) {
+            let name = figure_name(stem, visible);
+            writeln!(r, "- {caption}: [PNG](figures/{name}.png), [SVG](figures/{name}.svg)\n\n  ![{name}](figures/{name}.png)")
+                .ok();
         }
         r.push('\n');
     }
-    let skips: Vec<String> = config
-        .crowd_sizes
-        .iter()
-        .filter_map(|&n| {
-            (0..humans.len())
-                .find(|&i| humans[i] == n as f64)
-                .filter(|&i| skipped[i] > 0.0)
-                .map(|i| format!("{n} humans: {}", skipped[i]))
-        })
-        .collect();
-    if !skips.is_empty() {
-        writeln!(
-            r,
-            "\nSeeds skipped because their crowd cannot be placed on the circle (the next seeds used instead): {}.",
-            skips.join(", ")
-        )
-        .ok();
-    }
-    r += "\nThe paper: empowerment falls steadily as the crowd grows, for every policy.\n";
 
-    // Figures.
-    r += "\n## Figures\n\n";
-    for (f, caption) in FIGURES.iter().zip([
-        "Violin plots of Mean Empowerment per policy (Gaussian KDE, Scott's rule; quartiles marked) - the paper's Fig. 7",
-        "Empowerment over time per policy, mean over episodes and humans with a 95% band - Fig. 3",
-        "Average empowerment vs crowd size - Fig. 5",
-        "Empowerment (top) and discomfort (bottom) over one episode - Fig. 6",
-        "Dunn's test p-values (Bonferroni) as a heat map - Fig. 8",
-    ]) {
-        writeln!(r, "- {caption}: [PNG](figures/{f}.png), [SVG](figures/{f}.svg)\n\n  ![{f}](figures/{f}.png)").ok();
-    }
+    r += "## Summary across settings\n\n";
+    r += &summary_lines.join("\n");
+    r += "\n\nThe paper's claim is that Mean Empowerment tells robot policies apart. The lines above are what this \
+          run's data say about it, per setting; the unpaired tests are the paper's, the paired ones use the seeds \
+          it shares between policies.\n";
 
     // Inputs.
-    r += "\n## Inputs\n\nExperiment config:\n\n```toml\n";
+    let b = &stats["bootstrap"];
+    writeln!(
+        r,
+        "\n## Inputs\n\nBootstrap: {} resamples of the seeds, seed {}, percentile {:.0}% intervals; every pair uses the \
+         same resamples.\n\nExperiment config:\n\n```toml",
+        b["resamples"],
+        b["seed"],
+        100.0 * f(&b["level"])
+    )
+    .ok();
     r += &toml::to_string(config).expect("config serializes");
     r += "```\n\nModel files:\n\n";
-    for f in model_files {
-        writeln!(r, "- `{}` ({})", f.display(), digest(f)).ok();
+    for m in &info.model_files {
+        writeln!(r, "- `{}` ({})", m.path.display(), m.digest).ok();
     }
-    r += "\nData: `episodes.csv` (every episode of every policy), `success.csv`, `empowerment_time.csv`, \
-          `crowd_sizes.csv`, `example_episode.csv`, `statistics.json`, `dunn_*.csv`. Rerun \
-          `empowernav stats episodes.csv --group policy --value mean_empowerment` for the same tests.\n";
+    r += "\nData: `episodes.csv` (every episode of every policy and setting, with `visible`, \
+          `baseline_mean_empowerment` and `empowerment_cost`), `success.csv`, `empowerment_time.csv`, \
+          `crowd_sizes.csv`, `example_episode.csv`, `statistics.json` (every test above, keyed by setting and \
+          value). The same tests from the command line, e.g.:\n\n```\n\
+          empowernav stats episodes.csv --group policy --value mean_empowerment --where visible=false\n\
+          empowernav stats episodes.csv --group policy --value empowerment_cost --block case --where visible=false\n```\n";
     Ok(r)
 }

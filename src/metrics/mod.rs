@@ -229,7 +229,7 @@ pub struct EpisodeSummary {
     pub intimate_share: f64,
     /// Share of steps whose nearest human is within personal (but not intimate) distance.
     pub personal_share: f64,
-    #[serde(skip)]
+    /// Sum of the smallest gaps over the danger steps (the summary's mean separation in danger).
     pub danger_dmin_sum: f64,
     /// The paper's Mean Empowerment (nats), when an estimator scored the episode.
     pub mean_empowerment: Option<f64>,

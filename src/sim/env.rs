@@ -81,9 +81,20 @@ impl Env {
         Self::with_scoring(config, ScoringPlugin { map, estimator })
     }
 
-    /// Runs `scene` in a world made by [`Self::without_robot`]: the crowd alone.
-    pub fn run_without_robot(&mut self, scene: &Scene) -> EpisodeResult {
-        self.run(scene, Box::new(crate::policy::Absent), false)
+    /// Runs `scene` in a world made by [`Self::without_robot`]: the crowd alone, for `steps`
+    /// steps at most (the time limit ends it before). Each step's values do not depend on when the
+    /// run stops, so a baseline needs only as many steps as the longest episode it is compared with.
+    pub fn run_without_robot(&mut self, scene: &Scene, steps: usize) -> EpisodeResult {
+        self.reset(scene, Box::new(crate::policy::Absent), false);
+        let world = self.app.world_mut();
+        loop {
+            let episode = world.resource::<Episode>();
+            if episode.is_done() || episode.metrics.steps >= steps {
+                break;
+            }
+            world.run_schedule(SimStep);
+        }
+        self.result()
     }
 
     /// A world that records every human's (z_t, a_t) in `map`'s shape (`empowerment collect`).

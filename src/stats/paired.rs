@@ -119,7 +119,7 @@ pub fn conover_friedman(rows: &[Vec<f64>], adjustment: Adjustment) -> Result<Vec
 }
 
 /// How the Wilcoxon test treats zero differences (scipy's `zero_method`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ZeroMethod {
     /// Drop them (Wilcoxon's).

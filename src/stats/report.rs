@@ -23,6 +23,8 @@ pub enum StatsInputError {
     Empty,
     #[error("fewer than 2 groups in column `{0}`; the tests compare groups")]
     OneGroup(String),
+    #[error("no row has {0}: check the --where column and value (cells must match exactly)")]
+    NoRowsWhere(String),
     #[error(
         "every value of `{column}` is {value}: rank tests cannot compare groups without differences (scipy refuses this too)"
     )]
@@ -34,30 +36,55 @@ fn split(line: &str) -> Vec<String> {
     line.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect()
 }
 
-/// The CSV's non-empty lines after the header (numbered from 0 = the file's first line), and the
-/// positions of the `names` columns in the header.
+/// Rows kept by `column = value` conditions (all must hold), as `stats --where` names them.
+pub type RowFilter = [(String, String)];
+
+/// `a = x and b = y`, for messages.
+fn describe(filter: &RowFilter) -> String {
+    filter.iter().map(|(c, v)| format!("{c} = {v}")).collect::<Vec<_>>().join(" and ")
+}
+
+/// The CSV's non-empty lines after the header that pass `filter` (numbered from 0 = the file's
+/// first line), and the positions of the `names` columns in the header.
 fn columns<'a>(
     text: &'a str,
     names: &[&str],
+    filter: &'a RowFilter,
 ) -> Result<(impl Iterator<Item = (usize, &'a str)> + use<'a>, Vec<usize>), StatsInputError> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
     let (_, header) = lines.next().ok_or(StatsInputError::Empty)?;
     let header = split(header);
-    let found = names
-        .iter()
-        .map(|&name| {
-            header
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| StatsInputError::MissingColumn(name.into(), header.join(", ")))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok((lines, found))
+    let position = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| StatsInputError::MissingColumn(name.into(), header.join(", ")))
+    };
+    let found = names.iter().map(|&name| position(name)).collect::<Result<Vec<_>, _>>()?;
+    let conditions: Vec<(usize, &str)> =
+        filter.iter().map(|(c, v)| position(c).map(|i| (i, v.as_str()))).collect::<Result<_, _>>()?;
+    let kept = lines.filter(move |(_, line)| {
+        conditions.is_empty() || {
+            let cells = split(line);
+            conditions.iter().all(|&(i, v)| cells.get(i).is_some_and(|c| c == v))
+        }
+    });
+    Ok((kept, found))
 }
 
 impl GroupedData {
     pub fn from_csv(text: &str, group: &str, value: &str) -> Result<Self, StatsInputError> {
-        let (lines, found) = columns(text, &[group, value])?;
+        Self::from_csv_where(text, group, value, &[])
+    }
+
+    /// [`Self::from_csv`] over the rows that pass `filter`.
+    pub fn from_csv_where(
+        text: &str,
+        group: &str,
+        value: &str,
+        filter: &RowFilter,
+    ) -> Result<Self, StatsInputError> {
+        let (lines, found) = columns(text, &[group, value], filter)?;
         let (gi, vi) = (found[0], found[1]);
         let mut data = GroupedData { names: Vec::new(), groups: Vec::new() };
         for (i, line) in lines {
@@ -75,6 +102,9 @@ impl GroupedData {
                     data.groups.push(vec![v]);
                 }
             }
+        }
+        if data.names.is_empty() && !filter.is_empty() {
+            return Err(StatsInputError::NoRowsWhere(describe(filter)));
         }
         if data.names.len() < 2 {
             return Err(StatsInputError::OneGroup(group.into()));
@@ -192,7 +222,18 @@ pub enum BlockedInputError {
 
 impl BlockedData {
     pub fn from_csv(text: &str, group: &str, value: &str, block: &str) -> Result<Self, BlockedInputError> {
-        let (lines, found) = columns(text, &[group, value, block])?;
+        Self::from_csv_where(text, group, value, block, &[])
+    }
+
+    /// [`Self::from_csv`] over the rows that pass `filter`.
+    pub fn from_csv_where(
+        text: &str,
+        group: &str,
+        value: &str,
+        block: &str,
+        filter: &RowFilter,
+    ) -> Result<Self, BlockedInputError> {
+        let (lines, found) = columns(text, &[group, value, block], filter)?;
         let (gi, vi, bi) = (found[0], found[1], found[2]);
         let mut groups: Vec<String> = Vec::new();
         let mut blocks: Vec<String> = Vec::new();
@@ -217,6 +258,9 @@ impl BlockedData {
             if cells[bk][gk].replace(v).is_some() {
                 return Err(BlockedInputError::Duplicate { line: i + 1, block: b, group: g });
             }
+        }
+        if blocks.is_empty() && !filter.is_empty() {
+            return Err(StatsInputError::NoRowsWhere(describe(filter)).into());
         }
         if blocks.is_empty() {
             return Err(BlockedInputError::NoBlocks);

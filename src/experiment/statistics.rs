@@ -1,0 +1,149 @@
+//! The `statistics` stage, per visibility setting and per value (Mean Empowerment, the
+//! empowerment cost): the paper's unpaired tests (Shapiro-Wilk, Kruskal-Wallis, Dunn) with
+//! Cliff's delta, and the paired tests with seeds as blocks (Friedman, Kendall's W, Nemenyi,
+//! Conover, Wilcoxon with rank-biserial correlations, bootstrap intervals of the median paired
+//! difference). Read from `episodes.csv` through the same parsers as `empowernav stats --where`,
+//! so the numbers are the command's on the same rows.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::stage_files::{ExperimentError, ExperimentProgress, io, write};
+use super::study_config::{ExperimentConfig, setting_name};
+use crate::stats::report::{BlockedData, GroupedData, PairedReport, StatsReport};
+use crate::stats::{bootstrap_median_ci, cliffs_delta};
+
+/// The values compared, as `episodes.csv` names them.
+pub const VALUES: [&str; 2] = ["mean_empowerment", "empowerment_cost"];
+
+/// The bootstrap intervals' level.
+pub const LEVEL: f64 = 0.95;
+
+/// A k x k matrix of pairwise numbers, rows and columns in `groups` order (None on the diagonal
+/// where a number of a group with itself means nothing).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PairMatrix {
+    pub groups: Vec<String>,
+    pub values: Vec<Vec<Option<f64>>>,
+}
+
+/// Per pair (row i, column j): the median over seeds of value_i - value_j and its bootstrap
+/// interval (percentile, the same resamples of the seeds for every pair).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PairedDifferences {
+    pub groups: Vec<String>,
+    pub median: Vec<Vec<Option<f64>>>,
+    pub ci_low: Vec<Vec<Option<f64>>>,
+    pub ci_high: Vec<Vec<Option<f64>>>,
+}
+
+/// Every test of one value in one setting.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ValueStatistics {
+    /// The `where` of these rows: `visible = false` or `true`.
+    pub rows: String,
+    pub unpaired: StatsReport,
+    /// Cliff's delta of row vs column (unpaired effect size beside Dunn's test).
+    pub cliffs_delta: PairMatrix,
+    pub paired: PairedReport,
+    pub paired_differences: PairedDifferences,
+}
+
+/// One pair's median paired difference and its interval (none on the diagonal).
+type Difference = (Option<f64>, Option<(f64, f64)>);
+
+fn bad(e: impl std::fmt::Display) -> ExperimentError {
+    ExperimentError::Stage(format!("episodes.csv: {e}"))
+}
+
+/// The tests of `value` over the rows of one setting of `episodes.csv`.
+pub fn value_statistics(
+    config: &ExperimentConfig,
+    episodes_csv: &str,
+    visible: bool,
+    value: &str,
+) -> Result<ValueStatistics, ExperimentError> {
+    let filter = [("visible".to_string(), visible.to_string())];
+    let grouped = GroupedData::from_csv_where(episodes_csv, "policy", value, &filter).map_err(bad)?;
+    let blocked = BlockedData::from_csv_where(episodes_csv, "policy", value, "case", &filter).map_err(bad)?;
+    let k = grouped.names.len();
+    let pairs: Vec<(usize, usize)> = (0..k).flat_map(|i| (0..k).map(move |j| (i, j))).collect();
+    let cliffs: Vec<Option<f64>> = pairs
+        .iter()
+        .map(|&(i, j)| (i != j).then(|| cliffs_delta(&grouped.groups[i], &grouped.groups[j])).flatten())
+        .collect();
+    let columns: Vec<Vec<f64>> = (0..k).map(|g| blocked.column(g)).collect();
+    // Each pair once (i < j); the mirror pair is its negation, its interval (-high, -low).
+    let upper: Vec<Difference> = pairs
+        .par_iter()
+        .map(|&(i, j)| {
+            if i >= j {
+                return (None, None);
+            }
+            let d: Vec<f64> = columns[i].iter().zip(&columns[j]).map(|(x, y)| x - y).collect();
+            let ci = bootstrap_median_ci(&d, config.bootstrap_resamples, config.bootstrap_seed, LEVEL);
+            (Some(crate::stats::paired::median(&mut d.clone())), ci)
+        })
+        .collect();
+    let differences: Vec<Difference> = pairs
+        .iter()
+        .map(|&(i, j)| match i.cmp(&j) {
+            std::cmp::Ordering::Less => upper[i * k + j],
+            std::cmp::Ordering::Equal => (None, None),
+            std::cmp::Ordering::Greater => {
+                let (m, ci) = upper[j * k + i];
+                (m.map(|m| -m), ci.map(|(lo, hi)| (-hi, -lo)))
+            }
+        })
+        .collect();
+    let square = |f: &dyn Fn(usize) -> Option<f64>| -> Vec<Vec<Option<f64>>> {
+        (0..k).map(|i| (0..k).map(|j| f(i * k + j)).collect()).collect()
+    };
+    Ok(ValueStatistics {
+        rows: format!("visible = {visible}"),
+        unpaired: StatsReport::compute(&grouped),
+        cliffs_delta: PairMatrix { groups: grouped.names.clone(), values: square(&|p| cliffs[p]) },
+        paired: PairedReport::compute(&blocked, config.zero_method).map_err(bad)?,
+        paired_differences: PairedDifferences {
+            groups: blocked.groups.clone(),
+            median: square(&|p| differences[p].0),
+            ci_low: square(&|p| differences[p].1.map(|c| c.0)),
+            ci_high: square(&|p| differences[p].1.map(|c| c.1)),
+        },
+    })
+}
+
+/// Writes `statistics.json`: `{settings, values, bootstrap, <setting>: {<value>: ...}}`.
+pub fn statistics_stage(
+    config: &ExperimentConfig,
+    out: &std::path::Path,
+    progress: &dyn ExperimentProgress,
+) -> Result<(), ExperimentError> {
+    progress.stage("statistics", (config.visible.len() * VALUES.len()) as u64);
+    let path = out.join("episodes.csv");
+    let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+    let mut json = serde_json::Map::new();
+    let names: Vec<&str> = config.visible.iter().map(|&v| setting_name(v)).collect();
+    json.insert("settings".into(), serde_json::json!(names));
+    json.insert("values".into(), serde_json::json!(VALUES));
+    json.insert(
+        "bootstrap".into(),
+        serde_json::json!({
+            "resamples": config.bootstrap_resamples,
+            "seed": config.bootstrap_seed,
+            "level": LEVEL,
+            "of": "the median over seeds of the paired difference, row minus column (percentile interval)",
+        }),
+    );
+    for &visible in &config.visible {
+        let mut per_value = serde_json::Map::new();
+        for value in VALUES {
+            let stats = value_statistics(config, &text, visible, value)?;
+            per_value.insert(value.into(), serde_json::to_value(&stats).expect("serializes"));
+            progress.tick();
+        }
+        json.insert(setting_name(visible).into(), serde_json::Value::Object(per_value));
+    }
+    let text = serde_json::to_string_pretty(&json).expect("serializes") + "\n";
+    write(out, "statistics.json", &text)
+}
