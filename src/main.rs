@@ -42,6 +42,12 @@ enum Command {
         /// Resize the window to WIDTHxHEIGHT half-way to the screenshot (tests the layout).
         #[arg(long, value_parser = parse_size)]
         resize: Option<(u32, u32)>,
+        /// Open compare mode: 2 to 4 panes of orca, linear, sarl, sac, none (no robot).
+        #[arg(long, value_name = "PANES", value_parser = empowernav::live::compare::PaneRobot::parse_list)]
+        compare: Option<std::vec::Vec<empowernav::live::compare::PaneRobot>>,
+        /// The scene's seed (e.g. 1003: CrowdNav's test case 3).
+        #[arg(long)]
+        seed: Option<u32>,
     },
     /// Run seeded episodes of one robot policy and print CrowdNav's summary.
     Eval(EvalArgs),
@@ -109,6 +115,9 @@ enum Command {
         /// Seconds spent on each measurement, 0.01..=3600.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         seconds: f64,
+        /// Only this group of lines.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(empowernav::bench::GROUPS))]
+        only: Option<String>,
     },
 }
 
@@ -725,6 +734,14 @@ fn finish_stages(bars: &StageBars, timings: &[empowernav::experiment::StageTimin
     }
 }
 
+/// What the visualiser opens on.
+#[cfg_attr(not(feature = "gui"), allow(dead_code))]
+struct GuiStart {
+    select: Option<usize>,
+    compare: Option<Vec<empowernav::live::compare::PaneRobot>>,
+    seed: Option<u32>,
+}
+
 /// `WIDTHxHEIGHT` in 200..=8000 pixels each.
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("{s}: expected WIDTHxHEIGHT, each in 200..=8000 (e.g. 900x600)");
@@ -746,7 +763,8 @@ fn has_display() -> bool {
 /// `empowernav` alone: the visualiser, or the paper's experiment where no window can open.
 fn default_job() -> Result<(), CliError> {
     if cfg!(feature = "gui") && has_display() {
-        return gui(Path::new("assets/models"), None, 0, None, None);
+        let start = GuiStart { select: None, compare: None, seed: None };
+        return gui(Path::new("assets/models"), None, 0, start, None);
     }
     let config = Path::new("assets/configs/paper.toml");
     if !config.is_file() {
@@ -771,7 +789,7 @@ fn gui(
     models: &Path,
     screenshot: Option<&Path>,
     frames: u32,
-    select: Option<usize>,
+    start: GuiStart,
     resize_to: Option<(u32, u32)>,
 ) -> Result<(), CliError> {
     let capture = screenshot.map(|path| empowernav::gui::CaptureRequest {
@@ -779,7 +797,14 @@ fn gui(
         frames: frames.max(1),
         resize_to,
     });
-    empowernav::gui::run(empowernav::gui::GuiOptions { models_dir: models.to_path_buf(), capture, select });
+    let GuiStart { select, compare, seed } = start;
+    empowernav::gui::run(empowernav::gui::GuiOptions {
+        models_dir: models.to_path_buf(),
+        capture,
+        select,
+        compare,
+        seed,
+    });
     Ok(())
 }
 
@@ -788,7 +813,7 @@ fn gui(
     _models: &Path,
     _screenshot: Option<&Path>,
     _frames: u32,
-    _select: Option<usize>,
+    _start: GuiStart,
     _resize: Option<(u32, u32)>,
 ) -> Result<(), CliError> {
     Err(input("this build has no visualiser: build with the `gui` feature (the default)"))
@@ -814,8 +839,9 @@ fn main() -> ExitCode {
 
 fn run(command: &Command) -> Result<(), CliError> {
     match command {
-        Command::Gui { models, screenshot, frames, select, resize } => {
-            gui(models, screenshot.as_deref(), *frames, *select, *resize)
+        Command::Gui { models, screenshot, frames, select, resize, compare, seed } => {
+            let start = GuiStart { select: *select, compare: compare.clone(), seed: *seed };
+            gui(models, screenshot.as_deref(), *frames, start, *resize)
         }
         Command::Eval(args) => eval(args),
         Command::OrcaReplay { scene, out } => orca_replay(scene, out),
@@ -835,11 +861,11 @@ fn run(command: &Command) -> Result<(), CliError> {
             let out = out.as_deref().expect("clap requires --out");
             experiment(config.as_deref(), out, *resume, *shard)
         }
-        Command::Bench { seconds } => {
+        Command::Bench { seconds, only } => {
             if !(seconds.is_finite() && (0.01..=3600.0).contains(seconds)) {
                 return Err(input(format!("--seconds {seconds} is out of range: allowed 0.01..=3600")));
             }
-            empowernav::bench::run(*seconds);
+            empowernav::bench::run(*seconds, only.as_deref());
             Ok(())
         }
     }

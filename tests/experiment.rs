@@ -113,12 +113,12 @@ fn a_tiny_experiment_writes_every_file_identically_and_resumes() {
         assert!(std::fs::read(b.join(f)).unwrap() == *bytes, "{f} differs in another folder");
     }
 
-    // --resume skips every finished stage; a missing figure reruns only its stage.
+    // --resume skips every finished stage; a missing figure reruns its stage and the report after it.
     let stdout = run(&config_path, &a, &["--resume"]);
     assert_eq!(stdout.matches("skipped").count(), STAGES.len(), "{stdout}");
     std::fs::remove_file(a.join("figures/violin_mean_empowerment_visible.png")).unwrap();
     let stdout = run(&config_path, &a, &["--resume"]);
-    assert_eq!(stdout.matches("skipped").count(), STAGES.len() - 1, "{stdout}");
+    assert_eq!(stdout.matches("skipped").count(), STAGES.len() - 2, "{stdout}");
     assert!(stdout.contains("stage figures") && !stdout.contains("figures      skipped"), "{stdout}");
     assert!(a.join("figures/violin_mean_empowerment_visible.png").is_file());
     // No temporary files are left behind.

@@ -69,3 +69,43 @@ fn the_layout_follows_a_resized_window() {
     });
     assert!(coloured.count() > 300, "agents are still drawn after the resize");
 }
+
+#[test]
+fn compare_mode_draws_four_panes_with_their_robots_and_humans() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let shot = dir.join("docs/screenshot-compare.png");
+    let _ = std::fs::remove_file(&shot);
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x860x24"])
+        .arg(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["gui", "--compare", "orca,sarl,sac,none", "--seed", "1003", "--frames", "150", "--screenshot"])
+        .arg(&shot)
+        .current_dir(&dir)
+        .output()
+        .expect("xvfb-run should start");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !log.contains("panicked"), "{log}");
+    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
+    let (w, h) = image.dimensions();
+    // The panes' borders, one colour each (see `compare_view::pane_colour`), and robots in 3 of 4.
+    let count = |c: [i32; 3], tol: i32| {
+        image
+            .pixels()
+            .filter(|p| {
+                let [r, g, b] = p.0.map(i32::from);
+                (r - c[0]).abs() <= tol && (g - c[1]).abs() <= tol && (b - c[2]).abs() <= tol
+            })
+            .count()
+    };
+    for (pane, colour) in [[31, 119, 180], [255, 127, 14], [44, 160, 44], [148, 103, 189]].iter().enumerate()
+    {
+        let n = count(*colour, 6);
+        assert!(n > 400, "pane {pane}'s border is drawn ({n} pixels)");
+    }
+    assert!(count([31, 120, 217], 12) > 60, "robots are drawn");
+    let coloured = image.pixels().filter(|p| {
+        let [r, g, b] = p.0.map(i32::from);
+        r.max(g).max(b) - r.min(g).min(b) > 80
+    });
+    assert!(coloured.count() > 2000, "humans are drawn in every pane ({w}x{h})");
+}

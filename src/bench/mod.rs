@@ -175,6 +175,51 @@ fn bench_live_frame(seconds: f64) {
     }
 }
 
+/// Compare mode's work per step: 4 panes (ORCA, SARL, SAC, no robot) in lockstep, each one
+/// simulation step with scoring (no rendering). At 1x a frame takes at most one such step.
+fn bench_compare_frame(seconds: f64) {
+    use crate::live::compare::{Compare, PaneRobot};
+    let models = crate::live::LiveModels::load(std::path::Path::new("assets/models"));
+    let robots = [
+        PaneRobot::Policy(crate::config::RobotPolicyKind::Orca),
+        PaneRobot::Policy(crate::config::RobotPolicyKind::Sarl),
+        PaneRobot::Policy(crate::config::RobotPolicyKind::Sac),
+        PaneRobot::None,
+    ];
+    if models.sarl_problem.is_some() || models.sac_problem.is_some() {
+        println!("compare     skipped: the shipped SARL and SAC models are needed");
+        return;
+    }
+    for humans in [5, 20] {
+        let mut config = Config::default();
+        config.scenario.humans = humans;
+        let spec = config.scenario_spec();
+        let seeds = SeedSpec::CrowdNavTest.placeable(&spec, 50);
+        let (mut n, mut t, mut next) = (0usize, 0.0f64, 0usize);
+        let started = Instant::now();
+        while started.elapsed().as_secs_f64() < seconds && next < seeds.len() {
+            let scene = crate::scenario::generate(&spec, seeds[next]).expect("placeable");
+            next += 1;
+            let mut compare =
+                Compare::new(&config, &robots, &scene, &models.models, models.estimator.clone())
+                    .expect("the panes open");
+            loop {
+                let frame = Instant::now();
+                let stepped = compare.step_forward();
+                t += frame.elapsed().as_secs_f64();
+                if !stepped {
+                    break;
+                }
+                n += 1;
+            }
+        }
+        println!(
+            "compare     4 panes x {humans:>2} humans, one lockstep step + scoring (no rendering): {:>7.3} ms (target 8 ms)",
+            t / n.max(1) as f64 * 1e3
+        );
+    }
+}
+
 /// SAC on CrowdNav's 500 test cases (the shipped actor).
 fn bench_sac() {
     let dir = std::path::Path::new("assets/models/sac");
@@ -225,11 +270,15 @@ fn bench_experiment() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// Prints the benchmark lines.
-pub fn run(seconds: f64) {
+/// The groups of lines, as `bench --only` names them.
+pub const GROUPS: [&str; 8] = ["episodes", "orca", "scoring", "gui", "compare", "sarl", "sac", "experiment"];
+
+/// Prints the benchmark lines (of one group with `only`).
+pub fn run(seconds: f64, only: Option<&str>) {
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     println!("empowernav bench ({threads} threads, {seconds} s per line)");
-    for humans in [5, 10, 20] {
+    let on = |group: &str| only.is_none_or(|o| o == group);
+    for humans in [5, 10, 20].into_iter().filter(|_| on("episodes")) {
         let mut config = Config::default();
         config.scenario.humans = humans;
         // Training seeds whose scene can be placed (a crowded circle sometimes jams).
@@ -248,7 +297,7 @@ pub fn run(seconds: f64) {
             );
         }
     }
-    for agents in [5, 20, 100] {
+    for agents in [5, 20, 100].into_iter().filter(|_| on("orca")) {
         let template = circle_simulator(agents);
         let mut sim = template.clone();
         let mut steps = 0;
@@ -263,10 +312,24 @@ pub fn run(seconds: f64) {
         });
         println!("ORCA step   {agents:>3} agents (RVO2 reciprocal):        {:>9.2} us", t / n as f64 * 1e6);
     }
-    bench_scoring(seconds, 20);
-    bench_live_frame(seconds);
-    bench_sarl();
-    bench_sac();
+    if on("scoring") {
+        bench_scoring(seconds, 20);
+    }
+    if on("gui") {
+        bench_live_frame(seconds);
+    }
+    if on("compare") {
+        bench_compare_frame(seconds);
+    }
+    if on("sarl") {
+        bench_sarl();
+    }
+    if on("sac") {
+        bench_sac();
+    }
+    if !on("experiment") {
+        return;
+    }
     match std::fs::read_to_string("assets/models/empowerment/record.json")
         .ok()
         .and_then(|s| serde_json::from_str::<TrainingRecord>(&s).ok())

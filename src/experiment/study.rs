@@ -194,13 +194,16 @@ pub fn run_experiment(
     }
     let info = &inputs.info;
     let mut timings = Vec::new();
+    // A stage that runs makes every later one run: they read its files.
+    let mut rerun = false;
     for name in STAGES {
         let files = stage_files(name, &info.config);
-        if stages.done.iter().any(|d| d == name) && files.iter().all(|f| out.join(f).is_file()) {
+        if !rerun && stages.done.iter().any(|d| d == name) && files.iter().all(|f| out.join(f).is_file()) {
             timings.push(StageTiming { name, seconds: 0.0, skipped: true, parts: Vec::new() });
             continue;
         }
         stages.done.retain(|d| d != name);
+        rerun = true;
         let start = Instant::now();
         let mut parts = Vec::new();
         let work = inputs.work();

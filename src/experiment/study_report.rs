@@ -206,6 +206,12 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
         )
         .ok();
         matrix(&mut r, &groups, &u["dunn"]["bonferroni"]["p"]);
+        let dunn = &u["dunn"]["bonferroni"]["p"];
+        let n = groups.len();
+        let dunn_differ = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| f(&dunn[i][j]) < ALPHA)
+            .count();
         r += "Cliff's delta (row vs column: P(row > column) - P(row < column) over all pairs of episodes):\n\n";
         {
             let names: Vec<String> = groups.iter().map(|g| label(g)).collect();
@@ -271,12 +277,14 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
                     )
                     .ok();
                     if ph < ALPHA {
-                        let (hi_name, lo_name) = if rb > 0.0 { (i, j) } else { (j, i) };
+                        // Name the pair in the direction of the test (its rank-biserial sign).
+                        let (a, b, m, lo, hi, rb) =
+                            if rb > 0.0 { (i, j, m, lo, hi, rb) } else { (j, i, -m, -hi, -lo, -rb) };
                         differ.push(format!(
-                            "{} above {} (median difference {:+.4} nats, 95% CI [{lo:+.4}, {hi:+.4}]; r = {rb:+.2}, {})",
-                            label(&groups[hi_name]),
-                            label(&groups[lo_name]),
-                            if hi_name == i { m } else { -m },
+                            "{} {} {} (median difference {m:+.4} nats, 95% CI [{lo:+.4}, {hi:+.4}]; r = {rb:+.2}, {})",
+                            label(&groups[a]),
+                            if value == "mean_empowerment" { "leaves the humans more empowerment than" } else { "costs the humans more than" },
+                            label(&groups[b]),
                             size(rb)
                         ));
                     } else {
@@ -309,8 +317,14 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
                 write!(r, "No detectable difference: {}.", same.join("; ")).ok();
             }
             r += "\n";
+            let unpaired = if value == "mean_empowerment" {
+                format!(" (the paper's unpaired Dunn test, Bonferroni: {dunn_differ})")
+            } else {
+                String::new()
+            };
             summary_lines.push(format!(
-                "- {setting}, {what}: Friedman p = {}, W = {fw:.3}; {} of {} pairs differ.",
+                "- {setting} robot, {what}: Friedman p = {}, Kendall's W = {fw:.3}; the paired Wilcoxon tests \
+                 (Holm) separate {} of {} policy pairs{unpaired}.",
                 p_text(fp),
                 differ.len(),
                 differ.len() + same.len()

@@ -11,6 +11,7 @@
 //! - `capture`: `--screenshot` after N frames (tests), frame-time reports
 
 mod capture;
+mod compare_view;
 mod palette;
 mod panels;
 mod plots;
@@ -37,16 +38,46 @@ pub struct GuiOptions {
     pub capture: Option<CaptureRequest>,
     /// Open the teaching view on this human at start.
     pub select: Option<usize>,
+    /// Open compare mode at start with these panes.
+    pub compare: Option<Vec<crate::live::compare::PaneRobot>>,
+    /// The first scene's seed.
+    pub seed: Option<u32>,
 }
 
 /// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
-#[derive(Resource, Default)]
+#[derive(Resource)]
 pub struct UiState {
     pub selected_human: Option<usize>,
     /// Which panels the user has opened (narrower windows show one side panel at a time).
     pub drawers: crate::live::view::Drawers,
     pub message: Option<String>,
     pub pending: Vec<crate::live::LiveCommand>,
+    /// The panes compare mode opens with.
+    pub compare_choice: Vec<crate::live::compare::PaneRobot>,
+    /// Each human's number beside it (compare mode).
+    pub show_indices: bool,
+    /// The compare pane whose human the teaching view shows (the last clicked).
+    pub compare_pane: usize,
+}
+
+impl Default for UiState {
+    fn default() -> Self {
+        use crate::config::RobotPolicyKind;
+        use crate::live::compare::PaneRobot;
+        Self {
+            selected_human: None,
+            drawers: Default::default(),
+            message: None,
+            pending: Vec::new(),
+            compare_choice: vec![
+                PaneRobot::Policy(RobotPolicyKind::Orca),
+                PaneRobot::Policy(RobotPolicyKind::Sarl),
+                PaneRobot::None,
+            ],
+            show_indices: true,
+            compare_pane: 0,
+        }
+    }
 }
 
 /// Runs the visualiser until its window closes.
@@ -76,6 +107,15 @@ pub fn run(options: GuiOptions) {
     }
     // The first episode, as the headless app starts it.
     crate::live::apply(app.world_mut(), crate::live::LiveCommand::Reset).expect("the default scene loads");
+    let world = app.world_mut();
+    if let Some(seed) = options.seed {
+        crate::live::apply(world, crate::live::LiveCommand::SetSeed(seed)).expect("a seed always loads");
+    }
+    if let Some(panes) = options.compare
+        && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::Compare(panes))
+    {
+        world.resource_mut::<UiState>().message = Some(e.to_string());
+    }
     app.run();
 }
 

@@ -54,6 +54,7 @@ pub struct Session<'w> {
     episode: Res<'w, Episode>,
     clock: Res<'w, SimClock>,
     sim: Res<'w, SimConfig>,
+    compare: NonSendMut<'w, crate::live::compare::CompareMode>,
 }
 
 fn layout_system(
@@ -84,20 +85,24 @@ fn layout_system(
         // A drawer on a narrow screen has its planned width; side by side, the user may resize.
         let panel = if plan.bar { panel.exact_size(width) } else { panel.resizable(true) };
         panel.show(&mut root, |ui| {
-            egui::ScrollArea::vertical()
-                .show(ui, |ui| controls(ui, &mut session, &mut ui_state, &mut view, &mut case));
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                super::compare_view::controls(ui, session.compare.0.as_mut(), &mut ui_state);
+                ui.separator();
+                controls(ui, &mut session, &mut ui_state, &mut view, &mut case)
+            });
         });
     }
     if let Some(height) = plan.plots {
         let panel = egui::Panel::bottom("plots").default_size(height).min_size(100.0);
         let panel = if plan.bar { panel.exact_size(height) } else { panel.resizable(true) };
-        panel.show(&mut root, |ui| {
-            super::plots::draw(
+        panel.show(&mut root, |ui| match &session.compare.0 {
+            Some(compare) => super::compare_view::plot(ui, compare, ui_state.selected_human),
+            None => super::plots::draw(
                 ui,
                 &session.series,
                 session.sim.config.env.time_step,
                 ui_state.selected_human,
-            );
+            ),
         });
     }
     if let (Some(width), Some(human)) = (plan.teaching, ui_state.selected_human) {
@@ -114,8 +119,11 @@ fn layout_system(
             ui_state.drawers.side = Side::Auto;
         }
     }
-    viewport.0 =
-        Some(root.available_rect_before_wrap()).map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
+    let area = root.available_rect_before_wrap();
+    if let Some(compare) = &session.compare.0 {
+        super::compare_view::panes(&mut root, area, compare, &mut ui_state);
+    }
+    viewport.0 = Some(area).map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
     Ok(())
 }
 

@@ -20,9 +20,13 @@ pub struct PointerPlugin;
 
 impl Plugin for PointerPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<SceneView>()
-            .init_resource::<Pointers>()
-            .add_systems(Update, (mouse_system, touch_system).after(super::stepping::Stepping));
+        app.init_resource::<SceneView>().init_resource::<Pointers>().add_systems(
+            Update,
+            (mouse_system, touch_system)
+                .after(super::stepping::Stepping)
+                // Compare mode's panes take their own clicks.
+                .run_if(|m: NonSend<crate::live::compare::CompareMode>| m.0.is_none()),
+        );
     }
 }
 

@@ -37,6 +37,8 @@ fn step_system(world: &mut World) {
             crate::live::LiveCommand::SetPolicy(_)
                 | crate::live::LiveCommand::SetVisible(_)
                 | crate::live::LiveCommand::Step
+                | crate::live::LiveCommand::Compare(_)
+                | crate::live::LiveCommand::CloseCompare
         );
         let result = crate::live::apply(world, command);
         let mut ui = world.resource_mut::<UiState>();
@@ -52,7 +54,11 @@ fn step_system(world: &mut World) {
     }
     // A stalled frame (start-up, a dragged window) must not make the scene jump ahead.
     let dt = f64::from(world.resource::<Time>().delta_secs()).min(MAX_FRAME_SECONDS);
-    crate::live::advance(world, dt);
+    // Compare mode plays its panes; the live session waits, paused.
+    match world.non_send_mut::<crate::live::compare::CompareMode>().0.as_mut() {
+        Some(session) => session.advance(dt),
+        None => crate::live::advance(world, dt),
+    }
     let mut time = world.resource_mut::<SimulationTime>();
     time.seconds += start.elapsed().as_secs_f64();
     time.frames += 1;

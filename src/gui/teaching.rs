@@ -27,7 +27,8 @@ impl Plugin for TeachingPlugin {
 /// The selected human's options at the current step (recomputed when either changes).
 #[derive(Resource, Clone, Debug, Default)]
 pub struct TeachingOptions {
-    pub key: Option<(usize, usize, u32)>,
+    /// (human, step, scene seed, compare pane).
+    pub key: Option<(usize, usize, u32, Option<usize>)>,
     pub map: Vec<f32>,
     pub empowerment: Option<f32>,
     pub options: Vec<([f32; 2], Vec<f32>)>,
@@ -53,24 +54,51 @@ pub struct TeachingData<'w> {
     options: Res<'w, TeachingOptions>,
 }
 
+/// The live session's state the options are sampled from.
+#[derive(bevy::ecs::system::SystemParam)]
+struct LiveState<'w, 's> {
+    scoring: Res<'w, Scoring>,
+    models: Res<'w, LiveModels>,
+    clock: Res<'w, SimClock>,
+    series: Res<'w, LiveSeries>,
+    humans: Query<'w, 's, (&'static Human, Option<&'static Empowerment>)>,
+}
+
 /// Samples the selected human's options once per step.
 fn options_system(
     ui_state: Res<UiState>,
-    scoring: Res<Scoring>,
-    models: Res<LiveModels>,
-    clock: Res<SimClock>,
-    series: Res<LiveSeries>,
-    humans: Query<(&Human, Option<&Empowerment>)>,
+    live: LiveState,
+    compare: NonSend<crate::live::compare::CompareMode>,
     mut view: ResMut<TeachingOptions>,
 ) {
+    let LiveState { scoring, models, clock, series, humans } = live;
     let Some(human) = ui_state.selected_human else { return };
-    let key = Some((human, clock.step, series.seed));
+    // In compare mode: the human in the chosen pane at the timeline's step.
+    let shown = compare.0.as_ref().map(|s| {
+        let pane = ui_state.compare_pane.min(s.compare.panes.len() - 1);
+        (pane, s.compare.cursor, s.compare.panes[pane].frame(s.compare.cursor))
+    });
+    let key = match shown {
+        Some((pane, k, _)) => Some((human, k, series.seed, Some(pane))),
+        None => Some((human, clock.step, series.seed, None)),
+    };
     if view.key == key {
         return;
     }
     let map = &scoring.map;
     let len = map.len();
-    let empowerment = humans.iter().find(|(h, _)| h.index == human).and_then(|(_, e)| e.map(|e| e.0));
+    let empowerment = match shown {
+        Some((_, _, frame)) => frame.empowerment.as_ref().and_then(|v| v.get(human).copied()),
+        None => humans.iter().find(|(h, _)| h.index == human).and_then(|(_, e)| e.map(|e| e.0)),
+    };
+    let (maps, v_max) = match shown {
+        Some((_, _, frame)) => match &frame.maps {
+            Some((m, v)) => (&m[..], &v[..]),
+            None => (&[][..], &[][..]),
+        },
+        None => (&scoring.maps[..], &scoring.v_max[..]),
+    };
+    let step = key.map_or(0, |k| k.1);
     let mut next = TeachingOptions {
         key,
         empowerment,
@@ -79,11 +107,10 @@ fn options_system(
         frame: Some(map.frame),
         ..default()
     };
-    if let (Some(estimator), Some(z)) = (&models.estimator, scoring.maps.get(human * len..(human + 1) * len))
-    {
-        let v_max = scoring.v_max.get(human).copied().unwrap_or(1.0);
+    if let (Some(estimator), Some(z)) = (&models.estimator, maps.get(human * len..(human + 1) * len)) {
+        let v_max = v_max.get(human).copied().unwrap_or(1.0);
         // Seeded by scene, step and human: the same options every time this moment is shown.
-        let mut rng = NoiseRng::new(u64::from(series.seed) << 32 ^ (clock.step as u64) << 8 ^ human as u64);
+        let mut rng = NoiseRng::new(u64::from(series.seed) << 32 ^ (step as u64) << 8 ^ human as u64);
         next.options = estimator.options(z, v_max, OPTIONS, &mut rng);
         next.map = z.to_vec();
     }

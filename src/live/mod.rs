@@ -4,6 +4,7 @@
 //! what the plots show. UI-only state (selection, panels) stays in the GUI; [`view`] is the math
 //! of its pan, zoom and gestures, here so that it is tested headless.
 
+pub mod compare;
 pub mod view;
 
 use std::path::Path;
@@ -194,6 +195,34 @@ pub enum LiveError {
     Case { case: u32, last: u64 },
     #[error("cannot place {0} humans")]
     Unplaceable(i64),
+    #[error("compare mode: {0}")]
+    Compare(String),
+}
+
+/// Opens compare mode on the live session's scene (its seed, crowd, scenario, visibility and
+/// config): one pane per robot in `robots`. The live session pauses meanwhile.
+pub fn open_compare(world: &mut World, robots: &[compare::PaneRobot]) -> Result<(), LiveError> {
+    let config = world.resource::<SimConfig>().config.clone();
+    let seed = world.resource::<LiveSeries>().seed;
+    let scene = generate(&config.scenario_spec(), seed).map_err(|e| LiveError::Compare(e.to_string()))?;
+    let models = world.resource::<LiveModels>().clone();
+    for &r in robots {
+        if let compare::PaneRobot::Policy(p) = r
+            && let Some(problem) = models.problem(p)
+        {
+            return Err(LiveError::Unavailable { policy: p.name(), problem: problem.into() });
+        }
+    }
+    let c = compare::Compare::new(&config, robots, &scene, &models.models, models.estimator.clone())
+        .map_err(|e| LiveError::Compare(e.to_string()))?;
+    world.non_send_mut::<compare::CompareMode>().0 = Some(compare::CompareSession::new(c));
+    world.resource_mut::<Playback>().playing = false;
+    Ok(())
+}
+
+/// Closes compare mode (the live session stays paused where it was).
+pub fn close_compare(world: &mut World) {
+    world.non_send_mut::<compare::CompareMode>().0 = None;
 }
 
 /// A change the user asked for.
@@ -213,6 +242,9 @@ pub enum LiveCommand {
     CrowdNavCase(u32),
     /// One step, paused or not.
     Step,
+    /// Opens compare mode on this scene with these panes.
+    Compare(Vec<compare::PaneRobot>),
+    CloseCompare,
 }
 
 /// The live world: simulation, policies, metrics and scoring plus the session's resources.
@@ -233,7 +265,8 @@ impl Plugin for LivePlugin {
         .insert_resource(self.models.clone())
         .init_resource::<LiveSettings>()
         .init_resource::<Playback>()
-        .init_resource::<LiveSeries>();
+        .init_resource::<LiveSeries>()
+        .insert_non_send(compare::CompareMode::default());
     }
 }
 
@@ -280,6 +313,11 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
         }
         LiveCommand::Step => {
             step_once(world);
+            return Ok(());
+        }
+        LiveCommand::Compare(robots) => return open_compare(world, &robots),
+        LiveCommand::CloseCompare => {
+            close_compare(world);
             return Ok(());
         }
         LiveCommand::SetHumans(n) => {

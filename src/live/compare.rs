@@ -1,0 +1,387 @@
+//! Compare mode without rendering: 2 to 4 panes, each a robot policy or no robot (the baseline
+//! world), on one scene, stepped in lockstep; every step of every pane is kept, so a timeline can
+//! scrub back and forth, and the worst moments (a human's largest one-step empowerment drops) can be
+//! found. The panes' worlds always run at the head of the timeline: scrubbing moves a cursor over
+//! what was kept, and playing on from a scrubbed step replays the kept steps before simulating new
+//! ones, so it shows exactly what an uninterrupted run shows.
+
+use std::sync::Arc;
+
+use crate::config::{Config, RobotPolicyKind};
+use crate::empowerment::Estimator;
+use crate::metrics::Outcome;
+use crate::policy::{LearnedModels, make_robot_policy};
+use crate::scenario::Scene;
+use crate::sim::Env;
+
+/// Fewest and most panes.
+pub const PANES: (usize, usize) = (2, 4);
+
+/// What drives a pane's robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PaneRobot {
+    Policy(RobotPolicyKind),
+    /// No robot at all: the crowd alone (absent, not only invisible).
+    None,
+}
+
+impl PaneRobot {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Policy(p) => p.name(),
+            Self::None => "none",
+        }
+    }
+
+    /// `orca`, `linear`, `sarl`, `sac` or `none`.
+    pub fn parse(s: &str) -> Option<Self> {
+        if s == "none" { Some(Self::None) } else { RobotPolicyKind::parse(s).map(Self::Policy) }
+    }
+
+    /// `--compare orca,sarl,none`: 2 to 4 distinct panes.
+    pub fn parse_list(s: &str) -> Result<Vec<Self>, String> {
+        let names = "orca, linear, sarl, sac, none";
+        let mut panes = Vec::new();
+        for part in s.split(',').map(str::trim) {
+            let pane =
+                Self::parse(part).ok_or_else(|| format!("--compare {s}: `{part}` is not one of {names}"))?;
+            if panes.contains(&pane) {
+                return Err(format!("--compare {s}: `{part}` is named twice; each pane once"));
+            }
+            panes.push(pane);
+        }
+        if !(PANES.0..=PANES.1).contains(&panes.len()) {
+            return Err(format!(
+                "--compare {s}: {} panes; allowed {}..={} of {names}, comma-separated",
+                panes.len(),
+                PANES.0,
+                PANES.1
+            ));
+        }
+        Ok(panes)
+    }
+}
+
+/// One agent as drawn at one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AgentFrame {
+    pub position: [f64; 2],
+    pub velocity: [f64; 2],
+    pub radius: f64,
+}
+
+/// One pane at one step: the state at `time`, each human's E_hat of that state (none once the
+/// episode has ended: the last state is not scored) and its gap to the robot over the next step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub time: f64,
+    /// None in the no-robot pane.
+    pub robot: Option<AgentFrame>,
+    pub humans: Vec<AgentFrame>,
+    pub empowerment: Option<Vec<f32>>,
+    pub gaps: Option<Vec<f64>>,
+    /// Each human's occupancy map of that state (`[humans, map len]`) and v_max, for the
+    /// teaching view.
+    pub maps: Option<(Vec<f32>, Vec<f32>)>,
+    /// Set on the pane's last frame.
+    pub outcome: Option<Outcome>,
+}
+
+/// A pane: its world and what it showed so far.
+pub struct Pane {
+    pub robot: PaneRobot,
+    env: Env,
+    /// One frame per step, from the start.
+    pub frames: Vec<Frame>,
+}
+
+impl Pane {
+    /// The frame shown at step `k` (a pane that has ended holds its last frame).
+    pub fn frame(&self, k: usize) -> &Frame {
+        &self.frames[k.min(self.frames.len() - 1)]
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.frames.last().is_some_and(|f| f.outcome.is_some())
+    }
+}
+
+/// A largest one-step drop of one human's empowerment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Moment {
+    pub pane: usize,
+    pub human: usize,
+    /// The step whose value is lower than the step before's.
+    pub step: usize,
+    pub time: f64,
+    /// E_hat(step - 1) - E_hat(step), nats (> 0).
+    pub drop: f32,
+    /// The human's distance to the robot's body at that step (none in the no-robot pane).
+    pub distance: Option<f64>,
+}
+
+/// Why compare mode cannot open.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CompareError {
+    #[error("{0}")]
+    Panes(String),
+    #[error("{policy} is unavailable: {problem}")]
+    Unavailable { policy: &'static str, problem: String },
+}
+
+/// The panes, their shared timeline and its cursor.
+pub struct Compare {
+    pub panes: Vec<Pane>,
+    pub scene: Scene,
+    pub time_step: f64,
+    /// The step shown (<= the head, the last kept step).
+    pub cursor: usize,
+}
+
+impl Compare {
+    /// Opens `robots` on `scene` under `config` (its visibility, its crowd). Each pane's world
+    /// scores its humans with `estimator`.
+    pub fn new(
+        config: &Config,
+        robots: &[PaneRobot],
+        scene: &Scene,
+        models: &LearnedModels,
+        estimator: Option<Arc<Estimator>>,
+    ) -> Result<Self, CompareError> {
+        if !(PANES.0..=PANES.1).contains(&robots.len()) {
+            return Err(CompareError::Panes(format!(
+                "{} panes; allowed {}..={}",
+                robots.len(),
+                PANES.0,
+                PANES.1
+            )));
+        }
+        let mut panes = Vec::new();
+        for &robot in robots {
+            let mut env = match robot {
+                PaneRobot::None => Env::without_robot(config.clone(), estimator.clone()),
+                PaneRobot::Policy(_) => Env::with_estimator(config.clone(), estimator.clone()),
+            };
+            let policy = match robot {
+                PaneRobot::None => Box::new(crate::policy::Absent) as Box<dyn crate::policy::RobotPolicy>,
+                PaneRobot::Policy(p) => {
+                    let missing = match p {
+                        RobotPolicyKind::Sarl => models.sarl.is_none(),
+                        RobotPolicyKind::Sac => models.sac.is_none(),
+                        _ => false,
+                    };
+                    if missing {
+                        return Err(CompareError::Unavailable {
+                            policy: p.name(),
+                            problem: "its model did not load".into(),
+                        });
+                    }
+                    let mut c = config.clone();
+                    c.robot.policy = p;
+                    make_robot_policy(p, &c, models)
+                }
+            };
+            let visible = robot != PaneRobot::None && config.robot.visible;
+            let observation = env.reset(scene, policy, visible);
+            let frame = Frame {
+                time: observation.time,
+                robot: (robot != PaneRobot::None).then(|| {
+                    agent(observation.robot.position, observation.robot.velocity, observation.robot.radius)
+                }),
+                humans: observation.humans.iter().map(|h| agent(h.position, h.velocity, h.radius)).collect(),
+                empowerment: None,
+                gaps: None,
+                maps: None,
+                outcome: None,
+            };
+            panes.push(Pane { robot, env, frames: vec![frame] });
+        }
+        let mut compare = Self { panes, scene: scene.clone(), time_step: config.env.time_step, cursor: 0 };
+        // A step's E_hat is known once the step after it has run: keep one step ahead.
+        compare.simulate();
+        Ok(compare)
+    }
+
+    /// The last step that can be shown: every pane's values there are known (the world runs one
+    /// step ahead of it until every episode has ended).
+    pub fn head(&self) -> usize {
+        let last = self.panes.iter().map(|p| p.frames.len() - 1).max().unwrap_or(0);
+        if self.is_done() { last } else { last.saturating_sub(1) }
+    }
+
+    /// Every pane's episode has ended.
+    pub fn is_done(&self) -> bool {
+        self.panes.iter().all(Pane::is_done)
+    }
+
+    /// Advances every pane still running by one step (lockstep), keeping the frames.
+    fn simulate(&mut self) {
+        for pane in &mut self.panes {
+            if pane.is_done() {
+                continue;
+            }
+            let step = pane.env.step();
+            let scoring = pane.env.scoring();
+            let values = scoring.values.clone();
+            let maps = (!scoring.maps.is_empty()).then(|| (scoring.maps.clone(), scoring.v_max.clone()));
+            let last = pane.frames.last_mut().expect("a pane has its first frame");
+            // The step scored the state it started from and measured the gaps over it.
+            last.empowerment = (!values.is_empty()).then_some(values);
+            last.maps = maps;
+            last.gaps = Some(step.gaps.clone());
+            let o = &step.observation;
+            pane.frames.push(Frame {
+                time: o.time,
+                robot: (pane.robot != PaneRobot::None)
+                    .then(|| agent(o.robot.position, o.robot.velocity, o.robot.radius)),
+                humans: o.humans.iter().map(|h| agent(h.position, h.velocity, h.radius)).collect(),
+                empowerment: None,
+                gaps: None,
+                maps: None,
+                outcome: if step.done { pane.env.outcome() } else { None },
+            });
+        }
+    }
+
+    /// One step forward: the next kept step if the cursor is behind the head, else a new one.
+    /// False once every episode has ended and the cursor is at the head.
+    pub fn step_forward(&mut self) -> bool {
+        if self.cursor < self.head() {
+            self.cursor += 1;
+            return true;
+        }
+        if self.is_done() {
+            return false;
+        }
+        self.simulate();
+        self.cursor = self.head();
+        true
+    }
+
+    /// One step back (none before the start).
+    pub fn step_back(&mut self) {
+        self.cursor = self.cursor.saturating_sub(1);
+    }
+
+    /// Moves the cursor to step `k`, simulating up to it if it lies ahead (or to the end).
+    pub fn seek(&mut self, k: usize) {
+        while self.head() < k && !self.is_done() {
+            self.simulate();
+        }
+        self.cursor = k.min(self.head());
+    }
+
+    /// The pane humans are compared with: the no-robot pane, else the first.
+    pub fn reference(&self) -> usize {
+        self.panes.iter().position(|p| p.robot == PaneRobot::None).unwrap_or(0)
+    }
+
+    /// Human `human`'s E_hat in `pane` at step `k` minus the reference pane's (negative: fewer
+    /// options than there); none for the reference pane itself or where either is not scored.
+    pub fn difference(&self, pane: usize, human: usize, k: usize) -> Option<f32> {
+        let reference = self.reference();
+        if pane == reference {
+            return None;
+        }
+        let value = |p: usize| -> Option<f32> {
+            self.panes[p].frames.get(k)?.empowerment.as_ref()?.get(human).copied()
+        };
+        Some(value(pane)? - value(reference)?)
+    }
+
+    /// The `n` largest one-step drops of a human's E_hat over every pane's kept steps (largest
+    /// first; ties in pane, human, step order).
+    pub fn worst_moments(&self, n: usize) -> Vec<Moment> {
+        let mut moments = Vec::new();
+        for (p, pane) in self.panes.iter().enumerate() {
+            for k in 1..pane.frames.len() {
+                let (Some(before), Some(now)) =
+                    (&pane.frames[k - 1].empowerment, &pane.frames[k].empowerment)
+                else {
+                    continue;
+                };
+                for (h, (&b, &a)) in before.iter().zip(now).enumerate() {
+                    let drop = b - a;
+                    if drop > 0.0 {
+                        let f = &pane.frames[k];
+                        let distance = f.robot.map(|r| {
+                            let x = f.humans[h].position;
+                            let d = ((x[0] - r.position[0]).powi(2) + (x[1] - r.position[1]).powi(2)).sqrt();
+                            d - r.radius - f.humans[h].radius
+                        });
+                        moments.push(Moment { pane: p, human: h, step: k, time: f.time, drop, distance });
+                    }
+                }
+            }
+        }
+        moments.sort_by(|a, b| {
+            b.drop.total_cmp(&a.drop).then((a.pane, a.human, a.step).cmp(&(b.pane, b.human, b.step)))
+        });
+        moments.truncate(n);
+        moments
+    }
+
+    /// Each pane's mean E_hat over its humans at each kept step (NaN where not scored).
+    pub fn mean_series(&self, pane: usize) -> Vec<f64> {
+        self.panes[pane]
+            .frames
+            .iter()
+            .map(|f| match &f.empowerment {
+                Some(v) if !v.is_empty() => v.iter().map(|&x| f64::from(x)).sum::<f64>() / v.len() as f64,
+                _ => f64::NAN,
+            })
+            .collect()
+    }
+
+    /// One human's E_hat at each kept step of `pane` (NaN where not scored).
+    pub fn human_series(&self, pane: usize, human: usize) -> Vec<f64> {
+        self.panes[pane]
+            .frames
+            .iter()
+            .map(|f| f.empowerment.as_ref().and_then(|v| v.get(human)).map_or(f64::NAN, |&x| f64::from(x)))
+            .collect()
+    }
+}
+
+fn agent(position: bevy::math::DVec2, velocity: bevy::math::DVec2, radius: f64) -> AgentFrame {
+    AgentFrame { position: [position.x, position.y], velocity: [velocity.x, velocity.y], radius }
+}
+
+/// Compare mode as the visualiser runs it: the panes and their one play / pause / speed control.
+pub struct CompareSession {
+    pub compare: Compare,
+    pub playing: bool,
+    /// x real time, in [`super::SPEED_RANGE`].
+    pub speed: f64,
+    accumulator: f64,
+}
+
+impl CompareSession {
+    pub fn new(compare: Compare) -> Self {
+        Self { compare, playing: true, speed: 1.0, accumulator: 0.0 }
+    }
+
+    /// Advances the cursor by `real_seconds` of wall time at the playback speed (new steps are
+    /// simulated once the cursor reaches the head); stops playing at the end.
+    pub fn advance(&mut self, real_seconds: f64) {
+        if !self.playing {
+            return;
+        }
+        self.speed = self.speed.clamp(super::SPEED_RANGE.0, super::SPEED_RANGE.1);
+        let dt = self.compare.time_step;
+        self.accumulator = (self.accumulator + real_seconds.max(0.0) * self.speed).min(dt * 16.0);
+        while self.accumulator >= dt {
+            self.accumulator -= dt;
+            if !self.compare.step_forward() {
+                self.playing = false;
+                self.accumulator = 0.0;
+                break;
+            }
+        }
+    }
+}
+
+/// Compare mode, when open (beside the live session, which pauses meanwhile). A non-send
+/// resource: each pane's world is an app of its own, which stays on the main thread.
+#[derive(Default)]
+pub struct CompareMode(pub Option<CompareSession>);
