@@ -48,6 +48,15 @@ enum Command {
         /// The scene's seed (e.g. 1003: CrowdNav's test case 3).
         #[arg(long)]
         seed: Option<u32>,
+        /// Open an `eval` or `experiment` output folder: its episodes listed, one re-simulated.
+        #[arg(long, value_name = "RESULTS_DIR")]
+        replay: Option<PathBuf>,
+        /// With --replay: the episode's policy (default: the folder's first).
+        #[arg(long, value_parser = policy_parser(), requires = "replay")]
+        policy: Option<RobotPolicyKind>,
+        /// With --replay: the episode's case (default: the first of that policy).
+        #[arg(long, requires = "replay")]
+        case: Option<usize>,
     },
     /// Run seeded episodes of one robot policy and print CrowdNav's summary.
     Eval(EvalArgs),
@@ -359,11 +368,43 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         let flag = if config.robot.policy == RobotPolicyKind::Sarl { "--sarl-model" } else { "--sac-model" };
         input(format!("{flag}: {e}"))
     })?;
+    // The model files the results depend on, listed in summary.json (a replay checks them).
+    use empowernav::store::{CONFIG_FILE, ModelFile};
+    let mut paths = Vec::new();
+    if estimator.is_some() {
+        let dir = args.empowerment_model.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_EMPOWERMENT_MODEL));
+        paths.extend([dir.join(empowernav::empowerment::model::WEIGHTS_FILE), dir.join(CONFIG_FILE)]);
+    }
+    match config.robot.policy {
+        RobotPolicyKind::Sarl => paths.extend([
+            args.sarl_model.join(empowernav::policy::sarl::WEIGHTS_FILE),
+            args.sarl_model.join(CONFIG_FILE),
+        ]),
+        RobotPolicyKind::Sac => paths.extend([
+            args.sac_model.join(empowernav::policy::sac::WEIGHTS_FILE),
+            args.sac_model.join(CONFIG_FILE),
+        ]),
+        _ => {}
+    }
+    let model_files = paths
+        .iter()
+        .map(|p| ModelFile::read(p).map(|(f, _)| f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(input)?;
     // The output folder last (it is created here), and before any episode runs.
     if let Some(out) = &args.out {
         empowernav::store::check_writable_folder(out).map_err(|e| input(format!("--out: {e}")))?;
     }
-    Ok(EvalOptions { config, episodes, seeds, threads, estimator, models, baseline: args.baseline })
+    Ok(EvalOptions {
+        config,
+        episodes,
+        seeds,
+        threads,
+        estimator,
+        models,
+        baseline: args.baseline,
+        model_files,
+    })
 }
 
 fn eval(args: &EvalArgs) -> Result<(), CliError> {
@@ -740,6 +781,25 @@ struct GuiStart {
     select: Option<usize>,
     compare: Option<Vec<empowernav::live::compare::PaneRobot>>,
     seed: Option<u32>,
+    /// A results folder and the index of the row to open.
+    replay: Option<(PathBuf, usize)>,
+}
+
+/// `gui --replay DIR [--policy P] [--case N]`: the folder read, its models checked against
+/// `--models`, the row found and re-simulated to the same outcome, time and Mean Empowerment.
+fn replay_row(
+    dir: &Path,
+    models_dir: &Path,
+    policy: Option<RobotPolicyKind>,
+    case: Option<usize>,
+) -> Result<usize, CliError> {
+    use empowernav::live::replay::ResultsFolder;
+    let folder = ResultsFolder::load(dir).map_err(|e| input(format!("--replay: {e}")))?;
+    folder.check_models(models_dir).map_err(|e| input(format!("--replay: {e}")))?;
+    let row = folder.find(policy, case, None).map_err(|e| input(format!("--replay: {e}")))?;
+    let live = empowernav::live::LiveModels::load(models_dir);
+    folder.replay(row, &live.models, live.estimator.clone()).map_err(|e| input(format!("--replay: {e}")))?;
+    Ok(folder.rows.iter().position(|r| r == row).expect("the row is the folder's"))
 }
 
 /// `WIDTHxHEIGHT` in 200..=8000 pixels each.
@@ -763,7 +823,7 @@ fn has_display() -> bool {
 /// `empowernav` alone: the visualiser, or the paper's experiment where no window can open.
 fn default_job() -> Result<(), CliError> {
     if cfg!(feature = "gui") && has_display() {
-        let start = GuiStart { select: None, compare: None, seed: None };
+        let start = GuiStart { select: None, compare: None, seed: None, replay: None };
         return gui(Path::new("assets/models"), None, 0, start, None);
     }
     let config = Path::new("assets/configs/paper.toml");
@@ -797,13 +857,14 @@ fn gui(
         frames: frames.max(1),
         resize_to,
     });
-    let GuiStart { select, compare, seed } = start;
+    let GuiStart { select, compare, seed, replay } = start;
     empowernav::gui::run(empowernav::gui::GuiOptions {
         models_dir: models.to_path_buf(),
         capture,
         select,
         compare,
         seed,
+        replay,
     });
     Ok(())
 }
@@ -839,8 +900,13 @@ fn main() -> ExitCode {
 
 fn run(command: &Command) -> Result<(), CliError> {
     match command {
-        Command::Gui { models, screenshot, frames, select, resize, compare, seed } => {
-            let start = GuiStart { select: *select, compare: compare.clone(), seed: *seed };
+        Command::Gui { models, screenshot, frames, select, resize, compare, seed, replay, policy, case } => {
+            // A folder that cannot be replayed is refused before any window opens.
+            let replay = match replay {
+                Some(dir) => Some((dir.clone(), replay_row(dir, models, *policy, *case)?)),
+                None => None,
+            };
+            let start = GuiStart { select: *select, compare: compare.clone(), seed: *seed, replay };
             gui(models, screenshot.as_deref(), *frames, start, *resize)
         }
         Command::Eval(args) => eval(args),

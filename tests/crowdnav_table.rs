@@ -74,6 +74,7 @@ fn crowdnav_results_on_500_test_cases_are_reproduced() {
             seeds: SeedSpec::CrowdNavTest,
             threads: 2,
             baseline: false,
+            model_files: Vec::new(),
         };
         let out = run_eval(&options, &|| {}).unwrap();
         let s = &out.summary;

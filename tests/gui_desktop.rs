@@ -109,3 +109,45 @@ fn compare_mode_draws_four_panes_with_their_robots_and_humans() {
     });
     assert!(coloured.count() > 2000, "humans are drawn in every pane ({w}x{h})");
 }
+
+#[test]
+fn a_replay_opens_an_evaluated_episode_with_its_table() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    // Run from the results' folder, so the screenshot names it as a user would ("sarl").
+    let models = dir.join("assets/models");
+    let o = Command::new(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["eval", "--policy", "sarl", "--episodes", "12", "--baseline", "--out", "sarl"])
+        .arg("--empowerment-model")
+        .arg(models.join("empowerment"))
+        .arg("--sarl-model")
+        .arg(models.join("sarl"))
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let shot = dir.join("docs/screenshot-replay.png");
+    let _ = std::fs::remove_file(&shot);
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x860x24"])
+        .arg(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["gui", "--replay", "sarl", "--models"])
+        .arg(&models)
+        .args(["--case", "7", "--select", "0", "--frames", "120", "--screenshot"])
+        .arg(&shot)
+        .current_dir(tmp.path())
+        .output()
+        .expect("xvfb-run should start");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !log.contains("panicked"), "{log}");
+    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
+    let robot = image
+        .pixels()
+        .filter(|p| {
+            let [r, g, b] = p.0.map(i32::from);
+            let near = |c: [i32; 3]| (r - c[0]).abs() < 20 && (g - c[1]).abs() < 20 && (b - c[2]).abs() < 20;
+            near([31, 120, 217]) || near([149, 189, 230])
+        })
+        .count();
+    assert!(robot > 50, "the replayed robot is drawn");
+}

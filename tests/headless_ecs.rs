@@ -131,6 +131,7 @@ fn the_same_seed_gives_identical_results() {
             seeds: SeedSpec::Base(7),
             threads,
             baseline: false,
+            model_files: Vec::new(),
         };
         let out = run_eval(&options, &|| {}).unwrap();
         (out.episodes_csv(), out.steps_csv(0.2, 0.25))

@@ -183,3 +183,47 @@ fn the_live_mean_empowerment_is_evals_for_the_same_episode() {
     }
     assert!(rule_mattered > 0, "no case tells the two rules apart: pick cases where humans arrive early");
 }
+
+#[test]
+fn the_live_timeline_scrubs_back_and_plays_on_as_an_uninterrupted_run() {
+    use empowernav::live::LiveTimeline;
+    let (mut a, mut b) = (headless_live_app(models()), headless_live_app(models()));
+    for app in [&mut a, &mut b] {
+        app.world_mut().resource_mut::<Playback>().auto_next = false;
+    }
+    let world = a.world_mut();
+    advance(world, 3.0);
+    let kept = world.resource::<LiveTimeline>().frames.clone();
+    assert_eq!(kept.len(), 13, "the first state and one per step");
+    apply(world, LiveCommand::Seek(4)).unwrap();
+    assert_eq!(world.resource::<LiveTimeline>().cursor, Some(4));
+    assert!(!world.resource::<Playback>().playing, "scrubbing pauses");
+    apply(world, LiveCommand::StepBack).unwrap();
+    assert_eq!(world.resource::<LiveTimeline>().scrubbed(), Some(&kept[3]));
+    apply(world, LiveCommand::Step).unwrap();
+    assert_eq!(world.resource::<LiveTimeline>().cursor, Some(4), "a step forward moves along what was kept");
+    assert_eq!(world.resource::<SimClock>().step, 12, "scrubbing does not touch the world");
+    // Play on to the end; the other app runs straight through.
+    world.resource_mut::<Playback>().playing = true;
+    for app in [&mut a, &mut b] {
+        let world = app.world_mut();
+        for _ in 0..400 {
+            if world.resource::<Episode>().is_done() {
+                break;
+            }
+            advance(world, 0.1);
+        }
+        assert!(world.resource::<Episode>().is_done());
+        assert_eq!(world.resource::<LiveTimeline>().cursor, None, "following the simulation again");
+    }
+    let (ta, tb) = (a.world().resource::<LiveTimeline>(), b.world().resource::<LiveTimeline>());
+    assert_eq!(ta.frames, tb.frames, "the same states, step for step");
+    assert_eq!(
+        a.world().resource::<LiveSeries>().empowerment,
+        b.world().resource::<LiveSeries>().empowerment
+    );
+    // Seeking past the end follows the simulation.
+    let world = a.world_mut();
+    apply(world, LiveCommand::Seek(usize::MAX)).unwrap();
+    assert_eq!(world.resource::<LiveTimeline>().cursor, None);
+}

@@ -101,6 +101,7 @@ fn the_shipped_sarl_weights_load_and_navigate() {
         estimator: None,
         models,
         baseline: false,
+        model_files: Vec::new(),
     };
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SARL, 50 test cases: success {:.2}", out.summary.success_rate);

@@ -31,6 +31,8 @@ pub struct EvalOptions {
     pub models: LearnedModels,
     /// Also score each seed's crowd with no robot (`eval --baseline`): the empowerment cost.
     pub baseline: bool,
+    /// The model files the episodes depend on (listed in summary.json; a replay checks them).
+    pub model_files: Vec<crate::store::ModelFile>,
 }
 
 /// The episodes and their summary.
@@ -301,6 +303,7 @@ impl EvalOutput {
             summary: &'a Summary,
             crowdnav_lines: String,
             config: &'a Config,
+            models: &'a [crate::store::ModelFile],
         }
         let file = SummaryFile {
             policy: options.config.robot.policy.name(),
@@ -308,6 +311,7 @@ impl EvalOutput {
             summary: &self.summary,
             crowdnav_lines: self.summary.crowdnav_lines(),
             config: &options.config,
+            models: &options.model_files,
         };
         serde_json::to_string_pretty(&file).expect("the summary should serialize") + "\n"
     }

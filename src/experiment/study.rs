@@ -63,12 +63,7 @@ impl Fingerprint {
     }
 }
 
-/// A model file the results depend on, with its digest (the report names the exact weights).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ModelFile {
-    pub path: std::path::PathBuf,
-    pub digest: String,
-}
+pub use crate::store::ModelFile;
 
 /// What the derived stages (tables, statistics, figures, report) need: the same whether one run
 /// made the records or `experiment merge` gathered them, so both write the same bytes.
@@ -105,15 +100,6 @@ impl Inputs {
     }
 }
 
-/// A short, stable digest of a file's bytes (FNV-1a 64).
-fn digest(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h = (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{} bytes, fnv1a64 {h:016x}", bytes.len())
-}
-
 pub(super) fn load_inputs(
     config: &ExperimentConfig,
     config_path: Option<&Path>,
@@ -142,9 +128,9 @@ pub(super) fn load_inputs(
     fp.add(toml::to_string(&base).expect("config serializes").as_bytes());
     let mut model_files = Vec::new();
     for path in paths {
-        let bytes = std::fs::read(&path).map_err(io(&path))?;
+        let (file, bytes) = ModelFile::read(&path)?;
         fp.add(&bytes);
-        model_files.push(ModelFile { digest: digest(&bytes), path });
+        model_files.push(file);
     }
     let threads = match config.threads {
         0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
@@ -251,7 +237,8 @@ pub(super) fn write_main_tables(
     for (name, text) in super::tables::main_tables(&info.config, &info.base, &records) {
         write(out, name, &text)?;
     }
-    Ok(())
+    // What made the episodes (configs, model digests): `gui --replay` re-simulates from it.
+    write(out, "run.json", &(serde_json::to_string_pretty(info).expect("serializes") + "\n"))
 }
 
 /// The `crowd_sizes` stage's file from its records.
@@ -289,7 +276,14 @@ pub(super) fn derived_stage(
 /// The files a stage writes (relative to the output folder).
 pub fn stage_files(stage: &str, config: &ExperimentConfig) -> Vec<String> {
     let list: &[&str] = match stage {
-        "episodes" => &["episodes.csv", "success.csv", "empowerment_time.csv", "example_episode.csv"],
+        "episodes" => &[
+            "episodes.csv",
+            "worst_episodes.csv",
+            "success.csv",
+            "empowerment_time.csv",
+            "example_episode.csv",
+            "run.json",
+        ],
         "crowd_sizes" => &["crowd_sizes.csv"],
         "statistics" => &["statistics.json"],
         "figures" => return super::figures::figure_files(config),

@@ -12,6 +12,9 @@ use super::study_config::ExperimentConfig;
 use crate::config::Config;
 use crate::metrics::EpisodeSummary;
 
+/// Episodes per setting and policy in `worst_episodes.csv`.
+pub const WORST_EPISODES: usize = 10;
+
 /// The files of the `episodes` stage, name and text.
 pub fn main_tables(
     config: &ExperimentConfig,
@@ -85,8 +88,25 @@ pub fn main_tables(
             writeln!(example, "{},{line}", e.visible).expect("String");
         }
     }
+    // Per setting and policy, the episodes whose humans lost most to the robot (the browser build
+    // ships this small table to replay from).
+    let mut worst = format!("policy,{EPISODE_COLUMNS}\n");
+    for &visible in &config.visible {
+        for &policy in &config.policies {
+            let mut group: Vec<&MainRecord> =
+                records.main.iter().filter(|r| r.visible == visible && r.policy == policy).collect();
+            let key = |r: &MainRecord| cost(&r.summary, r.baseline).unwrap_or(f64::NEG_INFINITY);
+            group.sort_by(|a, b| key(b).total_cmp(&key(a)).then(a.case.cmp(&b.case)));
+            for r in group.into_iter().take(WORST_EPISODES) {
+                worst += r.policy.name();
+                worst.push(',');
+                worst += &episode_row(r.case, r.seed, &r.summary, r.visible, r.baseline);
+            }
+        }
+    }
     vec![
         ("episodes.csv", episodes),
+        ("worst_episodes.csv", worst),
         ("success.csv", success),
         ("empowerment_time.csv", time),
         ("example_episode.csv", example),

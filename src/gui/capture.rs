@@ -48,6 +48,7 @@ fn count_system(
     time: Res<Time>,
     clock: Res<crate::sim::SimClock>,
     mut simulation: ResMut<super::stepping::SimulationTime>,
+    compare: NonSend<crate::live::compare::CompareMode>,
 ) {
     counter.frames += 1;
     counter.since_report += f64::from(time.delta_secs());
@@ -63,6 +64,10 @@ fn count_system(
             simulation.seconds / f64::from(simulation.frames.max(1)) * 1e3,
             clock.step
         );
+        if let Some(s) = &compare.0 {
+            // The browser test follows compare mode by this line.
+            info!("empowernav compare: {} panes, step {}", s.compare.panes.len(), s.compare.cursor);
+        }
         counter.since_report = 0.0;
         *simulation = Default::default();
     }

@@ -159,6 +159,10 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
     painter.rect_filled(area, 0.0, egui::Color32::from_gray(245));
     let reference = c.reference();
     let k = c.cursor;
+    let hovered = ui_state.hovered();
+    if !ui.rect_contains_pointer(area) {
+        ui_state.hovered_in_scene = None;
+    }
     // One scale for every pane and step: the scene's extent (goals and start points) plus margin.
     let extent = c
         .scene
@@ -213,6 +217,8 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
             painter.circle_filled(centre, radius, fill);
             if ui_state.selected_human == Some(i) {
                 painter.circle_stroke(centre, radius + 3.0, (2.5, egui::Color32::BLACK));
+            } else if hovered == Some(i) {
+                painter.circle_stroke(centre, radius + 3.0, (2.0, palette::human_colour(i)));
             }
             // The difference to the reference pane: red when this human has fewer options here.
             if let Some(d) = c.difference(p, i, k) {
@@ -249,14 +255,21 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
             let heading = egui::vec2(r.velocity[0] as f32, -(r.velocity[1] as f32)) * scale * 0.5;
             painter.line_segment([centre, centre + heading], (2.0, egui::Color32::from_rgb(10, 50, 120)));
         }
-        if let Some(click) = response.interact_pointer_pos().filter(|_| response.clicked()) {
-            let nearest = frame
+        let nearest = |at: egui::Pos2| {
+            frame
                 .humans
                 .iter()
                 .enumerate()
-                .map(|(i, h)| (i, (to_screen(h.position) - click).length() / scale - h.radius as f32))
+                .map(|(i, h)| (i, (to_screen(h.position) - at).length() / scale - h.radius as f32))
                 .filter(|(_, d)| *d < 0.3)
-                .min_by(|a, b| a.1.total_cmp(&b.1));
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+        };
+        // Hovering a human highlights its line in the plot.
+        if let Some(at) = response.hover_pos() {
+            ui_state.hovered_in_scene = nearest(at).map(|(i, _)| i);
+        }
+        if let Some(click) = response.interact_pointer_pos().filter(|_| response.clicked()) {
+            let nearest = nearest(click);
             ui_state.selected_human = nearest.map(|(i, _)| i);
             ui_state.compare_pane = p;
             if nearest.is_some() {
@@ -269,12 +282,18 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
 /// The plot in compare mode: each pane's mean over its humans (thick) and the selected human's
 /// trace in every pane (thin), one colour per pane, a cursor at the shown step; the y-axis stays
 /// fixed on the empowerment scale while scrubbing.
-pub fn plot(ui: &mut egui::Ui, s: &CompareSession, selected: Option<usize>) {
+/// Returns the human whose trace is under the pointer.
+pub fn plot(
+    ui: &mut egui::Ui,
+    s: &CompareSession,
+    selected: Option<usize>,
+    hovered: Option<usize>,
+) -> Option<usize> {
     let c = &s.compare;
     ui.label(egui::RichText::new("Empowerment over time, per pane").strong());
     let height = (ui.available_height() - 4.0).max(80.0);
     let (lo, hi) = palette::EMPOWERMENT_RANGE;
-    Plot::new("compare")
+    let response = Plot::new("compare")
         .legend(Legend::default())
         .height(height)
         .x_axis_label("time (s)")
@@ -297,15 +316,18 @@ pub fn plot(ui: &mut egui::Ui, s: &CompareSession, selected: Option<usize>) {
                         .color(pane_colour(p))
                         .width(3.0),
                 );
-                if let Some(h) = selected {
-                    let name = format!("{}: human {h}", robot_label(pane.robot));
-                    plot.line(
-                        Line::new(name, PlotPoints::from(points(c.human_series(p, h))))
-                            .color(pane_colour(p))
-                            .width(1.2),
-                    );
+                for (h, width) in [(selected, 1.2), (hovered.filter(|h| Some(*h) != selected), 2.5)] {
+                    if let Some(h) = h {
+                        let name = format!("{}: human {h}", robot_label(pane.robot));
+                        let line = Line::new(name, PlotPoints::from(points(c.human_series(p, h))));
+                        plot.line(line.color(pane_colour(p)).width(width).id(egui::Id::new(("trace", p, h))));
+                    }
                 }
             }
             plot.vline(VLine::new("now", c.cursor as f64 * c.time_step).color(egui::Color32::GRAY));
         });
+    let item = response.hovered_plot_item?;
+    (0..c.panes.len())
+        .flat_map(|p| [selected, hovered].into_iter().flatten().map(move |h| (p, h)))
+        .find_map(|(p, h)| (egui::Id::new(("trace", p, h)) == item).then_some(h))
 }

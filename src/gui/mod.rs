@@ -16,6 +16,7 @@ mod palette;
 mod panels;
 mod plots;
 mod pointer;
+mod results_view;
 mod scene_view;
 mod stepping;
 mod teaching;
@@ -42,6 +43,8 @@ pub struct GuiOptions {
     pub compare: Option<Vec<crate::live::compare::PaneRobot>>,
     /// The first scene's seed.
     pub seed: Option<u32>,
+    /// Open this results folder's row (checked by the caller).
+    pub replay: Option<(PathBuf, usize)>,
 }
 
 /// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
@@ -58,6 +61,36 @@ pub struct UiState {
     pub show_indices: bool,
     /// The compare pane whose human the teaching view shows (the last clicked).
     pub compare_pane: usize,
+    /// The human under the pointer in the scene or a compare pane (its lines are highlighted).
+    pub hovered_in_scene: Option<usize>,
+    /// The human whose line in the plot is under the pointer (it is highlighted in the scene).
+    pub hovered_in_plot: Option<usize>,
+    /// The "Open results" field.
+    pub results_dir: String,
+    /// The models folder the visualiser loaded (a results folder's models are checked against it).
+    pub models_dir: PathBuf,
+    /// How the results table is sorted: column and ascending.
+    pub results_sort: (ResultsColumn, bool),
+}
+
+impl UiState {
+    /// The human pointed at, in the plot or in the scene.
+    pub fn hovered(&self) -> Option<usize> {
+        self.hovered_in_plot.or(self.hovered_in_scene)
+    }
+}
+
+/// The columns of the results table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ResultsColumn {
+    Policy,
+    #[default]
+    Case,
+    Outcome,
+    Time,
+    MeanEmpowerment,
+    Discomfort,
+    Cost,
 }
 
 impl Default for UiState {
@@ -76,6 +109,11 @@ impl Default for UiState {
             ],
             show_indices: true,
             compare_pane: 0,
+            hovered_in_scene: None,
+            hovered_in_plot: None,
+            results_dir: "results/paper".into(),
+            models_dir: "assets/models".into(),
+            results_sort: (ResultsColumn::Case, true),
         }
     }
 }
@@ -102,6 +140,7 @@ pub fn run(options: GuiOptions) {
         .add_plugins(GuiPlugin { capture: options.capture });
     let mut ui_state = app.world_mut().resource_mut::<UiState>();
     ui_state.selected_human = options.select;
+    ui_state.models_dir = options.models_dir.clone();
     if options.select.is_some() {
         ui_state.drawers.side = crate::live::view::Side::Teaching;
     }
@@ -110,6 +149,15 @@ pub fn run(options: GuiOptions) {
     let world = app.world_mut();
     if let Some(seed) = options.seed {
         crate::live::apply(world, crate::live::LiveCommand::SetSeed(seed)).expect("a seed always loads");
+    }
+    if let Some((dir, row)) = options.replay {
+        world.resource_mut::<UiState>().results_dir = dir.display().to_string();
+        let models_dir = options.models_dir.clone();
+        let opened = crate::live::apply(world, crate::live::LiveCommand::OpenResults { dir, models_dir })
+            .and_then(|()| crate::live::apply(world, crate::live::LiveCommand::Replay(row)));
+        if let Err(e) = opened {
+            world.resource_mut::<UiState>().message = Some(e.to_string());
+        }
     }
     if let Some(panes) = options.compare
         && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::Compare(panes))

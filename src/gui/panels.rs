@@ -20,9 +20,13 @@ use crate::sim::{Episode, SimClock, SimConfig};
 
 pub struct PanelsPlugin;
 
+/// The panels' systems: what draws over the scene runs after them.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Layout;
+
 impl Plugin for PanelsPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(EguiPrimaryContextPass, (fonts_system, layout_system).chain());
+        app.add_systems(EguiPrimaryContextPass, (fonts_system, layout_system).chain().in_set(Layout));
     }
 }
 
@@ -55,6 +59,8 @@ pub struct Session<'w> {
     clock: Res<'w, SimClock>,
     sim: Res<'w, SimConfig>,
     compare: NonSendMut<'w, crate::live::compare::CompareMode>,
+    replays: Res<'w, crate::live::Replays>,
+    timeline: Res<'w, crate::live::LiveTimeline>,
 }
 
 fn layout_system(
@@ -86,9 +92,19 @@ fn layout_system(
         let panel = if plan.bar { panel.exact_size(width) } else { panel.resizable(true) };
         panel.show(&mut root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
-                super::compare_view::controls(ui, session.compare.0.as_mut(), &mut ui_state);
+                // Compare mode's controls come first while it is open (it is what the scene shows).
+                if session.compare.0.is_some() {
+                    super::compare_view::controls(ui, session.compare.0.as_mut(), &mut ui_state);
+                    ui.separator();
+                }
+                controls(ui, &mut session, &mut ui_state, &mut view, &mut case);
                 ui.separator();
-                controls(ui, &mut session, &mut ui_state, &mut view, &mut case)
+                if session.compare.0.is_none() {
+                    super::compare_view::controls(ui, None, &mut ui_state);
+                    ui.separator();
+                }
+                let models_dir = ui_state.models_dir.clone();
+                super::results_view::controls(ui, &session.replays, &mut ui_state, &models_dir);
             });
         });
     }
@@ -96,13 +112,20 @@ fn layout_system(
         let panel = egui::Panel::bottom("plots").default_size(height).min_size(100.0);
         let panel = if plan.bar { panel.exact_size(height) } else { panel.resizable(true) };
         panel.show(&mut root, |ui| match &session.compare.0 {
-            Some(compare) => super::compare_view::plot(ui, compare, ui_state.selected_human),
-            None => super::plots::draw(
-                ui,
-                &session.series,
-                session.sim.config.env.time_step,
-                ui_state.selected_human,
-            ),
+            Some(compare) => {
+                ui_state.hovered_in_plot =
+                    super::compare_view::plot(ui, compare, ui_state.selected_human, ui_state.hovered());
+            }
+            None => {
+                ui_state.hovered_in_plot = super::plots::draw(
+                    ui,
+                    &session.series,
+                    session.sim.config.env.time_step,
+                    ui_state.selected_human,
+                    ui_state.hovered(),
+                    session.timeline.scrubbed().map(|f| f.time),
+                );
+            }
         });
     }
     if let (Some(width), Some(human)) = (plan.teaching, ui_state.selected_human) {
@@ -251,6 +274,24 @@ fn controls(
             .logarithmic(true)
             .text("x speed"),
     );
+    // The timeline: every step of this episode is kept; scrubbing shows it again.
+    ui.horizontal(|ui| {
+        if ui.button("<").on_hover_text("one step back").clicked() {
+            send(ui_state, LiveCommand::StepBack);
+        }
+        let last = s.timeline.frames.len().saturating_sub(1);
+        let mut k = s.timeline.shown();
+        let seconds = s.timeline.frames.get(k).map_or(0.0, |f| f.time);
+        let slider = egui::Slider::new(&mut k, 0..=last.max(1)).text(format!("step ({seconds:.2} s)"));
+        if ui.add(slider).changed() {
+            send(ui_state, LiveCommand::Seek(k));
+        }
+        if s.timeline.cursor.is_some()
+            && ui.button("now").on_hover_text("back to the simulation's step").clicked()
+        {
+            send(ui_state, LiveCommand::Seek(usize::MAX));
+        }
+    });
     ui.checkbox(&mut s.playback.auto_next, "next seed when an episode ends");
     if let Some(message) = &ui_state.message {
         ui.colored_label(egui::Color32::DARK_RED, message);
@@ -286,6 +327,7 @@ fn controls(
 
     ui.separator();
     legend(ui);
+    ui.checkbox(&mut ui_state.show_indices, "human numbers (in their plot colours)");
     ui.label(
         "Click or tap a human to see its options (the teaching view). Drag to pan; wheel or pinch to zoom.",
     );

@@ -16,8 +16,16 @@ impl Plugin for PlotsPlugin {
     }
 }
 
-/// Draws the plots into `ui`; the selected human's line is drawn thicker.
-pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Option<usize>) {
+/// Draws the plots into `ui`; the selected human's line is drawn thicker, `hovered`'s highlighted.
+/// Returns the human whose line is under the pointer.
+pub fn draw(
+    ui: &mut egui::Ui,
+    series: &LiveSeries,
+    time_step: f64,
+    selected: Option<usize>,
+    hovered: Option<usize>,
+    cursor: Option<f64>,
+) -> Option<usize> {
     let mean_colour = ui.visuals().strong_text_color();
     ui.horizontal_wrapped(|ui| {
         ui.label(egui::RichText::new("Empowerment over time").strong());
@@ -33,7 +41,8 @@ pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Op
     // On a phone-wide plot the legend would cover the lines; the colours match the humans.
     let plot = Plot::new("empowerment");
     let plot = if ui.available_width() > 420.0 { plot.legend(Legend::default()) } else { plot };
-    plot.height(height)
+    let response = plot
+        .height(height)
         .x_axis_label("time (s)")
         .y_axis_label("nats")
         .include_y(0.0)
@@ -46,12 +55,14 @@ pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Op
                 // Past a dozen humans the legend would crowd the plot; they stay unnamed.
                 let name =
                     if humans <= 12 || selected == Some(i) { format!("human {i}") } else { String::new() };
-                plot.line(
-                    Line::new(name, PlotPoints::from(points)).color(palette::human_colour(i)).width(width),
-                );
+                let line = Line::new(name, PlotPoints::from(points)).color(palette::human_colour(i));
+                plot.line(line.width(width).highlight(hovered == Some(i)).id(egui::Id::new(("human", i))));
             }
             if !mean.is_empty() {
                 plot.line(Line::new("mean", PlotPoints::from(mean.clone())).color(mean_colour).width(3.0));
+            }
+            if let Some(t) = cursor {
+                plot.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::GRAY));
             }
             let events: Vec<[f64; 2]> =
                 series.discomfort.iter().map(|&(t, _)| [t + time_step / 2.0, -0.15]).collect();
@@ -64,4 +75,6 @@ pub fn draw(ui: &mut egui::Ui, series: &LiveSeries, time_step: f64, selected: Op
                 );
             }
         });
+    let item = response.hovered_plot_item?;
+    (0..humans).find(|&i| egui::Id::new(("human", i)) == item)
 }

@@ -72,14 +72,19 @@ impl Scene<'_, '_> {
     }
 
     /// Selects the human under `at`, if any (a tap elsewhere keeps the selection).
-    fn select(&mut self, at: Vec2) {
-        let Some(point) = self.world(at) else { return };
-        let nearest = self
-            .humans
+    /// The human under window position `at`, if any.
+    fn human_at(&self, at: Vec2) -> Option<usize> {
+        let point = self.world(at)?;
+        self.humans
             .iter()
             .map(|(h, p, r)| (h.index, p.0.as_vec2().distance(point) - r.0 as f32))
             .filter(|&(_, d)| d < SELECT_REACH)
-            .min_by(|a, b| a.1.total_cmp(&b.1));
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
+    }
+
+    fn select(&mut self, at: Vec2) {
+        let nearest = self.human_at(at).map(|i| (i, ()));
         if let Some((index, _)) = nearest {
             self.ui_state.selected_human = Some(index);
             self.ui_state.drawers.side = crate::live::view::Side::Teaching;
@@ -96,7 +101,15 @@ fn mouse_system(
     mut pointers: ResMut<Pointers>,
     mut scene: Scene,
 ) {
-    let Some(cursor) = window.cursor_position() else { return };
+    let Some(cursor) = window.cursor_position() else {
+        scene.ui_state.hovered_in_scene = None;
+        return;
+    };
+    // Pointing at a human highlights its line in the plot.
+    let hovered = if wants.is_pointer_over_area() { None } else { scene.human_at(cursor) };
+    if scene.ui_state.hovered_in_scene != hovered {
+        scene.ui_state.hovered_in_scene = hovered;
+    }
     let gesture = &mut pointers.mouse;
     if buttons.just_pressed(MouseButton::Left) && !wants.is_pointer_over_area() {
         gesture.press(cursor);

@@ -21,13 +21,58 @@ pub struct SceneViewPlugin;
 
 impl Plugin for SceneViewPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<SceneViewport>().add_systems(Startup, setup_system).add_systems(
-            Update,
-            (decorate_new_agents_system, follow_simulation_system, trail_system, camera_viewport_system)
-                .chain()
-                .after(super::stepping::Stepping),
+        app.init_resource::<SceneViewport>()
+            .add_systems(Startup, setup_system)
+            .add_systems(
+                Update,
+                (decorate_new_agents_system, follow_simulation_system, trail_system, camera_viewport_system)
+                    .chain()
+                    .after(super::stepping::Stepping),
+            )
+            .add_systems(bevy_egui::EguiPrimaryContextPass, numbers_system.after(super::panels::Layout));
+    }
+}
+
+/// Each human's number beside it, in the colour of its line in the plot (a toggle; the panels
+/// leave the scene's area in [`SceneViewport`]).
+fn numbers_system(
+    mut contexts: bevy_egui::EguiContexts,
+    ui_state: Res<super::UiState>,
+    viewport: Res<SceneViewport>,
+    timeline: Res<crate::live::LiveTimeline>,
+    compare: NonSend<crate::live::compare::CompareMode>,
+    camera: Query<(&Camera, &GlobalTransform), With<SceneCamera>>,
+    humans: Query<(&Human, &Position, &Radius)>,
+) -> Result {
+    let (Some(area), Ok((camera, transform))) = (viewport.0, camera.single()) else { return Ok(()) };
+    if !ui_state.show_indices || compare.0.is_some() {
+        return Ok(());
+    }
+    let ctx = contexts.ctx_mut()?;
+    let clip = bevy_egui::egui::Rect::from_min_max(
+        bevy_egui::egui::pos2(area.min.x, area.min.y),
+        bevy_egui::egui::pos2(area.max.x, area.max.y),
+    );
+    let painter = ctx
+        .layer_painter(bevy_egui::egui::LayerId::new(bevy_egui::egui::Order::Background, "numbers".into()))
+        .with_clip_rect(clip);
+    let shown = timeline.scrubbed();
+    for (human, position, radius) in &humans {
+        let at = shown
+            .and_then(|f| f.humans.get(human.index))
+            .map_or(position.0.as_vec2(), |h| Vec2::new(h.position[0] as f32, h.position[1] as f32));
+        let corner = at + Vec2::splat(radius.0 as f32 * 0.8);
+        // Window coordinates (logical pixels), the viewport's offset included.
+        let Ok(p) = camera.world_to_viewport(transform, corner.extend(0.0)) else { continue };
+        painter.text(
+            bevy_egui::egui::pos2(p.x, p.y),
+            bevy_egui::egui::Align2::LEFT_BOTTOM,
+            human.index.to_string(),
+            bevy_egui::egui::FontId::proportional(14.0),
+            palette::human_colour(human.index),
         );
     }
+    Ok(())
 }
 
 /// The part of the window left to the scene by the panels (logical pixels), set by the panels.
@@ -227,28 +272,49 @@ type RobotView = (
     &'static mut MeshMaterial2d<ColorMaterial>,
 );
 
+/// What the scene follows: the session's series and timeline, and the UI's selection.
+#[derive(bevy::ecs::system::SystemParam)]
+struct Shown<'w> {
+    series: Res<'w, LiveSeries>,
+    timeline: Res<'w, crate::live::LiveTimeline>,
+    ui_state: Res<'w, super::UiState>,
+}
+
 /// Every frame: positions, the robot's heading and visibility, empowerment colours, rings.
 fn follow_simulation_system(
     assets: Res<SceneAssets>,
-    series: Res<LiveSeries>,
-    ui_state: Res<super::UiState>,
+    shown: Shown,
     mut humans: Query<HumanView, Without<Robot>>,
     mut robot: Query<RobotView, (With<Robot>, Without<Human>)>,
     mut rings: Query<&mut Visibility, (With<DiscomfortRing>, Without<SelectionRing>)>,
     mut selection: Query<&mut Visibility, (With<SelectionRing>, Without<DiscomfortRing>)>,
 ) {
+    let Shown { series, timeline, ui_state } = shown;
+    // Scrubbed back: the kept step, not the world's (which stays at the head).
+    let shown = timeline.scrubbed();
     for (human, position, radius, empowerment, mut transform, mut material, children) in &mut humans {
-        transform.translation = position.0.as_vec2().extend(2.0);
+        let (at, value) = match shown.and_then(|f| Some((f.humans.get(human.index)?, f))) {
+            Some((h, f)) => {
+                (Vec2::new(h.position[0] as f32, h.position[1] as f32), f.empowerment[human.index])
+            }
+            None => (position.0.as_vec2(), empowerment.map(|e| e.0)),
+        };
+        transform.translation = at.extend(2.0);
         transform.scale = Vec3::splat(radius.0 as f32);
-        let wanted = match empowerment {
-            Some(e) => &assets.scale[palette::step_of(e.0)],
+        let wanted = match value {
+            Some(e) => &assets.scale[palette::step_of(e)],
             None => &assets.unscored,
         };
         if material.0 != *wanted {
             material.0 = wanted.clone();
         }
-        let flashing = series.discomforted_now.contains(&human.index);
-        let selected = ui_state.selected_human == Some(human.index);
+        let flashing = match shown {
+            Some(f) => f.discomforted.contains(&human.index),
+            None => series.discomforted_now.contains(&human.index),
+        };
+        // The selection ring also marks the human whose line the pointer is on.
+        let selected =
+            ui_state.selected_human == Some(human.index) || ui_state.hovered() == Some(human.index);
         let show = |on: bool| if on { Visibility::Inherited } else { Visibility::Hidden };
         for child in children.iter() {
             if let Ok(mut visibility) = rings.get_mut(child) {
@@ -260,10 +326,14 @@ fn follow_simulation_system(
         }
     }
     if let Ok((position, velocity, radius, visible, mut transform, mut material)) = robot.single_mut() {
-        transform.translation = position.0.as_vec2().extend(2.5);
+        let (at, v) = match shown {
+            Some(f) => (bevy::math::DVec2::from(f.robot.position), bevy::math::DVec2::from(f.robot.velocity)),
+            None => (position.0, velocity.0),
+        };
+        transform.translation = at.as_vec2().extend(2.5);
         transform.scale = Vec3::splat(radius.0 as f32);
-        if velocity.0.length_squared() > 1e-12 {
-            transform.rotation = Quat::from_rotation_z(velocity.0.y.atan2(velocity.0.x) as f32);
+        if v.length_squared() > 1e-12 {
+            transform.rotation = Quat::from_rotation_z(v.y.atan2(v.x) as f32);
         }
         let wanted = if visible.0 { &assets.robot } else { &assets.robot_hidden };
         if material.0 != *wanted {

@@ -39,6 +39,8 @@ fn step_system(world: &mut World) {
                 | crate::live::LiveCommand::Step
                 | crate::live::LiveCommand::Compare(_)
                 | crate::live::LiveCommand::CloseCompare
+                | crate::live::LiveCommand::OpenResults { .. }
+                | crate::live::LiveCommand::OpenPaperEpisodes
         );
         let result = crate::live::apply(world, command);
         let mut ui = world.resource_mut::<UiState>();

@@ -69,34 +69,41 @@ fn options_system(
     ui_state: Res<UiState>,
     live: LiveState,
     compare: NonSend<crate::live::compare::CompareMode>,
+    timeline: Res<crate::live::LiveTimeline>,
     mut view: ResMut<TeachingOptions>,
 ) {
     let LiveState { scoring, models, clock, series, humans } = live;
     let Some(human) = ui_state.selected_human else { return };
     // In compare mode: the human in the chosen pane at the timeline's step.
+    // An ended pane shows its last scored state.
     let shown = compare.0.as_ref().map(|s| {
-        let pane = ui_state.compare_pane.min(s.compare.panes.len() - 1);
-        (pane, s.compare.cursor, s.compare.panes[pane].frame(s.compare.cursor))
+        let pane = &s.compare.panes[ui_state.compare_pane.min(s.compare.panes.len() - 1)];
+        let last = s.compare.cursor.min(pane.frames.len() - 1);
+        let k = (0..=last).rev().find(|&j| pane.frames[j].maps.is_some()).unwrap_or(last);
+        (ui_state.compare_pane, k, &pane.frames[k])
     });
-    let key = match shown {
-        Some((pane, k, _)) => Some((human, k, series.seed, Some(pane))),
-        None => Some((human, clock.step, series.seed, None)),
+    // Scrubbed back along the live timeline: that step's maps.
+    let scrubbed = timeline.scrubbed().filter(|_| shown.is_none());
+    let key = match (shown, scrubbed) {
+        (Some((pane, k, _)), _) => Some((human, k, series.seed, Some(pane))),
+        (None, Some(_)) => Some((human, timeline.shown(), series.seed, None)),
+        (None, None) => Some((human, clock.step, series.seed, None)),
     };
     if view.key == key {
         return;
     }
     let map = &scoring.map;
     let len = map.len();
-    let empowerment = match shown {
-        Some((_, _, frame)) => frame.empowerment.as_ref().and_then(|v| v.get(human).copied()),
-        None => humans.iter().find(|(h, _)| h.index == human).and_then(|(_, e)| e.map(|e| e.0)),
+    let empowerment = match (shown, scrubbed) {
+        (Some((_, _, frame)), _) => frame.empowerment.as_ref().and_then(|v| v.get(human).copied()),
+        (None, Some(f)) => f.empowerment.get(human).copied().flatten(),
+        (None, None) => humans.iter().find(|(h, _)| h.index == human).and_then(|(_, e)| e.map(|e| e.0)),
     };
-    let (maps, v_max) = match shown {
-        Some((_, _, frame)) => match &frame.maps {
-            Some((m, v)) => (&m[..], &v[..]),
-            None => (&[][..], &[][..]),
-        },
-        None => (&scoring.maps[..], &scoring.v_max[..]),
+    let none: (&[f32], &[f32]) = (&[], &[]);
+    let (maps, v_max) = match (shown, scrubbed) {
+        (Some((_, _, frame)), _) => frame.maps.as_ref().map_or(none, |(m, v)| (&m[..], &v[..])),
+        (None, Some(f)) => f.maps.as_ref().map_or(none, |(m, v)| (&m[..], &v[..])),
+        (None, None) => (&scoring.maps[..], &scoring.v_max[..]),
     };
     let step = key.map_or(0, |k| k.1);
     let mut next = TeachingOptions {

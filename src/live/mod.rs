@@ -5,6 +5,7 @@
 //! of its pan, zoom and gestures, here so that it is tested headless.
 
 pub mod compare;
+pub mod replay;
 pub mod view;
 
 use std::path::Path;
@@ -184,6 +185,70 @@ impl LiveSeries {
     }
 }
 
+/// What the scene showed after one step of the live episode, kept so the timeline can show it again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LiveFrame {
+    pub time: f64,
+    pub robot: compare::AgentFrame,
+    pub humans: Vec<compare::AgentFrame>,
+    /// Each human's colour value then (none before the first scored step).
+    pub empowerment: Vec<Option<f32>>,
+    pub discomforted: Vec<usize>,
+    /// The occupancy maps and v_max the teaching view samples from.
+    pub maps: Option<(Vec<f32>, Vec<f32>)>,
+}
+
+/// Every step of the live episode, and where the timeline is: `None` follows the simulation;
+/// `Some(k)` shows kept step `k` (the world itself stays at the head, so playing on from there
+/// replays what was kept, then simulates, as an uninterrupted run does).
+#[derive(Resource, Clone, Debug, Default)]
+pub struct LiveTimeline {
+    pub frames: Vec<LiveFrame>,
+    pub cursor: Option<usize>,
+    accumulator: f64,
+}
+
+impl LiveTimeline {
+    /// The step shown.
+    pub fn shown(&self) -> usize {
+        self.cursor.unwrap_or(self.frames.len().saturating_sub(1))
+    }
+
+    /// The frame shown while scrubbing (none while following the simulation).
+    pub fn scrubbed(&self) -> Option<&LiveFrame> {
+        self.cursor.and_then(|k| self.frames.get(k))
+    }
+}
+
+/// The scene now, as a timeline frame.
+fn frame_of(world: &mut World) -> LiveFrame {
+    let o = env::observe_world(world);
+    let agent = |p: bevy::math::DVec2, v: bevy::math::DVec2, r: f64| compare::AgentFrame {
+        position: [p.x, p.y],
+        velocity: [v.x, v.y],
+        radius: r,
+    };
+    let mut values: Vec<(usize, f32)> =
+        world.query::<(&Human, &Empowerment)>().iter(world).map(|(h, e)| (h.index, e.0)).collect();
+    values.sort_by_key(|v| v.0);
+    let mut empowerment = vec![None; o.humans.len()];
+    for (i, v) in values {
+        if let Some(e) = empowerment.get_mut(i) {
+            *e = Some(v);
+        }
+    }
+    let scoring = world.resource::<crate::sim::Scoring>();
+    let maps = (!scoring.maps.is_empty()).then(|| (scoring.maps.clone(), scoring.v_max.clone()));
+    LiveFrame {
+        time: o.time,
+        robot: agent(o.robot.position, o.robot.velocity, o.robot.radius),
+        humans: o.humans.iter().map(|h| agent(h.position, h.velocity, h.radius)).collect(),
+        empowerment,
+        discomforted: world.resource::<LiveSeries>().discomforted_now.clone(),
+        maps,
+    }
+}
+
 /// Why a command was refused (nothing changed).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LiveError {
@@ -197,6 +262,8 @@ pub enum LiveError {
     Unplaceable(i64),
     #[error("compare mode: {0}")]
     Compare(String),
+    #[error("replay: {0}")]
+    Replay(String),
 }
 
 /// Opens compare mode on the live session's scene (its seed, crowd, scenario, visibility and
@@ -220,6 +287,65 @@ pub fn open_compare(world: &mut World, robots: &[compare::PaneRobot]) -> Result<
     Ok(())
 }
 
+/// The results folder the visualiser lists (`gui --replay`, "Open results").
+#[derive(Resource, Default)]
+pub struct Replays {
+    pub folder: Option<replay::ResultsFolder>,
+    /// The row open now.
+    pub open: Option<usize>,
+}
+
+/// Opens `folder` row `index`: re-simulated (and checked against the row) first, then loaded into
+/// the live session with the folder's config and the row's seed, policy and visibility, and shown
+/// in compare mode beside the same crowd without a robot.
+pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
+    let folder = world
+        .resource::<Replays>()
+        .folder
+        .clone()
+        .ok_or(LiveError::Compare("no results folder is open".into()))?;
+    let row = folder.rows.get(index).cloned().ok_or(LiveError::Compare(format!("no row {index}")))?;
+    let models = world.resource::<LiveModels>().clone();
+    folder
+        .replay(&row, &models.models, models.estimator.clone())
+        .map_err(|e| LiveError::Replay(e.to_string()))?;
+    close_compare(world);
+    let config = folder.config_of(&row);
+    let scene = generate(&config.scenario_spec(), row.seed).map_err(|e| LiveError::Replay(e.to_string()))?;
+    env::configure(world, config.clone());
+    let settings = LiveSettings {
+        policy: row.policy,
+        humans: config.scenario.humans,
+        scenario: config.scenario.kind,
+        visible: row.visible,
+        seed: row.seed,
+    };
+    *world.resource_mut::<LiveSettings>() = settings;
+    let policy = make_robot_policy(row.policy, &config, &models.models);
+    env::reset_world(world, &scene, policy, row.visible);
+    *world.resource_mut::<LiveSeries>() = LiveSeries {
+        empowerment: vec![Vec::new(); scene.humans.len()],
+        seed: scene.seed,
+        note: Some(format!(
+            "replay: {} case {} of {} (re-simulated: {} at {} s, as the folder says)",
+            row.policy.name(),
+            row.case,
+            folder.dir.display(),
+            row.outcome,
+            row.time
+        )),
+        ..Default::default()
+    };
+    restart_timeline(world);
+    let mut playback = world.resource_mut::<Playback>();
+    playback.accumulator = 0.0;
+    playback.shown_finished = 0.0;
+    playback.auto_next = false;
+    world.resource_mut::<Replays>().open = Some(index);
+    // Shown beside its no-robot baseline, on a timeline (close compare for the live view of it).
+    open_compare(world, &[compare::PaneRobot::Policy(row.policy), compare::PaneRobot::None])
+}
+
 /// Closes compare mode (the live session stays paused where it was).
 pub fn close_compare(world: &mut World) {
     world.non_send_mut::<compare::CompareMode>().0 = None;
@@ -240,11 +366,24 @@ pub enum LiveCommand {
     SetSeed(u32),
     /// CrowdNav's test case i (seed 1000 + i).
     CrowdNavCase(u32),
-    /// One step, paused or not.
+    /// One step, paused or not (along the timeline first, when it is scrubbed back).
     Step,
+    /// One step back along the timeline (pauses).
+    StepBack,
+    /// Shows kept step `k` (pauses); past the last kept step: follows the simulation again.
+    Seek(usize),
     /// Opens compare mode on this scene with these panes.
     Compare(Vec<compare::PaneRobot>),
     CloseCompare,
+    /// Lists a results folder (checking its models against `models_dir`).
+    OpenResults {
+        dir: std::path::PathBuf,
+        models_dir: std::path::PathBuf,
+    },
+    /// Re-simulates and opens row `i` of the listed folder.
+    Replay(usize),
+    /// Lists the paper experiment's worst episodes compiled into the build.
+    OpenPaperEpisodes,
 }
 
 /// The live world: simulation, policies, metrics and scoring plus the session's resources.
@@ -266,6 +405,8 @@ impl Plugin for LivePlugin {
         .init_resource::<LiveSettings>()
         .init_resource::<Playback>()
         .init_resource::<LiveSeries>()
+        .init_resource::<Replays>()
+        .init_resource::<LiveTimeline>()
         .insert_non_send(compare::CompareMode::default());
     }
 }
@@ -312,12 +453,46 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             return Ok(());
         }
         LiveCommand::Step => {
-            step_once(world);
+            let mut timeline = world.resource_mut::<LiveTimeline>();
+            match timeline.cursor {
+                Some(k) if k + 1 < timeline.frames.len() => timeline.cursor = Some(k + 1),
+                Some(_) => timeline.cursor = None,
+                None => step_once(world),
+            }
+            return Ok(());
+        }
+        LiveCommand::StepBack => {
+            world.resource_mut::<Playback>().playing = false;
+            let mut timeline = world.resource_mut::<LiveTimeline>();
+            timeline.cursor = Some(timeline.shown().saturating_sub(1));
+            return Ok(());
+        }
+        LiveCommand::Seek(k) => {
+            world.resource_mut::<Playback>().playing = false;
+            let mut timeline = world.resource_mut::<LiveTimeline>();
+            timeline.cursor = (k < timeline.frames.len().saturating_sub(1)).then_some(k);
             return Ok(());
         }
         LiveCommand::Compare(robots) => return open_compare(world, &robots),
         LiveCommand::CloseCompare => {
             close_compare(world);
+            return Ok(());
+        }
+        LiveCommand::OpenResults { dir, models_dir } => {
+            let folder = replay::ResultsFolder::load(&dir).map_err(|e| LiveError::Replay(e.to_string()))?;
+            folder.check_models(&models_dir).map_err(|e| LiveError::Replay(e.to_string()))?;
+            *world.resource_mut::<Replays>() = Replays { folder: Some(folder), open: None };
+            return Ok(());
+        }
+        LiveCommand::Replay(i) => return open_replay(world, i),
+        LiveCommand::OpenPaperEpisodes => {
+            let folder = replay::ResultsFolder::from_texts(
+                "the paper's experiment (docs/paper, worst episodes)",
+                include_str!("../../docs/paper/run.json"),
+                include_str!("../../docs/paper/worst_episodes.csv"),
+            )
+            .map_err(|e| LiveError::Replay(e.to_string()))?;
+            *world.resource_mut::<Replays>() = Replays { folder: Some(folder), open: None };
             return Ok(());
         }
         LiveCommand::SetHumans(n) => {
@@ -403,13 +578,20 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), LiveError> {
         note,
         ..Default::default()
     };
+    restart_timeline(world);
     let mut playback = world.resource_mut::<Playback>();
     playback.accumulator = 0.0;
     playback.shown_finished = 0.0;
     Ok(())
 }
 
-/// One simulation step (none once the episode is over), recorded into the series.
+/// A new episode's timeline: its first frame.
+fn restart_timeline(world: &mut World) {
+    let first = frame_of(world);
+    *world.resource_mut::<LiveTimeline>() = LiveTimeline { frames: vec![first], ..Default::default() };
+}
+
+/// One simulation step (none once the episode is over), recorded into the series and the timeline.
 fn step_once(world: &mut World) {
     if world.resource::<Episode>().is_done() {
         return;
@@ -433,6 +615,8 @@ fn step_once(world: &mut World) {
         gaps.iter().enumerate().filter(|(_, g)| **g < discomfort_dist).map(|(i, _)| i).collect();
     let now = series.discomforted_now.clone();
     series.discomfort.extend(now.into_iter().map(|i| (time, i)));
+    let frame = frame_of(world);
+    world.resource_mut::<LiveTimeline>().frames.push(frame);
 }
 
 /// Advances the session by `real_seconds` of wall time at the playback speed.
@@ -443,6 +627,24 @@ pub fn advance(world: &mut World, real_seconds: f64) {
         return;
     }
     playback.speed = playback.speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
+    // Scrubbed back: play the kept steps first, then follow the simulation again.
+    if world.resource::<LiveTimeline>().cursor.is_some() {
+        let speed = world.resource::<Playback>().speed;
+        let mut timeline = world.resource_mut::<LiveTimeline>();
+        timeline.accumulator = (timeline.accumulator + real_seconds.max(0.0) * speed).min(dt * 16.0);
+        while timeline.accumulator >= dt {
+            timeline.accumulator -= dt;
+            match timeline.cursor {
+                Some(k) if k + 1 < timeline.frames.len() - 1 => timeline.cursor = Some(k + 1),
+                _ => {
+                    timeline.cursor = None;
+                    timeline.accumulator = 0.0;
+                    break;
+                }
+            }
+        }
+        return;
+    }
     if world.resource::<Episode>().is_done() {
         let mut playback = world.resource_mut::<Playback>();
         playback.shown_finished += real_seconds.max(0.0);

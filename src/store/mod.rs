@@ -153,6 +153,32 @@ fn process_alive(pid: u32) -> bool {
     if cfg!(target_os = "linux") { Path::new(&format!("/proc/{pid}")).exists() } else { true }
 }
 
+/// A model file results depend on, with a digest of its bytes: results folders list the files
+/// they were made with, and a replay refuses other weights.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ModelFile {
+    pub path: PathBuf,
+    /// `N bytes, fnv1a64 XXXXXXXXXXXXXXXX`.
+    pub digest: String,
+}
+
+impl ModelFile {
+    /// Reads `path` and digests it.
+    pub fn read(path: &Path) -> Result<(Self, Vec<u8>), StoreError> {
+        let bytes = std::fs::read(path).map_err(StoreError::io(path))?;
+        Ok((Self { path: path.to_path_buf(), digest: digest(&bytes) }, bytes))
+    }
+}
+
+/// A short, stable digest of bytes (FNV-1a 64 and the length).
+pub fn digest(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h = (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{} bytes, fnv1a64 {h:016x}", bytes.len())
+}
+
 /// [`write_atomic`] for text.
 pub fn write_text(path: &Path, text: &str) -> Result<(), StoreError> {
     write_atomic(path, text.as_bytes())

@@ -4,6 +4,7 @@
 // 2. The same page at 1024 x 768: screenshot.
 // 3. A phone, 390 x 844 with touch: screenshot, then a pinch and a one-finger drag must reach the
 //    scene's view (the app logs the view after each gesture).
+// 4. Compare mode (`?compare=orca,sarl,sac,none&seed=1003`): 4 panes open and step; screenshot.
 // Throughout: no console error or warning, no panic, no build-machine path in any log line.
 // Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 8; THROTTLE_MBIT,
 // default 20, 0 = no throttling)
@@ -33,7 +34,7 @@ const problems = []; // console errors, warnings, panics, machine paths
 const machinePath = /(\/root\/|\/home\/|\/Users\/|registry\/src\/|\/\.cargo\/|\/work\/)/;
 
 /// Opens `url` in a new page and follows the app's log lines.
-async function open(options, { throttle = false } = {}) {
+async function open(options, { throttle = false, url: at = url } = {}) {
   const context = await browser.newContext(options);
   const page = await context.newPage();
   const state = { frames: 0, step: 0, frameMs: null, simulationMs: null, firstFrameAt: null, views: [], log: [] };
@@ -45,6 +46,8 @@ async function open(options, { throttle = false } = {}) {
     if (/empowernav first frame/.test(text) && state.firstFrameAt === null) state.firstFrameAt = Date.now();
     const f = text.match(/empowernav frame (\d+) \(mean frame ([\d.]+) ms, of it simulation \+ scoring ([\d.]+) ms\), simulation step (\d+)/);
     if (f) { state.frames = +f[1]; state.frameMs = +f[2]; state.simulationMs = +f[3]; state.step = +f[4]; }
+    const c = text.match(/empowernav compare: (\d+) panes, step (\d+)/);
+    if (c) { state.comparePanes = +c[1]; state.compareStep = +c[2]; }
     const v = text.match(/empowernav view centre \((-?[\d.]+), (-?[\d.]+)\) zoom ([\d.]+)/);
     if (v) state.views.push({ x: +v[1], y: +v[2], zoom: +v[3] });
   });
@@ -57,7 +60,7 @@ async function open(options, { throttle = false } = {}) {
     });
   }
   state.navigatedAt = Date.now();
-  await page.goto(url);
+  await page.goto(at);
   return { context, page, state };
 }
 
@@ -150,6 +153,15 @@ const result = {};
   result.touch = { pinch, drag };
   if (pinch && !(pinch.zoom > 1.5)) failures.push(`a pinch out did not zoom in (zoom ${pinch.zoom})`);
   if (pinch && drag && !(drag.x < pinch.x - 0.1)) failures.push(`a drag to the right did not pan the scene right (${JSON.stringify(result.touch)})`);
+  await context.close();
+}
+// 4. Compare mode from the page's query: 4 panes stepping together.
+{
+  const sep = url.includes('?') ? '&' : '?';
+  const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { url: `${url}${sep}compare=orca,sarl,sac,none&seed=1003` });
+  await waitFor(state, () => state.frames >= 180 && state.compareStep >= 4, 'compare mode did not open and step');
+  if (state.comparePanes !== 4) failures.push(`compare mode shows ${state.comparePanes} panes, not 4`);
+  result.compare = { ...(await shot(page, 'screenshot-browser-compare.png')), frameMs: state.frameMs, simulationMs: state.simulationMs, step: state.compareStep };
   await context.close();
 }
 await browser.close();
