@@ -119,6 +119,39 @@ enum Command {
         #[command(subcommand)]
         merge: Option<ExperimentCommand>,
     },
+    /// One episode as an animated GIF, drawn as the visualiser draws it (one frame per step).
+    Render {
+        /// TOML config (default: CrowdNav's).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Robot policy (overrides robot.policy).
+        #[arg(long, value_parser = policy_parser())]
+        policy: Option<RobotPolicyKind>,
+        /// CrowdNav's test case (seed 1000 + N).
+        #[arg(long, default_value_t = 0)]
+        case: usize,
+        /// Number of humans, 0..=50 (overrides scenario.humans).
+        #[arg(long, allow_negative_numbers = true)]
+        humans: Option<i64>,
+        /// Scenario (overrides scenario.kind).
+        #[arg(long, value_enum)]
+        scenario: Option<ScenarioArg>,
+        /// Whether humans see the robot (overrides robot.visible).
+        #[arg(long, action = clap::ArgAction::Set)]
+        visible: Option<bool>,
+        /// A scene file (JSON) instead of the case's scene.
+        #[arg(long, conflicts_with_all = ["humans", "scenario", "case"])]
+        scene: Option<PathBuf>,
+        /// Frame width in pixels, 200..=800.
+        #[arg(long, default_value_t = 600)]
+        width: u32,
+        /// Folder with empowerment/, sarl/, sac/.
+        #[arg(long, default_value = "assets/models")]
+        models: PathBuf,
+        /// The GIF to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Measure speed: episodes/s and one ORCA step.
     Bench {
         /// Seconds spent on each measurement, 0.01..=3600.
@@ -221,9 +254,12 @@ struct EvalArgs {
     /// Whether humans see the robot (overrides robot.visible).
     #[arg(long, action = clap::ArgAction::Set)]
     visible: Option<bool>,
-    /// Number of episodes.
-    #[arg(long, default_value_t = 500, allow_negative_numbers = true)]
-    episodes: i64,
+    /// Number of episodes (default 500; a --scene is one episode).
+    #[arg(long, allow_negative_numbers = true)]
+    episodes: Option<i64>,
+    /// Run this scene file (JSON, see the README) once instead of seeded scenes.
+    #[arg(long, conflicts_with_all = ["humans", "scenario"])]
+    scene: Option<PathBuf>,
     /// crowdnav-test (seed 1000 + i), crowdnav-val (i), train (2000 + i), or a base seed.
     #[arg(long, default_value = "crowdnav-test")]
     seeds: String,
@@ -338,11 +374,30 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     if let Some(visible) = args.visible {
         config.robot.visible = visible;
     }
+    let scene = match &args.scene {
+        Some(path) => {
+            let scene =
+                empowernav::config::scene::load_scene(path).map_err(|e| input(format!("--scene: {e}")))?;
+            config.scenario.humans = scene.humans.len() as i64;
+            Some(scene)
+        }
+        None => None,
+    };
     config.validate().map_err(input)?;
-    if args.episodes < 1 {
-        return Err(input(format!("--episodes {} is out of range: allowed 1 or more", args.episodes)));
-    }
-    let episodes = args.episodes as usize;
+    let episodes = match (args.episodes, &scene) {
+        (Some(n), Some(_)) if n != 1 => {
+            return Err(input(format!(
+                "--episodes {n}: a --scene is one episode (its every run is the same); drop --episodes"
+            )));
+        }
+        (Some(n), _) if n < 1 => {
+            return Err(input(format!("--episodes {n} is out of range: allowed 1 or more")));
+        }
+        (Some(n), _) => n,
+        (None, Some(_)) => 1,
+        (None, None) => 500,
+    };
+    let episodes = episodes as usize;
     let seeds = SeedSpec::parse(&args.seeds).map_err(|e| input(format!("--{e}")))?;
     seeds.check(episodes).map_err(|e| match e {
         SeedError::TooMany { capacity, base, .. } => input(format!(
@@ -404,6 +459,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         models,
         baseline: args.baseline,
         model_files,
+        scene,
     })
 }
 
@@ -775,6 +831,92 @@ fn finish_stages(bars: &StageBars, timings: &[empowernav::experiment::StageTimin
     }
 }
 
+/// `empowernav render`'s flags.
+struct RenderArgs {
+    config: Option<PathBuf>,
+    policy: Option<RobotPolicyKind>,
+    case: usize,
+    humans: Option<i64>,
+    scenario: Option<ScenarioArg>,
+    visible: Option<bool>,
+    scene: Option<PathBuf>,
+    width: u32,
+    models: PathBuf,
+    out: PathBuf,
+}
+
+fn render(args: &RenderArgs) -> Result<(), CliError> {
+    use empowernav::experiment::render::{WIDTH_RANGE, render_episode, write_gif};
+    // Every input is checked before the episode runs.
+    if !(WIDTH_RANGE.0..=WIDTH_RANGE.1).contains(&args.width) {
+        return Err(input(format!(
+            "--width {} is out of range: allowed {}..={} pixels",
+            args.width, WIDTH_RANGE.0, WIDTH_RANGE.1
+        )));
+    }
+    check_out_file("--out", &args.out)?;
+    let mut config = match &args.config {
+        Some(path) => Config::load(path).map_err(input)?,
+        None => Config::default(),
+    };
+    if let Some(policy) = args.policy {
+        config.robot.policy = policy;
+    }
+    if let Some(humans) = args.humans {
+        if !(0..=MAX_HUMANS).contains(&humans) {
+            return Err(input(format!("--humans {humans} is out of range: allowed 0..={MAX_HUMANS}")));
+        }
+        config.scenario.humans = humans;
+    }
+    if let Some(scenario) = args.scenario {
+        config.scenario.kind = match scenario {
+            ScenarioArg::Circle => ScenarioKind::CircleCrossing,
+            ScenarioArg::Square => ScenarioKind::SquareCrossing,
+        };
+    }
+    if let Some(visible) = args.visible {
+        config.robot.visible = visible;
+    }
+    let scene = match &args.scene {
+        Some(path) => {
+            empowernav::config::scene::load_scene(path).map_err(|e| input(format!("--scene: {e}")))?
+        }
+        None => {
+            let cases = SeedSpec::CrowdNavTest;
+            cases.check(args.case + 1).map_err(|_| {
+                input(format!("--case {} is out of range: allowed 0..={}", args.case, cases.capacity() - 1))
+            })?;
+            config.validate().map_err(input)?;
+            empowernav::scenario::generate(&config.scenario_spec(), cases.seed(args.case))
+                .map_err(|e| input(format!("--case {}: {e}", args.case)))?
+        }
+    };
+    config.scenario.humans = scene.humans.len() as i64;
+    config.validate().map_err(input)?;
+    let live = empowernav::live::LiveModels::load(&args.models);
+    if let Some(problem) = live.problem(config.robot.policy) {
+        return Err(input(format!("--models {}: {problem}", args.models.display())));
+    }
+    let start = std::time::Instant::now();
+    let rendered = render_episode(&config, &scene, &live.models, live.estimator.clone(), args.width)
+        .map_err(|e| CliError::Run(e.into()))?;
+    write_gif(&args.out, &rendered).map_err(|e| CliError::Run(e.into()))?;
+    eprintln!(
+        "{} ({} steps, {}): {} frames, {} bytes in {:.1} s -> {}",
+        config.robot.policy.name(),
+        rendered.steps,
+        rendered.outcome,
+        rendered.frames,
+        rendered.gif.len(),
+        start.elapsed().as_secs_f64(),
+        args.out.display()
+    );
+    if let Some(p) = &live.empowerment_problem {
+        eprintln!("note: {p} (humans drawn grey)");
+    }
+    Ok(())
+}
+
 /// What the visualiser opens on.
 #[cfg_attr(not(feature = "gui"), allow(dead_code))]
 struct GuiStart {
@@ -926,6 +1068,21 @@ fn run(command: &Command) -> Result<(), CliError> {
         Command::Experiment { config, out, resume, shard, merge: None } => {
             let out = out.as_deref().expect("clap requires --out");
             experiment(config.as_deref(), out, *resume, *shard)
+        }
+        Command::Render { config, policy, case, humans, scenario, visible, scene, width, models, out } => {
+            let args = RenderArgs {
+                config: config.clone(),
+                policy: *policy,
+                case: *case,
+                humans: *humans,
+                scenario: *scenario,
+                visible: *visible,
+                scene: scene.clone(),
+                width: *width,
+                models: models.clone(),
+                out: out.clone(),
+            };
+            render(&args)
         }
         Command::Bench { seconds, only } => {
             if !(seconds.is_finite() && (0.01..=3600.0).contains(seconds)) {

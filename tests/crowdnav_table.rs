@@ -75,6 +75,7 @@ fn crowdnav_results_on_500_test_cases_are_reproduced() {
             threads: 2,
             baseline: false,
             model_files: Vec::new(),
+            scene: None,
         };
         let out = run_eval(&options, &|| {}).unwrap();
         let s = &out.summary;

@@ -132,6 +132,7 @@ fn the_same_seed_gives_identical_results() {
             threads,
             baseline: false,
             model_files: Vec::new(),
+            scene: None,
         };
         let out = run_eval(&options, &|| {}).unwrap();
         (out.episodes_csv(), out.steps_csv(0.2, 0.25))

@@ -134,6 +134,7 @@ fn the_shipped_sac_weights_load_and_navigate() {
         models,
         baseline: false,
         model_files: Vec::new(),
+        scene: None,
     };
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SAC, 50 test cases: success {}", out.summary.success_rate);

@@ -102,6 +102,7 @@ fn the_shipped_sarl_weights_load_and_navigate() {
         models,
         baseline: false,
         model_files: Vec::new(),
+        scene: None,
     };
     let out = run_eval(&options, &|| {}).unwrap();
     eprintln!("shipped SARL, 50 test cases: success {:.2}", out.summary.success_rate);

@@ -3,6 +3,7 @@
 
 pub mod sac;
 pub mod sarl;
+pub mod scene;
 
 use std::path::Path;
 

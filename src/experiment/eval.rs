@@ -33,6 +33,31 @@ pub struct EvalOptions {
     pub baseline: bool,
     /// The model files the episodes depend on (listed in summary.json; a replay checks them).
     pub model_files: Vec<crate::store::ModelFile>,
+    /// A hand-made scene (`eval --scene`) run once instead of the seeds' scenes.
+    pub scene: Option<crate::scenario::Scene>,
+}
+
+/// Where the episodes' scenes come from.
+#[derive(Clone, Copy)]
+pub enum Scenes<'a> {
+    /// Drawn from each case's seed, as CrowdNav does.
+    Seeds,
+    /// One given scene for every case.
+    Fixed(&'a crate::scenario::Scene),
+}
+
+impl Scenes<'_> {
+    fn scene(
+        &self,
+        spec: &crate::scenario::ScenarioSpec,
+        case: usize,
+        seed: u32,
+    ) -> Result<crate::scenario::Scene, ScenarioError> {
+        match self {
+            Self::Seeds => generate(spec, seed).map_err(|e| e.in_case(case)),
+            Self::Fixed(scene) => Ok((*scene).clone()),
+        }
+    }
 }
 
 /// The episodes and their summary.
@@ -89,6 +114,18 @@ pub fn run_baselines(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Baseline>, EvalError> {
+    run_baselines_of(config, Scenes::Seeds, estimator, cases, threads, progress)
+}
+
+/// [`run_baselines`] with the scenes from `scenes`.
+pub fn run_baselines_of(
+    config: &Config,
+    scenes: Scenes,
+    estimator: Arc<Estimator>,
+    cases: &[(usize, u32, usize)],
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Baseline>, EvalError> {
     let spec = config.scenario_spec();
     let pool = worker_pool(threads)?;
     let baselines: Vec<Result<Baseline, ScenarioError>> = pool.install(|| {
@@ -97,7 +134,7 @@ pub fn run_baselines(
             .map_init(
                 || Env::without_robot(config.clone(), Some(estimator.clone())),
                 |runner, &(case, seed, steps)| {
-                    let scene = generate(&spec, seed).map_err(|e| e.in_case(case))?;
+                    let scene = scenes.scene(&spec, case, seed)?;
                     let result = runner.run_without_robot(&scene, steps);
                     progress();
                     Ok(Baseline { empowerment: result.metrics.empowerment, humans: result.metrics.humans })
@@ -131,19 +168,23 @@ pub enum EvalError {
 
 /// Runs the episodes in parallel; `progress` is called once per finished episode.
 pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<EvalOutput, EvalError> {
-    let cases: Vec<(usize, u32)> = (0..options.episodes).map(|i| (i, options.seeds.seed(i))).collect();
-    let mut output = run_cases(
-        &options.config,
-        options.estimator.clone(),
-        &options.models,
-        cases,
-        options.threads,
-        progress,
-    )?;
+    let (scenes, cases): (Scenes, Vec<(usize, u32)>) = match &options.scene {
+        Some(scene) => (Scenes::Fixed(scene), vec![(0, scene.seed)]),
+        None => (Scenes::Seeds, (0..options.episodes).map(|i| (i, options.seeds.seed(i))).collect()),
+    };
+    let c = &options.config;
+    let (policy, visible) = (c.robot.policy, c.robot.visible);
+    let jobs: Vec<Job> = cases.iter().map(|&(case, seed)| Job { policy, visible, case, seed }).collect();
+    let episodes =
+        run_jobs_of(c, scenes, options.estimator.clone(), &options.models, &jobs, options.threads, progress)?;
+    let summaries: Vec<EpisodeSummary> = episodes.iter().map(|e| e.summary.clone()).collect();
+    let summary = summarize(c, &summaries);
+    let mut output =
+        EvalOutput { cases, episodes, summary, visible, time_step: c.env.time_step, baseline: None };
     if let (true, Some(estimator)) = (options.baseline, options.estimator.clone()) {
         let cases: Vec<(usize, u32, usize)> =
             output.cases.iter().zip(&output.episodes).map(|(&(c, s), e)| (c, s, e.summary.steps)).collect();
-        output.baseline = Some(run_baselines(&options.config, estimator, &cases, options.threads, progress)?);
+        output.baseline = Some(run_baselines_of(c, scenes, estimator, &cases, options.threads, progress)?);
     }
     Ok(output)
 }
@@ -167,6 +208,19 @@ pub fn run_jobs(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<EpisodeResult>, EvalError> {
+    run_jobs_of(config, Scenes::Seeds, estimator, models, jobs, threads, progress)
+}
+
+/// [`run_jobs`] with the scenes from `scenes`.
+pub fn run_jobs_of(
+    config: &Config,
+    scenes: Scenes,
+    estimator: Option<Arc<Estimator>>,
+    models: &LearnedModels,
+    jobs: &[Job],
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<EpisodeResult>, EvalError> {
     let spec = config.scenario_spec();
     let pool = worker_pool(threads)?;
     // Collect every result before looking for errors, so the error reported (the first job's)
@@ -176,7 +230,7 @@ pub fn run_jobs(
             .map_init(
                 || Env::with_estimator(config.clone(), estimator.clone()),
                 |runner, job| {
-                    let scene = generate(&spec, job.seed).map_err(|e| e.in_case(job.case))?;
+                    let scene = scenes.scene(&spec, job.case, job.seed)?;
                     let policy = make_robot_policy(job.policy, config, models);
                     let result = runner.run(&scene, policy, job.visible);
                     progress();
@@ -304,6 +358,9 @@ impl EvalOutput {
             crowdnav_lines: String,
             config: &'a Config,
             models: &'a [crate::store::ModelFile],
+            /// The hand-made scene the episode ran (`eval --scene`), for a replay.
+            #[serde(skip_serializing_if = "Option::is_none")]
+            scene: Option<&'a crate::scenario::Scene>,
         }
         let file = SummaryFile {
             policy: options.config.robot.policy.name(),
@@ -312,6 +369,7 @@ impl EvalOutput {
             crowdnav_lines: self.summary.crowdnav_lines(),
             config: &options.config,
             models: &options.model_files,
+            scene: options.scene.as_ref(),
         };
         serde_json::to_string_pretty(&file).expect("the summary should serialize") + "\n"
     }

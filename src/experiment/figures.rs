@@ -28,7 +28,7 @@ pub const FIGURES: [&str; 7] = [
 ];
 
 const SIZE: (u32, u32) = (900, 600);
-const FONT: &str = "sans-serif";
+pub(super) const FONT: &str = "sans-serif";
 
 /// One colour per policy, whatever order the config lists them in.
 fn colour(policy: &str) -> RGBColor {
@@ -67,7 +67,7 @@ trait Figure {
 
 /// Bundled DejaVu Sans, so PNG text needs no system fonts and renders the same everywhere.
 #[cfg(not(target_arch = "wasm32"))]
-fn register_font() {
+pub(super) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let font: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");

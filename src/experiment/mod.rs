@@ -7,6 +7,7 @@ pub mod figures;
 pub mod output;
 pub mod paper;
 pub mod plan;
+pub mod render;
 pub mod shards;
 pub mod stage_files;
 pub mod statistics;

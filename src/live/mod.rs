@@ -203,6 +203,8 @@ pub struct LiveFrame {
 /// replays what was kept, then simulates, as an uninterrupted run does).
 #[derive(Resource, Clone, Debug, Default)]
 pub struct LiveTimeline {
+    /// The episode's scene (a seed's, or a replayed hand-made one).
+    pub scene: Option<crate::scenario::Scene>,
     pub frames: Vec<LiveFrame>,
     pub cursor: Option<usize>,
     accumulator: f64,
@@ -270,8 +272,11 @@ pub enum LiveError {
 /// config): one pane per robot in `robots`. The live session pauses meanwhile.
 pub fn open_compare(world: &mut World, robots: &[compare::PaneRobot]) -> Result<(), LiveError> {
     let config = world.resource::<SimConfig>().config.clone();
-    let seed = world.resource::<LiveSeries>().seed;
-    let scene = generate(&config.scenario_spec(), seed).map_err(|e| LiveError::Compare(e.to_string()))?;
+    let scene = match world.resource::<LiveTimeline>().scene.clone() {
+        Some(scene) => scene,
+        None => generate(&config.scenario_spec(), world.resource::<LiveSeries>().seed)
+            .map_err(|e| LiveError::Compare(e.to_string()))?,
+    };
     let models = world.resource::<LiveModels>().clone();
     for &r in robots {
         if let compare::PaneRobot::Policy(p) = r
@@ -311,7 +316,7 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
         .map_err(|e| LiveError::Replay(e.to_string()))?;
     close_compare(world);
     let config = folder.config_of(&row);
-    let scene = generate(&config.scenario_spec(), row.seed).map_err(|e| LiveError::Replay(e.to_string()))?;
+    let scene = folder.scene_of(&row).map_err(|e| LiveError::Replay(e.to_string()))?;
     env::configure(world, config.clone());
     let settings = LiveSettings {
         policy: row.policy,
@@ -336,7 +341,7 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
         )),
         ..Default::default()
     };
-    restart_timeline(world);
+    restart_timeline(world, &scene);
     let mut playback = world.resource_mut::<Playback>();
     playback.accumulator = 0.0;
     playback.shown_finished = 0.0;
@@ -578,17 +583,18 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), LiveError> {
         note,
         ..Default::default()
     };
-    restart_timeline(world);
+    restart_timeline(world, &scene);
     let mut playback = world.resource_mut::<Playback>();
     playback.accumulator = 0.0;
     playback.shown_finished = 0.0;
     Ok(())
 }
 
-/// A new episode's timeline: its first frame.
-fn restart_timeline(world: &mut World) {
+/// A new episode's timeline: its scene and first frame.
+fn restart_timeline(world: &mut World, scene: &crate::scenario::Scene) {
     let first = frame_of(world);
-    *world.resource_mut::<LiveTimeline>() = LiveTimeline { frames: vec![first], ..Default::default() };
+    *world.resource_mut::<LiveTimeline>() =
+        LiveTimeline { scene: Some(scene.clone()), frames: vec![first], ..Default::default() };
 }
 
 /// One simulation step (none once the episode is over), recorded into the series and the timeline.

@@ -49,6 +49,8 @@ pub struct ResultsFolder {
     /// The model files it was made with (empty for folders that do not list them).
     pub model_files: Vec<ModelFile>,
     pub rows: Vec<ReplayRow>,
+    /// The hand-made scene every row ran (`eval --scene`), instead of its seed's.
+    pub scene: Option<crate::scenario::Scene>,
 }
 
 /// Why a folder or a row cannot be replayed.
@@ -77,6 +79,8 @@ struct EvalSummary {
     config: Config,
     #[serde(default)]
     models: Vec<ModelFile>,
+    #[serde(default)]
+    scene: Option<crate::scenario::Scene>,
 }
 
 /// `run.json` of `experiment`.
@@ -94,7 +98,7 @@ impl ResultsFolder {
         let r: RunFile = serde_json::from_str(run_json)
             .map_err(|e| bad(format!("run.json is not an experiment's run file: {e}")))?;
         let rows = parse_rows(episodes_csv, None).map_err(|e| bad(format!("episodes: {e}")))?;
-        Ok(Self { dir: name.into(), config: r.base, model_files: r.model_files, rows })
+        Ok(Self { dir: name.into(), config: r.base, model_files: r.model_files, rows, scene: None })
     }
 
     /// Reads an `eval --out` or `experiment --out` folder.
@@ -105,16 +109,20 @@ impl ResultsFolder {
         }
         let read =
             |name: &str| std::fs::read_to_string(dir.join(name)).map_err(|e| bad(format!("{name}: {e}")));
-        let (config, model_files, policy) = if dir.join("summary.json").is_file() {
+        let (config, model_files, policy, scene) = if dir.join("summary.json").is_file() {
             let s: EvalSummary = serde_json::from_str(&read("summary.json")?)
                 .map_err(|e| bad(format!("summary.json is not an eval summary: {e}")))?;
             let policy = RobotPolicyKind::parse(&s.policy)
                 .ok_or_else(|| bad(format!("summary.json names policy {:?}", s.policy)))?;
-            (s.config, s.models, Some(policy))
+            if let Some(scene) = &s.scene {
+                crate::config::scene::check_scene(scene)
+                    .map_err(|e| bad(format!("summary.json's scene: {e}")))?;
+            }
+            (s.config, s.models, Some(policy), s.scene)
         } else if dir.join("run.json").is_file() {
             let r: RunFile = serde_json::from_str(&read("run.json")?)
                 .map_err(|e| bad(format!("run.json is not an experiment's run file: {e}")))?;
-            (r.base, r.model_files, None)
+            (r.base, r.model_files, None, None)
         } else {
             return Err(bad("not a results folder: no summary.json (eval) or run.json (experiment)".into()));
         };
@@ -124,7 +132,7 @@ impl ResultsFolder {
         if rows.is_empty() {
             return Err(bad("episodes.csv has no episodes".into()));
         }
-        Ok(Self { dir: dir.to_path_buf(), config, model_files, rows })
+        Ok(Self { dir: dir.to_path_buf(), config, model_files, rows, scene })
     }
 
     /// Refuses models whose files are not those the folder lists (by digest).
@@ -179,6 +187,15 @@ impl ResultsFolder {
             })
     }
 
+    /// The scene of `row`'s episode: the folder's hand-made one, or its seed's.
+    pub fn scene_of(&self, row: &ReplayRow) -> Result<crate::scenario::Scene, ReplayError> {
+        match &self.scene {
+            Some(scene) => Ok(scene.clone()),
+            None => generate(&self.config_of(row).scenario_spec(), row.seed)
+                .map_err(|e| ReplayError::Unavailable(format!("case {}: {e}", row.case))),
+        }
+    }
+
     /// The simulation config of `row`'s episode.
     pub fn config_of(&self, row: &ReplayRow) -> Config {
         let mut config = self.config.clone();
@@ -213,8 +230,7 @@ impl ResultsFolder {
         }
         // Rows written without scoring are replayed without it (the same episode either way).
         let estimator = estimator.filter(|_| !row.mean_empowerment.is_empty());
-        let scene = generate(&config.scenario_spec(), row.seed)
-            .map_err(|e| ReplayError::Unavailable(format!("case {}: {e}", row.case)))?;
+        let scene = self.scene_of(row)?;
         let mut env = Env::with_estimator(config.clone(), estimator);
         let result = env.run(&scene, make_robot_policy(row.policy, &config, models), row.visible);
         let s = &result.summary;

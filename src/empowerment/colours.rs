@@ -1,0 +1,56 @@
+//! The empowerment colour scale and the humans' colours, shared by the visualiser, the rendered
+//! GIFs and their legends (so a GIF looks like the window).
+
+/// Empowerment values (nats) mapped onto the scale; outside values take its ends.
+pub const EMPOWERMENT_RANGE: (f32, f32) = (0.0, 4.0);
+
+/// Viridis-like stops: low empowerment dark purple, high bright yellow.
+const STOPS: [[f32; 3]; 5] = [
+    [0.267, 0.005, 0.329],
+    [0.231, 0.322, 0.545],
+    [0.129, 0.569, 0.549],
+    [0.369, 0.788, 0.384],
+    [0.992, 0.906, 0.145],
+];
+
+/// The colour of `t` in [0, 1] (linear RGB components in [0, 1]).
+pub fn scale(t: f32) -> [f32; 3] {
+    let t = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f32;
+    let i = (t.floor() as usize).min(STOPS.len() - 2);
+    let f = t - i as f32;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f, a[2] + (b[2] - a[2]) * f]
+}
+
+/// Where `value` sits on the scale, in [0, 1].
+pub fn position(value: f32) -> f32 {
+    ((value - EMPOWERMENT_RANGE.0) / (EMPOWERMENT_RANGE.1 - EMPOWERMENT_RANGE.0)).clamp(0.0, 1.0)
+}
+
+/// The colour of empowerment `value` as 8-bit RGB.
+pub fn rgb8(value: f32) -> [u8; 3] {
+    scale(position(value)).map(|c| (c * 255.0) as u8)
+}
+
+/// A distinct colour per human for lines and numbers (golden-angle hues, HSL s 0.65 l 0.5), 8-bit RGB.
+pub fn human_rgb8(i: usize) -> [u8; 3] {
+    let hue = (i as f32 * 137.508) % 360.0;
+    let (s, l) = (0.65f32, 0.5f32);
+    let c = (1.0 - (2.0 * l - 1.0).abs()) * s;
+    let h = hue / 60.0;
+    let x = c * (1.0 - (h % 2.0 - 1.0).abs());
+    let (r, g, b) = match h as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    let m = l - c / 2.0;
+    [r, g, b].map(|v| ((v + m) * 255.0).round().clamp(0.0, 255.0) as u8)
+}
+
+/// The robot's blue, and its pale form while invisible to the humans (8-bit RGB).
+pub const ROBOT_RGB8: [u8; 3] = [31, 120, 217];
+pub const ROBOT_HIDDEN_RGB8: [u8; 3] = [149, 189, 230];
