@@ -57,6 +57,9 @@ enum Command {
         /// With --replay: the episode's case (default: the first of that policy).
         #[arg(long, requires = "replay")]
         case: Option<usize>,
+        /// Be this human from the start (WASD / arrows / a held pointer drive it; Esc releases).
+        #[arg(long, value_name = "HUMAN")]
+        control: Option<usize>,
     },
     /// Run seeded episodes of one robot policy and print CrowdNav's summary.
     Eval(EvalArgs),
@@ -925,6 +928,7 @@ struct GuiStart {
     seed: Option<u32>,
     /// A results folder and the index of the row to open.
     replay: Option<(PathBuf, usize)>,
+    control: Option<usize>,
 }
 
 /// `gui --replay DIR [--policy P] [--case N]`: the folder read, its models checked against
@@ -965,7 +969,7 @@ fn has_display() -> bool {
 /// `empowernav` alone: the visualiser, or the paper's experiment where no window can open.
 fn default_job() -> Result<(), CliError> {
     if cfg!(feature = "gui") && has_display() {
-        let start = GuiStart { select: None, compare: None, seed: None, replay: None };
+        let start = GuiStart { select: None, compare: None, seed: None, replay: None, control: None };
         return gui(Path::new("assets/models"), None, 0, start, None);
     }
     let config = Path::new("assets/configs/paper.toml");
@@ -999,7 +1003,7 @@ fn gui(
         frames: frames.max(1),
         resize_to,
     });
-    let GuiStart { select, compare, seed, replay } = start;
+    let GuiStart { select, compare, seed, replay, control } = start;
     empowernav::gui::run(empowernav::gui::GuiOptions {
         models_dir: models.to_path_buf(),
         capture,
@@ -1007,6 +1011,7 @@ fn gui(
         compare,
         seed,
         replay,
+        control,
     });
     Ok(())
 }
@@ -1042,13 +1047,31 @@ fn main() -> ExitCode {
 
 fn run(command: &Command) -> Result<(), CliError> {
     match command {
-        Command::Gui { models, screenshot, frames, select, resize, compare, seed, replay, policy, case } => {
+        Command::Gui {
+            models,
+            screenshot,
+            frames,
+            select,
+            resize,
+            compare,
+            seed,
+            replay,
+            policy,
+            case,
+            control,
+        } => {
             // A folder that cannot be replayed is refused before any window opens.
             let replay = match replay {
                 Some(dir) => Some((dir.clone(), replay_row(dir, models, *policy, *case)?)),
                 None => None,
             };
-            let start = GuiStart { select: *select, compare: compare.clone(), seed: *seed, replay };
+            let start = GuiStart {
+                select: select.or(*control),
+                compare: compare.clone(),
+                seed: *seed,
+                replay,
+                control: *control,
+            };
             gui(models, screenshot.as_deref(), *frames, start, *resize)
         }
         Command::Eval(args) => eval(args),

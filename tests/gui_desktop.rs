@@ -151,3 +151,26 @@ fn a_replay_opens_an_evaluated_episode_with_its_table() {
         .count();
     assert!(robot > 50, "the replayed robot is drawn");
 }
+
+#[test]
+fn a_controlled_human_shows_what_it_feels_like() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let shot = dir.join("docs/screenshot-be-the-human.png");
+    let _ = std::fs::remove_file(&shot);
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x860x24"])
+        .arg(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["gui", "--control", "1", "--seed", "1003", "--frames", "120", "--screenshot"])
+        .arg(&shot)
+        .current_dir(&dir)
+        .output()
+        .expect("xvfb-run should start");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !log.contains("panicked"), "{log}");
+    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
+    let coloured = image.pixels().filter(|p| {
+        let [r, g, b] = p.0.map(i32::from);
+        r.max(g).max(b) - r.min(g).min(b) > 80
+    });
+    assert!(coloured.count() > 500, "the scene and the teaching view are drawn");
+}

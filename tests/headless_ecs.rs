@@ -164,3 +164,50 @@ fn a_baseline_cut_short_is_the_start_of_the_whole_one() {
     assert_eq!(short.metrics.empowerment.len(), 37 * humans);
     assert_eq!(short.metrics.empowerment[..], whole.metrics.empowerment[..37 * humans]);
 }
+
+#[test]
+fn a_controlled_human_moves_as_commanded_and_the_others_react_to_it() {
+    use empowernav::sim::{Human, Velocity};
+    let config = Config::default();
+    // Two humans walking at each other; the robot out of the way.
+    let scene = Scene {
+        seed: 0,
+        robot: agent([0.0, -8.0], [0.0, -9.0]),
+        humans: vec![agent([-3.0, 0.0], [3.0, 0.0]), agent([3.0, 0.0], [-3.0, 0.0])],
+    };
+    let run = |control: bool| {
+        let mut env = Env::new(config.clone());
+        env.reset(&scene, make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()), false);
+        if control {
+            // Asked for 2.5 m/s to the north-east: clipped to its v_pref of 1 m/s.
+            assert!(env.set_control(1, Some(DVec2::new(2.0, 1.5))));
+        }
+        (0..8).map(|_| env.step().observation.humans.clone()).collect::<Vec<_>>()
+    };
+    let (free, driven) = (run(false), run(true));
+    let dt = config.env.time_step;
+    for k in 0..8 {
+        let v = driven[k][1].velocity;
+        assert!(
+            (v - DVec2::new(0.8, 0.6)).length() < 1e-12,
+            "step {k}: the command clipped to v_pref: {v:?}"
+        );
+        let from = if k == 0 { DVec2::new(3.0, 0.0) } else { driven[k - 1][1].position };
+        assert!((driven[k][1].position - (from + v * dt)).length() < 1e-12);
+    }
+    assert!(
+        (0..8).any(|k| (driven[k][0].position - free[k][0].position).length() > 1e-3),
+        "human 0 sees the driven human as anyone and moves differently"
+    );
+    let mut env = Env::new(config.clone());
+    env.reset(&scene, make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()), false);
+    assert!(!env.set_control(7, Some(DVec2::ZERO)), "no human 7");
+    assert!(env.set_control(0, Some(DVec2::ZERO)) && env.set_control(0, None), "released back to ORCA");
+    env.step();
+    let world = env.world();
+    let moving = world.iter_entities().any(|e| {
+        e.get::<Human>().is_some_and(|h| h.index == 0)
+            && e.get::<Velocity>().is_some_and(|v| v.0.length() > 0.1)
+    });
+    assert!(moving, "a released human walks on its own");
+}

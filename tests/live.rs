@@ -227,3 +227,31 @@ fn the_live_timeline_scrubs_back_and_plays_on_as_an_uninterrupted_run() {
     apply(world, LiveCommand::Seek(usize::MAX)).unwrap();
     assert_eq!(world.resource::<LiveTimeline>().cursor, None);
 }
+
+#[test]
+fn a_person_takes_a_human_over_steers_it_and_hands_it_back() {
+    use empowernav::live::Control;
+    use empowernav::sim::{Controlled, Velocity};
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    apply(world, LiveCommand::Control(Some(2))).unwrap();
+    apply(world, LiveCommand::Steer([0.0, 3.0])).unwrap();
+    assert_eq!(*world.resource::<Control>(), Control { human: Some(2), command: [0.0, 3.0] });
+    apply(world, LiveCommand::Step).unwrap();
+    let v = world.query::<(&Human, &Velocity)>().iter(world).find(|(h, _)| h.index == 2).unwrap().1.0;
+    assert!((v - bevy::math::DVec2::new(0.0, 1.0)).length() < 1e-12, "clipped to v_pref: {v:?}");
+    // Hostile values change nothing; a human that is not there is refused.
+    apply(world, LiveCommand::Steer([f64::NAN, 1.0])).unwrap();
+    assert_eq!(world.resource::<Control>().command, [0.0, 3.0]);
+    assert!(apply(world, LiveCommand::Control(Some(99))).is_err());
+    assert_eq!(world.resource::<Control>().human, None, "a refused take-over leaves nobody driven");
+    assert_eq!(world.query::<&Controlled>().iter(world).count(), 0);
+    apply(world, LiveCommand::Control(Some(1))).unwrap();
+    apply(world, LiveCommand::Control(None)).unwrap();
+    assert_eq!(world.query::<&Controlled>().iter(world).count(), 0, "released");
+    // A new episode starts with nobody driven.
+    apply(world, LiveCommand::Control(Some(0))).unwrap();
+    apply(world, LiveCommand::Reset).unwrap();
+    assert_eq!(world.resource::<Control>().human, None);
+    assert_eq!(world.query::<&Controlled>().iter(world).count(), 0);
+}

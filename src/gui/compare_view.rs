@@ -181,7 +181,11 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
             "{}{}{}",
             robot_label(pane.robot),
             if p == reference { " (reference)" } else { "" },
-            frame.outcome.map(|o| format!(": {}", o.name())).unwrap_or_default()
+            match (frame.outcome, pane.robot) {
+                (Some(_), PaneRobot::None) => ": to the time limit".to_string(),
+                (Some(o), _) => format!(": {}", o.name()),
+                (None, _) => String::new(),
+            }
         );
         painter.text(
             rect.left_top() + egui::vec2(8.0, 6.0),

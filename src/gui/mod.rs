@@ -12,6 +12,7 @@
 
 mod capture;
 mod compare_view;
+mod drive;
 mod palette;
 mod panels;
 mod plots;
@@ -45,6 +46,8 @@ pub struct GuiOptions {
     pub seed: Option<u32>,
     /// Open this results folder's row (checked by the caller).
     pub replay: Option<(PathBuf, usize)>,
+    /// Take this human over at start.
+    pub control: Option<usize>,
 }
 
 /// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
@@ -159,6 +162,11 @@ pub fn run(options: GuiOptions) {
             world.resource_mut::<UiState>().message = Some(e.to_string());
         }
     }
+    if let Some(human) = options.control
+        && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::Control(Some(human)))
+    {
+        world.resource_mut::<UiState>().message = Some(e.to_string());
+    }
     if let Some(panes) = options.compare
         && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::Compare(panes))
     {
@@ -176,6 +184,7 @@ impl Plugin for GuiPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<UiState>().add_plugins((
             stepping::SteppingPlugin,
+            drive::DrivePlugin,
             scene_view::SceneViewPlugin,
             panels::PanelsPlugin,
             plots::PlotsPlugin,

@@ -134,7 +134,8 @@ fn layout_system(
         let panel = if plan.bar { panel.exact_size(width) } else { panel.resizable(true) };
         panel.show(&mut root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
-                close = super::teaching::draw(ui, human, &teaching);
+                let comparing = session.compare.0.is_some();
+                close = super::teaching::draw(ui, human, &teaching, &mut ui_state, comparing);
             });
         });
         if close {

@@ -24,8 +24,9 @@ impl Plugin for PointerPlugin {
             Update,
             (mouse_system, touch_system)
                 .after(super::stepping::Stepping)
-                // Compare mode's panes take their own clicks.
-                .run_if(|m: NonSend<crate::live::compare::CompareMode>| m.0.is_none()),
+                // Compare mode's panes take their own clicks; a driven human takes the pointer.
+                .run_if(|open: Res<crate::live::compare::CompareOpen>| !open.0)
+                .run_if(|c: Res<crate::live::Control>| c.human.is_none()),
         );
     }
 }

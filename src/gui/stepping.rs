@@ -41,6 +41,8 @@ fn step_system(world: &mut World) {
                 | crate::live::LiveCommand::CloseCompare
                 | crate::live::LiveCommand::OpenResults { .. }
                 | crate::live::LiveCommand::OpenPaperEpisodes
+                | crate::live::LiveCommand::Control(_)
+                | crate::live::LiveCommand::Steer(_)
         );
         let result = crate::live::apply(world, command);
         let mut ui = world.resource_mut::<UiState>();

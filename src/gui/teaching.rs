@@ -52,6 +52,7 @@ impl TeachingOptions {
 #[derive(bevy::ecs::system::SystemParam)]
 pub struct TeachingData<'w> {
     options: Res<'w, TeachingOptions>,
+    control: Res<'w, crate::live::Control>,
 }
 
 /// The live session's state the options are sampled from.
@@ -124,14 +125,50 @@ fn options_system(
     *view = next;
 }
 
+/// What being a human feels like at empowerment `e` (nats), in a sentence.
+pub fn feeling(e: f32) -> &'static str {
+    match e {
+        e if e >= 2.5 => "You have many ways to go: whatever you choose leads somewhere different.",
+        e if e >= 1.5 => "You have some room: a few of your choices still lead to different places.",
+        _ => "You are boxed in: whatever you do, you end up in much the same place.",
+    }
+}
+
 /// Draws the view; returns true when the user closes it.
-pub fn draw(ui: &mut egui::Ui, human: usize, data: &TeachingData) -> bool {
+pub fn draw(
+    ui: &mut egui::Ui,
+    human: usize,
+    data: &TeachingData,
+    ui_state: &mut UiState,
+    comparing: bool,
+) -> bool {
     let view = &*data.options;
     let mut close = false;
     ui.horizontal(|ui| {
         ui.heading(format!("Human {human}"));
         close = ui.button("close").clicked();
     });
+    // Be the human: drive it with WASD / arrows, or hold the pointer where it should go.
+    if !comparing {
+        let driving = data.control.human == Some(human);
+        ui.horizontal_wrapped(|ui| {
+            if driving {
+                if ui.button("release (Esc)").on_hover_text("back to its own policy (ORCA)").clicked() {
+                    ui_state.pending.push(crate::live::LiveCommand::Control(None));
+                }
+                ui.label("you are this human: WASD / arrow keys, or hold the pointer where you want to go");
+            } else if ui
+                .button("be this human")
+                .on_hover_text("drive it yourself; the others react to you")
+                .clicked()
+            {
+                ui_state.pending.push(crate::live::LiveCommand::Control(Some(human)));
+            }
+        });
+        if driving && let Some(e) = view.empowerment {
+            ui.label(egui::RichText::new(feeling(e)).strong());
+        }
+    }
     match view.empowerment {
         Some(e) => ui.label(format!("empowerment now: {e:.2} nats")),
         None => ui.label("not scored (no empowerment model)"),

@@ -385,3 +385,8 @@ impl CompareSession {
 /// resource: each pane's world is an app of its own, which stays on the main thread.
 #[derive(Default)]
 pub struct CompareMode(pub Option<CompareSession>);
+
+/// Whether compare mode is open, as a plain resource: systems that only need to know (and run
+/// conditions, which may run on any thread) read this, not the non-send [`CompareMode`].
+#[derive(bevy::prelude::Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CompareOpen(pub bool);

@@ -288,6 +288,7 @@ pub fn open_compare(world: &mut World, robots: &[compare::PaneRobot]) -> Result<
     let c = compare::Compare::new(&config, robots, &scene, &models.models, models.estimator.clone())
         .map_err(|e| LiveError::Compare(e.to_string()))?;
     world.non_send_mut::<compare::CompareMode>().0 = Some(compare::CompareSession::new(c));
+    world.resource_mut::<compare::CompareOpen>().0 = true;
     world.resource_mut::<Playback>().playing = false;
     Ok(())
 }
@@ -342,6 +343,7 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
         ..Default::default()
     };
     restart_timeline(world, &scene);
+    *world.resource_mut::<Control>() = Control::default();
     let mut playback = world.resource_mut::<Playback>();
     playback.accumulator = 0.0;
     playback.shown_finished = 0.0;
@@ -354,6 +356,7 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
 /// Closes compare mode (the live session stays paused where it was).
 pub fn close_compare(world: &mut World) {
     world.non_send_mut::<compare::CompareMode>().0 = None;
+    world.resource_mut::<compare::CompareOpen>().0 = false;
 }
 
 /// A change the user asked for.
@@ -389,6 +392,17 @@ pub enum LiveCommand {
     Replay(usize),
     /// Lists the paper experiment's worst episodes compiled into the build.
     OpenPaperEpisodes,
+    /// "Be the human": take human `i` over (`Some`), or hand it back to its policy (`None`).
+    Control(Option<usize>),
+    /// The controlled human's commanded velocity (m/s; clipped to its v_pref as it moves).
+    Steer([f64; 2]),
+}
+
+/// Which human a person drives, if any (see [`crate::sim::Controlled`]).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Control {
+    pub human: Option<usize>,
+    pub command: [f64; 2],
 }
 
 /// The live world: simulation, policies, metrics and scoring plus the session's resources.
@@ -412,6 +426,8 @@ impl Plugin for LivePlugin {
         .init_resource::<LiveSeries>()
         .init_resource::<Replays>()
         .init_resource::<LiveTimeline>()
+        .init_resource::<Control>()
+        .init_resource::<compare::CompareOpen>()
         .insert_non_send(compare::CompareMode::default());
     }
 }
@@ -490,6 +506,29 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             return Ok(());
         }
         LiveCommand::Replay(i) => return open_replay(world, i),
+        LiveCommand::Control(human) => {
+            let previous = world.resource::<Control>().human;
+            if let Some(p) = previous {
+                env::set_control(world, p, None);
+            }
+            if let Some(i) = human
+                && !env::set_control(world, i, Some(bevy::math::DVec2::ZERO))
+            {
+                *world.resource_mut::<Control>() = Control::default();
+                return Err(LiveError::Compare(format!("there is no human {i} to take over")));
+            }
+            *world.resource_mut::<Control>() = Control { human, command: [0.0, 0.0] };
+            return Ok(());
+        }
+        LiveCommand::Steer(v) => {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Ok(());
+            }
+            let Some(i) = world.resource::<Control>().human else { return Ok(()) };
+            env::set_control(world, i, Some(bevy::math::DVec2::from(v)));
+            world.resource_mut::<Control>().command = v;
+            return Ok(());
+        }
         LiveCommand::OpenPaperEpisodes => {
             let folder = replay::ResultsFolder::from_texts(
                 "the paper's experiment (docs/paper, worst episodes)",
@@ -584,6 +623,7 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), LiveError> {
         ..Default::default()
     };
     restart_timeline(world, &scene);
+    *world.resource_mut::<Control>() = Control::default();
     let mut playback = world.resource_mut::<Playback>();
     playback.accumulator = 0.0;
     playback.shown_finished = 0.0;
@@ -652,9 +692,11 @@ pub fn advance(world: &mut World, real_seconds: f64) {
         return;
     }
     if world.resource::<Episode>().is_done() {
+        // A person driving a human keeps their episode (and their human).
+        let driving = world.resource::<Control>().human.is_some();
         let mut playback = world.resource_mut::<Playback>();
         playback.shown_finished += real_seconds.max(0.0);
-        if playback.auto_next && playback.shown_finished >= LINGER_SECONDS {
+        if playback.auto_next && playback.shown_finished >= LINGER_SECONDS && !driving {
             let seed = world.resource::<LiveSeries>().seed.wrapping_add(1);
             // The next seed always loads (a crowd that does not fit moves on or widens).
             let _ = apply(world, LiveCommand::SetSeed(seed));

@@ -43,6 +43,11 @@ pub struct Heading(pub f64);
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Action(pub DVec2);
 
+/// A human a person drives (the visualiser's "be the human"): its velocity is this commanded
+/// one, clipped to its v_pref, instead of its policy's; everyone else sees it as any human.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Controlled(pub DVec2);
+
 /// When a human first reached its goal (s), if it has.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ReachedGoal(pub Option<f64>);

@@ -142,6 +142,11 @@ impl Env {
         }
     }
 
+    /// Hands human `index` to a person or back to its policy ([`set_control`]).
+    pub fn set_control(&mut self, index: usize, command: Option<DVec2>) -> bool {
+        set_control(self.app.world_mut(), index, command)
+    }
+
     /// Replaces the robot's policy, keeping the episode going.
     pub fn set_policy(&mut self, policy: Box<dyn RobotPolicy>) {
         set_policy(self.app.world_mut(), policy);
@@ -192,6 +197,21 @@ impl Env {
             .map(|mut log| std::mem::take(&mut *log))
             .unwrap_or_default()
     }
+}
+
+/// Hands human `index` to a person (`Some(velocity)`: its commanded velocity, clipped to its
+/// v_pref each step) or back to its policy (`None`). False if there is no such human.
+pub fn set_control(world: &mut World, index: usize, command: Option<DVec2>) -> bool {
+    let Some(entity) =
+        world.query::<(Entity, &Human)>().iter(world).find(|(_, h)| h.index == index).map(|(e, _)| e)
+    else {
+        return false;
+    };
+    match command {
+        Some(v) => world.entity_mut(entity).insert(Controlled(v)),
+        None => world.entity_mut(entity).remove::<Controlled>(),
+    };
+    true
 }
 
 /// Replaces every agent in `world` by the scene's and starts a new episode: clock, episode and

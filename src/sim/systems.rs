@@ -47,12 +47,18 @@ pub fn human_act_system(
     snapshot: Res<Snapshot>,
     sim: Res<SimConfig>,
     mut scratch: ResMut<HumanOrcaScratch>,
-    mut humans: Query<(&Human, &mut Action)>,
+    mut humans: Query<(&Human, &mut Action, Option<&Controlled>)>,
 ) {
     let dt = sim.config.env.time_step;
     let HumanOrcaScratch { orca, others } = &mut *scratch;
-    for (human, mut action) in &mut humans {
+    for (human, mut action, controlled) in &mut humans {
         let me = &snapshot.humans[human.index];
+        if let Some(Controlled(v)) = controlled {
+            // A person's command, at most at the human's preferred speed.
+            let speed = v.length();
+            action.0 = if speed > me.v_pref && speed > 0.0 { *v * (me.v_pref / speed) } else { *v };
+            continue;
+        }
         action.0 = match sim.config.humans.policy {
             HumanPolicyKind::Linear => linear_velocity(me.position, me.goal, me.v_pref),
             HumanPolicyKind::Orca => {

@@ -47,7 +47,11 @@ async function open(options, { throttle = false, url: at = url } = {}) {
     const f = text.match(/empowernav frame (\d+) \(mean frame ([\d.]+) ms, of it simulation \+ scoring ([\d.]+) ms\), simulation step (\d+)/);
     if (f) { state.frames = +f[1]; state.frameMs = +f[2]; state.simulationMs = +f[3]; state.step = +f[4]; }
     const c = text.match(/empowernav compare: (\d+) panes, step (\d+)/);
-    if (c) { state.comparePanes = +c[1]; state.compareStep = +c[2]; }
+    if (c) {
+      // The frame line comes just before: while the panes still step, it measures their work.
+      if (state.compareStep !== undefined && +c[2] > state.compareStep) (state.compareSimulationMs ||= []).push(state.simulationMs);
+      state.comparePanes = +c[1]; state.compareStep = +c[2];
+    }
     const v = text.match(/empowernav view centre \((-?[\d.]+), (-?[\d.]+)\) zoom ([\d.]+)/);
     if (v) state.views.push({ x: +v[1], y: +v[2], zoom: +v[3] });
   });
@@ -161,7 +165,11 @@ const result = {};
   const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { url: `${url}${sep}compare=orca,sarl,sac,none&seed=1003` });
   await waitFor(state, () => state.frames >= 180 && state.compareStep >= 4, 'compare mode did not open and step');
   if (state.comparePanes !== 4) failures.push(`compare mode shows ${state.comparePanes} panes, not 4`);
-  result.compare = { ...(await shot(page, 'screenshot-browser-compare.png')), frameMs: state.frameMs, simulationMs: state.simulationMs, step: state.compareStep };
+  const stepping = state.compareSimulationMs || [];
+  const worst = stepping.length ? Math.max(...stepping) : null;
+  console.log(`compare mode, 4 panes x 5 humans: simulation + scoring ${worst} ms per frame at most (of ${stepping.length} reports while stepping; goal 8 ms)`);
+  if (worst !== null && worst > 8) failures.push(`compare mode takes ${worst} ms of simulation + scoring per frame (goal 8 ms)`);
+  result.compare = { ...(await shot(page, 'screenshot-browser-compare.png')), frameMs: state.frameMs, simulationMsWhileStepping: stepping, step: state.compareStep };
   await context.close();
 }
 await browser.close();
