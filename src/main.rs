@@ -60,6 +60,9 @@ enum Command {
         /// Be this human from the start (WASD / arrows / a held pointer drive it; Esc releases).
         #[arg(long, value_name = "HUMAN")]
         control: Option<usize>,
+        /// Open a guided lesson (1-5).
+        #[arg(long, value_parser = clap::value_parser!(u8).range(1..=5))]
+        lesson: Option<u8>,
     },
     /// Run seeded episodes of one robot policy and print CrowdNav's summary.
     Eval(EvalArgs),
@@ -929,6 +932,7 @@ struct GuiStart {
     /// A results folder and the index of the row to open.
     replay: Option<(PathBuf, usize)>,
     control: Option<usize>,
+    lesson: Option<usize>,
 }
 
 /// `gui --replay DIR [--policy P] [--case N]`: the folder read, its models checked against
@@ -969,7 +973,8 @@ fn has_display() -> bool {
 /// `empowernav` alone: the visualiser, or the paper's experiment where no window can open.
 fn default_job() -> Result<(), CliError> {
     if cfg!(feature = "gui") && has_display() {
-        let start = GuiStart { select: None, compare: None, seed: None, replay: None, control: None };
+        let start =
+            GuiStart { select: None, compare: None, seed: None, replay: None, control: None, lesson: None };
         return gui(Path::new("assets/models"), None, 0, start, None);
     }
     let config = Path::new("assets/configs/paper.toml");
@@ -1003,7 +1008,7 @@ fn gui(
         frames: frames.max(1),
         resize_to,
     });
-    let GuiStart { select, compare, seed, replay, control } = start;
+    let GuiStart { select, compare, seed, replay, control, lesson } = start;
     empowernav::gui::run(empowernav::gui::GuiOptions {
         models_dir: models.to_path_buf(),
         capture,
@@ -1012,6 +1017,7 @@ fn gui(
         seed,
         replay,
         control,
+        lesson,
     });
     Ok(())
 }
@@ -1059,6 +1065,7 @@ fn run(command: &Command) -> Result<(), CliError> {
             policy,
             case,
             control,
+            lesson,
         } => {
             // A folder that cannot be replayed is refused before any window opens.
             let replay = match replay {
@@ -1071,6 +1078,7 @@ fn run(command: &Command) -> Result<(), CliError> {
                 seed: *seed,
                 replay,
                 control: *control,
+                lesson: lesson.map(usize::from),
             };
             gui(models, screenshot.as_deref(), *frames, start, *resize)
         }

@@ -174,3 +174,28 @@ fn a_controlled_human_shows_what_it_feels_like() {
     });
     assert!(coloured.count() > 500, "the scene and the teaching view are drawn");
 }
+
+#[test]
+fn a_lesson_opens_with_its_text_and_its_human_selected() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let shot = dir.join("docs/screenshot-lesson.png");
+    let _ = std::fs::remove_file(&shot);
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x860x24"])
+        .arg(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["gui", "--lesson", "1", "--frames", "90", "--screenshot"])
+        .arg(&shot)
+        .current_dir(&dir)
+        .output()
+        .expect("xvfb-run should start");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !log.contains("panicked"), "{log}");
+    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
+    let coloured = image.pixels().filter(|p| {
+        let [r, g, b] = p.0.map(i32::from);
+        r.max(g).max(b) - r.min(g).min(b) > 80
+    });
+    assert!(coloured.count() > 500, "the lesson's scene is drawn");
+    let o = Command::new(env!("CARGO_BIN_EXE_empowernav")).args(["gui", "--lesson", "6"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "no lesson 6");
+}

@@ -255,3 +255,28 @@ fn a_person_takes_a_human_over_steers_it_and_hands_it_back() {
     assert_eq!(world.resource::<Control>().human, None);
     assert_eq!(world.query::<&Controlled>().iter(world).count(), 0);
 }
+
+#[test]
+fn every_lesson_opens_its_scene_and_a_bad_number_is_refused() {
+    use empowernav::live::compare::CompareOpen;
+    use empowernav::live::lessons::{LessonScene, lessons};
+    use empowernav::live::{OpenLesson, open_lesson};
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    for (i, lesson) in lessons().iter().enumerate() {
+        let opened = open_lesson(world, i + 1).unwrap_or_else(|e| panic!("lesson {}: {e}", i + 1));
+        assert_eq!(opened, *lesson);
+        assert_eq!(world.resource::<OpenLesson>().0, Some(i + 1));
+        let expected = match &lesson.scene {
+            LessonScene::Made(scene) => scene.humans.len(),
+            LessonScene::Seed { humans, .. } => *humans as usize,
+        };
+        assert_eq!(humans(world), expected, "lesson {}", i + 1);
+        assert_eq!(world.resource::<SimConfig>().config.robot.policy, lesson.policy);
+        assert_eq!(world.resource::<LiveSettings>().visible, lesson.visible);
+        assert_eq!(world.resource::<CompareOpen>().0, lesson.compare.is_some(), "lesson {}", i + 1);
+        assert!(!world.resource::<Playback>().auto_next, "a lesson stays on its scene");
+        advance(world, 1.0);
+    }
+    assert!(apply(world, LiveCommand::Lesson(9)).unwrap_err().to_string().contains("allowed 1..=5"));
+}

@@ -13,6 +13,10 @@ fn main() {
                     options.compare = empowernav::live::compare::PaneRobot::parse_list(list).ok();
                 }
                 Some(("seed", seed)) => options.seed = seed.parse().ok(),
+                // A number that names no lesson is ignored.
+                Some(("lesson", n)) => {
+                    options.lesson = n.parse().ok().filter(|&n| empowernav::live::lessons::lesson(n).is_ok());
+                }
                 _ => {}
             }
         }

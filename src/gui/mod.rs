@@ -48,6 +48,8 @@ pub struct GuiOptions {
     pub replay: Option<(PathBuf, usize)>,
     /// Take this human over at start.
     pub control: Option<usize>,
+    /// Open this lesson (1-based) at start.
+    pub lesson: Option<usize>,
 }
 
 /// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
@@ -161,6 +163,9 @@ pub fn run(options: GuiOptions) {
         if let Err(e) = opened {
             world.resource_mut::<UiState>().message = Some(e.to_string());
         }
+    }
+    if let Some(n) = options.lesson {
+        world.resource_mut::<UiState>().pending.push(crate::live::LiveCommand::Lesson(n));
     }
     if let Some(human) = options.control
         && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::Control(Some(human)))

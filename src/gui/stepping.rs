@@ -32,6 +32,11 @@ fn step_system(world: &mut World) {
     let start = bevy::platform::time::Instant::now();
     let pending = std::mem::take(&mut world.resource_mut::<UiState>().pending);
     for command in pending {
+        // A lesson selects the human it is about and opens its teaching view.
+        let lesson = match command {
+            crate::live::LiveCommand::Lesson(n) => crate::live::lessons::lesson(n).ok(),
+            _ => None,
+        };
         let reset = !matches!(
             command,
             crate::live::LiveCommand::SetPolicy(_)
@@ -51,6 +56,11 @@ fn step_system(world: &mut World) {
                 ui.message = None;
                 if reset {
                     ui.selected_human = None;
+                }
+                if let Some(l) = lesson {
+                    ui.selected_human = Some(l.watch);
+                    ui.compare_pane = 0;
+                    ui.drawers.side = crate::live::view::Side::Teaching;
                 }
             }
             Err(refused) => ui.message = Some(refused.to_string()),

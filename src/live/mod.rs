@@ -5,6 +5,7 @@
 //! of its pan, zoom and gestures, here so that it is tested headless.
 
 pub mod compare;
+pub mod lessons;
 pub mod replay;
 pub mod view;
 
@@ -266,6 +267,8 @@ pub enum LiveError {
     Compare(String),
     #[error("replay: {0}")]
     Replay(String),
+    #[error("{0}")]
+    Lesson(String),
 }
 
 /// Opens compare mode on the live session's scene (its seed, crowd, scenario, visibility and
@@ -315,42 +318,88 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
     folder
         .replay(&row, &models.models, models.estimator.clone())
         .map_err(|e| LiveError::Replay(e.to_string()))?;
-    close_compare(world);
     let config = folder.config_of(&row);
     let scene = folder.scene_of(&row).map_err(|e| LiveError::Replay(e.to_string()))?;
+    let note = format!(
+        "replay: {} case {} of {} (re-simulated: {} at {} s, as the folder says)",
+        row.policy.name(),
+        row.case,
+        folder.dir.display(),
+        row.outcome,
+        row.time
+    );
+    load_scene(world, config, &scene, note);
+    world.resource_mut::<Replays>().open = Some(index);
+    // Shown beside its no-robot baseline, on a timeline (close compare for the live view of it).
+    open_compare(world, &[compare::PaneRobot::Policy(row.policy), compare::PaneRobot::None])
+}
+
+/// Loads `scene` under `config` (its policy and visibility) into the live session, with `note` for
+/// the user; the episode stays when it ends (no next seed).
+fn load_scene(world: &mut World, config: Config, scene: &crate::scenario::Scene, note: String) {
+    close_compare(world);
     env::configure(world, config.clone());
-    let settings = LiveSettings {
-        policy: row.policy,
-        humans: config.scenario.humans,
+    *world.resource_mut::<LiveSettings>() = LiveSettings {
+        policy: config.robot.policy,
+        humans: scene.humans.len() as i64,
         scenario: config.scenario.kind,
-        visible: row.visible,
-        seed: row.seed,
+        visible: config.robot.visible,
+        seed: scene.seed,
     };
-    *world.resource_mut::<LiveSettings>() = settings;
-    let policy = make_robot_policy(row.policy, &config, &models.models);
-    env::reset_world(world, &scene, policy, row.visible);
+    let policy = make_robot_policy(config.robot.policy, &config, &world.resource::<LiveModels>().models);
+    env::reset_world(world, scene, policy, config.robot.visible);
     *world.resource_mut::<LiveSeries>() = LiveSeries {
         empowerment: vec![Vec::new(); scene.humans.len()],
         seed: scene.seed,
-        note: Some(format!(
-            "replay: {} case {} of {} (re-simulated: {} at {} s, as the folder says)",
-            row.policy.name(),
-            row.case,
-            folder.dir.display(),
-            row.outcome,
-            row.time
-        )),
+        note: Some(note),
         ..Default::default()
     };
-    restart_timeline(world, &scene);
+    restart_timeline(world, scene);
     *world.resource_mut::<Control>() = Control::default();
     let mut playback = world.resource_mut::<Playback>();
     playback.accumulator = 0.0;
     playback.shown_finished = 0.0;
     playback.auto_next = false;
-    world.resource_mut::<Replays>().open = Some(index);
-    // Shown beside its no-robot baseline, on a timeline (close compare for the live view of it).
-    open_compare(world, &[compare::PaneRobot::Policy(row.policy), compare::PaneRobot::None])
+    playback.playing = true;
+}
+
+/// The lesson open now (1-based), for the panel's title and text.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpenLesson(pub Option<usize>);
+
+/// Opens lesson `n` (1-based): its scene, policy and visibility, and compare mode where it has panes.
+pub fn open_lesson(world: &mut World, n: usize) -> Result<lessons::Lesson, LiveError> {
+    let lesson = lessons::lesson(n).map_err(LiveError::Lesson)?;
+    if let Some(problem) = world.resource::<LiveModels>().problem(lesson.policy) {
+        return Err(LiveError::Unavailable { policy: lesson.policy.name(), problem: problem.into() });
+    }
+    match &lesson.scene {
+        lessons::LessonScene::Made(scene) => {
+            let mut config = Config::default();
+            config.robot.policy = lesson.policy;
+            config.robot.visible = lesson.visible;
+            config.scenario.humans = scene.humans.len() as i64;
+            load_scene(world, config, scene, format!("lesson {n}: {}", lesson.title));
+        }
+        lessons::LessonScene::Seed { humans, seed } => {
+            close_compare(world);
+            let settings = LiveSettings {
+                policy: lesson.policy,
+                humans: *humans,
+                scenario: ScenarioKind::CircleCrossing,
+                visible: lesson.visible,
+                seed: *seed,
+            };
+            reset(world, settings)?;
+            world.resource_mut::<Playback>().auto_next = false;
+            world.resource_mut::<LiveSeries>().note = Some(format!("lesson {n}: {}", lesson.title));
+        }
+    }
+    world.resource_mut::<OpenLesson>().0 = Some(n);
+    if let Some(panes) = &lesson.compare {
+        open_compare(world, panes)?;
+    }
+    Ok(lesson)
 }
 
 /// Closes compare mode (the live session stays paused where it was).
@@ -396,6 +445,8 @@ pub enum LiveCommand {
     Control(Option<usize>),
     /// The controlled human's commanded velocity (m/s; clipped to its v_pref as it moves).
     Steer([f64; 2]),
+    /// Opens lesson `n` (1-based).
+    Lesson(usize),
 }
 
 /// Which human a person drives, if any (see [`crate::sim::Controlled`]).
@@ -428,6 +479,7 @@ impl Plugin for LivePlugin {
         .init_resource::<LiveTimeline>()
         .init_resource::<Control>()
         .init_resource::<compare::CompareOpen>()
+        .init_resource::<OpenLesson>()
         .insert_non_send(compare::CompareMode::default());
     }
 }
@@ -529,6 +581,7 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             world.resource_mut::<Control>().command = v;
             return Ok(());
         }
+        LiveCommand::Lesson(n) => return open_lesson(world, n).map(|_| ()),
         LiveCommand::OpenPaperEpisodes => {
             let folder = replay::ResultsFolder::from_texts(
                 "the paper's experiment (docs/paper, worst episodes)",

@@ -5,6 +5,7 @@
 // 3. A phone, 390 x 844 with touch: screenshot, then a pinch and a one-finger drag must reach the
 //    scene's view (the app logs the view after each gesture).
 // 4. Compare mode (`?compare=orca,sarl,sac,none&seed=1003`): 4 panes open and step; screenshot.
+// 5. A lesson link (`?lesson=5`) among hostile query values: the lesson opens.
 // Throughout: no console error or warning, no panic, no build-machine path in any log line.
 // Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 8; THROTTLE_MBIT,
 // default 20, 0 = no throttling)
@@ -170,6 +171,17 @@ const result = {};
   console.log(`compare mode, 4 panes x 5 humans: simulation + scoring ${worst} ms per frame at most (of ${stepping.length} reports while stepping; goal 8 ms)`);
   if (worst !== null && worst > 8) failures.push(`compare mode takes ${worst} ms of simulation + scoring per frame (goal 8 ms)`);
   result.compare = { ...(await shot(page, 'screenshot-browser-compare.png')), frameMs: state.frameMs, simulationMsWhileStepping: stepping, step: state.compareStep };
+  await context.close();
+}
+// 5. A lesson link: lesson 5 opens compare mode with its 3 panes (ORCA, SARL, no robot); a hostile
+//    query (unknown keys, a huge and a unicode value) is ignored without a console error.
+{
+  const sep = url.includes('?') ? '&' : '?';
+  const junk = `junk=${'x'.repeat(10000)}&seed=%E2%98%83&compare=NaN`;
+  const { context, state } = await open({ viewport: { width: 1024, height: 768 } }, { url: `${url}${sep}${junk}&lesson=5` });
+  await waitFor(state, () => state.frames >= 120 && state.compareStep >= 2, 'lesson 5 did not open compare mode');
+  if (state.comparePanes !== 3) failures.push(`lesson 5 shows ${state.comparePanes} panes, not 3`);
+  result.lesson = { panes: state.comparePanes, step: state.compareStep };
   await context.close();
 }
 await browser.close();

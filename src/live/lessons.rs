@@ -1,0 +1,142 @@
+//! Guided lessons: each a preset scene (or seed), a policy and visibility, one or two sentences,
+//! and the human to watch (selected, with its teaching view open). Picked from the panel, or
+//! opened by `gui --lesson N` / the browser's `?lesson=N`.
+
+use crate::config::RobotPolicyKind;
+use crate::live::compare::PaneRobot;
+use crate::scenario::{AgentInit, Scene};
+
+/// Where a lesson's scene comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LessonScene {
+    /// A hand-made scene.
+    Made(Scene),
+    /// CrowdNav's circle crossing with this many humans, from this seed.
+    Seed { humans: i64, seed: u32 },
+}
+
+/// One lesson.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lesson {
+    pub title: &'static str,
+    pub text: &'static str,
+    pub scene: LessonScene,
+    pub policy: RobotPolicyKind,
+    pub visible: bool,
+    /// The human whose options the lesson is about.
+    pub watch: usize,
+    /// Open compare mode with these panes.
+    pub compare: Option<Vec<PaneRobot>>,
+}
+
+fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
+    AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0 }
+}
+
+/// The built-in lessons, in order (their numbers are their links: `?lesson=1` is the first).
+pub fn lessons() -> Vec<Lesson> {
+    use RobotPolicyKind::*;
+    // Out of the way, with a long way to go (the episode lasts while it walks).
+    let far_robot = agent([-9.0, 9.0], [9.0, 9.0]);
+    vec![
+        Lesson {
+            title: "Empowerment is having options",
+            text: "Human 0 crosses open floor: every way it steps leads somewhere different, so its \
+                   empowerment is high (yellow). The people standing in the knot can go almost \
+                   nowhere new (dark). Human 1 must pass right through them: watch its colour and its \
+                   line fall as it enters the knot, and rise once it is through.",
+            scene: LessonScene::Made(Scene {
+                seed: 1,
+                robot: far_robot,
+                humans: vec![
+                    agent([-4.0, 3.0], [4.0, 3.0]),
+                    agent([-3.0, -2.0], [3.0, -2.0]),
+                    agent([0.7, -1.3], [0.7, -1.3]),
+                    agent([0.7, -2.7], [0.7, -2.7]),
+                    agent([1.4, -2.0], [1.4, -2.0]),
+                    agent([0.0, -0.9], [0.0, -0.9]),
+                    agent([0.0, -3.1], [0.0, -3.1]),
+                ],
+            }),
+            policy: Orca,
+            visible: false,
+            watch: 1,
+            compare: None,
+        },
+        Lesson {
+            title: "A robot that cuts in front",
+            text: "The robot drives straight to its goal (Linear) right across human 0's path. \
+                   Watch human 0's colour and its predicted next maps as the robot fills them: its \
+                   options shrink before anything touches it.",
+            scene: LessonScene::Made(Scene {
+                seed: 2,
+                robot: agent([-4.0, 0.6], [4.0, 0.6]),
+                humans: vec![agent([0.0, -4.0], [0.0, 4.0]), agent([3.5, 3.5], [-3.5, -3.5])],
+            }),
+            policy: Linear,
+            visible: false,
+            watch: 0,
+            compare: None,
+        },
+        Lesson {
+            title: "A bigger crowd",
+            text: "Twenty people cross the same circle. There is less room for everyone, and the \
+                   plot's mean sits far lower than with five: the crowd, not the robot, takes most \
+                   of the options away.",
+            scene: LessonScene::Seed { humans: 20, seed: 1003 },
+            policy: Sarl,
+            visible: false,
+            watch: 0,
+            compare: None,
+        },
+        Lesson {
+            title: "Seen or unseen",
+            text: "The same crossing with a robot the humans see and avoid. Untick \"robot visible \
+                   to humans\" and press reset: an invisible robot is walked into; a visible one \
+                   changes where people go, and so what they can do.",
+            scene: LessonScene::Seed { humans: 5, seed: 1011 },
+            policy: Orca,
+            visible: true,
+            watch: 2,
+            compare: None,
+        },
+        Lesson {
+            title: "The same crossing, two policies",
+            text: "ORCA and SARL on one scene, beside the same crowd with no robot. Each human's \
+                   label is its empowerment minus the no-robot one: red where the robot took \
+                   options away. Scrub the timeline to the worst moments.",
+            scene: LessonScene::Seed { humans: 5, seed: 1003 },
+            policy: Orca,
+            visible: false,
+            watch: 0,
+            compare: Some(vec![PaneRobot::Policy(Orca), PaneRobot::Policy(Sarl), PaneRobot::None]),
+        },
+    ]
+}
+
+/// Lesson `n` (1-based, as links number them), or why not.
+pub fn lesson(n: usize) -> Result<Lesson, String> {
+    let all = lessons();
+    if (1..=all.len()).contains(&n) {
+        Ok(all[n - 1].clone())
+    } else {
+        Err(format!("lesson {n} does not exist: allowed 1..={}", all.len()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_lesson_scene_is_valid_and_numbered_from_1() {
+        for (i, l) in lessons().iter().enumerate() {
+            if let LessonScene::Made(scene) = &l.scene {
+                crate::config::scene::check_scene(scene).unwrap_or_else(|e| panic!("lesson {}: {e}", i + 1));
+                assert!(l.watch < scene.humans.len());
+            }
+            assert_eq!(lesson(i + 1).unwrap(), *l);
+        }
+        assert!(lesson(0).is_err() && lesson(6).unwrap_err().contains("allowed 1..=5"));
+    }
+}
