@@ -357,29 +357,43 @@ fn input(e: impl std::fmt::Display) -> CliError {
     CliError::Input(e.to_string())
 }
 
-fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
-    let mut config = match &args.config {
+/// The simulation config a command runs under: `--config` (or CrowdNav's) with the flags that
+/// override it (`eval` and `render` share them).
+fn config_with(
+    path: Option<&Path>,
+    policy: Option<RobotPolicyKind>,
+    humans: Option<i64>,
+    scenario: Option<ScenarioArg>,
+    visible: Option<bool>,
+) -> Result<Config, CliError> {
+    let mut config = match path {
         Some(path) => Config::load(path).map_err(input)?,
         None => Config::default(),
     };
-    if let Some(policy) = args.policy {
+    if let Some(policy) = policy {
         config.robot.policy = policy;
     }
-    if let Some(humans) = args.humans {
+    if let Some(humans) = humans {
         if !(0..=MAX_HUMANS).contains(&humans) {
             return Err(input(format!("--humans {humans} is out of range: allowed 0..={MAX_HUMANS}")));
         }
         config.scenario.humans = humans;
     }
-    if let Some(scenario) = args.scenario {
+    if let Some(scenario) = scenario {
         config.scenario.kind = match scenario {
             ScenarioArg::Circle => ScenarioKind::CircleCrossing,
             ScenarioArg::Square => ScenarioKind::SquareCrossing,
         };
     }
-    if let Some(visible) = args.visible {
+    if let Some(visible) = visible {
         config.robot.visible = visible;
     }
+    Ok(config)
+}
+
+fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
+    let mut config =
+        config_with(args.config.as_deref(), args.policy, args.humans, args.scenario, args.visible)?;
     let scene = match &args.scene {
         Some(path) => {
             let scene =
@@ -861,28 +875,8 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         )));
     }
     check_out_file("--out", &args.out)?;
-    let mut config = match &args.config {
-        Some(path) => Config::load(path).map_err(input)?,
-        None => Config::default(),
-    };
-    if let Some(policy) = args.policy {
-        config.robot.policy = policy;
-    }
-    if let Some(humans) = args.humans {
-        if !(0..=MAX_HUMANS).contains(&humans) {
-            return Err(input(format!("--humans {humans} is out of range: allowed 0..={MAX_HUMANS}")));
-        }
-        config.scenario.humans = humans;
-    }
-    if let Some(scenario) = args.scenario {
-        config.scenario.kind = match scenario {
-            ScenarioArg::Circle => ScenarioKind::CircleCrossing,
-            ScenarioArg::Square => ScenarioKind::SquareCrossing,
-        };
-    }
-    if let Some(visible) = args.visible {
-        config.robot.visible = visible;
-    }
+    let mut config =
+        config_with(args.config.as_deref(), args.policy, args.humans, args.scenario, args.visible)?;
     let scene = match &args.scene {
         Some(path) => {
             empowernav::config::scene::load_scene(path).map_err(|e| input(format!("--scene: {e}")))?

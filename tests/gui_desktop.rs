@@ -3,7 +3,50 @@
 //! installs it) and the `gui` feature: `cargo test --test gui_desktop`.
 #![cfg(feature = "gui")]
 
+use std::path::Path;
 use std::process::Command;
+
+/// Runs `empowernav ARGS --screenshot SHOT` under Xvfb from `cwd`; the screenshot, once the app
+/// exited cleanly.
+fn screenshot(args: &[&str], shot: &Path, cwd: &Path) -> image::RgbImage {
+    let _ = std::fs::remove_file(shot);
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x860x24"])
+        .arg(env!("CARGO_BIN_EXE_empowernav"))
+        .args(args)
+        .arg("--screenshot")
+        .arg(shot)
+        .current_dir(cwd)
+        .output()
+        .expect("xvfb-run should start (apt install xvfb xauth mesa-vulkan-drivers)");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !log.contains("panicked"), "{args:?}: {log}");
+    image::open(shot).expect("a PNG screenshot").to_rgb8()
+}
+
+/// Pixels near `colour` (within `tolerance` per channel).
+fn near(image: &image::RgbImage, colour: [i32; 3], tolerance: i32) -> usize {
+    image
+        .pixels()
+        .filter(|p| {
+            let [r, g, b] = p.0.map(i32::from);
+            (r - colour[0]).abs() <= tolerance
+                && (g - colour[1]).abs() <= tolerance
+                && (b - colour[2]).abs() <= tolerance
+        })
+        .count()
+}
+
+/// Saturated pixels: agents, the legend, the plots (backgrounds and panels are grey).
+fn saturated(image: &image::RgbImage) -> usize {
+    image
+        .pixels()
+        .filter(|p| {
+            let [r, g, b] = p.0.map(i32::from);
+            r.max(g).max(b) - r.min(g).min(b) > 80
+        })
+        .count()
+}
 
 #[test]
 fn the_desktop_app_draws_agents_and_takes_its_screenshot() {
@@ -72,47 +115,22 @@ fn the_layout_follows_a_resized_window() {
 
 #[test]
 fn compare_mode_draws_four_panes_with_their_robots_and_humans() {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let shot = dir.join("docs/screenshot-compare.png");
-    let _ = std::fs::remove_file(&shot);
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x860x24"])
-        .arg(env!("CARGO_BIN_EXE_empowernav"))
-        .args(["gui", "--compare", "orca,sarl,sac,none", "--seed", "1003", "--frames", "150", "--screenshot"])
-        .arg(&shot)
-        .current_dir(&dir)
-        .output()
-        .expect("xvfb-run should start");
-    let log = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() && !log.contains("panicked"), "{log}");
-    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
-    let (w, h) = image.dimensions();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let args = ["gui", "--compare", "orca,sarl,sac,none", "--seed", "1003", "--frames", "150"];
+    let image = screenshot(&args, &dir.join("docs/screenshot-compare.png"), dir);
     // The panes' borders, one colour each (see `compare_view::pane_colour`), and robots in 3 of 4.
-    let count = |c: [i32; 3], tol: i32| {
-        image
-            .pixels()
-            .filter(|p| {
-                let [r, g, b] = p.0.map(i32::from);
-                (r - c[0]).abs() <= tol && (g - c[1]).abs() <= tol && (b - c[2]).abs() <= tol
-            })
-            .count()
-    };
     for (pane, colour) in [[31, 119, 180], [255, 127, 14], [44, 160, 44], [148, 103, 189]].iter().enumerate()
     {
-        let n = count(*colour, 6);
+        let n = near(&image, *colour, 6);
         assert!(n > 400, "pane {pane}'s border is drawn ({n} pixels)");
     }
-    assert!(count([31, 120, 217], 12) > 60, "robots are drawn");
-    let coloured = image.pixels().filter(|p| {
-        let [r, g, b] = p.0.map(i32::from);
-        r.max(g).max(b) - r.min(g).min(b) > 80
-    });
-    assert!(coloured.count() > 2000, "humans are drawn in every pane ({w}x{h})");
+    assert!(near(&image, [31, 120, 217], 12) > 60, "robots are drawn");
+    assert!(saturated(&image) > 2000, "humans are drawn in every pane");
 }
 
 #[test]
 fn a_replay_opens_an_evaluated_episode_with_its_table() {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let tmp = tempfile::tempdir().unwrap();
     // Run from the results' folder, so the screenshot names it as a user would ("sarl").
     let models = dir.join("assets/models");
@@ -126,76 +144,28 @@ fn a_replay_opens_an_evaluated_episode_with_its_table() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let shot = dir.join("docs/screenshot-replay.png");
-    let _ = std::fs::remove_file(&shot);
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x860x24"])
-        .arg(env!("CARGO_BIN_EXE_empowernav"))
-        .args(["gui", "--replay", "sarl", "--models"])
-        .arg(&models)
-        .args(["--case", "7", "--select", "0", "--frames", "120", "--screenshot"])
-        .arg(&shot)
-        .current_dir(tmp.path())
-        .output()
-        .expect("xvfb-run should start");
-    let log = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() && !log.contains("panicked"), "{log}");
-    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
-    let robot = image
-        .pixels()
-        .filter(|p| {
-            let [r, g, b] = p.0.map(i32::from);
-            let near = |c: [i32; 3]| (r - c[0]).abs() < 20 && (g - c[1]).abs() < 20 && (b - c[2]).abs() < 20;
-            near([31, 120, 217]) || near([149, 189, 230])
-        })
-        .count();
+    let models = models.to_str().unwrap();
+    let args =
+        ["gui", "--replay", "sarl", "--models", models, "--case", "7", "--select", "0", "--frames", "120"];
+    let image = screenshot(&args, &dir.join("docs/screenshot-replay.png"), tmp.path());
+    let robot = near(&image, [31, 120, 217], 19) + near(&image, [149, 189, 230], 19);
     assert!(robot > 50, "the replayed robot is drawn");
 }
 
 #[test]
 fn a_controlled_human_shows_what_it_feels_like() {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let shot = dir.join("docs/screenshot-be-the-human.png");
-    let _ = std::fs::remove_file(&shot);
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x860x24"])
-        .arg(env!("CARGO_BIN_EXE_empowernav"))
-        .args(["gui", "--control", "1", "--seed", "1003", "--frames", "120", "--screenshot"])
-        .arg(&shot)
-        .current_dir(&dir)
-        .output()
-        .expect("xvfb-run should start");
-    let log = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() && !log.contains("panicked"), "{log}");
-    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
-    let coloured = image.pixels().filter(|p| {
-        let [r, g, b] = p.0.map(i32::from);
-        r.max(g).max(b) - r.min(g).min(b) > 80
-    });
-    assert!(coloured.count() > 500, "the scene and the teaching view are drawn");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let args = ["gui", "--control", "1", "--seed", "1003", "--frames", "120"];
+    let image = screenshot(&args, &dir.join("docs/screenshot-be-the-human.png"), dir);
+    assert!(saturated(&image) > 500, "the scene and the teaching view are drawn");
 }
 
 #[test]
 fn a_lesson_opens_with_its_text_and_its_human_selected() {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let shot = dir.join("docs/screenshot-lesson.png");
-    let _ = std::fs::remove_file(&shot);
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x860x24"])
-        .arg(env!("CARGO_BIN_EXE_empowernav"))
-        .args(["gui", "--lesson", "1", "--frames", "90", "--screenshot"])
-        .arg(&shot)
-        .current_dir(&dir)
-        .output()
-        .expect("xvfb-run should start");
-    let log = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() && !log.contains("panicked"), "{log}");
-    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
-    let coloured = image.pixels().filter(|p| {
-        let [r, g, b] = p.0.map(i32::from);
-        r.max(g).max(b) - r.min(g).min(b) > 80
-    });
-    assert!(coloured.count() > 500, "the lesson's scene is drawn");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let image =
+        screenshot(&["gui", "--lesson", "1", "--frames", "90"], &dir.join("docs/screenshot-lesson.png"), dir);
+    assert!(saturated(&image) > 500, "the lesson's scene is drawn");
     let o = Command::new(env!("CARGO_BIN_EXE_empowernav")).args(["gui", "--lesson", "6"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "no lesson 6");
 }

@@ -10,7 +10,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::stage_files::{ExperimentError, ExperimentProgress, column, read_csv, text_column};
+use super::stage_files::{ExperimentError, ExperimentProgress, column, of_setting, read_csv, text_column};
 use super::study_config::{ExperimentConfig, setting_name};
 use crate::config::RobotPolicyKind;
 use crate::stats::kde::{gaussian_kde, linspace, percentile};
@@ -125,16 +125,6 @@ pub fn figure_files(config: &ExperimentConfig) -> Vec<String> {
 /// `{stem}_{setting}`, e.g. `violin_mean_empowerment_invisible`.
 pub fn figure_name(stem: &str, visible: bool) -> String {
     format!("{stem}_{}", setting_name(visible))
-}
-
-/// The rows of a stage file in one setting (its `visible` column).
-fn of_setting(
-    h: &[String],
-    rows: &[Vec<String>],
-    visible: bool,
-) -> Result<Vec<Vec<String>>, ExperimentError> {
-    let v = text_column(h, rows, "visible")?;
-    Ok(rows.iter().zip(v).filter(|(_, v)| *v == visible.to_string()).map(|(r, _)| r.clone()).collect())
 }
 
 /// Draws every figure from the stage files in `out`.

@@ -71,6 +71,16 @@ pub fn text_column(
     Ok(rows.iter().map(|r| r.get(i).cloned().unwrap_or_default()).collect())
 }
 
+/// The rows of a stage file in one setting (its `visible` column).
+pub fn of_setting(
+    h: &[String],
+    rows: &[Vec<String>],
+    visible: bool,
+) -> Result<Vec<Vec<String>>, ExperimentError> {
+    let v = text_column(h, rows, "visible")?;
+    Ok(rows.iter().zip(v).filter(|(_, v)| *v == visible.to_string()).map(|(r, _)| r.clone()).collect())
+}
+
 /// Where column `name` is; a stage file without it is damaged or foreign.
 fn position(header: &[String], name: &str) -> Result<usize, ExperimentError> {
     header.iter().position(|h| h == name).ok_or_else(|| {

@@ -9,7 +9,7 @@ use serde_json::Value;
 
 use super::figures::{FIGURES, figure_name};
 use super::paper::{PAPER_KRUSKAL, paper_shapiro, paper_success};
-use super::stage_files::{ExperimentError, column, read_csv, text_column};
+use super::stage_files::{ExperimentError, column, of_setting, read_csv, text_column};
 use super::statistics::VALUES;
 use super::study::RunInfo;
 use super::study_config::setting_name;
@@ -131,15 +131,7 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
         }
 
         // Success.
-        let keep: Vec<Vec<String>> = {
-            let v = text_column(&sh, &success, "visible")?;
-            success
-                .iter()
-                .zip(v)
-                .filter(|(_, v)| *v == visible.to_string())
-                .map(|(row, _)| row.clone())
-                .collect()
-        };
+        let keep = of_setting(&sh, &success, visible)?;
         let names = text_column(&sh, &keep, "policy")?;
         let cols = [
             "success_rate",
@@ -346,15 +338,7 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
         .ok();
 
         // Crowd sizes.
-        let keep: Vec<Vec<String>> = {
-            let v = text_column(&ch, &crowd, "visible")?;
-            crowd
-                .iter()
-                .zip(v)
-                .filter(|(_, v)| *v == visible.to_string())
-                .map(|(row, _)| row.clone())
-                .collect()
-        };
+        let keep = of_setting(&ch, &crowd, visible)?;
         let (policy, humans, mean, sd, cost, skipped) = (
             text_column(&ch, &keep, "policy")?,
             column(&ch, &keep, "humans")?,

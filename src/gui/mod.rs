@@ -140,6 +140,7 @@ pub fn run(options: GuiOptions) {
     };
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin { primary_window: Some(window), ..default() }))
+        .insert_resource(bevy::render::error_handler::RenderErrorHandler(render_error_policy))
         .add_plugins(EguiPlugin::default())
         .add_plugins(LivePlugin { models })
         .add_plugins(GuiPlugin { capture: options.capture });
@@ -178,6 +179,27 @@ pub fn run(options: GuiOptions) {
         world.resource_mut::<UiState>().message = Some(e.to_string());
     }
     app.run();
+}
+
+/// What a rendering error does: a window that just shrank can be drawn once more with the
+/// previous frame's egui panels, whose scissor rectangles then lie outside the new surface (wgpu
+/// rejects the frame; bevy's default quits the app). That frame is dropped and the next one, laid
+/// out for the new size, draws. Any other error quits, as bevy's default does.
+fn render_error_policy(
+    error: &bevy::render::error_handler::RenderError,
+    main_world: &mut World,
+    _: &mut World,
+) -> bevy::render::error_handler::RenderErrorPolicy {
+    use bevy::render::error_handler::RenderErrorPolicy;
+    if error.description.contains("set_scissor_rect")
+        && error.description.contains("not contained in the render target")
+    {
+        info!("a frame drawn for the window's previous size was dropped");
+        return RenderErrorPolicy::Ignore;
+    }
+    error!("quitting after a rendering error: {}", error.description);
+    main_world.write_message(bevy::app::AppExit::error());
+    RenderErrorPolicy::StopRendering
 }
 
 /// Every GUI concern, one plugin each.

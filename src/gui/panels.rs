@@ -60,7 +60,7 @@ pub struct Session<'w> {
     sim: Res<'w, SimConfig>,
     compare: NonSendMut<'w, crate::live::compare::CompareMode>,
     replays: Res<'w, crate::live::Replays>,
-    lesson: ResMut<'w, crate::live::OpenLesson>,
+    lesson: Res<'w, crate::live::OpenLesson>,
     timeline: Res<'w, crate::live::LiveTimeline>,
 }
 
@@ -197,24 +197,19 @@ fn controls(
         ui.horizontal(|ui| {
             ui.label(egui::RichText::new(format!("Lesson {n}: {}", lesson.title)).strong());
             if ui.small_button("close").clicked() {
-                s.lesson.0 = None;
+                send(ui_state, LiveCommand::CloseLesson);
             }
         });
         ui.label(lesson.text);
         ui.label(format!("(link: ?lesson={n}, or `empowernav gui --lesson {n}`)"));
     }
-    egui::CollapsingHeader::new(egui::RichText::new("Lessons").strong())
-        .default_open(s.lesson.0.is_none())
-        .show(ui, |ui| {
-            for (i, lesson) in crate::live::lessons::lessons().iter().enumerate() {
-                if ui
-                    .selectable_label(s.lesson.0 == Some(i + 1), format!("{}. {}", i + 1, lesson.title))
-                    .clicked()
-                {
-                    send(ui_state, LiveCommand::Lesson(i + 1));
-                }
-            }
-        });
+    ui.label(egui::RichText::new("Lessons").strong());
+    for (i, lesson) in crate::live::lessons::lessons().iter().enumerate() {
+        let label = format!("{}. {}", i + 1, lesson.title);
+        if ui.selectable_label(s.lesson.0 == Some(i + 1), label).clicked() {
+            send(ui_state, LiveCommand::Lesson(i + 1));
+        }
+    }
     ui.separator();
 
     ui.label(egui::RichText::new("Robot policy").strong());

@@ -49,10 +49,16 @@ fn numbers_system(
         return Ok(());
     }
     let ctx = contexts.ctx_mut()?;
+    // Within the window as it is now: the area is last layout's, and a window that just shrank
+    // would put the clip (a scissor rectangle) outside the render target.
     let clip = bevy_egui::egui::Rect::from_min_max(
         bevy_egui::egui::pos2(area.min.x, area.min.y),
         bevy_egui::egui::pos2(area.max.x, area.max.y),
-    );
+    )
+    .intersect(ctx.viewport_rect());
+    if !clip.is_positive() {
+        return Ok(());
+    }
     let painter = ctx
         .layer_painter(bevy_egui::egui::LayerId::new(bevy_egui::egui::Order::Background, "numbers".into()))
         .with_clip_rect(clip);

@@ -48,6 +48,7 @@ fn step_system(world: &mut World) {
                 | crate::live::LiveCommand::OpenPaperEpisodes
                 | crate::live::LiveCommand::Control(_)
                 | crate::live::LiveCommand::Steer(_)
+                | crate::live::LiveCommand::CloseLesson
         );
         let result = crate::live::apply(world, command);
         let mut ui = world.resource_mut::<UiState>();

@@ -447,6 +447,8 @@ pub enum LiveCommand {
     Steer([f64; 2]),
     /// Opens lesson `n` (1-based).
     Lesson(usize),
+    /// Hides the open lesson's text (its scene stays).
+    CloseLesson,
 }
 
 /// Which human a person drives, if any (see [`crate::sim::Controlled`]).
@@ -582,6 +584,10 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             return Ok(());
         }
         LiveCommand::Lesson(n) => return open_lesson(world, n).map(|_| ()),
+        LiveCommand::CloseLesson => {
+            world.resource_mut::<OpenLesson>().0 = None;
+            return Ok(());
+        }
         LiveCommand::OpenPaperEpisodes => {
             let folder = replay::ResultsFolder::from_texts(
                 "the paper's experiment (docs/paper, worst episodes)",
