@@ -280,3 +280,34 @@ fn every_lesson_opens_its_scene_and_a_bad_number_is_refused() {
     }
     assert!(apply(world, LiveCommand::Lesson(9)).unwrap_err().to_string().contains("allowed 1..=5"));
 }
+
+#[test]
+fn the_live_views_worst_moments_rank_the_kept_steps() {
+    use empowernav::live::compare::AgentFrame;
+    use empowernav::live::{LiveFrame, LiveTimeline};
+    let at = |x: f64| AgentFrame { position: [x, 0.0], velocity: [0.0, 0.0], radius: 0.3 };
+    let frame = |t: f64, e: [Option<f32>; 2]| LiveFrame {
+        time: t,
+        robot: at(0.0),
+        humans: vec![at(2.0), at(5.0)],
+        empowerment: e.to_vec(),
+        discomforted: Vec::new(),
+        maps: None,
+    };
+    let mut timeline = LiveTimeline::default();
+    timeline.frames = vec![
+        frame(0.0, [None, None]),
+        frame(0.25, [Some(3.0), Some(2.0)]),
+        frame(0.5, [Some(2.0), Some(2.5)]),
+        frame(0.75, [Some(2.5), Some(1.0)]),
+    ];
+    let m = timeline.worst_moments(10);
+    let got: Vec<(usize, usize, f32)> = m.iter().map(|m| (m.human, m.step, m.drop)).collect();
+    assert_eq!(
+        got,
+        vec![(1, 3, 1.5), (0, 2, 1.0)],
+        "drops only, largest first; rises and unscored steps skipped"
+    );
+    assert!((m[1].distance.unwrap() - 1.4).abs() < 1e-12, "distance between bodies");
+    assert_eq!(timeline.worst_moments(1).len(), 1);
+}

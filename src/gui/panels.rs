@@ -314,6 +314,22 @@ fn controls(
             send(ui_state, LiveCommand::Seek(usize::MAX));
         }
     });
+    // This episode's worst moments: a click goes there and opens that human's teaching view.
+    let moments = s.timeline.worst_moments(5);
+    if !moments.is_empty() {
+        ui.label("worst moments (largest one-step drops of a human's empowerment):");
+        ui.horizontal_wrapped(|ui| {
+            for m in moments {
+                let label = format!("t {:.2} s, human {}: -{:.2}", m.time, m.human, m.drop);
+                let distance = m.distance.map(|d| format!("{d:.2} m from the robot")).unwrap_or_default();
+                if ui.link(label).on_hover_text(distance).clicked() {
+                    send(ui_state, LiveCommand::Seek(m.step));
+                    ui_state.selected_human = Some(m.human);
+                    ui_state.drawers.side = Side::Teaching;
+                }
+            }
+        });
+    }
     ui.checkbox(&mut s.playback.auto_next, "next seed when an episode ends");
     if let Some(message) = &ui_state.message {
         ui.colored_label(egui::Color32::DARK_RED, message);

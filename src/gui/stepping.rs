@@ -49,6 +49,8 @@ fn step_system(world: &mut World) {
                 | crate::live::LiveCommand::Control(_)
                 | crate::live::LiveCommand::Steer(_)
                 | crate::live::LiveCommand::CloseLesson
+                | crate::live::LiveCommand::StepBack
+                | crate::live::LiveCommand::Seek(_)
         );
         let result = crate::live::apply(world, command);
         let mut ui = world.resource_mut::<UiState>();

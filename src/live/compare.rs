@@ -120,6 +120,22 @@ pub struct Moment {
     pub distance: Option<f64>,
 }
 
+/// The `n` largest drops of `moments`, largest first (ties in pane, human, step order): the one
+/// ranking of compare mode's and the live view's worst moments.
+pub fn rank_moments(mut moments: Vec<Moment>, n: usize) -> Vec<Moment> {
+    moments.sort_by(|a, b| {
+        b.drop.total_cmp(&a.drop).then((a.pane, a.human, a.step).cmp(&(b.pane, b.human, b.step)))
+    });
+    moments.truncate(n);
+    moments
+}
+
+/// A human's distance to the robot's body (m).
+pub fn distance_to(robot: &AgentFrame, human: &AgentFrame) -> f64 {
+    let (x, r) = (human.position, robot.position);
+    ((x[0] - r[0]).powi(2) + (x[1] - r[1]).powi(2)).sqrt() - robot.radius - human.radius
+}
+
 /// Why compare mode cannot open.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CompareError {
@@ -304,21 +320,13 @@ impl Compare {
                     let drop = b - a;
                     if drop > 0.0 {
                         let f = &pane.frames[k];
-                        let distance = f.robot.map(|r| {
-                            let x = f.humans[h].position;
-                            let d = ((x[0] - r.position[0]).powi(2) + (x[1] - r.position[1]).powi(2)).sqrt();
-                            d - r.radius - f.humans[h].radius
-                        });
+                        let distance = f.robot.map(|r| distance_to(&r, &f.humans[h]));
                         moments.push(Moment { pane: p, human: h, step: k, time: f.time, drop, distance });
                     }
                 }
             }
         }
-        moments.sort_by(|a, b| {
-            b.drop.total_cmp(&a.drop).then((a.pane, a.human, a.step).cmp(&(b.pane, b.human, b.step)))
-        });
-        moments.truncate(n);
-        moments
+        rank_moments(moments, n)
     }
 
     /// Each pane's mean E_hat over its humans at each kept step (NaN where not scored).

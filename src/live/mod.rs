@@ -221,6 +221,30 @@ impl LiveTimeline {
     pub fn scrubbed(&self) -> Option<&LiveFrame> {
         self.cursor.and_then(|k| self.frames.get(k))
     }
+
+    /// The `n` largest one-step drops of a human's colour value over the kept steps (pane 0).
+    pub fn worst_moments(&self, n: usize) -> Vec<compare::Moment> {
+        let mut moments = Vec::new();
+        for (k, pair) in self.frames.windows(2).enumerate() {
+            for (h, (b, a)) in pair[0].empowerment.iter().zip(&pair[1].empowerment).enumerate() {
+                if let (Some(b), Some(a)) = (b, a)
+                    && b > a
+                {
+                    let f = &pair[1];
+                    let distance = Some(compare::distance_to(&f.robot, &f.humans[h]));
+                    moments.push(compare::Moment {
+                        pane: 0,
+                        human: h,
+                        step: k + 1,
+                        time: f.time,
+                        drop: b - a,
+                        distance,
+                    });
+                }
+            }
+        }
+        compare::rank_moments(moments, n)
+    }
 }
 
 /// The scene now, as a timeline frame.
