@@ -115,8 +115,9 @@ enum Command {
         /// Output folder (with --shard: the slice folder).
         #[arg(long, required = true)]
         out: Option<PathBuf>,
-        /// Skip the stages a previous run with the same config and models finished.
-        #[arg(long)]
+        /// Skip the stages a previous run with the same config and models finished (not with
+        /// --shard: a slice is written whole at its end).
+        #[arg(long, conflicts_with = "shard")]
         resume: bool,
         /// Run only the I-th of N disjoint slices of the seeds (1-based) and write that slice;
         /// `experiment merge` makes the results from all N.

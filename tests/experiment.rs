@@ -254,6 +254,10 @@ fn three_shards_merged_equal_one_run_byte_for_byte_and_bad_slices_are_named() {
         assert!(stderr.contains(message), "{shard}: {stderr}");
         assert!(!d.join("slice.json").exists());
     }
+    // A slice is written whole at its end: there is nothing to resume.
+    let (code, stderr) = try_run(&["experiment", "--out", s[0], "--shard", "1/3", "--resume"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("cannot be used with"), "{stderr}");
 }
 
 #[test]
