@@ -127,38 +127,7 @@ enum Command {
         merge: Option<ExperimentCommand>,
     },
     /// One episode as an animated GIF, drawn as the visualiser draws it (one frame per step).
-    Render {
-        /// TOML config (default: CrowdNav's).
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Robot policy (overrides robot.policy).
-        #[arg(long, value_parser = policy_parser())]
-        policy: Option<RobotPolicyKind>,
-        /// CrowdNav's test case (seed 1000 + N).
-        #[arg(long, default_value_t = 0)]
-        case: usize,
-        /// Number of humans, 0..=50 (overrides scenario.humans).
-        #[arg(long, allow_negative_numbers = true)]
-        humans: Option<i64>,
-        /// Scenario (overrides scenario.kind).
-        #[arg(long, value_enum)]
-        scenario: Option<ScenarioArg>,
-        /// Whether humans see the robot (overrides robot.visible).
-        #[arg(long, action = clap::ArgAction::Set)]
-        visible: Option<bool>,
-        /// A scene file (JSON) instead of the case's scene.
-        #[arg(long, conflicts_with_all = ["humans", "scenario", "case"])]
-        scene: Option<PathBuf>,
-        /// Frame width in pixels, 200..=800.
-        #[arg(long, default_value_t = 600)]
-        width: u32,
-        /// Folder with empowerment/, sarl/, sac/.
-        #[arg(long, default_value = "assets/models")]
-        models: PathBuf,
-        /// The GIF to write.
-        #[arg(long)]
-        out: PathBuf,
-    },
+    Render(RenderArgs),
     /// Measure speed: episodes/s and one ORCA step.
     Bench {
         /// Seconds spent on each measurement, 0.01..=3600.
@@ -244,8 +213,9 @@ enum ScenarioArg {
     Square,
 }
 
+/// The simulation config a command runs under and the flags that override it (`eval`, `render`).
 #[derive(clap::Args)]
-struct EvalArgs {
+struct SimArgs {
     /// TOML config (default: CrowdNav's, as in assets/configs/crowdnav.toml).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -261,6 +231,34 @@ struct EvalArgs {
     /// Whether humans see the robot (overrides robot.visible).
     #[arg(long, action = clap::ArgAction::Set)]
     visible: Option<bool>,
+}
+
+/// `empowernav render`'s flags.
+#[derive(clap::Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    sim: SimArgs,
+    /// CrowdNav's test case (seed 1000 + N).
+    #[arg(long, default_value_t = 0)]
+    case: usize,
+    /// A scene file (JSON) instead of the case's scene.
+    #[arg(long, conflicts_with_all = ["humans", "scenario", "case"])]
+    scene: Option<PathBuf>,
+    /// Frame width in pixels, 200..=800.
+    #[arg(long, default_value_t = 600)]
+    width: u32,
+    /// Folder with empowerment/, sarl/, sac/.
+    #[arg(long, default_value = "assets/models")]
+    models: PathBuf,
+    /// The GIF to write.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct EvalArgs {
+    #[command(flatten)]
+    sim: SimArgs,
     /// Number of episodes (default 500; a --scene is one episode).
     #[arg(long, allow_negative_numbers = true)]
     episodes: Option<i64>,
@@ -360,41 +358,35 @@ fn input(e: impl std::fmt::Display) -> CliError {
 
 /// The simulation config a command runs under: `--config` (or CrowdNav's) with the flags that
 /// override it (`eval` and `render` share them).
-fn config_with(
-    path: Option<&Path>,
-    policy: Option<RobotPolicyKind>,
-    humans: Option<i64>,
-    scenario: Option<ScenarioArg>,
-    visible: Option<bool>,
-) -> Result<Config, CliError> {
+fn config_with(args: &SimArgs) -> Result<Config, CliError> {
+    let SimArgs { config: path, policy, humans, scenario, visible } = args;
     let mut config = match path {
         Some(path) => Config::load(path).map_err(input)?,
         None => Config::default(),
     };
-    if let Some(policy) = policy {
+    if let Some(policy) = *policy {
         config.robot.policy = policy;
     }
-    if let Some(humans) = humans {
+    if let Some(humans) = *humans {
         if !(0..=MAX_HUMANS).contains(&humans) {
             return Err(input(format!("--humans {humans} is out of range: allowed 0..={MAX_HUMANS}")));
         }
         config.scenario.humans = humans;
     }
-    if let Some(scenario) = scenario {
+    if let Some(scenario) = *scenario {
         config.scenario.kind = match scenario {
             ScenarioArg::Circle => ScenarioKind::CircleCrossing,
             ScenarioArg::Square => ScenarioKind::SquareCrossing,
         };
     }
-    if let Some(visible) = visible {
+    if let Some(visible) = *visible {
         config.robot.visible = visible;
     }
     Ok(config)
 }
 
 fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
-    let mut config =
-        config_with(args.config.as_deref(), args.policy, args.humans, args.scenario, args.visible)?;
+    let mut config = config_with(&args.sim)?;
     let scene = match &args.scene {
         Some(path) => {
             let scene =
@@ -852,20 +844,6 @@ fn finish_stages(bars: &StageBars, timings: &[empowernav::experiment::StageTimin
     }
 }
 
-/// `empowernav render`'s flags.
-struct RenderArgs {
-    config: Option<PathBuf>,
-    policy: Option<RobotPolicyKind>,
-    case: usize,
-    humans: Option<i64>,
-    scenario: Option<ScenarioArg>,
-    visible: Option<bool>,
-    scene: Option<PathBuf>,
-    width: u32,
-    models: PathBuf,
-    out: PathBuf,
-}
-
 fn render(args: &RenderArgs) -> Result<(), CliError> {
     use empowernav::experiment::render::{WIDTH_RANGE, render_episode, write_gif};
     // Every input is checked before the episode runs.
@@ -876,8 +854,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         )));
     }
     check_out_file("--out", &args.out)?;
-    let mut config =
-        config_with(args.config.as_deref(), args.policy, args.humans, args.scenario, args.visible)?;
+    let mut config = config_with(&args.sim)?;
     let scene = match &args.scene {
         Some(path) => {
             empowernav::config::scene::load_scene(path).map_err(|e| input(format!("--scene: {e}")))?
@@ -1095,21 +1072,7 @@ fn run(command: &Command) -> Result<(), CliError> {
             let out = out.as_deref().expect("clap requires --out");
             experiment(config.as_deref(), out, *resume, *shard)
         }
-        Command::Render { config, policy, case, humans, scenario, visible, scene, width, models, out } => {
-            let args = RenderArgs {
-                config: config.clone(),
-                policy: *policy,
-                case: *case,
-                humans: *humans,
-                scenario: *scenario,
-                visible: *visible,
-                scene: scene.clone(),
-                width: *width,
-                models: models.clone(),
-                out: out.clone(),
-            };
-            render(&args)
-        }
+        Command::Render(args) => render(args),
         Command::Bench { seconds, only } => {
             if !(seconds.is_finite() && (0.01..=3600.0).contains(seconds)) {
                 return Err(input(format!("--seconds {seconds} is out of range: allowed 0.01..=3600")));
