@@ -12,7 +12,12 @@ fn value(r: &ReplayRow, c: ResultsColumn) -> f64 {
     match c {
         ResultsColumn::Policy => r.policy as u8 as f64,
         ResultsColumn::Case => r.case as f64,
-        ResultsColumn::Outcome => r.outcome.len() as f64,
+        // Best first: success, then timeout, then collision.
+        ResultsColumn::Outcome => match r.outcome.as_str() {
+            "success" => 0.0,
+            "timeout" => 1.0,
+            _ => 2.0,
+        },
         ResultsColumn::Time => r.time_s(),
         ResultsColumn::MeanEmpowerment => r.mean_empowerment_value(),
         ResultsColumn::Discomfort => r.discomfort_rate,

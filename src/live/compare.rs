@@ -70,6 +70,13 @@ pub struct AgentFrame {
     pub radius: f64,
 }
 
+impl AgentFrame {
+    /// From a simulation state's position, velocity and radius.
+    pub fn new(position: bevy::math::DVec2, velocity: bevy::math::DVec2, radius: f64) -> Self {
+        Self { position: [position.x, position.y], velocity: [velocity.x, velocity.y], radius }
+    }
+}
+
 /// One pane at one step: the state at `time`, each human's E_hat of that state (none once the
 /// episode has ended: the last state is not scored) and its gap to the robot over the next step.
 #[derive(Clone, Debug, PartialEq)]
@@ -202,9 +209,17 @@ impl Compare {
             let frame = Frame {
                 time: observation.time,
                 robot: (robot != PaneRobot::None).then(|| {
-                    agent(observation.robot.position, observation.robot.velocity, observation.robot.radius)
+                    AgentFrame::new(
+                        observation.robot.position,
+                        observation.robot.velocity,
+                        observation.robot.radius,
+                    )
                 }),
-                humans: observation.humans.iter().map(|h| agent(h.position, h.velocity, h.radius)).collect(),
+                humans: observation
+                    .humans
+                    .iter()
+                    .map(|h| AgentFrame::new(h.position, h.velocity, h.radius))
+                    .collect(),
                 empowerment: None,
                 gaps: None,
                 maps: None,
@@ -249,8 +264,8 @@ impl Compare {
             pane.frames.push(Frame {
                 time: o.time,
                 robot: (pane.robot != PaneRobot::None)
-                    .then(|| agent(o.robot.position, o.robot.velocity, o.robot.radius)),
-                humans: o.humans.iter().map(|h| agent(h.position, h.velocity, h.radius)).collect(),
+                    .then(|| AgentFrame::new(o.robot.position, o.robot.velocity, o.robot.radius)),
+                humans: o.humans.iter().map(|h| AgentFrame::new(h.position, h.velocity, h.radius)).collect(),
                 empowerment: None,
                 gaps: None,
                 maps: None,
@@ -349,10 +364,6 @@ impl Compare {
             .map(|f| f.empowerment.as_ref().and_then(|v| v.get(human)).map_or(f64::NAN, |&x| f64::from(x)))
             .collect()
     }
-}
-
-fn agent(position: bevy::math::DVec2, velocity: bevy::math::DVec2, radius: f64) -> AgentFrame {
-    AgentFrame { position: [position.x, position.y], velocity: [velocity.x, velocity.y], radius }
 }
 
 /// Compare mode as the visualiser runs it: the panes and their one play / pause / speed control.

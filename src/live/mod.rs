@@ -250,11 +250,7 @@ impl LiveTimeline {
 /// The scene now, as a timeline frame.
 fn frame_of(world: &mut World) -> LiveFrame {
     let o = env::observe_world(world);
-    let agent = |p: bevy::math::DVec2, v: bevy::math::DVec2, r: f64| compare::AgentFrame {
-        position: [p.x, p.y],
-        velocity: [v.x, v.y],
-        radius: r,
-    };
+    let agent = compare::AgentFrame::new;
     let mut values: Vec<(usize, f32)> =
         world.query::<(&Human, &Empowerment)>().iter(world).map(|(h, e)| (h.index, e.0)).collect();
     values.sort_by_key(|v| v.0);
@@ -293,6 +289,8 @@ pub enum LiveError {
     Replay(String),
     #[error("{0}")]
     Lesson(String),
+    #[error("there is no human {0} to take over")]
+    NoHuman(usize),
 }
 
 /// Opens compare mode on the live session's scene (its seed, crowd, scenario, visibility and
@@ -336,8 +334,8 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
         .resource::<Replays>()
         .folder
         .clone()
-        .ok_or(LiveError::Compare("no results folder is open".into()))?;
-    let row = folder.rows.get(index).cloned().ok_or(LiveError::Compare(format!("no row {index}")))?;
+        .ok_or(LiveError::Replay("no results folder is open".into()))?;
+    let row = folder.rows.get(index).cloned().ok_or(LiveError::Replay(format!("no row {index}")))?;
     let models = world.resource::<LiveModels>().clone();
     folder
         .replay(&row, &models.models, models.estimator.clone())
@@ -593,7 +591,7 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
                 && !env::set_control(world, i, Some(bevy::math::DVec2::ZERO))
             {
                 *world.resource_mut::<Control>() = Control::default();
-                return Err(LiveError::Compare(format!("there is no human {i} to take over")));
+                return Err(LiveError::NoHuman(i));
             }
             *world.resource_mut::<Control>() = Control { human, command: [0.0, 0.0] };
             return Ok(());
