@@ -13,6 +13,8 @@
 //! - [`empowerment`]: occupancy maps, the source / transition / planning networks, E_hat;
 //! - [`policy`]: the robot's policies (ORCA, Linear, SARL, SAC) with their networks and loaders;
 //! - [`sim`]: the ECS world, its step schedule, scoring, and the environment API ([`sim::Env`]);
+//! - [`picture`]: an episode as a GIF, the empowerment plot as PNG / SVG (drawn by hand, the same
+//!   bytes natively and in the browser);
 //! - [`learn`]: training SARL and SAC, collecting the estimator's data (native only, as are
 //!   `experiment` and `bench`: the browser build is inference and rendering);
 //! - [`experiment`]: parallel evaluation, results files, the paper's experiment, figures, report;
@@ -31,6 +33,7 @@ pub mod config;
 pub mod store;
 
 pub mod empowerment;
+pub mod picture;
 pub mod policy;
 pub mod sim;
 

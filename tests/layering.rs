@@ -14,7 +14,7 @@ const TIERS: &[&[&str]] = &[
     &["store"],
     &["empowerment"],
     &["policy"],
-    &["sim"],
+    &["sim", "picture"],
     &["learn", "experiment", "live"],
     &["gui", "bench"],
 ];

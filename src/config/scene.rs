@@ -27,12 +27,20 @@ pub const MAX_COORDINATE: f64 = 100.0;
 struct AgentEntry {
     position: [f64; 2],
     goal: [f64; 2],
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero2")]
     velocity: [f64; 2],
     radius: f64,
     v_pref: f64,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero")]
     theta: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_zero2(v: &[f64; 2]) -> bool {
+    v.iter().all(is_zero)
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -185,15 +193,23 @@ pub fn load_scene(path: &Path) -> Result<Scene, ConfigError> {
     })
 }
 
-/// A scene as a scene file's text.
-pub fn scene_json(scene: &Scene) -> String {
-    let file = SceneFile {
+fn scene_file(scene: &Scene) -> SceneFile {
+    SceneFile {
         format: SCENE_FORMAT.into(),
         seed: scene.seed,
         robot: (&scene.robot).into(),
         humans: scene.humans.iter().map(AgentEntry::from).collect(),
-    };
-    serde_json::to_string_pretty(&file).expect("a scene serializes") + "\n"
+    }
+}
+
+/// A scene as a scene file's text.
+pub fn scene_json(scene: &Scene) -> String {
+    serde_json::to_string_pretty(&scene_file(scene)).expect("a scene serializes") + "\n"
+}
+
+/// A scene as a scene file's text on one line (a link's `scene=`).
+pub fn scene_json_line(scene: &Scene) -> String {
+    serde_json::to_string(&scene_file(scene)).expect("a scene serializes")
 }
 
 #[cfg(test)]

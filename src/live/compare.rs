@@ -62,20 +62,8 @@ impl PaneRobot {
     }
 }
 
-/// One agent as drawn at one step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AgentFrame {
-    pub position: [f64; 2],
-    pub velocity: [f64; 2],
-    pub radius: f64,
-}
-
-impl AgentFrame {
-    /// From a simulation state's position, velocity and radius.
-    pub fn new(position: bevy::math::DVec2, velocity: bevy::math::DVec2, radius: f64) -> Self {
-        Self { position: [position.x, position.y], velocity: [velocity.x, velocity.y], radius }
-    }
-}
+/// One agent as drawn at one step (the picture module's, so a kept step draws into a GIF).
+pub type AgentFrame = crate::picture::episode::Body;
 
 /// One pane at one step: the state at `time`, each human's E_hat of that state (none once the
 /// episode has ended: the last state is not scored) and its gap to the robot over the next step.

@@ -5,7 +5,10 @@
 //! of its pan, zoom and gestures, here so that it is tested headless.
 
 pub mod compare;
+pub mod edit;
+pub mod export;
 pub mod lessons;
+pub mod link;
 pub mod replay;
 pub mod view;
 
@@ -38,6 +41,9 @@ pub struct LiveSettings {
     pub scenario: ScenarioKind,
     pub visible: bool,
     pub seed: u32,
+    /// A hand-made scene in force (edited, loaded from a file, a lesson's): episodes restart from
+    /// it instead of the seed's. Choosing a seed, crowd size or scenario drops it.
+    pub scene: Option<crate::scenario::Scene>,
 }
 
 impl Default for LiveSettings {
@@ -48,6 +54,7 @@ impl Default for LiveSettings {
             scenario: ScenarioKind::CircleCrossing,
             visible: false,
             seed: SeedSpec::CrowdNavTest.seed(0),
+            scene: None,
         }
     }
 }
@@ -291,6 +298,8 @@ pub enum LiveError {
     Lesson(String),
     #[error("there is no human {0} to take over")]
     NoHuman(usize),
+    #[error("edit refused: {0}")]
+    Edit(String),
 }
 
 /// Opens compare mode on the live session's scene (its seed, crowd, scenario, visibility and
@@ -367,6 +376,7 @@ fn load_scene(world: &mut World, config: Config, scene: &crate::scenario::Scene,
         scenario: config.scenario.kind,
         visible: config.robot.visible,
         seed: scene.seed,
+        scene: None,
     };
     let policy = make_robot_policy(config.robot.policy, &config, &world.resource::<LiveModels>().models);
     env::reset_world(world, scene, policy, config.robot.visible);
@@ -402,6 +412,8 @@ pub fn open_lesson(world: &mut World, n: usize) -> Result<lessons::Lesson, LiveE
             config.robot.visible = lesson.visible;
             config.scenario.humans = scene.humans.len() as i64;
             load_scene(world, config, scene, format!("lesson {n}: {}", lesson.title));
+            // Restarting the lesson restarts its scene.
+            world.resource_mut::<LiveSettings>().scene = Some(scene.clone());
         }
         lessons::LessonScene::Seed { humans, seed } => {
             close_compare(world);
@@ -411,6 +423,7 @@ pub fn open_lesson(world: &mut World, n: usize) -> Result<lessons::Lesson, LiveE
                 scenario: ScenarioKind::CircleCrossing,
                 visible: lesson.visible,
                 seed: *seed,
+                scene: None,
             };
             reset(world, settings)?;
             world.resource_mut::<Playback>().auto_next = false;
@@ -471,6 +484,10 @@ pub enum LiveCommand {
     Lesson(usize),
     /// Hides the open lesson's text (its scene stays).
     CloseLesson,
+    /// Changes the episode's initial scene and restarts it from there, paused.
+    Edit(edit::SceneEdit),
+    /// Plays this hand-made scene (checked first), from its start.
+    LoadScene(crate::scenario::Scene),
 }
 
 /// Which human a person drives, if any (see [`crate::sim::Controlled`]).
@@ -620,20 +637,64 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             *world.resource_mut::<Replays>() = Replays { folder: Some(folder), open: None };
             return Ok(());
         }
+        LiveCommand::Edit(change) => {
+            if world.resource::<compare::CompareOpen>().0 {
+                return Err(LiveError::Edit("close compare mode to edit the scene".into()));
+            }
+            let scene = world
+                .resource::<LiveTimeline>()
+                .scene
+                .clone()
+                .ok_or(LiveError::Edit("no scene is loaded".into()))?;
+            let humans = world.resource::<SimConfig>().config.humans.clone();
+            let edited =
+                edit::edited(&scene, &change, &humans, MAX_LIVE_HUMANS as usize).map_err(LiveError::Edit)?;
+            let from = if settings.scene.is_some() {
+                "a hand-made scene".into()
+            } else {
+                format!("seed {}", settings.seed)
+            };
+            settings.humans = edited.humans.len() as i64;
+            settings.scene = Some(edited);
+            reset(world, settings)?;
+            world.resource_mut::<Playback>().playing = false;
+            world.resource_mut::<LiveSeries>().note = Some(format!("edited scene (from {from})"));
+            return Ok(());
+        }
+        LiveCommand::LoadScene(scene) => {
+            crate::config::scene::check_scene(&scene).map_err(|e| LiveError::Edit(e.to_string()))?;
+            if scene.humans.len() > MAX_LIVE_HUMANS as usize {
+                return Err(LiveError::Humans(scene.humans.len() as i64));
+            }
+            settings.humans = scene.humans.len() as i64;
+            settings.seed = scene.seed;
+            settings.scene = Some(scene);
+            reset(world, settings)?;
+            world.resource_mut::<LiveSeries>().note = Some("a hand-made scene".into());
+            return Ok(());
+        }
         LiveCommand::SetHumans(n) => {
             if !(0..=MAX_LIVE_HUMANS).contains(&n) {
                 return Err(LiveError::Humans(n));
             }
             settings.humans = n;
+            settings.scene = None;
         }
-        LiveCommand::SetScenario(kind) => settings.scenario = kind,
-        LiveCommand::SetSeed(seed) => settings.seed = seed,
+        LiveCommand::SetScenario(kind) => {
+            settings.scenario = kind;
+            settings.scene = None;
+        }
+        LiveCommand::SetSeed(seed) => {
+            settings.seed = seed;
+            settings.scene = None;
+        }
         LiveCommand::CrowdNavCase(i) => {
             let cases = SeedSpec::CrowdNavTest;
             cases
                 .check(i as usize + 1)
                 .map_err(|_| LiveError::Case { case: i, last: cases.capacity() - 1 })?;
             settings.seed = SeedSpec::CrowdNavTest.seed(i as usize);
+            settings.scene = None;
         }
         LiveCommand::Reset => {}
     }
@@ -660,6 +721,10 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), LiveError> {
         return Err(LiveError::Unavailable { policy: settings.policy.name(), problem: problem.into() });
     }
     let mut config = config_of(&settings);
+    if let Some(scene) = settings.scene.clone() {
+        config.scenario.humans = scene.humans.len() as i64;
+        return start_episode(world, settings, config, &scene, None);
+    }
     let mut note = widen_for_crowd(&mut config).then(|| {
         format!(
             "{} humans do not fit the default circle; widened to radius {:.1} m",
@@ -693,17 +758,28 @@ fn reset(world: &mut World, settings: LiveSettings) -> Result<(), LiveError> {
             ));
         }
     };
+    start_episode(world, settings, config, &scene, note)
+}
+
+/// Starts `scene` under `config` with `settings` in force.
+fn start_episode(
+    world: &mut World,
+    settings: LiveSettings,
+    config: Config,
+    scene: &crate::scenario::Scene,
+    note: Option<String>,
+) -> Result<(), LiveError> {
     env::configure(world, config.clone());
     *world.resource_mut::<LiveSettings>() = settings.clone();
     let policy = make_robot_policy(settings.policy, &config, &world.resource::<LiveModels>().models);
-    env::reset_world(world, &scene, policy, settings.visible);
+    env::reset_world(world, scene, policy, settings.visible);
     *world.resource_mut::<LiveSeries>() = LiveSeries {
         empowerment: vec![Vec::new(); scene.humans.len()],
         seed: scene.seed,
         note,
         ..Default::default()
     };
-    restart_timeline(world, &scene);
+    restart_timeline(world, scene);
     *world.resource_mut::<Control>() = Control::default();
     let mut playback = world.resource_mut::<Playback>();
     playback.accumulator = 0.0;
@@ -773,8 +849,9 @@ pub fn advance(world: &mut World, real_seconds: f64) {
         return;
     }
     if world.resource::<Episode>().is_done() {
-        // A person driving a human keeps their episode (and their human).
-        let driving = world.resource::<Control>().human.is_some();
+        // A person driving a human keeps their episode (and their human), a hand-made scene stays.
+        let driving =
+            world.resource::<Control>().human.is_some() || world.resource::<LiveSettings>().scene.is_some();
         let mut playback = world.resource_mut::<Playback>();
         playback.shown_finished += real_seconds.max(0.0);
         if playback.auto_next && playback.shown_finished >= LINGER_SECONDS && !driving {
