@@ -113,3 +113,73 @@ fn a_scene_file_renders_and_bad_inputs_are_refused_before_the_episode() {
         assert!(!never.exists());
     }
 }
+
+fn live_models() -> empowernav::live::LiveModels {
+    empowernav::live::LiveModels::load(
+        &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models"),
+    )
+}
+
+#[test]
+fn the_windows_save_gif_draws_every_kept_step_from_the_start() {
+    use empowernav::live::export::{GIF_WIDTH, episode_gif_of};
+    use empowernav::live::{LiveCommand, LiveTimeline, advance, apply, headless_live_app};
+    let mut app = headless_live_app(live_models());
+    let world = app.world_mut();
+    apply(world, LiveCommand::CrowdNavCase(3)).unwrap();
+    advance(world, 3.0);
+    let kept = world.resource::<LiveTimeline>().frames.len();
+    assert_eq!(kept, 13, "the start and 12 steps");
+    let (gif, frames) = episode_gif_of(world, 0, GIF_WIDTH).unwrap();
+    assert_eq!(frames, kept);
+    let (decoded, w, _) = decode(&gif);
+    assert_eq!(decoded.len(), kept, "one frame per kept step, the start included");
+    assert_eq!(u32::from(w), GIF_WIDTH);
+    assert_ne!(decoded[0], decoded[kept - 1]);
+    // Out-of-range widths are refused, naming the field.
+    let e = episode_gif_of(world, 0, 801).unwrap_err().to_string();
+    assert!(e.contains("width = 801") && e.contains("200..=800"), "{e}");
+    // Compare mode saves the chosen pane up to its cursor.
+    use empowernav::config::RobotPolicyKind;
+    use empowernav::live::compare::PaneRobot;
+    apply(world, LiveCommand::Compare(vec![PaneRobot::Policy(RobotPolicyKind::Sarl), PaneRobot::None]))
+        .unwrap();
+    for _ in 0..6 {
+        apply(world, LiveCommand::Step).ok();
+        world
+            .non_send_mut::<empowernav::live::compare::CompareMode>()
+            .0
+            .as_mut()
+            .unwrap()
+            .compare
+            .step_forward();
+    }
+    let (gif, frames) = episode_gif_of(world, 1, GIF_WIDTH).unwrap();
+    assert_eq!(frames, 7, "the start and 6 steps of the no-robot pane");
+    assert_eq!(decode(&gif).0.len(), 7);
+}
+
+#[test]
+fn the_plot_saves_as_png_and_svg_with_a_line_per_human_and_the_mean() {
+    use empowernav::live::export::plot_of;
+    use empowernav::live::{LiveCommand, advance, apply, headless_live_app};
+    let mut app = headless_live_app(live_models());
+    let world = app.world_mut();
+    // Nothing scored yet: refused, not an empty picture.
+    let e = plot_of(world, 0).png().unwrap_err().to_string();
+    assert!(e.contains("no step has been scored"), "{e}");
+    apply(world, LiveCommand::CrowdNavCase(3)).unwrap();
+    advance(world, 4.0);
+    let plot = plot_of(world, 0);
+    assert_eq!(plot.humans.len(), 5);
+    assert_eq!(plot.times.len(), 16);
+    let svg = plot.svg().unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches("<polyline").count(), 6, "5 humans and the mean");
+    assert!(svg.contains("empowerment (nats)") && svg.contains("orca, 5 humans, seed 1003"));
+    let png = plot.png().unwrap();
+    let image = image::load_from_memory(&png).expect("a PNG").to_rgb8();
+    assert_eq!(image.dimensions(), empowernav::picture::plot::SIZE);
+    let black = image.pixels().filter(|p| p.0 == [0, 0, 0]).count();
+    assert!(black > 500, "the mean line and the text are drawn ({black} black pixels)");
+}

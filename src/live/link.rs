@@ -5,7 +5,7 @@
 //! the rest of the link still opens.
 //!
 //! Fields: `policy` (orca, linear, sarl, sac), `humans` (0..=30), `scenario` (circle, square),
-//! `visible` (0/1, true/false), `seed` (a u32) or `case` (CrowdNav test case 0..=499), `speed`
+//! `visible` (0/1, true/false), `seed` (a u32) or `case` (CrowdNav test case 0..=999), `speed`
 //! (0.25..=8), `step` (the step shown, paused there), `lesson` (1..=5), `compare` (2-4 of orca,
 //! linear, sarl, sac, none), `scene` (a scene file's JSON, percent-encoded, for an edited scene).
 

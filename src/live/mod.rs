@@ -649,16 +649,14 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             let humans = world.resource::<SimConfig>().config.humans.clone();
             let edited =
                 edit::edited(&scene, &change, &humans, MAX_LIVE_HUMANS as usize).map_err(LiveError::Edit)?;
-            let from = if settings.scene.is_some() {
-                "a hand-made scene".into()
-            } else {
-                format!("seed {}", settings.seed)
-            };
+            // Edits keep the seed the scene was first drawn from (it also seeds the estimator).
+            let from = settings.seed;
             settings.humans = edited.humans.len() as i64;
             settings.scene = Some(edited);
             reset(world, settings)?;
             world.resource_mut::<Playback>().playing = false;
-            world.resource_mut::<LiveSeries>().note = Some(format!("edited scene (from {from})"));
+            world.resource_mut::<LiveSeries>().note =
+                Some(format!("edited scene (from seed {from}; no longer that seed's)"));
             return Ok(());
         }
         LiveCommand::LoadScene(scene) => {
