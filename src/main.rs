@@ -63,6 +63,13 @@ enum Command {
         /// Open a guided lesson (1-5).
         #[arg(long, value_parser = clap::value_parser!(u8).range(1..=5))]
         lesson: Option<u8>,
+        /// Open a link's view, as the browser's address gives it: '?policy=sarl&case=3&step=20'
+        /// (fields: README, "Links"). A value that is not allowed is refused before the window.
+        #[arg(long, value_name = "QUERY")]
+        link: Option<String>,
+        /// Play this scene file (JSON, README "Scene files"), checked before the window opens.
+        #[arg(long, value_name = "FILE")]
+        scene: Option<PathBuf>,
     },
     /// Run seeded episodes of one robot policy and print CrowdNav's summary.
     Eval(EvalArgs),
@@ -905,6 +912,8 @@ struct GuiStart {
     replay: Option<(PathBuf, usize)>,
     control: Option<usize>,
     lesson: Option<usize>,
+    link: Option<empowernav::live::link::Link>,
+    scene: Option<empowernav::scenario::Scene>,
 }
 
 /// `gui --replay DIR [--policy P] [--case N]`: the folder read, its models checked against
@@ -945,8 +954,16 @@ fn has_display() -> bool {
 /// `empowernav` alone: the visualiser, or the paper's experiment where no window can open.
 fn default_job() -> Result<(), CliError> {
     if cfg!(feature = "gui") && has_display() {
-        let start =
-            GuiStart { select: None, compare: None, seed: None, replay: None, control: None, lesson: None };
+        let start = GuiStart {
+            select: None,
+            compare: None,
+            seed: None,
+            replay: None,
+            control: None,
+            lesson: None,
+            link: None,
+            scene: None,
+        };
         return gui(Path::new("assets/models"), None, 0, start, None);
     }
     let config = Path::new("assets/configs/paper.toml");
@@ -980,7 +997,7 @@ fn gui(
         frames: frames.max(1),
         resize_to,
     });
-    let GuiStart { select, compare, seed, replay, control, lesson } = start;
+    let GuiStart { select, compare, seed, replay, control, lesson, link, scene } = start;
     empowernav::gui::run(empowernav::gui::GuiOptions {
         models_dir: models.to_path_buf(),
         capture,
@@ -990,6 +1007,9 @@ fn gui(
         replay,
         control,
         lesson,
+        link,
+        link_notices: Vec::new(),
+        scene,
     });
     Ok(())
 }
@@ -1038,7 +1058,27 @@ fn run(command: &Command) -> Result<(), CliError> {
             case,
             control,
             lesson,
+            link,
+            scene,
         } => {
+            // A link or scene file that is not allowed is refused before any window opens.
+            let link = match link {
+                Some(query) => {
+                    let (link, notices) = empowernav::live::link::parse_query(query);
+                    if !notices.is_empty() {
+                        return Err(input(format!("--link: {}", notices.join("; "))));
+                    }
+                    Some(link)
+                }
+                None => None,
+            };
+            let scene = match scene {
+                Some(path) => Some(
+                    empowernav::config::scene::load_scene(path)
+                        .map_err(|e| input(format!("--scene: {e}")))?,
+                ),
+                None => None,
+            };
             // A folder that cannot be replayed is refused before any window opens.
             let replay = match replay {
                 Some(dir) => Some((dir.clone(), replay_row(dir, models, *policy, *case)?)),
@@ -1051,6 +1091,8 @@ fn run(command: &Command) -> Result<(), CliError> {
                 replay,
                 control: *control,
                 lesson: lesson.map(usize::from),
+                link,
+                scene,
             };
             gui(models, screenshot.as_deref(), *frames, start, *resize)
         }

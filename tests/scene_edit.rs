@@ -24,8 +24,11 @@ fn scene(world: &World) -> Scene {
     world.resource::<LiveTimeline>().scene.clone().expect("a scene is loaded")
 }
 
-/// Every kept frame's positions and colour values after playing `seconds`.
-fn play(world: &mut World, seconds: f64) -> Vec<(f64, Vec<[f64; 2]>, Vec<Option<f32>>)> {
+/// A kept frame: time, each human's position, each human's colour value.
+type Shown = (f64, Vec<[f64; 2]>, Vec<Option<f32>>);
+
+/// Every kept frame after playing `seconds`.
+fn play(world: &mut World, seconds: f64) -> Vec<Shown> {
     world.resource_mut::<Playback>().playing = true;
     for _ in 0..(seconds * 10.0) as usize {
         advance(world, 0.1);

@@ -8,6 +8,7 @@
 //! - `plots`: empowerment per human and their mean, discomfort events
 //! - `pointer`: tap / click a human to select it, drag to pan, wheel / pinch to zoom
 //! - `teaching`: a clicked human's occupancy map, sampled actions and predicted next maps
+//! - `share`: edit the scene, scene files, links (the browser's address), GIF and plot export
 //! - `capture`: `--screenshot` after N frames (tests), frame-time reports
 
 mod capture;
@@ -19,8 +20,11 @@ mod plots;
 mod pointer;
 mod results_view;
 mod scene_view;
+mod share;
 mod stepping;
 mod teaching;
+#[cfg(target_arch = "wasm32")]
+mod web_page;
 
 use std::path::PathBuf;
 
@@ -50,6 +54,12 @@ pub struct GuiOptions {
     pub control: Option<usize>,
     /// Open this lesson (1-based) at start.
     pub lesson: Option<usize>,
+    /// Open this link's view at start (after the options above), and show these notices about
+    /// the values it ignored (the browser's address).
+    pub link: Option<crate::live::link::Link>,
+    pub link_notices: Vec<String>,
+    /// Play this hand-made scene at start.
+    pub scene: Option<crate::scenario::Scene>,
 }
 
 /// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
@@ -76,6 +86,17 @@ pub struct UiState {
     pub models_dir: PathBuf,
     /// How the results table is sorted: column and ascending.
     pub results_sort: (ResultsColumn, bool),
+    /// "Edit scene" is on: the pointer drags bodies and goals, a click adds a human.
+    pub editing: bool,
+    /// Saves, loads and links the panel asked for (done by `share`).
+    pub share: Vec<share::ShareRequest>,
+    /// The scene file field (desktop) and the pasted scene text.
+    pub scene_path: String,
+    pub scene_text: String,
+    /// Saved files' name (desktop): NAME.gif, NAME-plot.png, NAME-plot.svg, NAME.json.
+    pub export_name: String,
+    /// What the last save, load or copy did.
+    pub done: Option<String>,
 }
 
 impl UiState {
@@ -119,6 +140,12 @@ impl Default for UiState {
             results_dir: "results/paper".into(),
             models_dir: "assets/models".into(),
             results_sort: (ResultsColumn::Case, true),
+            editing: false,
+            share: Vec::new(),
+            scene_path: "scene.json".into(),
+            scene_text: String::new(),
+            export_name: "empowernav-episode".into(),
+            done: None,
         }
     }
 }
@@ -173,11 +200,24 @@ pub fn run(options: GuiOptions) {
     {
         world.resource_mut::<UiState>().message = Some(e.to_string());
     }
+    if let Some(scene) = options.scene
+        && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::LoadScene(scene))
+    {
+        world.resource_mut::<UiState>().message = Some(e.to_string());
+    }
     if let Some(panes) = options.compare
         && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::Compare(panes))
     {
         world.resource_mut::<UiState>().message = Some(e.to_string());
     }
+    let mut notices = options.link_notices;
+    if let Some(link) = &options.link {
+        notices.extend(crate::live::link::open_link(world, link));
+    }
+    for n in &notices {
+        info!("empowernav link notice: {n}");
+    }
+    world.resource_mut::<share::LinkState>().notices = notices;
     app.run();
 }
 
@@ -216,6 +256,7 @@ impl Plugin for GuiPlugin {
             panels::PanelsPlugin,
             plots::PlotsPlugin,
             pointer::PointerPlugin,
+            share::SharePlugin,
             teaching::TeachingPlugin,
             capture::CapturePlugin { request: self.capture.clone() },
         ));

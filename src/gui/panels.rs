@@ -62,6 +62,7 @@ pub struct Session<'w> {
     replays: Res<'w, crate::live::Replays>,
     lesson: Res<'w, crate::live::OpenLesson>,
     timeline: Res<'w, crate::live::LiveTimeline>,
+    links: ResMut<'w, super::share::LinkState>,
 }
 
 fn layout_system(
@@ -99,6 +100,10 @@ fn layout_system(
                     ui.separator();
                 }
                 controls(ui, &mut session, &mut ui_state, &mut view, &mut case);
+                ui.separator();
+                let (edited, seed) = (session.settings.scene.is_some(), session.settings.seed);
+                let Session { links, playback, .. } = &mut session;
+                super::share::controls(ui, &mut ui_state, links, playback, edited, seed);
                 ui.separator();
                 if session.compare.0.is_none() {
                     super::compare_view::controls(ui, None, &mut ui_state);
@@ -333,6 +338,8 @@ fn controls(
     ui.checkbox(&mut s.playback.auto_next, "next seed when an episode ends");
     if let Some(message) = &ui_state.message {
         ui.colored_label(egui::Color32::DARK_RED, message);
+    } else if let Some(done) = &ui_state.done {
+        ui.colored_label(egui::Color32::DARK_GREEN, done);
     }
     if let Some(note) = &s.series.note {
         ui.colored_label(egui::Color32::from_rgb(150, 90, 0), note);

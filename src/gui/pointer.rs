@@ -1,6 +1,7 @@
 //! Pointing at the scene, by mouse or by touch (`crate::live::view` holds the math): a tap or
 //! click on a human selects it for the teaching view, a drag pans, the wheel or a two-finger pinch
-//! zooms about the pointer. Presses that start on a panel are egui's.
+//! zooms about the pointer. In edit mode a drag that starts on a body or goal moves it and a tap
+//! on empty floor adds a human (`crate::live::edit`). Presses that start on a panel are egui's.
 
 use bevy::input::mouse::{AccumulatedMouseScroll, MouseScrollUnit};
 use bevy::input::touch::Touches;
@@ -10,6 +11,8 @@ use bevy_egui::input::EguiWantsInput;
 
 use super::UiState;
 use super::scene_view::{SceneCamera, world_at};
+use crate::live::LiveCommand;
+use crate::live::edit::{Handle, SceneEdit, handle_at};
 use crate::live::view::{PointerGesture, SceneView};
 use crate::sim::{Human, Position, Radius};
 
@@ -31,11 +34,14 @@ impl Plugin for PointerPlugin {
     }
 }
 
-/// The gestures in progress: the mouse's, the first finger's, and whether two fingers are down.
+/// The gestures in progress: the mouse's, the first finger's, and whether two fingers are down;
+/// in edit mode, what each is dragging.
 #[derive(Resource, Default)]
 struct Pointers {
     mouse: PointerGesture,
+    mouse_drags: Option<Handle>,
     finger: Option<(u64, PointerGesture)>,
+    finger_drags: Option<Handle>,
     pinching: bool,
 }
 
@@ -46,6 +52,7 @@ struct Scene<'w, 's> {
     humans: Query<'w, 's, (&'static Human, &'static Position, &'static Radius)>,
     view: ResMut<'w, SceneView>,
     ui_state: ResMut<'w, UiState>,
+    timeline: Res<'w, crate::live::LiveTimeline>,
 }
 
 impl Scene<'_, '_> {
@@ -84,6 +91,36 @@ impl Scene<'_, '_> {
             .map(|(i, _)| i)
     }
 
+    /// In edit mode: the body or goal under `at`.
+    fn handle_at(&self, at: Vec2) -> Option<Handle> {
+        if !self.ui_state.editing {
+            return None;
+        }
+        let point = self.world(at)?;
+        handle_at(self.timeline.scene.as_ref()?, [f64::from(point.x), f64::from(point.y)])
+    }
+
+    /// Moves a dragged body or goal to `at` (the episode restarts from the edited scene).
+    fn drag(&mut self, handle: Handle, at: Vec2) {
+        if let Some(p) = self.world(at) {
+            let to = [f64::from(p.x), f64::from(p.y)];
+            self.ui_state.pending.push(LiveCommand::Edit(SceneEdit::Move { handle, to }));
+        }
+    }
+
+    /// A tap: selects the human under `at`; in edit mode, on empty floor, adds one there.
+    fn tap(&mut self, at: Vec2) {
+        if self.ui_state.editing
+            && self.handle_at(at).is_none()
+            && let Some(p) = self.world(at)
+        {
+            let point = [f64::from(p.x), f64::from(p.y)];
+            self.ui_state.pending.push(LiveCommand::Edit(SceneEdit::AddHuman(point)));
+            return;
+        }
+        self.select(at);
+    }
+
     fn select(&mut self, at: Vec2) {
         let nearest = self.human_at(at).map(|i| (i, ()));
         if let Some((index, _)) = nearest {
@@ -111,21 +148,26 @@ fn mouse_system(
     if scene.ui_state.hovered_in_scene != hovered {
         scene.ui_state.hovered_in_scene = hovered;
     }
-    let gesture = &mut pointers.mouse;
+    let Pointers { mouse: gesture, mouse_drags: drags, .. } = &mut *pointers;
     if buttons.just_pressed(MouseButton::Left) && !wants.is_pointer_over_area() {
         gesture.press(cursor);
+        *drags = scene.handle_at(cursor);
     }
     if gesture.is_pressed()
         && let Some((from, to)) = gesture.moved(cursor)
     {
-        scene.pan(from, to);
+        match *drags {
+            Some(handle) => scene.drag(handle, to),
+            None => scene.pan(from, to),
+        }
     }
     if buttons.just_released(MouseButton::Left) && gesture.is_pressed() {
         if gesture.release() {
-            scene.select(cursor);
+            scene.tap(cursor);
         } else {
             scene.report();
         }
+        *drags = None;
     }
     if scroll.delta.y != 0.0 && !wants.is_pointer_over_area() {
         // A wheel notch (line) zooms by 10 %; touchpads report pixels.
@@ -153,11 +195,13 @@ fn touch_system(
             let mut gesture = PointerGesture::default();
             gesture.press(touch.position());
             pointers.finger = Some((touch.id(), gesture));
+            pointers.finger_drags = scene.handle_at(touch.position());
         }
     }
     if down.len() >= 2 && pointers.finger.is_some() {
         pointers.pinching = true;
     }
+    let drags = pointers.finger_drags;
     let Some((id, gesture)) = &mut pointers.finger else { return };
     if down.len() >= 2 {
         // A pinch, from the first two fingers' last positions to their current ones.
@@ -171,15 +215,20 @@ fn touch_system(
     } else if let Some(touch) = touches.get_pressed(*id)
         && let Some((from, to)) = gesture.moved(touch.position())
     {
-        scene.pan(from, to);
+        match drags {
+            Some(handle) => scene.drag(handle, to),
+            None => scene.pan(from, to),
+        }
     }
     let id = *id;
     if touches.iter_just_canceled().any(|t| t.id() == id) {
         pointers.finger = None;
+        pointers.finger_drags = None;
     } else if let Some(touch) = touches.iter_just_released().find(|t| t.id() == id) {
         let was_pinch = pointers.pinching;
+        pointers.finger_drags = None;
         match pointers.finger.take().map(|(_, mut g)| (g.is_pressed(), g.release())) {
-            Some((_, true)) => scene.select(touch.position()),
+            Some((_, true)) => scene.tap(touch.position()),
             Some((true, false)) if !was_pinch => scene.report(),
             _ => {}
         }

@@ -295,10 +295,10 @@ pub fn open_link(world: &mut World, link: &Link) -> Vec<String> {
             },
             ..current.clone()
         };
-        if wanted != current {
-            if let Err(e) = super::reset(world, wanted) {
-                notices.push(format!("scene: {e}"));
-            }
+        if wanted != current
+            && let Err(e) = super::reset(world, wanted)
+        {
+            notices.push(format!("scene: {e}"));
         }
     }
     if let Some(v) = link.visible
@@ -316,12 +316,10 @@ pub fn open_link(world: &mut World, link: &Link) -> Vec<String> {
     }
     if let Some(k) = link.step {
         world.resource_mut::<Playback>().playing = false;
-        let mut compare_mode = world.non_send_mut::<compare::CompareMode>();
-        if let Some(session) = compare_mode.0.as_mut() {
+        if let Some(session) = world.non_send_mut::<compare::CompareMode>().0.as_mut() {
             session.playing = false;
             while session.compare.cursor < k && session.compare.step_forward() {}
         } else {
-            drop(compare_mode);
             while world.resource::<LiveTimeline>().shown() < k
                 && !world.resource::<crate::sim::Episode>().is_done()
             {
