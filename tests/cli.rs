@@ -93,6 +93,16 @@ fn bad_flags_exit_2() {
         (&["eval", "--seeds", "banana"][..], "--seeds banana"),
         (&["eval", "--policy", "teleport"][..], "invalid value 'teleport'"),
         (&["orca-replay", "/nonexistent.json", "--out", "/tmp/x.json"][..], "cannot read scene"),
+        // The visualiser's link and scene file are checked before any window opens.
+        (
+            &["gui", "--link", "?humans=NaN&policy=sarl"][..],
+            "--link: ignored humans=\"NaN\": allowed a whole number 0..=30",
+        ),
+        (&["gui", "--link", "?teleport=1"][..], "ignored unknown field \"teleport\""),
+        (
+            &["gui", "--scene", "/nonexistent/scene.json"][..],
+            "--scene: cannot read config /nonexistent/scene.json",
+        ),
     ] {
         let o = empowernav(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));

@@ -217,6 +217,9 @@ pub fn run(options: GuiOptions) {
     for n in &notices {
         info!("empowernav link notice: {n}");
     }
+    if options.link.is_some() {
+        info!("empowernav link opened {}", crate::live::link::Link::of_world(world).query());
+    }
     world.resource_mut::<share::LinkState>().notices = notices;
     app.run();
 }

@@ -126,10 +126,10 @@ pub fn controls(
             });
             ui.separator();
             ui.horizontal_wrapped(|ui| {
-                if ui.button("Save GIF").on_hover_text("the episode from its start to the last step kept").clicked() {
+                if ui.button("Save GIF").on_hover_text("the episode from its start to the last step kept (key G)").clicked() {
                     ui_state.share.push(ShareRequest::SaveGif);
                 }
-                if ui.button("plot PNG").clicked() {
+                if ui.button("plot PNG").on_hover_text("key P").clicked() {
                     ui_state.share.push(ShareRequest::SavePlotPng);
                 }
                 if ui.button("plot SVG").clicked() {
@@ -142,7 +142,7 @@ pub fn controls(
                 ui.add(egui::TextEdit::singleline(&mut ui_state.export_name).desired_width(140.0))
                     .on_hover_text("NAME.gif, NAME-plot.png, NAME-plot.svg, NAME.json");
             });
-            if ui.button("copy link").on_hover_text("a link that opens this view: policy, crowd, seed or edited scene, step, lesson, compare panes").clicked() {
+            if ui.button("copy link").on_hover_text("a link that opens this view: policy, crowd, seed or edited scene, step, lesson, compare panes (key L)").clicked() {
                 ui_state.share.push(ShareRequest::CopyLink);
             }
             if let Some(link) = &links.copied {
@@ -152,13 +152,27 @@ pub fn controls(
         });
 }
 
-/// Edit mode's keys: Delete or Backspace removes the selected human.
+/// Keys: G saves the GIF, P the plot (PNG), L copies the link; in edit mode Delete or Backspace
+/// removes the selected human. Typing in a text field is egui's.
 fn edit_keys_system(
     keys: Res<ButtonInput<KeyCode>>,
     wants: Res<EguiWantsInput>,
     mut ui_state: ResMut<UiState>,
 ) {
-    if !ui_state.editing || wants.wants_any_keyboard_input() {
+    if wants.wants_any_keyboard_input() {
+        return;
+    }
+    for (key, request) in [
+        (KeyCode::KeyG, ShareRequest::SaveGif),
+        (KeyCode::KeyP, ShareRequest::SavePlotPng),
+        (KeyCode::KeyL, ShareRequest::CopyLink),
+    ] {
+        if keys.just_pressed(key) {
+            info!("empowernav key {key:?}: {request:?}");
+            ui_state.share.push(request);
+        }
+    }
+    if !ui_state.editing {
         return;
     }
     if keys.any_just_pressed([KeyCode::Delete, KeyCode::Backspace])
@@ -242,10 +256,14 @@ fn share_system(world: &mut World) {
                 #[cfg(target_arch = "wasm32")]
                 let copied = super::web_page::copy(&link);
                 #[cfg(not(target_arch = "wasm32"))]
-                let copied: Result<(), String> = Ok(());
+                let copied: Result<(), String> = Err(String::new());
                 info!("empowernav link {link}");
                 world.resource_mut::<LinkState>().copied = Some(link);
-                copied.map(|()| "link copied".into())
+                // The desktop build has no clipboard access: the link is shown to select and copy.
+                Ok(match copied {
+                    Ok(()) => "link copied (and shown below)".into(),
+                    Err(_) => "the link is below: select it and copy".into(),
+                })
             }
             ShareRequest::LoadSceneFile | ShareRequest::LoadSceneText => {
                 let ui = world.resource::<UiState>();
@@ -267,7 +285,10 @@ fn share_system(world: &mut World) {
                 ui.message = None;
                 ui.done = Some(done);
             }
-            Err(e) => ui.message = Some(e),
+            Err(e) => {
+                warn!("empowernav {request:?} failed: {e}");
+                ui.message = Some(e);
+            }
         }
     }
     // Leaving the start (playing) ends edit mode: edits change the start.

@@ -8,11 +8,6 @@ fn window() -> Result<web_sys::Window, String> {
     web_sys::window().ok_or_else(|| "no browser window".to_string())
 }
 
-/// The page's query, `?...` (empty if none).
-pub fn query() -> String {
-    web_sys::window().and_then(|w| w.location().search().ok()).unwrap_or_default()
-}
-
 /// The page's address with `query` in place of its own.
 pub fn address_with(query: &str) -> Result<String, String> {
     let location = window()?.location();
@@ -30,9 +25,16 @@ pub fn replace_query(query: &str) -> Result<(), String> {
         .map_err(|e| format!("the page's address was not updated: {e:?}"))
 }
 
-/// Puts `text` on the clipboard (the browser may ask or refuse; the text is shown either way).
+/// Puts `text` on the clipboard (the browser may ask or refuse; the text is shown either way, and
+/// a refusal is caught rather than left as an unhandled rejection).
 pub fn copy(text: &str) -> Result<(), String> {
-    let _promise = window()?.navigator().clipboard().write_text(text);
+    let promise = window()?.navigator().clipboard().write_text(text);
+    let refused = wasm_bindgen::closure::Closure::<dyn FnMut(wasm_bindgen::JsValue)>::new(|_| {
+        bevy::log::info!("empowernav the browser kept the clipboard closed; copy the link from the panel");
+    });
+    let _ = promise.catch(&refused);
+    // One small closure per copy, alive until the promise settles.
+    refused.forget();
     Ok(())
 }
 

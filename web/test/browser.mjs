@@ -5,7 +5,10 @@
 // 3. A phone, 390 x 844 with touch: screenshot, then a pinch and a one-finger drag must reach the
 //    scene's view (the app logs the view after each gesture).
 // 4. Compare mode (`?compare=orca,sarl,sac,none&seed=1003`): 4 panes open and step; screenshot.
-// 5. A lesson link (`?lesson=5`) among hostile query values: the lesson opens.
+// 5. A lesson link (`?lesson=5`) among hostile query values: the lesson opens, each value ignored
+//    is named in a notice.
+// 6. A link with state (policy, crowd, scenario, visibility, case, speed, step) opens that state,
+//    the address is rewritten to the view's link, and key G downloads the episode's GIF.
 // Throughout: no console error or warning, no panic, no build-machine path in any log line.
 // Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 8; THROTTLE_MBIT,
 // default 20, 0 = no throttling)
@@ -181,7 +184,37 @@ const result = {};
   const { context, state } = await open({ viewport: { width: 1024, height: 768 } }, { url: `${url}${sep}${junk}&lesson=5` });
   await waitFor(state, () => state.frames >= 120 && state.compareStep >= 2, 'lesson 5 did not open compare mode');
   if (state.comparePanes !== 3) failures.push(`lesson 5 shows ${state.comparePanes} panes, not 3`);
-  result.lesson = { panes: state.comparePanes, step: state.compareStep };
+  // Each ignored value is named in a notice (the panel shows the same lines).
+  const notices = state.log.filter((l) => /empowernav link notice/.test(l));
+  for (const needle of ['ignored junk: 10000 characters long (at most 64)', 'ignored seed="\u2603"', 'ignored compare="NaN"']) {
+    if (!notices.some((n) => n.includes(needle))) failures.push(`no notice "${needle}" among ${JSON.stringify(notices)}`);
+  }
+  result.lesson = { panes: state.comparePanes, step: state.compareStep, notices: notices.length };
+  await context.close();
+}
+// 6. A link with state opens that state, paused at its step, and the page's address is rewritten
+//    to the view's link (history.replaceState); key G downloads the episode as a GIF.
+{
+  const sep = url.includes('?') ? '&' : '?';
+  const query = '?policy=linear&humans=8&scenario=circle&visible=1&case=7&speed=2&step=12';
+  const { context, page, state } = await open({ viewport: { width: 1280, height: 800 }, acceptDownloads: true }, { url: `${url}${sep}${query.slice(1)}` });
+  await waitFor(state, () => state.frames >= 60, 'the linked view did not open');
+  const opened = state.log.map((l) => l.match(/empowernav link opened (\?\S*)/)).find(Boolean);
+  if (!opened || opened[1] !== query) failures.push(`the link opened ${opened && opened[1]}, not ${query}`);
+  const address = await page.evaluate(() => location.search);
+  if (address !== query) failures.push(`the page's address shows ${address}, not ${query}`);
+  if (state.step !== 12) failures.push(`the linked view is at step ${state.step}, not 12 (paused there)`);
+  await page.mouse.click(1250, 60);
+  const download = page.waitForEvent('download', { timeout: timeoutMs });
+  await page.keyboard.press('g');
+  const gif = await download;
+  const bytes = fs.readFileSync(await gif.path());
+  const header = bytes.subarray(0, 6).toString('latin1');
+  await waitFor(state, () => state.log.some((l) => /empowernav downloaded/.test(l)), 'no download was reported');
+  const said = state.log.find((l) => /empowernav downloaded/.test(l)) || '';
+  if (header !== 'GIF89a') failures.push(`the download is not a GIF (${header})`);
+  if (!/13 frames/.test(said)) failures.push(`the GIF should hold steps 0..12 (13 frames): ${said}`);
+  result.link = { query, address, step: state.step, gif: { name: gif.suggestedFilename(), bytes: bytes.length, said } };
   await context.close();
 }
 await browser.close();
