@@ -169,3 +169,41 @@ fn a_lesson_opens_with_its_text_and_its_human_selected() {
     let o = Command::new(env!("CARGO_BIN_EXE_empowernav")).args(["gui", "--lesson", "6"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "no lesson 6");
 }
+
+#[test]
+fn a_scene_file_and_a_link_open_in_the_window() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("scene.json");
+    std::fs::write(
+        &scene,
+        r#"{ "format": "empowernav-scene/1", "seed": 7,
+             "robot": { "position": [0, -4], "goal": [0, 4], "radius": 0.3, "v_pref": 1 },
+             "humans": [ { "position": [-3, 0.5], "goal": [3, 0.5], "radius": 0.3, "v_pref": 1 },
+                         { "position": [3, -0.5], "goal": [-3, -0.5], "radius": 0.3, "v_pref": 1 },
+                         { "position": [0.4, 3], "goal": [0.4, -3], "radius": 0.3, "v_pref": 1 } ] }"#,
+    )
+    .unwrap();
+    let shot = dir.join("docs/screenshot-scene-and-link.png");
+    let _ = std::fs::remove_file(&shot);
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x860x24"])
+        .arg(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["gui", "--frames", "60", "--scene"])
+        .arg(&scene)
+        .args(["--link", "?policy=linear&visible=1&step=6", "--screenshot"])
+        .arg(&shot)
+        .current_dir(&dir)
+        .output()
+        .expect("xvfb-run should start");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !log.contains("panicked"), "{log}");
+    // The link kept the scene file's scene (it names none) and paused at its step.
+    let opened =
+        log.lines().find_map(|l| l.split("empowernav link opened ").nth(1)).expect("the link is logged");
+    assert!(opened.starts_with("?policy=linear&scenario=circle&visible=1&seed=7&step=6&scene="), "{opened}");
+    assert!(log.contains("first frame (simulation step 6)"), "{log}");
+    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
+    assert!(near(&image, [31, 120, 217], 20) > 50, "the robot is drawn opaque (visible to the humans)");
+    assert!(saturated(&image) > 500, "the humans are drawn");
+}

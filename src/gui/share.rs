@@ -72,7 +72,7 @@ pub fn controls(
         }
     }
     egui::CollapsingHeader::new(egui::RichText::new("Scene, link and export").strong())
-        .default_open(ui_state.editing)
+        .default_open(ui_state.editing || edited)
         .show(ui, |ui| {
             let mut editing = ui_state.editing;
             if ui
