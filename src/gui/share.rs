@@ -191,6 +191,10 @@ struct Made {
 }
 
 fn make(world: &World, request: &ShareRequest, name: &str, pane: usize) -> Result<Made, String> {
+    let stem = std::path::Path::new(name).file_name().and_then(|n| n.to_str()).unwrap_or("");
+    if stem.trim().is_empty() || stem.starts_with('.') {
+        return Err(format!("files named {name:?}: give the files a name (e.g. empowernav-episode)"));
+    }
     let made = |suffix: &str, mime, bytes, what| Made { name: format!("{name}{suffix}"), mime, bytes, what };
     Ok(match request {
         ShareRequest::SaveGif => {

@@ -171,6 +171,9 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
                     super::MAX_LIVE_HUMANS,
                     scene.humans.len()
                 )),
+                Err(crate::config::ConfigError::Parse { message, .. }) => {
+                    notices.push(format!("ignored scene: not a scene file's JSON: {message}"))
+                }
                 Err(e) => notices.push(format!("ignored scene: {e}")),
             },
             _ => notices.push(format!(
