@@ -365,8 +365,11 @@ fn controls(
         ui.label("discomfort events");
         ui.label(s.series.discomfort.len().to_string());
         ui.end_row();
-        ui.label("seed");
-        ui.label(s.series.seed.to_string());
+        ui.label("scene");
+        ui.label(match &s.settings.scene {
+            Some(_) => format!("hand-made (edited; from seed {})", s.series.seed),
+            None => format!("seed {}", s.series.seed),
+        });
         ui.end_row();
     });
 
