@@ -8,6 +8,7 @@
 //! - [`scenario`]: CrowdNav's scene generators and its seed sets (plain Rust);
 //! - [`metrics`]: per-episode metrics, CrowdNav's summary, Mean Empowerment's rule (plain Rust);
 //! - [`stats`]: Shapiro-Wilk, Kruskal-Wallis, Dunn, Mann-Whitney, KDE (plain Rust);
+//! - [`onnx`]: ONNX policy graphs read, written and run (plain Rust);
 //! - [`config`]: every TOML configuration and its validation;
 //! - [`store`]: atomic file writes and model folders (weights + the config they fit);
 //! - [`empowerment`]: occupancy maps, the source / transition / planning networks, E_hat;
@@ -25,6 +26,7 @@
 pub mod rng;
 
 pub mod metrics;
+pub mod onnx;
 pub mod orca;
 pub mod scenario;
 pub mod stats;

@@ -135,6 +135,19 @@ enum Command {
     },
     /// One episode as an animated GIF, drawn as the visualiser draws it (one frame per step).
     Render(RenderArgs),
+    /// Write the shipped SAC actor as an ONNX graph: the policy contract of "Evaluate your own
+    /// policy" (input [batch, 5 + 7 m], output [batch, 2]), checked by running it before writing.
+    ExportOnnx {
+        /// The policy to export (only SAC is a single network from observation to action).
+        #[arg(long, value_parser = ["sac"])]
+        policy: String,
+        /// The SAC model folder.
+        #[arg(long, default_value = "assets/models/sac")]
+        model: PathBuf,
+        /// The ONNX file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Measure speed: episodes/s and one ORCA step.
     Bench {
         /// Seconds spent on each measurement, 0.01..=3600.
@@ -851,6 +864,27 @@ fn finish_stages(bars: &StageBars, timings: &[empowernav::experiment::StageTimin
     }
 }
 
+/// `empowernav export-onnx --policy sac --out sac.onnx`.
+fn export_onnx(model: &Path, out: &Path) -> Result<(), CliError> {
+    let (actor, config) =
+        empowernav::policy::sac::load_sac(model).map_err(|e| input(format!("--model: {e}")))?;
+    let m = config.network.humans_observed;
+    let bytes = empowernav::policy::sac::actor_onnx(&actor, m).encode();
+    // The file is run once before it is written: what is written is a graph that runs.
+    let run =
+        empowernav::onnx::Runnable::from_bytes(&bytes).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
+    empowernav::store::write_atomic(out, &bytes)
+        .map_err(|e| input(format!("--out {}: {e}", out.display())))?;
+    eprintln!(
+        "sac ({m} humans observed) -> {}: {} bytes, input observation [batch, {}], output action [batch, {}]",
+        out.display(),
+        bytes.len(),
+        run.input_width,
+        run.output_width
+    );
+    Ok(())
+}
+
 fn render(args: &RenderArgs) -> Result<(), CliError> {
     use empowernav::experiment::render::{WIDTH_RANGE, render_episode, write_gif};
     // Every input is checked before the episode runs.
@@ -1115,6 +1149,7 @@ fn run(command: &Command) -> Result<(), CliError> {
             experiment(config.as_deref(), out, *resume, *shard)
         }
         Command::Render(args) => render(args),
+        Command::ExportOnnx { policy: _, model, out } => export_onnx(model, out),
         Command::Bench { seconds, only } => {
             if !(seconds.is_finite() && (0.01..=3600.0).contains(seconds)) {
                 return Err(input(format!("--seconds {seconds} is out of range: allowed 0.01..=3600")));

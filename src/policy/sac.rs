@@ -74,6 +74,57 @@ pub fn velocity_of(action: [f32; ACTION_DIM], v_pref: f64) -> DVec2 {
     v_pref * a / a.length().max(1.0)
 }
 
+/// The greedy actor as an ONNX graph (the policy contract of the README's "Evaluate your own
+/// policy"): input `observation` `[batch, 5 + 7 m]` as [`observation`] builds it, output `action`
+/// `[batch, 2]` = tanh of the mean head, which [`velocity_of`] turns into a velocity.
+pub fn actor_onnx(actor: &Actor, humans_observed: usize) -> crate::onnx::Model {
+    use crate::onnx::model::{Dim, FLOAT, Graph, Node, Tensor as OnnxTensor, ValueInfo};
+    let width = ROBOT_STATE_DIM + HUMAN_STATE_DIM * humans_observed;
+    let node = |op: &str, inputs: Vec<String>, output: String| Node {
+        op_type: op.into(),
+        inputs,
+        outputs: vec![output],
+        ..Default::default()
+    };
+    let mut graph = Graph {
+        inputs: vec![ValueInfo {
+            name: "observation".into(),
+            elem_type: FLOAT,
+            dims: vec![Dim::Symbolic("batch".into()), Dim::Fixed(width as i64)],
+        }],
+        outputs: vec![ValueInfo {
+            name: "action".into(),
+            elem_type: FLOAT,
+            dims: vec![Dim::Symbolic("batch".into()), Dim::Fixed(ACTION_DIM as i64)],
+        }],
+        ..Default::default()
+    };
+    let mut x = "observation".to_string();
+    for (i, layer) in actor.greedy_layers().iter().enumerate() {
+        let (w, b, y) = (format!("w{i}"), format!("b{i}"), format!("dense{i}"));
+        let dims = [layer.inputs as i64, layer.outputs as i64];
+        graph.initializers.push(OnnxTensor {
+            name: w.clone(),
+            dims: dims.to_vec(),
+            data: layer.weight.clone(),
+        });
+        graph.initializers.push(OnnxTensor {
+            name: b.clone(),
+            dims: vec![dims[1]],
+            data: layer.bias.clone(),
+        });
+        graph.nodes.push(node("Gemm", vec![x, w, b], y.clone()));
+        x = y;
+        if layer.relu {
+            let r = format!("relu{i}");
+            graph.nodes.push(node("Relu", vec![x], r.clone()));
+            x = r;
+        }
+    }
+    graph.nodes.push(node("Tanh", vec![x], "action".into()));
+    crate::onnx::Model { ir_version: 8, opset: 13, producer: "empowernav export-onnx".into(), graph }
+}
+
 /// The actions a stochastic SAC robot took, in order (read by training).
 pub type ActionLog = Arc<Mutex<Vec<[f32; ACTION_DIM]>>>;
 

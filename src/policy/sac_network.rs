@@ -51,6 +51,13 @@ impl Actor {
     }
 
     /// The deterministic action tanh(mean) (evaluation).
+    /// The greedy action's layers: the trunk, then the mean head (tanh follows, see [`Self::greedy`]).
+    pub fn greedy_layers(&self) -> Vec<super::sarl_network::DenseLayer> {
+        let mut layers = self.trunk.dense_layers();
+        layers.push(super::sarl_network::DenseLayer::of(&self.mean, false));
+        layers
+    }
+
     pub fn greedy(&self, observations: Tensor<2>) -> Tensor<2> {
         self.forward(observations).0.tanh()
     }

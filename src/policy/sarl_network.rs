@@ -19,7 +19,37 @@ pub struct Mlp {
     last_relu: bool,
 }
 
+/// One dense layer's numbers, as an exported graph needs them: `y = x W + b`, then ReLU if `relu`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DenseLayer {
+    /// `[inputs, outputs]`, row-major.
+    pub weight: Vec<f32>,
+    pub bias: Vec<f32>,
+    pub inputs: usize,
+    pub outputs: usize,
+    pub relu: bool,
+}
+
+impl DenseLayer {
+    pub fn of(layer: &Linear, relu: bool) -> Self {
+        let w = layer.weight.val();
+        let [inputs, outputs] = w.dims();
+        let weight = w.into_data().try_to_vec::<f32>().expect("weights are f32");
+        let bias = match &layer.bias {
+            Some(b) => b.val().into_data().try_to_vec::<f32>().expect("biases are f32"),
+            None => vec![0.0; outputs],
+        };
+        Self { weight, bias, inputs, outputs, relu }
+    }
+}
+
 impl Mlp {
+    /// The layers in order, with the ReLUs `forward` applies.
+    pub fn dense_layers(&self) -> Vec<DenseLayer> {
+        let last = self.layers.len() - 1;
+        self.layers.iter().enumerate().map(|(i, l)| DenseLayer::of(l, i != last || self.last_relu)).collect()
+    }
+
     pub fn new(input: usize, dims: &[usize], last_relu: bool, device: &Device) -> Self {
         let sizes: Vec<usize> = std::iter::once(input).chain(dims.iter().copied()).collect();
         let layers = sizes.windows(2).map(|w| LinearConfig::new(w[0], w[1]).init(device)).collect();

@@ -1,0 +1,201 @@
+//! ONNX policy graphs: a written model reads back equal and runs as the arithmetic it encodes,
+//! row by row; what the runtime cannot run right (other operators, NaN weights, a damaged or
+//! non-ONNX file, a graph with the wrong inputs) is refused up front with its reason.
+
+use empowernav::onnx::model::{Attribute, Dim, FLOAT, Graph, Model, Node, Tensor, ValueInfo};
+use empowernav::onnx::{OnnxError, Runnable};
+
+fn tensor(name: &str, dims: &[i64], data: Vec<f32>) -> Tensor {
+    Tensor { name: name.into(), dims: dims.to_vec(), data }
+}
+
+fn node(op: &str, inputs: &[&str], output: &str) -> Node {
+    Node {
+        op_type: op.into(),
+        inputs: inputs.iter().map(|s| s.to_string()).collect(),
+        outputs: vec![output.into()],
+        ..Default::default()
+    }
+}
+
+fn info(name: &str, dims: Vec<Dim>) -> ValueInfo {
+    ValueInfo { name: name.into(), elem_type: FLOAT, dims }
+}
+
+/// x [batch, 3] -> Gemm(4) -> Relu -> MatMul + Add (2) -> Clip(-0.5, 0.5 as inputs) -> Tanh.
+fn mlp() -> Model {
+    let w1: Vec<f32> = (0..12).map(|i| (i as f32 - 5.5) / 7.0).collect();
+    let w2: Vec<f32> = (0..8).map(|i| (3.0 - i as f32) / 5.0).collect();
+    let mut gemm = node("Gemm", &["x", "w1", "b1"], "h");
+    gemm.attributes.push(Attribute { name: "alpha".into(), f: Some(0.5), ..Default::default() });
+    Model {
+        ir_version: 8,
+        opset: 13,
+        producer: "tests/onnx.rs".into(),
+        graph: Graph {
+            nodes: vec![
+                gemm,
+                node("Relu", &["h"], "r"),
+                node("MatMul", &["r", "w2"], "m"),
+                node("Add", &["m", "b2"], "a"),
+                node("Clip", &["a", "lo", "hi"], "c"),
+                node("Tanh", &["c"], "y"),
+            ],
+            initializers: vec![
+                tensor("w1", &[3, 4], w1),
+                tensor("b1", &[4], vec![0.1, -0.2, 0.3, -0.4]),
+                tensor("w2", &[4, 2], w2),
+                tensor("b2", &[2], vec![0.05, -0.05]),
+                tensor("lo", &[], vec![-0.5]),
+                tensor("hi", &[], vec![0.5]),
+            ],
+            inputs: vec![info("x", vec![Dim::Symbolic("batch".into()), Dim::Fixed(3)])],
+            outputs: vec![info("y", vec![Dim::Symbolic("batch".into()), Dim::Fixed(2)])],
+        },
+    }
+}
+
+/// The same arithmetic, by hand.
+fn by_hand(x: [f32; 3]) -> [f32; 2] {
+    let w1: Vec<f32> = (0..12).map(|i| (i as f32 - 5.5) / 7.0).collect();
+    let w2: Vec<f32> = (0..8).map(|i| (3.0 - i as f32) / 5.0).collect();
+    let b1 = [0.1, -0.2, 0.3, -0.4];
+    let h: Vec<f32> =
+        (0..4).map(|j| (0.5 * (0..3).map(|k| x[k] * w1[k * 4 + j]).sum::<f32>() + b1[j]).max(0.0)).collect();
+    let b2 = [0.05, -0.05];
+    let y = |j: usize| ((0..4).map(|k| h[k] * w2[k * 2 + j]).sum::<f32>() + b2[j]).clamp(-0.5, 0.5).tanh();
+    [y(0), y(1)]
+}
+
+#[test]
+fn a_written_model_reads_back_equal_and_runs_its_arithmetic_row_by_row() {
+    let model = mlp();
+    let bytes = model.encode();
+    assert_eq!(Model::decode(&bytes).unwrap(), model, "the file round-trips");
+    let run = Runnable::from_bytes(&bytes).unwrap();
+    assert_eq!((run.input_width, run.output_width), (3, 2));
+    let rows = [[0.3f32, -1.2, 2.0], [0.0, 0.0, 0.0], [-4.0, 5.0, 0.5]];
+    let input: Vec<f32> = rows.iter().flatten().copied().collect();
+    let (out, width) = run.run(&input, 3).unwrap();
+    assert_eq!(width, 2);
+    for (i, row) in rows.iter().enumerate() {
+        let want = by_hand(*row);
+        assert!((out[2 * i] - want[0]).abs() < 1e-6 && (out[2 * i + 1] - want[1]).abs() < 1e-6, "row {i}");
+        let (alone, _) = run.run(row, 1).unwrap();
+        assert_eq!(alone, out[2 * i..2 * i + 2], "a row's result does not depend on its batch");
+    }
+}
+
+#[test]
+fn graphs_the_runtime_cannot_run_right_are_refused_with_the_reason() {
+    let refused = |model: Model| Runnable::new(&model).unwrap_err().to_string();
+    let mut m = mlp();
+    m.graph.initializers[0].data[3] = f32::NAN;
+    assert!(refused(m).contains("weight \"w1\" holds NaN"));
+    let mut m = mlp();
+    m.graph.nodes.push(node("Softmax", &["y"], "z"));
+    let e = refused(m);
+    assert!(e.contains("operator \"Softmax\"") && e.contains("supported: Gemm"), "{e}");
+    let mut m = mlp();
+    m.graph.inputs[0].dims.push(Dim::Fixed(7));
+    assert!(refused(m).contains("[batch, width] expected"));
+    let mut m = mlp();
+    m.graph.inputs[0].dims[0] = Dim::Fixed(4);
+    assert!(refused(m).contains("batch 1 or symbolic"));
+    let mut m = mlp();
+    m.graph.inputs.push(info("x2", vec![Dim::Fixed(1), Dim::Fixed(2)]));
+    assert!(refused(m).contains("2 inputs"));
+    let mut m = mlp();
+    m.graph.inputs[0].dims[1] = Dim::Fixed(5);
+    assert!(refused(m).contains("cannot multiply"), "the weights do not fit a wider input");
+    let mut m = mlp();
+    m.graph.nodes.swap(0, 1);
+    assert!(refused(m).contains("reads \"h\" before anything writes it"));
+
+    // Bytes that are no ONNX model, or one cut short.
+    let bytes = mlp().encode();
+    for (what, damaged) in [
+        ("empty", Vec::new()),
+        ("text", b"{\"not\": \"onnx\"}".to_vec()),
+        ("truncated", bytes[..bytes.len() / 2].to_vec()),
+        ("one byte short", bytes[..bytes.len() - 1].to_vec()),
+    ] {
+        match Runnable::from_bytes(&damaged) {
+            Err(OnnxError::NotOnnx(_)) => {}
+            other => panic!("{what}: {other:?}"),
+        }
+    }
+    // A wrong number of input values at run time is an error, not a panic.
+    let run = Runnable::from_bytes(&bytes).unwrap();
+    assert!(run.run(&[1.0, 2.0], 1).unwrap_err().to_string().contains("2 input values for 1 rows of 3"));
+}
+
+#[test]
+fn the_shipped_sac_actor_exports_and_gives_the_burn_actors_actions() {
+    use burn::prelude::*;
+    use empowernav::policy::make_robot_policy;
+    use empowernav::policy::sac::{actor_onnx, load_sac, observation};
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sac");
+    let (actor, config) = load_sac(&dir).expect("the shipped SAC actor loads");
+    let m = config.network.humans_observed;
+    let bytes = actor_onnx(&actor, m).encode();
+    let run = Runnable::from_bytes(&bytes).expect("the exported actor checks");
+    assert_eq!((run.input_width, run.output_width), (5 + 7 * m, 2));
+    // Observations as the SAC robot records them, along CrowdNav test cases 0-4.
+    let mut cfg = empowernav::Config::default();
+    cfg.robot.policy = empowernav::config::RobotPolicyKind::Sac;
+    let models =
+        empowernav::policy::LearnedModels::load_for(&[cfg.robot.policy], &dir.with_file_name("sarl"), &dir)
+            .expect("the models load");
+    let mut observations = Vec::new();
+    for case in 0..5 {
+        let scene = empowernav::scenario::generate(&cfg.scenario_spec(), 1000 + case).unwrap();
+        let mut env = empowernav::Env::new(cfg.clone());
+        let mut o = env.reset(&scene, make_robot_policy(cfg.robot.policy, &cfg, &models), false);
+        loop {
+            observations.push(observation(&o.robot, &o.humans, m));
+            let step = env.step();
+            o = step.observation;
+            if step.done {
+                break;
+            }
+        }
+    }
+    assert!(observations.len() > 100, "{} observations", observations.len());
+    let device = Device::flex();
+    let rows = observations.len();
+    let flat: Vec<f32> = observations.concat();
+    let burn = actor
+        .greedy(Tensor::<2>::from_data(TensorData::new(flat.clone(), [rows, 5 + 7 * m]), &device))
+        .into_data()
+        .try_to_vec::<f32>()
+        .unwrap();
+    let (onnx, _) = run.run(&flat, rows).unwrap();
+    let worst = burn.iter().zip(&onnx).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    eprintln!("{rows} observations, largest action difference {worst:e}");
+    assert!(worst < 1e-5, "largest action difference {worst}");
+}
+
+#[test]
+fn export_onnx_writes_a_graph_that_runs_and_refuses_a_missing_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sac.onnx");
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap()
+    };
+    let o = run(&["export-onnx", "--policy", "sac", "--out", out.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("input observation [batch, 40], output action [batch, 2]"), "{stderr}");
+    let graph = Runnable::from_bytes(&std::fs::read(&out).unwrap()).unwrap();
+    assert_eq!((graph.input_width, graph.output_width), (40, 2));
+    let missing = dir.path().join("no-model");
+    let o = run(&["export-onnx", "--policy", "sac", "--model", missing.to_str().unwrap(), "--out", "x.onnx"]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--model"));
+    assert_eq!(run(&["export-onnx", "--policy", "sarl", "--out", "x.onnx"]).status.code(), Some(2));
+}
