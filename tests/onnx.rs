@@ -199,3 +199,57 @@ fn export_onnx_writes_a_graph_that_runs_and_refuses_a_missing_model() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--model"));
     assert_eq!(run(&["export-onnx", "--policy", "sarl", "--out", "x.onnx"]).status.code(), Some(2));
 }
+
+#[test]
+fn the_exported_sac_drives_the_robot_as_sac_does_on_crowdnav_cases() {
+    use empowernav::policy::onnx_policy::{OnnxModel, OnnxPolicy};
+    use empowernav::policy::sac::{actor_onnx, load_sac};
+    use empowernav::policy::{LearnedModels, make_robot_policy};
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sac");
+    let (actor, config) = load_sac(&dir).unwrap();
+    let graph = Runnable::new(&actor_onnx(&actor, config.network.humans_observed)).unwrap();
+    let model = OnnxModel::new(graph).unwrap();
+    assert_eq!(model.humans_observed, config.network.humans_observed);
+    let mut cfg = empowernav::Config::default();
+    cfg.robot.policy = empowernav::config::RobotPolicyKind::Sac;
+    let models = LearnedModels::load_for(&[cfg.robot.policy], &dir.with_file_name("sarl"), &dir).unwrap();
+    let mut worst = 0.0f64;
+    for case in 0..30 {
+        let scene = empowernav::scenario::generate(&cfg.scenario_spec(), 1000 + case).unwrap();
+        let mut sac = empowernav::Env::new(cfg.clone());
+        let mut onnx = empowernav::Env::new(cfg.clone());
+        sac.reset(&scene, make_robot_policy(cfg.robot.policy, &cfg, &models), false);
+        onnx.reset(&scene, Box::new(OnnxPolicy { model: model.clone() }), false);
+        loop {
+            let (a, b) = (sac.step(), onnx.step());
+            let (ra, rb) = (a.observation.robot, b.observation.robot);
+            worst = worst.max((ra.velocity - rb.velocity).length());
+            assert!((ra.position - rb.position).length() < 1e-4, "case {case}: the robots part");
+            assert_eq!(a.done, b.done, "case {case}");
+            if a.done {
+                break;
+            }
+        }
+        assert_eq!(sac.outcome(), onnx.outcome(), "case {case}");
+    }
+    eprintln!("30 cases, largest velocity difference {worst:e} m/s");
+    assert!(worst < 1e-5);
+
+    // Graphs that do not fit the contract are refused naming the shapes.
+    let m = actor_onnx(&actor, config.network.humans_observed);
+    // The mean head widened to an extra output column: [batch, 3].
+    let mut wide = m;
+    let last = wide.graph.initializers.len() - 2;
+    let (inputs, outputs) = (wide.graph.initializers[last].dims[0], 3);
+    wide.graph.initializers[last].dims = vec![inputs, outputs];
+    wide.graph.initializers[last].data = vec![0.1; (inputs * outputs) as usize];
+    wide.graph.initializers[last + 1].dims = vec![outputs];
+    wide.graph.initializers[last + 1].data = vec![0.0; outputs as usize];
+    let e = OnnxModel::new(Runnable::new(&wide).unwrap()).unwrap_err();
+    assert!(e.contains("[batch, 3]") && e.contains("[batch, 2]"), "{e}");
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.onnx");
+    std::fs::write(&bad, b"not onnx at all").unwrap();
+    let e = OnnxModel::load(&bad).unwrap_err();
+    assert!(e.contains("bad.onnx") && e.contains("not an ONNX model"), "{e}");
+}

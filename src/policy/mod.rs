@@ -2,6 +2,7 @@
 //! policies (SARL, SAC) plug into; humans follow CrowdNav's ORCA (or Linear).
 
 pub mod linear;
+pub mod onnx_policy;
 pub mod orca;
 pub mod sac;
 pub mod sac_network;

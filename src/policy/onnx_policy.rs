@@ -1,0 +1,76 @@
+//! A robot policy from an ONNX graph (the README's contract): the SAC observation of the m nearest
+//! humans in, (vx, vy) in units of v_pref out, turned into a velocity as SAC's is. The graph is
+//! checked when it is loaded: its input must be `[batch, 5 + 7 m]` and its output `[batch, 2]`.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use bevy::math::DVec2;
+
+use super::sac::{observation, velocity_of};
+use super::sac_network::{ACTION_DIM, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
+use super::{RobotObservation, RobotPolicy};
+use crate::onnx::Runnable;
+
+/// A checked policy graph and the number of humans its input observes.
+#[derive(Clone, Debug)]
+pub struct OnnxModel {
+    pub graph: Arc<Runnable>,
+    pub humans_observed: usize,
+}
+
+impl OnnxModel {
+    /// Checks a graph against the contract.
+    pub fn new(graph: Runnable) -> Result<Self, String> {
+        let width = graph.input_width;
+        if width < ROBOT_STATE_DIM || !(width - ROBOT_STATE_DIM).is_multiple_of(HUMAN_STATE_DIM) {
+            return Err(format!(
+                "the input is [batch, {width}]; a policy's is [batch, 5 + 7 m] ({ROBOT_STATE_DIM} robot numbers, \
+                 {HUMAN_STATE_DIM} per observed human: 5, 12, 19, ...)"
+            ));
+        }
+        if graph.output_width != ACTION_DIM {
+            return Err(format!(
+                "the output is [batch, {}]; a policy's is [batch, {ACTION_DIM}] (vx, vy in units of v_pref)",
+                graph.output_width
+            ));
+        }
+        Ok(Self { humans_observed: (width - ROBOT_STATE_DIM) / HUMAN_STATE_DIM, graph: Arc::new(graph) })
+    }
+
+    /// Reads, checks and loads an ONNX file; the error names the file and what is wrong.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        Runnable::from_bytes(&bytes)
+            .map_err(|e| e.to_string())
+            .and_then(Self::new)
+            .map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// The robot an ONNX graph drives.
+#[derive(Clone, Debug)]
+pub struct OnnxPolicy {
+    pub model: OnnxModel,
+}
+
+impl RobotPolicy for OnnxPolicy {
+    fn name(&self) -> &'static str {
+        "onnx"
+    }
+
+    fn act(&mut self, ob: &RobotObservation) -> DVec2 {
+        let robot = ob.robot;
+        // Stop once within the radius of the goal, as the other robots do.
+        if (robot.position - robot.goal).length() < robot.radius {
+            return DVec2::ZERO;
+        }
+        let input = observation(&robot, ob.humans, self.model.humans_observed);
+        match self.model.graph.run(&input, 1) {
+            Ok((out, _)) if out.iter().all(|v| v.is_finite()) => velocity_of([out[0], out[1]], robot.v_pref),
+            // A graph that checked at load cannot fail on a well-formed row; a non-finite action
+            // (the graph's own arithmetic) stands the robot still rather than moving it anywhere.
+            _ => DVec2::ZERO,
+        }
+    }
+}
