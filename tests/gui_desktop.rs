@@ -9,6 +9,11 @@ use std::process::Command;
 /// Runs `empowernav ARGS --screenshot SHOT` under Xvfb from `cwd`; the screenshot, once the app
 /// exited cleanly.
 fn screenshot(args: &[&str], shot: &Path, cwd: &Path) -> image::RgbImage {
+    screenshot_and_log(args, shot, cwd).0
+}
+
+/// As [`screenshot`], with the app's log.
+fn screenshot_and_log(args: &[&str], shot: &Path, cwd: &Path) -> (image::RgbImage, String) {
     let _ = std::fs::remove_file(shot);
     let out = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1400x860x24"])
@@ -19,9 +24,9 @@ fn screenshot(args: &[&str], shot: &Path, cwd: &Path) -> image::RgbImage {
         .current_dir(cwd)
         .output()
         .expect("xvfb-run should start (apt install xvfb xauth mesa-vulkan-drivers)");
-    let log = String::from_utf8_lossy(&out.stderr);
+    let log = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success() && !log.contains("panicked"), "{args:?}: {log}");
-    image::open(shot).expect("a PNG screenshot").to_rgb8()
+    (image::open(shot).expect("a PNG screenshot").to_rgb8(), log)
 }
 
 /// Pixels near `colour` (within `tolerance` per channel).
@@ -185,25 +190,14 @@ fn a_scene_file_and_a_link_open_in_the_window() {
     )
     .unwrap();
     let shot = dir.join("docs/screenshot-scene-and-link.png");
-    let _ = std::fs::remove_file(&shot);
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x860x24"])
-        .arg(env!("CARGO_BIN_EXE_empowernav"))
-        .args(["gui", "--frames", "60", "--scene"])
-        .arg(&scene)
-        .args(["--link", "?policy=linear&visible=1&step=6", "--screenshot"])
-        .arg(&shot)
-        .current_dir(&dir)
-        .output()
-        .expect("xvfb-run should start");
-    let log = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() && !log.contains("panicked"), "{log}");
+    let link = "?policy=linear&visible=1&step=6";
+    let args = ["gui", "--frames", "60", "--scene", scene.to_str().unwrap(), "--link", link];
+    let (image, log) = screenshot_and_log(&args, &shot, &dir);
     // The link kept the scene file's scene (it names none) and paused at its step.
     let opened =
         log.lines().find_map(|l| l.split("empowernav link opened ").nth(1)).expect("the link is logged");
     assert!(opened.starts_with("?policy=linear&scenario=circle&visible=1&seed=7&step=6&scene="), "{opened}");
     assert!(log.contains("first frame (simulation step 6)"), "{log}");
-    let image = image::open(&shot).expect("a PNG screenshot").to_rgb8();
     assert!(near(&image, [31, 120, 217], 20) > 50, "the robot is drawn opaque (visible to the humans)");
     assert!(saturated(&image) > 500, "the humans are drawn");
 }

@@ -35,6 +35,13 @@ pub struct ObservableState {
     pub radius: f64,
 }
 
+impl FullState {
+    /// Within its own radius of its goal: the learned robots stop there.
+    pub fn at_goal(&self) -> bool {
+        (self.position - self.goal).length() < self.radius
+    }
+}
+
 impl From<FullState> for ObservableState {
     fn from(s: FullState) -> Self {
         Self { position: s.position, velocity: s.velocity, radius: s.radius }

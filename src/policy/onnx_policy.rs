@@ -61,8 +61,7 @@ impl RobotPolicy for OnnxPolicy {
 
     fn act(&mut self, ob: &RobotObservation) -> DVec2 {
         let robot = ob.robot;
-        // Stop once within the radius of the goal, as the other robots do.
-        if (robot.position - robot.goal).length() < robot.radius {
+        if robot.at_goal() {
             return DVec2::ZERO;
         }
         let input = observation(&robot, ob.humans, self.model.humans_observed);

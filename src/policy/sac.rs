@@ -166,8 +166,7 @@ impl RobotPolicy for Sac {
                 a
             }
             None => {
-                // Stop once within the radius of the goal, as the other robots do.
-                if (robot.position - robot.goal).length() < robot.radius {
+                if robot.at_goal() {
                     return DVec2::ZERO;
                 }
                 to_action(self.actor.greedy(input))

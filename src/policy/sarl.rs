@@ -195,8 +195,7 @@ impl RobotPolicy for Sarl {
 
     fn act(&mut self, ob: &RobotObservation) -> DVec2 {
         let robot = ob.robot;
-        // Stop once within the radius of the goal.
-        if (robot.position - robot.goal).length() < robot.radius {
+        if robot.at_goal() {
             return DVec2::ZERO;
         }
         let actions = action_space(robot.v_pref);
