@@ -239,9 +239,10 @@ struct SimArgs {
     /// TOML config (default: CrowdNav's, as in assets/configs/crowdnav.toml).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Robot policy (overrides robot.policy).
-    #[arg(long, value_parser = policy_parser())]
-    policy: Option<RobotPolicyKind>,
+    /// Robot policy (overrides robot.policy): orca, linear, sarl, sac, or onnx:PATH (an ONNX graph,
+    /// README "ONNX policy graphs").
+    #[arg(long, value_parser = sim_policy_parser)]
+    policy: Option<(RobotPolicyKind, Option<String>)>,
     /// Number of humans, 0..=50 (overrides scenario.humans).
     #[arg(long, allow_negative_numbers = true)]
     humans: Option<i64>,
@@ -333,6 +334,32 @@ fn policy_parser() -> impl clap::builder::TypedValueParser<Value = RobotPolicyKi
         .map(|name| RobotPolicyKind::parse(&name).expect("a possible value names a policy"))
 }
 
+/// `--policy`: a built-in policy's name, or `onnx:PATH`.
+fn sim_policy_parser(value: &str) -> Result<(RobotPolicyKind, Option<String>), String> {
+    if let Some(path) = value.strip_prefix("onnx:") {
+        return match path.trim() {
+            "" => Err("onnx: needs the ONNX file's path, e.g. onnx:models/mine.onnx".into()),
+            path => Ok((RobotPolicyKind::Onnx, Some(path.to_string()))),
+        };
+    }
+    RobotPolicyKind::parse(value).map(|p| (p, None)).ok_or_else(|| {
+        let names: Vec<&str> = RobotPolicyKind::ALL.iter().map(|p| p.name()).collect();
+        format!("`{value}` is not one of {}, or onnx:PATH", names.join(", "))
+    })
+}
+
+/// The ONNX graph a `policy = "onnx"` config names, loaded and checked against the contract.
+fn onnx_model_of(config: &Config) -> Result<Option<empowernav::policy::onnx_policy::OnnxModel>, CliError> {
+    match (&config.robot.policy, &config.robot.onnx_model) {
+        (RobotPolicyKind::Onnx, Some(path)) => {
+            empowernav::policy::onnx_policy::OnnxModel::load(Path::new(path))
+                .map(Some)
+                .map_err(|e| input(format!("--policy onnx: {e}")))
+        }
+        _ => Ok(None),
+    }
+}
+
 /// The shipped estimator's folder.
 const DEFAULT_EMPOWERMENT_MODEL: &str = "assets/models/empowerment";
 
@@ -384,8 +411,11 @@ fn config_with(args: &SimArgs) -> Result<Config, CliError> {
         Some(path) => Config::load(path).map_err(input)?,
         None => Config::default(),
     };
-    if let Some(policy) = *policy {
-        config.robot.policy = policy;
+    if let Some((policy, onnx_model)) = policy {
+        config.robot.policy = *policy;
+        if onnx_model.is_some() {
+            config.robot.onnx_model = onnx_model.clone();
+        }
     }
     if let Some(humans) = *humans {
         if !(0..=MAX_HUMANS).contains(&humans) {
@@ -447,7 +477,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
              (drop --no-empowerment, or give --empowerment-model)",
         ));
     }
-    let models = empowernav::policy::LearnedModels::load_for(
+    let mut models = empowernav::policy::LearnedModels::load_for(
         &[config.robot.policy],
         &args.sarl_model,
         &args.sac_model,
@@ -456,6 +486,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         let flag = if config.robot.policy == RobotPolicyKind::Sarl { "--sarl-model" } else { "--sac-model" };
         input(format!("{flag}: {e}"))
     })?;
+    models.onnx = onnx_model_of(&config)?;
     // The model files the results depend on, listed in summary.json (a replay checks them).
     use empowernav::store::{CONFIG_FILE, ModelFile};
     let mut paths = Vec::new();
@@ -472,6 +503,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
             args.sac_model.join(empowernav::policy::sac::WEIGHTS_FILE),
             args.sac_model.join(CONFIG_FILE),
         ]),
+        RobotPolicyKind::Onnx => paths.extend(config.robot.onnx_model.iter().map(PathBuf::from)),
         _ => {}
     }
     let model_files = paths
@@ -912,7 +944,8 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     };
     config.scenario.humans = scene.humans.len() as i64;
     config.validate().map_err(input)?;
-    let live = empowernav::live::LiveModels::load(&args.models);
+    let mut live = empowernav::live::LiveModels::load(&args.models);
+    live.models.onnx = onnx_model_of(&config)?;
     if let Some(problem) = live.problem(config.robot.policy) {
         return Err(input(format!("--models {}: {problem}", args.models.display())));
     }

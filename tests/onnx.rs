@@ -253,3 +253,103 @@ fn the_exported_sac_drives_the_robot_as_sac_does_on_crowdnav_cases() {
     let e = OnnxModel::load(&bad).unwrap_err();
     assert!(e.contains("bad.onnx") && e.contains("not an ONNX model"), "{e}");
 }
+
+fn empowernav(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn eval_of_the_exported_sac_gives_sacs_outcomes_on_crowdnavs_500_cases() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    assert!(empowernav(&["export-onnx", "--policy", "sac", "--out", &path("sac.onnx")]).status.success());
+    let policy = format!("onnx:{}", path("sac.onnx"));
+    let eval = |policy: &str, threads: &str, out: &str| {
+        let o = empowernav(&[
+            "eval",
+            "--policy",
+            policy,
+            "--episodes",
+            "500",
+            "--no-empowerment",
+            "--threads",
+            threads,
+            "--out",
+            out,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.path().join(out).join("episodes.csv")).unwrap()
+    };
+    let sac = eval("sac", "2", &path("sac"));
+    let onnx = eval(&policy, "2", &path("onnx"));
+    assert_eq!(eval(&policy, "1", &path("onnx1")), onnx, "results do not depend on --threads");
+    let rows = |text: &str| -> Vec<Vec<String>> {
+        text.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect()
+    };
+    let header: Vec<&str> = sac.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (a, b) = (rows(&sac), rows(&onnx));
+    assert_eq!(a.len(), 500);
+    for (x, y) in a.iter().zip(&b) {
+        for c in ["case", "outcome", "steps", "time"] {
+            assert_eq!(x[col(c)], y[col(c)], "case {}: {c}", x[0]);
+        }
+        let (p, q): (f64, f64) =
+            (x[col("path_length")].parse().unwrap(), y[col("path_length")].parse().unwrap());
+        assert!((p - q).abs() < 1e-3, "case {}: path {p} vs {q}", x[0]);
+    }
+}
+
+#[test]
+fn eval_refuses_an_onnx_policy_it_cannot_run_before_any_episode() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        format!("onnx:{}", p.display())
+    };
+    // The hand-made MLP above: input [batch, 3], not 5 + 7 m.
+    let narrow = write("narrow.onnx", &mlp().encode());
+    let mut nan = mlp();
+    nan.graph.initializers[2].data[0] = f32::NAN;
+    let nan = write("nan.onnx", &nan.encode());
+    let text = write("text.onnx", b"definitely not protobuf");
+    let truncated = write("cut.onnx", &mlp().encode()[..40]);
+    for (policy, says) in [
+        ("onnx:", "needs the ONNX file's path"),
+        ("onnx:/nonexistent/mine.onnx", "cannot read /nonexistent/mine.onnx"),
+        (narrow.as_str(), "the input is [batch, 3]; a policy's is [batch, 5 + 7 m]"),
+        (nan.as_str(), "holds NaN"),
+        (text.as_str(), "not an ONNX model"),
+        (truncated.as_str(), "not an ONNX model"),
+        ("teleport", "is not one of orca, linear, sarl, sac, or onnx:PATH"),
+    ] {
+        let o = empowernav(&[
+            "eval",
+            "--policy",
+            policy,
+            "--episodes",
+            "2",
+            "--out",
+            dir.path().join("out").to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{policy}: {stderr}");
+        assert!(stderr.contains(says), "{policy}: {stderr}");
+        assert!(!dir.path().join("out").exists(), "{policy}: nothing is written");
+    }
+    // A config that names the policy but not its file.
+    let config = dir.path().join("onnx.toml");
+    std::fs::write(&config, "[robot]\npolicy = \"onnx\"\n").unwrap();
+    let o = empowernav(&["eval", "--config", config.to_str().unwrap(), "--episodes", "2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("robot.onnx_model"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -220,7 +220,7 @@ fn bench_compare_frame(seconds: f64) {
     }
 }
 
-/// SAC on CrowdNav's 500 test cases (the shipped actor).
+/// SAC on CrowdNav's 500 test cases (the shipped actor), then the same actor as an ONNX graph.
 fn bench_sac() {
     let dir = std::path::Path::new("assets/models/sac");
     let models =
@@ -232,6 +232,13 @@ fn bench_sac() {
             }
         };
     bench_test_cases("SAC", crate::config::RobotPolicyKind::Sac, &models, "shipped model");
+    // The same actor exported as ONNX and run by `onnx` (what `--policy onnx:sac.onnx` runs).
+    let (actor, humans_observed) = models.sac.clone().expect("loaded above");
+    let graph = crate::onnx::Runnable::new(&crate::policy::sac::actor_onnx(&actor, humans_observed))
+        .expect("the exported actor checks");
+    let onnx = crate::policy::onnx_policy::OnnxModel::new(graph).expect("it fits the contract");
+    let models = crate::policy::LearnedModels { onnx: Some(onnx), ..models };
+    bench_test_cases("ONNX", crate::config::RobotPolicyKind::Onnx, &models, "the shipped SAC, exported");
 }
 
 /// The paper's whole experiment (assets/configs/paper.toml), stage by stage, into a scratch folder.

@@ -155,6 +155,8 @@ pub enum RobotPolicyKind {
     Linear,
     Sarl,
     Sac,
+    /// An ONNX graph of the user's (`robot.onnx_model`; `--policy onnx:PATH`): not in [`Self::ALL`].
+    Onnx,
 }
 
 impl RobotPolicyKind {
@@ -166,9 +168,9 @@ impl RobotPolicyKind {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
 
-    /// Whether it acts with trained weights (SARL, SAC).
+    /// Whether it acts with trained weights (SARL, SAC, an ONNX graph).
     pub fn is_learned(self) -> bool {
-        matches!(self, Self::Sarl | Self::Sac)
+        matches!(self, Self::Sarl | Self::Sac | Self::Onnx)
     }
 
     pub fn name(self) -> &'static str {
@@ -177,6 +179,7 @@ impl RobotPolicyKind {
             Self::Linear => "linear",
             Self::Sarl => "sarl",
             Self::Sac => "sac",
+            Self::Onnx => "onnx",
         }
     }
 }
@@ -194,11 +197,21 @@ pub struct RobotConfig {
     pub v_pref: f64,
     /// Extra radius (m) the robot's ORCA keeps around everyone, [0, 1]. CrowdNav: 0.
     pub safety_space: f64,
+    /// With `policy = "onnx"`: the ONNX file (README, "ONNX policy graphs").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub onnx_model: Option<String>,
 }
 
 impl Default for RobotConfig {
     fn default() -> Self {
-        Self { policy: RobotPolicyKind::Orca, visible: false, radius: 0.3, v_pref: 1.0, safety_space: 0.0 }
+        Self {
+            policy: RobotPolicyKind::Orca,
+            visible: false,
+            radius: 0.3,
+            v_pref: 1.0,
+            safety_space: 0.0,
+            onnx_model: None,
+        }
     }
 }
 
@@ -356,6 +369,13 @@ impl Config {
         check_open_closed("robot.radius", robot.radius, 0.0, 2.0)?;
         check_open_closed("robot.v_pref", robot.v_pref, 0.0, 5.0)?;
         check_closed("robot.safety_space", robot.safety_space, 0.0, 1.0)?;
+        if robot.policy == RobotPolicyKind::Onnx && robot.onnx_model.as_deref().is_none_or(str::is_empty) {
+            return Err(ConfigError::out_of_range(
+                "robot.onnx_model",
+                "none",
+                "the ONNX file a policy = \"onnx\" robot runs (or --policy onnx:PATH)",
+            ));
+        }
 
         check_open_closed("orca.neighbor_dist", orca.neighbor_dist, 0.0, 1000.0)?;
         check_int("orca.max_neighbors", orca.max_neighbors, 0, 100)?;

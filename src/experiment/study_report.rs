@@ -32,6 +32,7 @@ fn label(policy: &str) -> String {
         Some(RobotPolicyKind::Sac) => "SAC".into(),
         Some(RobotPolicyKind::Sarl) => "SARL".into(),
         Some(RobotPolicyKind::Linear) => "Linear".into(),
+        Some(RobotPolicyKind::Onnx) => "ONNX".into(),
         None => policy.into(),
     }
 }

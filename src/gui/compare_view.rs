@@ -30,6 +30,7 @@ fn robot_label(r: PaneRobot) -> &'static str {
             crate::config::RobotPolicyKind::Linear => "Linear",
             crate::config::RobotPolicyKind::Sarl => "SARL",
             crate::config::RobotPolicyKind::Sac => "SAC",
+            crate::config::RobotPolicyKind::Onnx => "ONNX",
         },
     }
 }

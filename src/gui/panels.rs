@@ -182,6 +182,7 @@ fn policy_label(policy: RobotPolicyKind) -> &'static str {
         RobotPolicyKind::Linear => "Linear",
         RobotPolicyKind::Sarl => "SARL",
         RobotPolicyKind::Sac => "SAC",
+        RobotPolicyKind::Onnx => "ONNX",
     }
 }
 

@@ -179,6 +179,7 @@ impl Compare {
                     let missing = match p {
                         RobotPolicyKind::Sarl => models.sarl.is_none(),
                         RobotPolicyKind::Sac => models.sac.is_none(),
+                        RobotPolicyKind::Onnx => models.onnx.is_none(),
                         _ => false,
                     };
                     if missing {

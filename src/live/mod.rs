@@ -132,6 +132,7 @@ impl LiveModels {
         match policy {
             RobotPolicyKind::Sarl => self.sarl_problem.as_deref(),
             RobotPolicyKind::Sac => self.sac_problem.as_deref(),
+            RobotPolicyKind::Onnx if self.models.onnx.is_none() => Some("no ONNX policy is loaded"),
             _ => None,
         }
     }

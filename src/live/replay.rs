@@ -215,6 +215,7 @@ impl ResultsFolder {
         let missing = match row.policy {
             RobotPolicyKind::Sarl => models.sarl.is_none(),
             RobotPolicyKind::Sac => models.sac.is_none(),
+            RobotPolicyKind::Onnx => models.onnx.is_none(),
             _ => false,
         };
         if missing {

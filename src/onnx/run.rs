@@ -118,15 +118,25 @@ fn matmul(a: &Array, b: &Array, trans_a: bool, trans_b: bool, name: &str) -> Res
         return Err(OnnxError::Shape(format!("{name}: cannot multiply {:?} by {:?}", a.dims, b.dims)));
     }
     let get_a = |i: usize, p: usize| if trans_a { a.data[p * ac + i] } else { a.data[i * ac + p] };
-    let get_b = |p: usize, j: usize| if trans_b { b.data[j * bc + p] } else { b.data[p * bc + j] };
     let mut data = vec![0.0f32; m * n];
     for i in 0..m {
-        for j in 0..n {
-            let mut s = 0.0f32;
-            for p in 0..k {
-                s += get_a(i, p) * get_b(p, j);
+        let row = &mut data[i * n..(i + 1) * n];
+        // Row i of the product accumulates a_ip * (row p of B), p in order: the sums of the
+        // textbook loop, in a form the compiler vectorises (a policy's step is mostly this).
+        for p in 0..k {
+            let x = get_a(i, p);
+            if x == 0.0 {
+                continue;
             }
-            data[i * n + j] = s;
+            if trans_b {
+                for (j, r) in row.iter_mut().enumerate() {
+                    *r += x * b.data[j * bc + p];
+                }
+            } else {
+                for (r, y) in row.iter_mut().zip(&b.data[p * bc..p * bc + n]) {
+                    *r += x * y;
+                }
+            }
         }
     }
     Ok(Array { dims: vec![m, n], data })
@@ -266,16 +276,13 @@ impl Runnable {
             let out = match op {
                 "Gemm" => {
                     let (alpha, beta) = (float_attr(n, "alpha", 1.0), float_attr(n, "beta", 1.0));
-                    let ab = matmul(
-                        get(0)?,
-                        get(1)?,
-                        int_attr(n, "transA", 0) != 0,
-                        int_attr(n, "transB", 0) != 0,
-                        op,
-                    )?;
-                    let ab = ab.map(|x| x * alpha);
+                    let (ta, tb) = (int_attr(n, "transA", 0) != 0, int_attr(n, "transB", 0) != 0);
+                    let mut ab = matmul(get(0)?, get(1)?, ta, tb, op)?;
+                    if alpha != 1.0 {
+                        ab = ab.map(|x| x * alpha);
+                    }
                     match optional(2)? {
-                        Some(c) => broadcast(&ab, &c.map(|x| x * beta), |x, y| x + y, op)?,
+                        Some(c) => broadcast(&ab, c, |x, y| x + beta * y, op)?,
                         None => ab,
                     }
                 }

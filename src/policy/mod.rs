@@ -94,6 +94,8 @@ pub struct LearnedModels {
     pub sarl: Option<(std::sync::Arc<sarl_network::ValueNetwork>, f64, bool)>,
     /// SAC's actor and how many humans it observes.
     pub sac: Option<(std::sync::Arc<sac_network::Actor>, usize)>,
+    /// The ONNX graph a `policy = "onnx"` robot runs (loaded by whoever names the file).
+    pub onnx: Option<onnx_policy::OnnxModel>,
 }
 
 impl LearnedModels {
@@ -136,6 +138,10 @@ pub fn make_robot_policy(
         RobotPolicyKind::Sac => {
             let (actor, humans_observed) = models.sac.clone().expect("the SAC model should be loaded");
             Box::new(sac::Sac::new(actor, humans_observed))
+        }
+        RobotPolicyKind::Onnx => {
+            let model = models.onnx.clone().expect("the ONNX model should be loaded");
+            Box::new(onnx_policy::OnnxPolicy { model })
         }
     }
 }
