@@ -354,7 +354,7 @@ fn onnx_model_of(config: &Config) -> Result<Option<empowernav::policy::onnx_poli
         (RobotPolicyKind::Onnx, Some(path)) => {
             empowernav::policy::onnx_policy::OnnxModel::load(Path::new(path))
                 .map(Some)
-                .map_err(|e| input(format!("--policy onnx: {e}")))
+                .map_err(|e| input(format!("the ONNX policy (--policy onnx:PATH or robot.onnx_model): {e}")))
         }
         _ => Ok(None),
     }
