@@ -54,3 +54,5 @@ pub fn human_rgb8(i: usize) -> [u8; 3] {
 /// The robot's blue, and its pale form while invisible to the humans (8-bit RGB).
 pub const ROBOT_RGB8: [u8; 3] = [31, 120, 217];
 pub const ROBOT_HIDDEN_RGB8: [u8; 3] = [149, 189, 230];
+/// Discomfort (the robot too close): the ring in the scene, the marks under the plots.
+pub const DISCOMFORT_RGB8: [u8; 3] = [220, 30, 30];

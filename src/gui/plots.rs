@@ -69,7 +69,10 @@ pub fn draw(
             if !events.is_empty() {
                 plot.points(
                     Points::new("discomfort", PlotPoints::from(events))
-                        .color(egui::Color32::from_rgb(220, 30, 30))
+                        .color({
+                            let [r, g, b] = crate::empowerment::colours::DISCOMFORT_RGB8;
+                            egui::Color32::from_rgb(r, g, b)
+                        })
                         .shape(MarkerShape::Circle)
                         .radius(3.0),
                 );

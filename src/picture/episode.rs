@@ -3,7 +3,9 @@
 //! invisible) with its heading, goals, a red ring on discomfort, and the scale's legend.
 
 use super::{Canvas, PictureError};
-use crate::empowerment::colours::{EMPOWERMENT_RANGE, ROBOT_HIDDEN_RGB8, ROBOT_RGB8, human_rgb8, rgb8};
+use crate::empowerment::colours::{
+    DISCOMFORT_RGB8, EMPOWERMENT_RANGE, ROBOT_HIDDEN_RGB8, ROBOT_RGB8, human_rgb8, rgb8,
+};
 use crate::scenario::Scene;
 
 /// Widths a GIF may have (pixels; square frames plus the legend strip).
@@ -12,7 +14,7 @@ pub const WIDTH_RANGE: (u32, u32) = (200, 800);
 const LEGEND: u32 = 56;
 const BACKGROUND: [u8; 3] = [245, 245, 240];
 const GREY: [u8; 3] = [170, 170, 170];
-const RED: [u8; 3] = [220, 30, 30];
+const RED: [u8; 3] = DISCOMFORT_RGB8;
 const BLACK: [u8; 3] = [0, 0, 0];
 
 /// One agent in one state.

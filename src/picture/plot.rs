@@ -5,7 +5,7 @@
 use std::fmt::Write;
 
 use super::{Canvas, PictureError};
-use crate::empowerment::colours::{EMPOWERMENT_RANGE, human_rgb8};
+use crate::empowerment::colours::{DISCOMFORT_RGB8, EMPOWERMENT_RANGE, human_rgb8};
 
 /// Plot size in pixels.
 pub const SIZE: (u32, u32) = (900, 500);
@@ -13,7 +13,7 @@ const MARGIN: (f32, f32, f32, f32) = (70.0, 30.0, 50.0, 60.0); // left, right, t
 const BLACK: [u8; 3] = [0, 0, 0];
 const AXIS: [u8; 3] = [90, 90, 90];
 const GRID: [u8; 3] = [225, 225, 225];
-const RED: [u8; 3] = [220, 30, 30];
+const RED: [u8; 3] = DISCOMFORT_RGB8;
 
 /// What the plot shows.
 #[derive(Clone, Debug, Default, PartialEq)]
