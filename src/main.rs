@@ -9,10 +9,11 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use std::sync::Arc;
 
-use empowernav::config::{Config, MAX_HUMANS, RobotPolicyKind};
+use empowernav::config::{Config, MAX_HUMANS, PolicySpec, RobotPolicyKind};
 use empowernav::empowerment::{Estimator, EstimatorConfig};
 use empowernav::experiment::eval::{EvalError, MAX_THREADS};
 use empowernav::experiment::{EvalOptions, run_eval};
+use empowernav::policy::LearnedModels;
 use empowernav::scenario::{ScenarioKind, SeedError, SeedSpec};
 
 #[derive(Parser)]
@@ -51,9 +52,11 @@ enum Command {
         /// Open an `eval` or `experiment` output folder: its episodes listed, one re-simulated.
         #[arg(long, value_name = "RESULTS_DIR")]
         replay: Option<PathBuf>,
-        /// With --replay: the episode's policy (default: the folder's first).
-        #[arg(long, value_parser = policy_parser(), requires = "replay")]
-        policy: Option<RobotPolicyKind>,
+        /// The robot's policy at start: orca, linear, sarl, sac, or onnx:PATH (an ONNX file, checked
+        /// before the window opens; README "Evaluate your own policy"). With --replay: the
+        /// episode's policy (default: the folder's first).
+        #[arg(long, value_parser = sim_policy_parser)]
+        policy: Option<PolicySpec>,
         /// With --replay: the episode's case (default: the first of that policy).
         #[arg(long, requires = "replay")]
         case: Option<usize>,
@@ -242,7 +245,7 @@ struct SimArgs {
     /// Robot policy (overrides robot.policy): orca, linear, sarl, sac, or onnx:PATH (an ONNX graph,
     /// README "ONNX policy graphs").
     #[arg(long, value_parser = sim_policy_parser)]
-    policy: Option<(RobotPolicyKind, Option<String>)>,
+    policy: Option<PolicySpec>,
     /// Number of humans, 0..=50 (overrides scenario.humans).
     #[arg(long, allow_negative_numbers = true)]
     humans: Option<i64>,
@@ -327,37 +330,28 @@ fn check_out_file(flag: &str, file: &Path) -> Result<(), CliError> {
     check_out(flag, dir)
 }
 
-/// `--policy`: one of [`RobotPolicyKind::ALL`], by name.
-fn policy_parser() -> impl clap::builder::TypedValueParser<Value = RobotPolicyKind> {
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(RobotPolicyKind::ALL.map(RobotPolicyKind::name))
-        .map(|name| RobotPolicyKind::parse(&name).expect("a possible value names a policy"))
-}
-
 /// `--policy`: a built-in policy's name, or `onnx:PATH`.
-fn sim_policy_parser(value: &str) -> Result<(RobotPolicyKind, Option<String>), String> {
-    if let Some(path) = value.strip_prefix("onnx:") {
-        return match path.trim() {
-            "" => Err("onnx: needs the ONNX file's path, e.g. onnx:models/mine.onnx".into()),
-            path => Ok((RobotPolicyKind::Onnx, Some(path.to_string()))),
-        };
-    }
-    RobotPolicyKind::parse(value).map(|p| (p, None)).ok_or_else(|| {
-        let names: Vec<&str> = RobotPolicyKind::ALL.iter().map(|p| p.name()).collect();
-        format!("`{value}` is not one of {}, or onnx:PATH", names.join(", "))
-    })
+fn sim_policy_parser(value: &str) -> Result<PolicySpec, String> {
+    PolicySpec::parse(value)
 }
 
-/// The ONNX graph a `policy = "onnx"` config names, loaded and checked against the contract.
-fn onnx_model_of(config: &Config) -> Result<Option<empowernav::policy::onnx_policy::OnnxModel>, CliError> {
-    match (&config.robot.policy, &config.robot.onnx_model) {
-        (RobotPolicyKind::Onnx, Some(path)) => {
-            empowernav::policy::onnx_policy::OnnxModel::load(Path::new(path))
-                .map(Some)
-                .map_err(|e| input(format!("the ONNX policy (--policy onnx:PATH or robot.onnx_model): {e}")))
-        }
-        _ => Ok(None),
+/// Loads the ONNX graph `spec` names (checked against the contract) into `models`.
+fn load_onnx_into(models: &mut LearnedModels, spec: &PolicySpec, flag: &str) -> Result<(), CliError> {
+    if let (RobotPolicyKind::Onnx(name), Some(file)) = (spec.kind, &spec.onnx_file) {
+        let model = empowernav::policy::onnx_policy::OnnxModel::load(file)
+            .map_err(|e| input(format!("the ONNX policy ({flag}): {e}")))?;
+        models.add_onnx(name, model);
     }
+    Ok(())
+}
+
+/// The ONNX graph a config's robot runs (`--policy onnx:PATH` or `robot.onnx_model`).
+fn onnx_model_of(config: &Config, models: &mut LearnedModels) -> Result<(), CliError> {
+    let spec = PolicySpec {
+        kind: config.robot.policy,
+        onnx_file: config.robot.onnx_model.as_ref().map(PathBuf::from),
+    };
+    load_onnx_into(models, &spec, "--policy onnx:PATH or robot.onnx_model")
 }
 
 /// The shipped estimator's folder.
@@ -411,10 +405,10 @@ fn config_with(args: &SimArgs) -> Result<Config, CliError> {
         Some(path) => Config::load(path).map_err(input)?,
         None => Config::default(),
     };
-    if let Some((policy, onnx_model)) = policy {
-        config.robot.policy = *policy;
-        if onnx_model.is_some() {
-            config.robot.onnx_model = onnx_model.clone();
+    if let Some(spec) = policy {
+        config.robot.policy = spec.kind;
+        if let Some(file) = &spec.onnx_file {
+            config.robot.onnx_model = Some(file.display().to_string());
         }
     }
     if let Some(humans) = *humans {
@@ -477,16 +471,13 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
              (drop --no-empowerment, or give --empowerment-model)",
         ));
     }
-    let mut models = empowernav::policy::LearnedModels::load_for(
-        &[config.robot.policy],
-        &args.sarl_model,
-        &args.sac_model,
-    )
-    .map_err(|e| {
-        let flag = if config.robot.policy == RobotPolicyKind::Sarl { "--sarl-model" } else { "--sac-model" };
-        input(format!("{flag}: {e}"))
-    })?;
-    models.onnx = onnx_model_of(&config)?;
+    let mut models = LearnedModels::load_for(&[config.robot.policy], &args.sarl_model, &args.sac_model)
+        .map_err(|e| {
+            let flag =
+                if config.robot.policy == RobotPolicyKind::Sarl { "--sarl-model" } else { "--sac-model" };
+            input(format!("{flag}: {e}"))
+        })?;
+    onnx_model_of(&config, &mut models)?;
     // The model files the results depend on, listed in summary.json (a replay checks them).
     use empowernav::store::{CONFIG_FILE, ModelFile};
     let mut paths = Vec::new();
@@ -503,7 +494,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
             args.sac_model.join(empowernav::policy::sac::WEIGHTS_FILE),
             args.sac_model.join(CONFIG_FILE),
         ]),
-        RobotPolicyKind::Onnx => paths.extend(config.robot.onnx_model.iter().map(PathBuf::from)),
+        RobotPolicyKind::Onnx(_) => paths.extend(config.robot.onnx_model.iter().map(PathBuf::from)),
         _ => {}
     }
     let model_files = paths
@@ -945,7 +936,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     config.scenario.humans = scene.humans.len() as i64;
     config.validate().map_err(input)?;
     let mut live = empowernav::live::LiveModels::load(&args.models);
-    live.models.onnx = onnx_model_of(&config)?;
+    onnx_model_of(&config, &mut live.models)?;
     if let Some(problem) = live.problem(config.robot.policy) {
         return Err(input(format!("--models {}: {problem}", args.models.display())));
     }
@@ -981,21 +972,30 @@ struct GuiStart {
     lesson: Option<usize>,
     link: Option<empowernav::live::link::Link>,
     scene: Option<empowernav::scenario::Scene>,
+    policy: Option<RobotPolicyKind>,
+    onnx: Vec<(empowernav::config::OnnxName, empowernav::policy::onnx_policy::OnnxModel)>,
 }
 
 /// `gui --replay DIR [--policy P] [--case N]`: the folder read, its models checked against
 /// `--models`, the row found and re-simulated to the same outcome, time and Mean Empowerment.
+/// An `eval --policy onnx:PATH` folder's graph is read from the path its config names, unless
+/// `--policy onnx:PATH` names it here (it is loaded into `onnx`, for the window too).
 fn replay_row(
     dir: &Path,
     models_dir: &Path,
-    policy: Option<RobotPolicyKind>,
+    policy: Option<&PolicySpec>,
     case: Option<usize>,
+    onnx: &mut LearnedModels,
 ) -> Result<usize, CliError> {
     use empowernav::live::replay::ResultsFolder;
     let folder = ResultsFolder::load(dir).map_err(|e| input(format!("--replay: {e}")))?;
     folder.check_models(models_dir).map_err(|e| input(format!("--replay: {e}")))?;
-    let row = folder.find(policy, case, None).map_err(|e| input(format!("--replay: {e}")))?;
-    let live = empowernav::live::LiveModels::load(models_dir);
+    let row = folder.find(policy.map(|p| p.kind), case, None).map_err(|e| input(format!("--replay: {e}")))?;
+    if onnx.onnx_model_of_kind(row.policy).is_none() {
+        onnx_model_of(&folder.config, onnx).map_err(|e| input(format!("--replay: {e}")))?;
+    }
+    let mut live = empowernav::live::LiveModels::load(models_dir);
+    live.models.onnx = onnx.onnx.clone();
     folder.replay(row, &live.models, live.estimator.clone()).map_err(|e| input(format!("--replay: {e}")))?;
     Ok(folder.rows.iter().position(|r| r == row).expect("the row is the folder's"))
 }
@@ -1030,6 +1030,8 @@ fn default_job() -> Result<(), CliError> {
             lesson: None,
             link: None,
             scene: None,
+            policy: None,
+            onnx: Vec::new(),
         };
         return gui(Path::new("assets/models"), None, 0, start, None);
     }
@@ -1064,7 +1066,7 @@ fn gui(
         frames: frames.max(1),
         resize_to,
     });
-    let GuiStart { select, compare, seed, replay, control, lesson, link, scene } = start;
+    let GuiStart { select, compare, seed, replay, control, lesson, link, scene, policy, onnx } = start;
     empowernav::gui::run(empowernav::gui::GuiOptions {
         models_dir: models.to_path_buf(),
         capture,
@@ -1077,6 +1079,8 @@ fn gui(
         link,
         link_notices: Vec::new(),
         scene,
+        policy,
+        onnx,
     });
     Ok(())
 }
@@ -1146,9 +1150,14 @@ fn run(command: &Command) -> Result<(), CliError> {
                 ),
                 None => None,
             };
-            // A folder that cannot be replayed is refused before any window opens.
+            // An ONNX file that does not load, or a folder that cannot be replayed, is refused
+            // before any window opens.
+            let mut onnx = LearnedModels::default();
+            if let Some(spec) = policy {
+                load_onnx_into(&mut onnx, spec, "--policy onnx:PATH")?;
+            }
             let replay = match replay {
-                Some(dir) => Some((dir.clone(), replay_row(dir, models, *policy, *case)?)),
+                Some(dir) => Some((dir.clone(), replay_row(dir, models, policy.as_ref(), *case, &mut onnx)?)),
                 None => None,
             };
             let start = GuiStart {
@@ -1160,6 +1169,8 @@ fn run(command: &Command) -> Result<(), CliError> {
                 lesson: lesson.map(usize::from),
                 link,
                 scene,
+                policy: policy.as_ref().map(|p| p.kind),
+                onnx: onnx.onnx,
             };
             gui(models, screenshot.as_deref(), *frames, start, *resize)
         }

@@ -100,6 +100,11 @@ fn bad_flags_exit_2() {
         ),
         (&["gui", "--link", "?teleport=1"][..], "ignored unknown field \"teleport\""),
         (
+            &["gui", "--policy", "onnx:/nonexistent/mine.onnx"][..],
+            "the ONNX policy (--policy onnx:PATH): cannot read /nonexistent/mine.onnx",
+        ),
+        (&["gui", "--policy", "onnx:"][..], "needs the ONNX file's path"),
+        (
             &["gui", "--scene", "/nonexistent/scene.json"][..],
             "--scene: cannot read config /nonexistent/scene.json",
         ),

@@ -219,7 +219,14 @@ fn the_exported_sac_drives_the_robot_as_sac_does_on_crowdnav_cases() {
         let mut sac = empowernav::Env::new(cfg.clone());
         let mut onnx = empowernav::Env::new(cfg.clone());
         sac.reset(&scene, make_robot_policy(cfg.robot.policy, &cfg, &models), false);
-        onnx.reset(&scene, Box::new(OnnxPolicy { model: model.clone() }), false);
+        onnx.reset(
+            &scene,
+            Box::new(OnnxPolicy {
+                name: empowernav::config::OnnxName::of_stem("sac").unwrap(),
+                model: model.clone(),
+            }),
+            false,
+        );
         loop {
             let (a, b) = (sac.step(), onnx.step());
             let (ra, rb) = (a.observation.robot, b.observation.robot);
@@ -352,4 +359,137 @@ fn eval_refuses_an_onnx_policy_it_cannot_run_before_any_episode() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+#[test]
+fn an_experiment_compares_onnx_policies_named_by_their_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let onnx = dir.path().join("sac.onnx");
+    assert!(
+        empowernav(&["export-onnx", "--policy", "sac", "--out", onnx.to_str().unwrap()]).status.success()
+    );
+    let m = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models");
+    let config = |policies: &str| {
+        let text = format!(
+            "policies = {policies}\nepisodes = 4\ncrowd_sizes = [5]\ncrowd_size_episodes = 3\nvisible = [false]\n\
+             bootstrap_resamples = 200\nthreads = 2\n[models]\nempowerment = \"{}\"\nsac = \"{}\"\n",
+            m.join("empowerment").display(),
+            m.join("sac").display()
+        );
+        let path = dir.path().join("experiment.toml");
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let path = config(&format!("[\"orca\", \"sac\", \"onnx:{}\"]", onnx.display()));
+    let out = dir.path().join("out");
+    let o = empowernav(&["experiment", "--config", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let episodes = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    let header: Vec<&str> = episodes.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = episodes.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let of =
+        |policy: &str| -> Vec<&Vec<&str>> { rows.iter().filter(|r| r[col("policy")] == policy).collect() };
+    let (sac, mine) = (of("sac"), of("onnx:sac"));
+    assert_eq!(
+        (sac.len(), mine.len(), rows.len()),
+        (4, 4, 12),
+        "the ONNX file is named onnx:sac in episodes.csv"
+    );
+    // The same actor as a file: the same episodes, and (to the estimator's float32) the same scores.
+    for (a, b) in sac.iter().zip(&mine) {
+        for c in ["case", "outcome", "steps"] {
+            assert_eq!(a[col(c)], b[col(c)], "case {}: {c}", a[col("case")]);
+        }
+        let (x, y): (f64, f64) =
+            (a[col("mean_empowerment")].parse().unwrap(), b[col("mean_empowerment")].parse().unwrap());
+        assert!((x - y).abs() < 1e-3, "case {}: Mean Empowerment {x} vs {y}", a[col("case")]);
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("onnx:sac"), "the report names it");
+    // Refused before any episode: two files with one name, a missing file, a name that cannot be one.
+    let other = dir.path().join("other");
+    std::fs::create_dir(&other).unwrap();
+    std::fs::copy(&onnx, other.join("sac.onnx")).unwrap();
+    for (policies, says) in [
+        (
+            format!("[\"orca\", \"onnx:{}\", \"onnx:{}\"]", onnx.display(), other.join("sac.onnx").display()),
+            "policies = onnx:sac is out of range: allowed each name at most once",
+        ),
+        (format!("[\"orca\", \"sac\", \"onnx:{}\"]", dir.path().join("gone.onnx").display()), "gone.onnx"),
+        ("[\"orca\", \"sac\", \"onnx:my policy.onnx\"]".to_string(), "rename the file"),
+        ("[\"orca\", \"sac\", \"onnx\"]".to_string(), "onnx:PATH"),
+    ] {
+        let path = config(&policies);
+        let out = dir.path().join("refused");
+        let o =
+            empowernav(&["experiment", "--config", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{policies}: {stderr}");
+        assert!(stderr.contains(says), "{policies}: {stderr}");
+        assert!(!out.join("episodes.csv").exists(), "{policies}: no episode ran");
+    }
+}
+
+#[test]
+fn the_visualiser_loads_an_onnx_file_chooses_it_and_compares_it_with_sac() {
+    use empowernav::config::{OnnxName, RobotPolicyKind};
+    use empowernav::live::compare::{CompareMode, PaneRobot};
+    use empowernav::live::link::{Link, open_link, parse_query};
+    use empowernav::live::{LiveCommand, LiveModels, LiveSettings, apply, headless_live_app};
+    let models = LiveModels::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models"));
+    let (actor, m) = models.models.sac.clone().unwrap();
+    let bytes = empowernav::policy::sac::actor_onnx(&actor, m).encode();
+    let mut app = headless_live_app(models.clone());
+    let world = app.world_mut();
+    let before = world.resource::<LiveSettings>().clone();
+    // Refused, changing nothing: damaged bytes, a wrong shape, a name that cannot be one.
+    for (file_name, bytes, says) in [
+        ("cut.onnx", bytes[..100].to_vec(), "cut.onnx: "),
+        ("narrow.onnx", mlp().encode(), "the input is [batch, 3]"),
+        ("my policy.onnx", bytes.clone(), "rename the file"),
+        ("huge.onnx", vec![0; empowernav::policy::onnx_policy::MAX_FILE_BYTES + 1], "allowed at most"),
+    ] {
+        let e = apply(world, LiveCommand::LoadOnnx { file_name: file_name.into(), bytes }).unwrap_err();
+        assert!(e.to_string().contains(says), "{file_name}: {e}");
+        assert_eq!(world.resource::<LiveSettings>().clone(), before, "{file_name} changed nothing");
+        assert!(world.resource::<LiveModels>().onnx_policies().is_empty());
+    }
+    apply(world, LiveCommand::LoadOnnx { file_name: "mine.onnx".into(), bytes: bytes.clone() }).unwrap();
+    let mine = RobotPolicyKind::Onnx(OnnxName::of_stem("mine").unwrap());
+    assert_eq!(world.resource::<LiveSettings>().policy, mine, "loading chooses it");
+    assert_eq!(
+        world.resource::<LiveModels>().onnx_policies(),
+        vec![mine],
+        "and lists it beside the built-ins"
+    );
+    let query = Link::of_world(world).query();
+    assert!(query.starts_with("?policy=onnx%3Amine&"), "links name it: {query}");
+    // In compare mode beside SAC, whose actor it is: the same robot path step for step.
+    apply(
+        world,
+        LiveCommand::Compare(vec![PaneRobot::Policy(RobotPolicyKind::Sac), PaneRobot::Policy(mine)]),
+    )
+    .unwrap();
+    let mut mode = world.non_send_mut::<CompareMode>();
+    let compare = &mut mode.0.as_mut().unwrap().compare;
+    while compare.step_forward() {}
+    let (sac, onnx) = (&compare.panes[0], &compare.panes[1]);
+    assert!(sac.frames.len() > 10);
+    assert_eq!(sac.frames.len(), onnx.frames.len());
+    for (a, b) in sac.frames.iter().zip(&onnx.frames) {
+        let (p, q) = (a.robot.as_ref().unwrap().position, b.robot.as_ref().unwrap().position);
+        assert!((p[0] - q[0]).abs() < 1e-4 && (p[1] - q[1]).abs() < 1e-4, "{p:?} vs {q:?}");
+        assert_eq!(a.outcome, b.outcome);
+    }
+    // A link that names an ONNX policy opens it where it is loaded, and says so where it is not.
+    let (link, notices) = parse_query("?policy=onnx:mine&case=2");
+    assert!(notices.is_empty(), "{notices:?}");
+    let mut fresh = headless_live_app(models);
+    let notices = open_link(fresh.world_mut(), &link);
+    assert!(notices.iter().any(|n| n.contains("onnx:mine") && n.contains("not loaded")), "{notices:?}");
+    let w = app.world_mut();
+    apply(w, LiveCommand::CloseCompare).unwrap();
+    assert!(open_link(w, &link).is_empty());
+    assert_eq!(w.resource::<LiveSettings>().policy, mine);
 }

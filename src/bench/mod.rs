@@ -237,8 +237,15 @@ fn bench_sac() {
     let graph = crate::onnx::Runnable::new(&crate::policy::sac::actor_onnx(&actor, humans_observed))
         .expect("the exported actor checks");
     let onnx = crate::policy::onnx_policy::OnnxModel::new(graph).expect("it fits the contract");
-    let models = crate::policy::LearnedModels { onnx: Some(onnx), ..models };
-    bench_test_cases("ONNX", crate::config::RobotPolicyKind::Onnx, &models, "the shipped SAC, exported");
+    let name = crate::config::OnnxName::of_stem("sac").expect("a plain stem");
+    let mut models = models;
+    models.add_onnx(name, onnx);
+    bench_test_cases(
+        "ONNX",
+        crate::config::RobotPolicyKind::Onnx(name),
+        &models,
+        "the shipped SAC, exported",
+    );
 }
 
 /// The paper's whole experiment (assets/configs/paper.toml), stage by stage, into a scratch folder.

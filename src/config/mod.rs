@@ -1,9 +1,12 @@
 //! The TOML configuration (`assets/configs/crowdnav.toml` holds CrowdNav's defaults) and its
 //! validation. Every field has a documented range; an error names the field and that range.
 
+pub mod robot_policy;
 pub mod sac;
 pub mod sarl;
 pub mod scene;
+
+pub use robot_policy::{OnnxName, PolicySpec, RobotPolicyKind};
 
 use std::path::Path;
 
@@ -144,43 +147,6 @@ pub struct HumanConfig {
 impl Default for HumanConfig {
     fn default() -> Self {
         Self { policy: HumanPolicyKind::Orca, radius: 0.3, v_pref: 1.0 }
-    }
-}
-
-/// Which robot policy drives the robot.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RobotPolicyKind {
-    Orca,
-    Linear,
-    Sarl,
-    Sac,
-    /// An ONNX graph of the user's (`robot.onnx_model`; `--policy onnx:PATH`): not in [`Self::ALL`].
-    Onnx,
-}
-
-impl RobotPolicyKind {
-    /// Every robot policy, in the order tables and menus list them.
-    pub const ALL: [Self; 4] = [Self::Orca, Self::Linear, Self::Sarl, Self::Sac];
-
-    /// The policy `name` spells (as [`Self::name`] writes it).
-    pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|p| p.name() == name)
-    }
-
-    /// Whether it acts with trained weights (SARL, SAC, an ONNX graph).
-    pub fn is_learned(self) -> bool {
-        matches!(self, Self::Sarl | Self::Sac | Self::Onnx)
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Orca => "orca",
-            Self::Linear => "linear",
-            Self::Sarl => "sarl",
-            Self::Sac => "sac",
-            Self::Onnx => "onnx",
-        }
     }
 }
 
@@ -343,8 +309,14 @@ impl Config {
 
     /// Parses and validates TOML text.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Config = parse_toml(text)?;
+        let mut config: Config = parse_toml(text)?;
         config.validate()?;
+        // `policy = "onnx"` is named after its file (`onnx:mine` for models/mine.onnx).
+        if let (RobotPolicyKind::Onnx(_), Some(file)) = (config.robot.policy, &config.robot.onnx_model) {
+            let name = OnnxName::of_path(Path::new(file))
+                .map_err(|allowed| ConfigError::out_of_range("robot.onnx_model", file, &allowed))?;
+            config.robot.policy = RobotPolicyKind::Onnx(name);
+        }
         Ok(config)
     }
 
@@ -369,7 +341,7 @@ impl Config {
         check_open_closed("robot.radius", robot.radius, 0.0, 2.0)?;
         check_open_closed("robot.v_pref", robot.v_pref, 0.0, 5.0)?;
         check_closed("robot.safety_space", robot.safety_space, 0.0, 1.0)?;
-        if robot.policy == RobotPolicyKind::Onnx && robot.onnx_model.as_deref().is_none_or(str::is_empty) {
+        if robot.policy.is_onnx() && robot.onnx_model.as_deref().is_none_or(str::is_empty) {
             return Err(ConfigError::out_of_range(
                 "robot.onnx_model",
                 "none",

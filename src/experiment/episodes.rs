@@ -67,7 +67,8 @@ impl Records {
     /// setting, then policy (config order), then crowd size, then case.
     pub fn sort(&mut self, config: &ExperimentConfig) {
         let setting = |v: bool| config.visible.iter().position(|&s| s == v).unwrap_or(usize::MAX);
-        let policy = |p: RobotPolicyKind| config.policies.iter().position(|&q| q == p).unwrap_or(usize::MAX);
+        let policy =
+            |p: RobotPolicyKind| config.policies.iter().position(|q| q.kind == p).unwrap_or(usize::MAX);
         let size = |h: i64| config.crowd_sizes.iter().position(|&n| n == h).unwrap_or(usize::MAX);
         self.main.sort_by_key(|r| (setting(r.visible), policy(r.policy), r.case));
         self.crowd.sort_by_key(|r| (setting(r.visible), policy(r.policy), size(r.humans), r.case));
@@ -92,7 +93,7 @@ impl Work<'_> {
     fn jobs(&self, cases: &[(usize, u32)]) -> Vec<Job> {
         let mut jobs = Vec::new();
         for &visible in &self.config.visible {
-            for &policy in &self.config.policies {
+            for policy in self.config.policy_kinds() {
                 jobs.extend(cases.iter().map(|&(case, seed)| Job { policy, visible, case, seed }));
             }
         }

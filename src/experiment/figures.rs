@@ -41,15 +41,7 @@ fn colour(policy: &str) -> RGBColor {
     }
 }
 
-fn label(policy: &str) -> String {
-    match policy {
-        "orca" => "ORCA".into(),
-        "sac" => "SAC".into(),
-        "sarl" => "SARL".into(),
-        "linear" => "Linear".into(),
-        other => other.into(),
-    }
-}
+use crate::config::robot_policy::label_of_name as label;
 
 /// What plotters reported while drawing a figure.
 #[derive(Debug, thiserror::Error)]
@@ -134,7 +126,7 @@ pub fn draw_all(
     progress: &dyn ExperimentProgress,
 ) -> Result<(), ExperimentError> {
     progress.stage("figures", (FIGURES.len() * config.visible.len()) as u64);
-    let names: Vec<String> = config.policies.iter().map(|p| p.name().to_string()).collect();
+    let names: Vec<String> = config.policies.iter().map(|p| p.kind.name().to_string()).collect();
     let path = out.join("statistics.json");
     let text = std::fs::read_to_string(&path).map_err(super::stage_files::io(&path))?;
     let stats: serde_json::Value = serde_json::from_str(&text)

@@ -10,7 +10,7 @@ pub fn paper_success(policy: RobotPolicyKind) -> f64 {
         RobotPolicyKind::Sarl => 0.44,
         RobotPolicyKind::Linear => 0.05,
         // Not in the paper (an experiment runs the built-in policies).
-        RobotPolicyKind::Onnx => f64::NAN,
+        RobotPolicyKind::Onnx(_) => f64::NAN,
     }
 }
 
@@ -21,7 +21,7 @@ pub fn paper_shapiro(policy: RobotPolicyKind) -> (f64, f64) {
         RobotPolicyKind::Sac => (0.632, 2.4e-31),
         RobotPolicyKind::Sarl => (0.942, 5.2e-13),
         RobotPolicyKind::Linear => (0.911, 1.5e-16),
-        RobotPolicyKind::Onnx => (f64::NAN, f64::NAN),
+        RobotPolicyKind::Onnx(_) => (f64::NAN, f64::NAN),
     }
 }
 

@@ -122,7 +122,7 @@ fn expected_keys(info: &RunInfo, plan: &SeedPlan) -> Keys {
     let mut main = Vec::new();
     let mut crowd = Vec::new();
     for &v in &c.visible {
-        for p in &c.policies {
+        for p in c.policy_kinds() {
             main.extend(plan.main.iter().map(|&(case, _)| (v, p.name().to_string(), case)));
             for size in &plan.crowd {
                 crowd

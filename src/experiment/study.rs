@@ -110,16 +110,25 @@ pub(super) fn load_inputs(
     let estimator = Estimator::load(&m.empowerment).map_err(|e| {
         ExperimentError::Model(format!("models.empowerment = {}: {e}", m.empowerment.display()))
     })?;
-    let models = LearnedModels::load_for(&config.policies, &m.sarl, &m.sac).map_err(|e| {
+    let kinds = config.policy_kinds();
+    let mut models = LearnedModels::load_for(&kinds, &m.sarl, &m.sac).map_err(|e| {
         ExperimentError::Model(format!("{e} (set models.sarl / models.sac in the experiment config)"))
     })?;
+    for spec in &config.policies {
+        if let (RobotPolicyKind::Onnx(name), Some(file)) = (spec.kind, &spec.onnx_file) {
+            let model = crate::policy::onnx_policy::OnnxModel::load(file)
+                .map_err(|e| ExperimentError::Model(format!("policies: {e}")))?;
+            models.add_onnx(name, model);
+        }
+    }
     use crate::store::CONFIG_FILE;
     let mut paths =
         vec![m.empowerment.join(crate::empowerment::training::WEIGHTS_FILE), m.empowerment.join(CONFIG_FILE)];
-    if config.policies.contains(&RobotPolicyKind::Sarl) {
+    paths.extend(config.policies.iter().filter_map(|p| p.onnx_file.clone()));
+    if kinds.contains(&RobotPolicyKind::Sarl) {
         paths.extend([m.sarl.join(crate::policy::sarl::WEIGHTS_FILE), m.sarl.join(CONFIG_FILE)]);
     }
-    if config.policies.contains(&RobotPolicyKind::Sac) {
+    if kinds.contains(&RobotPolicyKind::Sac) {
         paths.extend([m.sac.join(crate::policy::sac::WEIGHTS_FILE), m.sac.join(CONFIG_FILE)]);
     }
     let mut fp = Fingerprint::new();

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Config, ConfigError, MAX_HUMANS, RobotPolicyKind, check_count, check_int};
+use crate::config::{Config, ConfigError, MAX_HUMANS, PolicySpec, RobotPolicyKind, check_count, check_int};
 use crate::scenario::SeedSpec;
 use crate::stats::ZeroMethod;
 
@@ -33,8 +33,9 @@ impl Default for ModelPaths {
 pub struct ExperimentConfig {
     /// The simulation config (TOML) every episode runs under; none: CrowdNav's defaults.
     pub env: Option<PathBuf>,
-    /// The robot policies compared, in the order tables and figures show them.
-    pub policies: Vec<RobotPolicyKind>,
+    /// The robot policies compared, in the order tables and figures show them: built-ins by name,
+    /// ONNX graphs as `onnx:PATH` (named `onnx:STEM` in tables).
+    pub policies: Vec<PolicySpec>,
     /// Episodes per policy (the paper: 500).
     pub episodes: usize,
     /// Their seeds: `crowdnav-test` (1000 + i), `crowdnav-val`, `train` or an integer base.
@@ -72,12 +73,14 @@ impl Default for ExperimentConfig {
     fn default() -> Self {
         Self {
             env: None,
-            policies: vec![
+            policies: [
                 RobotPolicyKind::Orca,
                 RobotPolicyKind::Sac,
                 RobotPolicyKind::Sarl,
                 RobotPolicyKind::Linear,
-            ],
+            ]
+            .map(PolicySpec::builtin)
+            .into(),
             episodes: 500,
             seeds: "crowdnav-test".into(),
             humans: 5,
@@ -96,19 +99,30 @@ impl Default for ExperimentConfig {
 }
 
 impl ExperimentConfig {
+    /// The policies compared, as tables name them.
+    pub fn policy_kinds(&self) -> Vec<RobotPolicyKind> {
+        self.policies.iter().map(|p| p.kind).collect()
+    }
+
     pub fn validate(&self) -> Result<SeedSpec, ConfigError> {
-        if self.policies.len() < 3 {
-            let names: Vec<&str> = self.policies.iter().map(|p| p.name()).collect();
+        let kinds = self.policy_kinds();
+        if kinds.len() < 3 {
+            let names: Vec<&str> = kinds.iter().map(|p| p.name()).collect();
             return Err(ConfigError::out_of_range(
                 "policies",
                 format!("{names:?}"),
-                "at least 3 of orca, linear, sarl, sac (Friedman's test compares 3 or more; for 2, \
+                "at least 3 of orca, linear, sarl, sac, onnx:PATH (Friedman's test compares 3 or more; for 2, \
                  run `eval` on each and `stats` on the rows)",
             ));
         }
-        for (i, p) in self.policies.iter().enumerate() {
-            if self.policies[..i].contains(p) {
-                return Err(ConfigError::out_of_range("policies", p.name(), "each policy at most once"));
+        for (i, p) in kinds.iter().enumerate() {
+            if kinds[..i].contains(p) {
+                let allowed = if p.is_onnx() {
+                    "each name at most once (two ONNX files with one name: rename one)"
+                } else {
+                    "each policy at most once"
+                };
+                return Err(ConfigError::out_of_range("policies", p.name(), allowed));
             }
         }
         check_count("episodes", self.episodes, 3, 100_000)?;
@@ -128,7 +142,7 @@ impl ExperimentConfig {
             check_int("crowd_sizes", n, 1, MAX_HUMANS)?;
         }
         check_count("crowd_size_episodes", self.crowd_size_episodes, 1, 100_000)?;
-        if !self.policies.contains(&self.example_policy) {
+        if !kinds.contains(&self.example_policy) {
             return Err(ConfigError::out_of_range(
                 "example_policy",
                 self.example_policy.name(),

@@ -26,16 +26,7 @@ fn strings(v: &Value) -> Vec<String> {
     v.as_array().into_iter().flatten().filter_map(|g| g.as_str().map(str::to_string)).collect()
 }
 
-fn label(policy: &str) -> String {
-    match RobotPolicyKind::parse(policy) {
-        Some(RobotPolicyKind::Orca) => "ORCA".into(),
-        Some(RobotPolicyKind::Sac) => "SAC".into(),
-        Some(RobotPolicyKind::Sarl) => "SARL".into(),
-        Some(RobotPolicyKind::Linear) => "Linear".into(),
-        Some(RobotPolicyKind::Onnx) => "ONNX".into(),
-        None => policy.into(),
-    }
-}
+use crate::config::robot_policy::label_of_name as label;
 
 /// A p-value as tables show it.
 fn p_text(p: f64) -> String {
@@ -355,7 +346,7 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
         r += "\n|---|";
         r += &"---|".repeat(config.crowd_sizes.len());
         r.push('\n');
-        for p in &config.policies {
+        for p in config.policy_kinds() {
             write!(r, "| {} |", label(p.name())).ok();
             for &n in &config.crowd_sizes {
                 match (0..policy.len()).find(|&i| policy[i] == p.name() && humans[i] == n as f64) {

@@ -35,7 +35,7 @@ pub fn main_tables(
     );
     let mut time = String::from("policy,visible,step,time,n,mean,sd,ci95_low,ci95_high\n");
     for &visible in &config.visible {
-        for &policy in &config.policies {
+        for policy in config.policy_kinds() {
             let group: Vec<&MainRecord> =
                 records.main.iter().filter(|r| r.visible == visible && r.policy == policy).collect();
             let summaries: Vec<EpisodeSummary> = group.iter().map(|r| r.summary.clone()).collect();
@@ -92,7 +92,7 @@ pub fn main_tables(
     // ships this small table to replay from).
     let mut worst = format!("policy,{EPISODE_COLUMNS}\n");
     for &visible in &config.visible {
-        for &policy in &config.policies {
+        for policy in config.policy_kinds() {
             let mut group: Vec<&MainRecord> =
                 records.main.iter().filter(|r| r.visible == visible && r.policy == policy).collect();
             let key = |r: &MainRecord| cost(&r.summary, r.baseline).unwrap_or(f64::NEG_INFINITY);
@@ -125,7 +125,7 @@ pub fn crowd_table(
         "policy,visible,humans,episodes,skipped_seeds,mean_empowerment,sd,empowerment_cost,cost_sd,success_rate\n",
     );
     for &visible in &config.visible {
-        for &policy in &config.policies {
+        for policy in config.policy_kinds() {
             for size in &plan.crowd {
                 let group: Vec<&CrowdRecord> = records
                     .iter()

@@ -25,33 +25,30 @@ pub fn pane_colour(pane: usize) -> egui::Color32 {
 fn robot_label(r: PaneRobot) -> &'static str {
     match r {
         PaneRobot::None => "no robot",
-        PaneRobot::Policy(p) => match p {
-            crate::config::RobotPolicyKind::Orca => "ORCA",
-            crate::config::RobotPolicyKind::Linear => "Linear",
-            crate::config::RobotPolicyKind::Sarl => "SARL",
-            crate::config::RobotPolicyKind::Sac => "SAC",
-            crate::config::RobotPolicyKind::Onnx => "ONNX",
-        },
+        PaneRobot::Policy(p) => p.label(),
     }
 }
 
-/// Every pane a user can choose, in the order they are offered.
-const CHOICES: [PaneRobot; 5] = [
-    PaneRobot::Policy(crate::config::RobotPolicyKind::Orca),
-    PaneRobot::Policy(crate::config::RobotPolicyKind::Linear),
-    PaneRobot::Policy(crate::config::RobotPolicyKind::Sarl),
-    PaneRobot::Policy(crate::config::RobotPolicyKind::Sac),
-    PaneRobot::None,
-];
+/// Every pane a user can choose, in the order they are offered: the built-in policies, the loaded
+/// ONNX ones, no robot.
+fn choices(onnx: &[crate::config::RobotPolicyKind]) -> Vec<PaneRobot> {
+    let policies = crate::config::RobotPolicyKind::ALL.iter().chain(onnx).map(|&p| PaneRobot::Policy(p));
+    policies.chain([PaneRobot::None]).collect()
+}
 
 /// The compare section of the controls: choosing the panes and opening compare mode, or (when
 /// open) its playback, timeline and worst moments.
-pub fn controls(ui: &mut egui::Ui, session: Option<&mut CompareSession>, ui_state: &mut UiState) {
+pub fn controls(
+    ui: &mut egui::Ui,
+    session: Option<&mut CompareSession>,
+    ui_state: &mut UiState,
+    onnx: &[crate::config::RobotPolicyKind],
+) {
     ui.label(egui::RichText::new("Compare policies").strong());
     let Some(s) = session else {
         ui.label("2 to 4 panes on this scene, stepping together:");
         ui.horizontal_wrapped(|ui| {
-            for r in CHOICES {
+            for r in choices(onnx) {
                 let on = ui_state.compare_choice.contains(&r);
                 if ui.selectable_label(on, robot_label(r)).clicked() {
                     if on {

@@ -14,6 +14,7 @@
 mod capture;
 mod compare_view;
 mod drive;
+mod own_policy;
 mod palette;
 mod panels;
 mod plots;
@@ -60,6 +61,10 @@ pub struct GuiOptions {
     pub link_notices: Vec<String>,
     /// Play this hand-made scene at start.
     pub scene: Option<crate::scenario::Scene>,
+    /// Open with this policy (`gui --policy`; an ONNX one's graph is in `onnx`).
+    pub policy: Option<crate::config::RobotPolicyKind>,
+    /// ONNX policies loaded (and checked) by the caller.
+    pub onnx: Vec<(crate::config::OnnxName, crate::policy::onnx_policy::OnnxModel)>,
 }
 
 /// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
@@ -97,6 +102,9 @@ pub struct UiState {
     pub export_name: String,
     /// What the last save, load or copy did.
     pub done: Option<String>,
+    /// "Load ONNX policy..." (desktop): the file's path, and whether loading it was asked for.
+    pub onnx_path: String,
+    pub load_onnx: bool,
 }
 
 impl UiState {
@@ -146,6 +154,8 @@ impl Default for UiState {
             scene_text: String::new(),
             export_name: "empowernav-episode".into(),
             done: None,
+            onnx_path: "models/mine.onnx".into(),
+            load_onnx: false,
         }
     }
 }
@@ -154,9 +164,12 @@ impl Default for UiState {
 pub fn run(options: GuiOptions) {
     // The browser has no files: its build carries the shipped models inside.
     #[cfg(target_arch = "wasm32")]
-    let models = LiveModels::embedded();
+    let mut models = LiveModels::embedded();
     #[cfg(not(target_arch = "wasm32"))]
-    let models = LiveModels::load(&options.models_dir);
+    let mut models = LiveModels::load(&options.models_dir);
+    for (name, model) in options.onnx.iter().cloned() {
+        models.models.add_onnx(name, model);
+    }
     let window = Window {
         title: "EmpowerNav: human empowerment around a navigating robot".into(),
         resolution: (1400, 860).into(),
@@ -182,6 +195,12 @@ pub fn run(options: GuiOptions) {
     let world = app.world_mut();
     if let Some(seed) = options.seed {
         crate::live::apply(world, crate::live::LiveCommand::SetSeed(seed)).expect("a seed always loads");
+    }
+    if let Some(policy) = options.policy
+        && options.replay.is_none()
+        && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::SetPolicy(policy))
+    {
+        world.resource_mut::<UiState>().message = Some(e.to_string());
     }
     if let Some((dir, row)) = options.replay {
         world.resource_mut::<UiState>().results_dir = dir.display().to_string();
@@ -260,6 +279,7 @@ impl Plugin for GuiPlugin {
             plots::PlotsPlugin,
             pointer::PointerPlugin,
             share::SharePlugin,
+            own_policy::OwnPolicyPlugin,
             teaching::TeachingPlugin,
             capture::CapturePlugin { request: self.capture.clone() },
         ));

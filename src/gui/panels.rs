@@ -96,7 +96,7 @@ fn layout_system(
             egui::ScrollArea::vertical().show(ui, |ui| {
                 // Compare mode's controls come first while it is open (it is what the scene shows).
                 if session.compare.0.is_some() {
-                    super::compare_view::controls(ui, session.compare.0.as_mut(), &mut ui_state);
+                    super::compare_view::controls(ui, session.compare.0.as_mut(), &mut ui_state, &[]);
                     ui.separator();
                 }
                 controls(ui, &mut session, &mut ui_state, &mut view, &mut case);
@@ -106,7 +106,8 @@ fn layout_system(
                 super::share::controls(ui, &mut ui_state, links, playback, edited, seed);
                 ui.separator();
                 if session.compare.0.is_none() {
-                    super::compare_view::controls(ui, None, &mut ui_state);
+                    let onnx = session.models.onnx_policies();
+                    super::compare_view::controls(ui, None, &mut ui_state, &onnx);
                     ui.separator();
                 }
                 let models_dir = ui_state.models_dir.clone();
@@ -176,16 +177,6 @@ fn bar(ui: &mut egui::Ui, ui_state: &mut UiState, plan: &PanelPlan, view: &mut S
     }
 }
 
-fn policy_label(policy: RobotPolicyKind) -> &'static str {
-    match policy {
-        RobotPolicyKind::Orca => "ORCA",
-        RobotPolicyKind::Linear => "Linear",
-        RobotPolicyKind::Sarl => "SARL",
-        RobotPolicyKind::Sac => "SAC",
-        RobotPolicyKind::Onnx => "ONNX",
-    }
-}
-
 fn controls(
     ui: &mut egui::Ui,
     s: &mut Session,
@@ -220,11 +211,11 @@ fn controls(
 
     ui.label(egui::RichText::new("Robot policy").strong());
     ui.horizontal_wrapped(|ui| {
-        for policy in RobotPolicyKind::ALL {
+        for policy in RobotPolicyKind::ALL.into_iter().chain(s.models.onnx_policies()) {
             let problem = s.models.problem(policy);
             let button = ui.add_enabled(
                 problem.is_none(),
-                egui::Button::selectable(s.settings.policy == policy, policy_label(policy)),
+                egui::Button::selectable(s.settings.policy == policy, policy.label()),
             );
             let button = match problem {
                 Some(p) => button.on_disabled_hover_text(p),
@@ -239,9 +230,10 @@ fn controls(
         [(RobotPolicyKind::Sarl, &s.models.sarl_problem), (RobotPolicyKind::Sac, &s.models.sac_problem)]
     {
         if let Some(p) = problem {
-            ui.colored_label(egui::Color32::DARK_RED, format!("{} disabled: {p}", policy_label(policy)));
+            ui.colored_label(egui::Color32::DARK_RED, format!("{} disabled: {p}", policy.label()));
         }
     }
+    super::own_policy::controls(ui, ui_state);
     if let Some(p) = &s.models.empowerment_problem {
         ui.colored_label(egui::Color32::DARK_RED, p);
     }

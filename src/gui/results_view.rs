@@ -10,7 +10,11 @@ use crate::live::{LiveCommand, Replays};
 
 fn value(r: &ReplayRow, c: ResultsColumn) -> f64 {
     match c {
-        ResultsColumn::Policy => r.policy as u8 as f64,
+        // The built-ins in menu order, ONNX policies after them.
+        ResultsColumn::Policy => {
+            let all = crate::config::RobotPolicyKind::ALL;
+            all.iter().position(|&p| p == r.policy).unwrap_or(all.len()) as f64
+        }
         ResultsColumn::Case => r.case as f64,
         // Best first: success, then timeout, then collision.
         ResultsColumn::Outcome => match r.outcome.as_str() {

@@ -1,5 +1,6 @@
 //! The browser page around the canvas: its URL (a link's state, read at start and written back
-//! with `history.replaceState`), the clipboard, and downloads. Failures are the page's (a browser
+//! with `history.replaceState`), the clipboard, downloads, and files the user gives the page (a
+//! file picker and drag-and-drop, for "Load ONNX policy..."). Failures are the page's (a browser
 //! that refuses the clipboard, say) and come back as messages, never panics.
 
 use wasm_bindgen::JsCast;
@@ -58,5 +59,117 @@ pub fn download(name: &str, mime: &str, bytes: &[u8]) -> Result<(), String> {
     anchor.set_download(name);
     anchor.click();
     let _ = web_sys::Url::revoke_object_url(&url);
+    Ok(())
+}
+
+/// The page's file input (`#empowernav-onnx-file`, made here if the page has none).
+const FILE_INPUT: &str = "empowernav-onnx-file";
+
+thread_local! {
+    /// Files the page was given (picked or dropped), read and waiting for the app: name and bytes,
+    /// or why one could not be read.
+    static GIVEN: std::cell::RefCell<Vec<Result<(String, Vec<u8>), String>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The files given since the last call.
+pub fn take_picked_files() -> Vec<Result<(String, Vec<u8>), String>> {
+    GIVEN.with(|g| std::mem::take(&mut *g.borrow_mut()))
+}
+
+/// Reads `file` without blocking; its bytes arrive in [`take_picked_files`].
+fn read_given(file: web_sys::File) {
+    let name = file.name();
+    let max = crate::policy::onnx_policy::MAX_FILE_BYTES;
+    if file.size() > max as f64 {
+        let e = format!("{name}: {} bytes; allowed at most {max} for a policy graph", file.size());
+        GIVEN.with(|g| g.borrow_mut().push(Err(e)));
+        return;
+    }
+    let read_name = name.clone();
+    let done = wasm_bindgen::closure::Closure::<dyn FnMut(wasm_bindgen::JsValue)>::once(move |buffer| {
+        let bytes = js_sys::Uint8Array::new(&buffer).to_vec();
+        GIVEN.with(|g| g.borrow_mut().push(Ok((read_name, bytes))));
+    });
+    let failed = wasm_bindgen::closure::Closure::<dyn FnMut(wasm_bindgen::JsValue)>::once(move |e| {
+        GIVEN.with(|g| g.borrow_mut().push(Err(format!("{name}: the browser did not read it: {e:?}"))));
+    });
+    let _ = file.array_buffer().then2(&done, &failed);
+    // Each closure lives until its promise settles (one pair per file given).
+    done.forget();
+    failed.forget();
+}
+
+fn read_all(files: Option<web_sys::FileList>) {
+    let Some(files) = files else { return };
+    for i in 0..files.length() {
+        if let Some(file) = files.get(i) {
+            read_given(file);
+        }
+    }
+}
+
+/// Makes the hidden file input and lets the page take dropped files (once, at start).
+pub fn listen_for_files() -> Result<(), String> {
+    let document = window()?.document().ok_or("no document")?;
+    let input: web_sys::HtmlInputElement = match document.get_element_by_id(FILE_INPUT) {
+        Some(e) => e.dyn_into().map_err(|_| format!("#{FILE_INPUT} is not an input"))?,
+        None => {
+            let input: web_sys::HtmlInputElement = document
+                .create_element("input")
+                .map_err(|_| "no input element")?
+                .dyn_into()
+                .map_err(|_| "not an input element")?;
+            input.set_id(FILE_INPUT);
+            input.set_type("file");
+            input.set_accept(".onnx");
+            input.set_hidden(true);
+            document
+                .body()
+                .ok_or("no page body")?
+                .append_child(&input)
+                .map_err(|_| "the input was not added")?;
+            input
+        }
+    };
+    let picked = input.clone();
+    let on_change = wasm_bindgen::closure::Closure::<dyn FnMut(web_sys::Event)>::new(move |_| {
+        read_all(picked.files());
+        // The same file picked again is a change too.
+        picked.set_value("");
+    });
+    input
+        .add_event_listener_with_callback("change", on_change.as_ref().unchecked_ref())
+        .map_err(|_| "the file input does not listen")?;
+    // Page-long listeners.
+    on_change.forget();
+    // A drop is only allowed where dragover is cancelled.
+    let on_drag =
+        wasm_bindgen::closure::Closure::<dyn FnMut(web_sys::DragEvent)>::new(|e: web_sys::DragEvent| {
+            e.prevent_default();
+        });
+    let on_drop =
+        wasm_bindgen::closure::Closure::<dyn FnMut(web_sys::DragEvent)>::new(|e: web_sys::DragEvent| {
+            e.prevent_default();
+            read_all(e.data_transfer().and_then(|d| d.files()));
+        });
+    for (event, callback) in [("dragover", &on_drag), ("drop", &on_drop)] {
+        document
+            .add_event_listener_with_callback(event, callback.as_ref().unchecked_ref())
+            .map_err(|_| format!("the page does not listen for {event}"))?;
+    }
+    on_drag.forget();
+    on_drop.forget();
+    Ok(())
+}
+
+/// Opens the browser's file picker (its file arrives in [`take_picked_files`]).
+pub fn pick_file() -> Result<(), String> {
+    let document = window()?.document().ok_or("no document")?;
+    let input: web_sys::HtmlInputElement = document
+        .get_element_by_id(FILE_INPUT)
+        .ok_or("the page has no file input")?
+        .dyn_into()
+        .map_err(|_| "not an input element")?;
+    input.click();
     Ok(())
 }

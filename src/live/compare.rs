@@ -176,17 +176,8 @@ impl Compare {
             let policy = match robot {
                 PaneRobot::None => Box::new(crate::policy::Absent) as Box<dyn crate::policy::RobotPolicy>,
                 PaneRobot::Policy(p) => {
-                    let missing = match p {
-                        RobotPolicyKind::Sarl => models.sarl.is_none(),
-                        RobotPolicyKind::Sac => models.sac.is_none(),
-                        RobotPolicyKind::Onnx => models.onnx.is_none(),
-                        _ => false,
-                    };
-                    if missing {
-                        return Err(CompareError::Unavailable {
-                            policy: p.name(),
-                            problem: "its model did not load".into(),
-                        });
+                    if let Some(problem) = models.missing_for(p) {
+                        return Err(CompareError::Unavailable { policy: p.name(), problem: problem.into() });
                     }
                     let mut c = config.clone();
                     c.robot.policy = p;

@@ -127,12 +127,17 @@ impl LiveModels {
         live
     }
 
+    /// The loaded ONNX policies, in the order they were loaded.
+    pub fn onnx_policies(&self) -> Vec<RobotPolicyKind> {
+        self.models.onnx.iter().map(|&(name, _)| RobotPolicyKind::Onnx(name)).collect()
+    }
+
     /// Why `policy` cannot be chosen, if it cannot.
     pub fn problem(&self, policy: RobotPolicyKind) -> Option<&str> {
         match policy {
             RobotPolicyKind::Sarl => self.sarl_problem.as_deref(),
             RobotPolicyKind::Sac => self.sac_problem.as_deref(),
-            RobotPolicyKind::Onnx if self.models.onnx.is_none() => Some("no ONNX policy is loaded"),
+            RobotPolicyKind::Onnx(_) => self.models.missing_for(policy),
             _ => None,
         }
     }
@@ -301,6 +306,8 @@ pub enum LiveError {
     NoHuman(usize),
     #[error("edit refused: {0}")]
     Edit(String),
+    #[error("ONNX policy refused: {0}")]
+    Onnx(String),
 }
 
 /// Opens compare mode on the live session's scene (its seed, crowd, scenario, visibility and
@@ -489,6 +496,12 @@ pub enum LiveCommand {
     Edit(edit::SceneEdit),
     /// Plays this hand-made scene (checked first), from its start.
     LoadScene(crate::scenario::Scene),
+    /// "Load ONNX policy...": a file's name (the policy is named after it) and bytes, checked
+    /// against the contract, added to the policies and chosen. The same name again replaces it.
+    LoadOnnx {
+        file_name: String,
+        bytes: Vec<u8>,
+    },
 }
 
 /// Which human a person drives, if any (see [`crate::sim::Controlled`]).
@@ -542,6 +555,15 @@ fn config_of(settings: &LiveSettings) -> Config {
     config.scenario.humans = settings.humans;
     config.scenario.kind = settings.scenario;
     config
+}
+
+/// Checks a user's ONNX file (its name and its graph) and adds it to the session's policies.
+fn load_onnx(world: &mut World, file_name: &str, bytes: &[u8]) -> Result<RobotPolicyKind, LiveError> {
+    let refused = |e: String| LiveError::Onnx(format!("{file_name}: {e}"));
+    let name = crate::config::OnnxName::of_path(Path::new(file_name)).map_err(refused)?;
+    let model = crate::policy::onnx_policy::OnnxModel::from_bytes(bytes).map_err(refused)?;
+    world.resource_mut::<LiveModels>().models.add_onnx(name, model);
+    Ok(RobotPolicyKind::Onnx(name))
 }
 
 /// Applies one command. A refused one (a policy whose model is missing, an out-of-range crowd)
@@ -659,6 +681,10 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             world.resource_mut::<LiveSeries>().note =
                 Some(format!("edited scene (from seed {from}; no longer that seed's)"));
             return Ok(());
+        }
+        LiveCommand::LoadOnnx { file_name, bytes } => {
+            let policy = load_onnx(world, &file_name, &bytes)?;
+            return apply(world, LiveCommand::SetPolicy(policy));
         }
         LiveCommand::LoadScene(scene) => {
             crate::config::scene::check_scene(&scene).map_err(|e| LiveError::Edit(e.to_string()))?;

@@ -212,17 +212,8 @@ impl ResultsFolder {
         estimator: Option<Arc<Estimator>>,
     ) -> Result<EpisodeResult, ReplayError> {
         let config = self.config_of(row);
-        let missing = match row.policy {
-            RobotPolicyKind::Sarl => models.sarl.is_none(),
-            RobotPolicyKind::Sac => models.sac.is_none(),
-            RobotPolicyKind::Onnx => models.onnx.is_none(),
-            _ => false,
-        };
-        if missing {
-            return Err(ReplayError::Unavailable(format!(
-                "{} is unavailable: its model did not load",
-                row.policy.name()
-            )));
+        if let Some(problem) = models.missing_for(row.policy) {
+            return Err(ReplayError::Unavailable(format!("{} is unavailable: {problem}", row.policy.name())));
         }
         if estimator.is_none() && !row.mean_empowerment.is_empty() {
             return Err(ReplayError::Unavailable(

@@ -94,11 +94,42 @@ pub struct LearnedModels {
     pub sarl: Option<(std::sync::Arc<sarl_network::ValueNetwork>, f64, bool)>,
     /// SAC's actor and how many humans it observes.
     pub sac: Option<(std::sync::Arc<sac_network::Actor>, usize)>,
-    /// The ONNX graph a `policy = "onnx"` robot runs (loaded by whoever names the file).
-    pub onnx: Option<onnx_policy::OnnxModel>,
+    /// The ONNX graphs `onnx:NAME` robots run, by name (loaded by whoever names the files).
+    pub onnx: Vec<(crate::config::OnnxName, onnx_policy::OnnxModel)>,
 }
 
 impl LearnedModels {
+    /// The ONNX graph called `name`, where it is loaded.
+    pub fn onnx_model(&self, name: crate::config::OnnxName) -> Option<&onnx_policy::OnnxModel> {
+        self.onnx.iter().find(|(n, _)| *n == name).map(|(_, m)| m)
+    }
+
+    /// The ONNX graph an `onnx:NAME` policy runs; none for the built-ins.
+    pub fn onnx_model_of_kind(&self, policy: RobotPolicyKind) -> Option<&onnx_policy::OnnxModel> {
+        match policy {
+            RobotPolicyKind::Onnx(name) => self.onnx_model(name),
+            _ => None,
+        }
+    }
+
+    /// Adds (or replaces) the ONNX graph called `name`.
+    pub fn add_onnx(&mut self, name: crate::config::OnnxName, model: onnx_policy::OnnxModel) {
+        self.onnx.retain(|(n, _)| *n != name);
+        self.onnx.push((name, model));
+    }
+
+    /// What keeps `policy` from running with these models, in words; none when it can.
+    pub fn missing_for(&self, policy: RobotPolicyKind) -> Option<&'static str> {
+        match policy {
+            RobotPolicyKind::Sarl if self.sarl.is_none() => Some("its model is not loaded"),
+            RobotPolicyKind::Sac if self.sac.is_none() => Some("its model is not loaded"),
+            RobotPolicyKind::Onnx(name) if self.onnx_model(name).is_none() => {
+                Some("that ONNX file is not loaded")
+            }
+            _ => None,
+        }
+    }
+
     /// Loads the models `policies` need from their folders (SARL's and SAC's); the error names
     /// the folder and what is wrong with it.
     pub fn load_for(
@@ -139,9 +170,9 @@ pub fn make_robot_policy(
             let (actor, humans_observed) = models.sac.clone().expect("the SAC model should be loaded");
             Box::new(sac::Sac::new(actor, humans_observed))
         }
-        RobotPolicyKind::Onnx => {
-            let model = models.onnx.clone().expect("the ONNX model should be loaded");
-            Box::new(onnx_policy::OnnxPolicy { model })
+        RobotPolicyKind::Onnx(name) => {
+            let model = models.onnx_model(name).cloned().expect("the ONNX model should be loaded");
+            Box::new(onnx_policy::OnnxPolicy { name, model })
         }
     }
 }

@@ -12,6 +12,13 @@ use super::sac_network::{ACTION_DIM, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
 use super::{RobotObservation, RobotPolicy};
 use crate::onnx::Runnable;
 
+/// Largest ONNX file read: a policy MLP is kilobytes to a few megabytes.
+pub const MAX_FILE_BYTES: usize = 64 << 20;
+
+fn size_problem(len: u64) -> String {
+    format!("{len} bytes; allowed at most {MAX_FILE_BYTES} (64 MiB) for a policy graph")
+}
+
 /// A checked policy graph and the number of humans its input observes.
 #[derive(Clone, Debug)]
 pub struct OnnxModel {
@@ -40,23 +47,36 @@ impl OnnxModel {
 
     /// Reads, checks and loads an ONNX file; the error names the file and what is wrong.
     pub fn load(path: &Path) -> Result<Self, String> {
+        let too_big = |len: u64| len > MAX_FILE_BYTES as u64;
+        match std::fs::metadata(path) {
+            Ok(m) if too_big(m.len()) => {
+                return Err(format!("{}: {}", path.display(), size_problem(m.len())));
+            }
+            _ => {}
+        }
         let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        Runnable::from_bytes(&bytes)
-            .map_err(|e| e.to_string())
-            .and_then(Self::new)
-            .map_err(|e| format!("{}: {e}", path.display()))
+        Self::from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Checks and loads an ONNX file's bytes (the browser's file input and drop give bytes).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+        if bytes.len() > MAX_FILE_BYTES {
+            return Err(size_problem(bytes.len() as u64));
+        }
+        Runnable::from_bytes(bytes).map_err(|e| e.to_string()).and_then(Self::new)
     }
 }
 
 /// The robot an ONNX graph drives.
 #[derive(Clone, Debug)]
 pub struct OnnxPolicy {
+    pub name: crate::config::OnnxName,
     pub model: OnnxModel,
 }
 
 impl RobotPolicy for OnnxPolicy {
     fn name(&self) -> &'static str {
-        "onnx"
+        self.name.as_str()
     }
 
     fn act(&mut self, ob: &RobotObservation) -> DVec2 {
