@@ -141,8 +141,9 @@ enum Command {
     /// Write the shipped SAC actor as an ONNX graph: the policy contract of "Evaluate your own
     /// policy" (input [batch, 5 + 7 m], output [batch, 2]), checked by running it before writing.
     ExportOnnx {
-        /// The policy to export (only SAC is a single network from observation to action).
-        #[arg(long, value_parser = ["sac"])]
+        /// The policy to export: sac (the shipped actor; only SAC among ours is one network from
+        /// observation to action), or example (a tiny graph: always straight along +y).
+        #[arg(long, value_parser = ["sac", "example"])]
         policy: String,
         /// The SAC model folder.
         #[arg(long, default_value = "assets/models/sac")]
@@ -243,7 +244,7 @@ struct SimArgs {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Robot policy (overrides robot.policy): orca, linear, sarl, sac, or onnx:PATH (an ONNX graph,
-    /// README "ONNX policy graphs").
+    /// README "Evaluate your own policy").
     #[arg(long, value_parser = sim_policy_parser)]
     policy: Option<PolicySpec>,
     /// Number of humans, 0..=50 (overrides scenario.humans).
@@ -888,18 +889,24 @@ fn finish_stages(bars: &StageBars, timings: &[empowernav::experiment::StageTimin
 }
 
 /// `empowernav export-onnx --policy sac --out sac.onnx`.
-fn export_onnx(model: &Path, out: &Path) -> Result<(), CliError> {
-    let (actor, config) =
-        empowernav::policy::sac::load_sac(model).map_err(|e| input(format!("--model: {e}")))?;
-    let m = config.network.humans_observed;
-    let bytes = empowernav::policy::sac::actor_onnx(&actor, m).encode();
+fn export_onnx(policy: &str, model: &Path, out: &Path) -> Result<(), CliError> {
+    check_out_file("--out", out)?;
+    let (m, bytes) = if policy == "example" {
+        let m = empowernav::config::sac::SacNetworkConfig::default().humans_observed;
+        (m, empowernav::policy::onnx_policy::straight_example(m).encode())
+    } else {
+        let (actor, config) =
+            empowernav::policy::sac::load_sac(model).map_err(|e| input(format!("--model: {e}")))?;
+        let m = config.network.humans_observed;
+        (m, empowernav::policy::sac::actor_onnx(&actor, m).encode())
+    };
     // The file is run once before it is written: what is written is a graph that runs.
     let run =
         empowernav::onnx::Runnable::from_bytes(&bytes).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
     empowernav::store::write_atomic(out, &bytes)
         .map_err(|e| input(format!("--out {}: {e}", out.display())))?;
     eprintln!(
-        "sac ({m} humans observed) -> {}: {} bytes, input observation [batch, {}], output action [batch, {}]",
+        "{policy} ({m} humans observed) -> {}: {} bytes, input observation [batch, {}], output action [batch, {}]",
         out.display(),
         bytes.len(),
         run.input_width,
@@ -1193,7 +1200,7 @@ fn run(command: &Command) -> Result<(), CliError> {
             experiment(config.as_deref(), out, *resume, *shard)
         }
         Command::Render(args) => render(args),
-        Command::ExportOnnx { policy: _, model, out } => export_onnx(model, out),
+        Command::ExportOnnx { policy, model, out } => export_onnx(policy, model, out),
         Command::Bench { seconds, only } => {
             if !(seconds.is_finite() && (0.01..=3600.0).contains(seconds)) {
                 return Err(input(format!("--seconds {seconds} is out of range: allowed 0.01..=3600")));

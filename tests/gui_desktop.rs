@@ -201,3 +201,27 @@ fn a_scene_file_and_a_link_open_in_the_window() {
     assert!(near(&image, [31, 120, 217], 20) > 50, "the robot is drawn opaque (visible to the humans)");
     assert!(saturated(&image) > 500, "the humans are drawn");
 }
+
+#[test]
+fn an_onnx_policy_opens_beside_sac_in_compare_mode() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let example = format!("onnx:{}", empowernav::policy::onnx_policy::EXAMPLE_FILE);
+    let args = [
+        "gui",
+        "--policy",
+        &example,
+        "--compare",
+        "sac,onnx:straight-up",
+        "--seed",
+        "1003",
+        "--frames",
+        "150",
+    ];
+    let (image, log) = screenshot_and_log(&args, &dir.join("docs/screenshot-onnx-compare.png"), dir);
+    assert!(!log.contains("unavailable"), "{log}");
+    for (pane, colour) in [[31, 119, 180], [255, 127, 14]].iter().enumerate() {
+        let n = near(&image, *colour, 6);
+        assert!(n > 400, "pane {pane}'s border is drawn ({n} pixels)");
+    }
+    assert!(near(&image, [31, 120, 217], 12) > 30, "both robots are drawn");
+}

@@ -493,3 +493,51 @@ fn the_visualiser_loads_an_onnx_file_chooses_it_and_compares_it_with_sac() {
     assert!(open_link(w, &link).is_empty());
     assert_eq!(w.resource::<LiveSettings>().policy, mine);
 }
+
+#[test]
+fn the_shipped_example_is_what_export_onnx_writes_and_drives_as_linear_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("straight-up.onnx");
+    let o = empowernav(&["export-onnx", "--policy", "example", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(empowernav::policy::onnx_policy::EXAMPLE_FILE);
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        std::fs::read(&shipped).unwrap(),
+        "the shipped example is the command's"
+    );
+    let eval = |policy: &str, name: &str| {
+        let out = dir.path().join(name);
+        let o = empowernav(&[
+            "eval",
+            "--policy",
+            policy,
+            "--episodes",
+            "100",
+            "--no-empowerment",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+        let header: Vec<String> = text.lines().next().unwrap().split(',').map(str::to_string).collect();
+        let keep = ["case", "outcome", "steps", "time", "path_length"]
+            .map(|c| header.iter().position(|h| h == c).unwrap());
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                let cells: Vec<&str> = l.split(',').collect();
+                keep.map(|k| cells[k].to_string())
+            })
+            .collect::<Vec<_>>()
+    };
+    let (linear, example) =
+        (eval("linear", "linear"), eval(&format!("onnx:{}", shipped.display()), "example"));
+    assert_eq!(linear.len(), 100);
+    for (a, b) in linear.iter().zip(&example) {
+        assert_eq!(a[..4], b[..4], "case {}: outcome, steps, time", a[0]);
+        let (p, q): (f64, f64) = (a[4].parse().unwrap(), b[4].parse().unwrap());
+        assert!((p - q).abs() < 1e-6, "case {}: path {p} vs {q}", a[0]);
+    }
+}

@@ -139,7 +139,10 @@ fn folders_that_do_not_fit_are_refused_naming_why() {
         (vec!["gui", "--replay", "/nonexistent/results"], "--replay: /nonexistent/results: no such folder"),
         (vec!["gui", "--replay", other.to_str().unwrap()], "does not open"),
         (vec!["gui", "--replay", good.to_str().unwrap(), "--policy", "sac"], "no episode with policy sac"),
-        (vec!["gui", "--policy", "sac"], "--replay"),
+        (
+            vec!["gui", "--policy", "teleport"],
+            "`teleport` is not one of orca, linear, sarl, sac, or onnx:PATH",
+        ),
     ] {
         let o = empowernav(&args);
         let stderr = String::from_utf8_lossy(&o.stderr);

@@ -163,7 +163,7 @@ pub struct RobotConfig {
     pub v_pref: f64,
     /// Extra radius (m) the robot's ORCA keeps around everyone, [0, 1]. CrowdNav: 0.
     pub safety_space: f64,
-    /// With `policy = "onnx"`: the ONNX file (README, "ONNX policy graphs").
+    /// With `policy = "onnx"`: the ONNX file (README, "Evaluate your own policy").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub onnx_model: Option<String>,
 }

@@ -93,3 +93,51 @@ impl RobotPolicy for OnnxPolicy {
         }
     }
 }
+
+/// A graph with the contract's input `observation` `[batch, 5 + 7 m]` and output `action`
+/// `[batch, 2]`, and no nodes yet.
+pub fn contract_graph(humans_observed: usize) -> crate::onnx::model::Graph {
+    use crate::onnx::model::{Dim, FLOAT, Graph, ValueInfo};
+    let width = ROBOT_STATE_DIM + HUMAN_STATE_DIM * humans_observed;
+    let value = |name: &str, width: usize| ValueInfo {
+        name: name.into(),
+        elem_type: FLOAT,
+        dims: vec![Dim::Symbolic("batch".into()), Dim::Fixed(width as i64)],
+    };
+    Graph {
+        inputs: vec![value("observation", width)],
+        outputs: vec![value("action", ACTION_DIM)],
+        ..Default::default()
+    }
+}
+
+/// A node with one output.
+pub fn node(op: &str, inputs: Vec<String>, output: String) -> crate::onnx::model::Node {
+    crate::onnx::model::Node { op_type: op.into(), inputs, outputs: vec![output], ..Default::default() }
+}
+
+/// The model file around a policy graph (as `export-onnx` writes it).
+pub fn model_of(graph: crate::onnx::model::Graph) -> crate::onnx::Model {
+    crate::onnx::Model { ir_version: 8, opset: 13, producer: "empowernav export-onnx".into(), graph }
+}
+
+/// The tiny example (`export-onnx --policy example`, shipped as [`EXAMPLE_FILE`]): one Gemm whose
+/// weights are zero and whose bias is (0, 1), so it always asks for v_pref along +y, where
+/// CrowdNav's scenarios put the robot's goal (it starts at (0, -4), its goal is (0, 4)). On those
+/// scenes it drives as the Linear robot does; a file to try the contract with, not a good policy.
+pub fn straight_example(humans_observed: usize) -> crate::onnx::Model {
+    use crate::onnx::model::Tensor;
+    let width = ROBOT_STATE_DIM + HUMAN_STATE_DIM * humans_observed;
+    let mut graph = contract_graph(humans_observed);
+    graph.initializers.push(Tensor {
+        name: "w".into(),
+        dims: vec![width as i64, 2],
+        data: vec![0.0; width * 2],
+    });
+    graph.initializers.push(Tensor { name: "b".into(), dims: vec![2], data: vec![0.0, 1.0] });
+    graph.nodes.push(node("Gemm", vec!["observation".into(), "w".into(), "b".into()], "action".into()));
+    model_of(graph)
+}
+
+/// Where the example is shipped (its bytes are what [`straight_example`] of 5 humans writes).
+pub const EXAMPLE_FILE: &str = "assets/models/onnx/straight-up.onnx";

@@ -78,27 +78,9 @@ pub fn velocity_of(action: [f32; ACTION_DIM], v_pref: f64) -> DVec2 {
 /// policy"): input `observation` `[batch, 5 + 7 m]` as [`observation`] builds it, output `action`
 /// `[batch, 2]` = tanh of the mean head, which [`velocity_of`] turns into a velocity.
 pub fn actor_onnx(actor: &Actor, humans_observed: usize) -> crate::onnx::Model {
-    use crate::onnx::model::{Dim, FLOAT, Graph, Node, Tensor as OnnxTensor, ValueInfo};
-    let width = ROBOT_STATE_DIM + HUMAN_STATE_DIM * humans_observed;
-    let node = |op: &str, inputs: Vec<String>, output: String| Node {
-        op_type: op.into(),
-        inputs,
-        outputs: vec![output],
-        ..Default::default()
-    };
-    let mut graph = Graph {
-        inputs: vec![ValueInfo {
-            name: "observation".into(),
-            elem_type: FLOAT,
-            dims: vec![Dim::Symbolic("batch".into()), Dim::Fixed(width as i64)],
-        }],
-        outputs: vec![ValueInfo {
-            name: "action".into(),
-            elem_type: FLOAT,
-            dims: vec![Dim::Symbolic("batch".into()), Dim::Fixed(ACTION_DIM as i64)],
-        }],
-        ..Default::default()
-    };
+    use super::onnx_policy::{contract_graph, node};
+    use crate::onnx::model::Tensor as OnnxTensor;
+    let mut graph = contract_graph(humans_observed);
     let mut x = "observation".to_string();
     for (i, layer) in actor.greedy_layers().iter().enumerate() {
         let (w, b, y) = (format!("w{i}"), format!("b{i}"), format!("dense{i}"));
@@ -122,7 +104,7 @@ pub fn actor_onnx(actor: &Actor, humans_observed: usize) -> crate::onnx::Model {
         }
     }
     graph.nodes.push(node("Tanh", vec![x], "action".into()));
-    crate::onnx::Model { ir_version: 8, opset: 13, producer: "empowernav export-onnx".into(), graph }
+    super::onnx_policy::model_of(graph)
 }
 
 /// The actions a stochastic SAC robot took, in order (read by training).

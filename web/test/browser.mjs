@@ -9,7 +9,10 @@
 //    is named in a notice.
 // 6. A link with state (policy, crowd, scenario, visibility, case, speed, step) opens that state,
 //    the address is rewritten to the view's link, and key G downloads the episode's GIF.
-// Throughout: no console error or warning, no panic, no build-machine path in any log line.
+// 7. "Load ONNX policy...": the shipped example (assets/models/onnx/straight-up.onnx) picked through
+//    the page's file input is loaded and chosen, the robot steps on and the address names it; a
+//    damaged file dropped on the page is refused, naming it; the example dropped loads again.
+// Throughout: no console error or warning (but the refusal part 7 asks for), no panic, no build-machine path in any log line.
 // Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 8; THROTTLE_MBIT,
 // default 20, 0 = no throttling)
 import { chromium } from 'playwright-core';
@@ -33,6 +36,7 @@ const browser = await chromium.launch({
 });
 
 const failures = [];
+const expectedWarnings = []; // warnings a part provokes on purpose
 const problems = []; // console errors, warnings, panics, machine paths
 // A build machine's paths: the cargo registry, home folders, a checkout's absolute path.
 const machinePath = /(\/root\/|\/home\/|\/Users\/|registry\/src\/|\/\.cargo\/|\/work\/)/;
@@ -45,7 +49,8 @@ async function open(options, { throttle = false, url: at = url } = {}) {
   page.on('console', (m) => {
     const text = m.text();
     state.log.push(text);
-    if (m.type() === 'error' || m.type() === 'warning' || /panicked/.test(text)) problems.push(`${m.type()}: ${text}`);
+    const expected = m.type() === 'warning' && expectedWarnings.some((w) => w.test(text));
+    if (!expected && (m.type() === 'error' || m.type() === 'warning' || /panicked/.test(text))) problems.push(`${m.type()}: ${text}`);
     if (machinePath.test(text)) problems.push(`a build-machine path in the log: ${text}`);
     if (/empowernav first frame/.test(text) && state.firstFrameAt === null) state.firstFrameAt = Date.now();
     const f = text.match(/empowernav frame (\d+) \(mean frame ([\d.]+) ms, of it simulation \+ scoring ([\d.]+) ms\), simulation step (\d+)/);
@@ -215,6 +220,32 @@ const result = {};
   if (header !== 'GIF89a') failures.push(`the download is not a GIF (${header})`);
   if (!/13 frames/.test(said)) failures.push(`the GIF should hold steps 0..12 (13 frames): ${said}`);
   result.link = { query, address, step: state.step, gif: { name: gif.suggestedFilename(), bytes: bytes.length, said } };
+  await context.close();
+}
+// 7. An ONNX policy through the page: picked, then a damaged file and the example dropped.
+{
+  const example = new URL('../../assets/models/onnx/straight-up.onnx', import.meta.url);
+  const bytes = [...fs.readFileSync(example)];
+  expectedWarnings.push(/ONNX policy refused: cut\.onnx/);
+  const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } });
+  await waitFor(state, () => state.frames >= 30, 'the page did not start');
+  const loaded = () => state.log.filter((l) => /empowernav loaded onnx:straight-up and chose it/.test(l)).length;
+  await page.setInputFiles('#empowernav-onnx-file', example.pathname);
+  await waitFor(state, () => loaded() === 1, 'the picked ONNX file did not load');
+  const stepAtLoad = state.step;
+  await waitFor(state, () => state.step >= stepAtLoad + 5, 'the ONNX robot did not step');
+  const address = await page.evaluate(() => location.search);
+  if (!address.includes('policy=onnx%3Astraight-up')) failures.push(`the address does not name the ONNX policy: ${address}`);
+  const drop = (name, data) => page.evaluate(([name, data]) => {
+    const transfer = new DataTransfer();
+    transfer.items.add(new File([new Uint8Array(data)], name));
+    document.dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, bubbles: true, cancelable: true }));
+  }, [name, data]);
+  await drop('cut.onnx', bytes.slice(0, 40));
+  await waitFor(state, () => state.log.some((l) => /ONNX policy refused: cut\.onnx: /.test(l)), 'a damaged file was not refused');
+  await drop('straight-up.onnx', bytes);
+  await waitFor(state, () => loaded() === 2, 'the dropped ONNX file did not load');
+  result.onnx = { loaded: loaded(), step: state.step, address, refused: state.log.find((l) => /ONNX policy refused/.test(l)) };
   await context.close();
 }
 await browser.close();
