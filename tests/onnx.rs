@@ -522,7 +522,7 @@ fn the_shipped_example_is_what_export_onnx_writes_and_drives_as_linear_does() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let text = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
         let header: Vec<String> = text.lines().next().unwrap().split(',').map(str::to_string).collect();
-        let keep = ["case", "outcome", "steps", "time", "path_length"]
+        let keep = ["case", "outcome", "steps", "time", "path_length", "total_reward"]
             .map(|c| header.iter().position(|h| h == c).unwrap());
         text.lines()
             .skip(1)
@@ -539,5 +539,17 @@ fn the_shipped_example_is_what_export_onnx_writes_and_drives_as_linear_does() {
         assert_eq!(a[..4], b[..4], "case {}: outcome, steps, time", a[0]);
         let (p, q): (f64, f64) = (a[4].parse().unwrap(), b[4].parse().unwrap());
         assert!((p - q).abs() < 1e-6, "case {}: path {p} vs {q}", a[0]);
+    }
+    // The Python package's test data (python/tests/data) is what eval gives the Linear robot.
+    let data =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("python/tests/data/linear-test-0-99.csv");
+    let text = std::fs::read_to_string(data).unwrap();
+    assert_eq!(text.lines().next(), Some("case,outcome,steps,time,total_reward"));
+    assert_eq!(text.lines().count(), 101);
+    for (line, a) in text.lines().skip(1).zip(&linear) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[..4], [&a[0], &a[1], &a[2], &a[3]].map(String::as_str), "case {}", a[0]);
+        let (p, q): (f64, f64) = (cells[4].parse().unwrap(), a[5].parse().unwrap());
+        assert!((p - q).abs() < 1e-12, "case {}: total reward {p} vs {q}", a[0]);
     }
 }

@@ -88,8 +88,8 @@ impl LiveModels {
         live
     }
 
-    /// The shipped models compiled into the binary (the browser build, which has no files).
-    #[cfg(target_arch = "wasm32")]
+    /// The shipped models compiled into the binary (the browser build and the Python package,
+    /// which have no assets folder; a build that never calls it links none of the bytes).
     pub fn embedded() -> Self {
         use std::sync::Arc;
         /// Weights are read as f32 slices in place: keep the embedded bytes aligned.

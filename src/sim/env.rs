@@ -54,9 +54,11 @@ pub struct EpisodeResult {
     pub human_times: Vec<Option<f64>>,
 }
 
-/// A headless world and its step schedule: simulation, policies, metrics and scoring.
+/// A headless world and its step schedule: simulation, policies, metrics and scoring. It holds
+/// the world the plugins built, not their `App` (whose runner is not `Send`), so worlds can step on
+/// other threads (the Python package's vector env steps them in parallel).
 pub struct Env {
-    app: App,
+    world: World,
 }
 
 impl Env {
@@ -86,7 +88,7 @@ impl Env {
     /// run stops, so a baseline needs only as many steps as the longest episode it is compared with.
     pub fn run_without_robot(&mut self, scene: &Scene, steps: usize) -> EpisodeResult {
         self.reset(scene, Box::new(crate::policy::Absent), false);
-        let world = self.app.world_mut();
+        let world = &mut self.world;
         loop {
             let episode = world.resource::<Episode>();
             if episode.is_done() || episode.metrics.steps >= steps {
@@ -100,19 +102,20 @@ impl Env {
     /// A world that records every human's (z_t, a_t) in `map`'s shape (`empowerment collect`).
     pub fn recording_transitions(config: Config, map: OccupancyMapConfig) -> Self {
         let mut env = Self::with_scoring(config, ScoringPlugin { map, estimator: None });
-        env.app.world_mut().insert_resource(TransitionLog::default());
+        env.world.insert_resource(TransitionLog::default());
         env
     }
 
     fn with_scoring(config: Config, scoring: ScoringPlugin) -> Self {
         let mut app = App::empty();
         app.add_plugins((SimPlugin { config }, PolicyPlugin, MetricsPlugin, scoring));
-        Self { app }
+        // The schedules are in the world (its `Schedules`); the app is not needed to step it.
+        Self { world: std::mem::take(app.world_mut()) }
     }
 
     /// The world, to read (components, resources); change it only through this API.
     pub fn world(&self) -> &World {
-        self.app.world()
+        &self.world
     }
 
     /// The configuration the world runs under.
@@ -123,12 +126,12 @@ impl Env {
     /// Starts `scene` with the robot driven by `policy` (reset first).
     pub fn reset(&mut self, scene: &Scene, mut policy: Box<dyn RobotPolicy>, visible: bool) -> Observation {
         policy.reset();
-        reset_world(self.app.world_mut(), scene, policy, visible)
+        reset_world(&mut self.world, scene, policy, visible)
     }
 
     /// One step, the robot acting with its policy.
     pub fn step(&mut self) -> Step {
-        let world = self.app.world_mut();
+        let world = &mut self.world;
         let judgement = step_world(world).clone();
         let action =
             world.query_filtered::<&Action, With<Robot>>().single(world).map(|a| a.0).unwrap_or_default();
@@ -144,12 +147,12 @@ impl Env {
 
     /// Hands human `index` to a person or back to its policy ([`set_control`]).
     pub fn set_control(&mut self, index: usize, command: Option<DVec2>) -> bool {
-        set_control(self.app.world_mut(), index, command)
+        set_control(&mut self.world, index, command)
     }
 
     /// Replaces the robot's policy, keeping the episode going.
     pub fn set_policy(&mut self, policy: Box<dyn RobotPolicy>) {
-        set_policy(self.app.world_mut(), policy);
+        set_policy(&mut self.world, policy);
     }
 
     /// Whether the episode has ended.
@@ -170,7 +173,7 @@ impl Env {
     /// Runs `scene` until it ends (the time limit always ends it).
     pub fn run(&mut self, scene: &Scene, policy: Box<dyn RobotPolicy>, visible: bool) -> EpisodeResult {
         self.reset(scene, policy, visible);
-        let world = self.app.world_mut();
+        let world = &mut self.world;
         // The schedule alone: evaluation needs the episode's result, not each step's observation.
         while !world.resource::<Episode>().is_done() {
             world.run_schedule(SimStep);
@@ -191,8 +194,7 @@ impl Env {
     /// The transitions recorded so far (a world made by [`Self::recording_transitions`]),
     /// leaving an empty log.
     pub fn take_transitions(&mut self) -> TransitionLog {
-        self.app
-            .world_mut()
+        self.world
             .get_resource_mut::<TransitionLog>()
             .map(|mut log| std::mem::take(&mut *log))
             .unwrap_or_default()

@@ -1,0 +1,65 @@
+"""Argument checks shared by the environments (the Rust side checks the rest as the TOML config)."""
+
+import numpy as np
+
+
+def check_bool(name, value):
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} = {value!r} is out of range: allowed True or False")
+    return bool(value)
+
+
+def check_int(name, value, lo, hi):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} = {value!r} is out of range: allowed an integer in {lo}..={hi}")
+    if not lo <= int(value) <= hi:
+        raise ValueError(f"{name} = {value} is out of range: allowed an integer in {lo}..={hi}")
+    return int(value)
+
+
+def check_options(options):
+    """`reset`'s options: case (an integer) and phase ("test", "val" or "train")."""
+    options = {} if options is None else options
+    if not isinstance(options, dict):
+        raise ValueError(f"options = {options!r} is out of range: allowed a dict with case and phase")
+    unknown = set(options) - {"case", "phase"}
+    if unknown:
+        raise ValueError(f"options: unknown keys {sorted(unknown)}: allowed case, phase")
+    case = options.get("case")
+    if case is not None:
+        case = check_int("case", case, 0, 999_999)
+    phase = options.get("phase", "test")
+    if phase not in ("test", "val", "train"):
+        raise ValueError(f"phase = {phase!r} is out of range: allowed \"test\", \"val\" or \"train\"")
+    return case, phase
+
+
+def actions_of(action, n):
+    """`n` actions as float32 bytes, or a ValueError naming the shape or value that is wrong."""
+    try:
+        a = np.asarray(action, dtype=np.float32)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"action = {action!r} is out of range: allowed {n} x 2 numbers ({e})") from None
+    shape = (2,) if n == 1 else (n, 2)
+    if a.shape != shape and not (n == 1 and a.shape == (1, 2)):
+        raise ValueError(f"action has shape {a.shape}: allowed {shape} (vx, vy in units of v_pref)")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"action = {a.tolist()} is out of range: allowed finite numbers")
+    return np.ascontiguousarray(a, dtype="<f4").tobytes()
+
+
+def episode_row(row, columns):
+    """An ended episode's `episodes.csv` row as a dict (numbers as floats, empty cells as None)."""
+    out = {}
+    for name, cell in zip(columns.split(","), row.strip().split(",")):
+        if cell == "":
+            out[name] = None
+        elif name == "outcome":
+            out[name] = cell
+        elif name == "visible":
+            out[name] = cell == "true"
+        elif name in ("case", "seed", "steps", "danger_steps"):
+            out[name] = int(cell)
+        else:
+            out[name] = float(cell)
+    return out

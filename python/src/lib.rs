@@ -1,0 +1,476 @@
+//! `empowernav._native`: CrowdNav worlds stepped from Python (the Gymnasium environments in
+//! `pysrc/empowernav/` wrap it). A [`Worlds`] holds one or more worlds, steps them all at once with
+//! the GIL released (in parallel across cores where a step is work enough: see `Worlds::step`),
+//! resets an ended one on its next step when asked
+//! (Gymnasium's next-step autoreset), and returns every array as little-endian bytes that numpy
+//! reads in place. Arguments are checked as the TOML config is: an error names the argument and
+//! its allowed range, and raises `ValueError`.
+
+use std::path::Path;
+use std::sync::{Arc, Mutex, PoisonError};
+
+use bevy::math::DVec2;
+use empowernav::config::{Config, ConfigError, MAX_HUMANS, OnnxName, RobotPolicyKind};
+use empowernav::empowerment::Estimator;
+use empowernav::experiment::eval::{EPISODE_COLUMNS, episode_row, run_cases, summarize};
+use empowernav::metrics::{EpisodeSummary, Outcome};
+use empowernav::policy::sac::{observation, velocity_of};
+use empowernav::policy::{LearnedModels, RobotObservation, RobotPolicy};
+use empowernav::scenario::{ScenarioKind, SeedSpec, generate};
+use empowernav::sim::Env;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+use rayon::prelude::*;
+
+/// The robot of a Python-driven world: it takes the velocity the last action asked for.
+struct Commanded(Arc<Mutex<DVec2>>);
+
+impl RobotPolicy for Commanded {
+    fn name(&self) -> &'static str {
+        "python"
+    }
+
+    fn act(&mut self, _: &RobotObservation) -> DVec2 {
+        *self.0.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+/// Where a world's scenes come from: CrowdNav's cases of a phase, or seeds; each reset takes the
+/// next (a vector env's world i steps by the number of worlds, so worlds never share a scene).
+#[derive(Clone, Copy, Debug)]
+enum Scenes {
+    Cases { phase: SeedSpec, next: usize },
+    Seeds { next: u64 },
+}
+
+/// One world and what its episode needs.
+struct World {
+    env: Env,
+    command: Arc<Mutex<DVec2>>,
+    scenes: Scenes,
+    /// The episode running: its case (for seeds: the running count) and seed.
+    episode: (usize, u32),
+    started: bool,
+    done: bool,
+    /// Every episode that ended here: (case, seed, summary), for [`Worlds::summary`].
+    ended: Vec<(usize, u32, EpisodeSummary)>,
+}
+
+/// What one step gave one world.
+struct StepOut {
+    observation: Vec<f32>,
+    reward: f64,
+    outcome: Option<Outcome>,
+    gaps: Vec<f64>,
+    empowerment: Option<Vec<f32>>,
+    /// The ended episode's `episodes.csv` row.
+    row: Option<String>,
+    /// The world was reset (autoreset) instead of stepped.
+    reset: bool,
+}
+
+/// A bad argument: `ValueError` naming it and what is allowed.
+fn bad(field: &str, value: impl std::fmt::Display, allowed: &str) -> PyErr {
+    PyValueError::new_err(ConfigError::out_of_range(field, value, allowed).to_string())
+}
+
+fn phase_of(phase: &str) -> PyResult<SeedSpec> {
+    match phase {
+        "test" => Ok(SeedSpec::CrowdNavTest),
+        "val" => Ok(SeedSpec::CrowdNavVal),
+        "train" => Ok(SeedSpec::CrowdNavTrain),
+        other => Err(bad(
+            "phase",
+            format!("{other:?}"),
+            "\"test\" (seed 1000 + case), \"val\" (seed case) or \"train\" (seed 2000 + case)",
+        )),
+    }
+}
+
+/// The simulation config the arguments ask for, checked as the TOML config is.
+fn config_of(humans: i64, scenario: &str, visible: bool, config: Option<&str>) -> PyResult<Config> {
+    let mut c = match config {
+        Some(path) => {
+            Config::load(Path::new(path)).map_err(|e| PyValueError::new_err(format!("config: {e}")))?
+        }
+        None => Config::default(),
+    };
+    if !(0..=MAX_HUMANS).contains(&humans) {
+        return Err(bad("humans", humans, &format!("an integer in 0..={MAX_HUMANS}")));
+    }
+    c.scenario.humans = humans;
+    c.scenario.kind = match scenario {
+        "circle" => ScenarioKind::CircleCrossing,
+        "square" => ScenarioKind::SquareCrossing,
+        other => return Err(bad("scenario", format!("{other:?}"), "\"circle\" or \"square\"")),
+    };
+    c.robot.visible = visible;
+    c.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(c)
+}
+
+/// The shipped estimator, compiled in (a wheel has no assets folder).
+fn shipped_estimator() -> PyResult<Arc<Estimator>> {
+    static ESTIMATOR: std::sync::OnceLock<Result<Arc<Estimator>, String>> = std::sync::OnceLock::new();
+    ESTIMATOR
+        .get_or_init(|| {
+            let live = empowernav::live::LiveModels::embedded();
+            live.estimator.ok_or_else(|| live.empowerment_problem.unwrap_or_default())
+        })
+        .clone()
+        .map_err(PyRuntimeError::new_err)
+}
+
+impl World {
+    fn new(config: &Config, estimator: Option<Arc<Estimator>>, scenes: Scenes) -> Self {
+        Self {
+            env: Env::with_estimator(config.clone(), estimator),
+            command: Arc::new(Mutex::new(DVec2::ZERO)),
+            scenes,
+            episode: (0, 0),
+            started: false,
+            done: false,
+            ended: Vec::new(),
+        }
+    }
+
+    /// Starts the next scene of its source; the first observation.
+    fn reset(&mut self, stride: usize, m: usize) -> Result<Vec<f32>, String> {
+        let (case, seed) = match &mut self.scenes {
+            Scenes::Cases { phase, next } => {
+                let case = *next;
+                if case as u64 >= phase.capacity() {
+                    return Err(format!(
+                        "case = {case} is out of range: allowed 0..={}",
+                        phase.capacity() - 1
+                    ));
+                }
+                *next += stride;
+                (case, phase.seed(case))
+            }
+            Scenes::Seeds { next } => {
+                let seed = u32::try_from(*next)
+                    .map_err(|_| format!("seed = {next} is out of range: allowed 0..=4294967295"))?;
+                *next += stride as u64;
+                (self.ended.len(), seed)
+            }
+        };
+        let scene =
+            generate(&self.env.config().scenario_spec(), seed).map_err(|e| format!("seed {seed}: {e}"))?;
+        *self.command.lock().unwrap_or_else(PoisonError::into_inner) = DVec2::ZERO;
+        let visible = self.env.config().robot.visible;
+        let ob = self.env.reset(&scene, Box::new(Commanded(self.command.clone())), visible);
+        self.episode = (case, seed);
+        self.started = true;
+        self.done = false;
+        Ok(observation(&ob.robot, &ob.humans, m))
+    }
+
+    /// One step with `action` (v_pref units, world frame); an ended world is reset instead when
+    /// `autoreset` holds.
+    fn step(
+        &mut self,
+        action: [f32; 2],
+        autoreset: bool,
+        stride: usize,
+        m: usize,
+    ) -> Result<StepOut, String> {
+        if self.done && autoreset {
+            let observation = self.reset(stride, m)?;
+            return Ok(StepOut {
+                observation,
+                reward: 0.0,
+                outcome: None,
+                gaps: Vec::new(),
+                empowerment: None,
+                row: None,
+                reset: true,
+            });
+        }
+        if !self.started || self.done {
+            return Err("the episode has ended (or not started): call reset() first".into());
+        }
+        let v_pref = self.env.config().robot.v_pref;
+        *self.command.lock().unwrap_or_else(PoisonError::into_inner) = velocity_of(action, v_pref);
+        let step = self.env.step();
+        // Scored during the step: each human's E_hat of the state the step started from.
+        let scored = &self.env.scoring().values;
+        let empowerment = (!scored.is_empty()).then(|| scored.clone());
+        let observation = observation(&step.observation.robot, &step.observation.humans, m);
+        let (mut outcome, mut row) = (None, None);
+        if step.done {
+            self.done = true;
+            outcome = self.env.outcome();
+            let summary = self.env.result().summary;
+            let (case, seed) = self.episode;
+            let visible = self.env.config().robot.visible;
+            row = Some(episode_row(case, seed, &summary, visible, None));
+            self.ended.push((case, seed, summary));
+        }
+        Ok(StepOut {
+            observation,
+            reward: step.reward,
+            outcome,
+            gaps: step.gaps,
+            empowerment,
+            row,
+            reset: false,
+        })
+    }
+}
+
+/// Little-endian bytes of `values` (numpy's `frombuffer` reads them).
+fn bytes_of<T: Copy, const N: usize>(
+    py: Python<'_>,
+    values: impl Iterator<Item = T>,
+    to: fn(T) -> [u8; N],
+) -> Py<PyBytes> {
+    let bytes: Vec<u8> = values.flat_map(to).collect();
+    PyBytes::new(py, &bytes).unbind()
+}
+
+/// From this many worlds, unscored worlds step in parallel too.
+const PARALLEL_UNSCORED: usize = 64;
+
+/// One or more CrowdNav worlds driven from Python.
+#[pyclass(module = "empowernav._native")]
+struct Worlds {
+    worlds: Vec<World>,
+    config: Config,
+    humans_observed: usize,
+    scored: bool,
+}
+
+#[pymethods]
+impl Worlds {
+    #[new]
+    #[pyo3(signature = (num_envs, humans, scenario, visible, empowerment, config, humans_observed))]
+    fn new(
+        num_envs: i64,
+        humans: i64,
+        scenario: &str,
+        visible: bool,
+        empowerment: bool,
+        config: Option<&str>,
+        humans_observed: i64,
+    ) -> PyResult<Self> {
+        if !(1..=1024).contains(&num_envs) {
+            return Err(bad("num_envs", num_envs, "an integer in 1..=1024"));
+        }
+        if !(1..=MAX_HUMANS).contains(&humans_observed) {
+            return Err(bad(
+                "humans_observed",
+                humans_observed,
+                &format!("an integer in 1..={MAX_HUMANS} (the m of the observation [5 + 7 m])"),
+            ));
+        }
+        let config = config_of(humans, scenario, visible, config)?;
+        let estimator = if empowerment { Some(shipped_estimator()?) } else { None };
+        let worlds = (0..num_envs as usize)
+            .map(|i| World::new(&config, estimator.clone(), Scenes::Seeds { next: i as u64 }))
+            .collect();
+        Ok(Self { worlds, config, humans_observed: humans_observed as usize, scored: empowerment })
+    }
+
+    /// The observation's width, 5 + 7 m.
+    #[getter]
+    fn observation_width(&self) -> usize {
+        5 + 7 * self.humans_observed
+    }
+
+    #[getter]
+    fn humans(&self) -> usize {
+        self.config.scenario.humans as usize
+    }
+
+    #[getter]
+    fn time_step(&self) -> f64 {
+        self.config.env.time_step
+    }
+
+    #[getter]
+    fn time_limit(&self) -> f64 {
+        self.config.env.time_limit
+    }
+
+    #[getter]
+    fn discomfort_dist(&self) -> f64 {
+        self.config.env.discomfort_dist
+    }
+
+    /// The columns of an ended episode's row (as `episodes.csv`).
+    #[staticmethod]
+    fn episode_columns() -> &'static str {
+        EPISODE_COLUMNS
+    }
+
+    /// Resets every world: world i to `case + i` of `phase` (CrowdNav's seeds), or to seed
+    /// `seed + i`; later autoresets go on by the number of worlds. The observations, as bytes.
+    #[pyo3(signature = (seed=None, case=None, phase="test"))]
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        seed: Option<i64>,
+        case: Option<i64>,
+        phase: &str,
+    ) -> PyResult<Py<PyBytes>> {
+        let n = self.worlds.len();
+        let phase = phase_of(phase)?;
+        let scenes: Vec<Scenes> = match (case, seed) {
+            (Some(case), _) => {
+                let last = phase.capacity() as i64 - n as i64;
+                if !(0..=last).contains(&case) {
+                    return Err(bad("case", case, &format!("an integer in 0..={last} for {n} world(s)")));
+                }
+                (0..n).map(|i| Scenes::Cases { phase, next: case as usize + i }).collect()
+            }
+            (None, Some(seed)) => {
+                let last = i64::from(u32::MAX) - n as i64 + 1;
+                if !(0..=last).contains(&seed) {
+                    return Err(bad("seed", seed, &format!("an integer in 0..={last}")));
+                }
+                (0..n).map(|i| Scenes::Seeds { next: seed as u64 + i as u64 }).collect()
+            }
+            (None, None) => return Err(PyValueError::new_err("reset needs a seed or a case")),
+        };
+        let m = self.humans_observed;
+        let observations: Result<Vec<Vec<f32>>, String> = py.detach(|| {
+            self.worlds
+                .par_iter_mut()
+                .zip(scenes)
+                .map(|(w, s)| {
+                    w.scenes = s;
+                    w.reset(n, m)
+                })
+                .collect()
+        });
+        let observations = observations.map_err(PyValueError::new_err)?;
+        Ok(bytes_of(py, observations.into_iter().flatten(), f32::to_le_bytes))
+    }
+
+    /// Steps every world with its action (`actions`: float32 bytes, 2 per world). Returns
+    /// (observations f32, rewards f64, outcomes [str or None], gaps f64 [worlds x humans],
+    /// empowerment f32 [worlds x humans] or None, rows [str or None], resets [bool]).
+    #[pyo3(signature = (actions, autoreset=false))]
+    #[allow(clippy::type_complexity)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: &[u8],
+        autoreset: bool,
+    ) -> PyResult<(
+        Py<PyBytes>,
+        Py<PyBytes>,
+        Vec<Option<&'static str>>,
+        Py<PyBytes>,
+        Option<Py<PyBytes>>,
+        Vec<Option<String>>,
+        Vec<bool>,
+    )> {
+        let n = self.worlds.len();
+        if actions.len() != n * 8 {
+            return Err(bad(
+                "action",
+                format!("{} numbers", actions.len() / 4),
+                &format!("shape ({n}, 2) of float32 for {n} world(s)"),
+            ));
+        }
+        let actions: Vec<[f32; 2]> = actions
+            .chunks_exact(8)
+            .map(|c| {
+                [f32::from_le_bytes([c[0], c[1], c[2], c[3]]), f32::from_le_bytes([c[4], c[5], c[6], c[7]])]
+            })
+            .collect();
+        if let Some(a) = actions.iter().find(|a| !a.iter().all(|x| x.is_finite())) {
+            return Err(bad("action", format!("{a:?}"), "finite numbers (vx, vy in units of v_pref)"));
+        }
+        let m = self.humans_observed;
+        // In parallel where each world's step is work enough: waking rayon's workers costs more
+        // than stepping 16 unscored worlds (about 4 us each) one after the other; from about 64
+        // worlds, parallel wins again (they no longer fit the caches together).
+        let parallel = self.scored || n >= PARALLEL_UNSCORED;
+        let outs: Result<Vec<StepOut>, String> = py.detach(|| {
+            let step = |(w, a): (&mut World, [f32; 2])| w.step(a, autoreset, n, m);
+            if parallel {
+                self.worlds.par_iter_mut().zip(actions).map(step).collect()
+            } else {
+                self.worlds.iter_mut().zip(actions).map(step).collect()
+            }
+        });
+        let outs = outs.map_err(PyRuntimeError::new_err)?;
+        let humans = self.humans();
+        // A reset world reports no gaps: +inf (no human near), and no scores: NaN.
+        let gaps =
+            outs.iter().flat_map(|o| if o.reset { vec![f64::INFINITY; humans] } else { o.gaps.clone() });
+        let empowerment = self.scored.then(|| {
+            let values =
+                outs.iter().flat_map(|o| o.empowerment.clone().unwrap_or_else(|| vec![f32::NAN; humans]));
+            bytes_of(py, values, f32::to_le_bytes)
+        });
+        Ok((
+            bytes_of(py, outs.iter().flat_map(|o| o.observation.iter().copied()), f32::to_le_bytes),
+            bytes_of(py, outs.iter().map(|o| o.reward), f64::to_le_bytes),
+            outs.iter().map(|o| o.outcome.map(Outcome::name)).collect(),
+            bytes_of(py, gaps, f64::to_le_bytes),
+            empowerment,
+            outs.iter().map(|o| o.row.clone()).collect(),
+            outs.iter().map(|o| o.reset).collect(),
+        ))
+    }
+
+    /// CrowdNav's summary (as `eval`'s summary.json) of every episode that ended in these worlds,
+    /// as JSON.
+    fn summary(&self) -> String {
+        let mut ended: Vec<&(usize, u32, EpisodeSummary)> =
+            self.worlds.iter().flat_map(|w| &w.ended).collect();
+        ended.sort_by_key(|e| (e.0, e.1));
+        let summaries: Vec<EpisodeSummary> = ended.iter().map(|e| e.2.clone()).collect();
+        serde_json::to_string(&summarize(&self.config, &summaries)).expect("a summary serializes")
+    }
+}
+
+/// Runs an ONNX policy on CrowdNav's first `episodes` cases of `phase` (as `eval --policy
+/// onnx:PATH`), in parallel; returns (summary JSON, episodes.csv text).
+#[pyfunction]
+#[pyo3(signature = (path, episodes, humans, scenario, visible, empowerment, config, phase="test"))]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_onnx(
+    py: Python<'_>,
+    path: &str,
+    episodes: i64,
+    humans: i64,
+    scenario: &str,
+    visible: bool,
+    empowerment: bool,
+    config: Option<&str>,
+    phase: &str,
+) -> PyResult<(String, String)> {
+    let phase = phase_of(phase)?;
+    let capacity = phase.capacity().min(100_000) as i64;
+    if !(1..=capacity).contains(&episodes) {
+        return Err(bad("episodes", episodes, &format!("an integer in 1..={capacity}")));
+    }
+    let mut config = config_of(humans, scenario, visible, config)?;
+    let name = OnnxName::of_path(Path::new(path)).map_err(|e| bad("policy", path, &e))?;
+    let model = empowernav::policy::onnx_policy::OnnxModel::load(Path::new(path))
+        .map_err(|e| PyValueError::new_err(format!("policy: {e}")))?;
+    let mut models = LearnedModels::default();
+    models.add_onnx(name, model);
+    config.robot.policy = RobotPolicyKind::Onnx(name);
+    config.robot.onnx_model = Some(path.into());
+    let estimator = if empowerment { Some(shipped_estimator()?) } else { None };
+    let cases: Vec<(usize, u32)> = (0..episodes as usize).map(|i| (i, phase.seed(i))).collect();
+    let out = py
+        .detach(|| run_cases(&config, estimator, &models, cases, 0, &|| {}))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let summary = serde_json::to_string(&out.summary).expect("a summary serializes");
+    Ok((summary, out.episodes_csv()))
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Worlds>()?;
+    m.add_function(wrap_pyfunction!(evaluate_onnx, m)?)?;
+    Ok(())
+}
