@@ -996,7 +996,8 @@ fn replay_row(
 ) -> Result<usize, CliError> {
     use empowernav::live::replay::ResultsFolder;
     let folder = ResultsFolder::load(dir).map_err(|e| input(format!("--replay: {e}")))?;
-    folder.check_models(models_dir).map_err(|e| input(format!("--replay: {e}")))?;
+    let onnx_file: Vec<&Path> = policy.and_then(|p| p.onnx_file.as_deref()).into_iter().collect();
+    folder.check_models(models_dir, &onnx_file).map_err(|e| input(format!("--replay: {e}")))?;
     let row = folder.find(policy.map(|p| p.kind), case, None).map_err(|e| input(format!("--replay: {e}")))?;
     if onnx.onnx_model_of_kind(row.policy).is_none() {
         onnx_model_of(&folder.config, onnx).map_err(|e| input(format!("--replay: {e}")))?;

@@ -349,6 +349,45 @@ fn eval_refuses_an_onnx_policy_it_cannot_run_before_any_episode() {
         assert!(stderr.contains(says), "{policy}: {stderr}");
         assert!(!dir.path().join("out").exists(), "{policy}: nothing is written");
     }
+    // A folder an ONNX policy made replays with its file (checked by digest, re-simulated to the
+    // same row), and is refused, naming the file, without it (before any window opens).
+    use empowernav::live::replay::ResultsFolder;
+    let onnx = dir.path().join("mine.onnx");
+    assert!(
+        empowernav(&["export-onnx", "--policy", "sac", "--out", onnx.to_str().unwrap()]).status.success()
+    );
+    let made = dir.path().join("made");
+    let policy = format!("onnx:{}", onnx.display());
+    let args =
+        ["eval", "--policy", &policy, "--episodes", "2", "--no-empowerment", "--out", made.to_str().unwrap()];
+    let o = empowernav(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let models_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models");
+    let folder = ResultsFolder::load(&made).unwrap();
+    folder.check_models(&models_dir, &[]).expect("the file the folder's config names counts");
+    let mut models = empowernav::policy::LearnedModels::default();
+    let name = empowernav::config::OnnxName::of_stem("mine").unwrap();
+    models.add_onnx(name, empowernav::policy::onnx_policy::OnnxModel::load(&onnx).unwrap());
+    for row in &folder.rows {
+        assert_eq!(row.policy.name(), "onnx:mine");
+        folder.replay(row, &models, None).expect("the row re-simulates to itself");
+    }
+    let elsewhere = dir.path().join("elsewhere");
+    std::fs::create_dir(&elsewhere).unwrap();
+    std::fs::rename(&onnx, elsewhere.join("mine.onnx")).unwrap();
+    let o = empowernav(&["gui", "--replay", made.to_str().unwrap()]);
+    let refused = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        refused.contains("was made with")
+            && refused.contains("mine.onnx")
+            && refused.contains("--policy onnx:PATH"),
+        "{refused}"
+    );
+    assert!(
+        folder.check_models(&models_dir, &[&elsewhere.join("mine.onnx")]).is_ok(),
+        "named again where it is now"
+    );
     // A config that names the policy but not its file.
     let config = dir.path().join("onnx.toml");
     std::fs::write(&config, "[robot]\npolicy = \"onnx\"\n").unwrap();

@@ -29,7 +29,7 @@ fn eval_folder(dir: &Path, policy: &str, extra: &[&str]) -> PathBuf {
 
 fn replay_all(folder: &ResultsFolder) {
     let m = LiveModels::load(&models_dir());
-    folder.check_models(&models_dir()).unwrap();
+    folder.check_models(&models_dir(), &[]).unwrap();
     for row in &folder.rows {
         let result = folder.replay(row, &m.models, m.estimator.clone()).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(result.summary.outcome.name(), row.outcome);
@@ -96,7 +96,7 @@ fn folders_that_do_not_fit_are_refused_naming_why() {
     let message = |d: &Path| -> String {
         match ResultsFolder::load(d) {
             Err(e) => e.to_string(),
-            Ok(f) => match f.check_models(&models_dir()) {
+            Ok(f) => match f.check_models(&models_dir(), &[]) {
                 Err(e) => e.to_string(),
                 Ok(()) => f
                     .rows

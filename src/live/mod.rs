@@ -617,7 +617,7 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
         }
         LiveCommand::OpenResults { dir, models_dir } => {
             let folder = replay::ResultsFolder::load(&dir).map_err(|e| LiveError::Replay(e.to_string()))?;
-            folder.check_models(&models_dir).map_err(|e| LiveError::Replay(e.to_string()))?;
+            folder.check_models(&models_dir, &[]).map_err(|e| LiveError::Replay(e.to_string()))?;
             *world.resource_mut::<Replays>() = Replays { folder: Some(folder), open: None };
             return Ok(());
         }

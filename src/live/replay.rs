@@ -59,7 +59,7 @@ pub enum ReplayError {
     #[error("{dir}: {message}")]
     Folder { dir: String, message: String },
     #[error(
-        "{dir} was made with {file} ({theirs}), but the models here have no file with that digest: open it with the models it was made with (--models DIR)"
+        "{dir} was made with {file} ({theirs}), but the models here have no file with that digest: open it with the models it was made with (--models DIR; an ONNX policy's file: --policy onnx:PATH)"
     )]
     Models { dir: String, file: String, theirs: String },
     #[error("no episode with policy {policy} and case {case} in {dir} (it has: {have})")]
@@ -136,8 +136,9 @@ impl ResultsFolder {
     }
 
     /// Refuses models whose files are not those the folder lists (by digest).
-    pub fn check_models(&self, models_dir: &Path) -> Result<(), ReplayError> {
-        let ours: Vec<String> = [
+    /// An ONNX policy's file counts where it is `onnx_files` or the file the folder's config names.
+    pub fn check_models(&self, models_dir: &Path, onnx_files: &[&Path]) -> Result<(), ReplayError> {
+        let shipped = [
             "empowerment/model.bpk",
             "empowerment/config.toml",
             "sarl/model.bpk",
@@ -145,9 +146,15 @@ impl ResultsFolder {
             "sac/actor.bpk",
             "sac/config.toml",
         ]
-        .iter()
-        .filter_map(|f| ModelFile::read(&models_dir.join(f)).ok().map(|(m, _)| m.digest))
-        .collect();
+        .map(|f| models_dir.join(f));
+        let named = self.config.robot.onnx_model.iter().map(std::path::PathBuf::from);
+        let onnx = onnx_files.iter().map(|f| f.to_path_buf());
+        let ours: Vec<String> = shipped
+            .into_iter()
+            .chain(named)
+            .chain(onnx)
+            .filter_map(|f| ModelFile::read(&f).ok().map(|(m, _)| m.digest))
+            .collect();
         for f in &self.model_files {
             if !ours.contains(&f.digest) {
                 return Err(ReplayError::Models {
