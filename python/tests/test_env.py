@@ -198,10 +198,13 @@ def test_bad_reset_options_and_stepping_an_ended_episode_raise():
     for options, says in [({"case": 1000}, "case = 1000 is out of range: allowed an integer in 0..=999"),
                           ({"case": -1}, "case = -1 is out of range"),
                           ({"phase": "exam"}, "phase = 'exam' is out of range"),
-                          ({"level": 3}, "unknown keys ['level']")]:
+                          ({"level": 3}, "unknown keys ['level']"),
+                          ({"case": "x"}, "case = 'x' is out of range: allowed an integer in 0..=999")]:
         with pytest.raises(ValueError) as e:
             env.reset(options=options)
         assert says in str(e.value)
+    with pytest.raises(ValueError, match="seed = -1 is out of range"):
+        env.reset(seed=-1)
     with pytest.raises(RuntimeError, match="call reset"):
         env.step([0.0, 1.0])
     env.reset(options={"case": 0})

@@ -25,12 +25,13 @@ def check_options(options):
     unknown = set(options) - {"case", "phase"}
     if unknown:
         raise ValueError(f"options: unknown keys {sorted(unknown)}: allowed case, phase")
-    case = options.get("case")
-    if case is not None:
-        case = check_int("case", case, 0, 999_999)
     phase = options.get("phase", "test")
     if phase not in ("test", "val", "train"):
         raise ValueError(f"phase = {phase!r} is out of range: allowed \"test\", \"val\" or \"train\"")
+    case = options.get("case")
+    if case is not None:
+        # CrowdNav's test and validation sets hold 1000 cases; training seeds are 2000 + case.
+        case = check_int("case", case, 0, 999 if phase != "train" else 2**32 - 2001)
     return case, phase
 
 

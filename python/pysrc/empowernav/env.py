@@ -45,8 +45,10 @@ class CrowdNavEnv(gym.Env):
         self.render_mode = None
 
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
+        if seed is not None:
+            seed = _args.check_int("seed", seed, 0, 2**32 - 1)
         case, phase = _args.check_options(options)
+        super().reset(seed=seed)
         if case is not None:
             obs = self._worlds.reset(case=case, phase=phase)
             scene = {"case": case, "phase": phase}
