@@ -338,12 +338,7 @@ fn sim_policy_parser(value: &str) -> Result<PolicySpec, String> {
 
 /// Loads the ONNX graph `spec` names (checked against the contract) into `models`.
 fn load_onnx_into(models: &mut LearnedModels, spec: &PolicySpec, flag: &str) -> Result<(), CliError> {
-    if let (RobotPolicyKind::Onnx(name), Some(file)) = (spec.kind, &spec.onnx_file) {
-        let model = empowernav::policy::onnx_policy::OnnxModel::load(file)
-            .map_err(|e| input(format!("the ONNX policy ({flag}): {e}")))?;
-        models.add_onnx(name, model);
-    }
-    Ok(())
+    models.load_onnx(spec).map_err(|e| input(format!("the ONNX policy ({flag}): {e}")))
 }
 
 /// The ONNX graph a config's robot runs (`--policy onnx:PATH` or `robot.onnx_model`).

@@ -115,11 +115,7 @@ pub(super) fn load_inputs(
         ExperimentError::Model(format!("{e} (set models.sarl / models.sac in the experiment config)"))
     })?;
     for spec in &config.policies {
-        if let (RobotPolicyKind::Onnx(name), Some(file)) = (spec.kind, &spec.onnx_file) {
-            let model = crate::policy::onnx_policy::OnnxModel::load(file)
-                .map_err(|e| ExperimentError::Model(format!("policies: {e}")))?;
-            models.add_onnx(name, model);
-        }
+        models.load_onnx(spec).map_err(|e| ExperimentError::Model(format!("policies: {e}")))?;
     }
     use crate::store::CONFIG_FILE;
     let mut paths =

@@ -108,6 +108,22 @@ pub struct UiState {
 }
 
 impl UiState {
+    /// Shows what a request of the panel did (saved, loaded, copied) or why it was refused; both
+    /// are logged (the browser test reads the log).
+    pub fn report(&mut self, request: &str, outcome: Result<String, String>) {
+        match outcome {
+            Ok(done) => {
+                info!("empowernav {done}");
+                self.message = None;
+                self.done = Some(done);
+            }
+            Err(e) => {
+                warn!("empowernav {request} failed: {e}");
+                self.message = Some(e);
+            }
+        }
+    }
+
     /// The human pointed at, in the plot or in the scene.
     pub fn hovered(&self) -> Option<usize> {
         self.hovered_in_plot.or(self.hovered_in_scene)

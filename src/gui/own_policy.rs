@@ -40,10 +40,10 @@ pub fn controls(ui: &mut egui::Ui, ui_state: &mut UiState) {
             }
         }
         #[cfg(target_arch = "wasm32")]
-        if ui.button("Load ONNX policy...").on_hover_text(CONTRACT).clicked() {
-            if let Err(e) = super::web_page::pick_file() {
-                ui_state.message = Some(e);
-            }
+        if ui.button("Load ONNX policy...").on_hover_text(CONTRACT).clicked()
+            && let Err(e) = super::web_page::pick_file()
+        {
+            ui_state.message = Some(e);
         }
     });
     #[cfg(target_arch = "wasm32")]
@@ -76,39 +76,16 @@ fn load_system(world: &mut World) {
             crate::live::apply(world, LiveCommand::LoadOnnx { file_name, bytes }).map_err(|e| e.to_string())
         });
         let policy = world.resource::<crate::live::LiveSettings>().policy;
-        let mut ui = world.resource_mut::<UiState>();
-        match outcome {
-            Ok(()) => {
-                let done = format!("loaded {} and chose it; it is in the compare panes too", policy.name());
-                info!("empowernav {done}");
-                ui.message = None;
-                ui.done = Some(done);
-            }
-            Err(e) => {
-                warn!("empowernav {e}");
-                ui.message = Some(e);
-            }
-        }
+        let outcome = outcome
+            .map(|()| format!("loaded {} and chose it; it is in the compare panes too", policy.name()));
+        world.resource_mut::<UiState>().report("loading an ONNX policy", outcome);
     }
 }
 
 /// A desktop file's name and bytes (its size checked before it is read).
 fn read_path(path: &str) -> Result<(String, Vec<u8>), String> {
     let path = std::path::Path::new(path.trim());
-    let max = crate::policy::onnx_policy::MAX_FILE_BYTES as u64;
-    match std::fs::metadata(path) {
-        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
-        Ok(m) if !m.is_file() => return Err(format!("{} is not a file: name an .onnx file", path.display())),
-        Ok(m) if m.len() > max => {
-            return Err(format!(
-                "{}: {} bytes; allowed at most {max} for a policy graph",
-                path.display(),
-                m.len()
-            ));
-        }
-        Ok(_) => {}
-    }
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let bytes = crate::policy::onnx_policy::read_file(path)?;
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     Ok((name, bytes))
 }

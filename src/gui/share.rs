@@ -282,18 +282,7 @@ fn share_system(world: &mut World) {
             }
             other => make(world, other, &name, pane).and_then(|m| deliver(&m)),
         };
-        let mut ui = world.resource_mut::<UiState>();
-        match outcome {
-            Ok(done) => {
-                info!("empowernav {done}");
-                ui.message = None;
-                ui.done = Some(done);
-            }
-            Err(e) => {
-                warn!("empowernav {request:?} failed: {e}");
-                ui.message = Some(e);
-            }
-        }
+        world.resource_mut::<UiState>().report(&format!("{request:?}"), outcome);
     }
     // Leaving the start (playing) ends edit mode: edits change the start.
     if world.resource::<Playback>().playing && world.resource::<UiState>().editing {

@@ -79,9 +79,8 @@ pub fn take_picked_files() -> Vec<Result<(String, Vec<u8>), String>> {
 /// Reads `file` without blocking; its bytes arrive in [`take_picked_files`].
 fn read_given(file: web_sys::File) {
     let name = file.name();
-    let max = crate::policy::onnx_policy::MAX_FILE_BYTES;
-    if file.size() > max as f64 {
-        let e = format!("{name}: {} bytes; allowed at most {max} for a policy graph", file.size());
+    if file.size() > crate::policy::onnx_policy::MAX_FILE_BYTES as f64 {
+        let e = format!("{name}: {}", crate::policy::onnx_policy::size_problem(file.size() as u64));
         GIVEN.with(|g| g.borrow_mut().push(Err(e)));
         return;
     }

@@ -112,6 +112,15 @@ impl LearnedModels {
         }
     }
 
+    /// Loads (and checks) the ONNX file an `onnx:PATH` spec names, under its name; nothing for a
+    /// built-in. The error names the file and what is wrong.
+    pub fn load_onnx(&mut self, spec: &crate::config::PolicySpec) -> Result<(), String> {
+        if let (RobotPolicyKind::Onnx(name), Some(file)) = (spec.kind, &spec.onnx_file) {
+            self.add_onnx(name, onnx_policy::OnnxModel::load(file)?);
+        }
+        Ok(())
+    }
+
     /// Adds (or replaces) the ONNX graph called `name`.
     pub fn add_onnx(&mut self, name: crate::config::OnnxName, model: onnx_policy::OnnxModel) {
         self.onnx.retain(|(n, _)| *n != name);

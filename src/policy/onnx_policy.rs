@@ -15,8 +15,22 @@ use crate::onnx::Runnable;
 /// Largest ONNX file read: a policy MLP is kilobytes to a few megabytes.
 pub const MAX_FILE_BYTES: usize = 64 << 20;
 
-fn size_problem(len: u64) -> String {
+/// Why a file of `len` bytes is not read as a policy graph.
+pub fn size_problem(len: u64) -> String {
     format!("{len} bytes; allowed at most {MAX_FILE_BYTES} (64 MiB) for a policy graph")
+}
+
+/// An ONNX file's bytes, its size checked before it is read; the error names the file.
+pub fn read_file(path: &Path) -> Result<Vec<u8>, String> {
+    match std::fs::metadata(path) {
+        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+        Ok(m) if !m.is_file() => return Err(format!("{} is not a file: name an .onnx file", path.display())),
+        Ok(m) if m.len() > MAX_FILE_BYTES as u64 => {
+            return Err(format!("{}: {}", path.display(), size_problem(m.len())));
+        }
+        Ok(_) => {}
+    }
+    std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
 /// A checked policy graph and the number of humans its input observes.
@@ -47,14 +61,7 @@ impl OnnxModel {
 
     /// Reads, checks and loads an ONNX file; the error names the file and what is wrong.
     pub fn load(path: &Path) -> Result<Self, String> {
-        let too_big = |len: u64| len > MAX_FILE_BYTES as u64;
-        match std::fs::metadata(path) {
-            Ok(m) if too_big(m.len()) => {
-                return Err(format!("{}: {}", path.display(), size_problem(m.len())));
-            }
-            _ => {}
-        }
-        let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let bytes = read_file(path)?;
         Self::from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
     }
 
