@@ -65,14 +65,17 @@ pub fn download(name: &str, mime: &str, bytes: &[u8]) -> Result<(), String> {
 /// The page's file input (`#empowernav-onnx-file`, made here if the page has none).
 const FILE_INPUT: &str = "empowernav-onnx-file";
 
+/// A file the page was given: its name and bytes, or why it could not be read.
+pub type GivenFile = Result<(String, Vec<u8>), String>;
+
 thread_local! {
     /// Files the page was given (picked or dropped), read and waiting for the app: name and bytes,
     /// or why one could not be read.
-    static GIVEN: std::cell::RefCell<Vec<Result<(String, Vec<u8>), String>>> = const { std::cell::RefCell::new(Vec::new()) };
+    static GIVEN: std::cell::RefCell<Vec<GivenFile>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// The files given since the last call.
-pub fn take_picked_files() -> Vec<Result<(String, Vec<u8>), String>> {
+pub fn take_picked_files() -> Vec<GivenFile> {
     GIVEN.with(|g| std::mem::take(&mut *g.borrow_mut()))
 }
 
