@@ -44,6 +44,42 @@ enum Scenes {
     Seeds { next: u64 },
 }
 
+/// What the robot observes: SAC's vector (the ONNX contract), or CrowdNav's joint state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ObsType {
+    /// `[5 + 7 m]`: see `policy::sac::observation`.
+    Sac(usize),
+    /// The robot's full state (px, py, vx, vy, radius, gx, gy, v_pref, theta), then each human's
+    /// observable state (px, py, vx, vy, radius), in scene order: `[9 + 5 n]`.
+    Joint,
+}
+
+impl ObsType {
+    fn of(&self, ob: &empowernav::sim::env::Observation) -> Vec<f32> {
+        match *self {
+            Self::Sac(m) => observation(&ob.robot, &ob.humans, m),
+            Self::Joint => {
+                let r = &ob.robot;
+                let mut out = vec![
+                    r.position.x,
+                    r.position.y,
+                    r.velocity.x,
+                    r.velocity.y,
+                    r.radius,
+                    r.goal.x,
+                    r.goal.y,
+                    r.v_pref,
+                    r.theta,
+                ];
+                for h in &ob.humans {
+                    out.extend([h.position.x, h.position.y, h.velocity.x, h.velocity.y, h.radius]);
+                }
+                out.into_iter().map(|x| x as f32).collect()
+            }
+        }
+    }
+}
+
 /// One world and what its episode needs.
 struct World {
     env: Env,
@@ -136,7 +172,7 @@ impl World {
     }
 
     /// Starts the next scene of its source; the first observation.
-    fn reset(&mut self, stride: usize, m: usize) -> Result<Vec<f32>, String> {
+    fn reset(&mut self, stride: usize, obs: ObsType) -> Result<Vec<f32>, String> {
         let (case, seed) = match &mut self.scenes {
             Scenes::Cases { phase, next } => {
                 let case = *next;
@@ -164,7 +200,7 @@ impl World {
         self.episode = (case, seed);
         self.started = true;
         self.done = false;
-        Ok(observation(&ob.robot, &ob.humans, m))
+        Ok(obs.of(&ob))
     }
 
     /// One step with `action` (v_pref units, world frame); an ended world is reset instead when
@@ -174,10 +210,10 @@ impl World {
         action: [f32; 2],
         autoreset: bool,
         stride: usize,
-        m: usize,
+        obs: ObsType,
     ) -> Result<StepOut, String> {
         if self.done && autoreset {
-            let observation = self.reset(stride, m)?;
+            let observation = self.reset(stride, obs)?;
             return Ok(StepOut {
                 observation,
                 reward: 0.0,
@@ -197,7 +233,7 @@ impl World {
         // Scored during the step: each human's E_hat of the state the step started from.
         let scored = &self.env.scoring().values;
         let empowerment = (!scored.is_empty()).then(|| scored.clone());
-        let observation = observation(&step.observation.robot, &step.observation.humans, m);
+        let observation = obs.of(&step.observation);
         let (mut outcome, mut row) = (None, None);
         if step.done {
             self.done = true;
@@ -238,14 +274,15 @@ const PARALLEL_UNSCORED: usize = 64;
 struct Worlds {
     worlds: Vec<World>,
     config: Config,
-    humans_observed: usize,
+    obs: ObsType,
     scored: bool,
 }
 
 #[pymethods]
 impl Worlds {
     #[new]
-    #[pyo3(signature = (num_envs, humans, scenario, visible, empowerment, config, humans_observed))]
+    #[pyo3(signature = (num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type="sac"))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: i64,
         humans: i64,
@@ -254,6 +291,7 @@ impl Worlds {
         empowerment: bool,
         config: Option<&str>,
         humans_observed: i64,
+        obs_type: &str,
     ) -> PyResult<Self> {
         if !(1..=1024).contains(&num_envs) {
             return Err(bad("num_envs", num_envs, "an integer in 1..=1024"));
@@ -265,18 +303,32 @@ impl Worlds {
                 &format!("an integer in 1..={MAX_HUMANS} (the m of the observation [5 + 7 m])"),
             ));
         }
+        let obs = match obs_type {
+            "sac" => ObsType::Sac(humans_observed as usize),
+            "joint" => ObsType::Joint,
+            other => {
+                return Err(bad(
+                    "obs_type",
+                    format!("{other:?}"),
+                    "\"sac\" (the SAC vector, the ONNX contract) or \"joint\"",
+                ));
+            }
+        };
         let config = config_of(humans, scenario, visible, config)?;
         let estimator = if empowerment { Some(shipped_estimator()?) } else { None };
         let worlds = (0..num_envs as usize)
             .map(|i| World::new(&config, estimator.clone(), Scenes::Seeds { next: i as u64 }))
             .collect();
-        Ok(Self { worlds, config, humans_observed: humans_observed as usize, scored: empowerment })
+        Ok(Self { worlds, config, obs, scored: empowerment })
     }
 
-    /// The observation's width, 5 + 7 m.
+    /// The observation's width: 5 + 7 m (SAC's), or 9 + 5 n (the joint state).
     #[getter]
     fn observation_width(&self) -> usize {
-        5 + 7 * self.humans_observed
+        match self.obs {
+            ObsType::Sac(m) => 5 + 7 * m,
+            ObsType::Joint => 9 + 5 * self.humans(),
+        }
     }
 
     #[getter]
@@ -334,14 +386,14 @@ impl Worlds {
             }
             (None, None) => return Err(PyValueError::new_err("reset needs a seed or a case")),
         };
-        let m = self.humans_observed;
+        let obs = self.obs;
         let observations: Result<Vec<Vec<f32>>, String> = py.detach(|| {
             self.worlds
                 .par_iter_mut()
                 .zip(scenes)
                 .map(|(w, s)| {
                     w.scenes = s;
-                    w.reset(n, m)
+                    w.reset(n, obs)
                 })
                 .collect()
         });
@@ -385,13 +437,13 @@ impl Worlds {
         if let Some(a) = actions.iter().find(|a| !a.iter().all(|x| x.is_finite())) {
             return Err(bad("action", format!("{a:?}"), "finite numbers (vx, vy in units of v_pref)"));
         }
-        let m = self.humans_observed;
+        let obs = self.obs;
         // In parallel where each world's step is work enough: waking rayon's workers costs more
         // than stepping 16 unscored worlds (about 4 us each) one after the other; from about 64
         // worlds, parallel wins again (they no longer fit the caches together).
         let parallel = self.scored || n >= PARALLEL_UNSCORED;
         let outs: Result<Vec<StepOut>, String> = py.detach(|| {
-            let step = |(w, a): (&mut World, [f32; 2])| w.step(a, autoreset, n, m);
+            let step = |(w, a): (&mut World, [f32; 2])| w.step(a, autoreset, n, obs);
             if parallel {
                 self.worlds.par_iter_mut().zip(actions).map(step).collect()
             } else {

@@ -231,3 +231,26 @@ def test_the_readme_example_runs_and_prints_what_the_readme_shows():
                          text=True, timeout=300, check=True).stdout.splitlines()
     assert out[0].startswith("success 7.75 s; empowerment per human: [")
     assert out[1].startswith("success 0.99, collision 0.01, Mean Empowerment ")
+
+
+def test_the_joint_observation_is_crowdnavs_joint_state():
+    check_env(make(humans=5, obs_type="joint", empowerment=False).unwrapped, skip_render_check=True)
+    recorded = json.loads((CROWDNAV / "case2_linear_visible.json").read_text())
+    env = make(humans=5, obs_type="joint", empowerment=False, visible=True)
+    obs, _ = env.reset(options={"case": 2})
+    assert env.observation_space.contains(obs)
+    for k, want in enumerate(recorded["steps"]):
+        if k > 0:
+            # The recorded Linear robot's action, as (vx, vy) / v_pref; the humans see it.
+            obs, *_ = env.step(np.array(want["action"], dtype=np.float32) / want["robot"]["v_pref"])
+        r = want["robot"]
+        expect = [r["px"], r["py"], r["vx"], r["vy"], r["radius"], r["gx"], r["gy"], r["v_pref"]]
+        assert obs["robot"][:8] == pytest.approx(expect, abs=1e-4), f"step {k}"
+        humans = [[h["px"], h["py"], h["vx"], h["vy"], h["radius"]] for h in want["humans"]]
+        assert obs["humans"] == pytest.approx(np.array(humans, dtype=np.float32), abs=1e-4), f"step {k}"
+    vec = empowernav.VectorEnv(3, humans=4, obs_type="joint")
+    obs, _ = vec.reset(seed=9)
+    assert obs["robot"].shape == (3, 9) and obs["humans"].shape == (3, 4, 5)
+    assert vec.observation_space.contains(obs)
+    with pytest.raises(ValueError, match="obs_type = 'image' is out of range"):
+        make(obs_type="image")

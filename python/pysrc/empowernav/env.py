@@ -10,10 +10,11 @@ from ._native import Worlds
 class CrowdNavEnv(gym.Env):
     """CrowdNav's environment with CrowdNav's semantics (scenes, ORCA humans, reward, ends).
 
-    Observation: the SAC robot's (the ONNX policy contract), float32 [5 + 7 m]: the robot's
-    distance to its goal, v_pref, radius and velocity in the frame whose x axis points to the
-    goal, then the m nearest humans (position, velocity, radius, distance, radius sum), nearest
-    first. Action: (vx, vy) in units of v_pref in the world frame, scaled down to norm <= 1.
+    Observation (obs_type="sac"): the SAC robot's (the ONNX policy contract), float32 [5 + 7 m]:
+    the robot's distance to its goal, v_pref, radius and velocity in the frame whose x axis points
+    to the goal, then the m nearest humans (position, velocity, radius, distance, radius sum),
+    nearest first. obs_type="joint": CrowdNav's joint state, a Dict of "robot" (px, py, vx, vy,
+    radius, gx, gy, v_pref, theta) and "humans" [n, 5] (px, py, vx, vy, radius), world frame. Action: (vx, vy) in units of v_pref in the world frame, scaled down to norm <= 1.
     Reward: CrowdNav's. `terminated` on success or collision, `truncated` on timeout.
 
     `info`: outcome (None while running), min_gap (m) and, per human, gaps (m), discomfort (gap
@@ -24,7 +25,7 @@ class CrowdNavEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, humans=5, scenario="circle", visible=False, empowerment=True, config=None,
-                 humans_observed=5, render_mode=None):
+                 humans_observed=5, obs_type="sac", render_mode=None):
         if render_mode is not None:
             raise ValueError(f"render_mode = {render_mode!r} is out of range: allowed None "
                              "(watch episodes in `empowernav gui`)")
@@ -36,11 +37,11 @@ class CrowdNavEnv(gym.Env):
         if config is not None and not isinstance(config, str):
             config = str(config)
         humans_observed = _args.check_int("humans_observed", humans_observed, 1, 50)
-        self._worlds = Worlds(1, humans, scenario, visible, empowerment, config, humans_observed)
+        self._obs_type = _args.check_obs_type(obs_type)
+        self._worlds = Worlds(1, humans, scenario, visible, empowerment, config, humans_observed, obs_type)
         self._columns = Worlds.episode_columns()
-        self._empowerment = empowerment
-        width = self._worlds.observation_width
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (width,), np.float32)
+        self._humans = humans
+        self.observation_space = _args.observation_space(obs_type, self._worlds.observation_width, humans)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.render_mode = None
 
@@ -59,7 +60,7 @@ class CrowdNavEnv(gym.Env):
             seed = _args.check_int("seed", seed, 0, 2**32 - 1)
             obs = self._worlds.reset(seed=seed)
             scene = {"seed": seed}
-        return np.frombuffer(obs, dtype="<f4").copy(), scene
+        return _args.observation(obs, self._obs_type, self._humans), scene
 
     def step(self, action):
         actions = _args.actions_of(action, 1)
@@ -78,8 +79,8 @@ class CrowdNavEnv(gym.Env):
             info["episode"] = _args.episode_row(rows[0], self._columns)
         terminated = outcome in ("success", "collision")
         truncated = outcome == "timeout"
-        return np.frombuffer(obs, dtype="<f4").copy(), float(np.frombuffer(rewards, dtype="<f8")[0]), \
-            terminated, truncated, info
+        reward = float(np.frombuffer(rewards, dtype="<f8")[0])
+        return _args.observation(obs, self._obs_type, self._humans), reward, terminated, truncated, info
 
     def summary(self):
         """CrowdNav's summary of every episode this env has finished (as `eval`'s summary.json)."""

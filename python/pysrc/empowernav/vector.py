@@ -25,7 +25,7 @@ class VectorEnv(gym.vector.VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs, humans=5, scenario="circle", visible=False, empowerment=False, config=None,
-                 humans_observed=5):
+                 humans_observed=5, obs_type="sac"):
         num_envs = _args.check_int("num_envs", num_envs, 1, 1024)
         humans = _args.check_int("humans", humans, 0, 50)
         if scenario not in ("circle", "square"):
@@ -33,16 +33,16 @@ class VectorEnv(gym.vector.VectorEnv):
         visible = _args.check_bool("visible", visible)
         empowerment = _args.check_bool("empowerment", empowerment)
         humans_observed = _args.check_int("humans_observed", humans_observed, 1, 50)
+        self._obs_type = _args.check_obs_type(obs_type)
         self._worlds = Worlds(num_envs, humans, scenario, visible, empowerment,
-                              None if config is None else str(config), humans_observed)
+                              None if config is None else str(config), humans_observed, obs_type)
         self._columns = Worlds.episode_columns()
         self.num_envs = num_envs
         width = self._worlds.observation_width
-        self.single_observation_space = gym.spaces.Box(-np.inf, np.inf, (width,), np.float32)
+        self.single_observation_space = _args.observation_space(obs_type, width, humans)
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self._width = width
         self._humans = self._worlds.humans
         self._started = False
 
@@ -58,7 +58,7 @@ class VectorEnv(gym.vector.VectorEnv):
             seed = _args.check_int("seed", seed, 0, 2**32 - self.num_envs)
             obs = self._worlds.reset(seed=seed)
         self._started = True
-        return np.frombuffer(obs, dtype="<f4").reshape(self.num_envs, self._width).copy(), {}
+        return _args.observation(obs, self._obs_type, self._humans, self.num_envs), {}
 
     def step(self, actions):
         if not self._started:
@@ -80,7 +80,7 @@ class VectorEnv(gym.vector.VectorEnv):
             info["episode"] = [None if r is None else _args.episode_row(r, self._columns) for r in rows]
         terminated = np.array([o in ("success", "collision") for o in outcomes])
         truncated = np.array([o == "timeout" for o in outcomes])
-        return (np.frombuffer(obs, dtype="<f4").reshape(n, self._width).copy(),
+        return (_args.observation(obs, self._obs_type, self._humans, n),
                 np.frombuffer(rewards, dtype="<f8").copy(), terminated, truncated, info)
 
     def summary(self):
