@@ -89,7 +89,11 @@ struct World {
     episode: (usize, u32),
     started: bool,
     done: bool,
-    /// Every episode that ended here: (case, seed, summary), for [`Worlds::summary`].
+    /// Episodes that ended here.
+    episodes: usize,
+    /// With `record`: every episode that ended here, (case, seed, summary), for
+    /// [`Worlds::summary`] (a training loop's millions of episodes are not kept).
+    record: bool,
     ended: Vec<(usize, u32, EpisodeSummary)>,
 }
 
@@ -159,7 +163,7 @@ fn shipped_estimator() -> PyResult<Arc<Estimator>> {
 }
 
 impl World {
-    fn new(config: &Config, estimator: Option<Arc<Estimator>>, scenes: Scenes) -> Self {
+    fn new(config: &Config, estimator: Option<Arc<Estimator>>, scenes: Scenes, record: bool) -> Self {
         Self {
             env: Env::with_estimator(config.clone(), estimator),
             command: Arc::new(Mutex::new(DVec2::ZERO)),
@@ -167,6 +171,8 @@ impl World {
             episode: (0, 0),
             started: false,
             done: false,
+            episodes: 0,
+            record,
             ended: Vec::new(),
         }
     }
@@ -189,7 +195,7 @@ impl World {
                 let seed = u32::try_from(*next)
                     .map_err(|_| format!("seed = {next} is out of range: allowed 0..=4294967295"))?;
                 *next += stride as u64;
-                (self.ended.len(), seed)
+                (self.episodes, seed)
             }
         };
         let scene =
@@ -242,7 +248,10 @@ impl World {
             let (case, seed) = self.episode;
             let visible = self.env.config().robot.visible;
             row = Some(episode_row(case, seed, &summary, visible, None));
-            self.ended.push((case, seed, summary));
+            self.episodes += 1;
+            if self.record {
+                self.ended.push((case, seed, summary));
+            }
         }
         Ok(StepOut {
             observation,
@@ -276,12 +285,13 @@ struct Worlds {
     config: Config,
     obs: ObsType,
     scored: bool,
+    record: bool,
 }
 
 #[pymethods]
 impl Worlds {
     #[new]
-    #[pyo3(signature = (num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type="sac"))]
+    #[pyo3(signature = (num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type="sac", record_episodes=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: i64,
@@ -292,6 +302,7 @@ impl Worlds {
         config: Option<&str>,
         humans_observed: i64,
         obs_type: &str,
+        record_episodes: bool,
     ) -> PyResult<Self> {
         if !(1..=1024).contains(&num_envs) {
             return Err(bad("num_envs", num_envs, "an integer in 1..=1024"));
@@ -317,9 +328,11 @@ impl Worlds {
         let config = config_of(humans, scenario, visible, config)?;
         let estimator = if empowerment { Some(shipped_estimator()?) } else { None };
         let worlds = (0..num_envs as usize)
-            .map(|i| World::new(&config, estimator.clone(), Scenes::Seeds { next: i as u64 }))
+            .map(|i| {
+                World::new(&config, estimator.clone(), Scenes::Seeds { next: i as u64 }, record_episodes)
+            })
             .collect();
-        Ok(Self { worlds, config, obs, scored: empowerment })
+        Ok(Self { worlds, config, obs, scored: empowerment, record: record_episodes })
     }
 
     /// The observation's width: 5 + 7 m (SAC's), or 9 + 5 n (the joint state).
@@ -472,13 +485,18 @@ impl Worlds {
     }
 
     /// CrowdNav's summary (as `eval`'s summary.json) of every episode that ended in these worlds,
-    /// as JSON.
-    fn summary(&self) -> String {
+    /// as JSON (worlds made with `record_episodes`).
+    fn summary(&self) -> PyResult<String> {
+        if !self.record {
+            return Err(PyRuntimeError::new_err(
+                "summary(): these worlds keep no episodes; make them with record_episodes=True",
+            ));
+        }
         let mut ended: Vec<&(usize, u32, EpisodeSummary)> =
             self.worlds.iter().flat_map(|w| &w.ended).collect();
         ended.sort_by_key(|e| (e.0, e.1));
         let summaries: Vec<EpisodeSummary> = ended.iter().map(|e| e.2.clone()).collect();
-        serde_json::to_string(&summarize(&self.config, &summaries)).expect("a summary serializes")
+        Ok(serde_json::to_string(&summarize(&self.config, &summaries)).expect("a summary serializes"))
     }
 }
 

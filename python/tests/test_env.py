@@ -79,7 +79,9 @@ def test_the_shipped_example_onnx_file_evaluates_as_the_constant_policy():
 
 
 def test_empowerment_is_in_info_each_step_and_its_mean_in_the_summary():
-    env = make(humans=5)
+    with pytest.raises(RuntimeError, match="record_episodes=True"):
+        make(humans=5).unwrapped.summary()
+    env = make(humans=5, record_episodes=True)
     env.reset(options={"case": 3})
     per_step = []
     while True:

@@ -25,7 +25,7 @@ class CrowdNavEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, humans=5, scenario="circle", visible=False, empowerment=True, config=None,
-                 humans_observed=5, obs_type="sac", render_mode=None):
+                 humans_observed=5, obs_type="sac", record_episodes=False, render_mode=None):
         if render_mode is not None:
             raise ValueError(f"render_mode = {render_mode!r} is out of range: allowed None "
                              "(watch episodes in `empowernav gui`)")
@@ -38,7 +38,8 @@ class CrowdNavEnv(gym.Env):
             config = str(config)
         humans_observed = _args.check_int("humans_observed", humans_observed, 1, 50)
         self._obs_type = _args.check_obs_type(obs_type)
-        self._worlds = Worlds(1, humans, scenario, visible, empowerment, config, humans_observed, obs_type)
+        self._worlds = Worlds(1, humans, scenario, visible, empowerment, config, humans_observed, obs_type,
+                              _args.check_bool("record_episodes", record_episodes))
         self._columns = Worlds.episode_columns()
         self._humans = humans
         self.observation_space = _args.observation_space(obs_type, self._worlds.observation_width, humans)
@@ -83,6 +84,7 @@ class CrowdNavEnv(gym.Env):
         return _args.observation(obs, self._obs_type, self._humans), reward, terminated, truncated, info
 
     def summary(self):
-        """CrowdNav's summary of every episode this env has finished (as `eval`'s summary.json)."""
+        """CrowdNav's summary of every episode this env has finished (as `eval`'s summary.json);
+        needs record_episodes=True (kept off so a training loop's episodes do not pile up)."""
         import json
         return json.loads(self._worlds.summary())

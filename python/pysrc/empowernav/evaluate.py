@@ -4,7 +4,7 @@ import json
 import os
 
 from . import _args
-from ._native import Worlds, evaluate_onnx
+from ._native import evaluate_onnx
 from .env import CrowdNavEnv
 
 
@@ -27,7 +27,8 @@ def evaluate(policy, episodes=500, humans=5, scenario="circle", visible=False, e
         return json.loads(summary), [_args.episode_row(line, lines[0]) for line in lines[1:]]
     if not callable(policy):
         raise ValueError(f"policy = {policy!r} is out of range: allowed a callable obs -> action or an ONNX file's path")
-    env = CrowdNavEnv(humans=humans, scenario=scenario, visible=visible, empowerment=empowerment, config=config)
+    env = CrowdNavEnv(humans=humans, scenario=scenario, visible=visible, empowerment=empowerment, config=config,
+                      record_episodes=True)
     rows = []
     for case in range(episodes):
         obs, _ = env.reset(options={"case": case, "phase": phase})

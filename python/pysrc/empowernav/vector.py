@@ -25,7 +25,7 @@ class VectorEnv(gym.vector.VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs, humans=5, scenario="circle", visible=False, empowerment=False, config=None,
-                 humans_observed=5, obs_type="sac"):
+                 humans_observed=5, obs_type="sac", record_episodes=False):
         num_envs = _args.check_int("num_envs", num_envs, 1, 1024)
         humans = _args.check_int("humans", humans, 0, 50)
         if scenario not in ("circle", "square"):
@@ -35,7 +35,8 @@ class VectorEnv(gym.vector.VectorEnv):
         humans_observed = _args.check_int("humans_observed", humans_observed, 1, 50)
         self._obs_type = _args.check_obs_type(obs_type)
         self._worlds = Worlds(num_envs, humans, scenario, visible, empowerment,
-                              None if config is None else str(config), humans_observed, obs_type)
+                              None if config is None else str(config), humans_observed, obs_type,
+                              _args.check_bool("record_episodes", record_episodes))
         self._columns = Worlds.episode_columns()
         self.num_envs = num_envs
         width = self._worlds.observation_width
@@ -84,6 +85,6 @@ class VectorEnv(gym.vector.VectorEnv):
                 np.frombuffer(rewards, dtype="<f8").copy(), terminated, truncated, info)
 
     def summary(self):
-        """CrowdNav's summary of every episode the worlds have finished."""
+        """CrowdNav's summary of every episode the worlds have finished (record_episodes=True)."""
         import json
         return json.loads(self._worlds.summary())
