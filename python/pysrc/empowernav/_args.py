@@ -49,21 +49,6 @@ def actions_of(action, n):
     return np.ascontiguousarray(a, dtype="<f4").tobytes()
 
 
-def episode_row(row, columns):
-    """An ended episode's `episodes.csv` row as a dict (numbers as floats, empty cells as None)."""
-    out = {}
-    for name, cell in zip(columns.split(","), row.strip().split(",")):
-        if cell == "":
-            out[name] = None
-        elif name == "outcome":
-            out[name] = cell
-        elif name == "visible":
-            out[name] = cell == "true"
-        elif name in ("case", "seed", "steps", "danger_steps"):
-            out[name] = int(cell)
-        else:
-            out[name] = float(cell)
-    return out
 
 
 def check_obs_type(obs_type):
@@ -71,24 +56,3 @@ def check_obs_type(obs_type):
         raise ValueError(f"obs_type = {obs_type!r} is out of range: allowed \"sac\" (the SAC vector, the ONNX "
                          "contract) or \"joint\" (CrowdNav's joint state)")
     return obs_type
-
-
-def observation_space(obs_type, width, humans):
-    """One world's observation space: SAC's Box, or the joint state's Dict (robot, humans)."""
-    import gymnasium as gym
-    if obs_type == "sac":
-        return gym.spaces.Box(-np.inf, np.inf, (width,), np.float32)
-    return gym.spaces.Dict({
-        "robot": gym.spaces.Box(-np.inf, np.inf, (9,), np.float32),
-        "humans": gym.spaces.Box(-np.inf, np.inf, (humans, 5), np.float32),
-    })
-
-
-def observation(flat, obs_type, humans, worlds=None):
-    """The observation(s) from the float32 bytes the worlds return (`worlds`: a batch of them)."""
-    a = np.frombuffer(flat, dtype="<f4")
-    lead = () if worlds is None else (worlds,)
-    a = a.reshape(lead + (-1,)).copy()
-    if obs_type == "sac":
-        return a
-    return {"robot": a[..., :9], "humans": a[..., 9:].reshape(lead + (humans, 5))}

@@ -3,8 +3,7 @@
 import gymnasium as gym
 import numpy as np
 
-from . import _args
-from ._native import Worlds
+from . import _args, _worlds
 
 
 class CrowdNavEnv(gym.Env):
@@ -29,22 +28,16 @@ class CrowdNavEnv(gym.Env):
         if render_mode is not None:
             raise ValueError(f"render_mode = {render_mode!r} is out of range: allowed None "
                              "(watch episodes in `empowernav gui`)")
-        humans = _args.check_int("humans", humans, 0, 50)
-        if scenario not in ("circle", "square"):
-            raise ValueError(f"scenario = {scenario!r} is out of range: allowed \"circle\" or \"square\"")
-        visible = _args.check_bool("visible", visible)
-        empowerment = _args.check_bool("empowerment", empowerment)
-        if config is not None and not isinstance(config, str):
-            config = str(config)
-        humans_observed = _args.check_int("humans_observed", humans_observed, 1, 50)
-        self._obs_type = _args.check_obs_type(obs_type)
-        self._worlds = Worlds(1, humans, scenario, visible, empowerment, config, humans_observed, obs_type,
-                              _args.check_bool("record_episodes", record_episodes))
-        self._columns = Worlds.episode_columns()
-        self._humans = humans
-        self.observation_space = _args.observation_space(obs_type, self._worlds.observation_width, humans)
+        self._worlds = _worlds.make_worlds(1, humans, scenario, visible, empowerment, config, humans_observed,
+                                           obs_type, record_episodes)
+        self._obs_type = obs_type
+        self.observation_space = _worlds.observation_space(obs_type, self._worlds.observation_width,
+                                                           self._worlds.humans)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.render_mode = None
+
+    def _one(self, obs):
+        return {k: v[0] for k, v in obs.items()} if isinstance(obs, dict) else obs[0]
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
@@ -58,33 +51,25 @@ class CrowdNavEnv(gym.Env):
             # No seed: the next from the environment's generator (seeded by the first reset).
             if seed is None:
                 seed = int(self.np_random.integers(0, 2**32 - 1))
-            seed = _args.check_int("seed", seed, 0, 2**32 - 1)
             obs = self._worlds.reset(seed=seed)
             scene = {"seed": seed}
-        return _args.observation(obs, self._obs_type, self._humans), scene
+        return self._one(_worlds.observation(obs, self._obs_type, self._worlds.humans, 1)), scene
 
     def step(self, action):
-        actions = _args.actions_of(action, 1)
-        obs, rewards, outcomes, gaps, empowerment, rows, _ = self._worlds.step(actions)
-        outcome = outcomes[0]
-        gaps = np.frombuffer(gaps, dtype="<f8").copy()
+        obs, rewards, terminated, truncated, many = _worlds.step(self._worlds, action, 1, self._obs_type, False)
         info = {
-            "outcome": outcome,
-            "min_gap": float(gaps.min()) if gaps.size else float("inf"),
-            "gaps": gaps,
-            "discomfort": gaps < self._worlds.discomfort_dist,
+            "outcome": many["outcome"][0],
+            "min_gap": float(many["min_gap"][0]),
+            "gaps": many["gaps"][0],
+            "discomfort": many["discomfort"][0],
         }
-        if empowerment is not None:
-            info["empowerment"] = np.frombuffer(empowerment, dtype="<f4").copy()
-        if rows[0] is not None:
-            info["episode"] = _args.episode_row(rows[0], self._columns)
-        terminated = outcome in ("success", "collision")
-        truncated = outcome == "timeout"
-        reward = float(np.frombuffer(rewards, dtype="<f8")[0])
-        return _args.observation(obs, self._obs_type, self._humans), reward, terminated, truncated, info
+        if "empowerment" in many:
+            info["empowerment"] = many["empowerment"][0]
+        if "episode" in many:
+            info["episode"] = many["episode"][0]
+        return self._one(obs), float(rewards[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def summary(self):
         """CrowdNav's summary of every episode this env has finished (as `eval`'s summary.json);
         needs record_episodes=True (kept off so a training loop's episodes do not pile up)."""
-        import json
-        return json.loads(self._worlds.summary())
+        return _worlds.summary(self._worlds)

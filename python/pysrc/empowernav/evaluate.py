@@ -3,7 +3,7 @@
 import json
 import os
 
-from . import _args
+from . import _args, _worlds
 from ._native import evaluate_onnx
 from .env import CrowdNavEnv
 
@@ -24,7 +24,7 @@ def evaluate(policy, episodes=500, humans=5, scenario="circle", visible=False, e
                                      _args.check_bool("visible", visible), _args.check_bool("empowerment", empowerment),
                                      None if config is None else str(config), phase)
         lines = csv.strip().split("\n")
-        return json.loads(summary), [_args.episode_row(line, lines[0]) for line in lines[1:]]
+        return json.loads(summary), [_worlds.episode_row(line, lines[0]) for line in lines[1:]]
     if not callable(policy):
         raise ValueError(f"policy = {policy!r} is out of range: allowed a callable obs -> action or an ONNX file's path")
     env = CrowdNavEnv(humans=humans, scenario=scenario, visible=visible, empowerment=empowerment, config=config,

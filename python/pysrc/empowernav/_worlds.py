@@ -1,0 +1,90 @@
+"""What both environments share: their worlds made from checked arguments, the observations,
+infos and episode rows read from the bytes the worlds return, and the summary."""
+
+import json
+
+import numpy as np
+
+from . import _args
+from ._native import Worlds
+
+COLUMNS = Worlds.episode_columns()
+
+
+def make_worlds(num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type,
+                record_episodes):
+    """`Worlds` from the environments' arguments, each checked (ValueError naming it)."""
+    humans = _args.check_int("humans", humans, 0, 50)
+    if scenario not in ("circle", "square"):
+        raise ValueError(f"scenario = {scenario!r} is out of range: allowed \"circle\" or \"square\"")
+    return Worlds(_args.check_int("num_envs", num_envs, 1, 1024), humans, scenario, _args.check_bool("visible", visible),
+                  _args.check_bool("empowerment", empowerment), None if config is None else str(config),
+                  _args.check_int("humans_observed", humans_observed, 1, 50), _args.check_obs_type(obs_type),
+                  _args.check_bool("record_episodes", record_episodes))
+
+
+def episode_row(row, columns):
+    """An ended episode's `episodes.csv` row as a dict (numbers as floats, empty cells as None)."""
+    out = {}
+    for name, cell in zip(columns.split(","), row.strip().split(",")):
+        if cell == "":
+            out[name] = None
+        elif name == "outcome":
+            out[name] = cell
+        elif name == "visible":
+            out[name] = cell == "true"
+        elif name in ("case", "seed", "steps", "danger_steps"):
+            out[name] = int(cell)
+        else:
+            out[name] = float(cell)
+    return out
+
+
+def observation_space(obs_type, width, humans):
+    """One world's observation space: SAC's Box, or the joint state's Dict (robot, humans)."""
+    import gymnasium as gym
+    if obs_type == "sac":
+        return gym.spaces.Box(-np.inf, np.inf, (width,), np.float32)
+    return gym.spaces.Dict({
+        "robot": gym.spaces.Box(-np.inf, np.inf, (9,), np.float32),
+        "humans": gym.spaces.Box(-np.inf, np.inf, (humans, 5), np.float32),
+    })
+
+
+def observation(flat, obs_type, humans, worlds=None):
+    """The observation(s) from the float32 bytes the worlds return (`worlds`: a batch of them)."""
+    a = np.frombuffer(flat, dtype="<f4")
+    lead = () if worlds is None else (worlds,)
+    a = a.reshape(lead + (-1,)).copy()
+    if obs_type == "sac":
+        return a
+    return {"robot": a[..., :9], "humans": a[..., 9:].reshape(lead + (humans, 5))}
+
+
+def step(worlds, actions, n, obs_type, autoreset):
+    """Steps the worlds; (observations, rewards, terminated, truncated, info) over the n worlds:
+    info holds outcome, gaps, min_gap, discomfort, empowerment (if scored), _reset, and episode (a
+    row per world that ended, None elsewhere) where any ended."""
+    obs, rewards, outcomes, gaps, empowerment, rows, resets = worlds.step(_args.actions_of(actions, n), autoreset)
+    humans = worlds.humans
+    gaps = np.frombuffer(gaps, dtype="<f8").reshape(n, humans)
+    info = {
+        "outcome": np.array(outcomes, dtype=object),
+        "min_gap": gaps.min(axis=1) if humans else np.full(n, np.inf),
+        "gaps": gaps,
+        "discomfort": gaps < worlds.discomfort_dist,
+        "_reset": np.array(resets),
+    }
+    if empowerment is not None:
+        info["empowerment"] = np.frombuffer(empowerment, dtype="<f4").reshape(n, humans)
+    if any(r is not None for r in rows):
+        info["episode"] = [None if r is None else episode_row(r, COLUMNS) for r in rows]
+    terminated = np.array([o in ("success", "collision") for o in outcomes])
+    truncated = np.array([o == "timeout" for o in outcomes])
+    rewards = np.frombuffer(rewards, dtype="<f8").copy()
+    return observation(obs, obs_type, humans, n), rewards, terminated, truncated, info
+
+
+def summary(worlds):
+    """CrowdNav's summary (as `eval`'s summary.json) of the episodes the worlds kept."""
+    return json.loads(worlds.summary())
