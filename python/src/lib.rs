@@ -115,14 +115,13 @@ fn bad(field: &str, value: impl std::fmt::Display, allowed: &str) -> PyErr {
     PyValueError::new_err(ConfigError::out_of_range(field, value, allowed).to_string())
 }
 
+/// CrowdNav's seed set of a phase (`SeedSpec::parse`'s names; not an integer base).
 fn phase_of(phase: &str) -> PyResult<SeedSpec> {
-    match phase {
-        "test" => Ok(SeedSpec::CrowdNavTest),
-        "val" => Ok(SeedSpec::CrowdNavVal),
-        "train" => Ok(SeedSpec::CrowdNavTrain),
-        other => Err(bad(
+    match SeedSpec::parse(phase) {
+        Ok(set) if !matches!(set, SeedSpec::Base(_)) => Ok(set),
+        _ => Err(bad(
             "phase",
-            format!("{other:?}"),
+            format!("{phase:?}"),
             "\"test\" (seed 1000 + case), \"val\" (seed case) or \"train\" (seed 2000 + case)",
         )),
     }
@@ -140,11 +139,8 @@ fn config_of(humans: i64, scenario: &str, visible: bool, config: Option<&str>) -
         return Err(bad("humans", humans, &format!("an integer in 0..={MAX_HUMANS}")));
     }
     c.scenario.humans = humans;
-    c.scenario.kind = match scenario {
-        "circle" => ScenarioKind::CircleCrossing,
-        "square" => ScenarioKind::SquareCrossing,
-        other => return Err(bad("scenario", format!("{other:?}"), "\"circle\" or \"square\"")),
-    };
+    c.scenario.kind = ScenarioKind::parse(scenario)
+        .ok_or_else(|| bad("scenario", format!("{scenario:?}"), "\"circle\" or \"square\""))?;
     c.robot.visible = visible;
     c.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(c)

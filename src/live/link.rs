@@ -78,13 +78,6 @@ pub fn percent_encode(text: &str) -> String {
     out
 }
 
-fn scenario_name(kind: ScenarioKind) -> &'static str {
-    match kind {
-        ScenarioKind::CircleCrossing => "circle",
-        ScenarioKind::SquareCrossing => "square",
-    }
-}
-
 /// A query's text (with or without its `?`) as a link, and a notice for every value ignored.
 pub fn parse_query(query: &str) -> (Link, Vec<String>) {
     let mut link = Link::default();
@@ -123,10 +116,9 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
                 Ok(n) if (0..=super::MAX_LIVE_HUMANS).contains(&n) => link.humans = Some(n),
                 _ => ignore(&format!("a whole number 0..={}", super::MAX_LIVE_HUMANS)),
             },
-            "scenario" => match value.as_str() {
-                "circle" | "circle_crossing" => link.scenario = Some(ScenarioKind::CircleCrossing),
-                "square" | "square_crossing" => link.scenario = Some(ScenarioKind::SquareCrossing),
-                _ => ignore("circle, square"),
+            "scenario" => match ScenarioKind::parse(&value) {
+                Some(kind) => link.scenario = Some(kind),
+                None => ignore("circle, square"),
             },
             "visible" => match value.as_str() {
                 "1" | "true" => link.visible = Some(true),
@@ -199,7 +191,7 @@ impl Link {
             fields.push(("humans", n.to_string()));
         }
         if let Some(s) = self.scenario {
-            fields.push(("scenario", scenario_name(s).into()));
+            fields.push(("scenario", s.short_name().into()));
         }
         if let Some(v) = self.visible {
             fields.push(("visible", u8::from(v).to_string()));

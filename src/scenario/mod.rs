@@ -27,6 +27,21 @@ impl ScenarioKind {
             Self::SquareCrossing => "square_crossing",
         }
     }
+
+    /// Its short name, as links and the Python package write it: `circle`, `square`.
+    pub fn short_name(self) -> &'static str {
+        match self {
+            Self::CircleCrossing => "circle",
+            Self::SquareCrossing => "square",
+        }
+    }
+
+    /// The scenario a short or full name spells.
+    pub fn parse(name: &str) -> Option<Self> {
+        [Self::CircleCrossing, Self::SquareCrossing]
+            .into_iter()
+            .find(|k| name == k.short_name() || name == k.name())
+    }
 }
 
 /// An agent's initial state (CrowdNav's `agent.set(px, py, gx, gy, vx, vy, theta)`).
