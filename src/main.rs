@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::sync::Arc;
 
 use empowernav::config::{Config, MAX_HUMANS, PolicySpec, RobotPolicyKind};
-use empowernav::empowerment::{Estimator, EstimatorConfig};
+use empowernav::empowerment::{Estimator, EstimatorConfig, Measures};
 use empowernav::experiment::eval::{EvalError, MAX_THREADS};
 use empowernav::experiment::{EvalOptions, run_eval};
 use empowernav::policy::LearnedModels;
@@ -202,6 +202,16 @@ enum TrainCommand {
 
 #[derive(Subcommand)]
 enum EmpowermentCommand {
+    /// The validity report: each learned estimator against the exact references (sanity scenes, a
+    /// sample of test seeds, properties, Monte Carlo noise): report.md, validity.json, figures/.
+    Validate {
+        /// Report config (TOML; every field has a default: src/experiment/validity.rs).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Run episodes with every robot policy on training seeds and store per-human triples.
     Collect {
         /// Estimator config (TOML; default: assets/configs/empowerment.toml's values).
@@ -302,11 +312,16 @@ struct EvalArgs {
     /// Empowerment model folder (default: assets/models/empowerment when it exists).
     #[arg(long)]
     empowerment_model: Option<PathBuf>,
-    /// Do not score empowerment.
+    /// Do not score empowerment (no measure at all).
     #[arg(long)]
     no_empowerment: bool,
+    /// The measures written: paper (the learned estimator), reach and map_exact (exact references
+    /// computed by the simulator), comma-separated.
+    #[arg(long, default_value = "paper,reach,map_exact", value_parser = Measures::parse, conflicts_with = "no_empowerment")]
+    measures: Measures,
     /// Also run each seed's crowd with no robot and write baseline_mean_empowerment and
-    /// empowerment_cost (the baseline minus the episode's Mean Empowerment); doubles the work.
+    /// empowerment_cost (the baseline minus the episode's Mean Empowerment), and the same for each
+    /// exact measure; doubles the work.
     #[arg(long)]
     baseline: bool,
     /// SARL model folder (default: assets/models/sarl), for --policy sarl.
@@ -366,7 +381,7 @@ fn threads_of(threads: Option<usize>) -> Result<usize, CliError> {
 /// The estimator `eval` scores with: the named folder (which must load), or the shipped one if
 /// present, or none.
 fn estimator_of(args: &EvalArgs) -> Result<Option<Arc<Estimator>>, CliError> {
-    if args.no_empowerment {
+    if args.no_empowerment || !args.measures.paper {
         return Ok(None);
     }
     let (dir, named) = match &args.empowerment_model {
@@ -461,10 +476,11 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     })?;
     let threads = threads_of(args.threads)?;
     let estimator = estimator_of(args)?;
-    if args.baseline && estimator.is_none() {
+    let measures = if args.no_empowerment { Measures::NONE } else { args.measures };
+    if args.baseline && estimator.is_none() && !measures.exact() {
         return Err(input(
-            "--baseline compares empowerment with and without the robot: it needs the empowerment model \
-             (drop --no-empowerment, or give --empowerment-model)",
+            "--baseline compares empowerment with and without the robot: it needs a measure \
+             (drop --no-empowerment, or give --measures / --empowerment-model)",
         ));
     }
     let mut models = LearnedModels::load_for(&[config.robot.policy], &args.sarl_model, &args.sac_model)
@@ -508,6 +524,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         seeds,
         threads,
         estimator,
+        measures,
         models,
         baseline: args.baseline,
         model_files,
@@ -570,12 +587,27 @@ fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
     bar
 }
 
+fn validate(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
+    use empowernav::experiment::validity::{ValidityConfig, report, run_validity};
+    let config: ValidityConfig = match config {
+        Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
+        None => ValidityConfig::default(),
+    };
+    config.validate().map_err(input)?;
+    check_out("--out", out)?;
+    let validity = run_validity(&config, out).map_err(experiment_error)?;
+    print!("{}", report(&validity));
+    eprintln!("wrote {}/report.md, validity.json, figures/ in {:.1} s", out.display(), validity.seconds);
+    Ok(())
+}
+
 fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
     let estimator_config = |path: &Option<PathBuf>| match path {
         Some(p) => EstimatorConfig::load(p).map_err(input),
         None => Ok(EstimatorConfig::default()),
     };
     match command {
+        EmpowermentCommand::Validate { config, out } => validate(config.as_deref(), out),
         EmpowermentCommand::Collect { config, env, out, threads } => {
             let est = estimator_config(config)?;
             let env = match env {

@@ -68,6 +68,7 @@ fn crowdnav_results_on_500_test_cases_are_reproduced() {
         config.scenario.kind = row.kind;
         let options = EvalOptions {
             estimator: None,
+            measures: empowernav::empowerment::Measures::NONE,
             models: Default::default(),
             config,
             episodes: 500,

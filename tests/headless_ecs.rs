@@ -125,6 +125,7 @@ fn the_same_seed_gives_identical_results() {
     let run = |threads| {
         let options = EvalOptions {
             estimator: None,
+            measures: empowernav::empowerment::Measures::NONE,
             models: Default::default(),
             config: config.clone(),
             episodes: 40,

@@ -99,6 +99,7 @@ fn the_shipped_sarl_weights_load_and_navigate() {
         seeds: SeedSpec::CrowdNavTest,
         threads: 2,
         estimator: None,
+        measures: empowernav::empowerment::Measures::NONE,
         models,
         baseline: false,
         model_files: Vec::new(),

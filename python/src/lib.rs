@@ -243,7 +243,7 @@ impl World {
             let summary = self.env.result().summary;
             let (case, seed) = self.episode;
             let visible = self.env.config().robot.visible;
-            row = Some(episode_row(case, seed, &summary, visible, None));
+            row = Some(episode_row(case, seed, &summary, visible, &Default::default()));
             self.episodes += 1;
             if self.record {
                 self.ended.push((case, seed, summary));

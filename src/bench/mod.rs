@@ -100,6 +100,47 @@ fn bench_scoring(seconds: f64, humans: i64) {
     println!("sim + scoring step, {humans:>2} humans (no rendering):   {:>9.3} ms", t / n as f64 * 1e3);
 }
 
+/// The exact references (reach, options_free, map_exact) of every human of one step, in a crowd
+/// mid-episode on CrowdNav's first placeable test case (one core).
+fn bench_exact(seconds: f64, humans: i64) {
+    use crate::empowerment::exact::{Crowd, Moves};
+    use crate::sim::scoring::exact_agent;
+    let mut config = Config::default();
+    config.scenario.humans = humans;
+    let spec = config.scenario_spec();
+    let seed = SeedSpec::CrowdNavTest.placeable(&spec, 1)[0];
+    let scene = generate(&spec, seed).expect("placeable");
+    let mut env = Env::new(config.clone());
+    env.reset(&scene, make_robot_policy(config.robot.policy, &config, &Default::default()), false);
+    for _ in 0..12 {
+        env.step();
+    }
+    let snapshot = env.world().resource::<crate::sim::Snapshot>().clone();
+    let agents: Vec<_> = snapshot.humans.iter().map(exact_agent).collect();
+    let actions: Vec<[f64; 2]> = snapshot.humans.iter().map(|h| h.velocity.to_array()).collect();
+    let moves = vec![Moves::Policy; agents.len()];
+    let crowd = Crowd {
+        humans: &agents,
+        actions: &actions,
+        moves: &moves,
+        robot: Some((exact_agent(&snapshot.robot), false)),
+        headings: &[],
+    };
+    let mut scorer = crate::empowerment::ExactScorer::new(&config, Default::default());
+    let mut out = Vec::new();
+    let (n, t) = time_for(seconds, || {
+        scorer.score(&crowd, &mut out);
+        std::hint::black_box(&out);
+        1
+    });
+    println!(
+        "exact       {humans:>3} humans, {} actions x {} steps (reach + map_exact): {:>9.3} ms",
+        scorer.actions(),
+        config.exact.steps(config.env.time_step),
+        t / n as f64 * 1e3
+    );
+}
+
 /// SARL on CrowdNav's 500 test cases (the shipped model, or an untrained one of the same size).
 fn bench_sarl() {
     let (model, which) = match crate::policy::sarl::load_sarl(std::path::Path::new("assets/models/sarl")) {
@@ -285,7 +326,8 @@ fn bench_experiment() {
 }
 
 /// The groups of lines, as `bench --only` names them.
-pub const GROUPS: [&str; 8] = ["episodes", "orca", "scoring", "gui", "compare", "sarl", "sac", "experiment"];
+pub const GROUPS: [&str; 9] =
+    ["episodes", "orca", "scoring", "exact", "gui", "compare", "sarl", "sac", "experiment"];
 
 /// Prints the benchmark lines (of one group with `only`).
 pub fn run(seconds: f64, only: Option<&str>) {
@@ -328,6 +370,9 @@ pub fn run(seconds: f64, only: Option<&str>) {
     }
     if on("scoring") {
         bench_scoring(seconds, 20);
+    }
+    for humans in [5, 20].into_iter().filter(|_| on("exact")) {
+        bench_exact(seconds, humans);
     }
     if on("gui") {
         bench_live_frame(seconds);

@@ -1,11 +1,13 @@
 //! The TOML configuration (`assets/configs/crowdnav.toml` holds CrowdNav's defaults) and its
 //! validation. Every field has a documented range; an error names the field and that range.
 
+pub mod exact;
 pub mod robot_policy;
 pub mod sac;
 pub mod sarl;
 pub mod scene;
 
+pub use exact::ExactConfig;
 pub use robot_policy::{OnnxName, PolicySpec, RobotPolicyKind};
 
 use std::path::Path;
@@ -44,6 +46,8 @@ pub struct Config {
     pub robot: RobotConfig,
     pub orca: OrcaConfig,
     pub metrics: MetricsConfig,
+    /// The exact empowerment references' action set and horizon.
+    pub exact: ExactConfig,
 }
 
 /// CrowdNav's env.config `[env]` and `[reward]`.
@@ -322,7 +326,7 @@ impl Config {
 
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let Self { env, scenario, humans, robot, orca, metrics } = self;
+        let Self { env, scenario, humans, robot, orca, metrics, exact } = self;
         check_open_closed("env.time_step", env.time_step, 0.0, 1.0)?;
         check_open_closed("env.time_limit", env.time_limit, 1.0, 1000.0)?;
         check_closed("env.success_reward", env.success_reward, -1000.0, 1000.0)?;
@@ -366,7 +370,7 @@ impl Config {
                 &format!("a number in (metrics.intimate_dist = {}, 10]", metrics.intimate_dist),
             ));
         }
-        Ok(())
+        exact.validate(env.time_step)
     }
 
     /// What the scenario generator needs.

@@ -5,12 +5,16 @@
 pub mod colours;
 pub mod config;
 pub mod data;
+pub mod exact;
 pub mod inference;
+pub mod measures;
 pub mod model;
 pub mod occupancy;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod training;
 
 pub use config::{EstimatorConfig, SourceMode};
+pub use exact::ExactScorer;
 pub use inference::Estimator;
+pub use measures::{Measure, Measures};
 pub use occupancy::{MapFrame, OccupancyMapConfig, occupancy_map};

@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::eval::{Baseline, EvalOutput, Job, run_baselines, run_jobs, summarize};
+use super::eval::{
+    Baseline, BaselineMeans, EvalOutput, Job, measures_of, run_baselines, run_jobs, summarize,
+};
 use super::plan::{CrowdSeeds, SeedPlan};
 use super::stage_files::{ExperimentError, ExperimentProgress};
 use super::study_config::ExperimentConfig;
@@ -15,7 +17,7 @@ use crate::config::{Config, RobotPolicyKind};
 use crate::empowerment::Estimator;
 use crate::metrics::EpisodeSummary;
 use crate::policy::LearnedModels;
-use crate::sim::EpisodeResult;
+use crate::sim::{EpisodeResult, Scorers};
 
 /// One episode of the policy comparison.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -25,8 +27,8 @@ pub struct MainRecord {
     pub case: usize,
     pub seed: u32,
     pub summary: EpisodeSummary,
-    /// The no-robot crowd's Mean Empowerment over this episode's window.
-    pub baseline: Option<f64>,
+    /// The no-robot crowd's means over this episode's window, per measure.
+    pub baseline: BaselineMeans,
     pub humans: usize,
     /// E_hat per step and human, `[steps, humans]` (for the time series).
     #[serde(with = "f32_bits")]
@@ -44,7 +46,7 @@ pub struct CrowdRecord {
     pub case: usize,
     pub seed: u32,
     pub summary: EpisodeSummary,
-    pub baseline: Option<f64>,
+    pub baseline: BaselineMeans,
 }
 
 /// The example episode (the paper's Fig. 6) of one setting: its `steps.csv` rows.
@@ -81,6 +83,8 @@ pub struct Work<'a> {
     pub config: &'a ExperimentConfig,
     pub base: &'a Config,
     pub estimator: &'a Arc<Estimator>,
+    /// Whether the exact references (reach, map_exact) are computed beside the paper's estimator.
+    pub exact: bool,
     pub models: &'a LearnedModels,
     pub threads: usize,
 }
@@ -89,6 +93,10 @@ pub struct Work<'a> {
 pub type PartTiming = (&'static str, f64);
 
 impl Work<'_> {
+    fn scorers(&self) -> Scorers {
+        Scorers { estimator: Some(self.estimator.clone()), exact: self.exact }
+    }
+
     /// Every (setting, policy, case) of `cases`, in the tables' order.
     fn jobs(&self, cases: &[(usize, u32)]) -> Vec<Job> {
         let mut jobs = Vec::new();
@@ -114,9 +122,7 @@ impl Work<'_> {
         let jobs = self.jobs(cases);
         progress.stage(names.1, jobs.len() as u64);
         let results =
-            run_jobs(config, Some(self.estimator.clone()), self.models, &jobs, self.threads, &|| {
-                progress.tick()
-            })?;
+            run_jobs(config, self.scorers(), self.models, &jobs, self.threads, &|| progress.tick())?;
         let episodes_s = start.elapsed().as_secs_f64();
         // Each seed's baseline runs as long as its longest episode (jobs cycle through the cases).
         let start = Instant::now();
@@ -126,8 +132,7 @@ impl Work<'_> {
             *l = (*l).max(r.summary.steps);
         }
         progress.stage(names.0, cases.len() as u64);
-        let baselines =
-            run_baselines(config, self.estimator.clone(), &longest, self.threads, &|| progress.tick())?;
+        let baselines = run_baselines(config, self.scorers(), &longest, self.threads, &|| progress.tick())?;
         timings.push((names.0, start.elapsed().as_secs_f64()));
         timings.push((names.1, episodes_s));
         Ok(jobs
@@ -162,6 +167,7 @@ impl Work<'_> {
                     visible: job.visible,
                     time_step: dt,
                     baseline: Some(vec![baseline.clone()]),
+                    measures: measures_of(&self.scorers()),
                 };
                 let steps_csv = one.steps_csv(self.base.env.discomfort_dist, dt);
                 examples.push(ExampleRecord { visible: job.visible, steps_csv });
@@ -171,7 +177,7 @@ impl Work<'_> {
                 visible: job.visible,
                 case: job.case,
                 seed: job.seed,
-                baseline: baseline.mean_over(&result, dt),
+                baseline: baseline.means_over(&result, dt),
                 humans: result.metrics.humans,
                 summary: result.summary,
                 empowerment: result.metrics.empowerment,
@@ -203,7 +209,7 @@ impl Work<'_> {
                     humans: size.humans,
                     case: job.case,
                     seed: job.seed,
-                    baseline: baseline.mean_over(&result, dt),
+                    baseline: baseline.means_over(&result, dt),
                     summary: result.summary,
                 });
             }

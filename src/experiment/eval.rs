@@ -10,11 +10,11 @@ use serde::Serialize;
 
 use super::output::{num, opt};
 use crate::config::{Config, RobotPolicyKind};
-use crate::empowerment::Estimator;
-use crate::metrics::{EpisodeSummary, Summary};
+use crate::empowerment::{Estimator, Measures};
+use crate::metrics::{EpisodeSummary, ExactValues, Summary, mean_over_scored};
 use crate::policy::{LearnedModels, make_robot_policy};
 use crate::scenario::{ScenarioError, SeedSpec, generate};
-use crate::sim::{Env, EpisodeResult};
+use crate::sim::{Env, EpisodeResult, Scorers};
 use crate::store::StoreError;
 
 /// Everything `eval` needs, validated.
@@ -25,8 +25,10 @@ pub struct EvalOptions {
     pub seeds: SeedSpec,
     /// Worker threads (results do not depend on it).
     pub threads: usize,
-    /// Scores every human each step when present.
+    /// Scores every human each step when present (and `measures.paper`).
     pub estimator: Option<Arc<Estimator>>,
+    /// The measures reported (`--measures`); the exact ones need no estimator.
+    pub measures: Measures,
     /// The learned policies' models.
     pub models: LearnedModels,
     /// Also score each seed's crowd with no robot (`eval --baseline`): the empowerment cost.
@@ -72,6 +74,46 @@ pub struct EvalOutput {
     pub time_step: f64,
     /// Per case, when asked for: the same crowd with no robot.
     pub baseline: Option<Vec<Baseline>>,
+    /// The measures the files report (the others' cells are empty).
+    pub measures: Measures,
+}
+
+impl EvalOptions {
+    /// What the worlds score: the estimator where the paper's measure is asked for, the exact
+    /// references where one of them is.
+    pub fn scorers(&self) -> Scorers {
+        Scorers {
+            estimator: self.estimator.clone().filter(|_| self.measures.paper),
+            exact: self.measures.exact(),
+        }
+    }
+}
+
+/// The measures a set of scorers yields.
+pub fn measures_of(scorers: &Scorers) -> Measures {
+    Measures { paper: scorers.estimator.is_some(), reach: scorers.exact, map_exact: scorers.exact }
+}
+
+/// The no-robot crowd's episode means over a policy episode's window, per measure (none where not
+/// computed).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct BaselineMeans {
+    pub empowerment: Option<f64>,
+    #[serde(default)]
+    pub reach: Option<f64>,
+    #[serde(default)]
+    pub map_exact: Option<f64>,
+}
+
+impl BaselineMeans {
+    /// The means of the measures in `m` alone.
+    pub fn only(self, m: Measures) -> Self {
+        Self {
+            empowerment: self.empowerment.filter(|_| m.paper),
+            reach: self.reach.filter(|_| m.reach),
+            map_exact: self.map_exact.filter(|_| m.map_exact),
+        }
+    }
 }
 
 /// One seed's crowd in the no-robot world ([`Env::without_robot`]): E_hat of every human at every
@@ -79,6 +121,8 @@ pub struct EvalOutput {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Baseline {
     pub empowerment: Vec<f32>,
+    /// The exact references per step and human, when computed.
+    pub exact: Vec<ExactValues>,
     pub humans: usize,
 }
 
@@ -99,6 +143,28 @@ impl Baseline {
         )
     }
 
+    /// Every measure's baseline mean over `policy`'s window (the same rule as [`Self::mean_over`]).
+    pub fn means_over(&self, policy: &EpisodeResult, time_step: f64) -> BaselineMeans {
+        let humans = policy.metrics.humans;
+        let exact = |value: fn(&ExactValues) -> f64| {
+            if humans != self.humans || humans == 0 {
+                return None;
+            }
+            let steps = (policy.metrics.exact.len() / humans).min(self.exact.len() / humans);
+            mean_over_scored(&self.exact[..steps * humans], humans, &policy.human_times, time_step, value)
+        };
+        BaselineMeans {
+            empowerment: self.mean_over(policy, time_step),
+            reach: exact(|v| v.reach),
+            map_exact: exact(|v| v.map_exact),
+        }
+    }
+
+    /// The exact references of `human` at `step` in the no-robot world.
+    pub fn exact_at(&self, step: usize, human: usize) -> Option<ExactValues> {
+        self.exact.get(step * self.humans + human).copied()
+    }
+
     /// E_hat of `human` at `step` in the no-robot world.
     pub fn at(&self, step: usize, human: usize) -> Option<f32> {
         self.empowerment.get(step * self.humans + human).copied()
@@ -109,19 +175,19 @@ impl Baseline {
 /// seed, as long as the longest episode it is compared with (`steps`).
 pub fn run_baselines(
     config: &Config,
-    estimator: Arc<Estimator>,
+    scorers: impl Into<Scorers>,
     cases: &[(usize, u32, usize)],
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Baseline>, EvalError> {
-    run_baselines_of(config, Scenes::Seeds, estimator, cases, threads, progress)
+    run_baselines_of(config, Scenes::Seeds, scorers.into(), cases, threads, progress)
 }
 
 /// [`run_baselines`] with the scenes from `scenes`.
 pub fn run_baselines_of(
     config: &Config,
     scenes: Scenes,
-    estimator: Arc<Estimator>,
+    scorers: Scorers,
     cases: &[(usize, u32, usize)],
     threads: usize,
     progress: &(dyn Fn() + Sync),
@@ -132,12 +198,13 @@ pub fn run_baselines_of(
         cases
             .par_iter()
             .map_init(
-                || Env::without_robot(config.clone(), Some(estimator.clone())),
+                || Env::without_robot(config.clone(), scorers.clone()),
                 |runner, &(case, seed, steps)| {
                     let scene = scenes.scene(&spec, case, seed)?;
                     let result = runner.run_without_robot(&scene, steps);
                     progress();
-                    Ok(Baseline { empowerment: result.metrics.empowerment, humans: result.metrics.humans })
+                    let m = result.metrics;
+                    Ok(Baseline { empowerment: m.empowerment, exact: m.exact, humans: m.humans })
                 },
             )
             .collect()
@@ -175,16 +242,25 @@ pub fn run_eval(options: &EvalOptions, progress: &(dyn Fn() + Sync)) -> Result<E
     let c = &options.config;
     let (policy, visible) = (c.robot.policy, c.robot.visible);
     let jobs: Vec<Job> = cases.iter().map(|&(case, seed)| Job { policy, visible, case, seed }).collect();
+    let scorers = options.scorers();
     let episodes =
-        run_jobs_of(c, scenes, options.estimator.clone(), &options.models, &jobs, options.threads, progress)?;
+        run_jobs_of(c, scenes, scorers.clone(), &options.models, &jobs, options.threads, progress)?;
     let summaries: Vec<EpisodeSummary> = episodes.iter().map(|e| e.summary.clone()).collect();
     let summary = summarize(c, &summaries);
-    let mut output =
-        EvalOutput { cases, episodes, summary, visible, time_step: c.env.time_step, baseline: None };
-    if let (true, Some(estimator)) = (options.baseline, options.estimator.clone()) {
+    let measures = options.measures.and(measures_of(&scorers));
+    let mut output = EvalOutput {
+        cases,
+        episodes,
+        summary,
+        visible,
+        time_step: c.env.time_step,
+        baseline: None,
+        measures,
+    };
+    if options.baseline && (scorers.estimator.is_some() || scorers.exact) {
         let cases: Vec<(usize, u32, usize)> =
             output.cases.iter().zip(&output.episodes).map(|(&(c, s), e)| (c, s, e.summary.steps)).collect();
-        output.baseline = Some(run_baselines_of(c, scenes, estimator, &cases, options.threads, progress)?);
+        output.baseline = Some(run_baselines_of(c, scenes, scorers, &cases, options.threads, progress)?);
     }
     Ok(output)
 }
@@ -202,20 +278,20 @@ pub struct Job {
 /// visibility); results come in job order whatever the thread count.
 pub fn run_jobs(
     config: &Config,
-    estimator: Option<Arc<Estimator>>,
+    scorers: impl Into<Scorers>,
     models: &LearnedModels,
     jobs: &[Job],
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<EpisodeResult>, EvalError> {
-    run_jobs_of(config, Scenes::Seeds, estimator, models, jobs, threads, progress)
+    run_jobs_of(config, Scenes::Seeds, scorers.into(), models, jobs, threads, progress)
 }
 
 /// [`run_jobs`] with the scenes from `scenes`.
 pub fn run_jobs_of(
     config: &Config,
     scenes: Scenes,
-    estimator: Option<Arc<Estimator>>,
+    scorers: Scorers,
     models: &LearnedModels,
     jobs: &[Job],
     threads: usize,
@@ -228,7 +304,7 @@ pub fn run_jobs_of(
     let episodes: Vec<Result<EpisodeResult, ScenarioError>> = pool.install(|| {
         jobs.par_iter()
             .map_init(
-                || Env::with_estimator(config.clone(), estimator.clone()),
+                || Env::with_estimator(config.clone(), scorers.clone()),
                 |runner, job| {
                     let scene = scenes.scene(&spec, job.case, job.seed)?;
                     let policy = make_robot_policy(job.policy, config, models);
@@ -245,7 +321,7 @@ pub fn run_jobs_of(
 /// Runs the given (case, seed) pairs with `config`'s policy and visibility.
 pub fn run_cases(
     config: &Config,
-    estimator: Option<Arc<Estimator>>,
+    scorers: impl Into<Scorers>,
     models: &LearnedModels,
     cases: Vec<(usize, u32)>,
     threads: usize,
@@ -253,10 +329,13 @@ pub fn run_cases(
 ) -> Result<EvalOutput, EvalError> {
     let (policy, visible) = (config.robot.policy, config.robot.visible);
     let jobs: Vec<Job> = cases.iter().map(|&(case, seed)| Job { policy, visible, case, seed }).collect();
-    let episodes = run_jobs(config, estimator, models, &jobs, threads, progress)?;
+    let scorers = scorers.into();
+    let measures = measures_of(&scorers);
+    let episodes = run_jobs(config, scorers, models, &jobs, threads, progress)?;
     let summaries: Vec<EpisodeSummary> = episodes.iter().map(|e| e.summary.clone()).collect();
     let summary = summarize(config, &summaries);
-    Ok(EvalOutput { cases, episodes, summary, visible, time_step: config.env.time_step, baseline: None })
+    let time_step = config.env.time_step;
+    Ok(EvalOutput { cases, episodes, summary, visible, time_step, baseline: None, measures })
 }
 
 /// CrowdNav's summary of some episodes run under `config`.
@@ -268,21 +347,22 @@ pub fn summarize(config: &Config, episodes: &[EpisodeSummary]) -> Summary {
 /// The columns of `episodes.csv`.
 pub const EPISODE_COLUMNS: &str = "case,seed,outcome,time,steps,total_reward,danger_steps,danger_frequency,\
 min_separation_in_danger,path_length,mean_jerk,min_gap,discomfort_rate,intimate_share,personal_share,\
-mean_empowerment,visible,baseline_mean_empowerment,empowerment_cost";
+mean_empowerment,visible,baseline_mean_empowerment,empowerment_cost,mean_reach,mean_map_exact,\
+baseline_mean_reach,reach_cost,baseline_mean_map_exact,map_exact_cost";
 
-/// One line of `episodes.csv` (see [`EPISODE_COLUMNS`]), newline included; `baseline` is the
-/// no-robot crowd's Mean Empowerment over the same window, when run.
+/// One line of `episodes.csv` (see [`EPISODE_COLUMNS`]), newline included; `baseline` holds the
+/// no-robot crowd's means over the same window, where run.
 pub fn episode_row(
     case: usize,
     seed: u32,
     s: &EpisodeSummary,
     visible: bool,
-    baseline: Option<f64>,
+    baseline: &BaselineMeans,
 ) -> String {
     // Positive: the robot took options away from the humans.
-    let cost = baseline.zip(s.mean_empowerment).map(|(b, m)| b - m);
+    let cost = |b: Option<f64>, m: Option<f64>| b.zip(m).map(|(b, m)| b - m);
     format!(
-        "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{visible},{},{}\n",
+        "{case},{seed},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{visible},{},{},{},{},{},{},{},{}\n",
         s.outcome.name(),
         num(s.time),
         s.steps,
@@ -297,8 +377,14 @@ pub fn episode_row(
         num(s.intimate_share),
         num(s.personal_share),
         opt(s.mean_empowerment),
-        opt(baseline),
-        opt(cost)
+        opt(baseline.empowerment),
+        opt(cost(baseline.empowerment, s.mean_empowerment)),
+        opt(s.mean_reach),
+        opt(s.mean_map_exact),
+        opt(baseline.reach),
+        opt(cost(baseline.reach, s.mean_reach)),
+        opt(baseline.map_exact),
+        opt(cost(baseline.map_exact, s.mean_map_exact)),
     )
 }
 
@@ -309,18 +395,38 @@ impl EvalOutput {
         csv.push('\n');
         let dt = self.time_step;
         for (i, (&(case, seed), e)) in self.cases.iter().zip(&self.episodes).enumerate() {
-            let baseline = self.baseline.as_ref().and_then(|b| b[i].mean_over(e, dt));
-            csv += &episode_row(case, seed, &e.summary, self.visible, baseline);
+            let baseline = self.baseline.as_ref().map(|b| b[i].means_over(e, dt)).unwrap_or_default();
+            csv += &episode_row(
+                case,
+                seed,
+                &self.only_measured(&e.summary),
+                self.visible,
+                &baseline.only(self.measures),
+            );
         }
         csv
     }
 
     /// `steps.csv`: per episode, step and human (step k starts at time k * dt): the empowerment of
     /// the state at that time (empty when not scored), discomfort over the step (0/1: the gap
-    /// below `discomfort_dist`), the gap itself, and the same human's empowerment at the same step
-    /// in the no-robot world (empty without `--baseline`).
+    /// below `discomfort_dist`), the gap itself, the same human's empowerment at the same step in
+    /// the no-robot world (empty without `--baseline`), then the exact references (reach,
+    /// options_free, map_exact) and their no-robot values, each empty where not computed.
     pub fn steps_csv(&self, discomfort_dist: f64, time_step: f64) -> String {
-        let mut csv = String::from("case,step,time,human,empowerment,discomfort,gap,baseline_empowerment\n");
+        let mut csv = String::from(
+            "case,step,time,human,empowerment,discomfort,gap,baseline_empowerment,reach,options_free,map_exact,\
+             baseline_reach,baseline_options_free,baseline_map_exact\n",
+        );
+        let m = self.measures;
+        let exact = |v: Option<ExactValues>| match v {
+            Some(v) => format!(
+                "{},{},{}",
+                if m.reach { v.reach.to_string() } else { String::new() },
+                if m.exact() { v.options_free.to_string() } else { String::new() },
+                if m.map_exact { v.map_exact.to_string() } else { String::new() },
+            ),
+            None => ",,".into(),
+        };
         for (i, (&(case, _), e)) in self.cases.iter().zip(&self.episodes).enumerate() {
             let baseline = self.baseline.as_ref().map(|b| &b[i]);
             let humans = e.metrics.humans;
@@ -330,21 +436,31 @@ impl EvalOutput {
             for (step, gaps) in e.metrics.gaps.chunks(humans).enumerate() {
                 let time = step as f64 * time_step;
                 for (human, gap) in gaps.iter().enumerate() {
+                    let at = step * humans + human;
                     let discomfort = u8::from(*gap < discomfort_dist);
-                    let empowerment = e
-                        .metrics
-                        .empowerment
-                        .get(step * humans + human)
-                        .map(|v| v.to_string())
-                        .unwrap_or_default();
+                    let empowerment =
+                        e.metrics.empowerment.get(at).map(|v| v.to_string()).unwrap_or_default();
                     let base =
                         baseline.and_then(|b| b.at(step, human)).map(|v| v.to_string()).unwrap_or_default();
-                    writeln!(csv, "{case},{step},{time},{human},{empowerment},{discomfort},{gap},{base}")
-                        .expect("writing to a String cannot fail");
+                    let ours = exact(e.metrics.exact.get(at).copied());
+                    let theirs = exact(baseline.and_then(|b| b.exact_at(step, human)));
+                    writeln!(
+                        csv,
+                        "{case},{step},{time},{human},{empowerment},{discomfort},{gap},{base},{ours},{theirs}"
+                    )
+                    .expect("writing to a String cannot fail");
                 }
             }
         }
         csv
+    }
+
+    /// The summary with the means of measures not asked for left out.
+    fn only_measured(&self, s: &EpisodeSummary) -> EpisodeSummary {
+        let mut s = s.clone();
+        s.mean_reach = s.mean_reach.filter(|_| self.measures.reach);
+        s.mean_map_exact = s.mean_map_exact.filter(|_| self.measures.map_exact);
+        s
     }
 
     /// `summary.json`: CrowdNav's numbers plus ours, with what produced them.

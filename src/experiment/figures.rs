@@ -711,3 +711,43 @@ impl Figure for Heatmap {
         Ok(())
     }
 }
+
+/// Points (x, y) with their axes named: the validity report's estimator-against-reference plots.
+/// Many points share a value on a discrete axis, so each is drawn small and translucent.
+pub struct Scatter {
+    pub title: String,
+    pub x_desc: String,
+    pub y_desc: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Figure for Scatter {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
+        let (xs, ys): (Vec<f64>, Vec<f64>) = self.points.iter().copied().unzip();
+        let ((x0, x1), (y0, y1)) = (bounds(&xs), bounds(&ys));
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, (FONT, 18))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_desc)
+            .y_desc(&self.y_desc)
+            .label_style((FONT, 16))
+            .draw()
+            .map_err(err)?;
+        let c = RGBColor(31, 119, 180).mix(0.25);
+        chart
+            .draw_series(self.points.iter().map(|&(x, y)| Circle::new((x, y), 2, c.filled())))
+            .map_err(err)?;
+        Ok(())
+    }
+}
+
+/// Writes `figures/{name}.svg` and `.png` of a scatter under `out`.
+pub fn save_scatter(out: &Path, name: &str, scatter: &Scatter) -> Result<(), ExperimentError> {
+    save(out, name, scatter)
+}

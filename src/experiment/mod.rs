@@ -15,6 +15,7 @@ pub mod study;
 pub mod study_config;
 pub mod study_report;
 pub mod tables;
+pub mod validity;
 
 pub use eval::{EvalOptions, EvalOutput, run_eval};
 pub use plan::Shard;

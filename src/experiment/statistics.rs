@@ -13,8 +13,27 @@ use super::study_config::{ExperimentConfig, setting_name};
 use crate::stats::report::{BlockedData, GroupedData, PairedReport, StatsReport};
 use crate::stats::{bootstrap_median_ci, cliffs_delta};
 
-/// The values compared, as `episodes.csv` names them.
-pub const VALUES: [&str; 2] = ["mean_empowerment", "empowerment_cost"];
+/// The values compared, as `episodes.csv` names them: each measure's episode mean and its cost
+/// against the no-robot baseline, the paper's first.
+pub fn values(config: &ExperimentConfig) -> Vec<&'static str> {
+    crate::empowerment::Measure::ALL
+        .into_iter()
+        .filter(|m| config.measures.contains(m))
+        .flat_map(|m| [m.episode_column(), m.cost_column()])
+        .collect()
+}
+
+/// A value's name in sentences.
+pub fn value_label(value: &str) -> String {
+    match value {
+        "mean_empowerment" => "Mean Empowerment".into(),
+        "empowerment_cost" => "the empowerment cost".into(),
+        v => match v.strip_suffix("_cost") {
+            Some(m) => format!("the {m} cost"),
+            None => v.replace('_', " "),
+        },
+    }
+}
 
 /// The bootstrap intervals' level.
 pub const LEVEL: f64 = 0.95;
@@ -119,13 +138,14 @@ pub fn statistics_stage(
     out: &std::path::Path,
     progress: &dyn ExperimentProgress,
 ) -> Result<(), ExperimentError> {
-    progress.stage("statistics", (config.visible.len() * VALUES.len()) as u64);
+    let values = values(config);
+    progress.stage("statistics", (config.visible.len() * values.len()) as u64);
     let path = out.join("episodes.csv");
     let text = std::fs::read_to_string(&path).map_err(io(&path))?;
     let mut json = serde_json::Map::new();
     let names: Vec<&str> = config.visible.iter().map(|&v| setting_name(v)).collect();
     json.insert("settings".into(), serde_json::json!(names));
-    json.insert("values".into(), serde_json::json!(VALUES));
+    json.insert("values".into(), serde_json::json!(values));
     json.insert(
         "bootstrap".into(),
         serde_json::json!({
@@ -137,9 +157,17 @@ pub fn statistics_stage(
     );
     for &visible in &config.visible {
         let mut per_value = serde_json::Map::new();
-        for value in VALUES {
-            let stats = value_statistics(config, &text, visible, value)?;
-            per_value.insert(value.into(), serde_json::to_value(&stats).expect("serializes"));
+        for &value in &values {
+            let stats = match value_statistics(config, &text, visible, value) {
+                Ok(stats) => serde_json::to_value(&stats).expect("serializes"),
+                // An exact reference can be constant over a small run (no option ever taken):
+                // its tests are then not computable, which the report says.
+                Err(e) if !matches!(value, "mean_empowerment" | "empowerment_cost") => {
+                    serde_json::json!({ "not_computable": e.to_string() })
+                }
+                Err(e) => return Err(e),
+            };
+            per_value.insert(value.into(), stats);
             progress.tick();
         }
         json.insert(setting_name(visible).into(), serde_json::Value::Object(per_value));

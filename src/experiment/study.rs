@@ -94,6 +94,7 @@ impl Inputs {
             config: &self.info.config,
             base: &self.info.base,
             estimator: &self.estimator,
+            exact: self.info.config.exact(),
             models: &self.models,
             threads: self.threads,
         }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Config, ConfigError, MAX_HUMANS, PolicySpec, RobotPolicyKind, check_count, check_int};
+use crate::empowerment::Measure;
 use crate::scenario::SeedSpec;
 use crate::stats::ZeroMethod;
 
@@ -61,6 +62,9 @@ pub struct ExperimentConfig {
     pub zero_method: ZeroMethod,
     /// Worker threads (0: all cores). Results do not depend on it.
     pub threads: usize,
+    /// The measures reported: `paper` (always: the tables are built on it), and the exact
+    /// references `reach` and `map_exact` (computed by the simulator, no model).
+    pub measures: Vec<Measure>,
     pub models: ModelPaths,
 }
 
@@ -93,18 +97,31 @@ impl Default for ExperimentConfig {
             bootstrap_seed: 2024,
             zero_method: ZeroMethod::Wilcox,
             threads: 0,
+            measures: Measure::ALL.to_vec(),
             models: ModelPaths::default(),
         }
     }
 }
 
 impl ExperimentConfig {
+    /// Whether the exact references are computed.
+    pub fn exact(&self) -> bool {
+        self.measures.iter().any(|m| m.is_exact())
+    }
+
     /// The policies compared, as tables name them.
     pub fn policy_kinds(&self) -> Vec<RobotPolicyKind> {
         self.policies.iter().map(|p| p.kind).collect()
     }
 
     pub fn validate(&self) -> Result<SeedSpec, ConfigError> {
+        if !self.measures.contains(&Measure::Paper) {
+            return Err(ConfigError::out_of_range(
+                "measures",
+                format!("{:?}", self.measures.iter().map(|m| m.name()).collect::<Vec<_>>()),
+                "a list of paper, reach, map_exact that holds paper (the tables are built on it)",
+            ));
+        }
         let kinds = self.policy_kinds();
         if kinds.len() < 3 {
             let names: Vec<&str> = kinds.iter().map(|p| p.name()).collect();

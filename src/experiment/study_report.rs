@@ -10,7 +10,7 @@ use serde_json::Value;
 use super::figures::{FIGURES, figure_name};
 use super::paper::{PAPER_KRUSKAL, paper_shapiro, paper_success};
 use super::stage_files::{ExperimentError, column, of_setting, read_csv, text_column};
-use super::statistics::VALUES;
+use super::statistics::{value_label, values};
 use super::study::RunInfo;
 use super::study_config::setting_name;
 use crate::config::RobotPolicyKind;
@@ -69,6 +69,57 @@ fn size(r: f64) -> &'static str {
         a if a < 0.5 => "medium",
         _ => "large",
     }
+}
+
+/// "Does the paper's estimator measure empowerment?": per setting, Spearman's rho over this run's
+/// episodes of Mean Empowerment (and its cost) with each exact reference's mean (and cost).
+fn estimator_validity(config: &super::ExperimentConfig, out: &Path) -> Result<String, ExperimentError> {
+    let (h, rows) = read_csv(&out.join("episodes.csv"))?;
+    let mut r = String::from(
+        "## Does the paper's estimator measure empowerment?\n\nThe exact references are computed by the simulator \
+         from each state (reach: ln of the distinct end cells of 33 held actions; map_exact: ln of the distinct next \
+         occupancy maps; `docs/EMPOWERMENT.md`). Spearman's rho over this run's episodes:\n\n\
+         | setting | pair | episodes | rho |\n|---|---|---|---|\n",
+    );
+    let mut sentences = Vec::new();
+    for &visible in &config.visible {
+        let keep = of_setting(&h, &rows, visible)?;
+        for m in crate::empowerment::Measure::ALL
+            .into_iter()
+            .filter(|m| m.is_exact() && config.measures.contains(m))
+        {
+            for (a, b) in [("mean_empowerment", m.episode_column()), ("empowerment_cost", m.cost_column())] {
+                let (x, y) = (column(&h, &keep, a)?, column(&h, &keep, b)?);
+                let (x, y): (Vec<f64>, Vec<f64>) = x
+                    .iter()
+                    .zip(&y)
+                    .filter(|(a, b)| a.is_finite() && b.is_finite())
+                    .map(|(a, b)| (*a, *b))
+                    .unzip();
+                let rho = crate::stats::spearman(&x, &y);
+                let shown = rho.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
+                writeln!(r, "| {} | {a} ~ {b} | {} | {shown} |", setting_name(visible), x.len()).ok();
+                if a == "mean_empowerment" {
+                    let says = match rho {
+                        Some(v) if v >= 0.8 => "ranks episodes as it does: it tracks it",
+                        Some(v) if v >= 0.5 => "agrees with it only moderately",
+                        Some(v) if v > -0.5 => "hardly agrees with it",
+                        Some(_) => "ranks episodes against it",
+                        None => "cannot be compared with it (a constant side)",
+                    };
+                    sentences.push(format!(
+                        "- {} robot: Mean Empowerment {says} ({}, rho = {shown}).",
+                        setting_name(visible),
+                        m.name()
+                    ));
+                }
+            }
+        }
+    }
+    r += "\n";
+    r += &sentences.join("\n");
+    r += "\n\n`empowernav empowerment validate` judges the estimators on sanity scenes and per step.\n\n";
+    Ok(r)
 }
 
 pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
@@ -210,8 +261,13 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
         }
 
         // Paired.
-        for value in VALUES {
-            let what = if value == "mean_empowerment" { "Mean Empowerment" } else { "the empowerment cost" };
+        for value in values(config) {
+            let what = value_label(value);
+            if let Some(why) = s[value]["not_computable"].as_str() {
+                writeln!(r, "\n### Paired tests on {what}\n\nNot computable on this run's data: {why}.").ok();
+                summary_lines.push(format!("- {setting} robot, {what}: not computable ({why})."));
+                continue;
+            }
             let p = &s[value]["paired"];
             let d = &s[value]["paired_differences"];
             let groups = strings(&p["groups"]);
@@ -393,6 +449,9 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
         r.push('\n');
     }
 
+    if config.exact() {
+        r += &estimator_validity(config, out)?;
+    }
     r += "## Summary across settings\n\n";
     r += &summary_lines.join("\n");
     r += "\n\nThe paper's claim is that Mean Empowerment tells robot policies apart. The lines above are what this \

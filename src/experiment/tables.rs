@@ -26,7 +26,7 @@ pub fn main_tables(
     for r in &records.main {
         episodes += r.policy.name();
         episodes.push(',');
-        episodes += &episode_row(r.case, r.seed, &r.summary, r.visible, r.baseline);
+        episodes += &episode_row(r.case, r.seed, &r.summary, r.visible, &r.baseline);
     }
     let mut success = String::from(
         "policy,visible,episodes,success_rate,collision_rate,timeout_rate,nav_time,total_reward,\
@@ -40,8 +40,9 @@ pub fn main_tables(
                 records.main.iter().filter(|r| r.visible == visible && r.policy == policy).collect();
             let summaries: Vec<EpisodeSummary> = group.iter().map(|r| r.summary.clone()).collect();
             let s = summarize(base, &summaries);
-            let baselines: Vec<f64> = group.iter().filter_map(|r| r.baseline).collect();
-            let costs: Vec<f64> = group.iter().filter_map(|r| cost(&r.summary, r.baseline)).collect();
+            let baselines: Vec<f64> = group.iter().filter_map(|r| r.baseline.empowerment).collect();
+            let costs: Vec<f64> =
+                group.iter().filter_map(|r| cost(&r.summary, r.baseline.empowerment)).collect();
             writeln!(
                 success,
                 "{},{visible},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -95,12 +96,12 @@ pub fn main_tables(
         for policy in config.policy_kinds() {
             let mut group: Vec<&MainRecord> =
                 records.main.iter().filter(|r| r.visible == visible && r.policy == policy).collect();
-            let key = |r: &MainRecord| cost(&r.summary, r.baseline).unwrap_or(f64::NEG_INFINITY);
+            let key = |r: &MainRecord| cost(&r.summary, r.baseline.empowerment).unwrap_or(f64::NEG_INFINITY);
             group.sort_by(|a, b| key(b).total_cmp(&key(a)).then(a.case.cmp(&b.case)));
             for r in group.into_iter().take(WORST_EPISODES) {
                 worst += r.policy.name();
                 worst.push(',');
-                worst += &episode_row(r.case, r.seed, &r.summary, r.visible, r.baseline);
+                worst += &episode_row(r.case, r.seed, &r.summary, r.visible, &r.baseline);
             }
         }
     }
@@ -132,7 +133,8 @@ pub fn crowd_table(
                     .filter(|r| r.visible == visible && r.policy == policy && r.humans == size.humans)
                     .collect();
                 let values: Vec<f64> = group.iter().filter_map(|r| r.summary.mean_empowerment).collect();
-                let costs: Vec<f64> = group.iter().filter_map(|r| cost(&r.summary, r.baseline)).collect();
+                let costs: Vec<f64> =
+                    group.iter().filter_map(|r| cost(&r.summary, r.baseline.empowerment)).collect();
                 let summaries: Vec<EpisodeSummary> = group.iter().map(|r| r.summary.clone()).collect();
                 let (m, sd) = mean_sd(&values);
                 let (c, c_sd) = mean_sd(&costs);

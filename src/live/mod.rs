@@ -524,7 +524,12 @@ impl Plugin for LivePlugin {
             SimPlugin { config: Config::default() },
             PolicyPlugin,
             MetricsPlugin,
-            ScoringPlugin { map, estimator },
+            // The exact references too: the measure selector shows any of them.
+            ScoringPlugin {
+                map,
+                scorers: crate::sim::Scorers { estimator, exact: true },
+                robot_present: true,
+            },
         ))
         .insert_resource(self.models.clone())
         .init_resource::<LiveSettings>()

@@ -78,6 +78,8 @@ pub struct EpisodeMetrics {
     pub humans: usize,
     /// Per step, each human's empowerment estimate E_hat(z_t) (row-major), when scored.
     pub empowerment: Vec<f32>,
+    /// Per step, each human's exact references (row-major), when computed.
+    pub exact: Vec<ExactValues>,
     pub outcome: Option<Outcome>,
     pub end_time: f64,
 }
@@ -167,8 +169,21 @@ impl EpisodeMetrics {
             personal_share: self.personal_steps as f64 / steps,
             danger_dmin_sum: self.danger_dmin.iter().sum(),
             mean_empowerment: None,
+            mean_reach: None,
+            mean_map_exact: None,
         }
     }
+}
+
+/// One human's exact empowerment references at one step (`empowerment::exact`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExactValues {
+    /// ln(distinct end cells of the actions held over the horizon), nats.
+    pub reach: f64,
+    /// How many actions run their whole horizon unblocked.
+    pub options_free: u32,
+    /// ln(distinct next occupancy maps over the actions), nats.
+    pub map_exact: f64,
 }
 
 /// How many of a human's `steps` scored states count: a human that reached its goal at time T is
@@ -186,14 +201,26 @@ pub fn mean_empowerment(
     reached: &[Option<f64>],
     time_step: f64,
 ) -> Option<f64> {
-    if humans == 0 || empowerment.is_empty() {
+    mean_over_scored(empowerment, humans, reached, time_step, |&v| f64::from(v))
+}
+
+/// [`mean_empowerment`]'s rule for any per-(step, human) series (row-major): the exact
+/// references' episode means use the same scored steps as Mean Empowerment.
+pub fn mean_over_scored<T>(
+    values: &[T],
+    humans: usize,
+    reached: &[Option<f64>],
+    time_step: f64,
+    value: impl Fn(&T) -> f64,
+) -> Option<f64> {
+    if humans == 0 || values.is_empty() {
         return None;
     }
-    let steps = empowerment.len() / humans;
+    let steps = values.len() / humans;
     let per_human: Vec<f64> = (0..humans)
         .map(|i| {
             let until = scored_steps(reached.get(i).copied().flatten(), time_step, steps);
-            (0..until).map(|k| f64::from(empowerment[k * humans + i])).sum::<f64>() / until as f64
+            (0..until).map(|k| value(&values[k * humans + i])).sum::<f64>() / until as f64
         })
         .collect();
     Some(per_human.iter().sum::<f64>() / humans as f64)
@@ -233,6 +260,12 @@ pub struct EpisodeSummary {
     pub danger_dmin_sum: f64,
     /// The paper's Mean Empowerment (nats), when an estimator scored the episode.
     pub mean_empowerment: Option<f64>,
+    /// Mean reach (nats) over the same scored steps, when the exact references were computed.
+    #[serde(default)]
+    pub mean_reach: Option<f64>,
+    /// Mean map_exact (nats) over the same scored steps, when computed.
+    #[serde(default)]
+    pub mean_map_exact: Option<f64>,
 }
 
 /// CrowdNav's test summary over many episodes (explorer.run_k_episodes).
@@ -257,6 +290,11 @@ pub struct Summary {
     pub personal_share: f64,
     /// Mean over the scored episodes of their Mean Empowerment (nats).
     pub mean_empowerment: Option<f64>,
+    /// The same for the exact references' episode means (nats), when computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_reach: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_map_exact: Option<f64>,
 }
 
 impl Summary {
@@ -285,6 +323,8 @@ impl Summary {
             intimate_share: avg(|e| e.intimate_share),
             personal_share: avg(|e| e.personal_share),
             mean_empowerment: mean(&episodes.iter().filter_map(|e| e.mean_empowerment).collect::<Vec<f64>>()),
+            mean_reach: mean(&episodes.iter().filter_map(|e| e.mean_reach).collect::<Vec<f64>>()),
+            mean_map_exact: mean(&episodes.iter().filter_map(|e| e.mean_map_exact).collect::<Vec<f64>>()),
         }
     }
 

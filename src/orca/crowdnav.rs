@@ -81,36 +81,65 @@ impl CrowdNavOrca {
         params: &CrowdNavOrcaParams,
         time_step: f64,
     ) -> [f64; 2] {
-        let base = OrcaAgent {
-            neighbor_dist: params.neighbor_dist as f32,
-            max_neighbors: params.max_neighbors,
-            time_horizon: params.time_horizon as f32,
-            time_horizon_obst: params.time_horizon_obst as f32,
-            ..Default::default()
-        };
-        let pref = crowdnav_pref_velocity(me.position, me.goal);
         self.agents.clear();
-        self.agents.push(OrcaAgent {
-            position: Vector2::from_f64(me.position[0], me.position[1]),
-            velocity: Vector2::from_f64(me.velocity[0], me.velocity[1]),
-            pref_velocity: Vector2::from_f64(pref[0], pref[1]),
-            radius: (me.radius + 0.01 + params.safety_space) as f32,
-            max_speed: me.v_pref as f32,
-            ..base
-        });
-        for other in others {
-            self.agents.push(OrcaAgent {
-                position: Vector2::from_f64(other.position[0], other.position[1]),
-                velocity: Vector2::from_f64(other.velocity[0], other.velocity[1]),
-                pref_velocity: Vector2::ZERO,
-                radius: (other.radius + 0.01 + params.safety_space) as f32,
-                max_speed: params.max_speed as f32,
-                ..base
-            });
-        }
-        let v =
-            compute_new_velocity(&self.agents, 0, &self.no_obstacles, time_step as f32, &mut self.scratch);
-        let v = if params.strict_max_speed { clamp_to_max_speed(v, self.agents[0].max_speed) } else { v };
+        self.agents.push(observed(&me.into(), params));
+        self.agents.extend(others.into_iter().map(|o| observed(&o, params)));
+        let mut agents = std::mem::take(&mut self.agents);
+        let v = self.action_in(&mut agents, 0, me, params, time_step);
+        self.agents = agents;
+        v
+    }
+
+    /// [`Self::action`] for agent `me` of a crowd laid out once ([`observed`] for every agent, in
+    /// CrowdNav's order: humans by index, then the robot). The neighbours come out in the order
+    /// `action`'s simulator lists them (the others keep their relative order), so the velocity is
+    /// the same, without refilling a simulator per agent: the exact empowerment references step
+    /// many counterfactual crowds this way. (One corner differs: two agents at the very same
+    /// point with equal velocities, where the push direction follows the ids.)
+    pub fn action_in(
+        &mut self,
+        agents: &mut [OrcaAgent],
+        me: usize,
+        state: &SelfState,
+        params: &CrowdNavOrcaParams,
+        time_step: f64,
+    ) -> [f64; 2] {
+        let kept = agents[me];
+        let pref = crowdnav_pref_velocity(state.position, state.goal);
+        agents[me].pref_velocity = Vector2::from_f64(pref[0], pref[1]);
+        agents[me].max_speed = state.v_pref as f32;
+        let v = compute_new_velocity(agents, me, &self.no_obstacles, time_step as f32, &mut self.scratch);
+        agents[me] = kept;
+        let v = if params.strict_max_speed { clamp_to_max_speed(v, state.v_pref as f32) } else { v };
         [f64::from(v.x), f64::from(v.y)]
     }
+}
+
+impl From<&SelfState> for ObservedAgent {
+    fn from(me: &SelfState) -> Self {
+        Self { position: me.position, velocity: me.velocity, radius: me.radius }
+    }
+}
+
+/// An agent as every per-agent simulator holds the agents it sees: preferred velocity (0, 0), max
+/// speed `max_speed`, radius plus 0.01 and the safety space ([`CrowdNavOrca::action_in`] gives the
+/// agent that acts its own preferred velocity and max speed).
+pub fn observed(other: &ObservedAgent, params: &CrowdNavOrcaParams) -> OrcaAgent {
+    OrcaAgent {
+        position: Vector2::from_f64(other.position[0], other.position[1]),
+        velocity: Vector2::from_f64(other.velocity[0], other.velocity[1]),
+        pref_velocity: Vector2::ZERO,
+        radius: (other.radius + 0.01 + params.safety_space) as f32,
+        max_speed: params.max_speed as f32,
+        neighbor_dist: params.neighbor_dist as f32,
+        max_neighbors: params.max_neighbors,
+        time_horizon: params.time_horizon as f32,
+        time_horizon_obst: params.time_horizon_obst as f32,
+    }
+}
+
+/// CrowdNav's linear policy: `theta = atan2(gy - py, gx - px); (cos theta, sin theta) * v_pref`.
+pub fn linear_velocity(position: [f64; 2], goal: [f64; 2], v_pref: f64) -> [f64; 2] {
+    let theta = (goal[1] - position[1]).atan2(goal[0] - position[0]);
+    [theta.cos() * v_pref, theta.sin() * v_pref]
 }

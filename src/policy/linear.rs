@@ -10,8 +10,7 @@ pub struct Linear;
 
 /// `theta = atan2(gy - py, gx - px); (cos theta, sin theta) * v_pref`, as CrowdNav computes it.
 pub fn linear_velocity(position: DVec2, goal: DVec2, v_pref: f64) -> DVec2 {
-    let theta = (goal.y - position.y).atan2(goal.x - position.x);
-    DVec2::new(theta.cos() * v_pref, theta.sin() * v_pref)
+    DVec2::from_array(crate::orca::crowdnav::linear_velocity(position.to_array(), goal.to_array(), v_pref))
 }
 
 impl RobotPolicy for Linear {

@@ -3,18 +3,18 @@
 //! the episode's resources. [`Env`] owns a headless world; the `*_world` functions act on any
 //! world the sim plugins were added to (the visualiser's, whose entities are drawn).
 
-use std::sync::Arc;
-
 use bevy::math::DVec2;
 use bevy::prelude::*;
 
 use super::components::*;
 use super::resources::*;
-use super::scoring::{Scoring, ScoringPlugin, TransitionLog};
+use super::scoring::{Scorers, Scoring, ScoringPlugin, TransitionLog};
 use super::{MetricsPlugin, PolicyPlugin, SimPlugin, SimStep};
 use crate::config::Config;
-use crate::empowerment::{Estimator, OccupancyMapConfig};
-use crate::metrics::{EpisodeMetrics, EpisodeSummary, Outcome, StepEvent, mean_empowerment};
+use crate::empowerment::OccupancyMapConfig;
+use crate::metrics::{
+    EpisodeMetrics, EpisodeSummary, Outcome, StepEvent, mean_empowerment, mean_over_scored,
+};
 use crate::policy::{FullState, ObservableState, RobotPolicy};
 use crate::scenario::{AgentInit, Scene};
 
@@ -64,23 +64,26 @@ pub struct Env {
 impl Env {
     /// A world that scores nothing (no occupancy maps, no empowerment).
     pub fn new(config: Config) -> Self {
-        Self::with_scoring(config, ScoringPlugin { map: Default::default(), estimator: None })
+        Self::with_estimator(config, None)
     }
 
-    /// A world whose humans are scored by `estimator` each step (none: nothing is scored).
-    pub fn with_estimator(config: Config, estimator: Option<Arc<Estimator>>) -> Self {
-        let map = estimator.as_ref().map(|e| e.config.map.clone()).unwrap_or_default();
-        Self::with_scoring(config, ScoringPlugin { map, estimator })
+    /// A world whose humans are scored each step by `scorers` (an estimator, the exact references;
+    /// none: nothing is scored).
+    pub fn with_estimator(config: Config, scorers: impl Into<Scorers>) -> Self {
+        let scorers = scorers.into();
+        let map = scorers.estimator.as_ref().map(|e| e.config.map.clone()).unwrap_or_default();
+        Self::with_scoring(config, ScoringPlugin { map, scorers, robot_present: true })
     }
 
     /// The no-robot world of the baseline: the same humans with the robot absent, not only
     /// invisible: out of every occupancy map and every human's sight, and no collision of its ends
     /// the episode, which runs to the time limit ([`Self::run_without_robot`]).
-    pub fn without_robot(mut config: Config, estimator: Option<Arc<Estimator>>) -> Self {
+    pub fn without_robot(mut config: Config, scorers: impl Into<Scorers>) -> Self {
         config.env.collision = crate::config::CollisionRule::Continue;
-        let mut map = estimator.as_ref().map(|e| e.config.map.clone()).unwrap_or_default();
+        let scorers = scorers.into();
+        let mut map = scorers.estimator.as_ref().map(|e| e.config.map.clone()).unwrap_or_default();
         map.include_robot = false;
-        Self::with_scoring(config, ScoringPlugin { map, estimator })
+        Self::with_scoring(config, ScoringPlugin { map, scorers, robot_present: false })
     }
 
     /// Runs `scene` in a world made by [`Self::without_robot`]: the crowd alone, for `steps`
@@ -101,7 +104,8 @@ impl Env {
 
     /// A world that records every human's (z_t, a_t) in `map`'s shape (`empowerment collect`).
     pub fn recording_transitions(config: Config, map: OccupancyMapConfig) -> Self {
-        let mut env = Self::with_scoring(config, ScoringPlugin { map, estimator: None });
+        let mut env =
+            Self::with_scoring(config, ScoringPlugin { map, scorers: None.into(), robot_present: true });
         env.world.insert_resource(TransitionLog::default());
         env
     }
@@ -326,6 +330,9 @@ pub fn result_of(world: &World) -> EpisodeResult {
         &human_times,
         thresholds.time_step,
     );
+    let (exact, humans, dt) = (&episode.metrics.exact, episode.metrics.humans, thresholds.time_step);
+    summary.mean_reach = mean_over_scored(exact, humans, &human_times, dt, |v| v.reach);
+    summary.mean_map_exact = mean_over_scored(exact, humans, &human_times, dt, |v| v.map_exact);
     EpisodeResult { summary, metrics: episode.metrics.clone(), human_times }
 }
 

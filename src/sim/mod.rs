@@ -15,7 +15,7 @@ use bevy::prelude::*;
 pub use components::*;
 pub use env::{Env, EpisodeResult, Observation, Step};
 pub use resources::*;
-pub use scoring::{Empowerment, Scoring, ScoringPlugin, TransitionLog};
+pub use scoring::{Empowerment, Scorers, Scoring, ScoringPlugin, TransitionLog};
 
 /// One simulation step. Run it with `world.run_schedule(SimStep)`.
 #[derive(ScheduleLabel, Clone, Copy, Debug, PartialEq, Eq, Hash)]

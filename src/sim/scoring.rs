@@ -1,18 +1,37 @@
 //! The scoring plugin (the score phase's empowerment): every step, each human's occupancy map z_t (sense phase) and its
-//! empowerment E_hat(z_t) (score phase, all humans in one forward pass).
+//! empowerment E_hat(z_t) (score phase, all humans in one forward pass), and, when asked for, the
+//! exact references (reach, options_free, map_exact: `empowerment::exact`) of the state at t.
 
 use std::sync::Arc;
 
 use bevy::prelude::*;
 
-use super::{Episode, Human, SimStep, Snapshot, StepSet, Velocity};
-use crate::empowerment::Estimator;
+use super::{Action, Controlled, Episode, Human, SimConfig, SimStep, Snapshot, StepSet, Velocity};
+use crate::empowerment::exact::{Agent, Moves, OwnedCrowd};
 use crate::empowerment::occupancy::{MapFrame, OccupancyMapConfig, into_frame, occupancy_map};
+use crate::empowerment::{Estimator, ExactScorer};
+use crate::metrics::ExactValues;
+use crate::policy::FullState;
 use crate::rng::NoiseRng;
 
 /// A human's latest empowerment estimate (nats).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Empowerment(pub f32);
+
+/// What a world scores each step: the paper's estimator and / or the exact references.
+#[derive(Clone, Default)]
+pub struct Scorers {
+    pub estimator: Option<Arc<Estimator>>,
+    /// Compute reach, options_free and map_exact each step (their action set: the config's `[exact]`).
+    pub exact: bool,
+}
+
+impl From<Option<Arc<Estimator>>> for Scorers {
+    /// The paper's estimator alone.
+    fn from(estimator: Option<Arc<Estimator>>) -> Self {
+        Self { estimator, exact: false }
+    }
+}
 
 /// The maps of this step and the estimator that scores them.
 #[derive(Resource)]
@@ -20,6 +39,14 @@ pub struct Scoring {
     pub map: OccupancyMapConfig,
     /// None: maps are still made (for data collection) but nothing is scored.
     pub estimator: Option<Arc<Estimator>>,
+    /// Whether the exact references are computed.
+    pub exact: bool,
+    /// False in the no-robot world: the robot then blocks nobody in the references.
+    pub robot_present: bool,
+    /// This step's exact references, in index order (when computed).
+    pub exact_values: Vec<ExactValues>,
+    /// The references' scorer and the config it was made for (remade when the world's changes).
+    exact_scorer: Option<(ExactScorer, crate::config::Config)>,
     /// [humans, map len]: z_t of every human, in index order.
     pub maps: Vec<f32>,
     /// Each human's v_max.
@@ -33,10 +60,14 @@ pub struct Scoring {
 }
 
 impl Scoring {
-    pub fn new(map: OccupancyMapConfig, estimator: Option<Arc<Estimator>>) -> Self {
+    pub fn new(map: OccupancyMapConfig, scorers: Scorers) -> Self {
         Self {
             map,
-            estimator,
+            estimator: scorers.estimator,
+            exact: scorers.exact,
+            robot_present: true,
+            exact_values: Vec::new(),
+            exact_scorer: None,
             maps: Vec::new(),
             v_max: Vec::new(),
             headings: Vec::new(),
@@ -66,15 +97,22 @@ pub struct TransitionLog {
 /// Wires the maps into the sense phase and the estimate into the score phase.
 pub struct ScoringPlugin {
     pub map: OccupancyMapConfig,
-    pub estimator: Option<Arc<Estimator>>,
+    pub scorers: Scorers,
+    /// False for the no-robot world.
+    pub robot_present: bool,
 }
 
 impl Plugin for ScoringPlugin {
     fn build(&self, app: &mut App) {
-        app.insert_resource(Scoring::new(self.map.clone(), self.estimator.clone()))
+        let mut scoring = Scoring::new(self.map.clone(), self.scorers.clone());
+        scoring.robot_present = self.robot_present;
+        app.insert_resource(scoring)
             // The maps read the snapshot, so they follow it within the sense phase.
             .add_systems(SimStep, occupancy_system.in_set(StepSet::Sense).after(super::systems::sense_system))
-            .add_systems(SimStep, (empowerment_system, transition_log_system).in_set(StepSet::Score));
+            .add_systems(
+                SimStep,
+                (empowerment_system, exact_system, transition_log_system).in_set(StepSet::Score),
+            );
     }
 }
 
@@ -85,7 +123,7 @@ pub fn occupancy_system(
     mut scoring: ResMut<Scoring>,
     log: Option<Res<TransitionLog>>,
 ) {
-    if scoring.estimator.is_none() && log.is_none() {
+    if scoring.estimator.is_none() && !scoring.exact && log.is_none() {
         return;
     }
     let scoring = &mut *scoring;
@@ -141,6 +179,64 @@ pub fn empowerment_system(
     }
     for (entity, human) in &entities {
         commands.entity(entity).insert(Empowerment(scoring.values[human.index]));
+    }
+}
+
+/// Score: the exact references of the state at t (the snapshot), each human's first step being the
+/// one it just took, onto the episode's series.
+pub fn exact_system(world: &mut World) {
+    if !world.resource::<Scoring>().exact {
+        return;
+    }
+    let crowd = exact_crowd_of(world);
+    world.resource_scope(|world, mut scoring: Mut<Scoring>| {
+        let config = &world.resource::<SimConfig>().config;
+        let scoring = &mut *scoring;
+        if scoring.exact_scorer.as_ref().is_none_or(|(_, c)| c != config) {
+            scoring.exact_scorer = Some((ExactScorer::new(config, scoring.map.clone()), config.clone()));
+        }
+        let (scorer, _) = scoring.exact_scorer.as_mut().expect("made above");
+        scorer.score(&crowd.view(), &mut scoring.exact_values);
+    });
+    let values = std::mem::take(&mut world.resource_mut::<Scoring>().exact_values);
+    world.resource_mut::<Episode>().metrics.exact.extend_from_slice(&values);
+    world.resource_mut::<Scoring>().exact_values = values;
+}
+
+/// The crowd at the step just taken as the exact references read it: the snapshot (the state at
+/// t), each human's action over the step and whether a person drives it, the robot (none in the
+/// no-robot world) and the map headings. The validity report builds its variations from it.
+pub fn exact_crowd_of(world: &World) -> OwnedCrowd {
+    let snapshot = world.resource::<Snapshot>();
+    let scoring = world.resource::<Scoring>();
+    let n = snapshot.humans.len();
+    let mut crowd = OwnedCrowd {
+        humans: snapshot.humans.iter().map(exact_agent).collect(),
+        actions: vec![[0.0; 2]; n],
+        moves: vec![Moves::Policy; n],
+        robot: scoring.robot_present.then(|| (exact_agent(&snapshot.robot), snapshot.robot_visible)),
+        headings: scoring.headings.clone(),
+    };
+    for entity in world.iter_entities() {
+        let (Some(human), Some(action)) = (entity.get::<Human>(), entity.get::<Action>()) else { continue };
+        if human.index < n {
+            crowd.actions[human.index] = action.0.to_array();
+            if entity.contains::<Controlled>() {
+                crowd.moves[human.index] = Moves::Held;
+            }
+        }
+    }
+    crowd
+}
+
+/// An agent's state as the exact references read it.
+pub fn exact_agent(s: &FullState) -> Agent {
+    Agent {
+        position: s.position.to_array(),
+        velocity: s.velocity.to_array(),
+        goal: s.goal.to_array(),
+        radius: s.radius,
+        v_pref: s.v_pref,
     }
 }
 

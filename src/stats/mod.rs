@@ -3,6 +3,7 @@
 //! sizes), and the KDE and quartiles of violin plots. Matched to scipy and
 //! scikit-posthocs on shared/reference/stats. No bevy.
 
+pub mod correlation;
 pub mod distributions;
 pub mod kde;
 pub mod nonparametric;
@@ -11,6 +12,7 @@ pub mod ranks;
 pub mod report;
 pub mod shapiro;
 
+pub use correlation::{bootstrap_spearman_ci, spearman};
 pub use kde::{gaussian_kde, linspace, percentile, scott_bandwidth};
 pub use nonparametric::{Adjustment, KruskalResult, MannWhitneyResult, dunn, kruskal, mann_whitney};
 pub use paired::{
