@@ -237,3 +237,43 @@ fn a_humans_options_are_bounded_actions_with_plausible_next_maps() {
     let distinct = options.windows(2).any(|w| w[0].0 != w[1].0);
     assert!(distinct, "different draws give different actions");
 }
+
+/// Triples of a human alone: its map is empty before and after, whatever it does (actions drawn
+/// across the whole box).
+fn alone_data(config: &EstimatorConfig, n: usize) -> Triples {
+    let z_dim = config.map.len();
+    let mut rng = NoiseRng::new(11);
+    let mut data = Triples::new(z_dim);
+    let empty = vec![0.0f32; z_dim];
+    for _ in 0..n {
+        let a = [(rng.uniform() * 2.0 - 1.0) as f32, (rng.uniform() * 2.0 - 1.0) as f32];
+        data.push(&empty, a, &empty, 1.0);
+    }
+    data
+}
+
+#[test]
+fn a_stochastic_transition_gives_a_lone_human_no_empowerment_where_the_point_estimate_gives_some() {
+    use empowernav::empowerment::TransitionKind;
+    let mut values = Vec::new();
+    for kind in [TransitionKind::Deterministic, TransitionKind::Stochastic] {
+        let mut config = tiny_config();
+        config.transition = kind;
+        config.training.steps = 600;
+        let data = alone_data(&config, 2000);
+        let dir = tempfile::tempdir().unwrap();
+        let record = train(&config, &data, dir.path(), &mut |_, _| {}).unwrap();
+        let estimator = Estimator::load(dir.path()).expect("it loads back, transition kind and all");
+        assert_eq!(estimator.config.transition, kind);
+        let z = vec![0.0f32; config.map.len() * 8];
+        let e = estimator.estimate(&z, &[1.0; 8], &mut NoiseRng::new(5));
+        let mean = e.iter().map(|&v| f64::from(v)).sum::<f64>() / e.len() as f64;
+        eprintln!("{kind:?}: lone human E_hat {mean:.3} nats (last losses {:?})", record.history.last());
+        assert!(e.iter().all(|v| v.is_finite()));
+        values.push(mean);
+    }
+    // The map never changes, so I(a; z' | z) = 0: the stochastic bound must find (about) nothing.
+    assert!(values[1].abs() <= 0.1, "stochastic: {}", values[1]);
+    // The point estimate's tiny dependence on a is decoded by the planning network.
+    assert!(values[0] > values[1] + 0.5, "deterministic {} vs stochastic {}", values[0], values[1]);
+}

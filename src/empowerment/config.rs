@@ -15,6 +15,26 @@ pub enum SourceMode {
     Max,
 }
 
+/// What the transition network gives for (z, a).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransitionKind {
+    /// The paper's: a point estimate T(z, a) of the next map (planning learns to invert it, so
+    /// E_hat measures how invertible T is, not the channel's information).
+    #[default]
+    Deterministic,
+    /// A distribution over next maps: per-cell Bernoulli occupancy, Gaussian velocities with a
+    /// learned variance (zero where the sampled cell is empty). The planning network is trained
+    /// on maps sampled from it, and E_hat is the Barber-Agakov bound under that model.
+    Stochastic,
+}
+
+impl TransitionKind {
+    fn is_deterministic(&self) -> bool {
+        *self == Self::Deterministic
+    }
+}
+
 /// Layer widths of the three networks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -113,6 +133,9 @@ pub struct EstimatorConfig {
     pub sigma_min: f64,
     /// Squash actions by tanh into [-v_max, v_max]^2 (the exact log-density correction is applied).
     pub squash: bool,
+    /// `deterministic` (the paper's) or `stochastic` (a true lower bound on the model's information).
+    #[serde(skip_serializing_if = "TransitionKind::is_deterministic")]
+    pub transition: TransitionKind,
     pub widths: NetworkWidths,
     pub training: TrainingConfig,
     pub collect: CollectConfig,
@@ -126,6 +149,7 @@ impl Default for EstimatorConfig {
             samples: 32,
             sigma_min: 0.05,
             squash: true,
+            transition: TransitionKind::Deterministic,
             widths: NetworkWidths::default(),
             training: TrainingConfig::default(),
             collect: CollectConfig::default(),
@@ -145,7 +169,8 @@ impl EstimatorConfig {
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let Self { map, source: _, samples, sigma_min, squash: _, widths, training, collect } = self;
+        let Self { map, source: _, samples, sigma_min, squash: _, transition: _, widths, training, collect } =
+            self;
         check_count("map.cells_x", map.cells_x, 1, 32)?;
         check_count("map.cells_y", map.cells_y, 1, 32)?;
         check_open_closed("map.cell_size", map.cell_size, 0.0, 10.0)?;

@@ -6,9 +6,22 @@ use std::path::Path;
 use burn::prelude::*;
 
 use super::config::EstimatorConfig;
-use super::model::{ACTION_DIM, EmpowermentModel, WEIGHTS_FILE, action_of, empowerment};
+use super::model::{ACTION_DIM, EmpowermentModel, NextMapNoise, WEIGHTS_FILE, action_of, empowerment};
 use crate::rng::NoiseRng;
 use crate::store::StoreError;
+
+/// Noise for `rows` sampled next maps of `cells` cells (drawn after the action samples, so a
+/// deterministic estimator's stream is unchanged).
+pub fn next_map_noise(rows: usize, cells: usize, rng: &mut NoiseRng, device: &Device) -> NextMapNoise {
+    let uniform: Vec<f32> = (0..rows * cells).map(|_| rng.uniform() as f32).collect();
+    NextMapNoise {
+        uniform: Tensor::<2>::from_data(TensorData::new(uniform, [rows, cells]), device),
+        normal: Tensor::<2>::from_data(
+            TensorData::new(rng.normals(rows * 2 * cells), [rows, 2 * cells]),
+            device,
+        ),
+    }
+}
 
 /// The estimator, ready to score (no autodiff).
 #[derive(Debug)]
@@ -66,7 +79,12 @@ impl Estimator {
             TensorData::new(rng.normals(n * m * ACTION_DIM), [n * m, ACTION_DIM]),
             &self.device,
         );
-        empowerment(&self.model, z, v, eps, m, &self.config)
+        let next = self
+            .model
+            .transition
+            .is_stochastic()
+            .then(|| next_map_noise(n * m, self.config.map.cells(), rng, &self.device));
+        empowerment(&self.model, z, v, eps, next, m, &self.config)
             .into_data()
             .try_to_vec::<f32>()
             .expect("the estimate should be f32")

@@ -13,7 +13,7 @@ pub mod occupancy;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod training;
 
-pub use config::{EstimatorConfig, SourceMode};
+pub use config::{EstimatorConfig, SourceMode, TransitionKind};
 pub use exact::ExactScorer;
 pub use inference::Estimator;
 pub use measures::{Measure, Measures};

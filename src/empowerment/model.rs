@@ -7,7 +7,7 @@ use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::{relu, sigmoid, softplus};
 
-use super::config::{EstimatorConfig, NetworkWidths};
+use super::config::{EstimatorConfig, NetworkWidths, TransitionKind};
 
 /// Actions are 2-d velocities.
 pub const ACTION_DIM: usize = 2;
@@ -119,26 +119,115 @@ impl SourceNet {
     }
 }
 
-/// The transition T(z, a) -> z' (a point estimate; occupancy through a sigmoid).
+/// The floor (m/s) on the stochastic transition's velocity standard deviation: a next map's
+/// velocities are compared at 0.1 m/s, and without a floor the learned variance of a cell that is
+/// always empty would shrink until the mean's slightest dependence on a is decodable again.
+pub const VELOCITY_SIGMA_MIN: f64 = 0.05;
+
+/// The stochastic transition's distribution over next maps.
+#[derive(Clone, Debug)]
+pub struct NextMapDistribution {
+    /// [n, cells]
+    pub occupancy_logits: Tensor<2>,
+    /// [n, 2 cells]: vx of every cell, then vy.
+    pub velocity_mean: Tensor<2>,
+    /// [n, 2 cells], at least [`VELOCITY_SIGMA_MIN`].
+    pub velocity_std: Tensor<2>,
+}
+
+impl NextMapDistribution {
+    /// A next map drawn with `uniform` [n, cells] in [0, 1) and `normal` [n, 2 cells]: each cell
+    /// occupied with its probability, its velocity Gaussian where occupied and 0 where not (as an
+    /// occupancy map holds it).
+    pub fn sample(&self, uniform: Tensor<2>, normal: Tensor<2>) -> Tensor<2> {
+        let occupied = uniform.lower(sigmoid(self.occupancy_logits.clone())).float();
+        let mask = Tensor::cat(vec![occupied.clone(), occupied.clone()], 1);
+        let velocity = (self.velocity_mean.clone() + self.velocity_std.clone() * normal) * mask;
+        Tensor::cat(vec![occupied, velocity], 1)
+    }
+
+    /// The mean map: occupancy probabilities and mean velocities weighted by them.
+    pub fn mean(&self) -> Tensor<2> {
+        let p = sigmoid(self.occupancy_logits.clone());
+        let mask = Tensor::cat(vec![p.clone(), p.clone()], 1);
+        Tensor::cat(vec![p, self.velocity_mean.clone() * mask], 1)
+    }
+
+    /// -log p(z') per row, averaged over the numbers: Bernoulli cross-entropy of the occupancies
+    /// and the Gaussian negative log-likelihood of the velocities of occupied cells.
+    pub fn nll(&self, z_next: Tensor<2>) -> Tensor<1> {
+        let [_, cells] = self.occupancy_logits.dims();
+        let y = z_next.clone().narrow(1, 0, cells);
+        let v = z_next.narrow(1, cells, 2 * cells);
+        let l = self.occupancy_logits.clone();
+        let bce = softplus(l.clone(), 1.0) - l * y.clone();
+        let mask = Tensor::cat(vec![y.clone(), y], 1);
+        let z = (v - self.velocity_mean.clone()) / self.velocity_std.clone();
+        let gaussian = (z.square().mul_scalar(0.5) + self.velocity_std.clone().log()) * mask;
+        bce.mean() + gaussian.mean()
+    }
+}
+
+/// The transition T(z, a) -> z': a point estimate (occupancy through a sigmoid), or a
+/// distribution over next maps ([`TransitionKind::Stochastic`]).
 #[derive(Module, Debug)]
 pub struct TransitionNet {
     action_in: Linear,
     state_in: Linear,
     body: Mlp,
     cells: usize,
+    stochastic: bool,
 }
 
 impl TransitionNet {
-    pub fn new(z_dim: usize, cells: usize, widths: &NetworkWidths, device: &Device) -> Self {
+    pub fn new(
+        z_dim: usize,
+        cells: usize,
+        kind: TransitionKind,
+        widths: &NetworkWidths,
+        device: &Device,
+    ) -> Self {
+        let stochastic = kind == TransitionKind::Stochastic && cells > 0;
+        // Stochastic: occupancy logits, velocity means and pre-softplus velocity stds.
+        let out = if stochastic { 5 * cells } else { z_dim };
         let joined = widths.transition_action + widths.transition_state;
         let sizes: Vec<usize> =
-            std::iter::once(joined).chain(widths.transition_hidden.iter().copied()).chain([z_dim]).collect();
+            std::iter::once(joined).chain(widths.transition_hidden.iter().copied()).chain([out]).collect();
         Self {
             action_in: LinearConfig::new(ACTION_DIM, widths.transition_action).init(device),
             state_in: LinearConfig::new(z_dim, widths.transition_state).init(device),
             body: Mlp::new(&sizes, device),
             cells,
+            stochastic,
         }
+    }
+
+    /// Whether this transition is a distribution.
+    pub fn is_stochastic(&self) -> bool {
+        self.stochastic
+    }
+
+    /// The stochastic transition's distribution (the deterministic one has none).
+    ///
+    /// # Shapes
+    /// state features [n, transition_state], a [n, 2] -> per cell [n, cells], [n, 2 cells] x 2
+    pub fn distribution_with_state(&self, state: Tensor<2>, a: Tensor<2>) -> Option<NextMapDistribution> {
+        if !self.stochastic {
+            return None;
+        }
+        let joined = Tensor::cat(vec![relu(self.action_in.forward(a)), state], 1);
+        let out = self.body.forward(joined);
+        let c = self.cells;
+        Some(NextMapDistribution {
+            occupancy_logits: out.clone().narrow(1, 0, c),
+            velocity_mean: out.clone().narrow(1, c, 2 * c),
+            velocity_std: softplus(out.narrow(1, 3 * c, 2 * c), 1.0).add_scalar(VELOCITY_SIGMA_MIN),
+        })
+    }
+
+    /// The stochastic transition's distribution for (z, a).
+    pub fn distribution(&self, z: Tensor<2>, a: Tensor<2>) -> Option<NextMapDistribution> {
+        self.distribution_with_state(self.state_features(z), a)
     }
 
     /// # Shapes
@@ -155,9 +244,14 @@ impl TransitionNet {
         relu(self.state_in.forward(z))
     }
 
+    /// The point estimate, or the stochastic transition's mean map.
+    ///
     /// # Shapes
     /// state features [n, transition_state], a [n, 2] -> z' [n, z_dim]
     pub fn forward_with_state(&self, state: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
+        if let Some(d) = self.distribution_with_state(state.clone(), a.clone()) {
+            return d.mean();
+        }
         let joined = Tensor::cat(vec![relu(self.action_in.forward(a)), state], 1);
         let out = self.body.forward(joined);
         let [_, z_dim] = out.dims();
@@ -227,7 +321,13 @@ impl EmpowermentModel {
         let z_dim = config.map.len();
         Self {
             source: SourceNet::new(z_dim, &config.widths, device),
-            transition: TransitionNet::new(z_dim, config.map.cells(), &config.widths, device),
+            transition: TransitionNet::new(
+                z_dim,
+                config.map.cells(),
+                config.transition,
+                &config.widths,
+                device,
+            ),
             planning: PlanningNet::new(z_dim, &config.widths, device),
         }
     }
@@ -241,8 +341,16 @@ pub fn action_of(u: Tensor<2>, v_max: Tensor<2>, squash: bool) -> Tensor<2> {
     if squash { u.tanh() * v_max.repeat_dim(1, ACTION_DIM) } else { u }
 }
 
-/// E_hat per row: the mean over M samples of log q(u | z, T(z, a(u))) - log w(u | z). With
-/// squashing, both densities carry the same tanh correction at the same u, so it cancels here.
+/// The noise a stochastic transition samples next maps with: uniforms [rows, cells] and standard
+/// normals [rows, 2 cells].
+pub struct NextMapNoise {
+    pub uniform: Tensor<2>,
+    pub normal: Tensor<2>,
+}
+
+/// E_hat per row: the mean over M samples of log q(u | z, z') - log w(u | z), with z' = T(z, a(u))
+/// (deterministic) or z' ~ T(. | z, a(u)) drawn with `next` (stochastic). With squashing, both
+/// densities carry the same tanh correction at the same u, so it cancels here.
 ///
 /// # Shapes
 /// z [n, z_dim], v_max [n, 1], eps [n * M, 2] -> [n]
@@ -251,6 +359,7 @@ pub fn empowerment(
     z: Tensor<2>,
     v_max: Tensor<2>,
     eps: Tensor<2>,
+    next: Option<NextMapNoise>,
     m: usize,
     config: &EstimatorConfig,
 ) -> Tensor<1> {
@@ -261,7 +370,10 @@ pub fn empowerment(
     let planning_state = repeat_rows(model.planning.state_features(z), m);
     let u = w.sample(eps);
     let a = action_of(u.clone(), repeat_rows(v_max, m), config.squash);
-    let z_next = model.transition.forward_with_state(transition_state, a);
+    let z_next = match (model.transition.distribution_with_state(transition_state.clone(), a.clone()), next) {
+        (Some(d), Some(noise)) => d.sample(noise.uniform, noise.normal),
+        _ => model.transition.forward_with_state(transition_state, a),
+    };
     let q = model.planning.forward_with_state(planning_state, z_next, config.sigma_min);
     let bound = q.log_prob(u.clone()) - w.log_prob(u);
     bound.reshape([n, m]).mean_dim(1).reshape([n])

@@ -85,6 +85,7 @@ pub fn train_step(
     optimizers: &mut [burn::optim::ModuleOptimizer; 3],
     batch: &super::data::Batch,
     eps: Tensor<2>,
+    next: Option<super::model::NextMapNoise>,
     config: &EstimatorConfig,
 ) -> (EmpowermentModel, StepLosses) {
     let lr = config.training.learning_rate;
@@ -92,13 +93,22 @@ pub fn train_step(
     let squash = config.squash;
     let (z, a, z_next, v_max) = (batch.z.clone(), batch.a.clone(), batch.z_next.clone(), batch.v_max.clone());
 
-    // 2. Transition.
-    let transition_loss = (model.transition.forward(z.clone(), a.clone()) - z_next).square().mean();
+    // 2. Transition: MSE of the point estimate, or the negative log-likelihood of the observed
+    // next map under the stochastic transition.
+    let transition_loss = match model.transition.distribution(z.clone(), a.clone()) {
+        Some(d) => d.nll(z_next),
+        None => (model.transition.forward(z.clone(), a.clone()) - z_next).square().mean(),
+    };
 
-    // 4. Planning, on actions sampled from w with w and T fixed.
+    // 4. Planning, on actions sampled from w with w and T fixed: on next maps sampled from a
+    // stochastic T, never on its mean (else q decodes a from the mean, as from a point estimate).
     let w = model.source.forward(z.clone(), sigma_min);
     let u = w.sample(eps.clone()).detach();
-    let z_hat = model.transition.forward(z.clone(), action_of(u.clone(), v_max.clone(), squash)).detach();
+    let a_hat = action_of(u.clone(), v_max.clone(), squash);
+    let z_hat = match (model.transition.distribution(z.clone(), a_hat.clone()), next) {
+        (Some(d), Some(noise)) => d.sample(noise.uniform, noise.normal).detach(),
+        _ => model.transition.forward(z.clone(), a_hat).detach(),
+    };
     let q = model.planning.forward(z.clone(), z_hat, sigma_min);
     let log_q = q.log_prob(u.clone());
     let log_w = w.log_prob(u.clone());
@@ -219,7 +229,9 @@ pub fn train(
             TensorData::new(rng.normals(rows.len() * ACTION_DIM), [rows.len(), ACTION_DIM]),
             &device,
         );
-        let (next, losses) = train_step(model, &mut optimizers, &batch, eps, config);
+        let noise = (config.transition == super::TransitionKind::Stochastic)
+            .then(|| super::inference::next_map_noise(rows.len(), config.map.cells(), &mut rng, &device));
+        let (next, losses) = train_step(model, &mut optimizers, &batch, eps, noise, config);
         model = next;
         progress(step + 1, &losses);
         window.0 += 1;
