@@ -150,3 +150,19 @@ fn percent_encoding_round_trips_any_text() {
     assert_eq!(percent_decode("%G0"), None);
     assert_eq!(percent_decode("%C3%28"), None, "not UTF-8");
 }
+
+#[test]
+fn the_measure_shown_is_part_of_a_link() {
+    use empowernav::live::measure::ShownMeasure;
+    let query = "?policy=orca&humans=5&scenario=circle&visible=0&case=2&measure=reach&step=6";
+    let (mut app, notices) = opened(query);
+    assert!(notices.is_empty(), "{notices:?}");
+    let world = app.world_mut();
+    assert_eq!(world.resource::<LiveSettings>().measure, ShownMeasure::Reach);
+    let frame = world.resource::<LiveTimeline>().frames.last().unwrap().clone();
+    let shown = frame.empowerment[0].expect("scored");
+    assert_eq!(Some(shown), frame.all[0][ShownMeasure::Reach.index()], "the colours are reach's");
+    assert_eq!(Link::of_world(world).query(), query);
+    let (_, notices) = opened("?measure=empowerment");
+    assert_eq!(notices, vec!["ignored measure=\"empowerment\": allowed paper, stochastic, reach, map_exact"]);
+}

@@ -291,6 +291,8 @@ fn the_live_views_worst_moments_rank_the_kept_steps() {
         robot: at(0.0),
         humans: vec![at(2.0), at(5.0)],
         empowerment: e.to_vec(),
+        all: Vec::new(),
+        crowd: None,
         discomforted: Vec::new(),
         maps: None,
     };
@@ -310,4 +312,39 @@ fn the_live_views_worst_moments_rank_the_kept_steps() {
     );
     assert!((m[1].distance.unwrap() - 1.4).abs() < 1e-12, "distance between bodies");
     assert_eq!(timeline.worst_moments(1).len(), 1);
+}
+
+#[test]
+fn switching_the_measure_recolours_every_kept_step_and_keeps_the_episode() {
+    use empowernav::live::LiveTimeline;
+    use empowernav::live::measure::ShownMeasure;
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    // Lesson 1: a lone walker (human 0) on open floor, shown on reach.
+    apply(world, LiveCommand::Lesson(1)).unwrap();
+    assert_eq!(world.resource::<LiveSettings>().measure, ShownMeasure::Reach);
+    world.resource_mut::<Playback>().playing = true;
+    advance(world, 1.0);
+    let step = world.resource::<SimClock>().step;
+    assert_eq!(step, 4);
+    let ln33 = 33f32.ln();
+    let shown = |world: &World| world.resource::<LiveTimeline>().frames.last().unwrap().empowerment[0];
+    assert!((shown(world).unwrap() - ln33).abs() < 1e-5, "reach of the lone walker: {:?}", shown(world));
+    let paper = {
+        apply(world, LiveCommand::SetMeasure(ShownMeasure::Paper)).unwrap();
+        shown(world).unwrap()
+    };
+    assert!(paper > 2.0, "the paper's estimator on a lone walker: {paper}");
+    apply(world, LiveCommand::SetMeasure(ShownMeasure::MapExact)).unwrap();
+    assert_eq!(shown(world), Some(0.0), "map_exact of a lone walker");
+    // Every kept step and the plot's series follow; the episode goes on where it was.
+    let timeline = world.resource::<LiveTimeline>();
+    assert!(timeline.frames[1..].iter().all(|f| f.empowerment[0] == Some(0.0)));
+    assert!(world.resource::<LiveSeries>().empowerment[0].iter().all(|&v| v == 0.0));
+    assert_eq!(world.resource::<SimClock>().step, step);
+    // The lesson's text says what each measure gives a lone walker.
+    let text = empowernav::live::lessons::lesson(1).unwrap().text;
+    for needle in ["ln 33 = 3.50", "map_exact is 0", "stochastic estimator about 0", "about 4 nats"] {
+        assert!(text.contains(needle), "lesson 1 lacks {needle:?}");
+    }
 }

@@ -4,6 +4,7 @@
 
 use crate::config::RobotPolicyKind;
 use crate::live::compare::PaneRobot;
+use crate::live::measure::ShownMeasure;
 use crate::scenario::{AgentInit, Scene};
 
 /// Where a lesson's scene comes from.
@@ -27,6 +28,8 @@ pub struct Lesson {
     pub watch: usize,
     /// Open compare mode with these panes.
     pub compare: Option<Vec<PaneRobot>>,
+    /// The measure the lesson's text is about (none: the one shown stays).
+    pub measure: Option<ShownMeasure>,
 }
 
 fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
@@ -41,10 +44,15 @@ pub fn lessons() -> Vec<Lesson> {
     vec![
         Lesson {
             title: "Empowerment is having options",
-            text: "Human 0 crosses open floor: every way it steps leads somewhere different, so its \
-                   empowerment is high (yellow). The people standing in the knot can go almost \
-                   nowhere new (dark). Human 1 must pass right through them: watch its colour and its \
-                   line fall as it enters the knot, and rise once it is through.",
+            text: "The colours show reach: of a human's 33 ways to move for a second (16 headings at \
+                   two speeds, or standing), how many end in different places, as ln(count). Human 0 \
+                   crosses open floor alone: all 33 end apart, reach ln 33 = 3.50 nats, the top of the \
+                   scale (yellow). The people standing in the knot can go almost nowhere (dark). Human 1 \
+                   must pass right through them: watch its reach fall as it enters the knot, and rise \
+                   once it is through. Other measures of the lone walker: map_exact is 0 and the \
+                   stochastic estimator about 0, because nothing it does changes its (empty) map; the \
+                   paper's estimator gives it about 4 nats, its highest anywhere, because its \
+                   point-estimate transition lets the planning network decode the step.",
             scene: LessonScene::Made(Scene {
                 seed: 1,
                 robot: far_robot,
@@ -62,12 +70,14 @@ pub fn lessons() -> Vec<Lesson> {
             visible: false,
             watch: 1,
             compare: None,
+            measure: Some(ShownMeasure::Reach),
         },
         Lesson {
             title: "A robot that cuts in front",
-            text: "The robot drives straight to its goal (Linear) right across human 0's path. \
-                   Watch human 0's colour and its predicted next maps as the robot fills them: its \
-                   options shrink before anything touches it.",
+            text: "The robot drives straight to its goal (Linear) right across human 0's path, unseen. \
+                   Watch human 0's reach and the end points of its 33 ways: those the robot's body \
+                   will stand in are cut short (red), and its reach falls while the robot passes, \
+                   before anything touches it.",
             scene: LessonScene::Made(Scene {
                 seed: 2,
                 robot: agent([-4.0, 0.6], [4.0, 0.6]),
@@ -77,39 +87,43 @@ pub fn lessons() -> Vec<Lesson> {
             visible: false,
             watch: 0,
             compare: None,
+            measure: Some(ShownMeasure::Reach),
         },
         Lesson {
             title: "A bigger crowd",
             text: "Twenty people cross the same circle. There is less room for everyone, and the \
-                   plot's mean sits far lower than with five: the crowd, not the robot, takes most \
+                   plot's mean reach sits lower than with five: the crowd, not the robot, takes most \
                    of the options away.",
             scene: LessonScene::Seed { humans: 20, seed: 1003 },
             policy: Sarl,
             visible: false,
             watch: 0,
             compare: None,
+            measure: Some(ShownMeasure::Reach),
         },
         Lesson {
             title: "Seen or unseen",
             text: "The same crossing with a robot the humans see and avoid. Untick \"robot visible \
-                   to humans\" and press reset: an invisible robot is walked into; a visible one \
-                   changes where people go, and so what they can do.",
+                   to humans\" and press reset: an invisible robot is walked into (and cuts the paths \
+                   that run into it); a visible one changes where people go, and so what they can do.",
             scene: LessonScene::Seed { humans: 5, seed: 1011 },
             policy: Orca,
             visible: true,
             watch: 2,
             compare: None,
+            measure: Some(ShownMeasure::Reach),
         },
         Lesson {
             title: "The same crossing, two policies",
-            text: "ORCA and SARL on one scene, beside the same crowd with no robot. Each human's \
-                   label is its empowerment minus the no-robot one: red where the robot took \
-                   options away. Scrub the timeline to the worst moments.",
+            text: "ORCA and SARL on one scene, beside the same crowd with no robot, on the paper's \
+                   estimator. Each human's label is its E_hat minus the no-robot one: red where the \
+                   estimate fell. Scrub the timeline to the worst moments.",
             scene: LessonScene::Seed { humans: 5, seed: 1003 },
             policy: Orca,
             visible: false,
             watch: 0,
             compare: Some(vec![PaneRobot::Policy(Orca), PaneRobot::Policy(Sarl), PaneRobot::None]),
+            measure: Some(ShownMeasure::Paper),
         },
     ]
 }

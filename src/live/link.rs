@@ -7,7 +7,8 @@
 //! Fields: `policy` (orca, linear, sarl, sac), `humans` (0..=30), `scenario` (circle, square),
 //! `visible` (0/1, true/false), `seed` (a u32) or `case` (CrowdNav test case 0..=999), `speed`
 //! (0.25..=8), `step` (the step shown, paused there), `lesson` (1..=5), `compare` (2-4 of orca,
-//! linear, sarl, sac, none), `scene` (a scene file's JSON, percent-encoded, for an edited scene).
+//! linear, sarl, sac, none), `scene` (a scene file's JSON, percent-encoded, for an edited scene),
+//! `measure` (paper, stochastic, reach, map_exact: what the colours and the plot show).
 
 use bevy::prelude::*;
 
@@ -38,6 +39,8 @@ pub struct Link {
     pub lesson: Option<usize>,
     pub compare: Option<Vec<compare::PaneRobot>>,
     pub scene: Option<Scene>,
+    /// The measure shown (`measure=reach`).
+    pub measure: Option<super::measure::ShownMeasure>,
 }
 
 /// `%XX` and `+` decoded; `None` where the bytes are not UTF-8 or a `%` is malformed.
@@ -146,6 +149,10 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
                 Ok(k) if k <= MAX_STEP => link.step = Some(k),
                 _ => ignore(&format!("a whole number 0..={MAX_STEP}")),
             },
+            "measure" => match super::measure::ShownMeasure::parse(&value) {
+                Some(m) => link.measure = Some(m),
+                None => ignore("paper, stochastic, reach, map_exact"),
+            },
             "lesson" => match value.parse::<usize>() {
                 Ok(n) if lessons::lesson(n).is_ok() => link.lesson = Some(n),
                 _ => ignore(&format!("a lesson 1..={}", lessons::lessons().len())),
@@ -207,6 +214,9 @@ impl Link {
         if let Some(panes) = &self.compare {
             fields.push(("compare", panes.iter().map(|p| p.name()).collect::<Vec<_>>().join(",")));
         }
+        if let Some(m) = self.measure {
+            fields.push(("measure", m.name().into()));
+        }
         if let Some(v) = self.speed {
             fields.push(("speed", format!("{v}")));
         }
@@ -247,6 +257,7 @@ impl Link {
             lesson: world.resource::<OpenLesson>().0,
             compare,
             scene: settings.scene.clone(),
+            measure: (settings.measure != super::measure::ShownMeasure::Paper).then_some(settings.measure),
         }
     }
 }
@@ -303,6 +314,9 @@ pub fn open_link(world: &mut World, link: &Link) -> Vec<String> {
     }
     if let Some(panes) = &link.compare {
         run(world, &mut notices, "compare", LiveCommand::Compare(panes.clone()));
+    }
+    if let Some(m) = link.measure {
+        run(world, &mut notices, "measure", LiveCommand::SetMeasure(m));
     }
     let speed = link.speed.unwrap_or(world.resource::<Playback>().speed);
     world.resource_mut::<Playback>().speed = speed;

@@ -9,6 +9,7 @@ pub mod edit;
 pub mod export;
 pub mod lessons;
 pub mod link;
+pub mod measure;
 pub mod replay;
 pub mod view;
 
@@ -22,9 +23,7 @@ use crate::empowerment::Estimator;
 use crate::policy::{LearnedModels, make_robot_policy};
 use crate::scenario::{ScenarioKind, SeedSpec, generate};
 use crate::sim::env::{self, mean_empowerment_of};
-use crate::sim::{
-    Empowerment, Episode, Human, MetricsPlugin, PolicyPlugin, ScoringPlugin, SimClock, SimConfig, SimPlugin,
-};
+use crate::sim::{Episode, MetricsPlugin, PolicyPlugin, ScoringPlugin, SimClock, SimConfig, SimPlugin};
 
 /// The most humans the crowd slider offers.
 pub const MAX_LIVE_HUMANS: i64 = 30;
@@ -44,6 +43,8 @@ pub struct LiveSettings {
     /// A hand-made scene in force (edited, loaded from a file, a lesson's): episodes restart from
     /// it instead of the seed's. Choosing a seed, crowd size or scenario drops it.
     pub scene: Option<crate::scenario::Scene>,
+    /// The measure the colours, the plot and the teaching view show.
+    pub measure: measure::ShownMeasure,
 }
 
 impl Default for LiveSettings {
@@ -55,6 +56,7 @@ impl Default for LiveSettings {
             visible: false,
             seed: SeedSpec::CrowdNavTest.seed(0),
             scene: None,
+            measure: measure::ShownMeasure::Paper,
         }
     }
 }
@@ -64,6 +66,8 @@ impl Default for LiveSettings {
 pub struct LiveModels {
     pub models: LearnedModels,
     pub estimator: Option<Arc<Estimator>>,
+    /// The stochastic-transition estimator (`empowerment-stochastic/`), shown beside the paper's.
+    pub stochastic: Option<Arc<Estimator>>,
     pub sarl_problem: Option<String>,
     pub sac_problem: Option<String>,
     pub empowerment_problem: Option<String>,
@@ -77,6 +81,7 @@ impl LiveModels {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
         }
+        live.stochastic = Estimator::load(&dir.join("empowerment-stochastic")).ok().map(Arc::new);
         match LearnedModels::load_for(&[RobotPolicyKind::Sarl], &dir.join("sarl"), &dir.join("sac")) {
             Ok(m) => live.models.sarl = m.sarl,
             Err(e) => live.sarl_problem = Some(e.to_string()),
@@ -171,8 +176,10 @@ impl Default for Playback {
 pub struct LiveSeries {
     /// The time of each recorded step's state.
     pub times: Vec<f64>,
-    /// Per human, E_hat at each recorded step.
+    /// Per human, the shown measure at each recorded step where it is known.
     pub empowerment: Vec<Vec<f32>>,
+    /// Per human, every measure at each recorded step (what a switch of measure redraws from).
+    pub all: Vec<Vec<measure::MeasureValues>>,
     /// (time, human) whenever a human's gap to the robot fell below discomfort_dist.
     pub discomfort: Vec<(f64, usize)>,
     /// This step's discomforted humans (the view flashes them).
@@ -205,8 +212,12 @@ pub struct LiveFrame {
     pub time: f64,
     pub robot: compare::AgentFrame,
     pub humans: Vec<compare::AgentFrame>,
-    /// Each human's colour value then (none before the first scored step).
+    /// Each human's colour value then: the shown measure (none before the first scored step).
     pub empowerment: Vec<Option<f32>>,
+    /// Each human's value of every measure then.
+    pub all: Vec<measure::MeasureValues>,
+    /// The crowd of the step that led here (the exact references' options are drawn from it).
+    pub crowd: Option<crate::empowerment::exact::OwnedCrowd>,
     pub discomforted: Vec<usize>,
     /// The occupancy maps and v_max the teaching view samples from.
     pub maps: Option<(Vec<f32>, Vec<f32>)>,
@@ -260,29 +271,63 @@ impl LiveTimeline {
     }
 }
 
+/// Every measure of every human for the step just taken (none before the first step).
+fn measures_now(world: &World) -> Vec<measure::MeasureValues> {
+    let n = world.resource::<crate::sim::Snapshot>().humans.len();
+    let mut out = vec![[None; 4]; n];
+    if world.resource::<SimClock>().step == 0 {
+        return out;
+    }
+    let scoring = world.resource::<crate::sim::Scoring>();
+    let stochastic = world.resource::<LiveModels>().stochastic.clone().filter(|_| !scoring.maps.is_empty());
+    let stochastic = stochastic.map(|e| {
+        let seed =
+            u64::from(world.resource::<LiveSeries>().seed) ^ (world.resource::<SimClock>().step as u64) << 32;
+        e.estimate(&scoring.maps, &scoring.v_max, &mut crate::rng::NoiseRng::new(seed))
+    });
+    for (i, v) in out.iter_mut().enumerate() {
+        v[0] = scoring.values.get(i).copied().filter(|_| scoring.estimator.is_some());
+        v[1] = stochastic.as_ref().and_then(|s| s.get(i).copied());
+        if let Some(e) = scoring.exact_values.get(i) {
+            v[2] = Some(e.reach as f32);
+            v[3] = Some(e.map_exact as f32);
+        }
+    }
+    out
+}
+
 /// The scene now, as a timeline frame.
 fn frame_of(world: &mut World) -> LiveFrame {
     let o = env::observe_world(world);
     let agent = compare::AgentFrame::new;
-    let mut values: Vec<(usize, f32)> =
-        world.query::<(&Human, &Empowerment)>().iter(world).map(|(h, e)| (h.index, e.0)).collect();
-    values.sort_by_key(|v| v.0);
-    let mut empowerment = vec![None; o.humans.len()];
-    for (i, v) in values {
-        if let Some(e) = empowerment.get_mut(i) {
-            *e = Some(v);
-        }
-    }
+    let all = measures_now(world);
+    let shown = world.resource::<LiveSettings>().measure.index();
+    let empowerment = all.iter().map(|v| v[shown]).collect();
     let scoring = world.resource::<crate::sim::Scoring>();
     let maps = (!scoring.maps.is_empty()).then(|| (scoring.maps.clone(), scoring.v_max.clone()));
+    let crowd = (world.resource::<SimClock>().step > 0).then(|| crate::sim::scoring::exact_crowd_of(world));
     LiveFrame {
         time: o.time,
         robot: agent(o.robot.position, o.robot.velocity, o.robot.radius),
         humans: o.humans.iter().map(|h| agent(h.position, h.velocity, h.radius)).collect(),
         empowerment,
+        all,
+        crowd,
         discomforted: world.resource::<LiveSeries>().discomforted_now.clone(),
         maps,
     }
+}
+
+/// Shows `m`: every kept frame's and the series' colour values become its values.
+fn show_measure(world: &mut World, m: measure::ShownMeasure) {
+    world.resource_mut::<LiveSettings>().measure = m;
+    let k = m.index();
+    for frame in &mut world.resource_mut::<LiveTimeline>().frames {
+        frame.empowerment = frame.all.iter().map(|v| v[k]).collect();
+    }
+    let mut series = world.resource_mut::<LiveSeries>();
+    let shown: Vec<Vec<f32>> = series.all.iter().map(|h| h.iter().filter_map(|v| v[k]).collect()).collect();
+    series.empowerment = shown;
 }
 
 /// Why a command was refused (nothing changed).
@@ -378,6 +423,7 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
 fn load_scene(world: &mut World, config: Config, scene: &crate::scenario::Scene, note: String) {
     close_compare(world);
     env::configure(world, config.clone());
+    let measure = world.resource::<LiveSettings>().measure;
     *world.resource_mut::<LiveSettings>() = LiveSettings {
         policy: config.robot.policy,
         humans: scene.humans.len() as i64,
@@ -385,6 +431,7 @@ fn load_scene(world: &mut World, config: Config, scene: &crate::scenario::Scene,
         visible: config.robot.visible,
         seed: scene.seed,
         scene: None,
+        measure,
     };
     let policy = make_robot_policy(config.robot.policy, &config, &world.resource::<LiveModels>().models);
     env::reset_world(world, scene, policy, config.robot.visible);
@@ -432,6 +479,7 @@ pub fn open_lesson(world: &mut World, n: usize) -> Result<lessons::Lesson, LiveE
                 visible: lesson.visible,
                 seed: *seed,
                 scene: None,
+                measure: world.resource::<LiveSettings>().measure,
             };
             reset(world, settings)?;
             world.resource_mut::<Playback>().auto_next = false;
@@ -439,6 +487,9 @@ pub fn open_lesson(world: &mut World, n: usize) -> Result<lessons::Lesson, LiveE
         }
     }
     world.resource_mut::<OpenLesson>().0 = Some(n);
+    if let Some(m) = lesson.measure {
+        show_measure(world, m);
+    }
     if let Some(panes) = &lesson.compare {
         open_compare(world, panes)?;
     }
@@ -488,6 +539,8 @@ pub enum LiveCommand {
     Control(Option<usize>),
     /// The controlled human's commanded velocity (m/s; clipped to its v_pref as it moves).
     Steer([f64; 2]),
+    /// Shows this measure (colours, plot, teaching view), keeping the episode.
+    SetMeasure(measure::ShownMeasure),
     /// Opens lesson `n` (1-based).
     Lesson(usize),
     /// Hides the open lesson's text (its scene stays).
@@ -586,6 +639,10 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             config.robot.policy = policy;
             let brain = make_robot_policy(policy, &config, &world.resource::<LiveModels>().models);
             env::set_policy(world, brain);
+            return Ok(());
+        }
+        LiveCommand::SetMeasure(m) => {
+            show_measure(world, m);
             return Ok(());
         }
         LiveCommand::SetVisible(visible) => {
@@ -832,17 +889,20 @@ fn step_once(world: &mut World) {
     let time = world.resource::<SimClock>().global_time;
     let gaps = env::step_world(world).gaps.clone();
     let discomfort_dist = world.resource::<SimConfig>().config.env.discomfort_dist;
-    let mut values: Vec<(usize, f32)> =
-        world.query::<(&Human, &Empowerment)>().iter(world).map(|(h, e)| (h.index, e.0)).collect();
-    values.sort_by_key(|v| v.0);
+    let all = measures_now(world);
+    let shown = world.resource::<LiveSettings>().measure.index();
     let mean_empowerment = mean_empowerment_of(world);
     let mut series = world.resource_mut::<LiveSeries>();
     series.mean_empowerment = mean_empowerment;
     series.times.push(time);
-    for (i, v) in values {
-        if let Some(h) = series.empowerment.get_mut(i) {
-            h.push(v);
+    series.all.resize(all.len(), Vec::new());
+    series.empowerment.resize(all.len(), Vec::new());
+    for (i, v) in all.into_iter().enumerate() {
+        // As before the measures: a step whose value is not known adds none.
+        if let Some(x) = v[shown] {
+            series.empowerment[i].push(x);
         }
+        series.all[i].push(v);
     }
     series.discomforted_now =
         gaps.iter().enumerate().filter(|(_, g)| **g < discomfort_dist).map(|(i, _)| i).collect();

@@ -1,0 +1,85 @@
+//! Which measure of empowerment the visualiser shows (the humans' colours, the plot, the teaching
+//! view): the paper's estimator, the stochastic estimator, or an exact reference. Every kept frame
+//! holds all four, so switching is instant and keeps the episode.
+
+use crate::empowerment::colours::EMPOWERMENT_RANGE;
+
+/// A measure the visualiser can show.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ShownMeasure {
+    /// The paper's estimator E_hat (deterministic transition).
+    #[default]
+    Paper,
+    /// The stochastic-transition estimator (where its model is loaded).
+    Stochastic,
+    /// ln(distinct end cells of the held actions), exact.
+    Reach,
+    /// ln(distinct next occupancy maps), exact.
+    MapExact,
+}
+
+/// One human's value of every measure at one step (none where not known), in
+/// [`ShownMeasure::ALL`] order.
+pub type MeasureValues = [Option<f32>; 4];
+
+impl ShownMeasure {
+    pub const ALL: [ShownMeasure; 4] = [Self::Paper, Self::Stochastic, Self::Reach, Self::MapExact];
+
+    /// Its name in links (`?measure=reach`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Stochastic => "stochastic",
+            Self::Reach => "reach",
+            Self::MapExact => "map_exact",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// Its place in a [`MeasureValues`].
+    pub fn index(self) -> usize {
+        Self::ALL.iter().position(|&m| m == self).expect("listed")
+    }
+
+    /// Its name in menus and on the plot.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Paper => "paper estimator (E_hat)",
+            Self::Stochastic => "stochastic estimator (E_hat)",
+            Self::Reach => "reach (exact)",
+            Self::MapExact => "map_exact (exact)",
+        }
+    }
+
+    /// Its fixed colour scale (nats): the estimators' shared one, and 0..ln 33 for the exact
+    /// references (33 actions at most distinct).
+    pub fn range(self) -> (f32, f32) {
+        match self {
+            Self::Paper | Self::Stochastic => EMPOWERMENT_RANGE,
+            Self::Reach | Self::MapExact => (0.0, 33f32.ln()),
+        }
+    }
+
+    /// What it gives a human alone on open floor, and why (lesson 1 and the panel).
+    pub fn alone(self) -> &'static str {
+        match self {
+            Self::Paper => {
+                "about 4 nats, near its ceiling: its transition network is a point estimate, and the planning \
+                 network decodes the step from the smallest difference it makes, so a lone human looks most \
+                 empowered although nothing it does changes its (empty) map"
+            }
+            Self::Stochastic => {
+                "about 0: its transition is a distribution, and where the next map does not depend on the step, \
+                 a sampled map says nothing about it"
+            }
+            Self::Reach => {
+                "ln 33 = 3.50 nats, the most: every one of its 33 ways (16 headings at two speeds, or standing) \
+                 ends in a different place"
+            }
+            Self::MapExact => "0: whatever it does, its next map is the same empty map",
+        }
+    }
+}
