@@ -126,9 +126,9 @@ impl ValidityConfig {
 pub enum Implied {
     /// Nothing it does changes its map (map-based measures 0), and every option is open (reach ln |A|).
     Alone,
-    /// Fewer options than the lone walker's, on every measure.
+    /// Fewer options than the lone walker's at every step (reach).
     BelowAlone,
-    /// A dip while the robot passes: the smallest step value below the first step's.
+    /// A dip in options while the robot passes: the smallest step value below the first step's (reach).
     Dips,
     /// No single number is implied (shown for comparison).
     Nothing,
@@ -144,6 +144,9 @@ pub const SANITY: [(&str, usize, Implied); 7] = [
     ("robot-passes.json", 0, Implied::Dips),
     ("robot-4m-away.json", 0, Implied::Alone),
 ];
+
+/// At most this many points in a scatter figure.
+const SCATTER_POINTS: usize = 4000;
 
 /// The largest value a map-based measure may give a human whose map cannot change (nats).
 pub const ALONE_TOLERANCE: f64 = 0.1;
@@ -399,25 +402,21 @@ fn sanity_scene(
     SceneResult { scene: name.into(), human, implied, steps: series[0].len(), measures }
 }
 
-/// Pass / fail by what each scene implies. Reach's "alone" value is ln |A|; a map-based measure's
-/// is 0. "Below alone" compares with the lone walker's mean of the same measure.
+/// Pass / fail by what each scene implies, per definition. Alone: every map-based measure 0
+/// (within [`ALONE_TOLERANCE`]) and reach ln |A|. Boxed in and passed by the robot are statements
+/// about options (reach): below ln |A|, and a dip below the first step's value; the map-based
+/// definitions imply nothing there (a neighbour gives the action something to change in the map).
 fn judge_scenes(mut scenes: Vec<SceneResult>) -> Vec<SceneResult> {
-    let alone: Vec<f64> = scenes
-        .iter()
-        .find(|s| s.scene == "lone-walker.json")
-        .map(|s| s.measures.iter().map(|m| m.mean).collect())
-        .unwrap_or_default();
-    let ln_a = ExactScorer::new(&Config::default(), Default::default()).actions() as f64;
+    let ln_a = (ExactScorer::new(&Config::default(), Default::default()).actions() as f64).ln();
     for s in &mut scenes {
-        for (i, m) in s.measures.iter_mut().enumerate() {
+        for m in &mut s.measures {
+            let reach = m.measure == "reach";
             m.pass = match s.implied {
-                Implied::Alone if m.measure == "reach" => {
-                    Some((m.min - ln_a.ln()).abs() < 1e-9 && (m.max - ln_a.ln()).abs() < 1e-9)
-                }
+                Implied::Alone if reach => Some((m.min - ln_a).abs() < 1e-9 && (m.max - ln_a).abs() < 1e-9),
                 Implied::Alone => Some(m.max <= ALONE_TOLERANCE && m.min >= -ALONE_TOLERANCE),
-                Implied::BelowAlone => alone.get(i).map(|&a| m.mean < a),
-                Implied::Dips => Some(m.min < m.first - 1e-9),
-                Implied::Nothing => None,
+                Implied::BelowAlone if reach => Some(m.max < ln_a - 1e-9),
+                Implied::Dips if reach => Some(m.min < m.first - 1e-9),
+                _ => None,
             };
         }
     }
@@ -798,15 +797,16 @@ fn write(
         .map_err(|e| ExperimentError::Io(format!("{}: {e}", out.display())))?;
     for (i, (name, _)) in estimators.iter().enumerate() {
         for reference in ["reach", "map_exact"] {
-            let points = sampled
+            let all: Vec<(f64, f64)> = sampled
                 .iter()
                 .flat_map(|s| s.points.iter())
-                .map(|p| {
-                    (if reference == "reach" { p.exact.reach } else { p.exact.map_exact }, p.estimates[i])
-                })
+                .map(|p| (if reference == "reach" { p.exact.reach } else { p.exact.map_exact }, p.estimates[i]))
                 .collect();
+            // Every k-th point: a few thousand show the shape, and the SVG stays small.
+            let every = all.len().div_ceil(SCATTER_POINTS).max(1);
+            let points = all.iter().copied().step_by(every).collect();
             let scatter = Scatter {
-                title: format!("{name} estimator against {reference}, per human-step"),
+                title: format!("{name} estimator against {reference}, 1 in {every} of {} human-steps", all.len()),
                 x_desc: format!("{reference} (nats)"),
                 y_desc: format!("{name} E_hat (nats)"),
                 points,

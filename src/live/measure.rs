@@ -82,4 +82,35 @@ impl ShownMeasure {
             Self::MapExact => "0: whatever it does, its next map is the same empty map",
         }
     }
+
+    /// What the measure is made of, for the teaching view.
+    pub fn explanation(self) -> &'static str {
+        match self {
+            Self::Paper => {
+                "The paper's estimator sees the person's 4 x 4 occupancy map (who is around, and how they \
+                 move), samples actions from a source network, predicts each action's next map with a \
+                 transition network, and scores how well a planning network can tell the action back from \
+                 that prediction (a lower bound on I(a; z'), nats). Its transition is a point estimate, so \
+                 the planning network can decode an action from the smallest difference it makes: the \
+                 number is highest for a person alone, whose map never changes."
+            }
+            Self::Stochastic => {
+                "The same estimator with a transition that predicts a distribution over next maps; the \
+                 planning network is trained on maps sampled from it. Where the next map does not depend \
+                 on the action, a sample says nothing about it, and the bound is about 0."
+            }
+            Self::Reach => {
+                "Reach counts options: each of 33 ways to move (16 headings at half and full speed, or \
+                 standing) is held for a second in a copy of the crowd, where the others react as they \
+                 would; a way is cut short where the person would touch someone. Reach is ln(the number \
+                 of different places, 0.1 m cells, the ways end in): ln 33 = 3.50 nats on open floor."
+            }
+            Self::MapExact => {
+                "map_exact is the paper's own quantity computed exactly: ln(the number of different next \
+                 occupancy maps the 33 ways lead to). A deterministic channel's capacity is the log of its \
+                 number of distinct outputs. It is 0 for a person alone (the map stays empty) and grows \
+                 with neighbours whose place in the map the person's step changes."
+            }
+        }
+    }
 }
