@@ -115,3 +115,114 @@ proptest! {
         theorem_holds(seed, humans, square, linear)?;
     }
 }
+
+/// `empowernav empowerment validate` on a small sample: its files, the stochastic estimator's lone
+/// walker (at most 0.1 nats), the theorem's rate, and a refused bad config.
+#[test]
+fn the_validity_report_is_written_and_judges_the_lone_walker() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("validity.toml");
+    std::fs::write(
+        &config,
+        "policies = [\"orca\", \"linear\"]\ncrowd_sizes = [5]\nepisodes = 1\nbootstrap_resamples = 100\n",
+    )
+    .unwrap();
+    let out = dir.path().join("report");
+    let run = |args: &[&std::ffi::OsStr]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
+            .current_dir(root)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&[
+        "empowerment".as_ref(),
+        "validate".as_ref(),
+        "--config".as_ref(),
+        config.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "report.md",
+        "validity.json",
+        "SHA256SUMS",
+        "figures/scatter_paper_reach.png",
+        "figures/scatter_stochastic_map_exact.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} is missing");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("validity.json")).unwrap()).unwrap();
+    let walker = v["scenes"].as_array().unwrap().iter().find(|s| s["scene"] == "lone-walker.json").unwrap();
+    let measure = |name: &str| {
+        walker["measures"].as_array().unwrap().iter().find(|m| m["measure"] == name).unwrap().clone()
+    };
+    let stochastic = measure("stochastic");
+    assert!(stochastic["max"].as_f64().unwrap() <= 0.1, "stochastic lone walker: {stochastic}");
+    assert_eq!(stochastic["pass"], true);
+    assert_eq!(measure("reach")["pass"], true);
+    assert_eq!(measure("paper")["pass"], false, "the paper's estimator gives a lone walker about 4 nats");
+    assert_eq!(v["invisible_robot"][0]["violations"], 0, "the theorem");
+    assert!(v["sample_human_steps"].as_u64().unwrap() > 100);
+    // A bad config is refused before anything runs, naming the field.
+    std::fs::write(&config, "episodes = 0\n").unwrap();
+    let o = run(&[
+        "empowerment".as_ref(),
+        "validate".as_ref(),
+        "--config".as_ref(),
+        config.as_os_str(),
+        "--out".as_ref(),
+        dir.path().join("bad").as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("episodes = 0 is out of range"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!dir.path().join("bad").exists(), "nothing written");
+}
+
+/// Bad `[exact]` fields and an unknown measure are refused before anything runs.
+#[test]
+fn bad_exact_fields_and_unknown_measures_are_refused_by_name() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("c.toml");
+    let eval = |extra: &[&str]| {
+        let mut args = vec!["eval", "--policy", "linear", "--episodes", "1", "--out"];
+        let out = dir.path().join("out");
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
+            .current_dir(root)
+            .args(&args)
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).to_string())
+    };
+    for (toml, message) in [
+        ("[exact]\nhorizon = 0.3", "exact.horizon = 0.3 is out of range"),
+        ("[exact]\nheadings = 0", "exact.headings = 0 is out of range: allowed an integer in 1..=64"),
+        ("[exact]\nspeeds = [1.5]", "exact.speeds[0] = 1.5 is out of range: allowed a number in (0, 1]"),
+        ("[exact]\ncell = 0", "exact.cell = 0 is out of range"),
+        ("[exact]\nquantum = inf", "exact.quantum = inf is out of range"),
+    ] {
+        std::fs::write(&config, toml).unwrap();
+        let (code, err) = eval(&["--config", config.to_str().unwrap()]);
+        assert_eq!(code, Some(2), "{toml}: {err}");
+        assert!(err.contains(message), "{toml}: {err}");
+    }
+    let (code, err) = eval(&["--measures", "reach,options"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains(
+            "unknown measure \"options\": allowed a comma-separated list of paper, reach, map_exact"
+        ),
+        "{err}"
+    );
+    assert!(!dir.path().join("out").exists(), "nothing ran");
+}
