@@ -133,6 +133,10 @@ enum Command {
         /// `experiment merge` makes the results from all N.
         #[arg(long, value_name = "I/N", value_parser = empowernav::experiment::Shard::parse)]
         shard: Option<empowernav::experiment::Shard>,
+        /// The measures reported (overrides the config's `measures`): paper (always, the tables
+        /// are built on it), reach, map_exact, comma-separated.
+        #[arg(long, value_parser = Measures::parse)]
+        measures: Option<Measures>,
         #[command(subcommand)]
         merge: Option<ExperimentCommand>,
     },
@@ -845,12 +849,16 @@ fn experiment(
     out: &Path,
     resume: bool,
     shard: Option<empowernav::experiment::Shard>,
+    measures: Option<Measures>,
 ) -> Result<(), CliError> {
     use empowernav::experiment::{ExperimentConfig, run_experiment};
-    let config: ExperimentConfig = match config_path {
+    let mut config: ExperimentConfig = match config_path {
         Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
         None => ExperimentConfig::default(),
     };
+    if let Some(m) = measures {
+        config.measures = m.list();
+    }
     check_out("--out", out)?;
     let start = std::time::Instant::now();
     let bars = StageBars(std::sync::Mutex::new(None));
@@ -1080,7 +1088,7 @@ fn default_job() -> Result<(), CliError> {
         )));
     }
     eprintln!("no display (or built without `gui`): running the paper's experiment instead");
-    experiment(Some(config), Path::new("results/paper"), true, None)?;
+    experiment(Some(config), Path::new("results/paper"), true, None, None)?;
     eprintln!(
         "the report: results/paper/report.md; the visualiser: `cargo run --release` where a display is \
          (or `web/setup.sh && web/serve.sh` for the browser version)"
@@ -1223,9 +1231,9 @@ fn run(command: &Command) -> Result<(), CliError> {
         Command::Experiment { merge: Some(ExperimentCommand::Merge { slices, out }), .. } => {
             merge(slices, out)
         }
-        Command::Experiment { config, out, resume, shard, merge: None } => {
+        Command::Experiment { config, out, resume, shard, measures, merge: None } => {
             let out = out.as_deref().expect("clap requires --out");
-            experiment(config.as_deref(), out, *resume, *shard)
+            experiment(config.as_deref(), out, *resume, *shard, *measures)
         }
         Command::Render(args) => render(args),
         Command::ExportOnnx { policy, model, out } => export_onnx(policy, model, out),

@@ -239,22 +239,19 @@ impl ExactScorer {
         let path_end = [me.position[0] + velocity[0] * horizon, me.position[1] + velocity[1] * horizon];
         let s = &mut self.scratch;
         // The humans that can touch k's path within the horizon move by their policy after step 0.
+        // Whether human j, at `q`, can still reach the rest of k's path (from `from`) within `left` s.
+        let reaches = |j: usize, q: [f64; 2], from: [f64; 2], left: f64| {
+            let h = &crowd.humans[j];
+            let speed = h.v_pref.max(norm(crowd.actions[j])) * 1.01 + 1e-6;
+            let d = point_to_segment_dist(from[0], from[1], path_end[0], path_end[1], q[0], q[1]);
+            d - me.radius - h.radius <= speed * left
+        };
         s.relevant.clear();
         for (j, h) in crowd.humans.iter().enumerate() {
-            if j == k || crowd.moves.get(j) == Some(&Moves::Held) {
-                continue;
-            }
-            let speed = h.v_pref.max(norm(crowd.actions[j])) * 1.01 + 1e-6;
-            let gap = point_to_segment_dist(
-                me.position[0],
-                me.position[1],
-                path_end[0],
-                path_end[1],
-                h.position[0],
-                h.position[1],
-            ) - me.radius
-                - h.radius;
-            if gap <= speed * horizon {
+            if j != k
+                && crowd.moves.get(j) != Some(&Moves::Held)
+                && reaches(j, h.position, me.position, horizon)
+            {
                 s.relevant.push(j);
             }
         }
@@ -267,8 +264,12 @@ impl ExactScorer {
         let mut first = me.position;
         for step in 0..steps {
             if step > 0 {
-                // The others choose from the state now, k moving at `velocity`.
+                // The others choose from the state now, k moving at `velocity`; those that can no
+                // longer reach the rest of its path keep their velocity from here on.
                 s.velocities[k] = velocity;
+                let left = (steps - step) as f64 * dt;
+                let positions = &s.positions;
+                s.relevant.retain(|&j| reaches(j, positions[j], p, left));
                 if !s.relevant.is_empty() {
                     s.agents.clear();
                     let agent = |position, velocity, radius| {

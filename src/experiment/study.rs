@@ -32,8 +32,9 @@ use crate::store::write_atomic;
 /// The stages, in order.
 pub const STAGES: [&str; 5] = ["episodes", "crowd_sizes", "statistics", "figures", "report"];
 
-/// How long each stage took (or that it was skipped by `--resume`).
-#[derive(Clone, Debug)]
+/// How long each stage took (or that it was skipped by `--resume`); written to `timings.json`
+/// (not `stages.json`, which a merge writes byte for byte as one run does: times differ per machine).
+#[derive(Clone, Debug, Serialize)]
 pub struct StageTiming {
     pub name: &'static str,
     pub seconds: f64,
@@ -214,6 +215,8 @@ pub fn run_experiment(
         stages.done.push(name.to_string());
         write_stages(&stages_path, &mut stages)?;
     }
+    let text = serde_json::to_string_pretty(&timings).expect("timings serialize") + "\n";
+    write_atomic(&out.join("timings.json"), text.as_bytes())?;
     Ok(timings)
 }
 
