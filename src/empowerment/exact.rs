@@ -22,19 +22,10 @@ use crate::config::{Config, ExactConfig, HumanPolicyKind};
 use crate::empowerment::occupancy::{MapFrame, OccupancyMapConfig, occupancy_map};
 use crate::metrics::{ExactValues, point_to_segment_dist};
 use crate::orca::OrcaAgent;
-use crate::orca::crowdnav::{
-    CrowdNavOrca, CrowdNavOrcaParams, ObservedAgent, SelfState, linear_velocity, observed,
-};
+use crate::orca::crowdnav::{CrowdNavOrca, CrowdNavOrcaParams, ObservedAgent, linear_velocity, observed};
 
-/// An agent's state at t, as the references need it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Agent {
-    pub position: [f64; 2],
-    pub velocity: [f64; 2],
-    pub goal: [f64; 2],
-    pub radius: f64,
-    pub v_pref: f64,
-}
+/// An agent's state at t, as the references need it: what CrowdNav's ORCA knows of an agent.
+pub use crate::orca::crowdnav::SelfState as Agent;
 
 /// How a human other than the one scored moves after the first step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -283,13 +274,7 @@ impl ExactScorer {
                     }
                     for &j in &s.relevant {
                         let h = crowd.humans[j];
-                        let state = SelfState {
-                            position: s.positions[j],
-                            velocity: s.velocities[j],
-                            goal: h.goal,
-                            radius: h.radius,
-                            v_pref: h.v_pref,
-                        };
+                        let state = Agent { position: s.positions[j], velocity: s.velocities[j], ..h };
                         s.next.push(match self.policy {
                             HumanPolicyKind::Orca => {
                                 self.orca.action_in(&mut s.agents, j, &state, &self.orca_params, dt)
