@@ -800,13 +800,18 @@ fn write(
             let all: Vec<(f64, f64)> = sampled
                 .iter()
                 .flat_map(|s| s.points.iter())
-                .map(|p| (if reference == "reach" { p.exact.reach } else { p.exact.map_exact }, p.estimates[i]))
+                .map(|p| {
+                    (if reference == "reach" { p.exact.reach } else { p.exact.map_exact }, p.estimates[i])
+                })
                 .collect();
             // Every k-th point: a few thousand show the shape, and the SVG stays small.
             let every = all.len().div_ceil(SCATTER_POINTS).max(1);
             let points = all.iter().copied().step_by(every).collect();
             let scatter = Scatter {
-                title: format!("{name} estimator against {reference}, 1 in {every} of {} human-steps", all.len()),
+                title: format!(
+                    "{name} estimator against {reference}, 1 in {every} of {} human-steps",
+                    all.len()
+                ),
                 x_desc: format!("{reference} (nats)"),
                 y_desc: format!("{name} E_hat (nats)"),
                 points,

@@ -116,7 +116,9 @@ fn layout_system(
         });
     }
     if let Some(height) = plan.plots {
-        let panel = egui::Panel::bottom("plots").default_size(height).min_size(100.0);
+        // At least a quarter of the window, and a split the user can drag higher.
+        let panel =
+            egui::Panel::bottom("plots").default_size(height).min_size((0.25 * screen.height()).min(height));
         let panel = if plan.bar { panel.exact_size(height) } else { panel.resizable(true) };
         panel.show(&mut root, |ui| match &session.compare.0 {
             Some(compare) => {
@@ -127,6 +129,7 @@ fn layout_system(
                 ui_state.hovered_in_plot = super::plots::draw(
                     ui,
                     &session.series,
+                    session.settings.measure,
                     session.sim.config.env.time_step,
                     ui_state.selected_human,
                     ui_state.hovered(),
@@ -187,6 +190,7 @@ fn controls(
     let send = |ui_state: &mut UiState, c: LiveCommand| ui_state.pending.push(c);
     ui.heading("EmpowerNav");
     ui.label("A robot crosses a crowd; each human is coloured by their empowerment.");
+    measure_selector(ui, s, ui_state);
     if let Some(n) = s.lesson.0
         && let Ok(lesson) = crate::live::lessons::lesson(n)
     {
@@ -367,7 +371,7 @@ fn controls(
     });
 
     ui.separator();
-    legend(ui);
+    legend(ui, s.settings.measure);
     ui.checkbox(&mut ui_state.show_indices, "human numbers (in their plot colours)");
     ui.label(
         "Click or tap a human to see its options (the teaching view). Drag to pan; wheel or pinch to zoom.",
@@ -375,9 +379,32 @@ fn controls(
     ui.label(format!("{} humans, {} steps", s.sim.config.scenario.humans, s.clock.step));
 }
 
+/// Which measure colours the humans and drives the plot (the stochastic estimator where its model
+/// is loaded), and what it gives a lone human.
+fn measure_selector(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
+    use crate::live::measure::ShownMeasure;
+    ui.label(egui::RichText::new("Measure shown").strong());
+    ui.horizontal_wrapped(|ui| {
+        for m in ShownMeasure::ALL {
+            let missing = match m {
+                ShownMeasure::Paper => s.models.estimator.is_none(),
+                ShownMeasure::Stochastic => s.models.stochastic.is_none(),
+                _ => false,
+            };
+            let button =
+                ui.add_enabled(!missing, egui::Button::selectable(s.settings.measure == m, m.label()));
+            let button = button.on_disabled_hover_text("its model is not loaded");
+            if button.clicked() && s.settings.measure != m {
+                ui_state.pending.push(LiveCommand::SetMeasure(m));
+            }
+        }
+    });
+    ui.label(format!("A lone human on open floor gets {}.", s.settings.measure.alone()));
+}
+
 /// The colour scale of the humans, with its ticks.
-fn legend(ui: &mut egui::Ui) {
-    ui.label(egui::RichText::new("Empowerment (nats)").strong());
+fn legend(ui: &mut egui::Ui, measure: crate::live::measure::ShownMeasure) {
+    ui.label(egui::RichText::new(format!("{} (nats)", measure.label())).strong());
     let (rect, _) =
         ui.allocate_exact_size(egui::vec2(ui.available_width().min(240.0), 16.0), egui::Sense::hover());
     let painter = ui.painter_at(rect);
@@ -393,10 +420,10 @@ fn legend(ui: &mut egui::Ui) {
         );
     }
     ui.horizontal(|ui| {
-        let (lo, hi) = palette::EMPOWERMENT_RANGE;
-        ui.label(format!("{lo:.0} (boxed in)"));
+        let (lo, hi) = measure.range();
+        ui.label(format!("{lo:.1} (no options)"));
         ui.add_space(40.0);
-        ui.label(format!("{hi:.0}+ (free)"));
+        ui.label(format!("{hi:.1}+ (many)"));
     });
     ui.horizontal_wrapped(|ui| {
         ui.colored_label(egui::Color32::from_rgb(230, 25, 25), "red ring");

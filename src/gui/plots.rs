@@ -21,6 +21,7 @@ impl Plugin for PlotsPlugin {
 pub fn draw(
     ui: &mut egui::Ui,
     series: &LiveSeries,
+    measure: crate::live::measure::ShownMeasure,
     time_step: f64,
     selected: Option<usize>,
     hovered: Option<usize>,
@@ -28,13 +29,13 @@ pub fn draw(
 ) -> Option<usize> {
     let mean_colour = ui.visuals().strong_text_color();
     ui.horizontal_wrapped(|ui| {
-        ui.label(egui::RichText::new("Empowerment over time").strong());
+        ui.label(egui::RichText::new(format!("Empowerment over time: {}", measure.label())).strong());
         // A phone-wide plot keeps its height for the lines; the legend names them.
         if ui.available_width() > 420.0 {
             ui.label("(thin: each human; thick: their mean; red dots below: discomfort events)");
         }
     });
-    let height = (ui.available_height() - 4.0).max(80.0);
+    let height = (ui.available_height() - 4.0).max(120.0);
     let mean: Vec<[f64; 2]> =
         series.times.iter().zip(series.mean()).filter(|(_, m)| m.is_finite()).map(|(&t, m)| [t, m]).collect();
     let humans = series.empowerment.len();
@@ -45,7 +46,10 @@ pub fn draw(
         .height(height)
         .x_axis_label("time (s)")
         .y_axis_label("nats")
+        .y_axis_formatter(|mark, _| format!("{:.1}", mark.value))
+        .x_axis_formatter(|mark, _| format!("{:.0} s", mark.value))
         .include_y(0.0)
+        .include_y(f64::from(measure.range().1))
         .allow_scroll(false)
         .show(ui, |plot| {
             for (i, values) in series.empowerment.iter().enumerate() {

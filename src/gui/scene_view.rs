@@ -281,6 +281,7 @@ type RobotView = (
 /// What the scene follows: the session's series and timeline, and the UI's selection.
 #[derive(bevy::ecs::system::SystemParam)]
 struct Shown<'w> {
+    settings: Res<'w, crate::live::LiveSettings>,
     series: Res<'w, LiveSeries>,
     timeline: Res<'w, crate::live::LiveTimeline>,
     ui_state: Res<'w, super::UiState>,
@@ -295,7 +296,7 @@ fn follow_simulation_system(
     mut rings: Query<&mut Visibility, (With<DiscomfortRing>, Without<SelectionRing>)>,
     mut selection: Query<&mut Visibility, (With<SelectionRing>, Without<DiscomfortRing>)>,
 ) {
-    let Shown { series, timeline, ui_state } = shown;
+    let Shown { settings, series, timeline, ui_state } = shown;
     // Scrubbed back: the kept step, not the world's (which stays at the head).
     let shown = timeline.scrubbed();
     for (human, position, radius, empowerment, mut transform, mut material, children) in &mut humans {
@@ -308,7 +309,7 @@ fn follow_simulation_system(
         transform.translation = at.extend(2.0);
         transform.scale = Vec3::splat(radius.0 as f32);
         let wanted = match value {
-            Some(e) => &assets.scale[palette::step_of(e)],
+            Some(e) => &assets.scale[palette::step_in(e, settings.measure.range())],
             None => &assets.unscored,
         };
         if material.0 != *wanted {

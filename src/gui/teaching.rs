@@ -35,17 +35,9 @@ pub struct TeachingOptions {
     pub cells_x: usize,
     pub cells_y: usize,
     pub frame: Option<MapFrame>,
-}
-
-impl TeachingOptions {
-    pub const EXPLANATION: &'static str = "Empowerment is how much a person's choice of action \
-        decides what they will see next. Someone with room to move can step left, right, fast or \
-        slow, and each leads somewhere different: many distinguishable futures, high empowerment. \
-        Someone hemmed in by others (or by a robot) ends up in much the same place whatever they do: \
-        low empowerment. The estimator sees the person's 4 x 4 occupancy map (who is around, and how \
-        they move), samples actions from the source network, predicts each action's next map with \
-        the transition network, and measures how well the planning network can tell the action back \
-        from that prediction: the mutual information I(a; z') in nats.";
+    /// The exact references' options of the human (its start, v_pref, each action's end), where
+    /// the shown step has a crowd (the live view, not compare mode).
+    pub exact: Option<([f64; 2], f64, crate::empowerment::exact::Options)>,
 }
 
 /// What the teaching view reads.
@@ -53,6 +45,7 @@ impl TeachingOptions {
 pub struct TeachingData<'w> {
     options: Res<'w, TeachingOptions>,
     control: Res<'w, crate::live::Control>,
+    settings: Res<'w, crate::live::LiveSettings>,
 }
 
 /// The live session's state the options are sampled from.
@@ -62,6 +55,7 @@ struct LiveState<'w, 's> {
     models: Res<'w, LiveModels>,
     clock: Res<'w, SimClock>,
     series: Res<'w, LiveSeries>,
+    sim: Res<'w, crate::sim::SimConfig>,
     humans: Query<'w, 's, (&'static Human, Option<&'static Empowerment>)>,
 }
 
@@ -73,7 +67,7 @@ fn options_system(
     timeline: Res<crate::live::LiveTimeline>,
     mut view: ResMut<TeachingOptions>,
 ) {
-    let LiveState { scoring, models, clock, series, humans } = live;
+    let LiveState { scoring, models, clock, series, sim, humans } = live;
     let Some(human) = ui_state.selected_human else { return };
     // In compare mode: the human in the chosen pane at the timeline's step.
     // An ended pane shows its last scored state.
@@ -115,6 +109,17 @@ fn options_system(
         frame: Some(map.frame),
         ..default()
     };
+    // The exact options: held actions from the crowd of the step shown (live view only).
+    let crowd = match (shown, scrubbed) {
+        (Some(_), _) => None,
+        (None, Some(f)) => f.crowd.as_ref(),
+        (None, None) => timeline.frames.last().and_then(|f| f.crowd.as_ref()),
+    };
+    if let Some(crowd) = crowd.filter(|c| human < c.humans.len()) {
+        let mut scorer = crate::empowerment::ExactScorer::new(&sim.config, scoring.map.clone());
+        let me = crowd.humans[human];
+        next.exact = Some((me.position, me.v_pref, scorer.options(&crowd.view(), human)));
+    }
     if let (Some(estimator), Some(z)) = (&models.estimator, maps.get(human * len..(human + 1) * len)) {
         let v_max = v_max.get(human).copied().unwrap_or(1.0);
         // Seeded by scene, step and human: the same options every time this moment is shown.
@@ -125,13 +130,17 @@ fn options_system(
     *view = next;
 }
 
-/// What being a human feels like at empowerment `e` (nats), in a sentence.
-pub fn feeling(e: f32) -> &'static str {
-    match e {
-        e if e >= 2.5 => "You have many ways to go: whatever you choose leads somewhere different.",
-        e if e >= 1.5 => "You have some room: a few of your choices still lead to different places.",
-        _ => "You are boxed in: whatever you do, you end up in much the same place.",
-    }
+/// What being a human feels like with `free` of its `n` ways open, in a sentence.
+pub fn feeling(free: usize, n: usize) -> String {
+    let share = free as f32 / n.max(1) as f32;
+    let how = if share >= 0.8 {
+        "You have many ways to go: whatever you choose leads somewhere different."
+    } else if share >= 0.4 {
+        "You have some room: some of your ways are cut short by the people around you."
+    } else {
+        "You are boxed in: most ways you could go run into someone."
+    };
+    format!("{free} of your {n} ways are still open. {how}")
 }
 
 /// Draws the view; returns true when the user closes it.
@@ -165,14 +174,19 @@ pub fn draw(
                 ui_state.pending.push(crate::live::LiveCommand::Control(Some(human)));
             }
         });
-        if driving && let Some(e) = view.empowerment {
-            ui.label(egui::RichText::new(feeling(e)).strong());
+        if driving && let Some((_, _, options)) = &view.exact {
+            let free = options.free.iter().filter(|&&f| f).count();
+            ui.label(egui::RichText::new(feeling(free, options.free.len())).strong());
         }
     }
     match view.empowerment {
-        Some(e) => ui.label(format!("empowerment now: {e:.2} nats")),
-        None => ui.label("not scored (no empowerment model)"),
+        Some(e) => ui.label(format!("{} now: {e:.2} nats", data.settings.measure.label())),
+        None => ui.label("not scored yet (or this measure's model is not loaded)"),
     };
+    if let Some((_, v_pref, options)) = &view.exact {
+        ui.separator();
+        draw_exact(ui, *v_pref, options);
+    }
     if view.map.is_empty() {
         ui.label("Its map appears once the estimator has scored a step.");
         return close;
@@ -201,7 +215,7 @@ pub fn draw(
     );
     ui.separator();
     egui::CollapsingHeader::new("What is empowerment?").default_open(true).show(ui, |ui| {
-        ui.label(TeachingOptions::EXPLANATION);
+        ui.label(data.settings.measure.explanation());
     });
     close
 }
@@ -266,4 +280,48 @@ fn draw_actions(ui: &mut egui::Ui, options: &[([f32; 2], Vec<f32>)]) {
         painter.arrow(rect.center(), v, egui::Stroke::new(3.0, option_colour(i)));
     }
     ui.label("circle: walking at its preferred speed");
+}
+
+/// The human's exact options: where each of its held actions ends (relative to where it stands),
+/// the blocked ones marked, with the counts behind reach, options_free and map_exact. In "be the
+/// human" it follows you step by step.
+fn draw_exact(ui: &mut egui::Ui, v_pref: f64, options: &crate::empowerment::exact::Options) {
+    let n = options.ends.len();
+    let free = options.free.iter().filter(|&&f| f).count();
+    ui.label(egui::RichText::new(format!("Its {n} ways to move for the next second (exact)")).strong());
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(170.0, 170.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    // The farthest an action can go is v_pref x the horizon; scale that to the frame.
+    let start = options.ends.first().copied().unwrap_or([0.0, 0.0]);
+    let reach = options.ends.iter().map(|e| ((e[0] - start[0]).powi(2) + (e[1] - start[1]).powi(2)).sqrt());
+    let far = reach.fold(v_pref.max(1e-3), f64::max);
+    let scale = rect.width() as f64 * 0.42 / far;
+    painter.circle_filled(rect.center(), 5.0, egui::Color32::from_rgb(30, 120, 220));
+    for (end, &ok) in options.ends.iter().zip(&options.free) {
+        let at = rect.center()
+            + egui::vec2(((end[0] - start[0]) * scale) as f32, (-(end[1] - start[1]) * scale) as f32);
+        if ok {
+            painter.circle_filled(at, 3.5, egui::Color32::from_rgb(40, 160, 70));
+        } else {
+            let [r, g, b] = crate::empowerment::colours::DISCOMFORT_RGB8;
+            let red = egui::Stroke::new(2.0, egui::Color32::from_rgb(r, g, b));
+            painter.line_segment([at - egui::vec2(4.0, 4.0), at + egui::vec2(4.0, 4.0)], red);
+            painter.line_segment([at - egui::vec2(4.0, -4.0), at + egui::vec2(4.0, -4.0)], red);
+        }
+    }
+    ui.label(format!(
+        "green: runs free ({free} of {n} ways still open); red x: cut short where it would touch someone"
+    ));
+    ui.label(format!(
+        "{} distinct end cells (0.1 m): reach = ln {} = {:.2} nats",
+        options.cells,
+        options.cells,
+        (options.cells as f64).ln()
+    ));
+    ui.label(format!(
+        "{} distinct next maps: map_exact = ln {} = {:.2} nats",
+        options.maps,
+        options.maps,
+        (options.maps as f64).ln()
+    ));
 }
