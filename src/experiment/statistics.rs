@@ -28,9 +28,10 @@ pub fn value_label(value: &str) -> String {
     match value {
         "mean_empowerment" => "Mean Empowerment".into(),
         "empowerment_cost" => "the empowerment cost".into(),
-        v => match v.strip_suffix("_cost") {
-            Some(m) => format!("the {m} cost"),
-            None => v.replace('_', " "),
+        v => match (v.strip_suffix("_cost"), v.strip_prefix("mean_")) {
+            (Some(m), _) => format!("the {m} cost"),
+            (None, Some(m)) => format!("mean {m}"),
+            (None, None) => v.into(),
         },
     }
 }

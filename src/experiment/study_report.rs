@@ -103,7 +103,9 @@ fn estimator_validity(config: &super::ExperimentConfig, out: &Path) -> Result<St
                     let says = match rho {
                         Some(v) if v >= 0.8 => "ranks episodes as it does: it tracks it",
                         Some(v) if v >= 0.5 => "agrees with it only moderately",
-                        Some(v) if v > -0.5 => "hardly agrees with it",
+                        Some(v) if v >= 0.2 => "agrees with it weakly",
+                        Some(v) if v > -0.2 => "hardly agrees with it",
+                        Some(v) if v > -0.5 => "weakly ranks episodes against it",
                         Some(_) => "ranks episodes against it",
                         None => "cannot be compared with it (a constant side)",
                     };
