@@ -11,13 +11,13 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use bevy::math::DVec2;
 use empowernav::config::{Config, ConfigError, MAX_HUMANS, OnnxName, RobotPolicyKind};
-use empowernav::empowerment::Estimator;
+use empowernav::empowerment::{Estimator, Measures};
 use empowernav::experiment::eval::{EPISODE_COLUMNS, episode_row, run_cases, summarize};
 use empowernav::metrics::{EpisodeSummary, Outcome};
 use empowernav::policy::sac::{observation, velocity_of};
 use empowernav::policy::{LearnedModels, RobotObservation, RobotPolicy};
 use empowernav::scenario::{ScenarioKind, SeedSpec, generate};
-use empowernav::sim::Env;
+use empowernav::sim::{Env, Scorers};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -104,6 +104,8 @@ struct StepOut {
     outcome: Option<Outcome>,
     gaps: Vec<f64>,
     empowerment: Option<Vec<f32>>,
+    /// Per human (reach, options_free, map_exact) of the state the step started from, when computed.
+    exact: Option<Vec<[f64; 3]>>,
     /// The ended episode's `episodes.csv` row.
     row: Option<String>,
     /// The world was reset (autoreset) instead of stepped.
@@ -159,9 +161,9 @@ fn shipped_estimator() -> PyResult<Arc<Estimator>> {
 }
 
 impl World {
-    fn new(config: &Config, estimator: Option<Arc<Estimator>>, scenes: Scenes, record: bool) -> Self {
+    fn new(config: &Config, scorers: Scorers, scenes: Scenes, record: bool) -> Self {
         Self {
-            env: Env::with_estimator(config.clone(), estimator),
+            env: Env::with_estimator(config.clone(), scorers),
             command: Arc::new(Mutex::new(DVec2::ZERO)),
             scenes,
             episode: (0, 0),
@@ -222,6 +224,7 @@ impl World {
                 outcome: None,
                 gaps: Vec::new(),
                 empowerment: None,
+                exact: None,
                 row: None,
                 reset: true,
             });
@@ -235,6 +238,10 @@ impl World {
         // Scored during the step: each human's E_hat of the state the step started from.
         let scored = &self.env.scoring().values;
         let empowerment = (!scored.is_empty()).then(|| scored.clone());
+        let exact = self.env.scoring().exact.then(|| {
+            let values = &self.env.scoring().exact_values;
+            values.iter().map(|v| [v.reach, f64::from(v.options_free), v.map_exact]).collect()
+        });
         let observation = obs.of(&step.observation);
         let (mut outcome, mut row) = (None, None);
         if step.done {
@@ -255,6 +262,7 @@ impl World {
             outcome,
             gaps: step.gaps,
             empowerment,
+            exact,
             row,
             reset: false,
         })
@@ -281,13 +289,15 @@ struct Worlds {
     config: Config,
     obs: ObsType,
     scored: bool,
+    /// The measures the infos carry (the exact ones computed when reach or map_exact is asked for).
+    measures: Measures,
     record: bool,
 }
 
 #[pymethods]
 impl Worlds {
     #[new]
-    #[pyo3(signature = (num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type="sac", record_episodes=false))]
+    #[pyo3(signature = (num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type="sac", record_episodes=false, measures=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: i64,
@@ -299,7 +309,23 @@ impl Worlds {
         humans_observed: i64,
         obs_type: &str,
         record_episodes: bool,
+        measures: Option<&str>,
     ) -> PyResult<Self> {
+        // Every measure with empowerment on (none with it off), unless named.
+        let measures = match measures {
+            Some(list) => {
+                Measures::parse(list).map_err(|e| PyValueError::new_err(format!("measures: {e}")))?
+            }
+            None if empowerment => Measures::default(),
+            None => Measures::NONE,
+        };
+        if measures.paper && !empowerment {
+            return Err(bad(
+                "measures",
+                "paper",
+                "reach, map_exact (the paper's estimator needs empowerment=True)",
+            ));
+        }
         if !(1..=1024).contains(&num_envs) {
             return Err(bad("num_envs", num_envs, "an integer in 1..=1024"));
         }
@@ -322,13 +348,13 @@ impl Worlds {
             }
         };
         let config = config_of(humans, scenario, visible, config)?;
-        let estimator = if empowerment { Some(shipped_estimator()?) } else { None };
+        let estimator = if measures.paper { Some(shipped_estimator()?) } else { None };
+        let scorers = Scorers { estimator, exact: measures.exact() };
         let worlds = (0..num_envs as usize)
-            .map(|i| {
-                World::new(&config, estimator.clone(), Scenes::Seeds { next: i as u64 }, record_episodes)
-            })
+            .map(|i| World::new(&config, scorers.clone(), Scenes::Seeds { next: i as u64 }, record_episodes))
             .collect();
-        Ok(Self { worlds, config, obs, scored: empowerment, record: record_episodes })
+        let scored = measures.paper;
+        Ok(Self { worlds, config, obs, scored, measures, record: record_episodes })
     }
 
     /// The observation's width: 5 + 7 m (SAC's), or 9 + 5 n (the joint state).
@@ -412,7 +438,9 @@ impl Worlds {
 
     /// Steps every world with its action (`actions`: float32 bytes, 2 per world). Returns
     /// (observations f32, rewards f64, outcomes [str or None], gaps f64 [worlds x humans],
-    /// empowerment f32 [worlds x humans] or None, rows [str or None], resets [bool]).
+    /// empowerment f32 [worlds x humans] or None, rows [str or None], resets [bool], the exact
+    /// references f64 [worlds x humans x (reach, options_free, map_exact)] or None, and the names
+    /// of the measures asked for).
     #[pyo3(signature = (actions, autoreset=false))]
     #[allow(clippy::type_complexity)]
     fn step(
@@ -428,6 +456,8 @@ impl Worlds {
         Option<Py<PyBytes>>,
         Vec<Option<String>>,
         Vec<bool>,
+        Option<Py<PyBytes>>,
+        Vec<&'static str>,
     )> {
         let n = self.worlds.len();
         if actions.len() != n * 8 {
@@ -450,7 +480,7 @@ impl Worlds {
         // In parallel where each world's step is work enough: waking rayon's workers costs more
         // than stepping 16 unscored worlds (about 4 us each) one after the other; from about 64
         // worlds, parallel wins again (they no longer fit the caches together).
-        let parallel = self.scored || n >= PARALLEL_UNSCORED;
+        let parallel = self.scored || self.measures.exact() || n >= PARALLEL_UNSCORED;
         let outs: Result<Vec<StepOut>, String> = py.detach(|| {
             let step = |(w, a): (&mut World, [f32; 2])| w.step(a, autoreset, n, obs);
             if parallel {
@@ -469,6 +499,11 @@ impl Worlds {
                 outs.iter().flat_map(|o| o.empowerment.clone().unwrap_or_else(|| vec![f32::NAN; humans]));
             bytes_of(py, values, f32::to_le_bytes)
         });
+        let exact = self.measures.exact().then(|| {
+            let none = [f64::NAN; 3];
+            let values = outs.iter().flat_map(|o| o.exact.clone().unwrap_or_else(|| vec![none; humans]));
+            bytes_of(py, values.flatten(), f64::to_le_bytes)
+        });
         Ok((
             bytes_of(py, outs.iter().flat_map(|o| o.observation.iter().copied()), f32::to_le_bytes),
             bytes_of(py, outs.iter().map(|o| o.reward), f64::to_le_bytes),
@@ -477,6 +512,8 @@ impl Worlds {
             empowerment,
             outs.iter().map(|o| o.row.clone()).collect(),
             outs.iter().map(|o| o.reset).collect(),
+            exact,
+            self.measures.list().into_iter().map(|m| m.name()).collect(),
         ))
     }
 

@@ -256,3 +256,28 @@ def test_the_joint_observation_is_crowdnavs_joint_state():
     assert vec.observation_space.contains(obs)
     with pytest.raises(ValueError, match="obs_type = 'image' is out of range"):
         make(obs_type="image")
+
+
+
+def test_the_exact_references_are_in_the_infos():
+    import math
+    env = empowernav.CrowdNavEnv(humans=1, measures="reach,map_exact")
+    env.reset(seed=3)
+    _, _, _, _, info = env.step(np.array([0.0, 0.0], dtype=np.float32))
+    assert "empowerment" not in info, "only the measures asked for"
+    assert info["reach"].shape == (1,) and info["options_free"].shape == (1,) and info["map_exact"].shape == (1,)
+    assert 0.0 <= info["reach"][0] <= math.log(33) + 1e-9
+    assert 1 <= info["options_free"][0] <= 33
+    # All three by default with empowerment on; none with it off.
+    env = empowernav.CrowdNavEnv(humans=5)
+    env.reset(seed=3)
+    _, _, _, _, info = env.step(np.array([0.0, 1.0], dtype=np.float32))
+    assert {"empowerment", "reach", "options_free", "map_exact"} <= set(info)
+    env = empowernav.CrowdNavEnv(humans=5, empowerment=False)
+    env.reset(seed=3)
+    _, _, _, _, info = env.step(np.array([0.0, 1.0], dtype=np.float32))
+    assert not {"empowerment", "reach", "map_exact"} & set(info)
+    with pytest.raises(ValueError, match="unknown measure \"options\""):
+        empowernav.CrowdNavEnv(measures="reach,options")
+    with pytest.raises(ValueError, match="needs empowerment=True"):
+        empowernav.CrowdNavEnv(measures="paper", empowerment=False)

@@ -12,15 +12,21 @@ COLUMNS = Worlds.episode_columns()
 
 
 def make_worlds(num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type,
-                record_episodes):
-    """`Worlds` from the environments' arguments, each checked (ValueError naming it)."""
+                record_episodes, measures=None):
+    """`Worlds` from the environments' arguments, each checked (ValueError naming it). `measures`:
+    None (with empowerment: paper, reach and map_exact; without: none), or names such as
+    ("reach", "map_exact") or "paper,reach"."""
+    if measures is not None and not isinstance(measures, str):
+        if not all(isinstance(m, str) for m in measures):
+            raise ValueError(f"measures = {measures!r} is out of range: allowed names of paper, reach, map_exact")
+        measures = ",".join(measures)
     humans = _args.check_int("humans", humans, 0, 50)
     if scenario not in ("circle", "square"):
         raise ValueError(f"scenario = {scenario!r} is out of range: allowed \"circle\" or \"square\"")
     return Worlds(_args.check_int("num_envs", num_envs, 1, 1024), humans, scenario, _args.check_bool("visible", visible),
                   _args.check_bool("empowerment", empowerment), None if config is None else str(config),
                   _args.check_int("humans_observed", humans_observed, 1, 50), _args.check_obs_type(obs_type),
-                  _args.check_bool("record_episodes", record_episodes))
+                  _args.check_bool("record_episodes", record_episodes), measures)
 
 
 def episode_row(row, columns):
@@ -63,9 +69,11 @@ def observation(flat, obs_type, humans, worlds=None):
 
 def step(worlds, actions, n, obs_type, autoreset):
     """Steps the worlds; (observations, rewards, terminated, truncated, info) over the n worlds:
-    info holds outcome, gaps, min_gap, discomfort, empowerment (if scored), _reset, and episode (a
-    row per world that ended, None elsewhere) where any ended."""
-    obs, rewards, outcomes, gaps, empowerment, rows, resets = worlds.step(_args.actions_of(actions, n), autoreset)
+    info holds outcome, gaps, min_gap, discomfort, empowerment (if scored), reach, options_free and
+    map_exact (those asked for; the exact references of the state the step started from), _reset,
+    and episode (a row per world that ended, None elsewhere) where any ended."""
+    obs, rewards, outcomes, gaps, empowerment, rows, resets, exact, measures = worlds.step(
+        _args.actions_of(actions, n), autoreset)
     humans = worlds.humans
     gaps = np.frombuffer(gaps, dtype="<f8").reshape(n, humans)
     info = {
@@ -77,6 +85,11 @@ def step(worlds, actions, n, obs_type, autoreset):
     }
     if empowerment is not None:
         info["empowerment"] = np.frombuffer(empowerment, dtype="<f4").reshape(n, humans)
+    if exact is not None:
+        exact = np.frombuffer(exact, dtype="<f8").reshape(n, humans, 3)
+        for i, name in enumerate(("reach", "options_free", "map_exact")):
+            if name in measures or name == "options_free":
+                info[name] = exact[..., i].copy()
     if any(r is not None for r in rows):
         info["episode"] = [None if r is None else episode_row(r, COLUMNS) for r in rows]
     terminated = np.array([o in ("success", "collision") for o in outcomes])

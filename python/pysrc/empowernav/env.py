@@ -18,18 +18,20 @@ class CrowdNavEnv(gym.Env):
 
     `info`: outcome (None while running), min_gap (m) and, per human, gaps (m), discomfort (gap
     below discomfort_dist) and, with empowerment=True, empowerment (nats, of the state the step
-    started from); at the end, episode: the episode's `episodes.csv` row as a dict.
+    started from) and the exact references reach, options_free and map_exact (`measures` picks:
+    e.g. measures="reach" or ("paper", "map_exact")); at the end, episode: the episode's
+    `episodes.csv` row as a dict.
     """
 
     metadata = {"render_modes": []}
 
     def __init__(self, humans=5, scenario="circle", visible=False, empowerment=True, config=None,
-                 humans_observed=5, obs_type="sac", record_episodes=False, render_mode=None):
+                 humans_observed=5, obs_type="sac", record_episodes=False, measures=None, render_mode=None):
         if render_mode is not None:
             raise ValueError(f"render_mode = {render_mode!r} is out of range: allowed None "
                              "(watch episodes in `empowernav gui`)")
         self._worlds = _worlds.make_worlds(1, humans, scenario, visible, empowerment, config, humans_observed,
-                                           obs_type, record_episodes)
+                                           obs_type, record_episodes, measures)
         self._obs_type = obs_type
         self.observation_space = _worlds.observation_space(obs_type, self._worlds.observation_width,
                                                            self._worlds.humans)
@@ -63,8 +65,9 @@ class CrowdNavEnv(gym.Env):
             "gaps": many["gaps"][0],
             "discomfort": many["discomfort"][0],
         }
-        if "empowerment" in many:
-            info["empowerment"] = many["empowerment"][0]
+        for name in ("empowerment", "reach", "options_free", "map_exact"):
+            if name in many:
+                info[name] = many[name][0]
         if "episode" in many:
             info["episode"] = many["episode"][0]
         return self._one(obs), float(rewards[0]), bool(terminated[0]), bool(truncated[0]), info

@@ -24,9 +24,9 @@ class VectorEnv(gym.vector.VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs, humans=5, scenario="circle", visible=False, empowerment=False, config=None,
-                 humans_observed=5, obs_type="sac", record_episodes=False):
+                 humans_observed=5, obs_type="sac", record_episodes=False, measures=None):
         self._worlds = _worlds.make_worlds(num_envs, humans, scenario, visible, empowerment, config, humans_observed,
-                                           obs_type, record_episodes)
+                                           obs_type, record_episodes, measures)
         self._obs_type = obs_type
         self.num_envs = num_envs
         self.single_observation_space = _worlds.observation_space(obs_type, self._worlds.observation_width,
