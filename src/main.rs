@@ -286,6 +286,9 @@ struct RenderArgs {
     /// Frame width in pixels, 200..=800.
     #[arg(long, default_value_t = 600)]
     width: u32,
+    /// The measure the humans are coloured by: paper, reach or map_exact.
+    #[arg(long, default_value = "paper", value_parser = measure_parser)]
+    measure: empowernav::empowerment::Measure,
     /// Folder with empowerment/, sarl/, sac/.
     #[arg(long, default_value = "assets/models")]
     models: PathBuf,
@@ -348,6 +351,14 @@ fn check_out_file(flag: &str, file: &Path) -> Result<(), CliError> {
     }
     let dir = file.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     check_out(flag, dir)
+}
+
+/// `--measure`: one measure's name.
+fn measure_parser(value: &str) -> Result<empowernav::empowerment::Measure, String> {
+    empowernav::empowerment::Measure::parse(value).ok_or_else(|| {
+        let names: Vec<&str> = empowernav::empowerment::Measure::ALL.iter().map(|m| m.name()).collect();
+        format!("unknown measure {value:?}: allowed one of {}", names.join(", "))
+    })
 }
 
 /// `--policy`: a built-in policy's name, or `onnx:PATH`.
@@ -983,8 +994,9 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         return Err(input(format!("--models {}: {problem}", args.models.display())));
     }
     let start = std::time::Instant::now();
-    let rendered = render_episode(&config, &scene, &live.models, live.estimator.clone(), args.width)
-        .map_err(|e| CliError::Run(e.into()))?;
+    let rendered =
+        render_episode(&config, &scene, &live.models, live.estimator.clone(), args.width, args.measure)
+            .map_err(|e| CliError::Run(e.into()))?;
     write_gif(&args.out, &rendered).map_err(|e| CliError::Run(e.into()))?;
     eprintln!(
         "{} ({} steps, {}): {} frames, {} bytes in {:.1} s -> {}",

@@ -183,3 +183,58 @@ fn the_plot_saves_as_png_and_svg_with_a_line_per_human_and_the_mean() {
     let black = image.pixels().filter(|p| p.0 == [0, 0, 0]).count();
     assert!(black > 500, "the mean line and the text are drawn ({black} black pixels)");
 }
+
+#[test]
+fn the_measure_colours_the_gif_on_its_own_scale() {
+    let dir = tempfile::tempdir().unwrap();
+    // A walker alone in a small view (a big disc): the slow robot stays 5 m away.
+    let scene = dir.path().join("alone.json");
+    std::fs::write(
+        &scene,
+        r#"{ "format": "empowernav-scene/1",
+             "robot": { "position": [0, -3], "goal": [0, -2.4], "radius": 0.3, "v_pref": 0.1 },
+             "humans": [ { "position": [-3, 2], "goal": [3, 2], "radius": 0.3, "v_pref": 1 } ] }"#,
+    )
+    .unwrap();
+    let scene = scene.to_str().unwrap();
+    let render = |measure: &str| {
+        let out = dir.path().join(format!("{measure}.gif"));
+        let o = empowernav(&[
+            "render",
+            "--policy",
+            "linear",
+            "--scene",
+            scene,
+            "--width",
+            "600",
+            "--measure",
+            measure,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{measure}: {}", String::from_utf8_lossy(&o.stderr));
+        decode(&std::fs::read(out).unwrap()).0
+    };
+    // A lone walker: reach is its scale's top (yellow), map_exact its bottom (dark purple).
+    let count = |frames: &[Vec<u8>], rgb: [i32; 3]| {
+        frames[5].chunks(4).filter(|p| (0..3).all(|c| (i32::from(p[c]) - rgb[c]).abs() <= 30)).count()
+    };
+    let (yellow, purple) = ([253, 231, 37], [68, 1, 84]);
+    let (reach, map_exact) = (render("reach"), render("map_exact"));
+    eprintln!(
+        "yellow {} / {}, purple {} / {}",
+        count(&reach, yellow),
+        count(&map_exact, yellow),
+        count(&map_exact, purple),
+        count(&reach, purple)
+    );
+    assert!(count(&reach, yellow) > count(&map_exact, yellow) + 500, "reach: the walker is yellow");
+    assert!(count(&map_exact, purple) > count(&reach, purple) + 500, "map_exact: the walker is dark");
+    let o =
+        empowernav(&["render", "--measure", "options", "--out", dir.path().join("x.gif").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("unknown measure \"options\": allowed one of paper, reach, map_exact")
+    );
+}

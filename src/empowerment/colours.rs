@@ -32,6 +32,26 @@ pub fn rgb8(value: f32) -> [u8; 3] {
     scale(position(value)).map(|c| (c * 255.0) as u8)
 }
 
+/// A measure's colour scale: the legend's name for it and the values (nats) its ends stand for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColourScale {
+    pub name: &'static str,
+    pub range: (f32, f32),
+}
+
+impl ColourScale {
+    /// The learned estimators' scale.
+    pub const PAPER: ColourScale = ColourScale { name: "empowerment", range: EMPOWERMENT_RANGE };
+    /// The exact references' scale: 0 to ln 33 (every one of 33 actions distinct).
+    pub const EXACT_MAX: f32 = 3.496_507_6;
+
+    /// The colour of `value` on this scale, as 8-bit RGB.
+    pub fn rgb8(&self, value: f32) -> [u8; 3] {
+        let (lo, hi) = self.range;
+        scale(((value - lo) / (hi - lo)).clamp(0.0, 1.0)).map(|c| (c * 255.0) as u8)
+    }
+}
+
 /// A distinct colour per human for lines and numbers (golden-angle hues, HSL s 0.65 l 0.5), 8-bit RGB.
 pub fn human_rgb8(i: usize) -> [u8; 3] {
     let hue = (i as f32 * 137.508) % 360.0;

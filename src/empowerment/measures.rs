@@ -56,6 +56,15 @@ impl Measure {
         }
     }
 
+    /// Its colour scale (GIFs, the visualiser).
+    pub fn scale(self) -> super::colours::ColourScale {
+        use super::colours::ColourScale;
+        match self {
+            Self::Paper => ColourScale::PAPER,
+            m => ColourScale { name: m.name(), range: (0.0, ColourScale::EXACT_MAX) },
+        }
+    }
+
     /// Whether the simulator computes it (no estimator needed).
     pub fn is_exact(self) -> bool {
         self != Self::Paper

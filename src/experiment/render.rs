@@ -22,13 +22,15 @@ pub struct Rendered {
     pub outcome: &'static str,
 }
 
-/// Runs `scene` under `config` (its policy and visibility) and draws every state.
+/// Runs `scene` under `config` (its policy and visibility) and draws every state, the humans
+/// coloured by `measure` on its own scale.
 pub fn render_episode(
     config: &Config,
     scene: &Scene,
     models: &LearnedModels,
     estimator: Option<Arc<Estimator>>,
     width: u32,
+    measure: crate::empowerment::Measure,
 ) -> Result<Rendered, ExperimentError> {
     if !(WIDTH_RANGE.0..=WIDTH_RANGE.1).contains(&width) {
         return Err(ExperimentError::Input(format!(
@@ -36,7 +38,8 @@ pub fn render_episode(
             WIDTH_RANGE.0, WIDTH_RANGE.1
         )));
     }
-    let mut env = Env::with_estimator(config.clone(), estimator);
+    let exact = measure.is_exact();
+    let mut env = Env::with_estimator(config.clone(), crate::sim::Scorers { estimator, exact });
     let visible = config.robot.visible;
     let observation = env.reset(scene, make_robot_policy(config.robot.policy, config, models), visible);
     let shot = |o: &crate::sim::env::Observation| Shot {
@@ -50,7 +53,16 @@ pub fn render_episode(
     loop {
         let step = env.step();
         // The step scored the state it started from and measured the gaps over it.
-        let values = env.scoring().values.clone();
+        let scoring = env.scoring();
+        let values: Vec<f32> = match measure {
+            crate::empowerment::Measure::Paper => scoring.values.clone(),
+            crate::empowerment::Measure::Reach => {
+                scoring.exact_values.iter().map(|v| v.reach as f32).collect()
+            }
+            crate::empowerment::Measure::MapExact => {
+                scoring.exact_values.iter().map(|v| v.map_exact as f32).collect()
+            }
+        };
         let last = shots.last_mut().expect("the first state is there");
         if !values.is_empty() {
             last.empowerment = values.into_iter().map(Some).collect();
@@ -72,7 +84,7 @@ pub fn render_episode(
         let before = shots[shots.len() - 2].empowerment.clone();
         shots.last_mut().expect("two states").empowerment = before;
     }
-    let gif = episode_gif(scene, &shots, visible, config.env.time_step, width)
+    let gif = episode_gif(scene, &shots, visible, config.env.time_step, width, measure.scale())
         .map_err(|e| ExperimentError::Io(e.to_string()))?;
     let outcome = env.outcome().map_or("running", |o| o.name());
     Ok(Rendered { gif, frames: shots.len(), steps: shots.len() - 1, outcome })

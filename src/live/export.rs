@@ -46,7 +46,9 @@ pub fn episode_gif_of(world: &World, pane: usize, width: u32) -> Result<(Vec<u8>
             })
             .collect();
         let n = shots.len();
-        return Ok((episode_gif(&c.scene, &shots, visible, time_step, width)?, n));
+        // Compare panes keep the paper estimator's values.
+        let scale = crate::empowerment::colours::ColourScale::PAPER;
+        return Ok((episode_gif(&c.scene, &shots, visible, time_step, width, scale)?, n));
     }
     let timeline = world.resource::<LiveTimeline>();
     let scene = timeline.scene.as_ref().ok_or(PictureError::Empty("no episode is loaded"))?;
@@ -62,7 +64,8 @@ pub fn episode_gif_of(world: &World, pane: usize, width: u32) -> Result<(Vec<u8>
         })
         .collect();
     let n = shots.len();
-    Ok((episode_gif(scene, &shots, visible, time_step, width)?, n))
+    let scale = world.resource::<super::LiveSettings>().measure.scale();
+    Ok((episode_gif(scene, &shots, visible, time_step, width, scale)?, n))
 }
 
 /// The plot as the window shows it: each human and the mean (in compare mode, pane `pane`'s).

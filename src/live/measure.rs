@@ -2,7 +2,7 @@
 //! view): the paper's estimator, the stochastic estimator, or an exact reference. Every kept frame
 //! holds all four, so switching is instant and keeps the episode.
 
-use crate::empowerment::colours::EMPOWERMENT_RANGE;
+use crate::empowerment::colours::{ColourScale, EMPOWERMENT_RANGE};
 
 /// A measure the visualiser can show.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -57,9 +57,16 @@ impl ShownMeasure {
     /// Its fixed colour scale (nats): the estimators' shared one, and 0..ln 33 for the exact
     /// references (33 actions at most distinct).
     pub fn range(self) -> (f32, f32) {
+        self.scale().range
+    }
+
+    /// Its colour scale (the scene, the legend, the GIFs).
+    pub fn scale(self) -> ColourScale {
         match self {
-            Self::Paper | Self::Stochastic => EMPOWERMENT_RANGE,
-            Self::Reach | Self::MapExact => (0.0, 33f32.ln()),
+            Self::Paper => ColourScale::PAPER,
+            Self::Stochastic => ColourScale { name: "stochastic E_hat", range: EMPOWERMENT_RANGE },
+            Self::Reach => crate::empowerment::Measure::Reach.scale(),
+            Self::MapExact => crate::empowerment::Measure::MapExact.scale(),
         }
     }
 

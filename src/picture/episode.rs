@@ -3,9 +3,7 @@
 //! invisible) with its heading, goals, a red ring on discomfort, and the scale's legend.
 
 use super::{Canvas, PictureError};
-use crate::empowerment::colours::{
-    DISCOMFORT_RGB8, EMPOWERMENT_RANGE, ROBOT_HIDDEN_RGB8, ROBOT_RGB8, human_rgb8, rgb8,
-};
+use crate::empowerment::colours::{ColourScale, DISCOMFORT_RGB8, ROBOT_HIDDEN_RGB8, ROBOT_RGB8, human_rgb8};
 use crate::scenario::Scene;
 
 /// Widths a GIF may have (pixels; square frames plus the legend strip).
@@ -52,6 +50,7 @@ pub fn episode_gif(
     visible: bool,
     time_step: f64,
     width: u32,
+    scale: ColourScale,
 ) -> Result<Vec<u8>, PictureError> {
     if !(WIDTH_RANGE.0..=WIDTH_RANGE.1).contains(&width) {
         return Err(PictureError::OutOfRange {
@@ -78,7 +77,7 @@ pub fn episode_gif(
         let mut encoder = gif::Encoder::new(&mut gif, width as u16, height as u16, &[]).map_err(failed)?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(failed)?;
         for shot in shots {
-            let canvas = draw(scene, shot, visible, extent, width, height);
+            let canvas = draw(scene, shot, visible, extent, width, height, scale);
             let mut frame = gif::Frame::from_rgb_speed(width as u16, height as u16, &canvas.rgb, 10);
             frame.delay = delay;
             encoder.write_frame(&frame).map_err(failed)?;
@@ -87,7 +86,15 @@ pub fn episode_gif(
     Ok(gif)
 }
 
-fn draw(scene: &Scene, s: &Shot, visible: bool, extent: f64, width: u32, height: u32) -> Canvas {
+fn draw(
+    scene: &Scene,
+    s: &Shot,
+    visible: bool,
+    extent: f64,
+    width: u32,
+    height: u32,
+    scale: ColourScale,
+) -> Canvas {
     let mut canvas = Canvas::new(width, height, BACKGROUND);
     let w = width as f64;
     let px = |p: [f64; 2]| -> (f32, f32) {
@@ -102,7 +109,7 @@ fn draw(scene: &Scene, s: &Shot, visible: bool, extent: f64, width: u32, height:
     canvas.line((gx - 6.0, gy - 6.0), (gx + 6.0, gy + 6.0), 3.0, RED);
     canvas.line((gx - 6.0, gy + 6.0), (gx + 6.0, gy - 6.0), 3.0, RED);
     for (i, h) in s.humans.iter().enumerate() {
-        let colour = s.empowerment.get(i).copied().flatten().map_or(GREY, rgb8);
+        let colour = s.empowerment.get(i).copied().flatten().map_or(GREY, |v| scale.rgb8(v));
         let (at, r) = (px(h.position), metres(h.radius));
         canvas.disc(at, r, colour);
         if s.discomforted.contains(&i) {
@@ -125,12 +132,19 @@ fn draw(scene: &Scene, s: &Shot, visible: bool, extent: f64, width: u32, height:
     let top = i64::from(width) + 8;
     let bar = (i64::from(width) - 40).max(40);
     for k in 0..bar {
-        let v = EMPOWERMENT_RANGE.0 + (EMPOWERMENT_RANGE.1 - EMPOWERMENT_RANGE.0) * k as f32 / bar as f32;
-        canvas.rect((20 + k, top), (21 + k, top + 14), rgb8(v));
+        let (lo, hi) = scale.range;
+        let v = lo + (hi - lo) * k as f32 / bar as f32;
+        canvas.rect((20 + k, top), (21 + k, top + 14), scale.rgb8(v));
     }
-    let (lo, hi) = EMPOWERMENT_RANGE;
+    let (lo, hi) = scale.range;
     let row = (top + 18) as f32;
-    canvas.text(&format!("empowerment {lo:.0} nats (boxed in)"), (20.0, row), 13.0, BLACK);
-    canvas.text(&format!("{hi:.0}+ (free)   t = {:.2} s", s.time), (w as f32 / 2.0 + 20.0, row), 13.0, BLACK);
+    // The paper estimator's legend reads as it always has; another measure's names itself.
+    let (low, high) = if scale == ColourScale::PAPER {
+        (format!("empowerment {lo:.0} nats (boxed in)"), format!("{hi:.0}+ (free)"))
+    } else {
+        (format!("{} {lo:.1} nats (no options)", scale.name), format!("{hi:.2} (many)"))
+    };
+    canvas.text(&low, (20.0, row), 13.0, BLACK);
+    canvas.text(&format!("{high}   t = {:.2} s", s.time), (w as f32 / 2.0 + 20.0, row), 13.0, BLACK);
     canvas
 }
