@@ -672,6 +672,17 @@ pub fn report(v: &Validity) -> String {
     for m in &v.missing_estimators {
         r += &format!("Not judged: {m}.\n\n");
     }
+    r += &scenes_section(v);
+    r += &sample_section(v);
+    r += &properties_section(v);
+    r += &noise_section(v);
+    r += "\nFigures: `figures/scatter_<estimator>_<reference>.png` (and `.svg`).\n";
+    r
+}
+
+/// The sanity scenes' table and what each measure meets.
+fn scenes_section(v: &Validity) -> String {
+    let mut r = String::new();
     r += "## Sanity scenes (Linear robot, invisible)\n\n| scene | implied |";
     let names: Vec<String> =
         v.scenes.first().map(|s| s.measures.iter().map(|m| m.measure.clone()).collect()).unwrap_or_default();
@@ -715,6 +726,12 @@ pub fn report(v: &Validity) -> String {
             );
         }
     }
+    r
+}
+
+/// The sample's correlations, with a sentence each.
+fn sample_section(v: &Validity) -> String {
+    let mut r = String::new();
     r += &format!(
         "\n## The sample\n\n{} human-steps from {} episodes of CrowdNav's test seeds ({} x crowd sizes {:?} x both settings, \
          {} episodes each).\n\n| estimator | reference | level | n | Spearman rho | 95% CI |\n|---|---|---|---|---|---|\n",
@@ -752,14 +769,19 @@ pub fn report(v: &Validity) -> String {
             num(c.rho)
         );
     }
+    r
+}
+
+/// The theorem's and the extra neighbour's rates.
+fn properties_section(v: &Validity) -> String {
+    let mut r = String::new();
     r += "\n## Properties\n\n";
     for p in &v.invisible_robot {
-        r += &format!(
-            "- With the invisible robot, {} exceeds its no-robot value at the same step in {} of {} human-steps (rate {}).\n",
-            p.measure,
-            p.violations,
-            p.cases,
-            num(p.rate)
+        r += &rate_line(
+            p,
+            "With the invisible robot,",
+            "exceeds its no-robot value at the same step in",
+            "human-steps",
         );
     }
     r += if v.invisible_robot_violations.is_empty() {
@@ -768,14 +790,14 @@ pub fn report(v: &Validity) -> String {
         "- **The theorem was violated**: see `invisible_robot_violations` in validity.json for each scene and step.\n"
     };
     for p in &v.extra_neighbour {
-        r += &format!(
-            "- An extra standing neighbour 0.8 m away raised {} in {} of {} tries (rate {}).\n",
-            p.measure,
-            p.violations,
-            p.cases,
-            num(p.rate)
-        );
+        r += &rate_line(p, "An extra standing neighbour 0.8 m away raised", "in", "tries");
     }
+    r
+}
+
+/// The estimators' Monte Carlo noise.
+fn noise_section(v: &Validity) -> String {
+    let mut r = String::new();
     r += "\n## Monte Carlo noise\n\n";
     for n in &v.noise {
         r += &format!(
@@ -783,8 +805,18 @@ pub fn report(v: &Validity) -> String {
             n.estimator, v.config.noise_seeds, n.sd_per_step, n.sd_per_episode
         );
     }
-    r += "\nFigures: `figures/scatter_<estimator>_<reference>.png` (and `.svg`).\n";
     r
+}
+
+/// One property's rate as a sentence: "- {before} {measure} {between} {k} of {n} {cases} (rate r)."
+fn rate_line(p: &Rate, before: &str, between: &str, cases: &str) -> String {
+    format!(
+        "- {before} {} {between} {} of {} {cases} (rate {}).\n",
+        p.measure,
+        p.violations,
+        p.cases,
+        num(p.rate)
+    )
 }
 
 fn write(
