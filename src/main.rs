@@ -978,9 +978,14 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         }
         None => {
             let cases = SeedSpec::CrowdNavTest;
-            cases.check(args.case + 1).map_err(|_| {
-                input(format!("--case {} is out of range: allowed 0..={}", args.case, cases.capacity() - 1))
-            })?;
+            // checked: --case 18446744073709551615 + 1 would wrap to 0 and pass.
+            if args.case.checked_add(1).is_none_or(|n| cases.check(n).is_err()) {
+                return Err(input(format!(
+                    "--case {} is out of range: allowed 0..={}",
+                    args.case,
+                    cases.capacity() - 1
+                )));
+            }
             config.validate().map_err(input)?;
             empowernav::scenario::generate(&config.scenario_spec(), cases.seed(args.case))
                 .map_err(|e| input(format!("--case {}: {e}", args.case)))?
@@ -996,7 +1001,19 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     let start = std::time::Instant::now();
     let rendered =
         render_episode(&config, &scene, &live.models, live.estimator.clone(), args.width, args.measure)
-            .map_err(|e| CliError::Run(e.into()))?;
+            .map_err(|e| match e {
+                // The case the user named (render_episode sees a scene).
+                empowernav::experiment::ExperimentError::Eval(EvalError::Policy {
+                    policy,
+                    seed,
+                    step,
+                    why,
+                    ..
+                }) if args.scene.is_none() => {
+                    CliError::Run(EvalError::Policy { policy, case: args.case, seed, step, why }.into())
+                }
+                e => CliError::Run(e.into()),
+            })?;
     write_gif(&args.out, &rendered).map_err(|e| CliError::Run(e.into()))?;
     eprintln!(
         "{} ({} steps, {}): {} frames, {} bytes in {:.1} s -> {}",

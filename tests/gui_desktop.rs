@@ -225,3 +225,28 @@ fn an_onnx_policy_opens_beside_sac_in_compare_mode() {
     }
     assert!(near(&image, [31, 120, 217], 12) > 30, "both robots are drawn");
 }
+
+#[test]
+fn switching_the_measure_recolours_the_humans_and_the_reach_drawing_shows_a_human_s_options() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let scene = dir.join("assets/scenes/validity/lone-walker.json");
+    let shot = |measure: &str| {
+        let link = format!("?measure={measure}&step=6");
+        let args =
+            ["gui", "--frames", "60", "--scene", scene.to_str().unwrap(), "--select", "0", "--link", &link];
+        screenshot(&args, &out.join(format!("screenshot-measure-{measure}.png")), dir)
+    };
+    // A lone walker: reach is the top of its scale (yellow), map_exact the bottom (dark purple).
+    let (yellow, purple) = ([253, 231, 37], [68, 1, 84]);
+    let reach = shot("reach");
+    let map_exact = shot("map_exact");
+    let (reach_yellow, map_yellow) = (near(&reach, yellow, 30), near(&map_exact, yellow, 30));
+    let (reach_purple, map_purple) = (near(&reach, purple, 30), near(&map_exact, purple, 30));
+    eprintln!("yellow {reach_yellow} vs {map_yellow}, purple {reach_purple} vs {map_purple}");
+    assert!(reach_yellow > map_yellow + 150, "reach colours the lone walker yellow");
+    assert!(map_purple > reach_purple + 150, "map_exact colours it dark");
+    // The teaching view draws its 33 held actions: green dots where they run free.
+    let green = near(&reach, [40, 160, 70], 20);
+    assert!(green > 300, "the reach drawing is shown ({green} green pixels)");
+}

@@ -221,10 +221,7 @@ fn the_exported_sac_drives_the_robot_as_sac_does_on_crowdnav_cases() {
         sac.reset(&scene, make_robot_policy(cfg.robot.policy, &cfg, &models), false);
         onnx.reset(
             &scene,
-            Box::new(OnnxPolicy {
-                name: empowernav::config::OnnxName::of_stem("sac").unwrap(),
-                model: model.clone(),
-            }),
+            Box::new(OnnxPolicy::new(empowernav::config::OnnxName::of_stem("sac").unwrap(), model.clone())),
             false,
         );
         loop {

@@ -316,9 +316,17 @@ impl Config {
         let mut config: Config = parse_toml(text)?;
         config.validate()?;
         // `policy = "onnx"` is named after its file (`onnx:mine` for models/mine.onnx).
-        if let (RobotPolicyKind::Onnx(_), Some(file)) = (config.robot.policy, &config.robot.onnx_model) {
+        if let (RobotPolicyKind::Onnx(named), Some(file)) = (config.robot.policy, &config.robot.onnx_model) {
             let name = OnnxName::of_path(Path::new(file))
                 .map_err(|allowed| ConfigError::out_of_range("robot.onnx_model", file, &allowed))?;
+            // `policy = "onnx:other"` beside `onnx_model = "good.onnx"` would run as onnx:good.
+            if named != OnnxName::UNNAMED && named != name {
+                return Err(ConfigError::out_of_range(
+                    "robot.policy",
+                    named.as_str(),
+                    &format!("\"onnx\" or \"{}\", the name of robot.onnx_model = {file:?}", name.as_str()),
+                ));
+            }
             config.robot.policy = RobotPolicyKind::Onnx(name);
         }
         Ok(config)

@@ -231,6 +231,9 @@ pub enum EvalError {
     Scenario(#[from] ScenarioError),
     #[error("cannot start {threads} worker threads ({message}); ask for fewer")]
     Threads { threads: usize, message: String },
+    /// The robot's policy could not act (an ONNX graph's NaN action): a failure of the run.
+    #[error("policy {policy}, case {case} (seed {seed}), step {step}: {why}")]
+    Policy { policy: String, case: usize, seed: u32, step: usize, why: String },
 }
 
 /// Runs the episodes in parallel; `progress` is called once per finished episode.
@@ -301,7 +304,7 @@ pub fn run_jobs_of(
     let pool = worker_pool(threads)?;
     // Collect every result before looking for errors, so the error reported (the first job's)
     // does not depend on the thread count.
-    let episodes: Vec<Result<EpisodeResult, ScenarioError>> = pool.install(|| {
+    let episodes: Vec<Result<EpisodeResult, EvalError>> = pool.install(|| {
         jobs.par_iter()
             .map_init(
                 || Env::with_estimator(config.clone(), scorers.clone()),
@@ -309,13 +312,22 @@ pub fn run_jobs_of(
                     let scene = scenes.scene(&spec, job.case, job.seed)?;
                     let policy = make_robot_policy(job.policy, config, models);
                     let result = runner.run(&scene, policy, job.visible);
+                    if let Some(f) = runner.policy_failure() {
+                        return Err(EvalError::Policy {
+                            policy: job.policy.name().into(),
+                            case: job.case,
+                            seed: job.seed,
+                            step: f.step,
+                            why: f.why.clone(),
+                        });
+                    }
                     progress();
                     Ok(result)
                 },
             )
             .collect()
     });
-    Ok(episodes.into_iter().collect::<Result<Vec<_>, _>>()?)
+    episodes.into_iter().collect::<Result<Vec<_>, _>>()
 }
 
 /// Runs the given (case, seed) pairs with `config`'s policy and visibility.

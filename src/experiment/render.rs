@@ -75,6 +75,15 @@ pub fn render_episode(
             .map(|(i, _)| i)
             .collect();
         shots.push(shot(&step.observation));
+        if let Some(f) = env.policy_failure() {
+            return Err(ExperimentError::Eval(super::eval::EvalError::Policy {
+                policy: config.robot.policy.name().into(),
+                case: 0,
+                seed: scene.seed,
+                step: f.step,
+                why: f.why.clone(),
+            }));
+        }
         if step.done {
             break;
         }

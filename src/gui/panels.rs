@@ -356,7 +356,8 @@ fn controls(
         ui.label("min distance");
         ui.label(if min_gap.is_finite() { format!("{min_gap:.2} m") } else { "-".into() });
         ui.end_row();
-        ui.label("Mean Empowerment");
+        ui.label("Mean Empowerment (E_hat)")
+            .on_hover_text("the paper's metric, on the paper's estimator, whatever measure is shown");
         ui.label(s.series.mean_empowerment.map(|m| format!("{m:.3} nats")).unwrap_or_else(|| "-".into()));
         ui.end_row();
         ui.label("discomfort events");

@@ -47,7 +47,17 @@ pub fn draw(
         .x_axis_label("time (s)")
         .y_axis_label("nats")
         .y_axis_formatter(|mark, _| format!("{:.1}", mark.value))
-        .x_axis_formatter(|mark, _| format!("{:.0} s", mark.value))
+        // As many decimals as the tick spacing needs (0.25 s apart: "0.25 s", not "0 s" twice).
+        .x_axis_formatter(|mark, _| {
+            let decimals = if mark.step_size >= 1.0 {
+                0
+            } else if mark.step_size >= 0.1 {
+                1
+            } else {
+                2
+            };
+            format!("{:.*} s", decimals, mark.value)
+        })
         .include_y(0.0)
         .include_y(f64::from(measure.range().1))
         .allow_scroll(false)

@@ -304,7 +304,12 @@ fn follow_simulation_system(
             Some((h, f)) => {
                 (Vec2::new(h.position[0] as f32, h.position[1] as f32), f.empowerment[human.index])
             }
-            None => (position.0.as_vec2(), empowerment.map(|e| e.0)),
+            // The head: the last kept frame holds the shown measure's value (the component holds
+            // the paper estimator's, for the pane's own bookkeeping).
+            None => match timeline.frames.last() {
+                Some(f) => (position.0.as_vec2(), f.empowerment.get(human.index).copied().flatten()),
+                None => (position.0.as_vec2(), empowerment.map(|e| e.0)),
+            },
         };
         transform.translation = at.extend(2.0);
         transform.scale = Vec3::splat(radius.0 as f32);

@@ -10,7 +10,7 @@ use super::palette;
 use crate::empowerment::MapFrame;
 use crate::live::{LiveModels, LiveSeries};
 use crate::rng::NoiseRng;
-use crate::sim::{Empowerment, Human, Scoring, SimClock};
+use crate::sim::{Scoring, SimClock};
 
 /// Actions sampled for the view.
 const OPTIONS: usize = 5;
@@ -27,8 +27,8 @@ impl Plugin for TeachingPlugin {
 /// The selected human's options at the current step (recomputed when either changes).
 #[derive(Resource, Clone, Debug, Default)]
 pub struct TeachingOptions {
-    /// (human, step, scene seed, compare pane).
-    pub key: Option<(usize, usize, u32, Option<usize>)>,
+    /// (human, step, scene seed, compare pane, measure shown).
+    pub key: Option<(usize, usize, u32, Option<usize>, crate::live::measure::ShownMeasure)>,
     pub map: Vec<f32>,
     pub empowerment: Option<f32>,
     pub options: Vec<([f32; 2], Vec<f32>)>,
@@ -50,13 +50,12 @@ pub struct TeachingData<'w> {
 
 /// The live session's state the options are sampled from.
 #[derive(bevy::ecs::system::SystemParam)]
-struct LiveState<'w, 's> {
+struct LiveState<'w> {
     scoring: Res<'w, Scoring>,
     models: Res<'w, LiveModels>,
     clock: Res<'w, SimClock>,
     series: Res<'w, LiveSeries>,
     sim: Res<'w, crate::sim::SimConfig>,
-    humans: Query<'w, 's, (&'static Human, Option<&'static Empowerment>)>,
 }
 
 /// Samples the selected human's options once per step.
@@ -65,9 +64,10 @@ fn options_system(
     live: LiveState,
     compare: NonSend<crate::live::compare::CompareMode>,
     timeline: Res<crate::live::LiveTimeline>,
+    settings: Res<crate::live::LiveSettings>,
     mut view: ResMut<TeachingOptions>,
 ) {
-    let LiveState { scoring, models, clock, series, sim, humans } = live;
+    let LiveState { scoring, models, clock, series, sim } = live;
     let Some(human) = ui_state.selected_human else { return };
     // In compare mode: the human in the chosen pane at the timeline's step.
     // An ended pane shows its last scored state.
@@ -80,9 +80,9 @@ fn options_system(
     // Scrubbed back along the live timeline: that step's maps.
     let scrubbed = timeline.scrubbed().filter(|_| shown.is_none());
     let key = match (shown, scrubbed) {
-        (Some((pane, k, _)), _) => Some((human, k, series.seed, Some(pane))),
-        (None, Some(_)) => Some((human, timeline.shown(), series.seed, None)),
-        (None, None) => Some((human, clock.step, series.seed, None)),
+        (Some((pane, k, _)), _) => Some((human, k, series.seed, Some(pane), settings.measure)),
+        (None, Some(_)) => Some((human, timeline.shown(), series.seed, None, settings.measure)),
+        (None, None) => Some((human, clock.step, series.seed, None, settings.measure)),
     };
     if view.key == key {
         return;
@@ -92,7 +92,9 @@ fn options_system(
     let empowerment = match (shown, scrubbed) {
         (Some((_, _, frame)), _) => frame.empowerment.as_ref().and_then(|v| v.get(human).copied()),
         (None, Some(f)) => f.empowerment.get(human).copied().flatten(),
-        (None, None) => humans.iter().find(|(h, _)| h.index == human).and_then(|(_, e)| e.map(|e| e.0)),
+        // The head: the last kept frame holds the shown measure (the human's component holds the
+        // paper estimator's).
+        (None, None) => timeline.frames.last().and_then(|f| f.empowerment.get(human).copied().flatten()),
     };
     let none: (&[f32], &[f32]) = (&[], &[]);
     let (maps, v_max) = match (shown, scrubbed) {

@@ -6,6 +6,19 @@ use super::proto::{Reader, Value, WireError, Writer, floats, message, text, vari
 /// ONNX's element type for 32-bit floats.
 pub const FLOAT: i64 = 1;
 
+/// The most values any tensor of a policy graph may hold (read from a file, or made by a node):
+/// 2^24 floats, 64 MiB, as large as the file cap. A policy MLP's largest is thousands.
+pub const MAX_TENSOR_VALUES: usize = 1 << 24;
+
+/// The number of values `dims` hold, where every dim is non-negative and the product is at most
+/// [`MAX_TENSOR_VALUES`] (checked at every multiplication, so no product wraps).
+pub fn element_count(dims: &[i64]) -> Option<usize> {
+    dims.iter().try_fold(1usize, |n, &d| {
+        let d = usize::try_from(d).ok()?;
+        n.checked_mul(d).filter(|&n| n <= MAX_TENSOR_VALUES)
+    })
+}
+
 /// A float tensor: an initializer or a constant.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Tensor {
@@ -122,8 +135,14 @@ fn tensor(bytes: &[u8]) -> Result<Tensor> {
         }
         t.data = raw.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))).collect();
     }
-    let count: i64 = t.dims.iter().product();
-    if t.dims.iter().any(|&d| d < 0) || count as usize != t.data.len() {
+    // Checked: dims such as [2^62, 12] wrap to 0 in a plain product and would pass.
+    let count = element_count(&t.dims).ok_or_else(|| {
+        WireError(format!(
+            "tensor {:?}: dims {:?} are negative or hold more than {MAX_TENSOR_VALUES} values",
+            t.name, t.dims
+        ))
+    })?;
+    if count != t.data.len() {
         return Err(WireError(format!(
             "tensor {:?}: dims {:?} do not hold its {} values",
             t.name,

@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use super::model::{Dim, FLOAT, Model, Node, Tensor};
+use super::model::{Dim, FLOAT, MAX_TENSOR_VALUES, Model, Node, Tensor};
 
 /// Operators this runtime executes.
 pub const SUPPORTED: &[&str] = &[
@@ -75,6 +75,28 @@ impl Array {
     }
 }
 
+/// `rows x cols` values, where that is at most [`MAX_TENSOR_VALUES`]: checked before anything
+/// is allocated, so a small file cannot ask for terabytes.
+fn checked_size(rows: usize, cols: usize, name: &str) -> Result<usize, OnnxError> {
+    rows.checked_mul(cols).filter(|&n| n <= MAX_TENSOR_VALUES).ok_or_else(|| {
+        OnnxError::Shape(format!(
+            "{name} would make a {rows} x {cols} tensor; at most {MAX_TENSOR_VALUES} values are allowed"
+        ))
+    })
+}
+
+/// How many inputs each operator takes (ONNX's schema): (least, most).
+fn arity(op: &str) -> (usize, usize) {
+    match op {
+        "Gemm" => (2, 3),
+        "MatMul" | "Add" | "Sub" | "Mul" | "Div" => (2, 2),
+        "Clip" => (1, 3),
+        "Concat" => (1, 1024),
+        "Constant" => (0, 0),
+        _ => (1, 1),
+    }
+}
+
 /// `a op b` with numpy broadcasting over rows and columns.
 fn broadcast(a: &Array, b: &Array, op: impl Fn(f32, f32) -> f32, name: &str) -> Result<Array, OnnxError> {
     let ((ar, ac), (br, bc)) = (a.shape(), b.shape());
@@ -99,7 +121,7 @@ fn broadcast(a: &Array, b: &Array, op: impl Fn(f32, f32) -> f32, name: &str) -> 
         )));
     }
     let at = |x: &Array, (r, c): (usize, usize), i: usize, j: usize| x.data[(i % r) * c + (j % c)];
-    let mut data = Vec::with_capacity(rows * cols);
+    let mut data = Vec::with_capacity(checked_size(rows, cols, name)?);
     for i in 0..rows {
         for j in 0..cols {
             data.push(op(at(a, (ar, ac), i, j), at(b, (br, bc), i, j)));
@@ -118,7 +140,7 @@ fn matmul(a: &Array, b: &Array, trans_a: bool, trans_b: bool, name: &str) -> Res
         return Err(OnnxError::Shape(format!("{name}: cannot multiply {:?} by {:?}", a.dims, b.dims)));
     }
     let get_a = |i: usize, p: usize| if trans_a { a.data[p * ac + i] } else { a.data[i * ac + p] };
-    let mut data = vec![0.0f32; m * n];
+    let mut data = vec![0.0f32; checked_size(m, n, name)?];
     for i in 0..m {
         let row = &mut data[i * n..(i + 1) * n];
         // Row i of the product accumulates a_ip * (row p of B), p in order: the sums of the
@@ -155,6 +177,35 @@ pub struct Runnable {
     pub output_width: usize,
 }
 
+/// A node's arity (one output, as many inputs as its operator takes) and its float attributes
+/// (finite: a NaN Clip bound or Gemm alpha would run to NaN, or panic in `f32::clamp`).
+fn check_node(n: &Node) -> Result<(), OnnxError> {
+    let op = n.op_type.as_str();
+    let (least, most) = arity(op);
+    let given = n.inputs.len();
+    if given < least || given > most || n.inputs.iter().take(least.min(1)).any(String::is_empty) {
+        return Err(OnnxError::Shape(format!(
+            "a {op} node has {given} inputs; {op} takes {least}..={most}, the first named"
+        )));
+    }
+    if n.outputs.len() != 1 || n.outputs[0].is_empty() {
+        return Err(OnnxError::Shape(format!(
+            "a {op} node has {} outputs; this runtime's operators have one, named",
+            n.outputs.len()
+        )));
+    }
+    for a in &n.attributes {
+        let tensor_ok = a.t.as_ref().is_none_or(|t| t.data.iter().all(|v| v.is_finite()));
+        if a.f.is_some_and(|f| !f.is_finite()) || !tensor_ok {
+            return Err(OnnxError::NotFinite(format!(
+                "{op} attribute {:?} is NaN or infinite; allowed: finite numbers",
+                a.name
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn float_attr(n: &Node, name: &str, default: f32) -> f32 {
     n.attribute(name).and_then(|a| a.f).unwrap_or(default)
 }
@@ -180,7 +231,14 @@ impl Runnable {
                     t.name
                 )));
             }
-            constants.insert(t.name.clone(), Array::of(t)?);
+            // ONNX names are unique in a graph: "the last one wins" would run a graph the file
+            // does not describe.
+            if constants.insert(t.name.clone(), Array::of(t)?).is_some() {
+                return Err(OnnxError::Shape(format!(
+                    "two initializers are named {:?}; names are unique",
+                    t.name
+                )));
+            }
         }
         // Older exporters list initializers among the inputs too.
         let inputs: Vec<_> = g.inputs.iter().filter(|i| !constants.contains_key(&i.name)).collect();
@@ -203,12 +261,16 @@ impl Runnable {
             )));
         }
         let input_width = match &input.dims[..] {
-            [batch, Dim::Fixed(w)] if *w > 0 && matches!(batch, Dim::Symbolic(_) | Dim::Fixed(1)) => {
+            [batch, Dim::Fixed(w)]
+                if (1..=MAX_TENSOR_VALUES as i64).contains(w)
+                    && matches!(batch, Dim::Symbolic(_) | Dim::Fixed(1)) =>
+            {
                 *w as usize
             }
             dims => {
                 return Err(OnnxError::Shape(format!(
-                    "input {:?} has shape {dims:?}; [batch, width] expected (batch 1 or symbolic)",
+                    "input {:?} has shape {dims:?}; [batch, width] expected (batch 1 or symbolic, \
+                     width 1..={MAX_TENSOR_VALUES})",
                     input.name
                 )));
             }
@@ -222,6 +284,7 @@ impl Runnable {
                     SUPPORTED.join(", ")
                 )));
             }
+            check_node(n)?;
             if n.op_type == "Constant" {
                 let t = n.attribute("value").and_then(|a| a.t.as_ref()).ok_or_else(|| {
                     OnnxError::Unsupported(
@@ -244,14 +307,31 @@ impl Runnable {
             input_width,
             output_width: 0,
         };
-        let (_, width) = runnable.run(&vec![0.0; input_width], 1)?;
+        // Every value is written once: by the input, an initializer or one node.
+        let mut written: std::collections::HashSet<&str> =
+            runnable.constants.keys().map(String::as_str).collect();
+        for name in std::iter::once(input.name.as_str())
+            .chain(g.nodes.iter().flat_map(|n| n.outputs.iter().map(String::as_str)))
+        {
+            if !written.insert(name) {
+                return Err(OnnxError::Shape(format!(
+                    "{name:?} is written twice; each value has one writer"
+                )));
+            }
+        }
+        let (out, width) = runnable.run(&vec![0.0; input_width], 1)?;
+        if out.iter().any(|v| !v.is_finite()) {
+            return Err(OnnxError::NotFinite(format!(
+                "on an all-zero observation the graph's output is {out:?}: NaN or infinite"
+            )));
+        }
         runnable.output_width = width;
         Ok(runnable)
     }
 
     /// Runs `batch` rows of `input` (row-major, `batch x input_width`); the output's rows and its width.
     pub fn run(&self, input: &[f32], batch: usize) -> Result<(Vec<f32>, usize), OnnxError> {
-        if input.len() != batch * self.input_width {
+        if Some(input.len()) != batch.checked_mul(self.input_width) {
             return Err(OnnxError::Shape(format!(
                 "{} input values for {batch} rows of {}",
                 input.len(),
@@ -313,7 +393,11 @@ impl Runnable {
                         })
                     };
                     let (lo, hi) = (bound(1, "min", f32::NEG_INFINITY)?, bound(2, "max", f32::INFINITY)?);
-                    get(0)?.map(|x| x.clamp(lo.min(hi), hi.max(lo)))
+                    if lo.is_nan() || hi.is_nan() {
+                        return Err(OnnxError::NotFinite("Clip: a NaN bound".into()));
+                    }
+                    // ONNX's definition, min(max(x, lo), hi): where lo > hi, every value is hi.
+                    get(0)?.map(|x| x.max(lo).min(hi))
                 }
                 "Concat" => {
                     let axis = int_attr(n, "axis", 1);
@@ -327,8 +411,11 @@ impl Runnable {
                     if parts.iter().any(|p| p.shape().0 != rows) {
                         return Err(OnnxError::Shape("Concat: inputs with different numbers of rows".into()));
                     }
-                    let cols: usize = parts.iter().map(|p| p.shape().1).sum();
-                    let mut data = Vec::with_capacity(rows * cols);
+                    let cols = parts
+                        .iter()
+                        .try_fold(0usize, |n, p| n.checked_add(p.shape().1))
+                        .unwrap_or(usize::MAX);
+                    let mut data = Vec::with_capacity(checked_size(rows, cols, op)?);
                     for r in 0..rows {
                         for p in &parts {
                             let c = p.shape().1;

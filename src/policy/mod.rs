@@ -70,6 +70,11 @@ pub trait RobotPolicy: Send + Sync {
     fn act(&mut self, ob: &RobotObservation) -> DVec2;
     /// Called at the start of each episode.
     fn reset(&mut self) {}
+    /// Why the last [`Self::act`] could not give a velocity (its velocity then was zero); the
+    /// episode stops and the runner reports it.
+    fn failure(&self) -> Option<String> {
+        None
+    }
 }
 
 /// No robot: the stand-in of the no-robot baseline world ([`crate::sim::Env::without_robot`]),
@@ -181,7 +186,7 @@ pub fn make_robot_policy(
         }
         RobotPolicyKind::Onnx(name) => {
             let model = models.onnx_model(name).cloned().expect("the ONNX model should be loaded");
-            Box::new(onnx_policy::OnnxPolicy { name, model })
+            Box::new(onnx_policy::OnnxPolicy::new(name, model))
         }
     }
 }

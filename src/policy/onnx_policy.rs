@@ -79,6 +79,14 @@ impl OnnxModel {
 pub struct OnnxPolicy {
     pub name: crate::config::OnnxName,
     pub model: OnnxModel,
+    /// Why the last action could not be used.
+    failure: Option<String>,
+}
+
+impl OnnxPolicy {
+    pub fn new(name: crate::config::OnnxName, model: OnnxModel) -> Self {
+        Self { name, model, failure: None }
+    }
 }
 
 impl RobotPolicy for OnnxPolicy {
@@ -93,11 +101,27 @@ impl RobotPolicy for OnnxPolicy {
         }
         let input = observation(&robot, ob.humans, self.model.humans_observed);
         match self.model.graph.run(&input, 1) {
+            // A huge finite action is scaled to v_pref, as the contract says.
             Ok((out, _)) if out.iter().all(|v| v.is_finite()) => velocity_of([out[0], out[1]], robot.v_pref),
-            // A graph that checked at load cannot fail on a well-formed row; a non-finite action
-            // (the graph's own arithmetic) stands the robot still rather than moving it anywhere.
-            _ => DVec2::ZERO,
+            // A non-finite action (the graph's own arithmetic) is an error, never a quiet stop.
+            Ok((out, _)) => {
+                self.failure =
+                    Some(format!("{} gave the action {out:?}: NaN or infinite", self.name.as_str()));
+                DVec2::ZERO
+            }
+            Err(e) => {
+                self.failure = Some(format!("{} failed: {e}", self.name.as_str()));
+                DVec2::ZERO
+            }
         }
+    }
+
+    fn reset(&mut self) {
+        self.failure = None;
+    }
+
+    fn failure(&self) -> Option<String> {
+        self.failure.clone()
     }
 }
 

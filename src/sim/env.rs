@@ -164,6 +164,11 @@ impl Env {
         self.world().resource::<Episode>().is_done()
     }
 
+    /// Where the robot's policy could not act (the episode stopped there).
+    pub fn policy_failure(&self) -> Option<&crate::sim::PolicyFailure> {
+        self.world().resource::<Episode>().policy_failure.as_ref()
+    }
+
     /// How the episode ended, once it has.
     pub fn outcome(&self) -> Option<Outcome> {
         self.world().resource::<Episode>().outcome
@@ -253,7 +258,7 @@ pub fn reset_world(
         scoring.reset(scene.seed);
     }
     *world.resource_mut::<Episode>() =
-        Episode { outcome: None, metrics: EpisodeMetrics::new(scene.humans.len()) };
+        Episode { outcome: None, metrics: EpisodeMetrics::new(scene.humans.len()), policy_failure: None };
     observe_world(world)
 }
 

@@ -71,10 +71,20 @@ pub struct Episode {
     /// Set on the terminal step.
     pub outcome: Option<Outcome>,
     pub metrics: EpisodeMetrics,
+    /// Set where the robot's policy could not give a velocity (an ONNX graph's NaN action): the
+    /// episode stops there, and every runner reports it as an error, never as a quiet stop.
+    pub policy_failure: Option<PolicyFailure>,
+}
+
+/// Why and at which step the robot's policy could not act.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PolicyFailure {
+    pub step: usize,
+    pub why: String,
 }
 
 impl Episode {
     pub fn is_done(&self) -> bool {
-        self.outcome.is_some()
+        self.outcome.is_some() || self.policy_failure.is_some()
     }
 }

@@ -89,6 +89,7 @@ pub fn robot_act_system(
     mut lookahead: Local<Vec<ObservableState>>,
     humans: Query<(&Human, &Action), Without<Robot>>,
     mut robot: Query<(&mut RobotBrain, &mut Action), With<Robot>>,
+    mut episode: ResMut<Episode>,
 ) {
     let Ok((mut brain, mut action)) = robot.single_mut() else { return };
     let dt = sim.config.env.time_step;
@@ -107,6 +108,11 @@ pub fn robot_act_system(
         human_next: Some(&lookahead),
     };
     action.0 = brain.0.act(&ob);
+    if let Some(why) = brain.0.failure()
+        && episode.policy_failure.is_none()
+    {
+        episode.policy_failure = Some(crate::sim::PolicyFailure { step: clock.step, why });
+    }
 }
 
 /// Judge: collision over the step, goal, timeout and danger, in CrowdNav's priority order.
