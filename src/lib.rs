@@ -4,6 +4,7 @@
 //! (`docs/ARCHITECTURE.md`, checked by `tests/layering.rs`):
 //!
 //! - [`rng`]: every random stream: numpy's MT19937 (CrowdNav's scenes) and the sampling noise;
+//! - [`input`]: a user's input files read safely (regular files, capped) and the one CSV reader;
 //! - [`orca`]: RVO2's ORCA in `f32`, line for line (plain Rust);
 //! - [`scenario`]: CrowdNav's scene generators and its seed sets (plain Rust);
 //! - [`metrics`]: per-episode metrics, CrowdNav's summary, Mean Empowerment's rule (plain Rust);
@@ -23,6 +24,7 @@
 //! - [`gui`]: (feature `gui`) rendering, panels, plots, teaching view, capture;
 //! - [`bench`]: `empowernav bench`, speed printed as numbers.
 
+pub mod input;
 pub mod rng;
 
 pub mod metrics;

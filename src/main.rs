@@ -105,7 +105,9 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
         /// The column naming each row's block (e.g. `case`: every policy ran the same seeds):
-        /// runs the paired tests instead.
+        /// runs the paired tests instead (Friedman, Nemenyi, Conover with 3 or more groups;
+        /// Wilcoxon signed-rank for every pair, and with 2 groups the median paired difference with
+        /// a bootstrap 95% interval of 1000 resamples).
         #[arg(long)]
         block: Option<String>,
         /// How the Wilcoxon test treats zero differences (with --block).
@@ -798,8 +800,9 @@ fn stats(
     write_json(json, &report)
 }
 
+/// A CSV to read (a regular file, at most 1 GiB).
 fn read_csv(file: &Path) -> Result<String, CliError> {
-    std::fs::read_to_string(file).map_err(|e| input(format!("cannot read {}: {e}", file.display())))
+    empowernav::input::read_input_text(file, empowernav::input::MAX_CSV_BYTES, "CSV file").map_err(input)
 }
 
 /// Writes a report as JSON (atomically) when `--json` named a file.
@@ -828,10 +831,26 @@ fn paired_stats(
     let text = read_csv(file)?;
     let data = BlockedData::from_csv_where(&text, group, value, block, filter)
         .map_err(|e| input(format!("{}: {e}", file.display())))?;
-    let report =
-        PairedReport::compute(&data, zero_method).map_err(|e| input(format!("{}: {e}", file.display())))?;
-    print!("{}", report.table());
-    write_json(json, &report)
+    let report = PairedReport::compute(&data, zero_method);
+    // Two groups (a policy against a baseline, seed by seed): the median paired difference with
+    // its bootstrap interval too (1000 resamples: 10^6 rows in seconds, `bench --only stats`).
+    // With more groups the intervals are the experiment's: every pair's resamples take minutes.
+    if data.groups.len() != 2 {
+        print!("{}", report.table());
+        return write_json(json, &report);
+    }
+    let (resamples, seed, level) = (1000, 7, 0.95);
+    let differences = empowernav::stats::report::PairedDifferences::compute(&data, resamples, seed, level);
+    print!("{}{}", report.table(), differences.table());
+    #[derive(serde::Serialize)]
+    struct Paired<'a> {
+        #[serde(flatten)]
+        report: &'a PairedReport,
+        paired_differences: &'a empowernav::stats::report::PairedDifferences,
+        bootstrap: serde_json::Value,
+    }
+    let bootstrap = serde_json::json!({"resamples": resamples, "seed": seed, "level": level});
+    write_json(json, &Paired { report: &report, paired_differences: &differences, bootstrap })
 }
 
 /// One progress bar per stage.

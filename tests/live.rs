@@ -330,6 +330,9 @@ fn switching_the_measure_recolours_every_kept_step_and_keeps_the_episode() {
     let ln33 = 33f32.ln();
     let shown = |world: &World| world.resource::<LiveTimeline>().frames.last().unwrap().empowerment[0];
     assert!((shown(world).unwrap() - ln33).abs() < 1e-5, "reach of the lone walker: {:?}", shown(world));
+    // What the text says of the knot: its middle (human 2) can go nowhere at first (dark).
+    let middle = world.resource::<LiveTimeline>().frames.last().unwrap().empowerment[2].unwrap();
+    assert!(middle < 0.5, "the knot's middle human has reach {middle}");
     let paper = {
         apply(world, LiveCommand::SetMeasure(ShownMeasure::Paper)).unwrap();
         shown(world).unwrap()

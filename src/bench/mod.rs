@@ -326,10 +326,42 @@ fn bench_experiment() {
 }
 
 /// The groups of lines, as `bench --only` names them.
-pub const GROUPS: [&str; 9] =
-    ["episodes", "orca", "scoring", "exact", "gui", "compare", "sarl", "sac", "experiment"];
+pub const GROUPS: [&str; 10] =
+    ["episodes", "orca", "scoring", "exact", "gui", "compare", "sarl", "sac", "stats", "experiment"];
 
 /// Prints the benchmark lines (of one group with `only`).
+/// `stats --block` on 10^6 rows, as the command runs it (read, paired tests, and with two groups
+/// the bootstrap interval of their median difference too): 4 groups x 250,000 blocks and 2 groups
+/// x 500,000.
+fn bench_paired_stats() {
+    use crate::stats::report::{BlockedData, PairedDifferences, PairedReport};
+    for groups in [4usize, 2] {
+        let blocks = 1_000_000 / groups;
+        let mut csv = String::from("policy,case,value\n");
+        let mut rng = crate::rng::NoiseRng::new(3);
+        for b in 0..blocks {
+            for g in 0..groups {
+                let v = g as f64 * 0.01 + rng.normal();
+                csv += &format!("\"p, {g}\",{b},{v}\n");
+            }
+        }
+        let start = std::time::Instant::now();
+        let data = BlockedData::from_csv(&csv, "policy", "value", "case").expect("a well-formed table");
+        let read = start.elapsed().as_secs_f64();
+        let report = PairedReport::compute(&data, crate::stats::ZeroMethod::Wilcox);
+        let tests = start.elapsed().as_secs_f64() - read;
+        // The command bootstraps the paired difference of two groups only.
+        let differences = (groups == 2).then(|| PairedDifferences::compute(&data, 1000, 7, 0.95));
+        let total = start.elapsed().as_secs_f64();
+        std::hint::black_box((&report, &differences));
+        println!(
+            "stats       --block, 10^6 rows ({groups} groups x {blocks} blocks): {total:>6.2} s \
+             (read {read:.2} s, tests {tests:.2} s, bootstrap {:.2} s)",
+            total - read - tests
+        );
+    }
+}
+
 pub fn run(seconds: f64, only: Option<&str>) {
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     println!("empowernav bench ({threads} threads, {seconds} s per line)");
@@ -385,6 +417,9 @@ pub fn run(seconds: f64, only: Option<&str>) {
     }
     if on("sac") {
         bench_sac();
+    }
+    if on("stats") {
+        bench_paired_stats();
     }
     if !on("experiment") {
         return;

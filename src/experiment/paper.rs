@@ -2,26 +2,26 @@
 
 use crate::config::RobotPolicyKind;
 
-/// The paper's success rates (Table II), for the report and success.csv.
-pub fn paper_success(policy: RobotPolicyKind) -> f64 {
+/// The paper's success rates (Table II), for the report and success.csv; none for a policy the
+/// paper did not run (an ONNX graph): an empty cell, a dash in the report.
+pub fn paper_success(policy: RobotPolicyKind) -> Option<f64> {
     match policy {
-        RobotPolicyKind::Orca => 0.456,
-        RobotPolicyKind::Sac => 0.99,
-        RobotPolicyKind::Sarl => 0.44,
-        RobotPolicyKind::Linear => 0.05,
-        // Not in the paper (an experiment runs the built-in policies).
-        RobotPolicyKind::Onnx(_) => f64::NAN,
+        RobotPolicyKind::Orca => Some(0.456),
+        RobotPolicyKind::Sac => Some(0.99),
+        RobotPolicyKind::Sarl => Some(0.44),
+        RobotPolicyKind::Linear => Some(0.05),
+        RobotPolicyKind::Onnx(_) => None,
     }
 }
 
 /// The paper's Shapiro-Wilk results (Table III): W and p.
-pub fn paper_shapiro(policy: RobotPolicyKind) -> (f64, f64) {
+pub fn paper_shapiro(policy: RobotPolicyKind) -> Option<(f64, f64)> {
     match policy {
-        RobotPolicyKind::Orca => (0.940, 2.5e-13),
-        RobotPolicyKind::Sac => (0.632, 2.4e-31),
-        RobotPolicyKind::Sarl => (0.942, 5.2e-13),
-        RobotPolicyKind::Linear => (0.911, 1.5e-16),
-        RobotPolicyKind::Onnx(_) => (f64::NAN, f64::NAN),
+        RobotPolicyKind::Orca => Some((0.940, 2.5e-13)),
+        RobotPolicyKind::Sac => Some((0.632, 2.4e-31)),
+        RobotPolicyKind::Sarl => Some((0.942, 5.2e-13)),
+        RobotPolicyKind::Linear => Some((0.911, 1.5e-16)),
+        RobotPolicyKind::Onnx(_) => None,
     }
 }
 

@@ -5,13 +5,12 @@
 //! difference). Read from `episodes.csv` through the same parsers as `empowernav stats --where`,
 //! so the numbers are the command's on the same rows.
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::stage_files::{ExperimentError, ExperimentProgress, io, write};
 use super::study_config::{ExperimentConfig, setting_name};
+use crate::stats::cliffs_delta;
 use crate::stats::report::{BlockedData, GroupedData, PairedReport, StatsReport};
-use crate::stats::{bootstrap_median_ci, cliffs_delta};
 
 /// The values compared, as `episodes.csv` names them: each measure's episode mean and its cost
 /// against the no-robot baseline, the paper's first.
@@ -47,15 +46,7 @@ pub struct PairMatrix {
     pub values: Vec<Vec<Option<f64>>>,
 }
 
-/// Per pair (row i, column j): the median over seeds of value_i - value_j and its bootstrap
-/// interval (percentile, the same resamples of the seeds for every pair).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PairedDifferences {
-    pub groups: Vec<String>,
-    pub median: Vec<Vec<Option<f64>>>,
-    pub ci_low: Vec<Vec<Option<f64>>>,
-    pub ci_high: Vec<Vec<Option<f64>>>,
-}
+pub use crate::stats::report::PairedDifferences;
 
 /// Every test of one value in one setting.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -68,9 +59,6 @@ pub struct ValueStatistics {
     pub paired: PairedReport,
     pub paired_differences: PairedDifferences,
 }
-
-/// One pair's median paired difference and its interval (none on the diagonal).
-type Difference = (Option<f64>, Option<(f64, f64)>);
 
 fn bad(e: impl std::fmt::Display) -> ExperimentError {
     ExperimentError::Stage(format!("episodes.csv: {e}"))
@@ -87,49 +75,24 @@ pub fn value_statistics(
     let grouped = GroupedData::from_csv_where(episodes_csv, "policy", value, &filter).map_err(bad)?;
     let blocked = BlockedData::from_csv_where(episodes_csv, "policy", value, "case", &filter).map_err(bad)?;
     let k = grouped.names.len();
-    let pairs: Vec<(usize, usize)> = (0..k).flat_map(|i| (0..k).map(move |j| (i, j))).collect();
-    let cliffs: Vec<Option<f64>> = pairs
-        .iter()
-        .map(|&(i, j)| (i != j).then(|| cliffs_delta(&grouped.groups[i], &grouped.groups[j])).flatten())
-        .collect();
-    let columns: Vec<Vec<f64>> = (0..k).map(|g| blocked.column(g)).collect();
-    // Each pair once (i < j); the mirror pair is its negation, its interval (-high, -low).
-    let upper: Vec<Difference> = pairs
-        .par_iter()
-        .map(|&(i, j)| {
-            if i >= j {
-                return (None, None);
-            }
-            let d: Vec<f64> = columns[i].iter().zip(&columns[j]).map(|(x, y)| x - y).collect();
-            let ci = bootstrap_median_ci(&d, config.bootstrap_resamples, config.bootstrap_seed, LEVEL);
-            (Some(crate::stats::paired::median(&mut d.clone())), ci)
+    let cliffs: Vec<Vec<Option<f64>>> = (0..k)
+        .map(|i| {
+            (0..k)
+                .map(|j| (i != j).then(|| cliffs_delta(&grouped.groups[i], &grouped.groups[j])).flatten())
+                .collect()
         })
         .collect();
-    let differences: Vec<Difference> = pairs
-        .iter()
-        .map(|&(i, j)| match i.cmp(&j) {
-            std::cmp::Ordering::Less => upper[i * k + j],
-            std::cmp::Ordering::Equal => (None, None),
-            std::cmp::Ordering::Greater => {
-                let (m, ci) = upper[j * k + i];
-                (m.map(|m| -m), ci.map(|(lo, hi)| (-hi, -lo)))
-            }
-        })
-        .collect();
-    let square = |f: &dyn Fn(usize) -> Option<f64>| -> Vec<Vec<Option<f64>>> {
-        (0..k).map(|i| (0..k).map(|j| f(i * k + j)).collect()).collect()
-    };
     Ok(ValueStatistics {
         rows: format!("visible = {visible}"),
         unpaired: StatsReport::compute(&grouped),
-        cliffs_delta: PairMatrix { groups: grouped.names.clone(), values: square(&|p| cliffs[p]) },
-        paired: PairedReport::compute(&blocked, config.zero_method).map_err(bad)?,
-        paired_differences: PairedDifferences {
-            groups: blocked.groups.clone(),
-            median: square(&|p| differences[p].0),
-            ci_low: square(&|p| differences[p].1.map(|c| c.0)),
-            ci_high: square(&|p| differences[p].1.map(|c| c.1)),
-        },
+        cliffs_delta: PairMatrix { groups: grouped.names.clone(), values: cliffs },
+        paired: PairedReport::compute(&blocked, config.zero_method),
+        paired_differences: PairedDifferences::compute(
+            &blocked,
+            config.bootstrap_resamples,
+            config.bootstrap_seed,
+            LEVEL,
+        ),
     })
 }
 

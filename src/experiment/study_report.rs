@@ -28,6 +28,16 @@ fn strings(v: &Value) -> Vec<String> {
 
 use crate::config::robot_policy::label_of_name as label;
 
+/// A number with `decimals` decimals, or a dash where it does not exist (an empty cell).
+fn fixed(x: f64, decimals: usize) -> String {
+    if x.is_finite() { format!("{x:.decimals$}") } else { "-".into() }
+}
+
+/// [`fixed`] with its sign.
+fn signed(x: f64, decimals: usize) -> String {
+    if x.is_finite() { format!("{x:+.decimals$}") } else { "-".into() }
+}
+
 /// A p-value as tables show it.
 fn p_text(p: f64) -> String {
     if !p.is_finite() {
@@ -196,22 +206,26 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
         for (i, name) in names.iter().enumerate() {
             let paper = RobotPolicyKind::parse(name)
                 .filter(|_| !visible)
-                .map(|p| format!("{:.3}", paper_success(p)))
-                .unwrap_or_default();
+                .and_then(paper_success)
+                .map_or_else(|| if visible { String::new() } else { "-¹".into() }, |p| format!("{p:.3}"));
             writeln!(
                 r,
-                "| {} | {:.3} | {paper} | {:.3} | {:.3} | {:.2} | {:.4} | {:.4} | {:+.4} | {:.4} |",
+                "| {} | {} | {paper} | {} | {} | {} | {} | {} | {} | {} |",
                 label(name),
-                v[0][i],
-                v[1][i],
-                v[2][i],
-                v[3][i],
-                v[4][i],
-                v[5][i],
-                v[6][i],
-                v[7][i]
+                fixed(v[0][i], 3),
+                fixed(v[1][i], 3),
+                fixed(v[2][i], 3),
+                fixed(v[3][i], 2),
+                fixed(v[4][i], 4),
+                fixed(v[5][i], 4),
+                signed(v[6][i], 4),
+                fixed(v[7][i], 4)
             )
             .ok();
+        }
+
+        if !visible && names.iter().any(|n| n.starts_with("onnx:")) {
+            r += "\n¹ Not in the paper, which ran the four built-in policies.\n";
         }
 
         // Unpaired (the paper's tests).
@@ -223,10 +237,13 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
             let sw = &u["shapiro"][g];
             let (pw, pp) = RobotPolicyKind::parse(g)
                 .filter(|_| !visible)
-                .map(paper_shapiro)
+                .and_then(paper_shapiro)
                 .map(|(w, p)| (format!("{w:.3}"), format!("{p:.1e}")))
-                .unwrap_or_default();
+                .unwrap_or_else(|| if visible { Default::default() } else { ("-¹".into(), "-¹".into()) });
             writeln!(r, "| {} | {:.4} | {:.3e} | {pw} | {pp} |", label(g), f(&sw["w"]), f(&sw["p"])).ok();
+        }
+        if !visible && groups.iter().any(|n| n.starts_with("onnx:")) {
+            r += "\n¹ Not in the paper, which ran the four built-in policies.\n";
         }
         let k = &u["kruskal"];
         let paper_kw = if visible {
@@ -274,20 +291,28 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
             let d = &s[value]["paired_differences"];
             let groups = strings(&p["groups"]);
             let fr = &p["friedman"];
-            writeln!(
-                r,
-                "\n### Paired tests on {what} ({} seeds as blocks)\n\nFriedman: chi2 = {:.2}, df = {}, p = {}; \
-                 Kendall's W = {:.4}.\n\nNemenyi:\n",
-                p["blocks"],
-                f(&fr["statistic"]),
-                fr["df"],
-                p_text(f(&fr["p"])),
-                f(&fr["kendall_w"])
-            )
-            .ok();
-            matrix(&mut r, &groups, &p["nemenyi"]["p"]);
-            r += "Conover (Holm):\n\n";
-            matrix(&mut r, &groups, &p["conover_holm"]["p"]);
+            writeln!(r, "\n### Paired tests on {what} ({} seeds as blocks)\n", p["blocks"]).ok();
+            if !fr.is_null() {
+                writeln!(
+                    r,
+                    "Friedman: chi2 = {:.2}, df = {}, p = {}; Kendall's W = {:.4}.\n",
+                    f(&fr["statistic"]),
+                    fr["df"],
+                    p_text(f(&fr["p"])),
+                    f(&fr["kendall_w"])
+                )
+                .ok();
+            }
+            // A test the data cannot give is named with why; the others stand.
+            for why in strings(&p["not_computable"]) {
+                writeln!(r, "Not computable on this run's data: {why}.\n").ok();
+            }
+            for (title, key) in [("Nemenyi", "nemenyi"), ("Conover (Holm)", "conover_holm")] {
+                if !p[key].is_null() {
+                    writeln!(r, "{title}:\n").ok();
+                    matrix(&mut r, &groups, &p[key]["p"]);
+                }
+            }
             writeln!(
                 r,
                 "Wilcoxon signed-rank per pair (two-sided, zero_method = {}, Holm over the pairs), the \
@@ -341,17 +366,25 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
             }
             // Plain sentences: what the tests say, whatever it is.
             let (fp, fw) = (f(&fr["p"]), f(&fr["kendall_w"]));
-            write!(
-                r,
-                "\n**In words.** {} Kendall's W = {fw:.3}: {} agreement between seeds on the policies' order. ",
-                if fp < ALPHA {
-                    format!("Friedman's test finds the policies differ in {what} (p = {}).", p_text(fp))
-                } else {
-                    format!("Friedman's test finds no difference between the policies in {what} (p = {}).", p_text(fp))
-                },
-                agreement(fw)
-            )
-            .ok();
+            r += "\n**In words.** ";
+            if fr.is_null() {
+                r += "Friedman's test is not computable here (above). ";
+            } else {
+                write!(
+                    r,
+                    "{} Kendall's W = {fw:.3}: {} agreement between seeds on the policies' order. ",
+                    if fp < ALPHA {
+                        format!("Friedman's test finds the policies differ in {what} (p = {}).", p_text(fp))
+                    } else {
+                        format!(
+                            "Friedman's test finds no difference between the policies in {what} (p = {}).",
+                            p_text(fp)
+                        )
+                    },
+                    agreement(fw)
+                )
+                .ok();
+            }
             if !differ.is_empty() {
                 write!(r, "Pairs that differ (Wilcoxon, Holm, p < {ALPHA}): {}. ", differ.join("; ")).ok();
             }
@@ -364,10 +397,14 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
             } else {
                 String::new()
             };
+            let friedman = if fr.is_null() {
+                "Friedman not computable".to_string()
+            } else {
+                format!("Friedman p = {}, Kendall's W = {fw:.3}", p_text(fp))
+            };
             summary_lines.push(format!(
-                "- {setting} robot, {what}: Friedman p = {}, Kendall's W = {fw:.3}; the paired Wilcoxon tests \
+                "- {setting} robot, {what}: {friedman}; the paired Wilcoxon tests \
                  (Holm) separate {} of {} policy pairs{unpaired}.",
-                p_text(fp),
                 differ.len(),
                 differ.len() + same.len()
             ));

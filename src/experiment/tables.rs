@@ -58,7 +58,7 @@ pub fn main_tables(
                 opt(s.mean_empowerment),
                 opt(mean(&baselines)),
                 opt(mean(&costs)),
-                paper_success(policy)
+                opt(paper_success(policy))
             )
             .expect("String");
             for (k, values) in time_series(&group, dt).iter().enumerate() {

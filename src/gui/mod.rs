@@ -248,6 +248,13 @@ pub fn run(options: GuiOptions) {
     let mut notices = options.link_notices;
     if let Some(link) = &options.link {
         notices.extend(crate::live::link::open_link(world, link));
+        // A lesson's link opens as the lesson does from the panel: its human watched.
+        if let Some(lesson) = link.lesson.and_then(|n| crate::live::lessons::lesson(n).ok()) {
+            let mut ui = world.resource_mut::<UiState>();
+            ui.selected_human = Some(lesson.watch);
+            ui.compare_pane = 0;
+            ui.drawers.side = crate::live::view::Side::Teaching;
+        }
     }
     for n in &notices {
         info!("empowernav link notice: {n}");

@@ -36,6 +36,11 @@ fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
     AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0 }
 }
 
+/// A human standing where it wants to be (its goal is where it stands).
+fn stander(at: [f64; 2]) -> AgentInit {
+    agent(at, at)
+}
+
 /// The built-in lessons, in order (their numbers are their links: `?lesson=1` is the first).
 pub fn lessons() -> Vec<Lesson> {
     use RobotPolicyKind::*;
@@ -47,8 +52,9 @@ pub fn lessons() -> Vec<Lesson> {
             text: "The colours show reach: of a human's 33 ways to move for a second (16 headings at \
                    two speeds, or standing), how many end in different places, as ln(count). Human 0 \
                    crosses open floor alone: all 33 end apart, reach ln 33 = 3.50 nats, the top of the \
-                   scale (yellow). The people standing in the knot can go almost nowhere (dark). Human 1 \
-                   must pass right through them: watch its reach fall as it enters the knot, and rise \
+                   scale (yellow). Human 2 stands in the middle of a tight knot: every way it could go is \
+                   cut short at once, reach 0 (dark); the people around it keep only the ways that lead \
+                   outward. Human 1 walks into the knot: watch its reach fall as it squeezes by, and rise \
                    once it is through. Other measures of the lone walker: map_exact is 0 and the \
                    stochastic estimator about 0, because nothing it does changes its (empty) map; the \
                    paper's estimator gives it about 4 nats, its highest anywhere, because its \
@@ -59,11 +65,14 @@ pub fn lessons() -> Vec<Lesson> {
                 humans: vec![
                     agent([-4.0, 3.0], [4.0, 3.0]),
                     agent([-3.0, -2.0], [3.0, -2.0]),
-                    agent([0.7, -1.3], [0.7, -1.3]),
-                    agent([0.7, -2.7], [0.7, -2.7]),
-                    agent([1.4, -2.0], [1.4, -2.0]),
-                    agent([0.0, -0.9], [0.0, -0.9]),
-                    agent([0.0, -3.1], [0.0, -3.1]),
+                    // A tight knot: a stander ringed by six, 0.02 m apart (0.62 m between centres).
+                    stander([0.7, -2.0]),
+                    stander([1.24, -1.69]),
+                    stander([0.7, -1.38]),
+                    stander([0.16, -1.69]),
+                    stander([0.16, -2.31]),
+                    stander([0.7, -2.62]),
+                    stander([1.24, -2.31]),
                 ],
             }),
             policy: Orca,

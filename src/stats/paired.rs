@@ -242,11 +242,10 @@ pub fn wilcoxon(
     }
     let s = signed_ranks(&d, zero_method);
     let zeros = d.iter().filter(|&&v| v == 0.0).count();
+    // Identical samples: no evidence of a difference. scipy gives W = 0 and p = 1; the
+    // rank-biserial correlation of no signed ranks is 0.
     if s.plus + s.minus == 0.0 {
-        return Err(StatsError::Invalid(format!(
-            "Wilcoxon: all {} differences are zero; there is nothing to test",
-            d.len()
-        )));
+        return Ok(WilcoxonResult { statistic: 0.0, p: 1.0, rank_biserial: 0.0, zeros });
     }
     let (mut t_plus, mut t_minus) = (s.plus, s.minus);
     if zero_method == ZeroMethod::Zsplit {
@@ -340,14 +339,31 @@ pub fn bootstrap_median_ci(d: &[f64], resamples: usize, seed: u64, level: f64) -
     if d.is_empty() || resamples == 0 || !(0.0..1.0).contains(&level) || d.iter().any(|v| !v.is_finite()) {
         return None;
     }
+    // Each resample draws n indices into `d` and takes the median of those values. The values are
+    // drawn as their places in sorted order (u32s, which select faster than f64s): the median place
+    // names the same value, bit for bit. `bench --only stats` measures 10^6 rows.
+    let n = d.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| d[a].total_cmp(&d[b]));
+    let mut place = vec![0u32; n];
+    for (p, &i) in order.iter().enumerate() {
+        place[i] = p as u32;
+    }
     let mut rng = NoiseRng::new(seed);
-    let mut sample = vec![0.0; d.len()];
+    let mut sample = vec![0u32; n];
     let mut medians: Vec<f64> = (0..resamples)
         .map(|_| {
             for v in sample.iter_mut() {
-                *v = d[rng.below(d.len())];
+                *v = place[rng.below(n)];
             }
-            median(&mut sample)
+            let (below, &mut upper, _) = sample.select_nth_unstable(n / 2);
+            let upper = d[order[upper as usize]];
+            if n % 2 == 1 {
+                upper
+            } else {
+                let lower = d[order[*below.iter().max().expect("n >= 2") as usize]];
+                (lower + upper) / 2.0
+            }
         })
         .collect();
     medians.sort_by(f64::total_cmp);
@@ -387,6 +403,29 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_bootstrap_by_sorted_places_gives_a_sorted_resample_s_medians_bit_for_bit() {
+        // The plain bootstrap: copy each resample, sort it, take its median.
+        let plain = |d: &[f64], resamples: usize, seed: u64, level: f64| {
+            let mut rng = NoiseRng::new(seed);
+            let mut medians: Vec<f64> = (0..resamples)
+                .map(|_| median(&mut (0..d.len()).map(|_| d[rng.below(d.len())]).collect::<Vec<_>>()))
+                .collect();
+            medians.sort_by(f64::total_cmp);
+            let tail = (1.0 - level) / 2.0;
+            (
+                super::super::percentile(&medians, 100.0 * tail),
+                super::super::percentile(&medians, 100.0 * (1.0 - tail)),
+            )
+        };
+        let mut rng = NoiseRng::new(11);
+        for n in [1usize, 2, 3, 10, 101, 400] {
+            // Ties too: values on a coarse grid.
+            let d: Vec<f64> = (0..n).map(|_| (rng.normal() * 4.0).round() / 4.0).collect();
+            assert_eq!(bootstrap_median_ci(&d, 300, 5, 0.95), Some(plain(&d, 300, 5, 0.95)), "n = {n}");
+        }
+    }
+
+    #[test]
     fn cliffs_delta_counts_dominance() {
         assert_eq!(cliffs_delta(&[3.0, 4.0], &[1.0, 2.0]), Some(1.0));
         assert_eq!(cliffs_delta(&[1.0, 2.0], &[3.0, 4.0]), Some(-1.0));
@@ -415,7 +454,9 @@ mod tests {
         assert!(friedman(&[vec![1.0, f64::NAN, 3.0]]).is_err());
         assert!(wilcoxon(&[1.0], &[1.0, 2.0], ZeroMethod::Wilcox, WilcoxonMethod::Auto).is_err());
         assert!(wilcoxon(&[], &[], ZeroMethod::Wilcox, WilcoxonMethod::Auto).is_err());
-        assert!(wilcoxon(&[1.0, 2.0], &[1.0, 2.0], ZeroMethod::Wilcox, WilcoxonMethod::Auto).is_err());
+        // Identical samples are no design error: no evidence of a difference (W = 0, p = 1, r = 0).
+        let same = wilcoxon(&[1.0, 2.0], &[1.0, 2.0], ZeroMethod::Wilcox, WilcoxonMethod::Auto).unwrap();
+        assert_eq!((same.statistic, same.p, same.rank_biserial, same.zeros), (0.0, 1.0, 0.0, 2));
     }
 
     #[test]

@@ -1,6 +1,10 @@
 //! `empowernav stats`: the three tests on any CSV, grouped by one column.
 
+use std::collections::HashMap;
+
 use serde::Serialize;
+
+use crate::input::csv::{Csv, CsvError};
 
 use super::{Adjustment, KruskalResult, ShapiroResult, dunn, kruskal, shapiro};
 
@@ -13,14 +17,16 @@ pub struct GroupedData {
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum StatsInputError {
-    #[error("column `{0}` is not in the CSV header (columns: {1})")]
-    MissingColumn(String, String),
+    #[error(transparent)]
+    Csv(#[from] CsvError),
     #[error("line {line}: column `{column}` holds `{value}`, which is not a number")]
-    NotANumber { line: usize, column: String, value: String },
+    NotANumber { line: u64, column: String, value: String },
+    #[error(
+        "line {line}: column `{column}` holds {value}; allowed values within ±{MAX_MAGNITUDE:e} (their differences must not overflow)"
+    )]
+    TooLarge { line: u64, column: String, value: String },
     #[error("group `{group}` has {n} values; each group needs at least 3")]
     TooFew { group: String, n: usize },
-    #[error("the CSV has no header line")]
-    Empty,
     #[error("fewer than 2 groups in column `{0}`; the tests compare groups")]
     OneGroup(String),
     #[error("no row has {0}: check the --where column and value (cells must match exactly)")]
@@ -31,10 +37,9 @@ pub enum StatsInputError {
     AllEqual { column: String, value: f64 },
 }
 
-fn split(line: &str) -> Vec<String> {
-    // Plain CSV with optional double quotes (no embedded quotes or commas needed here).
-    line.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect()
-}
+/// The largest magnitude a value may have: differences and sums of squares of values up to this
+/// stay finite in f64 (1e150² = 1e300).
+pub const MAX_MAGNITUDE: f64 = 1e150;
 
 /// Rows kept by `column = value` conditions (all must hold), as `stats --where` names them.
 pub type RowFilter = [(String, String)];
@@ -44,32 +49,50 @@ fn describe(filter: &RowFilter) -> String {
     filter.iter().map(|(c, v)| format!("{c} = {v}")).collect::<Vec<_>>().join(" and ")
 }
 
-/// The CSV's non-empty lines after the header that pass `filter` (numbered from 0 = the file's
-/// first line), and the positions of the `names` columns in the header.
-fn columns<'a>(
-    text: &'a str,
+/// Calls `f(line, cells of the named columns)` for each row of `text` that passes `filter`.
+fn each_row(
+    text: &str,
     names: &[&str],
-    filter: &'a RowFilter,
-) -> Result<(impl Iterator<Item = (usize, &'a str)> + use<'a>, Vec<usize>), StatsInputError> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines.next().ok_or(StatsInputError::Empty)?;
-    let header = split(header);
-    let position = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| StatsInputError::MissingColumn(name.into(), header.join(", ")))
-    };
-    let found = names.iter().map(|&name| position(name)).collect::<Result<Vec<_>, _>>()?;
+    filter: &RowFilter,
+    mut f: impl FnMut(u64, Vec<&str>) -> Result<(), StatsInputError>,
+) -> Result<(), StatsInputError> {
+    let mut csv = Csv::new(text)?;
+    let found = names.iter().map(|&name| csv.column(name)).collect::<Result<Vec<_>, _>>()?;
     let conditions: Vec<(usize, &str)> =
-        filter.iter().map(|(c, v)| position(c).map(|i| (i, v.as_str()))).collect::<Result<_, _>>()?;
-    let kept = lines.filter(move |(_, line)| {
-        conditions.is_empty() || {
-            let cells = split(line);
-            conditions.iter().all(|&(i, v)| cells.get(i).is_some_and(|c| c == v))
+        filter.iter().map(|(c, v)| csv.column(c).map(|i| (i, v.as_str()))).collect::<Result<_, _>>()?;
+    csv.rows(|line, row| {
+        if conditions.iter().all(|&(i, v)| row.get(i) == Some(v)) {
+            f(line, found.iter().map(|&i| row.get(i).unwrap_or("")).collect())
+        } else {
+            Ok(())
         }
-    });
-    Ok((kept, found))
+    })
+}
+
+/// A cell as a value: a finite number within ±[`MAX_MAGNITUDE`], or an error naming the line.
+fn value_of(line: u64, column: &str, raw: &str) -> Result<f64, StatsInputError> {
+    let v: f64 = raw
+        .parse()
+        .ok()
+        .filter(|v: &f64| v.is_finite())
+        .ok_or_else(|| StatsInputError::NotANumber { line, column: column.into(), value: raw.into() })?;
+    if v.abs() > MAX_MAGNITUDE {
+        return Err(StatsInputError::TooLarge { line, column: column.into(), value: raw.into() });
+    }
+    Ok(v)
+}
+
+/// The index of `name` among `names` (appended where new), by a map: a lookup per row stays
+/// O(1) however many groups or blocks there are.
+fn index_of(names: &mut Vec<String>, index: &mut HashMap<String, usize>, name: &str) -> (usize, bool) {
+    match index.get(name) {
+        Some(&k) => (k, false),
+        None => {
+            names.push(name.to_string());
+            index.insert(name.to_string(), names.len() - 1);
+            (names.len() - 1, true)
+        }
+    }
 }
 
 impl GroupedData {
@@ -84,25 +107,17 @@ impl GroupedData {
         value: &str,
         filter: &RowFilter,
     ) -> Result<Self, StatsInputError> {
-        let (lines, found) = columns(text, &[group, value], filter)?;
-        let (gi, vi) = (found[0], found[1]);
         let mut data = GroupedData { names: Vec::new(), groups: Vec::new() };
-        for (i, line) in lines {
-            let cells = split(line);
-            let cell = |j: usize| cells.get(j).cloned().unwrap_or_default();
-            let g = cell(gi);
-            let raw = cell(vi);
-            let v: f64 = raw.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                StatsInputError::NotANumber { line: i + 1, column: value.into(), value: raw.clone() }
-            })?;
-            match data.names.iter().position(|n| *n == g) {
-                Some(k) => data.groups[k].push(v),
-                None => {
-                    data.names.push(g);
-                    data.groups.push(vec![v]);
-                }
+        let mut index = HashMap::new();
+        each_row(text, &[group, value], filter, |line, cells| {
+            let v = value_of(line, value, cells[1])?;
+            let (k, new) = index_of(&mut data.names, &mut index, cells[0]);
+            if new {
+                data.groups.push(Vec::new());
             }
-        }
+            data.groups[k].push(v);
+            Ok(())
+        })?;
         if data.names.is_empty() && !filter.is_empty() {
             return Err(StatsInputError::NoRowsWhere(describe(filter)));
         }
@@ -211,10 +226,8 @@ pub enum BlockedInputError {
     #[error("block `{block}` has no row of group `{group}`: paired tests need every group in every block")]
     Missing { block: String, group: String },
     #[error("line {line}: block `{block}` has a second row of group `{group}`; each pair must appear once")]
-    Duplicate { line: usize, block: String, group: String },
-    #[error(
-        "{k} groups in column `{column}`: Friedman's test needs at least 3 (for 2, compare them with the unpaired tests, without --block)"
-    )]
+    Duplicate { line: u64, block: String, group: String },
+    #[error("{k} group in column `{column}`: the paired tests compare at least 2")]
     TooFewGroups { column: String, k: usize },
     #[error("no rows: the paired tests need at least one block")]
     NoBlocks,
@@ -233,31 +246,29 @@ impl BlockedData {
         block: &str,
         filter: &RowFilter,
     ) -> Result<Self, BlockedInputError> {
-        let (lines, found) = columns(text, &[group, value, block], filter)?;
-        let (gi, vi, bi) = (found[0], found[1], found[2]);
         let mut groups: Vec<String> = Vec::new();
         let mut blocks: Vec<String> = Vec::new();
+        let (mut group_index, mut block_index) = (HashMap::new(), HashMap::new());
         let mut cells: Vec<Vec<Option<f64>>> = Vec::new();
-        for (i, line) in lines {
-            let row = split(line);
-            let cell = |j: usize| row.get(j).cloned().unwrap_or_default();
-            let (g, b, raw) = (cell(gi), cell(bi), cell(vi));
-            let v: f64 = raw.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                StatsInputError::NotANumber { line: i + 1, column: value.into(), value: raw.clone() }
-            })?;
-            let gk = groups.iter().position(|n| *n == g).unwrap_or_else(|| {
-                groups.push(g.clone());
+        let mut duplicate = None;
+        each_row(text, &[group, value, block], filter, |line, row| {
+            let v = value_of(line, value, row[1])?;
+            let (gk, new_group) = index_of(&mut groups, &mut group_index, row[0]);
+            if new_group {
                 cells.iter_mut().for_each(|r| r.push(None));
-                groups.len() - 1
-            });
-            let bk = blocks.iter().position(|n| *n == b).unwrap_or_else(|| {
-                blocks.push(b.clone());
-                cells.push(vec![None; groups.len()]);
-                blocks.len() - 1
-            });
-            if cells[bk][gk].replace(v).is_some() {
-                return Err(BlockedInputError::Duplicate { line: i + 1, block: b, group: g });
             }
+            let (bk, new_block) = index_of(&mut blocks, &mut block_index, row[2]);
+            if new_block {
+                cells.push(vec![None; groups.len()]);
+            }
+            if cells[bk][gk].replace(v).is_some() && duplicate.is_none() {
+                duplicate =
+                    Some(BlockedInputError::Duplicate { line, block: row[2].into(), group: row[0].into() });
+            }
+            Ok(())
+        })?;
+        if let Some(e) = duplicate {
+            return Err(e);
         }
         if blocks.is_empty() && !filter.is_empty() {
             return Err(StatsInputError::NoRowsWhere(describe(filter)).into());
@@ -265,7 +276,7 @@ impl BlockedData {
         if blocks.is_empty() {
             return Err(BlockedInputError::NoBlocks);
         }
-        if groups.len() < 3 {
+        if groups.len() < 2 {
             return Err(BlockedInputError::TooFewGroups { column: group.into(), k: groups.len() });
         }
         let mut rows = Vec::with_capacity(blocks.len());
@@ -305,19 +316,92 @@ pub struct WilcoxonMatrix {
 }
 
 /// The paired tests of a block design: Friedman with Kendall's W, Nemenyi and Conover (Holm),
-/// pairwise Wilcoxon with effect sizes.
+/// pairwise Wilcoxon with effect sizes, and the median paired differences with bootstrap
+/// intervals. A test the data cannot give (Friedman with 2 groups, Conover where every block ties)
+/// is `None`, and `not_computable` says why: the others still stand.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PairedReport {
     pub groups: Vec<String>,
     pub blocks: usize,
-    pub friedman: super::FriedmanResult,
-    pub nemenyi: DunnMatrix,
-    pub conover_holm: DunnMatrix,
+    pub friedman: Option<super::FriedmanResult>,
+    pub nemenyi: Option<DunnMatrix>,
+    pub conover_holm: Option<DunnMatrix>,
     pub wilcoxon: WilcoxonMatrix,
+    /// "test: why" for each test left out.
+    pub not_computable: Vec<String>,
+}
+
+/// Per pair (row i, column j): the median over blocks of value_i - value_j and its bootstrap
+/// interval (percentile, the same resamples of the blocks for every pair).
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct PairedDifferences {
+    pub groups: Vec<String>,
+    pub median: Vec<Vec<Option<f64>>>,
+    pub ci_low: Vec<Vec<Option<f64>>>,
+    pub ci_high: Vec<Vec<Option<f64>>>,
+}
+
+/// One pair's median paired difference and its interval (none on the diagonal).
+type Difference = (Option<f64>, Option<(f64, f64)>);
+
+impl PairedDifferences {
+    /// Each pair's differences over `data`'s blocks: `resamples` bootstrap resamples from `seed`
+    /// at `level` (each pair once, i < j; the mirror pair is its negation, (-high, -low)).
+    pub fn compute(data: &BlockedData, resamples: usize, seed: u64, level: f64) -> Self {
+        let k = data.groups.len();
+        let columns: Vec<Vec<f64>> = (0..k).map(|g| data.column(g)).collect();
+        let upper = |i: usize, j: usize| -> Difference {
+            let d: Vec<f64> = columns[i].iter().zip(&columns[j]).map(|(x, y)| x - y).collect();
+            let ci = super::bootstrap_median_ci(&d, resamples, seed, level);
+            (Some(super::paired::median(&mut d.clone())), ci)
+        };
+        let pairs: Vec<(usize, usize)> = (0..k).flat_map(|i| (i + 1..k).map(move |j| (i, j))).collect();
+        #[cfg(not(target_arch = "wasm32"))]
+        let found: Vec<Difference> = {
+            use rayon::prelude::*;
+            pairs.par_iter().map(|&(i, j)| upper(i, j)).collect()
+        };
+        #[cfg(target_arch = "wasm32")]
+        let found: Vec<Difference> = pairs.iter().map(|&(i, j)| upper(i, j)).collect();
+        let at = |i: usize, j: usize| -> Difference {
+            match i.cmp(&j) {
+                std::cmp::Ordering::Equal => (None, None),
+                std::cmp::Ordering::Less => found[pairs.iter().position(|&p| p == (i, j)).expect("listed")],
+                std::cmp::Ordering::Greater => {
+                    let (m, ci) = found[pairs.iter().position(|&p| p == (j, i)).expect("listed")];
+                    (m.map(|m| -m), ci.map(|(lo, hi)| (-hi, -lo)))
+                }
+            }
+        };
+        let square = |f: &dyn Fn(Difference) -> Option<f64>| -> Vec<Vec<Option<f64>>> {
+            (0..k).map(|i| (0..k).map(|j| f(at(i, j))).collect()).collect()
+        };
+        Self {
+            groups: data.groups.clone(),
+            median: square(&|d| d.0),
+            ci_low: square(&|d| d.1.map(|c| c.0)),
+            ci_high: square(&|d| d.1.map(|c| c.1)),
+        }
+    }
+}
+
+impl PairedDifferences {
+    /// A plain-text table: each pair's median difference (row minus column) and its interval.
+    pub fn table(&self) -> String {
+        let mut s = String::from("median paired difference (row - column) [bootstrap 95% interval]\n");
+        for (i, a) in self.groups.iter().enumerate() {
+            for (j, b) in self.groups.iter().enumerate().skip(i + 1) {
+                let (m, lo, hi) = (self.median[i][j], self.ci_low[i][j], self.ci_high[i][j]);
+                let num = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:+.6}"));
+                s += &format!("  {a} - {b}: {} [{}, {}]\n", num(m), num(lo), num(hi));
+            }
+        }
+        s
+    }
 }
 
 impl PairedReport {
-    pub fn compute(data: &BlockedData, zero_method: super::ZeroMethod) -> Result<Self, super::StatsError> {
+    pub fn compute(data: &BlockedData, zero_method: super::ZeroMethod) -> Self {
         use super::paired::{WilcoxonMethod, conover_friedman, friedman, nemenyi_friedman, wilcoxon};
         let k = data.groups.len();
         let matrix = |p| DunnMatrix { groups: data.groups.clone(), p };
@@ -352,12 +436,31 @@ impl PairedReport {
             p_holm[i][j] = Some(q);
             p_holm[j][i] = Some(q);
         }
-        Ok(Self {
+        let mut not_computable = Vec::new();
+        fn keep<T>(why: &mut Vec<String>, test: &str, r: Result<T, super::StatsError>) -> Option<T> {
+            r.map_err(|e| why.push(format!("{test}: {e}"))).ok()
+        }
+        // Friedman and its post hoc tests rank 3 or more groups within each block.
+        let (friedman, nemenyi, conover_holm) = if k >= 3 {
+            (
+                keep(&mut not_computable, "Friedman", friedman(&data.rows)),
+                keep(&mut not_computable, "Nemenyi", nemenyi_friedman(&data.rows)).map(matrix),
+                keep(&mut not_computable, "Conover", conover_friedman(&data.rows, Adjustment::Holm))
+                    .map(matrix),
+            )
+        } else {
+            not_computable.push(format!(
+                "Friedman, Nemenyi and Conover: need at least 3 groups ({k} here); the Wilcoxon signed-rank \
+                 test compares the two"
+            ));
+            (None, None, None)
+        };
+        Self {
             groups: data.groups.clone(),
             blocks: data.rows.len(),
-            friedman: friedman(&data.rows)?,
-            nemenyi: matrix(nemenyi_friedman(&data.rows)?),
-            conover_holm: matrix(conover_friedman(&data.rows, Adjustment::Holm)?),
+            friedman,
+            nemenyi,
+            conover_holm,
             wilcoxon: WilcoxonMatrix {
                 groups: data.groups.clone(),
                 zero_method,
@@ -366,16 +469,22 @@ impl PairedReport {
                 p_holm,
                 rank_biserial,
             },
-        })
+            not_computable,
+        }
     }
 
     /// A plain-text table.
     pub fn table(&self) -> String {
-        let f = &self.friedman;
-        let mut s = format!(
-            "Friedman ({} blocks)\n  chi2 = {:.4}, df = {}, p = {:.4e}, Kendall's W = {:.4}\n",
-            self.blocks, f.statistic, f.df, f.p, f.kendall_w
-        );
+        let mut s = match &self.friedman {
+            Some(f) => format!(
+                "Friedman ({} blocks)\n  chi2 = {:.4}, df = {}, p = {:.4e}, Kendall's W = {:.4}\n",
+                self.blocks, f.statistic, f.df, f.p, f.kendall_w
+            ),
+            None => format!("{} blocks\n", self.blocks),
+        };
+        for why in &self.not_computable {
+            s += &format!("not computable: {why}\n");
+        }
         let square = |s: &mut String, title: &str, m: &[Vec<Option<f64>>]| {
             *s += &format!("{title}\n  {:<16}", "");
             for name in &self.groups {
@@ -396,8 +505,12 @@ impl PairedReport {
         let some = |m: &[Vec<f64>]| -> Vec<Vec<Option<f64>>> {
             m.iter().map(|r| r.iter().map(|&v| Some(v)).collect()).collect()
         };
-        square(&mut s, "Nemenyi", &some(&self.nemenyi.p));
-        square(&mut s, "Conover (Holm)", &some(&self.conover_holm.p));
+        if let Some(m) = &self.nemenyi {
+            square(&mut s, "Nemenyi", &some(&m.p));
+        }
+        if let Some(m) = &self.conover_holm {
+            square(&mut s, "Conover (Holm)", &some(&m.p));
+        }
         square(&mut s, "Wilcoxon signed-rank (Holm)", &self.wilcoxon.p_holm);
         square(&mut s, "rank-biserial correlation (row vs column)", &self.wilcoxon.rank_biserial);
         s
