@@ -12,6 +12,8 @@
 // 7. "Load ONNX policy...": the shipped example (assets/models/onnx/straight-up.onnx) picked through
 //    the page's file input is loaded and chosen, the robot steps on and the address names it; a
 //    damaged file dropped on the page is refused, naming it; the example dropped loads again.
+// 8. The measure is part of a link: lesson 1 on reach, then on map_exact. The lone walker is yellow
+//    (the top) on reach and not on map_exact, and the watched human's 33 held actions are drawn.
 // Throughout: no console error or warning (but the refusal part 7 asks for), no panic, no build-machine path in any log line.
 // Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 8; THROTTLE_MBIT,
 // default 20, 0 = no throttling)
@@ -247,6 +249,33 @@ const result = {};
   await waitFor(state, () => loaded() === 2, 'the dropped ONNX file did not load');
   result.onnx = { loaded: loaded(), step: state.step, address, refused: state.log.find((l) => /ONNX policy refused/.test(l)) };
   await context.close();
+}
+// 8. The measure shown, from the link: lesson 1 on reach and on map_exact, paused at step 6.
+{
+  const sep = url.includes('?') ? '&' : '?';
+  const count = (png, c, tolerance) => {
+    let n = 0;
+    for (let i = 0; i < png.data.length; i += 4) {
+      const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
+      if (Math.abs(r - c[0]) <= tolerance && Math.abs(g - c[1]) <= tolerance && Math.abs(b - c[2]) <= tolerance) n++;
+    }
+    return n;
+  };
+  const seen = {};
+  for (const measure of ['reach', 'map_exact']) {
+    const query = `lesson=1&measure=${measure}&step=6`;
+    const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { url: `${url}${sep}${query}` });
+    await waitFor(state, () => state.frames >= 60 && state.step >= 6, `the link ?${query} did not open at step 6`);
+    const file = path.join(docs, `screenshot-browser-measure-${measure}.png`);
+    await page.screenshot({ path: file });
+    const png = PNG.sync.read(fs.readFileSync(file));
+    // The scale's top (yellow) and bottom (dark purple); the teaching view's free actions (green).
+    seen[measure] = { yellow: count(png, [253, 231, 37], 30), purple: count(png, [68, 1, 84], 30), green: count(png, [40, 160, 70], 20) };
+    if (seen[measure].green < 300) failures.push(`?${query}: the watched human's 33 ways are not drawn (${seen[measure].green} green pixels)`);
+    await context.close();
+  }
+  if (!(seen.reach.yellow > seen.map_exact.yellow + 150)) failures.push(`reach should colour the lone walker yellow, map_exact not: ${JSON.stringify(seen)}`);
+  result.measure = seen;
 }
 await browser.close();
 
