@@ -351,6 +351,7 @@ fn check_out_file(flag: &str, file: &Path) -> Result<(), CliError> {
     if file.is_dir() {
         return Err(input(format!("{flag} {}: is a folder; name a file", file.display())));
     }
+    empowernav::store::check_target(file).map_err(|e| input(format!("{flag}: {e}")))?;
     let dir = file.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     check_out(flag, dir)
 }
@@ -534,6 +535,7 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
     // The output folder last (it is created here), and before any episode runs.
     if let Some(out) = &args.out {
         empowernav::store::check_writable_folder(out).map_err(|e| input(format!("--out: {e}")))?;
+        empowernav::store::check_folder_kind(out, "eval").map_err(|e| input(format!("--out: {e}")))?;
     }
     Ok(EvalOptions {
         config,
@@ -581,8 +583,8 @@ fn eval(args: &EvalArgs) -> Result<(), CliError> {
 
 fn orca_replay(scene: &Path, out: &Path) -> Result<(), CliError> {
     check_out_file("--out", out)?;
-    let text = std::fs::read_to_string(scene)
-        .map_err(|e| input(format!("cannot read scene {}: {e}", scene.display())))?;
+    let text = empowernav::config::read_file(scene, empowernav::input::MAX_SCENE_BYTES, "scene file")
+        .map_err(input)?;
     let reference: empowernav::orca::replay::Scene = serde_json::from_str(&text)
         .map_err(|e| input(format!("scene {}: not an orca_ref_v1 scene: {e}", scene.display())))?;
     let steps = reference.replay().map_err(input)?;
@@ -932,6 +934,11 @@ fn experiment_error(e: empowernav::experiment::ExperimentError) -> CliError {
     use empowernav::experiment::ExperimentError as E;
     match e {
         E::Config(_) | E::Model(_) | E::Stage(_) | E::Input(_) => input(e),
+        // A folder holding other results, or an output path that is no regular file: the user's.
+        E::Store(
+            empowernav::store::StoreError::ForeignFolder { .. }
+            | empowernav::store::StoreError::NotARegularFile(_),
+        ) => input(e),
         other => CliError::Run(other.into()),
     }
 }

@@ -98,7 +98,7 @@ fn a_scene_file_renders_and_bad_inputs_are_refused_before_the_episode() {
             vec!["render", "--scene", bad.to_str().unwrap()],
             "humans[0].position = [0.0, -4.1] is out of range: allowed a start clear of robot",
         ),
-        (vec!["render", "--scene", "/nonexistent.json"], "cannot read config /nonexistent.json"),
+        (vec!["render", "--scene", "/nonexistent.json"], "cannot read /nonexistent.json"),
         (vec!["render", "--humans", "51"], "--humans 51 is out of range"),
         (vec!["eval", "--scene", scene.to_str().unwrap(), "--episodes", "5"], "a --scene is one episode"),
     ] {

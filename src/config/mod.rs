@@ -24,9 +24,10 @@ pub const MAX_HUMANS: i64 = 50;
 pub enum ConfigError {
     #[error("{field} = {value} is out of range: allowed {allowed}")]
     OutOfRange { field: String, value: String, allowed: String },
-    #[error("cannot read config {path}: {message}")]
+    /// A config or scene file that cannot be read (`message` names why, and the file).
+    #[error("{message}")]
     Read { path: String, message: String },
-    #[error("config {path}: {message}")]
+    #[error("{path}: {message}")]
     Parse { path: String, message: String },
 }
 
@@ -243,10 +244,18 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Confi
     })
 }
 
+/// Largest config file read: every config is a few kilobytes.
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// The text of a config or scene file: a regular file of at most `max` bytes.
+pub fn read_file(path: &Path, max: u64, what: &'static str) -> Result<String, ConfigError> {
+    crate::input::read_input_text(path, max, what)
+        .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })
+}
+
 /// Reads `path` and parses it with `parse`, naming the file in any error.
 pub fn load_toml<T>(path: &Path, parse: fn(&str) -> Result<T, ConfigError>) -> Result<T, ConfigError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })?;
+    let text = read_file(path, MAX_CONFIG_BYTES, "config file")?;
     parse(&text).map_err(|e| match e {
         ConfigError::Parse { message, .. } => {
             ConfigError::Parse { path: path.display().to_string(), message }

@@ -179,8 +179,7 @@ pub fn parse_scene(text: &str) -> Result<Scene, ConfigError> {
 
 /// Reads and checks a scene file.
 pub fn load_scene(path: &Path) -> Result<Scene, ConfigError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ConfigError::Read { path: path.display().to_string(), message: e.to_string() })?;
+    let text = super::read_file(path, crate::input::MAX_SCENE_BYTES, "scene file")?;
     parse_scene(&text).map_err(|e| match e {
         ConfigError::Parse { message, .. } => {
             ConfigError::Parse { path: path.display().to_string(), message }

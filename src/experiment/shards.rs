@@ -56,6 +56,7 @@ pub(super) fn run_slice(
              per crowd size), so at most {total} shards"
         )));
     }
+    crate::store::check_folder_kind(out, "slice")?;
     let slice = inputs.plan.slice(shard);
     let start = Instant::now();
     let mut parts = Vec::new();
@@ -102,16 +103,135 @@ fn read_slice(dir: &Path) -> Result<Slice, ExperimentError> {
     if meta.format != FORMAT {
         return Err(damaged(format!("slice format {:?}; this build reads {FORMAT:?}", meta.format)));
     }
+    // Every number read is checked before it sizes anything (a count of 0 divides by zero, one of
+    // 10^12 exhausts memory); against the config it claims, once that is known (merge_slices).
+    let Shard { index, count } = meta.shard;
+    if count == 0 || count > meta.total_items || index == 0 || index > count || meta.items > meta.total_items
+    {
+        return Err(damaged(format!(
+            "{META}: shard {index}/{count} of {} seeds ({} in the slice) is impossible: shard.count must be \
+             1..=the seeds of the run, shard.index 1..=shard.count; rerun its `experiment --shard I/N`",
+            meta.total_items, meta.items
+        )));
+    }
     let text = std::fs::read_to_string(dir.join(RECORDS)).map_err(|e| damaged(e.to_string()))?;
     let mut records = Records::default();
+    let limits = Limits::of(&meta.info);
     for (i, line) in text.lines().enumerate() {
-        match serde_json::from_str(line).map_err(|e| damaged(format!("{RECORDS} line {}: {e}", i + 1)))? {
-            Line::Episode(r) => records.main.push(r),
-            Line::Crowd(r) => records.crowd.push(r),
+        let at = |e: String| damaged(format!("{RECORDS} line {}: {e}; rerun that shard", i + 1));
+        match serde_json::from_str(line).map_err(|e| at(e.to_string()))? {
+            Line::Episode(r) => {
+                limits.main(&r).map_err(at)?;
+                records.main.push(r)
+            }
+            Line::Crowd(r) => {
+                limits.summary(&r.summary).and_then(|()| limits.baseline(&r.baseline)).map_err(at)?;
+                records.crowd.push(r)
+            }
             Line::Example(r) => records.examples.push(r),
         }
     }
     Ok(Slice { dir: dir.to_path_buf(), meta, records })
+}
+
+/// What a record's numbers may be under its config: a slice's checksums can be recomputed, so its
+/// records are inputs like any other (NaN bits or 1e308 must not reach the tables).
+struct Limits {
+    time_limit: f64,
+    steps: usize,
+}
+
+/// Largest magnitude of an empowerment value (nats) a record may hold: an out-of-domain estimate
+/// reaches tens of nats, never thousands.
+const MAX_NATS: f64 = 1e4;
+
+/// Deepest overlap of two bodies (m): the sum of two radii, each at most 2 m.
+const MAX_OVERLAP: f64 = 4.0;
+
+impl Limits {
+    fn of(info: &RunInfo) -> Self {
+        let env = &info.base.env;
+        Self { time_limit: env.time_limit, steps: (env.time_limit / env.time_step).ceil() as usize + 1 }
+    }
+
+    fn summary(&self, s: &crate::metrics::EpisodeSummary) -> Result<(), String> {
+        let share = |name: &str, v: f64| check(name, v, 0.0, 1.0);
+        check("time", s.time, 0.0, self.time_limit + 1.0)?;
+        if s.steps > self.steps || s.danger_steps > s.steps {
+            return Err(format!(
+                "steps {} / danger_steps {} exceed the episode's {}",
+                s.steps, s.danger_steps, self.steps
+            ));
+        }
+        check("total_reward", s.total_reward, -1e6, 1e6)?;
+        share("danger_frequency", s.danger_frequency)?;
+        share("discomfort_rate", s.discomfort_rate)?;
+        share("intimate_share", s.intimate_share)?;
+        share("personal_share", s.personal_share)?;
+        check("path_length", s.path_length, 0.0, 1e6)?;
+        check("mean_jerk", s.mean_jerk, 0.0, 1e9)?;
+        // Gaps are negative where bodies overlap (a collision), by at most the two radii.
+        check("danger_dmin_sum", s.danger_dmin_sum, -1e9, 1e9)?;
+        // No human in sight all episode leaves the smallest gap infinite.
+        if s.min_gap.is_nan() || s.min_gap < -MAX_OVERLAP {
+            return Err(format!("min_gap = {} is out of range: allowed {} or more", s.min_gap, -MAX_OVERLAP));
+        }
+        if let Some(v) = s.min_separation_in_danger {
+            check("min_separation_in_danger", v, -MAX_OVERLAP, 1e6)?;
+        }
+        for (name, v) in [
+            ("mean_empowerment", s.mean_empowerment),
+            ("mean_reach", s.mean_reach),
+            ("mean_map_exact", s.mean_map_exact),
+        ] {
+            if let Some(v) = v {
+                check(name, v, -MAX_NATS, MAX_NATS)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn baseline(&self, b: &super::eval::BaselineMeans) -> Result<(), String> {
+        for (name, v) in [
+            ("baseline.empowerment", b.empowerment),
+            ("baseline.reach", b.reach),
+            ("baseline.map_exact", b.map_exact),
+        ] {
+            if let Some(v) = v {
+                check(name, v, -MAX_NATS, MAX_NATS)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn main(&self, r: &MainRecord) -> Result<(), String> {
+        self.summary(&r.summary)?;
+        self.baseline(&r.baseline)?;
+        if r.humans > crate::config::MAX_HUMANS as usize {
+            return Err(format!(
+                "humans = {} is out of range: allowed 0..={}",
+                r.humans,
+                crate::config::MAX_HUMANS
+            ));
+        }
+        if let Some(v) = r.empowerment.iter().find(|v| !(-MAX_NATS..=MAX_NATS).contains(&f64::from(**v))) {
+            return Err(format!("an empowerment value is {v}: allowed finite, within ±{MAX_NATS}"));
+        }
+        if let Some(t) = r.human_times.iter().flatten().find(|t| !(0.0..=self.time_limit + 1.0).contains(*t))
+        {
+            return Err(format!("a human's goal time is {t}: allowed 0..={}", self.time_limit));
+        }
+        Ok(())
+    }
+}
+
+/// `name = v` within `lo..=hi` (finite).
+fn check(name: &str, v: f64, lo: f64, hi: f64) -> Result<(), String> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(format!("{name} = {v} is out of range: allowed {lo}..={hi}"))
+    }
 }
 
 /// The (setting, policy, case) keys a slice must hold, main and crowd.
@@ -202,10 +322,34 @@ pub fn merge_slices(
             if missing.len() > 1 { "each" } else { "it" }
         )));
     }
-    // The slices agree on the config; the plan follows from it (placing scenes, no episodes).
+    // The slices agree on the config; it must be one that ran: its fingerprint re-derived from the
+    // config and the model files here, and its simulation config the one the config gives.
     let info = first.meta.info.clone();
     let seeds = info.config.validate()?;
+    if info.config.base_config()? != info.base {
+        return Err(ExperimentError::Input(format!(
+            "{}: {META}'s simulation config is not the one its experiment config gives (edited); rerun the shards",
+            first.dir.display()
+        )));
+    }
+    let derived = super::study::fingerprint_of(&info.config, &info.base, &info.model_files)?;
+    if derived != info.fingerprint {
+        return Err(ExperimentError::Input(format!(
+            "{}: {META} records fingerprint {} but its config and model files give {derived} (the slice was \
+             edited, or the model files here differ from the run's); rerun the shards with these files",
+            first.dir.display(),
+            info.fingerprint
+        )));
+    }
     let plan = SeedPlan::new(&info.config, seeds, &info.base)?;
+    if first.meta.total_items != plan.items() {
+        return Err(ExperimentError::Input(format!(
+            "{}: {META} says {} seeds in the run; its config has {}: the slice was edited",
+            first.dir.display(),
+            first.meta.total_items,
+            plan.items()
+        )));
+    }
     let mut records = Records::default();
     for (&index, s) in &by_index {
         let shard = Shard { index, count };
@@ -220,14 +364,21 @@ pub fn merge_slices(
         records.crowd.extend(slice.crowd);
         records.examples.extend(slice.examples);
     }
-    if records.examples.len() != info.config.visible.len() {
+    let mut settings: Vec<bool> = records.examples.iter().map(|e| e.visible).collect();
+    settings.sort();
+    let mut wanted = info.config.visible.clone();
+    wanted.sort();
+    if settings != wanted {
         return Err(ExperimentError::Input(format!(
-            "the slices hold {} example episodes, the config needs {} (one per setting): a slice is damaged",
-            records.examples.len(),
-            info.config.visible.len()
+            "the slices hold example episodes of the settings {settings:?}; the config needs one of each of \
+             {wanted:?}: a slice is damaged",
         )));
     }
+    crate::store::check_folder_kind(out, "experiment")?;
+    let _lock = crate::store::lock_folder(out)?;
     std::fs::create_dir_all(out.join("figures")).map_err(super::stage_files::io(out))?;
+    crate::store::clear_stale_temporaries(out);
+    crate::store::clear_stale_temporaries(&out.join("figures"));
     let mut timings = vec![StageTiming {
         name: "read slices",
         seconds: start.elapsed().as_secs_f64(),
@@ -257,6 +408,6 @@ pub fn merge_slices(
             parts: vec![],
         });
     }
-    write_all_done(out, &info.fingerprint)?;
+    write_all_done(out, &info)?;
     Ok(timings)
 }

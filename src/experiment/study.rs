@@ -48,6 +48,40 @@ pub struct StageTiming {
 struct StagesFile {
     fingerprint: String,
     done: Vec<String>,
+    /// The SHA-256 of every file of a done stage: `--resume` trusts a stage only while its files
+    /// are these (an `eval` run into the folder, an edit, a damaged file: the stage reruns).
+    #[serde(default)]
+    sums: std::collections::BTreeMap<String, String>,
+}
+
+impl StagesFile {
+    /// Records `stage` as done, with its files' sums as they are in `out` now.
+    fn finish(&mut self, stage: &str, config: &ExperimentConfig, out: &Path) -> Result<(), ExperimentError> {
+        for f in stage_files(stage, config) {
+            let path = out.join(&f);
+            let bytes = std::fs::read(&path).map_err(io(&path))?;
+            self.sums.insert(f, crate::store::sha256_hex(&bytes));
+        }
+        self.done.retain(|d| d != stage);
+        self.done.push(stage.to_string());
+        Ok(())
+    }
+
+    /// Why `stage` cannot be trusted as done in `out` (none: it can).
+    fn distrust(&self, stage: &str, config: &ExperimentConfig, out: &Path) -> Option<String> {
+        if !self.done.iter().any(|d| d == stage) {
+            return Some("not done".into());
+        }
+        for f in stage_files(stage, config) {
+            let now = std::fs::read(out.join(&f)).ok().map(|b| crate::store::sha256_hex(&b));
+            match (now, self.sums.get(&f)) {
+                (None, _) => return Some(format!("{f} is missing")),
+                (Some(now), Some(recorded)) if now == *recorded => {}
+                _ => return Some(format!("{f} is not the file this stage wrote (its SHA-256 differs)")),
+            }
+        }
+        None
+    }
 }
 
 /// FNV-1a over everything the results depend on.
@@ -65,6 +99,33 @@ impl Fingerprint {
 }
 
 pub use crate::store::ModelFile;
+
+/// A run's fingerprint: over the version, the configs and the bytes of the model files (read
+/// again here, each checked against its recorded digest), so a merge re-derives it from a
+/// slice's config and the files where it runs.
+pub fn fingerprint_of(
+    config: &ExperimentConfig,
+    base: &Config,
+    files: &[ModelFile],
+) -> Result<String, ExperimentError> {
+    let mut fp = Fingerprint::new();
+    fp.add(env!("CARGO_PKG_VERSION").as_bytes());
+    fp.add(toml::to_string(config).expect("config serializes").as_bytes());
+    fp.add(toml::to_string(base).expect("config serializes").as_bytes());
+    for file in files {
+        let (now, bytes) = ModelFile::read(&file.path)?;
+        if now.digest != file.digest {
+            return Err(ExperimentError::Input(format!(
+                "{}: its bytes ({}) are not the run's ({}): use the model files the run used",
+                file.path.display(),
+                now.digest,
+                file.digest
+            )));
+        }
+        fp.add(&bytes);
+    }
+    Ok(format!("{:016x}", fp.0))
+}
 
 /// What the derived stages (tables, statistics, figures, report) need: the same whether one run
 /// made the records or `experiment merge` gathered them, so both write the same bytes.
@@ -129,16 +190,9 @@ pub(super) fn load_inputs(
     if kinds.contains(&RobotPolicyKind::Sac) {
         paths.extend([m.sac.join(crate::policy::sac::WEIGHTS_FILE), m.sac.join(CONFIG_FILE)]);
     }
-    let mut fp = Fingerprint::new();
-    fp.add(env!("CARGO_PKG_VERSION").as_bytes());
-    fp.add(toml::to_string(config).expect("config serializes").as_bytes());
-    fp.add(toml::to_string(&base).expect("config serializes").as_bytes());
-    let mut model_files = Vec::new();
-    for path in paths {
-        let (file, bytes) = ModelFile::read(&path)?;
-        fp.add(&bytes);
-        model_files.push(file);
-    }
+    let model_files: Vec<ModelFile> =
+        paths.iter().map(|p| ModelFile::read(p).map(|(f, _)| f)).collect::<Result<_, _>>()?;
+    let fingerprint = fingerprint_of(config, &base, &model_files)?;
     let threads = match config.threads {
         0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
         n => n,
@@ -150,7 +204,7 @@ pub(super) fn load_inputs(
             config_path: config_path.map(Path::to_path_buf),
             base,
             model_files,
-            fingerprint: format!("{:016x}", fp.0),
+            fingerprint,
         },
         plan,
         estimator: Arc::new(estimator),
@@ -174,9 +228,14 @@ pub fn run_experiment(
     if let Some(shard) = shard {
         return super::shards::run_slice(&inputs, shard, out, progress);
     }
+    crate::store::check_folder_kind(out, "experiment")?;
+    // One run at a time writes here; what a killed one left half-written goes.
+    let _lock = crate::store::lock_folder(out)?;
     std::fs::create_dir_all(out.join("figures")).map_err(io(out))?;
+    crate::store::clear_stale_temporaries(out);
+    crate::store::clear_stale_temporaries(&out.join("figures"));
     let stages_path = out.join("stages.json");
-    let mut stages = StagesFile { fingerprint: inputs.info.fingerprint.clone(), done: Vec::new() };
+    let mut stages = StagesFile { fingerprint: inputs.info.fingerprint.clone(), ..Default::default() };
     if resume
         && let Some(previous) = std::fs::read_to_string(&stages_path)
             .ok()
@@ -184,16 +243,20 @@ pub fn run_experiment(
             .filter(|s| s.fingerprint == inputs.info.fingerprint)
     {
         stages.done = previous.done;
+        stages.sums = previous.sums;
     }
     let info = &inputs.info;
     let mut timings = Vec::new();
     // A stage that runs makes every later one run: they read its files.
     let mut rerun = false;
     for name in STAGES {
-        let files = stage_files(name, &info.config);
-        if !rerun && stages.done.iter().any(|d| d == name) && files.iter().all(|f| out.join(f).is_file()) {
+        let why = stages.distrust(name, &info.config, out);
+        if !rerun && why.is_none() {
             timings.push(StageTiming { name, seconds: 0.0, skipped: true, parts: Vec::new() });
             continue;
+        }
+        if resume && !rerun && stages.done.iter().any(|d| d == name) {
+            eprintln!("--resume: stage {name} runs again: {}", why.unwrap_or_default());
         }
         stages.done.retain(|d| d != name);
         rerun = true;
@@ -212,7 +275,7 @@ pub fn run_experiment(
             derived => derived_stage(derived, info, out, progress)?,
         }
         timings.push(StageTiming { name, seconds: start.elapsed().as_secs_f64(), skipped: false, parts });
-        stages.done.push(name.to_string());
+        stages.finish(name, &info.config, out)?;
         write_stages(&stages_path, &mut stages)?;
     }
     let text = serde_json::to_string_pretty(&timings).expect("timings serialize") + "\n";
@@ -227,12 +290,12 @@ fn write_stages(path: &Path, stages: &mut StagesFile) -> Result<(), ExperimentEr
     Ok(write_atomic(path, text.as_bytes())?)
 }
 
-/// Records every stage of `fingerprint` as done (a merged folder is whole).
-pub(super) fn write_all_done(out: &Path, fingerprint: &str) -> Result<(), ExperimentError> {
-    let mut stages = StagesFile {
-        fingerprint: fingerprint.to_string(),
-        done: STAGES.iter().map(|s| s.to_string()).collect(),
-    };
+/// Records every stage of `info` as done, with its files' sums (a merged folder is whole).
+pub(super) fn write_all_done(out: &Path, info: &RunInfo) -> Result<(), ExperimentError> {
+    let mut stages = StagesFile { fingerprint: info.fingerprint.clone(), ..Default::default() };
+    for name in STAGES {
+        stages.finish(name, &info.config, out)?;
+    }
     write_stages(&out.join("stages.json"), &mut stages)
 }
 

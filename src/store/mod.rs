@@ -37,6 +37,14 @@ pub enum StoreError {
     #[error("{0}: exists and is not a folder; name a folder (it is created if missing)")]
     NotAFolder(PathBuf),
     #[error(
+        "{dir}: holds {found} results; this {wanted} run would mix its files with them. Name a new or empty folder"
+    )]
+    ForeignFolder { dir: PathBuf, found: &'static str, wanted: String },
+    #[error(
+        "{0}: exists and is not a regular file (a device, FIFO, link or folder); name a new or regular file"
+    )]
+    NotARegularFile(PathBuf),
+    #[error(
         "{path}: damaged (its SHA-256 is {found}, {CHECKSUMS_FILE} says {expected}); retrain, or restore the folder"
     )]
     Corrupt { path: String, expected: String, found: String },
@@ -55,22 +63,83 @@ impl StoreError {
     }
 }
 
-/// Writes `contents` to `path` through a temporary file and a rename (creating the folder).
+/// Refuses a target that exists and is not a regular file: a rename over a device node, FIFO or
+/// symbolic link would replace it (as root, `--json /dev/full` would destroy `/dev/full`).
+pub fn check_target(path: &Path) -> Result<(), StoreError> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if !m.file_type().is_file() => Err(StoreError::NotARegularFile(path.to_path_buf())),
+        _ => Ok(()),
+    }
+}
+
+/// Writes `contents` to `path` through a temporary file and a rename (creating the folder). The
+/// temporary's name is this process's and a counter's, so two threads never share one; the folder
+/// is synced after the rename, so the new name survives a crash.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), StoreError> {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    check_target(path)?;
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(StoreError::io(dir))?;
     let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = dir.join(format!(".{file_name}.tmp-{}-{n}", std::process::id()));
     let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
+        let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
         file.write_all(contents)?;
         file.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path)?;
+        // The rename is durable once the folder is.
+        std::fs::File::open(dir).and_then(|d| d.sync_all()).or(Ok(()))
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(StoreError::io(path))
+}
+
+/// The kinds of results folder, each by the file that marks it: `eval --out` writes
+/// `summary.json`, the experiment (and merge) `stages.json`, `experiment --shard` `slice.json`,
+/// `empowerment validate` `validity.json`.
+pub const FOLDER_KINDS: [(&str, &str); 4] = [
+    ("experiment", "stages.json"),
+    ("slice", "slice.json"),
+    ("eval", "summary.json"),
+    ("validity", "validity.json"),
+];
+
+/// Refuses `dir` where it holds another kind of results than `kind` (an eval folder as a merge's
+/// `--out`, a merge into a slice folder): writing there would mix two result sets. A missing or
+/// empty folder, or one of the same kind, is fine.
+pub fn check_folder_kind(dir: &Path, kind: &str) -> Result<(), StoreError> {
+    for (other, marker) in FOLDER_KINDS {
+        if other != kind && dir.join(marker).exists() {
+            return Err(StoreError::ForeignFolder {
+                dir: dir.to_path_buf(),
+                found: other,
+                wanted: kind.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// An advisory lock on a folder (`flock` on the folder itself), held until dropped: a second run
+/// writing into the same folder waits for the first, so their files never mix.
+pub struct FolderLock(#[allow(dead_code)] std::fs::File);
+
+/// Locks `dir` (created if missing), waiting, with a line on stderr, while another run holds it.
+pub fn lock_folder(dir: &Path) -> Result<FolderLock, StoreError> {
+    std::fs::create_dir_all(dir).map_err(StoreError::io(dir))?;
+    let file = std::fs::File::open(dir).map_err(StoreError::io(dir))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            eprintln!("{}: another empowernav run is writing here; waiting for it to finish", dir.display());
+            file.lock().map_err(StoreError::io(dir))?;
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(StoreError::io(dir)(e)),
+    }
+    Ok(FolderLock(file))
 }
 
 /// Checks that `dir` can become a folder of results: it is a folder, or its nearest existing
@@ -101,8 +170,11 @@ pub fn check_writable_folder(dir: &Path) -> Result<(), StoreError> {
 /// comes last. A run killed part-way leaves no checksums file, never a mix that looks whole:
 /// `sha256sum -c SHA256SUMS` (or [`verify_set`]) tells.
 pub fn write_set(dir: &Path, files: &[(&str, &[u8])]) -> Result<Vec<PathBuf>, StoreError> {
-    std::fs::create_dir_all(dir).map_err(StoreError::io(dir))?;
-    remove_stale_temporaries(dir);
+    let _lock = lock_folder(dir)?;
+    for (name, _) in files {
+        check_target(&dir.join(name))?;
+    }
+    clear_stale_temporaries(dir);
     let sums_path = dir.join(CHECKSUMS_FILE);
     match std::fs::remove_file(&sums_path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(StoreError::io(&sums_path)(e)),
@@ -132,16 +204,16 @@ pub fn verify_set(dir: &Path, names: &[&str]) -> Result<(), StoreError> {
     verify_checksums(&dir.display().to_string(), &sums, &files)
 }
 
-/// Removes `.NAME.tmp-PID` files that [`write_atomic`] left when process PID died mid-write.
-fn remove_stale_temporaries(dir: &Path) {
+/// Removes `.NAME.tmp-PID-N` files that [`write_atomic`] left when process PID died mid-write.
+pub fn clear_stale_temporaries(dir: &Path) {
     let Ok(entries) = std::fs::read_dir(dir) else { return };
     for entry in entries.flatten() {
         let name = entry.file_name().to_string_lossy().into_owned();
-        let Some(pid) = name.strip_prefix('.').and_then(|n| n.rsplit_once(".tmp-")).map(|(_, pid)| pid)
-        else {
+        let Some(tail) = name.strip_prefix('.').and_then(|n| n.rsplit_once(".tmp-")).map(|(_, t)| t) else {
             continue;
         };
-        let Ok(pid) = pid.parse::<u32>() else { continue };
+        // `PID-N` (and an older build's `PID`).
+        let Ok(pid) = tail.split('-').next().unwrap_or_default().parse::<u32>() else { continue };
         if pid != std::process::id() && !process_alive(pid) {
             let _ = std::fs::remove_file(entry.path());
         }
