@@ -975,8 +975,9 @@ fn export_onnx(policy: &str, model: &Path, out: &Path) -> Result<(), CliError> {
     // The file is run once before it is written: what is written is a graph that runs.
     let run =
         empowernav::onnx::Runnable::from_bytes(&bytes).map_err(|e| CliError::Run(anyhow::anyhow!(e)))?;
+    // A write that fails (a full disk) is a failure of the machine: exit 1, as everywhere.
     empowernav::store::write_atomic(out, &bytes)
-        .map_err(|e| input(format!("--out {}: {e}", out.display())))?;
+        .map_err(|e| CliError::Run(anyhow::anyhow!("cannot write: {e}")))?;
     eprintln!(
         "{policy} ({m} humans observed) -> {}: {} bytes, input observation [batch, {}], output action [batch, {}]",
         out.display(),
@@ -1164,6 +1165,15 @@ fn gui(
         frames: frames.max(1),
         resize_to,
     });
+    // Without a display bevy's window loop panics ("Failed to build event loop"): say what is
+    // missing instead.
+    if !has_display() {
+        return Err(input(
+            "gui needs a display: neither DISPLAY nor WAYLAND_DISPLAY is set. Run it in a desktop session \
+             (with a Vulkan, Metal or DX12 driver; on Linux e.g. mesa-vulkan-drivers), or headless under \
+             `xvfb-run empowernav gui ...`; `empowernav` alone runs the experiment where there is no display",
+        ));
+    }
     let GuiStart { select, compare, seed, replay, control, lesson, link, scene, policy, onnx } = start;
     empowernav::gui::run(empowernav::gui::GuiOptions {
         models_dir: models.to_path_buf(),
@@ -1253,6 +1263,23 @@ fn run(command: &Command) -> Result<(), CliError> {
             let mut onnx = LearnedModels::default();
             if let Some(spec) = policy {
                 load_onnx_into(&mut onnx, spec, "--policy onnx:PATH")?;
+            }
+            // A link may name only the ONNX policies loaded (the one of --policy onnx:PATH).
+            if let Some(link) = &link {
+                let panes = link.compare.iter().flatten().filter_map(|p| match p {
+                    empowernav::live::compare::PaneRobot::Policy(k) => Some(*k),
+                    _ => None,
+                });
+                for kind in link.policy.into_iter().chain(panes) {
+                    if let RobotPolicyKind::Onnx(name) = kind
+                        && onnx.onnx_model(name).is_none()
+                    {
+                        return Err(input(format!(
+                            "--link: {} is not loaded; add --policy onnx:PATH for its file",
+                            name.as_str()
+                        )));
+                    }
+                }
             }
             let replay = match replay {
                 Some(dir) => Some((dir.clone(), replay_row(dir, models, policy.as_ref(), *case, &mut onnx)?)),

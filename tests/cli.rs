@@ -92,7 +92,7 @@ fn bad_flags_exit_2() {
         (&["eval", "--episodes", "1001"][..], "does not fit --seeds crowdnav-test"),
         (&["eval", "--seeds", "banana"][..], "--seeds banana"),
         (&["eval", "--policy", "teleport"][..], "invalid value 'teleport'"),
-        (&["orca-replay", "/nonexistent.json", "--out", "/tmp/x.json"][..], "cannot read scene"),
+        (&["orca-replay", "/nonexistent.json", "--out", "/tmp/x.json"][..], "cannot read /nonexistent.json"),
         // The visualiser's link and scene file are checked before any window opens.
         (
             &["gui", "--link", "?humans=NaN&policy=sarl"][..],
@@ -104,10 +104,7 @@ fn bad_flags_exit_2() {
             "the ONNX policy (--policy onnx:PATH): cannot read /nonexistent/mine.onnx",
         ),
         (&["gui", "--policy", "onnx:"][..], "needs the ONNX file's path"),
-        (
-            &["gui", "--scene", "/nonexistent/scene.json"][..],
-            "--scene: cannot read config /nonexistent/scene.json",
-        ),
+        (&["gui", "--scene", "/nonexistent/scene.json"][..], "--scene: cannot read /nonexistent/scene.json"),
     ] {
         let o = empowernav(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -313,7 +310,7 @@ fn stats_with_blocks_runs_the_paired_tests_and_refuses_broken_designs() {
 
     let header = "policy,case,mean_empowerment\n";
     for (body, message) in [
-        ("orca,0,1\nsac,0,2\n", "2 groups in column `policy`"),
+        ("orca,0,1\norca,1,2\n", "1 group in column `policy`: the paired tests compare at least 2"),
         ("orca,0,1\nsac,0,2\nsarl,0,3\norca,1,1\nsac,1,2\n", "block `1` has no row of group `sarl`"),
         ("orca,0,1\nsac,0,2\nsarl,0,3\nsac,0,4\n", "block `0` has a second row of group `sac`"),
         ("", "no rows"),

@@ -250,3 +250,17 @@ fn switching_the_measure_recolours_the_humans_and_the_reach_drawing_shows_a_huma
     let green = near(&reach, [40, 160, 70], 20);
     assert!(green > 300, "the reach drawing is shown ({green} green pixels)");
 }
+
+#[test]
+fn without_a_display_gui_says_what_is_missing_and_exits_2() {
+    let out = Command::new(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["gui", "--frames", "1"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{log}");
+    assert!(log.contains("DISPLAY nor WAYLAND_DISPLAY") && !log.contains("panicked"), "{log}");
+}

@@ -188,8 +188,10 @@ fn resume_over_a_damaged_stage_file_is_refused_not_a_panic() {
     let args = ["experiment", "--config", config.to_str().unwrap(), "--out", out.to_str().unwrap()];
     let o = empowernav(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    // A foreign example_episode.csv, and a figure missing: --resume redoes the figures stage,
-    // which reads the damaged file (this panicked). Now it is refused with the fix.
+    // A foreign example_episode.csv, and a figure missing: --resume once redid only the figures
+    // stage, which read the damaged file (this panicked). Now the file's SHA-256 is not the one its
+    // stage recorded, so that stage and every later one run again, and the file is whole again.
+    let example = std::fs::read(out.join("example_episode.csv")).unwrap();
     std::fs::write(out.join("example_episode.csv"), "a,b\n").unwrap();
     std::fs::remove_file(out.join("figures/example_episode_invisible.png")).unwrap();
     let mut resume = args.to_vec();
@@ -197,8 +199,10 @@ fn resume_over_a_damaged_stage_file_is_refused_not_a_panic() {
     let o = empowernav(&resume);
     let err = stderr(&o);
     assert!(!err.contains("panicked"), "{err}");
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("no column visible") && err.contains("rerun without --resume"), "{err}");
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("stage episodes runs again: example_episode.csv is not the file"), "{err}");
+    assert_eq!(std::fs::read(out.join("example_episode.csv")).unwrap(), example);
+    assert!(out.join("figures/example_episode_invisible.png").is_file());
     // Rerun without --resume: everything is redone, and the run ends well.
     let o = empowernav(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));

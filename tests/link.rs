@@ -111,10 +111,10 @@ fn hostile_values_are_ignored_with_a_notice_and_defaults() {
         "ignored scenario: its value is not readable text",
         "ignored scene:",
         "ignored unknown field \"what\"",
-        "ignored speed=\"1e309\"",
-        "ignored humans=\"31\"",
-        "ignored humans=\"-2\"",
-        "ignored case=\"1000\"",
+        // Repeats: the first value stands (refused above), each repeat is named.
+        "ignored the second \"speed\"",
+        "ignored the second \"humans\"",
+        "ignored the second \"case\"",
     ] {
         assert!(notices.iter().any(|n| n.contains(needle)), "no notice {needle:?} in {notices:#?}");
     }
@@ -165,4 +165,35 @@ fn the_measure_shown_is_part_of_a_link() {
     assert_eq!(Link::of_world(world).query(), query);
     let (_, notices) = opened("?measure=empowerment");
     assert_eq!(notices, vec!["ignored measure=\"empowerment\": allowed paper, stochastic, reach, map_exact"]);
+}
+
+#[test]
+fn links_naming_no_graph_a_broken_escape_or_a_field_twice_are_refused() {
+    for (query, says) in [
+        ("?policy=onnx", "ignored policy=\"onnx\""),
+        ("?compare=orca,onnx", "ignored compare=\"orca,onnx\""),
+        ("?seed=%+9", "ignored seed: its value is not readable text"),
+        ("?seed=%4", "ignored seed: its value is not readable text"),
+        ("?seed=1&seed=2", "ignored the second \"seed\""),
+    ] {
+        let (_, notices) = parse_query(query);
+        assert!(notices.iter().any(|n| n.contains(says)), "{query}: {notices:?}");
+    }
+    assert_eq!(percent_decode("%+9"), None, "not a tab");
+    assert_eq!(percent_decode("a+b%2Cc"), Some("a b,c".into()));
+    let (link, notices) = parse_query("?seed=1&seed=2");
+    assert_eq!((link.seed, notices.len()), (Some(1), 1), "the first stands");
+    // The command line refuses them, and an ONNX policy that is not loaded, before any window.
+    for (query, says) in
+        [("?policy=onnx", "policy=\"onnx\""), ("?policy=onnx:mine", "onnx:mine is not loaded")]
+    {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
+            .args(["gui", "--link", query])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{query}: {e}");
+        assert!(e.contains(says), "{query}: {e}");
+    }
 }

@@ -48,8 +48,9 @@ use crate::config::robot_policy::label_of_name as label;
 #[error("{0}")]
 pub struct DrawError(String);
 
-fn err(e: impl std::fmt::Debug) -> DrawError {
-    DrawError(format!("{e:?}"))
+/// Its message, not a Debug dump (a full disk reads "No space left on device").
+fn err(e: impl std::fmt::Display) -> DrawError {
+    DrawError(e.to_string())
 }
 
 /// A figure that can draw itself on any plotters backend.
@@ -92,7 +93,8 @@ fn save(out: &Path, name: &str, figure: &impl Figure) -> Result<(), ExperimentEr
     // The bitmap backend encodes only into a file: draw into a scratch file, then place its bytes
     // with the one atomic writer.
     let png_path = out.join("figures").join(format!("{name}.png"));
-    let scratch = out.join("figures").join(format!(".{name}.draw-{}.png", std::process::id()));
+    // Named as write_atomic's temporaries, so a killed run's is cleared as theirs are.
+    let scratch = out.join("figures").join(format!(".{name}.tmp-{}-draw.png", std::process::id()));
     let result = (|| {
         let root = BitMapBackend::new(&scratch, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;

@@ -94,8 +94,14 @@ fn read_slice(dir: &Path) -> Result<Slice, ExperimentError> {
     if !dir.is_dir() {
         return Err(damaged("no such folder (name the folders `experiment --shard` wrote)".into()));
     }
-    verify_set(dir, &[META, RECORDS]).map_err(|e| {
-        damaged(format!("not a whole slice ({e}); rerun its `experiment --shard I/N` into this folder"))
+    verify_set(dir, &[META, RECORDS]).map_err(|e| match e {
+        // A slice writes its SHA256SUMS last: without one it was never finished.
+        crate::store::StoreError::NoChecksum { .. } => damaged(
+            "not a whole slice (no SHA256SUMS: its run did not finish); rerun its `experiment --shard I/N` \
+             into this folder"
+                .into(),
+        ),
+        e => damaged(format!("not a whole slice ({e}); rerun its `experiment --shard I/N` into this folder")),
     })?;
     let text = std::fs::read_to_string(dir.join(META)).map_err(|e| damaged(e.to_string()))?;
     let meta: SliceMeta = serde_json::from_str(&text)

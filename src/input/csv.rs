@@ -20,6 +20,7 @@ pub enum CsvError {
 pub struct Csv<'a> {
     pub header: Vec<String>,
     reader: ::csv::Reader<&'a [u8]>,
+    text: &'a str,
 }
 
 impl<'a> Csv<'a> {
@@ -40,7 +41,7 @@ impl<'a> Csv<'a> {
                 return Err(CsvError::DuplicateColumn(name.clone()));
             }
         }
-        Ok(Self { header, reader })
+        Ok(Self { header, reader, text })
     }
 
     /// The position of column `name`, or an error listing the columns there are.
@@ -57,8 +58,17 @@ impl<'a> Csv<'a> {
         mut f: impl FnMut(u64, &::csv::StringRecord) -> Result<(), E>,
     ) -> Result<(), E> {
         let mut record = ::csv::StringRecord::new();
+        // The file's own line numbers, blank lines included (the crate's skip them), counted
+        // from the byte offset where each record starts.
+        let (mut at, mut line) = (0usize, 1u64);
         while self.reader.read_record(&mut record).map_err(malformed)? {
-            let line = record.position().map_or(0, |p| p.line());
+            let mut start = record.position().map_or(at, |p| p.byte() as usize).min(self.text.len());
+            // The position is where reading began, before any blank lines the record follows.
+            while matches!(self.text.as_bytes().get(start), Some(b'\n' | b'\r')) {
+                start += 1;
+            }
+            line += self.text.as_bytes()[at.min(start)..start].iter().filter(|&&b| b == b'\n').count() as u64;
+            at = start;
             f(line, &record)?;
         }
         Ok(())

@@ -12,8 +12,8 @@ pub const MAX_SCENE_BYTES: u64 = 16 << 20;
 /// Why an input file was not read; each names the file and what to do.
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
-    #[error("cannot read {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    #[error("cannot read {path}: {cause}")]
+    Io { path: PathBuf, cause: std::io::Error },
     #[error("{0}: is not a regular file (a device, FIFO or folder); name a file")]
     NotAFile(PathBuf),
     #[error("{path}: more than {max} bytes; a {what} is at most {max} bytes")]
@@ -25,7 +25,7 @@ pub enum InputError {
 /// The bytes of `path`, a regular file of at most `max` bytes (`what` it should be, for the
 /// message). Symbolic links to a regular file are followed.
 pub fn read_input(path: &Path, max: u64, what: &'static str) -> Result<Vec<u8>, InputError> {
-    let io = |source| InputError::Io { path: path.to_path_buf(), source };
+    let io = |cause| InputError::Io { path: path.to_path_buf(), cause };
     let meta = std::fs::metadata(path).map_err(io)?;
     if !meta.is_file() {
         return Err(InputError::NotAFile(path.to_path_buf()));

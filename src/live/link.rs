@@ -43,29 +43,20 @@ pub struct Link {
     pub measure: Option<super::measure::ShownMeasure>,
 }
 
-/// `%XX` and `+` decoded; `None` where the bytes are not UTF-8 or a `%` is malformed.
+/// `%XX` and `+` decoded (by the `percent-encoding` crate); `None` where a `%` is not followed by
+/// two hex digits (`%+9` is no tab) or the bytes are not UTF-8.
 pub fn percent_decode(text: &str) -> Option<String> {
     let bytes = text.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        match bytes[i] {
-            b'%' => {
-                let hex = text.get(i + 1..i + 3)?;
-                out.push(u8::from_str_radix(hex, 16).ok()?);
-                i += 3;
-            }
-            b'+' => {
-                out.push(b' ');
-                i += 1;
-            }
-            b => {
-                out.push(b);
-                i += 1;
-            }
-        }
+    let well_formed = bytes
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b == b'%')
+        .all(|(i, _)| bytes.get(i + 1..i + 3).is_some_and(|h| h.iter().all(u8::is_ascii_hexdigit)));
+    if !well_formed {
+        return None;
     }
-    String::from_utf8(out).ok()
+    let spaced = text.replace('+', " ");
+    percent_encoding::percent_decode_str(&spaced).decode_utf8().ok().map(|s| s.into_owned())
 }
 
 /// Every byte but `A-Z a-z 0-9 - _ . ~` as `%XX`.
@@ -93,12 +84,18 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
         ));
         return (link, notices);
     }
+    let mut seen = std::collections::BTreeSet::new();
     for pair in query.split('&').filter(|p| !p.is_empty()) {
         let (key, raw) = pair.split_once('=').unwrap_or((pair, ""));
         let Some(key) = percent_decode(key).filter(|k| k.len() <= MAX_VALUE) else {
             notices.push("ignored a field whose name is not readable".into());
             continue;
         };
+        // A repeated field would silently take its last value: the first stands, and says so.
+        if !seen.insert(key.clone()) {
+            notices.push(format!("ignored the second {key:?}: each field once"));
+            continue;
+        }
         let limit = if key == "scene" { MAX_SCENE } else { MAX_VALUE };
         if raw.len() > limit {
             notices.push(format!("ignored {key}: {} characters long (at most {limit})", raw.len()));
@@ -111,9 +108,12 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
         let shown: String = value.chars().take(24).collect();
         let mut ignore = |allowed: &str| notices.push(format!("ignored {key}={shown:?}: allowed {allowed}"));
         match key.as_str() {
+            // `onnx` alone names no graph (a config's placeholder until its file is read).
             "policy" => match RobotPolicyKind::parse(&value) {
-                Some(p) => link.policy = Some(p),
-                None => ignore("orca, linear, sarl, sac"),
+                Some(p) if p != RobotPolicyKind::Onnx(crate::config::OnnxName::UNNAMED) => {
+                    link.policy = Some(p)
+                }
+                _ => ignore("orca, linear, sarl, sac, onnx:NAME"),
             },
             "humans" => match value.parse::<i64>() {
                 Ok(n) if (0..=super::MAX_LIVE_HUMANS).contains(&n) => link.humans = Some(n),
@@ -158,8 +158,14 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
                 _ => ignore(&format!("a lesson 1..={}", lessons::lessons().len())),
             },
             "compare" => match compare::PaneRobot::parse_list(&value) {
-                Ok(panes) => link.compare = Some(panes),
-                Err(_) => ignore("2 to 4 distinct of orca, linear, sarl, sac, none, comma-separated"),
+                Ok(panes)
+                    if !panes.contains(&compare::PaneRobot::Policy(RobotPolicyKind::Onnx(
+                        crate::config::OnnxName::UNNAMED,
+                    ))) =>
+                {
+                    link.compare = Some(panes)
+                }
+                _ => ignore("2 to 4 distinct of orca, linear, sarl, sac, onnx:NAME, none, comma-separated"),
             },
             "scene" => match parse_scene(&value) {
                 Ok(scene) if scene.humans.len() <= super::MAX_LIVE_HUMANS as usize => {

@@ -20,8 +20,9 @@ pub const CHECKSUMS_FILE: &str = "SHA256SUMS";
 /// What can go wrong reading or writing files; each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
-    #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    /// (`cause`, not `source`: the message holds it once, and an error chain does not repeat it.)
+    #[error("{path}: {cause}")]
+    Io { path: PathBuf, cause: std::io::Error },
     #[error("{path}: no such weights file; {fix}")]
     MissingWeights { path: String, fix: String },
     #[error(
@@ -40,6 +41,8 @@ pub enum StoreError {
         "{dir}: holds {found} results; this {wanted} run would mix its files with them. Name a new or empty folder"
     )]
     ForeignFolder { dir: PathBuf, found: &'static str, wanted: String },
+    #[error("{dir}: files cannot be created here ({cause}); name a folder you can write into")]
+    CannotWrite { dir: PathBuf, cause: std::io::Error },
     #[error(
         "{0}: exists and is not a regular file (a device, FIFO, link or folder); name a new or regular file"
     )]
@@ -59,7 +62,7 @@ pub enum StoreError {
 impl StoreError {
     /// An I/O error on `path`.
     pub fn io(path: &Path) -> impl Fn(std::io::Error) -> Self + '_ {
-        move |source| Self::Io { path: path.to_path_buf(), source }
+        move |cause| Self::Io { path: path.to_path_buf(), cause }
     }
 }
 
@@ -160,7 +163,8 @@ pub fn check_writable_folder(dir: &Path) -> Result<(), StoreError> {
         return Err(StoreError::NotAFolder(existing.to_path_buf()));
     }
     let probe = existing.join(format!(".empowernav-write-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(StoreError::io(existing))?;
+    std::fs::write(&probe, b"")
+        .map_err(|e| StoreError::CannotWrite { dir: existing.to_path_buf(), cause: e })?;
     std::fs::remove_file(&probe).map_err(StoreError::io(&probe))
 }
 
