@@ -553,6 +553,9 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
 
 fn eval(args: &EvalArgs) -> Result<(), CliError> {
     let options = eval_options(args)?;
+    if let Some(Some(why)) = options.domain_problem() {
+        eprintln!("warning: outside the estimator's training domain ({why}): its E_hat extrapolates");
+    }
     let runs = options.episodes * if options.baseline { 2 } else { 1 };
     let bar = progress_bar(runs as u64, "{msg} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})");
     bar.set_message(options.config.robot.policy.name());
@@ -661,7 +664,13 @@ fn empowerment(command: &EmpowermentCommand) -> Result<(), CliError> {
             Ok(())
         }
         EmpowermentCommand::Train { config, data, out } => {
-            let est = estimator_config(config)?;
+            let mut est = estimator_config(config)?;
+            // The humans the triples hold, from the simulation config `collect` ran (its env.toml).
+            let env = data.join("env.toml");
+            if env.is_file() {
+                let env = Config::load(&env).map_err(input)?;
+                est.domain = Some(empowernav::empowerment::domain::TrainingDomain::of(&env));
+            }
             let triples =
                 empowernav::empowerment::data::Triples::load(&data.join("triples.bin")).map_err(input)?;
             if triples.is_empty() {

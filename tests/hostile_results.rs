@@ -286,3 +286,41 @@ fn absurd_cases_and_files_that_are_not_files_are_refused() {
     }
     assert!(!gif.exists());
 }
+
+#[test]
+fn scenes_outside_the_estimator_s_training_domain_are_named_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("slow.json");
+    std::fs::write(
+        &scene,
+        r#"{ "format": "empowernav-scene/1", "seed": 0,
+  "robot": { "position": [0, -20], "goal": [0, -8], "radius": 0.3, "v_pref": 1.0 },
+  "humans": [ { "position": [-4, 0], "goal": [4, 0], "radius": 0.3, "v_pref": 0.5 } ] }"#,
+    )
+    .unwrap();
+    let out = dir.path().join("slow");
+    let o = empowernav(&[
+        "eval",
+        "--policy",
+        "linear",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert_eq!(e.matches("outside the estimator's training domain").count(), 1, "{e}");
+    assert!(e.contains("the scene's humans have v_pref 0.5; the estimator was trained on 1"), "{e}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["estimator_domain"]["in_domain"], false);
+    assert!(summary["estimator_domain"]["why"].as_str().unwrap().contains("v_pref 0.5"));
+    // CrowdNav's own humans: in the domain, no warning.
+    let out = dir.path().join("crowdnav");
+    let o = empowernav(&["eval", "--policy", "linear", "--episodes", "3", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success() && !stderr(&o).contains("training domain"), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["estimator_domain"], serde_json::json!({"in_domain": true}));
+}

@@ -139,6 +139,10 @@ pub struct EstimatorConfig {
     pub widths: NetworkWidths,
     pub training: TrainingConfig,
     pub collect: CollectConfig,
+    /// The humans of the training data (written by `empowerment train`; none in folders trained
+    /// before it was recorded: CrowdNav's humans are assumed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub domain: Option<super::domain::TrainingDomain>,
 }
 
 impl Default for EstimatorConfig {
@@ -153,6 +157,7 @@ impl Default for EstimatorConfig {
             widths: NetworkWidths::default(),
             training: TrainingConfig::default(),
             collect: CollectConfig::default(),
+            domain: None,
         }
     }
 }
@@ -169,8 +174,30 @@ impl EstimatorConfig {
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let Self { map, source: _, samples, sigma_min, squash: _, transition: _, widths, training, collect } =
-            self;
+        let Self {
+            map,
+            source: _,
+            samples,
+            sigma_min,
+            squash: _,
+            transition: _,
+            widths,
+            training,
+            collect,
+            domain,
+        } = self;
+        if let Some(d) = domain {
+            for (field, [lo, hi], max) in [("domain.v_pref", d.v_pref, 5.0), ("domain.radius", d.radius, 2.0)]
+            {
+                if !(lo > 0.0 && lo <= hi && hi <= max) {
+                    return Err(ConfigError::out_of_range(
+                        field,
+                        format!("[{lo}, {hi}]"),
+                        &format!("[least, most] within (0, {max}]"),
+                    ));
+                }
+            }
+        }
         check_count("map.cells_x", map.cells_x, 1, 32)?;
         check_count("map.cells_y", map.cells_y, 1, 32)?;
         check_open_closed("map.cell_size", map.cell_size, 0.0, 10.0)?;

@@ -38,6 +38,14 @@ impl Estimator {
     }
 
     /// Loads a model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
+    /// The humans it was trained on (recorded, or CrowdNav's where the folder predates that).
+    pub fn domain(&self) -> super::domain::TrainingDomain {
+        self.config
+            .domain
+            .clone()
+            .unwrap_or_else(|| super::domain::TrainingDomain::of(&crate::config::Config::default()))
+    }
+
     pub fn load(dir: &Path) -> Result<Self, StoreError> {
         let device = Device::flex();
         let build = |c: &EstimatorConfig| EmpowermentModel::new(c, &device);

@@ -5,6 +5,7 @@
 pub mod colours;
 pub mod config;
 pub mod data;
+pub mod domain;
 pub mod exact;
 pub mod inference;
 pub mod measures;

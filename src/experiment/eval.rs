@@ -39,6 +39,15 @@ pub struct EvalOptions {
     pub scene: Option<crate::scenario::Scene>,
 }
 
+impl EvalOptions {
+    /// With an estimator scoring: why the scenes leave its training domain (`Some(None)`: they
+    /// do not); `None` without one.
+    pub fn domain_problem(&self) -> Option<Option<String>> {
+        let estimator = self.estimator.as_ref().filter(|_| self.measures.paper)?;
+        Some(estimator.domain().leaves(&self.config, self.scene.as_ref()))
+    }
+}
+
 /// Where the episodes' scenes come from.
 #[derive(Clone, Copy)]
 pub enum Scenes<'a> {
@@ -489,6 +498,9 @@ impl EvalOutput {
             /// The hand-made scene the episode ran (`eval --scene`), for a replay.
             #[serde(skip_serializing_if = "Option::is_none")]
             scene: Option<&'a crate::scenario::Scene>,
+            /// Whether the scenes lie where the estimator was trained (with an estimator).
+            #[serde(skip_serializing_if = "Option::is_none")]
+            estimator_domain: Option<crate::empowerment::domain::DomainReport>,
         }
         let file = SummaryFile {
             policy: options.config.robot.policy.name(),
@@ -498,6 +510,7 @@ impl EvalOutput {
             config: &options.config,
             models: &options.model_files,
             scene: options.scene.as_ref(),
+            estimator_domain: options.domain_problem().map(crate::empowerment::domain::DomainReport::of),
         };
         serde_json::to_string_pretty(&file).expect("the summary should serialize") + "\n"
     }

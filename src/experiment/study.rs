@@ -139,6 +139,9 @@ pub struct RunInfo {
     pub model_files: Vec<ModelFile>,
     /// Over the version, the configs and the model files' bytes.
     pub fingerprint: String,
+    /// Whether the scenes lie where the estimator was trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator_domain: Option<crate::empowerment::domain::DomainReport>,
 }
 
 /// The loaded inputs of a run.
@@ -198,6 +201,10 @@ pub(super) fn load_inputs(
         n => n,
     };
     let plan = SeedPlan::new(config, seeds, &base)?;
+    let domain = estimator.domain().leaves(&base, None);
+    if let Some(why) = &domain {
+        eprintln!("warning: outside the estimator's training domain ({why}): its E_hat extrapolates");
+    }
     Ok(Inputs {
         info: RunInfo {
             config: config.clone(),
@@ -205,6 +212,7 @@ pub(super) fn load_inputs(
             base,
             model_files,
             fingerprint,
+            estimator_domain: Some(crate::empowerment::domain::DomainReport::of(domain)),
         },
         plan,
         estimator: Arc::new(estimator),

@@ -401,6 +401,18 @@ fn measure_selector(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
         }
     });
     ui.label(format!("A lone human on open floor gets {}.", s.settings.measure.alone()));
+    // The same notice the CLI prints: an estimator outside the humans it was trained on.
+    let estimator = match s.settings.measure {
+        ShownMeasure::Paper => s.models.estimator.as_ref(),
+        ShownMeasure::Stochastic => s.models.stochastic.as_ref(),
+        _ => None,
+    };
+    if let Some(why) = estimator.and_then(|e| e.domain().leaves(&s.sim.config, s.settings.scene.as_ref())) {
+        ui.colored_label(
+            egui::Color32::from_rgb(230, 140, 20),
+            format!("Outside the estimator's training domain ({why}): its E_hat extrapolates."),
+        );
+    }
 }
 
 /// The colour scale of the humans, with its ticks.
