@@ -413,8 +413,8 @@ mod tests {
             medians.sort_by(f64::total_cmp);
             let tail = (1.0 - level) / 2.0;
             (
-                super::super::percentile(&medians, 100.0 * tail),
-                super::super::percentile(&medians, 100.0 * (1.0 - tail)),
+                crate::stats::percentile(&medians, 100.0 * tail),
+                crate::stats::percentile(&medians, 100.0 * (1.0 - tail)),
             )
         };
         let mut rng = NoiseRng::new(11);
