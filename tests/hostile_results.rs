@@ -324,3 +324,32 @@ fn scenes_outside_the_estimator_s_training_domain_are_named_once() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["estimator_domain"], serde_json::json!({"in_domain": true}));
 }
+
+#[test]
+fn a_bom_before_a_scene_is_no_error_and_user_files_never_point_at_shared() {
+    let dir = tempfile::tempdir().unwrap();
+    let lone = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/validity/lone-walker.json"),
+    )
+    .unwrap();
+    let scene = dir.path().join("bom.json");
+    std::fs::write(&scene, format!("\u{feff}{lone}")).unwrap();
+    let o =
+        empowernav(&["eval", "--policy", "linear", "--scene", scene.to_str().unwrap(), "--no-empowerment"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A user's clone has no ../shared: nothing they read may send them there.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md")];
+    for folder in ["assets/configs", "docs"] {
+        for e in std::fs::read_dir(root.join(folder)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "toml" || x == "md") {
+                files.push(p);
+            }
+        }
+    }
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        assert!(!text.contains("../shared"), "{} points at ../shared", f.display());
+    }
+}

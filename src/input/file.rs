@@ -43,7 +43,12 @@ pub fn read_input(path: &Path, max: u64, what: &'static str) -> Result<Vec<u8>, 
     Ok(bytes)
 }
 
-/// [`read_input`] as UTF-8 text.
+/// [`read_input`] as UTF-8 text; a byte-order mark some editors write is not part of the text.
 pub fn read_input_text(path: &Path, max: u64, what: &'static str) -> Result<String, InputError> {
-    String::from_utf8(read_input(path, max, what)?).map_err(|_| InputError::NotText(path.to_path_buf()))
+    let text = String::from_utf8(read_input(path, max, what)?)
+        .map_err(|_| InputError::NotText(path.to_path_buf()))?;
+    Ok(match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
+    })
 }
