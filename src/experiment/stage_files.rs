@@ -46,13 +46,24 @@ pub fn write(out: &Path, name: &str, text: &str) -> Result<(), ExperimentError> 
     Ok(write_atomic(&path, text.as_bytes())?)
 }
 
-/// A CSV file of ours read back: header and rows of cells.
+/// A CSV file of ours read back: header and rows of cells (by the one CSV reader, `input::csv`).
 pub fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), ExperimentError> {
-    let text = std::fs::read_to_string(path).map_err(io(path))?;
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or_default().split(',').map(str::to_string).collect();
-    let rows = lines.filter(|l| !l.is_empty()).map(|l| l.split(',').map(str::to_string).collect()).collect();
-    Ok((header, rows))
+    let damaged = |e: &dyn std::fmt::Display| {
+        ExperimentError::Stage(format!(
+            "{}: {e} (damaged, or from another version): rerun without --resume",
+            path.display()
+        ))
+    };
+    let text = crate::input::read_input_text(path, crate::input::MAX_CSV_BYTES, "stage file")
+        .map_err(|e| ExperimentError::Io(e.to_string()))?;
+    let mut csv = crate::input::csv::Csv::new(&text).map_err(|e| damaged(&e))?;
+    let mut rows = Vec::new();
+    csv.rows::<crate::input::csv::CsvError>(|_, r| {
+        rows.push(r.iter().map(str::to_string).collect());
+        Ok(())
+    })
+    .map_err(|e| damaged(&e))?;
+    Ok((csv.header, rows))
 }
 
 /// One column of a CSV read back, as numbers (empty cells are NaN).

@@ -75,6 +75,13 @@ impl<'a> Csv<'a> {
     }
 }
 
+/// For callers whose errors are sentences.
+impl From<CsvError> for String {
+    fn from(e: CsvError) -> Self {
+        e.to_string()
+    }
+}
+
 fn malformed(e: ::csv::Error) -> CsvError {
     let line = e.position().map_or(0, |p| p.line());
     CsvError::Malformed { line, message: e.to_string() }

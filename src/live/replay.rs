@@ -254,11 +254,11 @@ fn text(x: f64) -> String {
     if x.is_finite() { x.to_string() } else { String::new() }
 }
 
-/// The rows of an `episodes.csv` (an experiment's has a `policy` column; an eval's takes `policy`).
+/// The rows of an `episodes.csv` (an experiment's has a `policy` column; an eval's takes `policy`),
+/// by the one CSV reader (`input::csv`).
 fn parse_rows(text: &str, policy: Option<RobotPolicyKind>) -> Result<Vec<ReplayRow>, String> {
-    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().ok_or("no header line")?.split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).ok_or(format!("no column {name}"));
+    let mut csv = crate::input::csv::Csv::new(text).map_err(|e| e.to_string())?;
+    let col = |name: &str| csv.column(name).map_err(|_| format!("no column {name}"));
     let (case, seed, outcome, time, mean, discomfort) = (
         col("case")?,
         col("seed")?,
@@ -272,10 +272,8 @@ fn parse_rows(text: &str, policy: Option<RobotPolicyKind>) -> Result<Vec<ReplayR
         return Err("no column policy".into());
     }
     let mut rows = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').collect();
-        let line_no = i + 2;
-        let cell = |j: usize| cells.get(j).copied().ok_or(format!("line {line_no}: too few cells"));
+    csv.rows::<String>(|line_no, cells| {
+        let cell = |j: usize| cells.get(j).ok_or(format!("line {line_no}: too few cells"));
         let number = |j: usize, name: &str| -> Result<f64, String> {
             let c = cell(j)?;
             c.parse().map_err(|_| format!("line {line_no}: {name} {c:?} is not a number"))
@@ -302,6 +300,7 @@ fn parse_rows(text: &str, policy: Option<RobotPolicyKind>) -> Result<Vec<ReplayR
             discomfort_rate: number(discomfort, "discomfort_rate")?,
             empowerment_cost: cost.and_then(|j| cells.get(j)).and_then(|c| c.parse().ok()),
         });
-    }
+        Ok(())
+    })?;
     Ok(rows)
 }
