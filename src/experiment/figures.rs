@@ -254,10 +254,7 @@ pub fn draw_all(
     Ok(())
 }
 
-/// A JSON array of strings (empty when it is not one).
-fn strings(v: &serde_json::Value) -> Vec<String> {
-    v.as_array().into_iter().flatten().filter_map(|g| g.as_str().map(str::to_string)).collect()
-}
+use super::stage_files::strings;
 
 /// A JSON matrix of numbers (null: NaN).
 fn numbers(v: &serde_json::Value) -> Vec<Vec<f64>> {

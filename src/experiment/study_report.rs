@@ -22,9 +22,7 @@ fn f(v: &Value) -> f64 {
     v.as_f64().unwrap_or(f64::NAN)
 }
 
-fn strings(v: &Value) -> Vec<String> {
-    v.as_array().into_iter().flatten().filter_map(|g| g.as_str().map(str::to_string)).collect()
-}
+use super::stage_files::strings;
 
 use crate::config::robot_policy::label_of_name as label;
 

@@ -224,11 +224,8 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
             }
             // The difference to the reference pane: red when this human has fewer options here.
             if let Some(d) = c.difference(p, i, k) {
-                let colour = if d < 0.0 {
-                    egui::Color32::from_rgb(200, 30, 30)
-                } else {
-                    egui::Color32::from_rgb(30, 120, 60)
-                };
+                let colour =
+                    if d < 0.0 { palette::discomfort_colour() } else { egui::Color32::from_rgb(30, 120, 60) };
                 if d < -0.05 {
                     painter.circle_stroke(centre, radius + 1.5, (2.0, colour));
                 }

@@ -22,6 +22,12 @@ pub fn egui_colour(rgb: [f32; 3]) -> bevy_egui::egui::Color32 {
 }
 
 /// A distinct colour per human for the plots (the rendered GIFs' too).
+/// The discomfort red of every view (the scene's rings, the plot's dots, the GIFs).
+pub fn discomfort_colour() -> bevy_egui::egui::Color32 {
+    let [r, g, b] = crate::empowerment::colours::DISCOMFORT_RGB8;
+    bevy_egui::egui::Color32::from_rgb(r, g, b)
+}
+
 pub fn human_colour(i: usize) -> bevy_egui::egui::Color32 {
     let [r, g, b] = crate::empowerment::colours::human_rgb8(i);
     bevy_egui::egui::Color32::from_rgb(r, g, b)

@@ -439,7 +439,7 @@ fn legend(ui: &mut egui::Ui, measure: crate::live::measure::ShownMeasure) {
         ui.label(format!("{hi:.1}+ (many)"));
     });
     ui.horizontal_wrapped(|ui| {
-        ui.colored_label(egui::Color32::from_rgb(230, 25, 25), "red ring");
+        ui.colored_label(palette::discomfort_colour(), "red ring");
         ui.label("= discomfort (robot too close)");
     });
     ui.horizontal_wrapped(|ui| {

@@ -83,10 +83,7 @@ pub fn draw(
             if !events.is_empty() {
                 plot.points(
                     Points::new("discomfort", PlotPoints::from(events))
-                        .color({
-                            let [r, g, b] = crate::empowerment::colours::DISCOMFORT_RGB8;
-                            egui::Color32::from_rgb(r, g, b)
-                        })
+                        .color(super::palette::discomfort_colour())
                         .shape(MarkerShape::Circle)
                         .radius(3.0),
                 );

@@ -305,8 +305,7 @@ fn draw_exact(ui: &mut egui::Ui, v_pref: f64, options: &crate::empowerment::exac
         if ok {
             painter.circle_filled(at, 3.5, egui::Color32::from_rgb(40, 160, 70));
         } else {
-            let [r, g, b] = crate::empowerment::colours::DISCOMFORT_RGB8;
-            let red = egui::Stroke::new(2.0, egui::Color32::from_rgb(r, g, b));
+            let red = egui::Stroke::new(2.0, palette::discomfort_colour());
             painter.line_segment([at - egui::vec2(4.0, 4.0), at + egui::vec2(4.0, 4.0)], red);
             painter.line_segment([at - egui::vec2(4.0, -4.0), at + egui::vec2(4.0, -4.0)], red);
         }
