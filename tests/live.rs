@@ -351,3 +351,32 @@ fn switching_the_measure_recolours_every_kept_step_and_keeps_the_episode() {
         assert!(text.contains(needle), "lesson 1 lacks {needle:?}");
     }
 }
+
+#[test]
+fn which_commands_restart_is_said_in_one_place() {
+    use empowernav::live::measure::ShownMeasure;
+    // These keep the episode (and, in the window, the selected human and its teaching view).
+    for keeps in [
+        LiveCommand::SetMeasure(ShownMeasure::Reach),
+        LiveCommand::LoadOnnx { file_name: "mine.onnx".into(), bytes: Vec::new() },
+        LiveCommand::SetPolicy(empowernav::config::RobotPolicyKind::Linear),
+        LiveCommand::SetVisible(true),
+        LiveCommand::Step,
+        LiveCommand::StepBack,
+        LiveCommand::Control(None),
+    ] {
+        assert!(!keeps.restarts(), "{keeps:?}");
+    }
+    for restarts in
+        [LiveCommand::Reset, LiveCommand::SetSeed(3), LiveCommand::SetHumans(4), LiveCommand::Lesson(1)]
+    {
+        assert!(restarts.restarts(), "{restarts:?}");
+    }
+    // And apply agrees: a measure switch keeps the step.
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    apply(world, LiveCommand::Step).unwrap();
+    let step = world.resource::<SimClock>().step;
+    apply(world, LiveCommand::SetMeasure(ShownMeasure::Reach)).unwrap();
+    assert_eq!(world.resource::<SimClock>().step, step);
+}

@@ -37,21 +37,7 @@ fn step_system(world: &mut World) {
             crate::live::LiveCommand::Lesson(n) => crate::live::lessons::lesson(n).ok(),
             _ => None,
         };
-        let reset = !matches!(
-            command,
-            crate::live::LiveCommand::SetPolicy(_)
-                | crate::live::LiveCommand::SetVisible(_)
-                | crate::live::LiveCommand::Step
-                | crate::live::LiveCommand::Compare(_)
-                | crate::live::LiveCommand::CloseCompare
-                | crate::live::LiveCommand::OpenResults { .. }
-                | crate::live::LiveCommand::OpenPaperEpisodes
-                | crate::live::LiveCommand::Control(_)
-                | crate::live::LiveCommand::Steer(_)
-                | crate::live::LiveCommand::CloseLesson
-                | crate::live::LiveCommand::StepBack
-                | crate::live::LiveCommand::Seek(_)
-        );
+        let reset = command.restarts();
         let result = crate::live::apply(world, command);
         let mut ui = world.resource_mut::<UiState>();
         match result {

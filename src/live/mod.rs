@@ -557,6 +557,26 @@ pub enum LiveCommand {
     },
 }
 
+impl LiveCommand {
+    /// Whether it starts an episode anew (then the selected human and its teaching view go). The
+    /// one list: [`apply`] keeps the episode for every other command, and the visualiser keeps
+    /// the selection for them (switching the measure or loading an ONNX policy keeps both).
+    pub fn restarts(&self) -> bool {
+        matches!(
+            self,
+            Self::Reset
+                | Self::SetHumans(_)
+                | Self::SetScenario(_)
+                | Self::SetSeed(_)
+                | Self::CrowdNavCase(_)
+                | Self::Replay(_)
+                | Self::Lesson(_)
+                | Self::Edit(_)
+                | Self::LoadScene(_)
+        )
+    }
+}
+
 /// Which human a person drives, if any (see [`crate::sim::Controlled`]).
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Control {
@@ -628,6 +648,7 @@ fn load_onnx(world: &mut World, file_name: &str, bytes: &[u8]) -> Result<RobotPo
 /// returns the message and changes nothing.
 pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
     let mut settings = world.resource::<LiveSettings>().clone();
+    let restarts = command.restarts();
     match command {
         LiveCommand::SetPolicy(policy) => {
             if let Some(problem) = world.resource::<LiveModels>().problem(policy) {
@@ -785,6 +806,7 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
         }
         LiveCommand::Reset => {}
     }
+    debug_assert!(restarts, "only a command that restarts reaches the reset");
     reset(world, settings)
 }
 
