@@ -353,3 +353,12 @@ fn a_bom_before_a_scene_is_no_error_and_user_files_never_point_at_shared() {
         assert!(!text.contains("../shared"), "{} points at ../shared", f.display());
     }
 }
+
+#[test]
+fn an_output_folder_that_cannot_take_files_says_so_once() {
+    let o = empowernav(&["eval", "--policy", "linear", "--episodes", "3", "--out", "/proc/xyz"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("/proc: files cannot be created here"), "{e}");
+    assert_eq!(e.matches("No such file or directory").count(), 1, "the cause once: {e}");
+}
