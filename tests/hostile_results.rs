@@ -362,3 +362,29 @@ fn an_output_folder_that_cannot_take_files_says_so_once() {
     assert!(e.contains("/proc: files cannot be created here"), "{e}");
     assert_eq!(e.matches("No such file or directory").count(), 1, "the cause once: {e}");
 }
+
+#[test]
+fn a_folder_commit_killed_between_its_renames_leaves_the_old_folder_whole() {
+    use empowernav::store::{begin_folder, commit_folder, recover_folder};
+    let dir = tempfile::tempdir().unwrap();
+    let ckpt = dir.path().join("checkpoint");
+    let write = |d: &Path, text: &str| {
+        for f in ["a", "b"] {
+            std::fs::write(d.join(f), text).unwrap();
+        }
+    };
+    let read = |d: &Path| ["a", "b"].map(|f| std::fs::read_to_string(d.join(f)).unwrap());
+    write(&begin_folder(&ckpt).unwrap(), "old");
+    commit_folder(&ckpt).unwrap();
+    assert_eq!(read(&ckpt), ["old", "old"]);
+    // The next commit is killed after setting the old folder aside, before the new one is in place.
+    write(&begin_folder(&ckpt).unwrap(), "new");
+    std::fs::rename(&ckpt, dir.path().join("checkpoint.old")).unwrap();
+    recover_folder(&ckpt);
+    assert_eq!(read(&ckpt), ["old", "old"], "the old folder, whole");
+    // A whole commit: the new folder, nothing left aside.
+    write(&begin_folder(&ckpt).unwrap(), "new");
+    commit_folder(&ckpt).unwrap();
+    assert_eq!(read(&ckpt), ["new", "new"]);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no .tmp or .old left");
+}

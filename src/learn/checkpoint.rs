@@ -19,9 +19,12 @@ pub enum TrainError {
     Config(#[from] crate::config::ConfigError),
 }
 
-/// The finished checkpoint folder inside a training run's output folder.
+/// The finished checkpoint folder inside a training run's output folder (one a killed commit
+/// left aside is put back first, so a resume reads a whole checkpoint).
 pub fn dir(out: &Path) -> PathBuf {
-    out.join("checkpoint")
+    let dir = out.join("checkpoint");
+    store::recover_folder(&dir);
+    dir
 }
 
 /// An empty folder to write the next checkpoint into.

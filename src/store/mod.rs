@@ -260,31 +260,52 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), StoreError> {
     write_atomic(path, text.as_bytes())
 }
 
-/// The staging folder for [`commit_folder`]: `final_dir` with `.tmp` appended, emptied.
-pub fn begin_folder(final_dir: &Path) -> Result<PathBuf, StoreError> {
+/// `final_dir` with `suffix` appended to its name (its staging and set-aside folders).
+fn beside(final_dir: &Path, suffix: &str) -> PathBuf {
     let mut name = final_dir.as_os_str().to_owned();
-    name.push(".tmp");
-    let tmp = PathBuf::from(name);
+    name.push(suffix);
+    PathBuf::from(name)
+}
+
+/// The staging folder for [`commit_folder`]: `final_dir` with `.tmp` appended, emptied (after an
+/// interrupted commit is undone, [`recover_folder`]).
+pub fn begin_folder(final_dir: &Path) -> Result<PathBuf, StoreError> {
+    recover_folder(final_dir);
+    let tmp = beside(final_dir, ".tmp");
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(StoreError::io(&tmp))?;
     Ok(tmp)
 }
 
-/// Replaces `final_dir` by the folder [`begin_folder`] made, whole: an interrupt leaves the old
-/// folder or the new one, never a mix.
+/// Replaces `final_dir` by the folder [`begin_folder`] made, whole: the old folder is renamed aside
+/// (`.old`), the new one renamed into place, then the old removed. An interrupt leaves the old
+/// folder or the new one, never a mix: killed between the two renames, the old one waits aside
+/// and [`recover_folder`] puts it back.
 pub fn commit_folder(final_dir: &Path) -> Result<(), StoreError> {
-    let mut name = final_dir.as_os_str().to_owned();
-    name.push(".tmp");
-    let _ = std::fs::remove_dir_all(final_dir);
-    std::fs::rename(PathBuf::from(name), final_dir).map_err(StoreError::io(final_dir))
+    let (tmp, old) = (beside(final_dir, ".tmp"), beside(final_dir, ".old"));
+    let _ = std::fs::remove_dir_all(&old);
+    if final_dir.exists() {
+        std::fs::rename(final_dir, &old).map_err(StoreError::io(final_dir))?;
+    }
+    std::fs::rename(&tmp, final_dir).map_err(StoreError::io(final_dir))?;
+    let _ = std::fs::remove_dir_all(&old);
+    Ok(())
+}
+
+/// Undoes a commit killed between its renames: where `final_dir` is missing and its `.old` is
+/// there, the old folder comes back.
+pub fn recover_folder(final_dir: &Path) {
+    let old = beside(final_dir, ".old");
+    if !final_dir.exists() && old.is_dir() {
+        let _ = std::fs::rename(&old, final_dir);
+    }
 }
 
 /// Removes `final_dir` and its staging folder.
 pub fn remove_folder(final_dir: &Path) {
-    let mut name = final_dir.as_os_str().to_owned();
-    name.push(".tmp");
     let _ = std::fs::remove_dir_all(final_dir);
-    let _ = std::fs::remove_dir_all(PathBuf::from(name));
+    let _ = std::fs::remove_dir_all(beside(final_dir, ".tmp"));
+    let _ = std::fs::remove_dir_all(beside(final_dir, ".old"));
 }
 
 /// Saves a module's weights (burnpack), atomically.
