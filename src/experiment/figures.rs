@@ -2,9 +2,6 @@
 //! violin plots of Mean Empowerment, empowerment over time, empowerment against crowd size, the
 //! paper's Fig. 6 (one episode's empowerment above its discomfort) and Dunn's p-values.
 
-// The browser build compiles this module but never draws (see `save`).
-#![cfg_attr(target_arch = "wasm32", allow(dead_code, unused_imports))]
-
 use std::path::Path;
 
 use plotters::coord::Shift;
@@ -59,7 +56,6 @@ trait Figure {
 }
 
 /// Bundled DejaVu Sans, so PNG text needs no system fonts and renders the same everywhere.
-#[cfg(not(target_arch = "wasm32"))]
 pub(super) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
@@ -70,14 +66,8 @@ pub(super) fn register_font() {
     });
 }
 
-/// The browser build has no files to draw into (the experiment is a native command).
-#[cfg(target_arch = "wasm32")]
-fn save(_: &Path, name: &str, _: &impl Figure) -> Result<(), ExperimentError> {
-    Err(ExperimentError::Io(format!("figure {name}: figures are drawn by the native build")))
-}
-
-/// Writes `figures/{name}.svg` and `.png`, each atomically.
-#[cfg(not(target_arch = "wasm32"))]
+/// Writes `figures/{name}.svg` and `.png`, each atomically. (`experiment` is native only: the
+/// browser build does not compile this module.)
 fn save(out: &Path, name: &str, figure: &impl Figure) -> Result<(), ExperimentError> {
     register_font();
     let failed = |e: DrawError| ExperimentError::Io(format!("figure {name}: {e}"));
