@@ -3,8 +3,11 @@
 //! run can show it, fails the run naming the policy, the case and the step (exit 1). Never a panic,
 //! an abort or a quiet stop.
 
+mod common;
+use common::empowernav;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use empowernav::onnx::Runnable;
 use empowernav::onnx::model::{Attribute, Dim, Model, Node, Tensor};
@@ -37,16 +40,6 @@ fn refused(model: &Model) -> String {
         Ok(_) => panic!("accepted: {model:?}"),
         Err(e) => e.to_string(),
     }
-}
-
-fn empowernav(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_empowernav"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .expect("the binary should run")
 }
 
 /// `eval --policy onnx:FILE` of `model` written as `name`: its output and whether it wrote.

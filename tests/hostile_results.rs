@@ -3,18 +3,11 @@
 //! their checksums recomputed), output paths that are not regular files, two writers at once,
 //! folders of another kind of results, stale temporaries of killed runs.
 
+mod common;
+use common::empowernav;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn empowernav(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_empowernav"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .expect("the binary should run")
-}
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()

@@ -29,3 +29,15 @@ pub fn reseal(dir: &std::path::Path, weights: &str) {
     let text = format!("{}  {weights}\n{}  config.toml\n", sum(weights), sum("config.toml"));
     std::fs::write(dir.join("SHA256SUMS"), text).unwrap();
 }
+
+/// Runs the binary with `args` from the repository's folder, with no display (so `gui` and the
+/// default job take their headless paths).
+pub fn empowernav(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("the binary should run")
+}
