@@ -21,10 +21,12 @@ rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown || 
   exit 2
 }
 
-# Log lines and panics name source files: strip this machine's paths from them (the cargo registry
-# and this checkout), so a visitor's console shows crate-relative paths only.
+# Log lines and panics name source files: strip this machine's registry path from them, so a
+# visitor's console shows crate-relative paths only. This checkout's own files are named relative to
+# it already (cargo passes a workspace's paths relative), and a flag naming the checkout would
+# differ with every clone and rebuild every dependency (the browser test checks no path leaks).
 registry="${CARGO_HOME:-$HOME/.cargo}/registry/src"
-flags=(--remap-path-prefix "$PWD=empowernav")
+flags=()
 for index in "$registry"/*/; do
   [[ -d "$index" ]] && flags+=(--remap-path-prefix "${index%/}=crates")
 done
