@@ -381,3 +381,32 @@ fn a_folder_commit_killed_between_its_renames_leaves_the_old_folder_whole() {
     assert_eq!(read(&ckpt), ["new", "new"]);
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no .tmp or .old left");
 }
+
+#[test]
+fn a_write_the_machine_refuses_is_exit_1_for_every_command() {
+    // A name of 250 bytes passes every input check, but its temporary (`.NAME.tmp-PID-N`) is longer
+    // than a file name may be: the write itself fails, as on a full disk.
+    let dir = tempfile::tempdir().unwrap();
+    let long = |ext: &str| dir.path().join(format!("{}.{ext}", "x".repeat(250 - ext.len() - 1)));
+    let csv = dir.path().join("d.csv");
+    std::fs::write(&csv, "g,v\na,1\na,2\na,3\nb,4\nb,5\nb,7\n").unwrap();
+    let (onnx, json, gif) = (long("onnx"), long("json"), long("gif"));
+    for args in [
+        vec!["export-onnx", "--policy", "example", "--out", onnx.to_str().unwrap()],
+        vec![
+            "stats",
+            csv.to_str().unwrap(),
+            "--group",
+            "g",
+            "--value",
+            "v",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+        vec!["render", "--policy", "linear", "--out", gif.to_str().unwrap()],
+    ] {
+        let o = empowernav(&args);
+        assert_eq!(o.status.code(), Some(1), "{}: {}", args[0], stderr(&o));
+        assert!(stderr(&o).contains("File name too long"), "{}: {}", args[0], stderr(&o));
+    }
+}
