@@ -87,7 +87,16 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), StoreError> {
     let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let tmp = dir.join(format!(".{file_name}.tmp-{}-{n}", std::process::id()));
     let result = (|| {
-        let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        let create = || std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp);
+        // This process's pid and counter name it, so one already there is a dead run's (its pid
+        // reused): it goes.
+        let mut file = match create() {
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                std::fs::remove_file(&tmp)?;
+                create()?
+            }
+            other => other?,
+        };
         file.write_all(contents)?;
         file.sync_all()?;
         std::fs::rename(&tmp, path)?;
