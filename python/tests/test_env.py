@@ -158,7 +158,7 @@ def test_the_vector_env_equals_single_envs_seed_for_seed_through_autoresets():
     ({"scenario": "hexagon"}, "scenario = 'hexagon' is out of range"),
     ({"visible": "yes"}, "visible = 'yes' is out of range"),
     ({"humans_observed": 0}, "humans_observed = 0 is out of range"),
-    ({"config": "/nonexistent/env.toml"}, "config: cannot read config /nonexistent/env.toml"),
+    ({"config": "/nonexistent/env.toml"}, "config: cannot read /nonexistent/env.toml"),
 ])
 def test_bad_arguments_raise_value_error_naming_them(kwargs, says):
     with pytest.raises(ValueError, match=None) as e:
