@@ -27,6 +27,11 @@ fn tiny(dir: &Path) -> PathBuf {
     path
 }
 
+/// `stats CSV --group g --value v --json OUT`.
+fn stats_json<'a>(csv: &'a Path, out: &'a Path) -> Vec<&'a str> {
+    vec!["stats", csv.to_str().unwrap(), "--group", "g", "--value", "v", "--json", out.to_str().unwrap()]
+}
+
 fn experiment(config: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["experiment", "--config", config.to_str().unwrap(), "--out", out.to_str().unwrap()];
     args.extend(extra);
@@ -187,16 +192,7 @@ fn output_paths_that_are_not_regular_files_are_never_replaced() {
     let fifo = dir.path().join("fifo.json");
     assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
     for out in [&link, &fifo] {
-        let o = empowernav(&[
-            "stats",
-            csv.to_str().unwrap(),
-            "--group",
-            "g",
-            "--value",
-            "v",
-            "--json",
-            out.to_str().unwrap(),
-        ]);
+        let o = empowernav(&stats_json(&csv, out));
         assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
         assert!(stderr(&o).contains("is not a regular file"), "{}", stderr(&o));
     }
@@ -393,16 +389,7 @@ fn a_write_the_machine_refuses_is_exit_1_for_every_command() {
     let (onnx, json, gif) = (long("onnx"), long("json"), long("gif"));
     for args in [
         vec!["export-onnx", "--policy", "example", "--out", onnx.to_str().unwrap()],
-        vec![
-            "stats",
-            csv.to_str().unwrap(),
-            "--group",
-            "g",
-            "--value",
-            "v",
-            "--json",
-            json.to_str().unwrap(),
-        ],
+        stats_json(&csv, &json),
         vec!["render", "--policy", "linear", "--out", gif.to_str().unwrap()],
     ] {
         let o = empowernav(&args);

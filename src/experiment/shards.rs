@@ -284,6 +284,38 @@ pub fn merge_slices(
         ));
     }
     let slices: Vec<Slice> = dirs.iter().map(|d| read_slice(d)).collect::<Result<_, _>>()?;
+    let by_index = index_slices(&slices)?;
+    let first = &slices[0];
+    let info = first.meta.info.clone();
+    let plan = check_claims(first, &info)?;
+    let records = gather(&by_index, first.meta.shard.count, &info, &plan)?;
+    let _lock = super::study::open_output(out)?;
+    let timing = |name, start: Instant| StageTiming {
+        name,
+        seconds: start.elapsed().as_secs_f64(),
+        skipped: false,
+        parts: vec![],
+    };
+    let mut timings = vec![timing("read slices", start)];
+    let start = Instant::now();
+    write_main_tables(
+        &info,
+        Records { main: records.main, crowd: Vec::new(), examples: records.examples },
+        out,
+    )?;
+    write_crowd_table(&info, &plan, Records { crowd: records.crowd, ..Default::default() }, out)?;
+    timings.push(timing("tables", start));
+    for name in &STAGES[2..] {
+        let start = Instant::now();
+        derived_stage(name, &info, out, progress)?;
+        timings.push(timing(name, start));
+    }
+    write_all_done(out, &info)?;
+    Ok(timings)
+}
+
+/// The slices by shard index, once they agree on one run and one split and cover it exactly.
+fn index_slices(slices: &[Slice]) -> Result<BTreeMap<usize, &Slice>, ExperimentError> {
     let first = &slices[0];
     let count = first.meta.shard.count;
     for s in &slices[1..] {
@@ -308,7 +340,7 @@ pub fn merge_slices(
         }
     }
     let mut by_index: BTreeMap<usize, &Slice> = BTreeMap::new();
-    for s in &slices {
+    for s in slices {
         if let Some(other) = by_index.insert(s.meta.shard.index, s) {
             return Err(ExperimentError::Input(format!(
                 "{} and {} are both shard {}: name each slice once",
@@ -328,38 +360,50 @@ pub fn merge_slices(
             if missing.len() > 1 { "each" } else { "it" }
         )));
     }
-    // The slices agree on the config; it must be one that ran: its fingerprint re-derived from the
-    // config and the model files here, and its simulation config the one the config gives.
-    let info = first.meta.info.clone();
+    Ok(by_index)
+}
+
+/// The plan of the run the slices claim, once that claim holds: its fingerprint re-derived from the
+/// config and the model files here, its simulation config the one the config gives, its seed count
+/// the config's.
+fn check_claims(first: &Slice, info: &RunInfo) -> Result<SeedPlan, ExperimentError> {
+    let edited = |what: String| ExperimentError::Input(format!("{}: {what}", first.dir.display()));
     let seeds = info.config.validate()?;
     if info.config.base_config()? != info.base {
-        return Err(ExperimentError::Input(format!(
-            "{}: {META}'s simulation config is not the one its experiment config gives (edited); rerun the shards",
-            first.dir.display()
+        return Err(edited(format!(
+            "{META}'s simulation config is not the one its experiment config gives (edited); rerun the shards"
         )));
     }
     let derived = super::study::fingerprint_of(&info.config, &info.base, &info.model_files)?;
     if derived != info.fingerprint {
-        return Err(ExperimentError::Input(format!(
-            "{}: {META} records fingerprint {} but its config and model files give {derived} (the slice was \
+        return Err(edited(format!(
+            "{META} records fingerprint {} but its config and model files give {derived} (the slice was \
              edited, or the model files here differ from the run's); rerun the shards with these files",
-            first.dir.display(),
             info.fingerprint
         )));
     }
     let plan = SeedPlan::new(&info.config, seeds, &info.base)?;
     if first.meta.total_items != plan.items() {
-        return Err(ExperimentError::Input(format!(
-            "{}: {META} says {} seeds in the run; its config has {}: the slice was edited",
-            first.dir.display(),
+        return Err(edited(format!(
+            "{META} says {} seeds in the run; its config has {}: the slice was edited",
             first.meta.total_items,
             plan.items()
         )));
     }
+    Ok(plan)
+}
+
+/// Every slice's records, each slice holding exactly its shard's keys, one example per setting.
+fn gather(
+    by_index: &BTreeMap<usize, &Slice>,
+    count: usize,
+    info: &RunInfo,
+    plan: &SeedPlan,
+) -> Result<Records, ExperimentError> {
     let mut records = Records::default();
-    for (&index, s) in &by_index {
+    for (&index, s) in by_index {
         let shard = Shard { index, count };
-        if actual_keys(&s.records) != expected_keys(&info, &plan.slice(shard)) {
+        if actual_keys(&s.records) != expected_keys(info, &plan.slice(shard)) {
             return Err(ExperimentError::Input(format!(
                 "{}: its records are not those of shard {shard} of this config (damaged or edited); rerun that shard",
                 s.dir.display()
@@ -380,40 +424,5 @@ pub fn merge_slices(
              {wanted:?}: a slice is damaged",
         )));
     }
-    crate::store::check_folder_kind(out, "experiment")?;
-    let _lock = crate::store::lock_folder(out)?;
-    std::fs::create_dir_all(out.join("figures")).map_err(super::stage_files::io(out))?;
-    crate::store::clear_stale_temporaries(out);
-    crate::store::clear_stale_temporaries(&out.join("figures"));
-    let mut timings = vec![StageTiming {
-        name: "read slices",
-        seconds: start.elapsed().as_secs_f64(),
-        skipped: false,
-        parts: vec![],
-    }];
-    let start = Instant::now();
-    write_main_tables(
-        &info,
-        Records { main: records.main, crowd: Vec::new(), examples: records.examples },
-        out,
-    )?;
-    write_crowd_table(&info, &plan, Records { crowd: records.crowd, ..Default::default() }, out)?;
-    timings.push(StageTiming {
-        name: "tables",
-        seconds: start.elapsed().as_secs_f64(),
-        skipped: false,
-        parts: vec![],
-    });
-    for name in &STAGES[2..] {
-        let start = Instant::now();
-        derived_stage(name, &info, out, progress)?;
-        timings.push(StageTiming {
-            name,
-            seconds: start.elapsed().as_secs_f64(),
-            skipped: false,
-            parts: vec![],
-        });
-    }
-    write_all_done(out, &info)?;
-    Ok(timings)
+    Ok(records)
 }

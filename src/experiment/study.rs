@@ -236,12 +236,7 @@ pub fn run_experiment(
     if let Some(shard) = shard {
         return super::shards::run_slice(&inputs, shard, out, progress);
     }
-    crate::store::check_folder_kind(out, "experiment")?;
-    // One run at a time writes here; what a killed one left half-written goes.
-    let _lock = crate::store::lock_folder(out)?;
-    std::fs::create_dir_all(out.join("figures")).map_err(io(out))?;
-    crate::store::clear_stale_temporaries(out);
-    crate::store::clear_stale_temporaries(&out.join("figures"));
+    let _lock = open_output(out)?;
     let stages_path = out.join("stages.json");
     let mut stages = StagesFile { fingerprint: inputs.info.fingerprint.clone(), ..Default::default() };
     if resume
@@ -289,6 +284,17 @@ pub fn run_experiment(
     let text = serde_json::to_string_pretty(&timings).expect("timings serialize") + "\n";
     write_atomic(&out.join("timings.json"), text.as_bytes())?;
     Ok(timings)
+}
+
+/// Opens an experiment's (or a merge's) output folder: refused where it holds another kind of
+/// results, locked while this run writes, `figures/` made, a killed run's temporaries cleared.
+pub(super) fn open_output(out: &Path) -> Result<crate::store::FolderLock, ExperimentError> {
+    crate::store::check_folder_kind(out, "experiment")?;
+    let lock = crate::store::lock_folder(out)?;
+    std::fs::create_dir_all(out.join("figures")).map_err(io(out))?;
+    crate::store::clear_stale_temporaries(out);
+    crate::store::clear_stale_temporaries(&out.join("figures"));
+    Ok(lock)
 }
 
 /// `stages.json`, its stages in [`STAGES`] order (so a resumed run writes what a fresh one does).
