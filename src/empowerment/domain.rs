@@ -18,14 +18,11 @@ pub struct TrainingDomain {
     pub radius: [f64; 2],
 }
 
-/// CrowdNav's `sample_random_attributes` ranges (v_pref, radius).
-const RANDOMIZED: ([f64; 2], [f64; 2]) = ([0.5, 1.5], [0.3, 0.5]);
-
 impl TrainingDomain {
     /// The humans `config`'s scenes hold.
     pub fn of(config: &Config) -> Self {
         if config.env.randomize_attributes {
-            Self { v_pref: RANDOMIZED.0, radius: RANDOMIZED.1 }
+            Self { v_pref: crate::scenario::RANDOM_V_PREF, radius: crate::scenario::RANDOM_RADIUS }
         } else {
             let h = &config.humans;
             Self { v_pref: [h.v_pref, h.v_pref], radius: [h.radius, h.radius] }

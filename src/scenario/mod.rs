@@ -191,11 +191,15 @@ fn clear_of(
     })
 }
 
+/// CrowdNav's `sample_random_attributes` ranges: v_pref (m/s) and radius (m).
+pub const RANDOM_V_PREF: [f64; 2] = [0.5, 1.5];
+pub const RANDOM_RADIUS: [f64; 2] = [0.3, 0.5];
+
 /// `Human(...)` then `sample_random_attributes()` when asked.
 fn new_human(spec: &ScenarioSpec, rng: &mut NumpyRandomState) -> (f64, f64) {
     if spec.randomize_attributes {
-        let v_pref = rng.uniform(0.5, 1.5);
-        let radius = rng.uniform(0.3, 0.5);
+        let v_pref = rng.uniform(RANDOM_V_PREF[0], RANDOM_V_PREF[1]);
+        let radius = rng.uniform(RANDOM_RADIUS[0], RANDOM_RADIUS[1]);
         (radius, v_pref)
     } else {
         (spec.human_radius, spec.human_v_pref)
