@@ -28,7 +28,7 @@ fn open(robots: &[PaneRobot], seed: u32, visible: bool) -> (Compare, Config, Liv
 fn lockstep_panes_equal_separate_runs_step_for_step() {
     use PaneRobot::*;
     for visible in [false, true] {
-        let robots = [Policy(RobotPolicyKind::Orca), Policy(RobotPolicyKind::Sarl), None];
+        let robots = [Policy(RobotPolicyKind::Orca), Policy(RobotPolicyKind::SARL), None];
         let (mut compare, config, m) = open(&robots, 1003, visible);
         while compare.step_forward() {}
         assert!(compare.is_done());
@@ -43,7 +43,7 @@ fn lockstep_panes_equal_separate_runs_step_for_step() {
                     c.robot.policy = kind;
                     (
                         Env::with_estimator(c.clone(), estimator),
-                        empowernav::policy::make_robot_policy(kind, &c, &m.models),
+                        empowernav::policy::make_robot_policy(kind, &c, &m.models).unwrap(),
                     )
                 }
             };
@@ -86,7 +86,7 @@ fn lockstep_panes_equal_separate_runs_step_for_step() {
 fn scrubbing_back_then_playing_on_shows_an_uninterrupted_run() {
     use PaneRobot::*;
     let robots =
-        [Policy(RobotPolicyKind::Sac), Policy(RobotPolicyKind::Linear), None, Policy(RobotPolicyKind::Orca)];
+        [Policy(RobotPolicyKind::SAC), Policy(RobotPolicyKind::Linear), None, Policy(RobotPolicyKind::Orca)];
     let (mut a, _, _) = open(&robots, 1011, true);
     let (mut b, _, _) = open(&robots, 1011, true);
     // a: forward to 30, back to 7, one back, then play to the end; b: straight through.
@@ -175,7 +175,7 @@ fn bad_pane_lists_are_refused_naming_the_problem() {
         PaneRobot::parse_list("orca, sarl,none").unwrap(),
         vec![
             PaneRobot::Policy(RobotPolicyKind::Orca),
-            PaneRobot::Policy(RobotPolicyKind::Sarl),
+            PaneRobot::Policy(RobotPolicyKind::SARL),
             PaneRobot::None
         ]
     );

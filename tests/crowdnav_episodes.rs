@@ -46,7 +46,7 @@ fn recorded_episodes_are_reproduced_step_by_step() {
         }
 
         let mut env = Env::new(config.clone());
-        let policy = make_robot_policy(config.robot.policy, &config, &Default::default());
+        let policy = make_robot_policy(config.robot.policy, &config, &Default::default()).unwrap();
         env.reset(&scene, policy, config.robot.visible);
         let mut worst: f64 = 0.0;
         for (k, reference) in steps.iter().enumerate().skip(1) {

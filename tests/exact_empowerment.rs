@@ -23,7 +23,7 @@ fn run(config: &Config, scene: &Scene, policy: RobotPolicyKind) -> Vec<Vec<Exact
     let mut config = config.clone();
     config.scenario.humans = scene.humans.len() as i64;
     let mut env = Env::with_estimator(config.clone(), EXACT);
-    let result = env.run(scene, make_robot_policy(policy, &config, &Default::default()), false);
+    let result = env.run(scene, make_robot_policy(policy, &config, &Default::default()).unwrap(), false);
     result.metrics.exact.chunks(scene.humans.len()).map(<[_]>::to_vec).collect()
 }
 

@@ -270,7 +270,10 @@ fn bad_experiment_configs_exit_2_naming_the_field() {
             "episodes = 1001\n",
             "episodes = 1001 is out of range: allowed 1..=1000 for seeds = \"crowdnav-test\"",
         ),
-        ("policies = [\"teleport\"]\n", "`teleport` is not one of orca, linear, sarl, sac, or onnx:PATH"),
+        (
+            "policies = [\"teleport\"]\n",
+            "`teleport` is not a policy: allowed orca, linear, sarl, sac or onnx:NAME",
+        ),
         ("policies = []\n", "policies = [] is out of range"),
         (
             "example_policy = \"sac\"\npolicies = [\"orca\", \"linear\", \"sarl\"]\n",

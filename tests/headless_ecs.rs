@@ -20,8 +20,11 @@ fn an_env_steps_a_scene_and_entities_move() {
         robot: agent([0.0, -4.0], [0.0, 4.0]),
         humans: vec![agent([-3.0, 0.0], [3.0, 0.0]), agent([3.0, 1.0], [-3.0, 1.0])],
     };
-    let start =
-        env.reset(&scene, make_robot_policy(RobotPolicyKind::Linear, &config, &Default::default()), false);
+    let start = env.reset(
+        &scene,
+        make_robot_policy(RobotPolicyKind::Linear, &config, &Default::default()).unwrap(),
+        false,
+    );
     assert_eq!(start.robot.position, DVec2::new(0.0, -4.0));
     assert_eq!(start.humans.len(), 2);
 
@@ -107,7 +110,7 @@ fn the_robot_policy_can_be_switched_mid_episode() {
     let config = Config::default();
     let mut env = Env::new(config.clone());
     let scene = empowernav::scenario::generate(&config.scenario_spec(), 1000).unwrap();
-    env.reset(&scene, make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()), false);
+    env.reset(&scene, make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()).unwrap(), false);
     let before = env.step().observation.robot.position;
     env.set_policy(Box::new(Linear));
     assert_eq!(env.config().robot.policy, RobotPolicyKind::Linear);
@@ -178,7 +181,11 @@ fn a_controlled_human_moves_as_commanded_and_the_others_react_to_it() {
     };
     let run = |control: bool| {
         let mut env = Env::new(config.clone());
-        env.reset(&scene, make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()), false);
+        env.reset(
+            &scene,
+            make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()).unwrap(),
+            false,
+        );
         if control {
             // Asked for 2.5 m/s to the north-east: clipped to its v_pref of 1 m/s.
             assert!(env.set_control(1, Some(DVec2::new(2.0, 1.5))));
@@ -201,7 +208,7 @@ fn a_controlled_human_moves_as_commanded_and_the_others_react_to_it() {
         "human 0 sees the driven human as anyone and moves differently"
     );
     let mut env = Env::new(config.clone());
-    env.reset(&scene, make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()), false);
+    env.reset(&scene, make_robot_policy(RobotPolicyKind::Orca, &config, &Default::default()).unwrap(), false);
     assert!(!env.set_control(7, Some(DVec2::ZERO)), "no human 7");
     assert!(env.set_control(0, Some(DVec2::ZERO)) && env.set_control(0, None), "released back to ORCA");
     env.step();

@@ -41,12 +41,21 @@ fn copy_model(name: &str, to: &Path) -> PathBuf {
     dir
 }
 
-/// (eval flag selecting the model, folder name, weights file, extra eval flags)
+/// (eval flag selecting the model, folder name, weights file, extra eval flags); `--model NAME=`
+/// takes the folder after its `=`.
 const MODELS: [(&str, &str, &str, &[&str]); 3] = [
-    ("--sac-model", "sac", "actor.bpk", &["--policy", "sac", "--no-empowerment"]),
-    ("--sarl-model", "sarl", "model.bpk", &["--policy", "sarl", "--no-empowerment"]),
+    ("--model sac=", "sac", "actor.bpk", &["--policy", "sac", "--no-empowerment"]),
+    ("--model sarl=", "sarl", "model.bpk", &["--policy", "sarl", "--no-empowerment"]),
     ("--empowerment-model", "empowerment", "model.bpk", &["--policy", "orca"]),
 ];
+
+/// `flag` and `folder` as eval's arguments: `--model NAME=DIR` or `--empowerment-model DIR`.
+fn model_args(flag: &str, folder: &Path) -> Vec<String> {
+    match flag.strip_prefix("--model ") {
+        Some(name) => vec!["--model".into(), format!("{name}{}", folder.display())],
+        None => vec![flag.into(), folder.display().to_string()],
+    }
+}
 
 #[test]
 fn damaged_weights_are_refused_naming_the_file() {
@@ -63,7 +72,9 @@ fn damaged_weights_are_refused_naming_the_file() {
             }
             std::fs::write(&path, &bytes).unwrap();
             let out = dir.path().join(format!("out-{name}"));
-            let mut args = vec!["eval", "--episodes", "3", flag, folder.to_str().unwrap()];
+            let model = model_args(flag, &folder);
+            let mut args = vec!["eval", "--episodes", "3"];
+            args.extend(model.iter().map(String::as_str));
             args.extend_from_slice(extra);
             args.extend(["--out", out.to_str().unwrap()]);
             let o = empowernav(&args);

@@ -1,7 +1,7 @@
 //! The house stays as built (docs/ARCHITECTURE.md): every top-level module of `src/` imports only
 //! from modules in tiers below its own, so no module reaches up and no circle can form; the ground
-//! tier is plain Rust (no bevy, no burn). Reads the source text; `main.rs`, `lib.rs` and `bin/`
-//! sit on top and may use anything.
+//! tier is plain Rust (no bevy, no burn). Reads the source text; `main.rs` and its `cli/`,
+//! `lib.rs` and `bin/` sit on top and may use anything.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -93,7 +93,7 @@ fn module_graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
     for entry in std::fs::read_dir(src).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
-        if ["main", "lib", "bin"].contains(&name.as_str()) {
+        if ["main", "cli", "lib", "bin"].contains(&name.as_str()) {
             continue;
         }
         let mut files = Vec::new();
@@ -198,4 +198,12 @@ fn the_checker_catches_an_upward_import_and_a_circle() {
     // A module nobody placed.
     let unplaced = BTreeMap::from([("newthing".to_string(), BTreeSet::new())]);
     assert_eq!(violations(&unplaced).len(), 1);
+}
+
+#[test]
+fn main_only_parses_and_dispatches() {
+    let main = std::fs::read_to_string(src().join("main.rs")).unwrap();
+    let lines = main.lines().count();
+    assert!(lines < 100, "main.rs has {lines} lines: each command belongs in src/cli/");
+    assert!(src().join("cli/eval.rs").is_file() && src().join("cli/experiment.rs").is_file());
 }

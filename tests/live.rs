@@ -33,7 +33,7 @@ fn policies_switch_mid_episode_and_keep_the_episode_going() {
     assert_eq!(world.resource::<LiveSeries>().times.len(), 4);
     assert!(world.resource::<LiveSeries>().empowerment[0].len() == 4, "every human is scored each step");
     for policy in
-        [RobotPolicyKind::Sarl, RobotPolicyKind::Sac, RobotPolicyKind::Linear, RobotPolicyKind::Orca]
+        [RobotPolicyKind::SARL, RobotPolicyKind::SAC, RobotPolicyKind::Linear, RobotPolicyKind::Orca]
     {
         let before = (world.resource::<SimClock>().step, robot_position(world));
         apply(world, LiveCommand::SetPolicy(policy)).unwrap();
@@ -99,10 +99,13 @@ fn a_crowdnav_case_loads_its_scene() {
 #[test]
 fn missing_models_disable_their_policy_without_panicking() {
     let live = LiveModels::load(Path::new("/nonexistent/models"));
-    assert!(live.sarl_problem.is_some() && live.sac_problem.is_some() && live.empowerment_problem.is_some());
+    let sarl = live.problem(RobotPolicyKind::SARL).expect("SARL cannot run");
+    assert!(sarl.contains("/nonexistent/models/sarl"), "the problem names the folder: {sarl}");
+    assert!(live.problem(RobotPolicyKind::SAC).is_some() && live.empowerment_problem.is_some());
+    assert_eq!(live.problem(RobotPolicyKind::Orca), None);
     let mut app = headless_live_app(live);
     let world = app.world_mut();
-    let err = apply(world, LiveCommand::SetPolicy(RobotPolicyKind::Sac)).unwrap_err();
+    let err = apply(world, LiveCommand::SetPolicy(RobotPolicyKind::SAC)).unwrap_err();
     assert!(err.to_string().starts_with("sac is unavailable"), "{err}");
     assert_eq!(world.resource::<LiveSettings>().policy, RobotPolicyKind::Orca);
     advance(world, 3.0);
@@ -145,7 +148,7 @@ fn the_live_mean_empowerment_is_evals_for_the_same_episode() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models");
     let estimator = std::sync::Arc::new(Estimator::load(&dir.join("empowerment")).unwrap());
     let mut rule_mattered = 0;
-    let cases = [(RobotPolicyKind::Orca, 3u32), (RobotPolicyKind::Orca, 11), (RobotPolicyKind::Sarl, 7)];
+    let cases = [(RobotPolicyKind::Orca, 3u32), (RobotPolicyKind::Orca, 11), (RobotPolicyKind::SARL, 7)];
     for (policy, case) in cases {
         let mut app = headless_live_app(models());
         let world = app.world_mut();
@@ -159,7 +162,7 @@ fn the_live_mean_empowerment_is_evals_for_the_same_episode() {
 
         let mut config = Config::default();
         config.robot.policy = policy;
-        let models = LearnedModels::load_for(&[policy], &dir.join("sarl"), &dir.join("sac")).unwrap();
+        let models = LearnedModels::load_for(&[policy], &empowernav::policy::ModelDirs::under(&dir)).unwrap();
         let seed = 1000 + case;
         let out = run_cases(&config, Some(estimator.clone()), &models, vec![(0, seed)], 1, &|| {}).unwrap();
         let eval = out.episodes[0].summary.mean_empowerment.unwrap();

@@ -4,6 +4,7 @@
 
 use empowernav::onnx::model::{Attribute, Dim, FLOAT, Graph, Model, Node, Tensor, ValueInfo};
 use empowernav::onnx::{OnnxError, Runnable};
+use empowernav::policy::ModelDirs;
 
 fn tensor(name: &str, dims: &[i64], data: Vec<f32>) -> Tensor {
     Tensor { name: name.into(), dims: dims.to_vec(), data }
@@ -143,15 +144,17 @@ fn the_shipped_sac_actor_exports_and_gives_the_burn_actors_actions() {
     assert_eq!((run.input_width, run.output_width), (5 + 7 * m, 2));
     // Observations as the SAC robot records them, along CrowdNav test cases 0-4.
     let mut cfg = empowernav::Config::default();
-    cfg.robot.policy = empowernav::config::RobotPolicyKind::Sac;
-    let models =
-        empowernav::policy::LearnedModels::load_for(&[cfg.robot.policy], &dir.with_file_name("sarl"), &dir)
-            .expect("the models load");
+    cfg.robot.policy = empowernav::config::RobotPolicyKind::SAC;
+    let models = empowernav::policy::LearnedModels::load_for(
+        &[cfg.robot.policy],
+        &ModelDirs::under(dir.parent().unwrap()),
+    )
+    .expect("the models load");
     let mut observations = Vec::new();
     for case in 0..5 {
         let scene = empowernav::scenario::generate(&cfg.scenario_spec(), 1000 + case).unwrap();
         let mut env = empowernav::Env::new(cfg.clone());
-        let mut o = env.reset(&scene, make_robot_policy(cfg.robot.policy, &cfg, &models), false);
+        let mut o = env.reset(&scene, make_robot_policy(cfg.robot.policy, &cfg, &models).unwrap(), false);
         loop {
             observations.push(observation(&o.robot, &o.humans, m));
             let step = env.step();
@@ -211,14 +214,15 @@ fn the_exported_sac_drives_the_robot_as_sac_does_on_crowdnav_cases() {
     let model = OnnxModel::new(graph).unwrap();
     assert_eq!(model.humans_observed, config.network.humans_observed);
     let mut cfg = empowernav::Config::default();
-    cfg.robot.policy = empowernav::config::RobotPolicyKind::Sac;
-    let models = LearnedModels::load_for(&[cfg.robot.policy], &dir.with_file_name("sarl"), &dir).unwrap();
+    cfg.robot.policy = empowernav::config::RobotPolicyKind::SAC;
+    let models =
+        LearnedModels::load_for(&[cfg.robot.policy], &ModelDirs::under(dir.parent().unwrap())).unwrap();
     let mut worst = 0.0f64;
     for case in 0..30 {
         let scene = empowernav::scenario::generate(&cfg.scenario_spec(), 1000 + case).unwrap();
         let mut sac = empowernav::Env::new(cfg.clone());
         let mut onnx = empowernav::Env::new(cfg.clone());
-        sac.reset(&scene, make_robot_policy(cfg.robot.policy, &cfg, &models), false);
+        sac.reset(&scene, make_robot_policy(cfg.robot.policy, &cfg, &models).unwrap(), false);
         onnx.reset(
             &scene,
             Box::new(OnnxPolicy::new(empowernav::config::OnnxName::of_stem("sac").unwrap(), model.clone())),
@@ -330,7 +334,7 @@ fn eval_refuses_an_onnx_policy_it_cannot_run_before_any_episode() {
         (nan.as_str(), "holds NaN"),
         (text.as_str(), "not an ONNX model"),
         (truncated.as_str(), "not an ONNX model"),
-        ("teleport", "is not one of orca, linear, sarl, sac, or onnx:PATH"),
+        ("teleport", "is not a policy: allowed orca, linear, sarl, sac or onnx:NAME"),
     ] {
         let o = empowernav(&[
             "eval",
@@ -474,8 +478,8 @@ fn the_visualiser_loads_an_onnx_file_chooses_it_and_compares_it_with_sac() {
     use empowernav::live::link::{Link, open_link, parse_query};
     use empowernav::live::{LiveCommand, LiveModels, LiveSettings, apply, headless_live_app};
     let models = LiveModels::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models"));
-    let (actor, m) = models.models.sac.clone().unwrap();
-    let bytes = empowernav::policy::sac::actor_onnx(&actor, m).encode();
+    let sac = models.models.model::<empowernav::policy::sac::SacModel>(RobotPolicyKind::SAC).unwrap();
+    let bytes = empowernav::policy::sac::actor_onnx(&sac.actor, sac.humans_observed).encode();
     let mut app = headless_live_app(models.clone());
     let world = app.world_mut();
     let before = world.resource::<LiveSettings>().clone();
@@ -504,7 +508,7 @@ fn the_visualiser_loads_an_onnx_file_chooses_it_and_compares_it_with_sac() {
     // In compare mode beside SAC, whose actor it is: the same robot path step for step.
     apply(
         world,
-        LiveCommand::Compare(vec![PaneRobot::Policy(RobotPolicyKind::Sac), PaneRobot::Policy(mine)]),
+        LiveCommand::Compare(vec![PaneRobot::Policy(RobotPolicyKind::SAC), PaneRobot::Policy(mine)]),
     )
     .unwrap();
     let mut mode = world.non_send_mut::<CompareMode>();

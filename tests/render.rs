@@ -142,7 +142,7 @@ fn the_windows_save_gif_draws_every_kept_step_from_the_start() {
     // Compare mode saves the chosen pane up to its cursor.
     use empowernav::config::RobotPolicyKind;
     use empowernav::live::compare::PaneRobot;
-    apply(world, LiveCommand::Compare(vec![PaneRobot::Policy(RobotPolicyKind::Sarl), PaneRobot::None]))
+    apply(world, LiveCommand::Compare(vec![PaneRobot::Policy(RobotPolicyKind::SARL), PaneRobot::None]))
         .unwrap();
     for _ in 0..6 {
         apply(world, LiveCommand::Step).ok();

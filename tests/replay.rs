@@ -75,9 +75,9 @@ fn every_eval_and_experiment_row_replays_exactly() {
     assert_eq!(folder.rows.len(), 3 * 2 * 3, "every policy, setting and case");
     assert!(folder.rows.iter().any(|r| r.visible) && folder.rows.iter().any(|r| !r.visible));
     replay_all(&folder);
-    let row = folder.find(Some(RobotPolicyKind::Sac), Some(2), Some(true)).unwrap();
-    assert_eq!((row.policy, row.case, row.visible), (RobotPolicyKind::Sac, 2, true));
-    assert!(matches!(folder.find(Some(RobotPolicyKind::Sarl), None, None), Err(ReplayError::NoRow { .. })));
+    let row = folder.find(Some(RobotPolicyKind::SAC), Some(2), Some(true)).unwrap();
+    assert_eq!((row.policy, row.case, row.visible), (RobotPolicyKind::SAC, 2, true));
+    assert!(matches!(folder.find(Some(RobotPolicyKind::SARL), None, None), Err(ReplayError::NoRow { .. })));
 }
 
 #[test]
@@ -122,7 +122,7 @@ fn folders_that_do_not_fit_are_refused_naming_why() {
     // Other model weights.
     let weights = copy("other-models");
     let text = std::fs::read_to_string(weights.join("summary.json")).unwrap();
-    std::fs::write(weights.join("summary.json"), text.replacen("fnv1a64 ", "fnv1a64 0", 1)).unwrap();
+    std::fs::write(weights.join("summary.json"), text.replacen("sha256 ", "sha256 0", 1)).unwrap();
     let e = message(&weights);
     assert!(e.contains("made with") && e.contains("model.bpk") && e.contains("--models"), "{e}");
     // A damaged table.
@@ -141,7 +141,7 @@ fn folders_that_do_not_fit_are_refused_naming_why() {
         (vec!["gui", "--replay", good.to_str().unwrap(), "--policy", "sac"], "no episode with policy sac"),
         (
             vec!["gui", "--policy", "teleport"],
-            "`teleport` is not one of orca, linear, sarl, sac, or onnx:PATH",
+            "`teleport` is not a policy: allowed orca, linear, sarl, sac or onnx:NAME",
         ),
     ] {
         let o = empowernav(&args);

@@ -3,8 +3,6 @@
 
 mod common;
 
-use std::path::Path;
-
 use empowernav::config::Config;
 use empowernav::config::sac::SacTrainingConfig;
 use empowernav::learn::sac_training::{save_sac, train_sac};
@@ -121,10 +119,13 @@ fn the_shipped_sac_weights_load_and_navigate() {
     use empowernav::policy::LearnedModels;
     use empowernav::scenario::SeedSpec;
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sac");
-    let models = LearnedModels::load_for(&[RobotPolicyKind::Sac], Path::new("unused"), &dir)
-        .expect("the shipped SAC model should load");
+    let models = LearnedModels::load_for(
+        &[RobotPolicyKind::SAC],
+        &empowernav::policy::ModelDirs::under(dir.parent().unwrap()),
+    )
+    .expect("the shipped SAC model should load");
     let mut config = Config::default();
-    config.robot.policy = RobotPolicyKind::Sac;
+    config.robot.policy = RobotPolicyKind::SAC;
     let options = EvalOptions {
         config,
         episodes: 50,

@@ -88,11 +88,14 @@ fn the_shipped_sarl_weights_load_and_navigate() {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sarl");
     let (model, sarl) = load_sarl(&dir).expect("the shipped SARL model should load");
     let mut config = Config::default();
-    config.robot.policy = RobotPolicyKind::Sarl;
-    let models = empowernav::policy::LearnedModels {
-        sarl: Some((Arc::new(model), sarl.gamma, sarl.query_env)),
-        ..Default::default()
+    config.robot.policy = RobotPolicyKind::SARL;
+    let mut models = empowernav::policy::LearnedModels::default();
+    let sarl = empowernav::policy::sarl::SarlModel {
+        network: Arc::new(model),
+        gamma: sarl.gamma,
+        query_env: sarl.query_env,
     };
+    models.insert(RobotPolicyKind::SARL, Arc::new(sarl));
     let options = EvalOptions {
         config,
         episodes: 50,

@@ -114,7 +114,11 @@ fn a_saved_scene_reloads_exactly_and_runs_as_env_runs_it() {
     let config = world.resource::<SimConfig>().config.clone();
     let m = models();
     let mut env = Env::with_estimator(config.clone(), m.estimator.clone());
-    env.reset(&read, make_robot_policy(config.robot.policy, &config, &m.models), config.robot.visible);
+    env.reset(
+        &read,
+        make_robot_policy(config.robot.policy, &config, &m.models).unwrap(),
+        config.robot.visible,
+    );
     for (k, frame) in shown.iter().enumerate().skip(1) {
         let step = env.step();
         let positions: Vec<[f64; 2]> =

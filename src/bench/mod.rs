@@ -11,7 +11,6 @@ use crate::empowerment::training::TrainingRecord;
 use crate::empowerment::{Estimator, EstimatorConfig};
 use crate::experiment::eval::run_cases;
 use crate::orca::{Obstacles, OrcaAgent, Simulator, Vector2};
-use crate::policy::make_robot_policy;
 use crate::rng::NoiseRng;
 use crate::scenario::SeedSpec;
 use crate::scenario::generate;
@@ -77,7 +76,7 @@ fn bench_scoring(seconds: f64, humans: i64) {
     let seed = SeedSpec::CrowdNavTest.placeable(&spec, 1)[0];
     let scene = generate(&spec, seed).expect("placeable");
     let mut runner = Env::with_estimator(config.clone(), Some(Arc::new(estimator)));
-    runner.reset(&scene, make_robot_policy(config.robot.policy, &config, &Default::default()), false);
+    runner.reset(&scene, Box::new(crate::policy::OrcaRobot::from_config(&config)), false);
     for _ in 0..12 {
         runner.step();
     }
@@ -93,7 +92,7 @@ fn bench_scoring(seconds: f64, humans: i64) {
     let (n, t) = time_for(seconds, || {
         runner.step();
         if runner.is_done() {
-            runner.reset(&scene, make_robot_policy(config.robot.policy, &config, &Default::default()), false);
+            runner.reset(&scene, Box::new(crate::policy::OrcaRobot::from_config(&config)), false);
         }
         1
     });
@@ -111,7 +110,7 @@ fn bench_exact(seconds: f64, humans: i64) {
     let seed = SeedSpec::CrowdNavTest.placeable(&spec, 1)[0];
     let scene = generate(&spec, seed).expect("placeable");
     let mut env = Env::new(config.clone());
-    env.reset(&scene, make_robot_policy(config.robot.policy, &config, &Default::default()), false);
+    env.reset(&scene, Box::new(crate::policy::OrcaRobot::from_config(&config)), false);
     for _ in 0..12 {
         env.step();
     }
@@ -143,18 +142,27 @@ fn bench_exact(seconds: f64, humans: i64) {
 
 /// SARL on CrowdNav's 500 test cases (the shipped model, or an untrained one of the same size).
 fn bench_sarl() {
+    use crate::policy::sarl::SarlModel;
     let (model, which) = match crate::policy::sarl::load_sarl(std::path::Path::new("assets/models/sarl")) {
-        Ok((model, config)) => ((Arc::new(model), config.gamma, config.query_env), "shipped model"),
+        Ok((network, config)) => {
+            let model =
+                SarlModel { network: Arc::new(network), gamma: config.gamma, query_env: config.query_env };
+            (model, "shipped model")
+        }
         Err(_) => {
             let network = crate::policy::sarl_network::ValueNetwork::new(
                 &Default::default(),
                 &burn::prelude::Device::flex(),
             );
-            ((Arc::new(network), 0.9, true), "untrained default network")
+            (
+                SarlModel { network: Arc::new(network), gamma: 0.9, query_env: true },
+                "untrained default network",
+            )
         }
     };
-    let models = crate::policy::LearnedModels { sarl: Some(model), ..Default::default() };
-    bench_test_cases("SARL", crate::config::RobotPolicyKind::Sarl, &models, which);
+    let mut models = crate::policy::LearnedModels::default();
+    models.insert(crate::config::RobotPolicyKind::SARL, Arc::new(model));
+    bench_test_cases("SARL", crate::config::RobotPolicyKind::SARL, &models, which);
 }
 
 /// A learned policy on CrowdNav's 500 test cases, all threads.
@@ -223,11 +231,11 @@ fn bench_compare_frame(seconds: f64) {
     let models = crate::live::LiveModels::load(std::path::Path::new("assets/models"));
     let robots = [
         PaneRobot::Policy(crate::config::RobotPolicyKind::Orca),
-        PaneRobot::Policy(crate::config::RobotPolicyKind::Sarl),
-        PaneRobot::Policy(crate::config::RobotPolicyKind::Sac),
+        PaneRobot::Policy(crate::config::RobotPolicyKind::SARL),
+        PaneRobot::Policy(crate::config::RobotPolicyKind::SAC),
         PaneRobot::None,
     ];
-    if models.sarl_problem.is_some() || models.sac_problem.is_some() {
+    if robots.iter().any(|r| matches!(r, PaneRobot::Policy(p) if models.problem(*p).is_some())) {
         println!("compare     skipped: the shipped SARL and SAC models are needed");
         return;
     }
@@ -263,19 +271,18 @@ fn bench_compare_frame(seconds: f64) {
 
 /// SAC on CrowdNav's 500 test cases (the shipped actor), then the same actor as an ONNX graph.
 fn bench_sac() {
-    let dir = std::path::Path::new("assets/models/sac");
-    let models =
-        match crate::policy::LearnedModels::load_for(&[crate::config::RobotPolicyKind::Sac], dir, dir) {
-            Ok(models) => models,
-            Err(e) => {
-                println!("SAC eval    skipped: {e}");
-                return;
-            }
-        };
-    bench_test_cases("SAC", crate::config::RobotPolicyKind::Sac, &models, "shipped model");
+    let sac = crate::config::RobotPolicyKind::SAC;
+    let models = match crate::policy::LearnedModels::load_for(&[sac], &crate::policy::ModelDirs::default()) {
+        Ok(models) => models,
+        Err(e) => {
+            println!("SAC eval    skipped: {e}");
+            return;
+        }
+    };
+    bench_test_cases("SAC", crate::config::RobotPolicyKind::SAC, &models, "shipped model");
     // The same actor exported as ONNX and run by `onnx` (what `--policy onnx:sac.onnx` runs).
-    let (actor, humans_observed) = models.sac.clone().expect("loaded above");
-    let graph = crate::onnx::Runnable::new(&crate::policy::sac::actor_onnx(&actor, humans_observed))
+    let Some(sac) = models.model::<crate::policy::sac::SacModel>(sac) else { return };
+    let graph = crate::onnx::Runnable::new(&crate::policy::sac::actor_onnx(&sac.actor, sac.humans_observed))
         .expect("the exported actor checks");
     let onnx = crate::policy::onnx_policy::OnnxModel::new(graph).expect("it fits the contract");
     let name = crate::config::OnnxName::of_stem("sac").expect("a plain stem");

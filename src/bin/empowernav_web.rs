@@ -9,8 +9,8 @@ fn main() {
     {
         let query = web_sys::window().and_then(|w| w.location().search().ok()).unwrap_or_default();
         let (link, notices) = empowernav::live::link::parse_query(&query);
-        options.link = Some(link);
-        options.link_notices = notices;
+        options.opening.link = Some(link);
+        options.opening.link_notices = notices;
     }
     empowernav::gui::run(options);
 }

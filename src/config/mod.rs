@@ -8,7 +8,7 @@ pub mod sarl;
 pub mod scene;
 
 pub use exact::ExactConfig;
-pub use robot_policy::{OnnxName, PolicySpec, RobotPolicyKind};
+pub use robot_policy::{LearnedName, OnnxName, PolicySpec, RobotPolicyKind};
 
 use std::path::Path;
 

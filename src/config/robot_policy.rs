@@ -1,5 +1,7 @@
-//! Which robot drives: a built-in policy or an ONNX graph of the user's, by name (`orca`,
-//! `onnx:mine`) and, where a file must be read, by spec (`onnx:models/mine.onnx`).
+//! Which robot drives: a hand-written policy, a learned one, or an ONNX graph of the user's, by
+//! name (`orca`, `sarl`, `onnx:mine`) and, where a file must be read, by spec
+//! (`onnx:models/mine.onnx`). Which learned policies exist is the policy registry's to say
+//! (`policy::registry`, a tier above): here a learned name is only checked for its spelling.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -13,19 +15,24 @@ use serde::{Deserialize, Serialize};
 pub enum RobotPolicyKind {
     Orca,
     Linear,
-    Sarl,
-    Sac,
+    /// A learned policy of the registry's (`sarl`, `sac`, ...), by name.
+    Learned(LearnedName),
     /// An ONNX graph of the user's (`--policy onnx:PATH`, `robot.onnx_model`), named after its
     /// file: not in [`Self::ALL`].
     Onnx(OnnxName),
 }
 
 impl RobotPolicyKind {
-    /// Every built-in robot policy, in the order tables and menus list them.
-    pub const ALL: [Self; 4] = [Self::Orca, Self::Linear, Self::Sarl, Self::Sac];
+    /// The hand-written policies, which need no model.
+    pub const HAND_WRITTEN: [Self; 2] = [Self::Orca, Self::Linear];
+    /// The paper's learned policies, for code that names them (its reported numbers, the default
+    /// experiment); what is available is the registry's list.
+    pub const SARL: Self = Self::Learned(LearnedName("sarl"));
+    pub const SAC: Self = Self::Learned(LearnedName("sac"));
 
-    /// The policy `name` spells (as [`Self::name`] writes it): a built-in, `onnx:STEM`, or `onnx`
-    /// (a config's `policy = "onnx"`, named after its `robot.onnx_model` once that is read).
+    /// The policy `name` spells (as [`Self::name`] writes it): `orca`, `linear`, a learned
+    /// policy's name, `onnx:STEM`, or `onnx` (a config's `policy = "onnx"`, named after its
+    /// `robot.onnx_model` once that is read).
     pub fn parse(name: &str) -> Option<Self> {
         if name == OnnxName::UNNAMED.0 {
             return Some(Self::Onnx(OnnxName::UNNAMED));
@@ -33,27 +40,19 @@ impl RobotPolicyKind {
         if let Some(stem) = name.strip_prefix(ONNX_PREFIX) {
             return OnnxName::of_stem(stem).ok().map(Self::Onnx);
         }
-        Self::ALL.into_iter().find(|p| p.name() == name)
+        if let Some(p) = Self::HAND_WRITTEN.into_iter().find(|p| p.name() == name) {
+            return Some(p);
+        }
+        LearnedName::new(name).ok().map(Self::Learned)
     }
 
-    /// Whether it acts with trained weights (SARL, SAC, an ONNX graph).
+    /// Whether it acts with trained weights (a learned policy, an ONNX graph).
     pub fn is_learned(self) -> bool {
-        matches!(self, Self::Sarl | Self::Sac | Self::Onnx(_))
+        matches!(self, Self::Learned(_) | Self::Onnx(_))
     }
 
     pub fn is_onnx(self) -> bool {
         matches!(self, Self::Onnx(_))
-    }
-
-    /// How menus, figures and reports write it: the paper's spelling, an ONNX policy's name.
-    pub fn label(self) -> &'static str {
-        match self {
-            Self::Orca => "ORCA",
-            Self::Linear => "Linear",
-            Self::Sarl => "SARL",
-            Self::Sac => "SAC",
-            Self::Onnx(name) => name.as_str(),
-        }
     }
 
     /// Its name in tables, files and links.
@@ -61,8 +60,7 @@ impl RobotPolicyKind {
         match self {
             Self::Orca => "orca",
             Self::Linear => "linear",
-            Self::Sarl => "sarl",
-            Self::Sac => "sac",
+            Self::Learned(name) => name.0,
             Self::Onnx(name) => name.as_str(),
         }
     }
@@ -78,19 +76,40 @@ impl TryFrom<String> for RobotPolicyKind {
     type Error = String;
 
     fn try_from(name: String) -> Result<Self, String> {
-        Self::parse(&name).ok_or_else(|| format!("`{name}` is not one of {}", names_allowed()))
+        Self::parse(&name).ok_or_else(|| format!("`{name}` is not {SPELLING}"))
     }
 }
 
-/// The label of the policy a table names `name` (the name itself where it names none; "none", say).
-pub fn label_of_name(name: &str) -> String {
-    RobotPolicyKind::parse(name).map_or_else(|| name.to_string(), |p| p.label().to_string())
-}
+/// What a policy name may look like, in words (for errors; the registry lists the learned ones).
+pub const SPELLING: &str = "orca, linear, a learned policy's name (lower-case letters, digits and '-') \
+                            or onnx:NAME";
 
-/// What a policy name may be, in words (for errors).
-pub fn names_allowed() -> String {
-    let names: Vec<&str> = RobotPolicyKind::ALL.iter().map(|p| p.name()).collect();
-    format!("{} or onnx:NAME", names.join(", "))
+/// A learned policy's name (`sarl`): 1 to 32 lower-case letters, digits and '-', starting with a
+/// letter. Whether one is registered under it is the policy registry's to say.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LearnedName(&'static str);
+
+impl LearnedName {
+    pub const MAX_LEN: usize = 32;
+
+    pub fn new(name: &str) -> Result<Self, String> {
+        let fits = name.len() <= Self::MAX_LEN
+            && name.starts_with(|c: char| c.is_ascii_lowercase())
+            && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
+            && !matches!(name, "orca" | "linear" | "onnx" | "none");
+        if !fits {
+            return Err(format!(
+                "a learned policy's name is 1 to {} lower-case letters, digits and '-', starting with a \
+                 letter, and not orca, linear, onnx or none (found {name:?})",
+                Self::MAX_LEN
+            ));
+        }
+        Ok(Self(intern(name.to_string())))
+    }
+
+    pub fn as_str(self) -> &'static str {
+        self.0
+    }
 }
 
 const ONNX_PREFIX: &str = "onnx:";
@@ -161,7 +180,8 @@ impl PolicySpec {
         Self { kind, onnx_file: None }
     }
 
-    /// `orca` / `linear` / `sarl` / `sac`, or `onnx:PATH`; the error says what is allowed.
+    /// `orca` / `linear` / a learned policy's name, or `onnx:PATH`; the error says what is
+    /// allowed.
     pub fn parse(spec: &str) -> Result<Self, String> {
         if let Some(path) = spec.strip_prefix(ONNX_PREFIX) {
             let path = path.trim();
@@ -173,10 +193,10 @@ impl PolicySpec {
         }
         match RobotPolicyKind::parse(spec) {
             Some(kind) if !kind.is_onnx() => Ok(Self::builtin(kind)),
-            _ => {
-                let names: Vec<&str> = RobotPolicyKind::ALL.iter().map(|p| p.name()).collect();
-                Err(format!("`{spec}` is not one of {}, or onnx:PATH (an ONNX file)", names.join(", ")))
-            }
+            _ => Err(format!(
+                "`{spec}` is not orca, linear, a learned policy's name (lower-case letters, digits and \
+                 '-') or onnx:PATH (an ONNX file)"
+            )),
         }
     }
 }
@@ -204,16 +224,18 @@ mod tests {
 
     #[test]
     fn names_and_specs_round_trip() {
-        for p in RobotPolicyKind::ALL {
+        for p in [RobotPolicyKind::Orca, RobotPolicyKind::Linear, RobotPolicyKind::SARL, RobotPolicyKind::SAC]
+        {
             assert_eq!(RobotPolicyKind::parse(p.name()), Some(p));
             assert_eq!(PolicySpec::parse(p.name()).unwrap().kind, p);
         }
         let spec = PolicySpec::parse("onnx:models/sac.onnx").unwrap();
         assert_eq!(spec.kind.name(), "onnx:sac");
-        assert_ne!(spec.kind, RobotPolicyKind::Sac);
+        assert_ne!(spec.kind, RobotPolicyKind::SAC);
         assert_eq!(RobotPolicyKind::parse("onnx:sac"), Some(spec.kind));
         assert_eq!(String::from(spec.clone()), "onnx:models/sac.onnx");
-        for bad in ["", "onnx:", "onnx", "ORCA", "onnx:/tmp/.onnx", "onnx:a b.onnx", "onnx:é.onnx"] {
+        let bad_names = ["", "onnx:", "onnx", "ORCA", "none", "9lives", "sarl_2", &"x".repeat(33)];
+        for bad in bad_names.into_iter().chain(["onnx:/tmp/.onnx", "onnx:a b.onnx", "onnx:é.onnx"]) {
             assert!(PolicySpec::parse(bad).is_err(), "{bad:?} should be refused");
         }
         assert!(PolicySpec::parse(&format!("onnx:{}.onnx", "x".repeat(49))).is_err());
@@ -228,7 +250,7 @@ mod tests {
         let bad =
             crate::config::Config::from_toml("[robot]\npolicy = \"onnx\"\nonnx_model = \"my file.onnx\"\n");
         assert!(bad.unwrap_err().to_string().contains("robot.onnx_model = my file.onnx is out of range"));
-        let unknown = crate::config::Config::from_toml("[robot]\npolicy = \"teleport\"\n");
-        assert!(unknown.unwrap_err().to_string().contains("or onnx:NAME"));
+        let misspelt = crate::config::Config::from_toml("[robot]\npolicy = \"Tele port\"\n");
+        assert!(misspelt.unwrap_err().to_string().contains("or onnx:NAME"));
     }
 }

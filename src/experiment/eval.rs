@@ -243,6 +243,9 @@ pub enum EvalError {
     /// The robot's policy could not act (an ONNX graph's NaN action): a failure of the run.
     #[error("policy {policy}, case {case} (seed {seed}), step {step}: {why}")]
     Policy { policy: String, case: usize, seed: u32, step: usize, why: String },
+    /// The policy's model is not loaded (callers load it first; this names the slip).
+    #[error("policy {policy} is unavailable: {why}")]
+    Unavailable { policy: String, why: String },
 }
 
 /// Runs the episodes in parallel; `progress` is called once per finished episode.
@@ -319,7 +322,8 @@ pub fn run_jobs_of(
                 || Env::with_estimator(config.clone(), scorers.clone()),
                 |runner, job| {
                     let scene = scenes.scene(&spec, job.case, job.seed)?;
-                    let policy = make_robot_policy(job.policy, config, models);
+                    let policy = make_robot_policy(job.policy, config, models)
+                        .map_err(|why| EvalError::Unavailable { policy: job.policy.name().into(), why })?;
                     let result = runner.run(&scene, policy, job.visible);
                     if let Some(f) = runner.policy_failure() {
                         return Err(EvalError::Policy {

@@ -38,7 +38,7 @@ fn colour(policy: &str) -> RGBColor {
     }
 }
 
-use crate::config::robot_policy::label_of_name as label;
+use crate::policy::registry::label_of_name as label;
 
 /// What plotters reported while drawing a figure.
 #[derive(Debug, thiserror::Error)]
@@ -160,46 +160,11 @@ pub fn draw_all(
             progress.tick();
         }
 
-        let rows = of_setting(&time_h, &time_rows, visible)?;
-        let (policy, time, n, mean, lo, hi) = (
-            text_column(&time_h, &rows, "policy")?,
-            column(&time_h, &rows, "time")?,
-            column(&time_h, &rows, "n")?,
-            column(&time_h, &rows, "mean")?,
-            column(&time_h, &rows, "ci95_low")?,
-            column(&time_h, &rows, "ci95_high")?,
-        );
-        // Late steps hold only a few slow episodes; show steps with at least 30 human-states.
-        let series = names
-            .iter()
-            .map(|name| {
-                let points = (0..policy.len())
-                    .filter(|&i| &policy[i] == name && n[i] >= 30.0)
-                    .map(|i| (time[i], mean[i], lo[i], hi[i]))
-                    .collect();
-                (name.clone(), points)
-            })
-            .collect();
+        let series = over_time_series(&names, &time_h, &time_rows, visible)?;
         save(out, &name(FIGURES[2]), &OverTime { series, setting })?;
         progress.tick();
 
-        let rows = of_setting(&crowd_h, &crowd_rows, visible)?;
-        let (policy, humans, mean, sd) = (
-            text_column(&crowd_h, &rows, "policy")?,
-            column(&crowd_h, &rows, "humans")?,
-            column(&crowd_h, &rows, "mean_empowerment")?,
-            column(&crowd_h, &rows, "sd")?,
-        );
-        let series = names
-            .iter()
-            .map(|name| {
-                let points = (0..policy.len())
-                    .filter(|&i| &policy[i] == name)
-                    .map(|i| (humans[i], mean[i], sd[i]))
-                    .collect();
-                (name.clone(), points)
-            })
-            .collect();
+        let series = crowd_series(&names, &crowd_h, &crowd_rows, visible)?;
         save(out, &name(FIGURES[3]), &CrowdSize { series, setting })?;
         progress.tick();
 
@@ -226,18 +191,7 @@ pub fn draw_all(
         save(out, &name(FIGURES[5]), &Heatmap { groups, p, setting })?;
         progress.tick();
 
-        let panels = ["mean_empowerment", "empowerment_cost"].map(|value| {
-            let d = &stats[setting][value]["paired_differences"];
-            let groups = strings(&d["groups"]);
-            let (m, lo, hi) = (numbers(&d["median"]), numbers(&d["ci_low"]), numbers(&d["ci_high"]));
-            let k = groups.len();
-            (0..k)
-                .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
-                .map(|(i, j)| {
-                    (format!("{} - {}", label(&groups[i]), label(&groups[j])), m[i][j], lo[i][j], hi[i][j])
-                })
-                .collect::<Vec<_>>()
-        });
+        let panels = forest_panels(&stats[setting]);
         save(out, &name(FIGURES[6]), &Forest { panels, setting, resamples: config.bootstrap_resamples })?;
         progress.tick();
     }
@@ -739,4 +693,78 @@ impl Figure for Scatter {
 /// Writes `figures/{name}.svg` and `.png` of a scatter under `out`.
 pub fn save_scatter(out: &Path, name: &str, scatter: &Scatter) -> Result<(), ExperimentError> {
     save(out, name, scatter)
+}
+
+/// Fig. 3's series: per policy, (time, mean, CI low, CI high) at steps with 30 or more
+/// human-states (late steps hold only a few slow episodes).
+fn over_time_series(
+    names: &[String],
+    time_h: &[String],
+    time_rows: &[Vec<String>],
+    visible: bool,
+) -> Result<Vec<Band>, ExperimentError> {
+    let rows = of_setting(&time_h, &time_rows, visible)?;
+    let (policy, time, n, mean, lo, hi) = (
+        text_column(&time_h, &rows, "policy")?,
+        column(&time_h, &rows, "time")?,
+        column(&time_h, &rows, "n")?,
+        column(&time_h, &rows, "mean")?,
+        column(&time_h, &rows, "ci95_low")?,
+        column(&time_h, &rows, "ci95_high")?,
+    );
+    // Late steps hold only a few slow episodes; show steps with at least 30 human-states.
+    let series: Vec<Band> = names
+        .iter()
+        .map(|name| {
+            let points = (0..policy.len())
+                .filter(|&i| &policy[i] == name && n[i] >= 30.0)
+                .map(|i| (time[i], mean[i], lo[i], hi[i]))
+                .collect();
+            (name.clone(), points)
+        })
+        .collect();
+    Ok(series)
+}
+
+/// Fig. 5's series: per policy, (humans, mean, sd).
+fn crowd_series(
+    names: &[String],
+    crowd_h: &[String],
+    crowd_rows: &[Vec<String>],
+    visible: bool,
+) -> Result<Vec<(String, Vec<Point3>)>, ExperimentError> {
+    let rows = of_setting(&crowd_h, &crowd_rows, visible)?;
+    let (policy, humans, mean, sd) = (
+        text_column(&crowd_h, &rows, "policy")?,
+        column(&crowd_h, &rows, "humans")?,
+        column(&crowd_h, &rows, "mean_empowerment")?,
+        column(&crowd_h, &rows, "sd")?,
+    );
+    let series = names
+        .iter()
+        .map(|name| {
+            let points = (0..policy.len())
+                .filter(|&i| &policy[i] == name)
+                .map(|i| (humans[i], mean[i], sd[i]))
+                .collect();
+            (name.clone(), points)
+        })
+        .collect();
+    Ok(series)
+}
+
+/// The forest plot's two panels: per policy pair, the median paired difference and its interval.
+fn forest_panels(stats: &serde_json::Value) -> [Vec<(String, f64, f64, f64)>; 2] {
+    ["mean_empowerment", "empowerment_cost"].map(|value| {
+        let d = &stats[value]["paired_differences"];
+        let groups = strings(&d["groups"]);
+        let (m, lo, hi) = (numbers(&d["median"]), numbers(&d["ci_low"]), numbers(&d["ci_high"]));
+        let k = groups.len();
+        (0..k)
+            .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                (format!("{} - {}", label(&groups[i]), label(&groups[j])), m[i][j], lo[i][j], hi[i][j])
+            })
+            .collect::<Vec<_>>()
+    })
 }

@@ -7,10 +7,10 @@ use crate::config::RobotPolicyKind;
 pub fn paper_success(policy: RobotPolicyKind) -> Option<f64> {
     match policy {
         RobotPolicyKind::Orca => Some(0.456),
-        RobotPolicyKind::Sac => Some(0.99),
-        RobotPolicyKind::Sarl => Some(0.44),
+        RobotPolicyKind::SAC => Some(0.99),
+        RobotPolicyKind::SARL => Some(0.44),
         RobotPolicyKind::Linear => Some(0.05),
-        RobotPolicyKind::Onnx(_) => None,
+        _ => None,
     }
 }
 
@@ -18,10 +18,10 @@ pub fn paper_success(policy: RobotPolicyKind) -> Option<f64> {
 pub fn paper_shapiro(policy: RobotPolicyKind) -> Option<(f64, f64)> {
     match policy {
         RobotPolicyKind::Orca => Some((0.940, 2.5e-13)),
-        RobotPolicyKind::Sac => Some((0.632, 2.4e-31)),
-        RobotPolicyKind::Sarl => Some((0.942, 5.2e-13)),
+        RobotPolicyKind::SAC => Some((0.632, 2.4e-31)),
+        RobotPolicyKind::SARL => Some((0.942, 5.2e-13)),
         RobotPolicyKind::Linear => Some((0.911, 1.5e-16)),
-        RobotPolicyKind::Onnx(_) => None,
+        _ => None,
     }
 }
 

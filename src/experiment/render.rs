@@ -41,7 +41,8 @@ pub fn render_episode(
     let exact = measure.is_exact();
     let mut env = Env::with_estimator(config.clone(), crate::sim::Scorers { estimator, exact });
     let visible = config.robot.visible;
-    let observation = env.reset(scene, make_robot_policy(config.robot.policy, config, models), visible);
+    let robot = make_robot_policy(config.robot.policy, config, models).map_err(ExperimentError::Model)?;
+    let observation = env.reset(scene, robot, visible);
     let shot = |o: &crate::sim::env::Observation| Shot {
         time: o.time,
         robot: Some(Body::new(o.robot.position, o.robot.velocity, o.robot.radius)),

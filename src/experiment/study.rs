@@ -24,7 +24,7 @@ use super::episodes::{Records, Work};
 use super::plan::{SeedPlan, Shard};
 use super::stage_files::{ExperimentError, ExperimentProgress, io, write};
 use super::study_config::ExperimentConfig;
-use crate::config::{Config, RobotPolicyKind};
+use crate::config::Config;
 use crate::empowerment::Estimator;
 use crate::policy::LearnedModels;
 use crate::store::write_atomic;
@@ -84,17 +84,23 @@ impl StagesFile {
     }
 }
 
-/// FNV-1a over everything the results depend on.
-struct Fingerprint(u64);
+/// SHA-256 over everything the results depend on, each part followed by its length (so no two
+/// splits of the same bytes agree).
+struct Fingerprint(sha2::Sha256);
 
 impl Fingerprint {
     fn new() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
+        use sha2::Digest;
+        Self(sha2::Sha256::new())
     }
     fn add(&mut self, bytes: &[u8]) {
-        for &b in bytes.iter().chain(&(bytes.len() as u64).to_le_bytes()) {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
+        use sha2::Digest;
+        self.0.update(bytes);
+        self.0.update((bytes.len() as u64).to_le_bytes());
+    }
+    fn hex(self) -> String {
+        use sha2::Digest;
+        self.0.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
 }
 
@@ -124,7 +130,7 @@ pub fn fingerprint_of(
         }
         fp.add(&bytes);
     }
-    Ok(format!("{:016x}", fp.0))
+    Ok(fp.hex())
 }
 
 /// What the derived stages (tables, statistics, figures, report) need: the same whether one run
@@ -177,8 +183,9 @@ pub(super) fn load_inputs(
         ExperimentError::Model(format!("models.empowerment = {}: {e}", m.empowerment.display()))
     })?;
     let kinds = config.policy_kinds();
-    let mut models = LearnedModels::load_for(&kinds, &m.sarl, &m.sac).map_err(|e| {
-        ExperimentError::Model(format!("{e} (set models.sarl / models.sac in the experiment config)"))
+    let dirs = m.policy_dirs()?;
+    let mut models = LearnedModels::load_for(&kinds, &dirs).map_err(|e| {
+        ExperimentError::Model(format!("{e} (set models.NAME = \"DIR\" in the experiment config)"))
     })?;
     for spec in &config.policies {
         models.load_onnx(spec).map_err(|e| ExperimentError::Model(format!("policies: {e}")))?;
@@ -187,12 +194,7 @@ pub(super) fn load_inputs(
     let mut paths =
         vec![m.empowerment.join(crate::empowerment::training::WEIGHTS_FILE), m.empowerment.join(CONFIG_FILE)];
     paths.extend(config.policies.iter().filter_map(|p| p.onnx_file.clone()));
-    if kinds.contains(&RobotPolicyKind::Sarl) {
-        paths.extend([m.sarl.join(crate::policy::sarl::WEIGHTS_FILE), m.sarl.join(CONFIG_FILE)]);
-    }
-    if kinds.contains(&RobotPolicyKind::Sac) {
-        paths.extend([m.sac.join(crate::policy::sac::WEIGHTS_FILE), m.sac.join(CONFIG_FILE)]);
-    }
+    paths.extend(dirs.files_of(&kinds));
     let model_files: Vec<ModelFile> =
         paths.iter().map(|p| ModelFile::read(p).map(|(f, _)| f)).collect::<Result<_, _>>()?;
     let fingerprint = fingerprint_of(config, &base, &model_files)?;

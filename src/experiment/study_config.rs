@@ -9,22 +9,33 @@ use crate::empowerment::Measure;
 use crate::scenario::SeedSpec;
 use crate::stats::ZeroMethod;
 
-/// Where the trained models are.
+/// Where the trained models are: the estimator's folder, and each learned policy's by its name
+/// (`sarl = "DIR"`); a learned policy not named here is `assets/models/NAME`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(default)]
 pub struct ModelPaths {
     pub empowerment: PathBuf,
-    pub sarl: PathBuf,
-    pub sac: PathBuf,
+    /// Every other key: a learned policy's folder. `deny_unknown_fields` cannot sit beside a
+    /// flattened map, so [`Self::policy_dirs`] refuses a key that names no learned policy.
+    #[serde(flatten)]
+    pub policies: std::collections::BTreeMap<String, PathBuf>,
 }
 
 impl Default for ModelPaths {
     fn default() -> Self {
-        Self {
-            empowerment: "assets/models/empowerment".into(),
-            sarl: "assets/models/sarl".into(),
-            sac: "assets/models/sac".into(),
+        Self { empowerment: "assets/models/empowerment".into(), policies: Default::default() }
+    }
+}
+
+impl ModelPaths {
+    /// The learned policies' folders; the error names a key that is no learned policy.
+    pub fn policy_dirs(&self) -> Result<crate::policy::ModelDirs, ConfigError> {
+        let mut dirs = crate::policy::ModelDirs::default();
+        for (name, dir) in &self.policies {
+            dirs.set(name, dir.clone())
+                .map_err(|why| ConfigError::out_of_range(&format!("models.{name}"), dir.display(), &why))?;
         }
+        Ok(dirs)
     }
 }
 
@@ -79,8 +90,8 @@ impl Default for ExperimentConfig {
             env: None,
             policies: [
                 RobotPolicyKind::Orca,
-                RobotPolicyKind::Sac,
-                RobotPolicyKind::Sarl,
+                RobotPolicyKind::SAC,
+                RobotPolicyKind::SARL,
                 RobotPolicyKind::Linear,
             ]
             .map(PolicySpec::builtin)
@@ -123,13 +134,20 @@ impl ExperimentConfig {
             ));
         }
         let kinds = self.policy_kinds();
+        for p in &kinds {
+            crate::policy::registry::check(*p)
+                .map_err(|why| ConfigError::out_of_range("policies", p.name(), &why))?;
+        }
         if kinds.len() < 3 {
             let names: Vec<&str> = kinds.iter().map(|p| p.name()).collect();
             return Err(ConfigError::out_of_range(
                 "policies",
                 format!("{names:?}"),
-                "at least 3 of orca, linear, sarl, sac, onnx:PATH (Friedman's test compares 3 or more; for 2, \
-                 run `eval` on each and `stats` on the rows)",
+                &format!(
+                    "at least 3 of {} (Friedman's test compares 3 or more; for 2, run `eval` on each and \
+                     `stats --block` on the rows)",
+                    crate::policy::registry::names_allowed()
+                ),
             ));
         }
         for (i, p) in kinds.iter().enumerate() {
@@ -142,6 +160,7 @@ impl ExperimentConfig {
                 return Err(ConfigError::out_of_range("policies", p.name(), allowed));
             }
         }
+        self.models.policy_dirs()?;
         check_count("episodes", self.episodes, 3, 100_000)?;
         let seeds = SeedSpec::parse(&self.seeds).map_err(|_| {
             ConfigError::out_of_range(

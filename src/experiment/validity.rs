@@ -32,24 +32,19 @@ use crate::stats::{bootstrap_spearman_ci, spearman};
 
 /// The learned estimators the report judges, by the name it gives them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(default)]
 pub struct ValidityModels {
-    /// The paper's estimator (deterministic transition).
-    pub empowerment: PathBuf,
     /// The stochastic-transition estimator; judged where its folder holds a model.
     pub stochastic: PathBuf,
-    pub sarl: PathBuf,
-    pub sac: PathBuf,
+    /// The paper's estimator (`empowerment`, deterministic transition) and the learned
+    /// policies' folders, as the experiment's `[models]`.
+    #[serde(flatten)]
+    pub paths: super::study_config::ModelPaths,
 }
 
 impl Default for ValidityModels {
     fn default() -> Self {
-        Self {
-            empowerment: "assets/models/empowerment".into(),
-            stochastic: "assets/models/empowerment-stochastic".into(),
-            sarl: "assets/models/sarl".into(),
-            sac: "assets/models/sac".into(),
-        }
+        Self { stochastic: "assets/models/empowerment-stochastic".into(), paths: Default::default() }
     }
 }
 
@@ -83,8 +78,8 @@ impl Default for ValidityConfig {
             scenes: "assets/scenes/validity".into(),
             policies: vec![
                 RobotPolicyKind::Orca,
-                RobotPolicyKind::Sac,
-                RobotPolicyKind::Sarl,
+                RobotPolicyKind::SAC,
+                RobotPolicyKind::SARL,
                 RobotPolicyKind::Linear,
             ],
             crowd_sizes: vec![5, 10, 20],
@@ -273,7 +268,8 @@ pub fn run_validity(config: &ValidityConfig, out: &Path) -> Result<Validity, Exp
     let start = std::time::Instant::now();
     config.validate()?;
     let m = &config.models;
-    let paper = Estimator::load(&m.empowerment).map_err(|e| model_error("empowerment", &m.empowerment, e))?;
+    let paper = Estimator::load(&m.paths.empowerment)
+        .map_err(|e| model_error("empowerment", &m.paths.empowerment, e))?;
     let mut estimators: Estimators = vec![("paper".into(), Arc::new(paper))];
     let mut missing = Vec::new();
     if m.stochastic.join(crate::empowerment::model::WEIGHTS_FILE).is_file() {
@@ -282,8 +278,8 @@ pub fn run_validity(config: &ValidityConfig, out: &Path) -> Result<Validity, Exp
     } else {
         missing.push(format!("stochastic (no model at {})", m.stochastic.display()));
     }
-    let models = LearnedModels::load_for(&config.policies, &m.sarl, &m.sac)
-        .map_err(|e| ExperimentError::Model(format!("{e} (set models.sarl / models.sac)")))?;
+    let models = LearnedModels::load_for(&config.policies, &m.paths.policy_dirs()?)
+        .map_err(|e| ExperimentError::Model(format!("{e} (set models.NAME = \"DIR\")")))?;
     let scenes: Vec<(String, Scene)> = SANITY
         .iter()
         .map(|(file, _, _)| {
@@ -331,8 +327,8 @@ pub fn run_validity(config: &ValidityConfig, out: &Path) -> Result<Validity, Exp
             .map(|(c, policy, visible, case, seed)| {
                 sample_episode(c, &estimators, &models, *policy, *visible, *case, *seed, config)
             })
-            .collect()
-    });
+            .collect::<Result<_, _>>()
+    })?;
 
     let correlations = correlations(&estimators, &sampled, config);
     let (invisible_robot, invisible_robot_violations) = invisible_rates(&sampled);
@@ -373,7 +369,7 @@ fn sanity_scene(
         config.clone(),
         Scorers { estimator: Some(estimators[0].1.clone()), exact: true },
     );
-    env.reset(scene, make_robot_policy(RobotPolicyKind::Linear, &config, &Default::default()), false);
+    env.reset(scene, Box::new(crate::policy::Linear), false);
     let mut series: Vec<Vec<f64>> = vec![Vec::new(); estimators.len() + 2];
     let mut rngs: Vec<NoiseRng> = estimators.iter().map(|_| NoiseRng::new(u64::from(scene.seed))).collect();
     while !env.is_done() {
@@ -450,12 +446,12 @@ fn sample_episode(
     case: usize,
     seed: u32,
     validity: &ValidityConfig,
-) -> Sampled {
+) -> Result<Sampled, ExperimentError> {
     let scene = generate(&config.scenario_spec(), seed).expect("placeable seeds only");
     let humans = scene.humans.len();
     let scorers = Scorers { estimator: Some(estimators[0].1.clone()), exact: true };
     let mut env = Env::with_estimator(config.clone(), scorers.clone());
-    env.reset(&scene, make_robot_policy(policy, config, models), visible);
+    env.reset(&scene, make_robot_policy(policy, config, models).map_err(ExperimentError::Model)?, visible);
     let mut rngs: Vec<NoiseRng> = estimators.iter().map(|_| NoiseRng::new(u64::from(seed))).collect();
     let mut exact = ExactScorer::new(config, estimators[0].1.config.map.clone());
     let map_config = estimators[0].1.config.map.clone();
@@ -532,7 +528,7 @@ fn sample_episode(
             p.baseline = Some(*b);
         }
     }
-    Sampled { policy, visible, humans, case, seed, points, maps, neighbour }
+    Ok(Sampled { policy, visible, humans, case, seed, points, maps, neighbour })
 }
 
 fn correlations(estimators: &Estimators, sampled: &[Sampled], config: &ValidityConfig) -> Vec<Correlation> {

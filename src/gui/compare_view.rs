@@ -25,14 +25,15 @@ pub fn pane_colour(pane: usize) -> egui::Color32 {
 fn robot_label(r: PaneRobot) -> &'static str {
     match r {
         PaneRobot::None => "no robot",
-        PaneRobot::Policy(p) => p.label(),
+        PaneRobot::Policy(p) => crate::policy::registry::label(p),
     }
 }
 
 /// Every pane a user can choose, in the order they are offered: the built-in policies, the loaded
 /// ONNX ones, no robot.
 fn choices(onnx: &[crate::config::RobotPolicyKind]) -> Vec<PaneRobot> {
-    let policies = crate::config::RobotPolicyKind::ALL.iter().chain(onnx).map(|&p| PaneRobot::Policy(p));
+    let policies =
+        crate::policy::registry::kinds().into_iter().chain(onnx.iter().copied()).map(PaneRobot::Policy);
     policies.chain([PaneRobot::None]).collect()
 }
 

@@ -43,28 +43,8 @@ pub struct GuiOptions {
     pub models_dir: PathBuf,
     /// Save a screenshot after this many frames, then exit (tests).
     pub capture: Option<CaptureRequest>,
-    /// Open the teaching view on this human at start.
-    pub select: Option<usize>,
-    /// Open compare mode at start with these panes.
-    pub compare: Option<Vec<crate::live::compare::PaneRobot>>,
-    /// The first scene's seed.
-    pub seed: Option<u32>,
-    /// Open this results folder's row (checked by the caller).
-    pub replay: Option<(PathBuf, usize)>,
-    /// Take this human over at start.
-    pub control: Option<usize>,
-    /// Open this lesson (1-based) at start.
-    pub lesson: Option<usize>,
-    /// Open this link's view at start (after the options above), and show these notices about
-    /// the values it ignored (the browser's address).
-    pub link: Option<crate::live::link::Link>,
-    pub link_notices: Vec<String>,
-    /// Play this hand-made scene at start.
-    pub scene: Option<crate::scenario::Scene>,
-    /// Open with this policy (`gui --policy`; an ONNX one's graph is in `onnx`).
-    pub policy: Option<crate::config::RobotPolicyKind>,
-    /// ONNX policies loaded (and checked) by the caller.
-    pub onnx: Vec<(crate::config::OnnxName, crate::policy::onnx_policy::OnnxModel)>,
+    /// What the window opens on (checked by the caller).
+    pub opening: crate::live::Opening,
 }
 
 /// UI-only state: what is selected, the last refusal, commands waiting for the next frame.
@@ -154,7 +134,7 @@ impl Default for UiState {
             pending: Vec::new(),
             compare_choice: vec![
                 PaneRobot::Policy(RobotPolicyKind::Orca),
-                PaneRobot::Policy(RobotPolicyKind::Sarl),
+                PaneRobot::Policy(RobotPolicyKind::SARL),
                 PaneRobot::None,
             ],
             show_indices: true,
@@ -183,9 +163,8 @@ pub fn run(options: GuiOptions) {
     let mut models = LiveModels::embedded();
     #[cfg(not(target_arch = "wasm32"))]
     let mut models = LiveModels::load(&options.models_dir);
-    for (name, model) in options.onnx.iter().cloned() {
-        models.models.add_onnx(name, model);
-    }
+    let opening = options.opening;
+    models.models.add_onnx_of(&opening.onnx);
     let window = Window {
         title: "EmpowerNav: human empowerment around a navigating robot".into(),
         resolution: (1400, 860).into(),
@@ -201,24 +180,24 @@ pub fn run(options: GuiOptions) {
         .add_plugins(LivePlugin { models })
         .add_plugins(GuiPlugin { capture: options.capture });
     let mut ui_state = app.world_mut().resource_mut::<UiState>();
-    ui_state.selected_human = options.select;
+    ui_state.selected_human = opening.select;
     ui_state.models_dir = options.models_dir.clone();
-    if options.select.is_some() {
+    if opening.select.is_some() {
         ui_state.drawers.side = crate::live::view::Side::Teaching;
     }
     // The first episode, as the headless app starts it.
     crate::live::apply(app.world_mut(), crate::live::LiveCommand::Reset).expect("the default scene loads");
     let world = app.world_mut();
-    if let Some(seed) = options.seed {
+    if let Some(seed) = opening.seed {
         crate::live::apply(world, crate::live::LiveCommand::SetSeed(seed)).expect("a seed always loads");
     }
-    if let Some(policy) = options.policy
-        && options.replay.is_none()
+    if let Some(policy) = opening.policy
+        && opening.replay.is_none()
         && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::SetPolicy(policy))
     {
         world.resource_mut::<UiState>().message = Some(e.to_string());
     }
-    if let Some((dir, row)) = options.replay {
+    if let Some((dir, row)) = opening.replay {
         world.resource_mut::<UiState>().results_dir = dir.display().to_string();
         let models_dir = options.models_dir.clone();
         let opened = crate::live::apply(world, crate::live::LiveCommand::OpenResults { dir, models_dir })
@@ -227,26 +206,26 @@ pub fn run(options: GuiOptions) {
             world.resource_mut::<UiState>().message = Some(e.to_string());
         }
     }
-    if let Some(n) = options.lesson {
+    if let Some(n) = opening.lesson {
         world.resource_mut::<UiState>().pending.push(crate::live::LiveCommand::Lesson(n));
     }
-    if let Some(human) = options.control
+    if let Some(human) = opening.control
         && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::Control(Some(human)))
     {
         world.resource_mut::<UiState>().message = Some(e.to_string());
     }
-    if let Some(scene) = options.scene
+    if let Some(scene) = opening.scene
         && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::LoadScene(scene))
     {
         world.resource_mut::<UiState>().message = Some(e.to_string());
     }
-    if let Some(panes) = options.compare
+    if let Some(panes) = opening.compare
         && let Err(e) = crate::live::apply(world, crate::live::LiveCommand::Compare(panes))
     {
         world.resource_mut::<UiState>().message = Some(e.to_string());
     }
-    let mut notices = options.link_notices;
-    if let Some(link) = &options.link {
+    let mut notices = opening.link_notices;
+    if let Some(link) = &opening.link {
         notices.extend(crate::live::link::open_link(world, link));
         // A lesson's link opens as the lesson does from the panel: its human watched.
         if let Some(lesson) = link.lesson.and_then(|n| crate::live::lessons::lesson(n).ok()) {
@@ -259,7 +238,7 @@ pub fn run(options: GuiOptions) {
     for n in &notices {
         info!("empowernav link notice: {n}");
     }
-    if options.link.is_some() {
+    if opening.link.is_some() {
         info!("empowernav link opened {}", crate::live::link::Link::of_world(world).query());
     }
     world.resource_mut::<share::LinkState>().notices = notices;

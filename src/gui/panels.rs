@@ -10,7 +10,6 @@ use super::UiState;
 use super::palette;
 use super::scene_view::SceneViewport;
 use super::teaching::TeachingData;
-use crate::config::RobotPolicyKind;
 use crate::live::view::{BAR_HEIGHT, PanelPlan, SceneView, Side};
 use crate::live::{
     LiveCommand, LiveModels, LiveSeries, LiveSettings, MAX_LIVE_HUMANS, Playback, SPEED_RANGE,
@@ -215,11 +214,11 @@ fn controls(
 
     ui.label(egui::RichText::new("Robot policy").strong());
     ui.horizontal_wrapped(|ui| {
-        for policy in RobotPolicyKind::ALL.into_iter().chain(s.models.onnx_policies()) {
+        for policy in crate::policy::registry::kinds().into_iter().chain(s.models.onnx_policies()) {
             let problem = s.models.problem(policy);
             let button = ui.add_enabled(
                 problem.is_none(),
-                egui::Button::selectable(s.settings.policy == policy, policy.label()),
+                egui::Button::selectable(s.settings.policy == policy, crate::policy::registry::label(policy)),
             );
             let button = match problem {
                 Some(p) => button.on_disabled_hover_text(p),
@@ -230,11 +229,10 @@ fn controls(
             }
         }
     });
-    for (policy, problem) in
-        [(RobotPolicyKind::Sarl, &s.models.sarl_problem), (RobotPolicyKind::Sac, &s.models.sac_problem)]
-    {
-        if let Some(p) = problem {
-            ui.colored_label(egui::Color32::DARK_RED, format!("{} disabled: {p}", policy.label()));
+    for policy in crate::policy::registry::kinds() {
+        if let Some(p) = s.models.problem(policy) {
+            let label = crate::policy::registry::label(policy);
+            ui.colored_label(egui::Color32::DARK_RED, format!("{label} disabled: {p}"));
         }
     }
     super::own_policy::controls(ui, ui_state);

@@ -12,7 +12,7 @@ fn value(r: &ReplayRow, c: ResultsColumn) -> f64 {
     match c {
         // The built-ins in menu order, ONNX policies after them.
         ResultsColumn::Policy => {
-            let all = crate::config::RobotPolicyKind::ALL;
+            let all = crate::policy::registry::kinds();
             all.iter().position(|&p| p == r.policy).unwrap_or(all.len()) as f64
         }
         ResultsColumn::Case => r.case as f64,

@@ -12,7 +12,7 @@ use crate::sim::Env;
 use crate::sim::TransitionLog;
 
 /// The robot policies the data pools (all that exist; the learned ones join when trained).
-pub const COLLECT_POLICIES: [RobotPolicyKind; 2] = [RobotPolicyKind::Orca, RobotPolicyKind::Linear];
+pub const COLLECT_POLICIES: [RobotPolicyKind; 2] = RobotPolicyKind::HAND_WRITTEN;
 
 /// The (policy, humans, seed) episodes to run: `episodes_per_policy` per policy, split over the
 /// crowd sizes, on the first training seeds whose scenes can be placed (never a test seed).
@@ -51,7 +51,8 @@ pub fn collect(env: &Config, est: &EstimatorConfig, threads: usize, progress: &(
                 let scene = generate(&config.scenario_spec(), seed).expect("the plan holds placeable seeds");
                 env.run(
                     &scene,
-                    make_robot_policy(policy, &config, &Default::default()),
+                    make_robot_policy(policy, &config, &Default::default())
+                        .expect("COLLECT_POLICIES are hand-written: they need no model"),
                     config.robot.visible,
                 );
                 let log = env.take_transitions();

@@ -33,14 +33,18 @@ impl PaneRobot {
         }
     }
 
-    /// `orca`, `linear`, `sarl`, `sac` or `none`.
+    /// A policy's name (`orca`, `sarl`, `onnx:mine`: one the registry knows) or `none`.
     pub fn parse(s: &str) -> Option<Self> {
-        if s == "none" { Some(Self::None) } else { RobotPolicyKind::parse(s).map(Self::Policy) }
+        if s == "none" {
+            return Some(Self::None);
+        }
+        RobotPolicyKind::parse(s).filter(|&k| crate::policy::registry::check(k).is_ok()).map(Self::Policy)
     }
 
     /// `--compare orca,sarl,none`: 2 to 4 distinct panes.
     pub fn parse_list(s: &str) -> Result<Vec<Self>, String> {
-        let names = "orca, linear, sarl, sac, none";
+        let kinds = crate::policy::registry::kinds();
+        let names = kinds.iter().map(|k| k.name()).chain(["none"]).collect::<Vec<_>>().join(", ");
         let mut panes = Vec::new();
         for part in s.split(',').map(str::trim) {
             let pane =
@@ -176,12 +180,10 @@ impl Compare {
             let policy = match robot {
                 PaneRobot::None => Box::new(crate::policy::Absent) as Box<dyn crate::policy::RobotPolicy>,
                 PaneRobot::Policy(p) => {
-                    if let Some(problem) = models.missing_for(p) {
-                        return Err(CompareError::Unavailable { policy: p.name(), problem: problem.into() });
-                    }
                     let mut c = config.clone();
                     c.robot.policy = p;
                     make_robot_policy(p, &c, models)
+                        .map_err(|problem| CompareError::Unavailable { policy: p.name(), problem })?
                 }
             };
             let visible = robot != PaneRobot::None && config.robot.visible;

@@ -104,7 +104,7 @@ pub fn lessons() -> Vec<Lesson> {
                    plot's mean reach sits lower than with five: the crowd, not the robot, takes most \
                    of the options away.",
             scene: LessonScene::Seed { humans: 20, seed: 1003 },
-            policy: Sarl,
+            policy: RobotPolicyKind::SARL,
             visible: false,
             watch: 0,
             compare: None,
@@ -131,7 +131,11 @@ pub fn lessons() -> Vec<Lesson> {
             policy: Orca,
             visible: false,
             watch: 0,
-            compare: Some(vec![PaneRobot::Policy(Orca), PaneRobot::Policy(Sarl), PaneRobot::None]),
+            compare: Some(vec![
+                PaneRobot::Policy(Orca),
+                PaneRobot::Policy(RobotPolicyKind::SARL),
+                PaneRobot::None,
+            ]),
             measure: Some(ShownMeasure::Paper),
         },
     ]

@@ -110,10 +110,13 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
         match key.as_str() {
             // `onnx` alone names no graph (a config's placeholder until its file is read).
             "policy" => match RobotPolicyKind::parse(&value) {
-                Some(p) if p != RobotPolicyKind::Onnx(crate::config::OnnxName::UNNAMED) => {
+                Some(p)
+                    if p != RobotPolicyKind::Onnx(crate::config::OnnxName::UNNAMED)
+                        && crate::policy::registry::check(p).is_ok() =>
+                {
                     link.policy = Some(p)
                 }
-                _ => ignore("orca, linear, sarl, sac, onnx:NAME"),
+                _ => ignore(&crate::policy::registry::names_allowed()),
             },
             "humans" => match value.parse::<i64>() {
                 Ok(n) if (0..=super::MAX_LIVE_HUMANS).contains(&n) => link.humans = Some(n),

@@ -10,6 +10,7 @@ pub mod export;
 pub mod lessons;
 pub mod link;
 pub mod measure;
+pub mod opening;
 pub mod replay;
 pub mod view;
 
@@ -20,10 +21,12 @@ use bevy::prelude::*;
 
 use crate::config::{Config, RobotPolicyKind};
 use crate::empowerment::Estimator;
-use crate::policy::{LearnedModels, make_robot_policy};
+use crate::policy::registry::Aligned;
+use crate::policy::{LearnedModels, ModelDirs, make_robot_policy};
 use crate::scenario::{ScenarioKind, SeedSpec, generate};
 use crate::sim::env::{self, mean_empowerment_of};
 use crate::sim::{Episode, MetricsPlugin, PolicyPlugin, ScoringPlugin, SimClock, SimConfig, SimPlugin};
+pub use opening::Opening;
 
 /// The most humans the crowd slider offers.
 pub const MAX_LIVE_HUMANS: i64 = 30;
@@ -64,47 +67,33 @@ impl Default for LiveSettings {
 /// The trained models, and why any is missing (the UI disables that choice and says why).
 #[derive(Resource, Clone, Debug, Default)]
 pub struct LiveModels {
+    /// The learned policies' models and problems, by kind.
     pub models: LearnedModels,
     pub estimator: Option<Arc<Estimator>>,
     /// The stochastic-transition estimator (`empowerment-stochastic/`), shown beside the paper's.
     pub stochastic: Option<Arc<Estimator>>,
-    pub sarl_problem: Option<String>,
-    pub sac_problem: Option<String>,
     pub empowerment_problem: Option<String>,
 }
 
 impl LiveModels {
-    /// Loads whatever of `dir/{empowerment,sarl,sac}` loads; never fails.
+    /// Loads whatever of `dir/{empowerment,NAME...}` loads; never fails.
     pub fn load(dir: &Path) -> Self {
-        let mut live = Self::default();
+        let mut live = Self { models: LearnedModels::load_all(&ModelDirs::under(dir)), ..Self::default() };
         match Estimator::load(&dir.join("empowerment")) {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
         }
         live.stochastic = Estimator::load(&dir.join("empowerment-stochastic")).ok().map(Arc::new);
-        match LearnedModels::load_for(&[RobotPolicyKind::Sarl], &dir.join("sarl"), &dir.join("sac")) {
-            Ok(m) => live.models.sarl = m.sarl,
-            Err(e) => live.sarl_problem = Some(e.to_string()),
-        }
-        match LearnedModels::load_for(&[RobotPolicyKind::Sac], &dir.join("sarl"), &dir.join("sac")) {
-            Ok(m) => live.models.sac = m.sac,
-            Err(e) => live.sac_problem = Some(e.to_string()),
-        }
         live
     }
 
     /// The shipped models compiled into the binary (the browser build and the Python package,
-    /// which have no assets folder; a build that never calls it links none of the bytes).
+    /// which have no assets folder; a build that never calls it links none of the estimator's
+    /// bytes).
     pub fn embedded() -> Self {
-        use std::sync::Arc;
-        /// Weights are read as f32 slices in place: keep the embedded bytes aligned.
-        #[repr(C, align(256))]
-        struct Aligned<B: ?Sized>(B);
         static EMPOWERMENT: &Aligned<[u8]> =
             &Aligned(*include_bytes!("../../assets/models/empowerment/model.bpk"));
-        static SARL: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sarl/model.bpk"));
-        static SAC: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sac/actor.bpk"));
-        let mut live = Self::default();
+        let mut live = Self { models: LearnedModels::embedded(), ..Self::default() };
         match Estimator::from_embedded(
             include_str!("../../assets/models/empowerment/config.toml"),
             &EMPOWERMENT.0,
@@ -113,38 +102,17 @@ impl LiveModels {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
         }
-        match crate::policy::sarl::sarl_from_embedded(
-            include_str!("../../assets/models/sarl/config.toml"),
-            &SARL.0,
-            include_str!("../../assets/models/sarl/SHA256SUMS"),
-        ) {
-            Ok((model, c)) => live.models.sarl = Some((Arc::new(model), c.gamma, c.query_env)),
-            Err(e) => live.sarl_problem = Some(e.to_string()),
-        }
-        match crate::policy::sac::sac_from_embedded(
-            include_str!("../../assets/models/sac/config.toml"),
-            &SAC.0,
-            include_str!("../../assets/models/sac/SHA256SUMS"),
-        ) {
-            Ok((actor, c)) => live.models.sac = Some((Arc::new(actor), c.network.humans_observed)),
-            Err(e) => live.sac_problem = Some(e.to_string()),
-        }
         live
     }
 
     /// The loaded ONNX policies, in the order they were loaded.
     pub fn onnx_policies(&self) -> Vec<RobotPolicyKind> {
-        self.models.onnx.iter().map(|&(name, _)| RobotPolicyKind::Onnx(name)).collect()
+        self.models.onnx_kinds()
     }
 
     /// Why `policy` cannot be chosen, if it cannot.
-    pub fn problem(&self, policy: RobotPolicyKind) -> Option<&str> {
-        match policy {
-            RobotPolicyKind::Sarl => self.sarl_problem.as_deref(),
-            RobotPolicyKind::Sac => self.sac_problem.as_deref(),
-            RobotPolicyKind::Onnx(_) => self.models.missing_for(policy),
-            _ => None,
-        }
+    pub fn problem(&self, policy: RobotPolicyKind) -> Option<String> {
+        self.models.problem(policy)
     }
 }
 
@@ -369,7 +337,7 @@ pub fn open_compare(world: &mut World, robots: &[compare::PaneRobot]) -> Result<
         if let compare::PaneRobot::Policy(p) = r
             && let Some(problem) = models.problem(p)
         {
-            return Err(LiveError::Unavailable { policy: p.name(), problem: problem.into() });
+            return Err(LiveError::Unavailable { policy: p.name(), problem });
         }
     }
     let c = compare::Compare::new(&config, robots, &scene, &models.models, models.estimator.clone())
@@ -412,7 +380,7 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
         row.outcome,
         row.time
     );
-    load_scene(world, config, &scene, note);
+    load_scene(world, config, &scene, note)?;
     world.resource_mut::<Replays>().open = Some(index);
     // Shown beside its no-robot baseline, on a timeline (close compare for the live view of it).
     open_compare(world, &[compare::PaneRobot::Policy(row.policy), compare::PaneRobot::None])
@@ -420,7 +388,12 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
 
 /// Loads `scene` under `config` (its policy and visibility) into the live session, with `note` for
 /// the user; the episode stays when it ends (no next seed).
-fn load_scene(world: &mut World, config: Config, scene: &crate::scenario::Scene, note: String) {
+fn load_scene(
+    world: &mut World,
+    config: Config,
+    scene: &crate::scenario::Scene,
+    note: String,
+) -> Result<(), LiveError> {
     close_compare(world);
     env::configure(world, config.clone());
     let measure = world.resource::<LiveSettings>().measure;
@@ -433,7 +406,7 @@ fn load_scene(world: &mut World, config: Config, scene: &crate::scenario::Scene,
         scene: None,
         measure,
     };
-    let policy = make_robot_policy(config.robot.policy, &config, &world.resource::<LiveModels>().models);
+    let policy = robot_of(world, config.robot.policy, &config)?;
     env::reset_world(world, scene, policy, config.robot.visible);
     *world.resource_mut::<LiveSeries>() = LiveSeries {
         empowerment: vec![Vec::new(); scene.humans.len()],
@@ -448,6 +421,7 @@ fn load_scene(world: &mut World, config: Config, scene: &crate::scenario::Scene,
     playback.shown_finished = 0.0;
     playback.auto_next = false;
     playback.playing = true;
+    Ok(())
 }
 
 /// The lesson open now (1-based), for the panel's title and text.
@@ -458,7 +432,7 @@ pub struct OpenLesson(pub Option<usize>);
 pub fn open_lesson(world: &mut World, n: usize) -> Result<lessons::Lesson, LiveError> {
     let lesson = lessons::lesson(n).map_err(LiveError::Lesson)?;
     if let Some(problem) = world.resource::<LiveModels>().problem(lesson.policy) {
-        return Err(LiveError::Unavailable { policy: lesson.policy.name(), problem: problem.into() });
+        return Err(LiveError::Unavailable { policy: lesson.policy.name(), problem });
     }
     match &lesson.scene {
         lessons::LessonScene::Made(scene) => {
@@ -466,7 +440,7 @@ pub fn open_lesson(world: &mut World, n: usize) -> Result<lessons::Lesson, LiveE
             config.robot.policy = lesson.policy;
             config.robot.visible = lesson.visible;
             config.scenario.humans = scene.humans.len() as i64;
-            load_scene(world, config, scene, format!("lesson {n}: {}", lesson.title));
+            load_scene(world, config, scene, format!("lesson {n}: {}", lesson.title))?;
             // Restarting the lesson restarts its scene.
             world.resource_mut::<LiveSettings>().scene = Some(scene.clone());
         }
@@ -635,6 +609,16 @@ fn config_of(settings: &LiveSettings) -> Config {
     config
 }
 
+/// The robot `kind` drives, from the session's models; the error says why it cannot.
+fn robot_of(
+    world: &World,
+    kind: RobotPolicyKind,
+    config: &Config,
+) -> Result<Box<dyn crate::policy::RobotPolicy>, LiveError> {
+    make_robot_policy(kind, config, &world.resource::<LiveModels>().models)
+        .map_err(|problem| LiveError::Unavailable { policy: kind.name(), problem })
+}
+
 /// Checks a user's ONNX file (its name and its graph) and adds it to the session's policies.
 fn load_onnx(world: &mut World, file_name: &str, bytes: &[u8]) -> Result<RobotPolicyKind, LiveError> {
     let refused = |e: String| LiveError::Onnx(format!("{file_name}: {e}"));
@@ -650,18 +634,7 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
     let mut settings = world.resource::<LiveSettings>().clone();
     let restarts = command.restarts();
     match command {
-        LiveCommand::SetPolicy(policy) => {
-            if let Some(problem) = world.resource::<LiveModels>().problem(policy) {
-                return Err(LiveError::Unavailable { policy: policy.name(), problem: problem.into() });
-            }
-            settings.policy = policy;
-            *world.resource_mut::<LiveSettings>() = settings.clone();
-            let mut config = world.resource::<SimConfig>().config.clone();
-            config.robot.policy = policy;
-            let brain = make_robot_policy(policy, &config, &world.resource::<LiveModels>().models);
-            env::set_policy(world, brain);
-            return Ok(());
-        }
+        LiveCommand::SetPolicy(policy) => return set_policy(world, settings, policy),
         LiveCommand::SetMeasure(m) => {
             show_measure(world, m);
             return Ok(());
@@ -705,82 +678,20 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
             return Ok(());
         }
         LiveCommand::Replay(i) => return open_replay(world, i),
-        LiveCommand::Control(human) => {
-            let previous = world.resource::<Control>().human;
-            if let Some(p) = previous {
-                env::set_control(world, p, None);
-            }
-            if let Some(i) = human
-                && !env::set_control(world, i, Some(bevy::math::DVec2::ZERO))
-            {
-                *world.resource_mut::<Control>() = Control::default();
-                return Err(LiveError::NoHuman(i));
-            }
-            *world.resource_mut::<Control>() = Control { human, command: [0.0, 0.0] };
-            return Ok(());
-        }
-        LiveCommand::Steer(v) => {
-            if !v.iter().all(|x| x.is_finite()) {
-                return Ok(());
-            }
-            let Some(i) = world.resource::<Control>().human else { return Ok(()) };
-            env::set_control(world, i, Some(bevy::math::DVec2::from(v)));
-            world.resource_mut::<Control>().command = v;
-            return Ok(());
-        }
+        LiveCommand::Control(human) => return take_control(world, human),
+        LiveCommand::Steer(v) => return steer(world, v),
         LiveCommand::Lesson(n) => return open_lesson(world, n).map(|_| ()),
         LiveCommand::CloseLesson => {
             world.resource_mut::<OpenLesson>().0 = None;
             return Ok(());
         }
-        LiveCommand::OpenPaperEpisodes => {
-            let folder = replay::ResultsFolder::from_texts(
-                "the paper's experiment (docs/paper, worst episodes)",
-                include_str!("../../docs/paper/run.json"),
-                include_str!("../../docs/paper/worst_episodes.csv"),
-            )
-            .map_err(|e| LiveError::Replay(e.to_string()))?;
-            *world.resource_mut::<Replays>() = Replays { folder: Some(folder), open: None };
-            return Ok(());
-        }
-        LiveCommand::Edit(change) => {
-            if world.resource::<compare::CompareOpen>().0 {
-                return Err(LiveError::Edit("close compare mode to edit the scene".into()));
-            }
-            let scene = world
-                .resource::<LiveTimeline>()
-                .scene
-                .clone()
-                .ok_or(LiveError::Edit("no scene is loaded".into()))?;
-            let humans = world.resource::<SimConfig>().config.humans.clone();
-            let edited =
-                edit::edited(&scene, &change, &humans, MAX_LIVE_HUMANS as usize).map_err(LiveError::Edit)?;
-            // Edits keep the seed the scene was first drawn from (it also seeds the estimator).
-            let from = settings.seed;
-            settings.humans = edited.humans.len() as i64;
-            settings.scene = Some(edited);
-            reset(world, settings)?;
-            world.resource_mut::<Playback>().playing = false;
-            world.resource_mut::<LiveSeries>().note =
-                Some(format!("edited scene (from seed {from}; no longer that seed's)"));
-            return Ok(());
-        }
+        LiveCommand::OpenPaperEpisodes => return open_paper_episodes(world),
+        LiveCommand::Edit(change) => return edit_scene(world, settings, change),
         LiveCommand::LoadOnnx { file_name, bytes } => {
             let policy = load_onnx(world, &file_name, &bytes)?;
             return apply(world, LiveCommand::SetPolicy(policy));
         }
-        LiveCommand::LoadScene(scene) => {
-            crate::config::scene::check_scene(&scene).map_err(|e| LiveError::Edit(e.to_string()))?;
-            if scene.humans.len() > MAX_LIVE_HUMANS as usize {
-                return Err(LiveError::Humans(scene.humans.len() as i64));
-            }
-            settings.humans = scene.humans.len() as i64;
-            settings.seed = scene.seed;
-            settings.scene = Some(scene);
-            reset(world, settings)?;
-            world.resource_mut::<LiveSeries>().note = Some("a hand-made scene".into());
-            return Ok(());
-        }
+        LiveCommand::LoadScene(scene) => return play_scene(world, settings, scene),
         LiveCommand::SetHumans(n) => {
             if !(0..=MAX_LIVE_HUMANS).contains(&n) {
                 return Err(LiveError::Humans(n));
@@ -810,6 +721,105 @@ pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
     reset(world, settings)
 }
 
+/// Switches the robot's policy mid-episode.
+fn set_policy(
+    world: &mut World,
+    mut settings: LiveSettings,
+    policy: RobotPolicyKind,
+) -> Result<(), LiveError> {
+    if let Some(problem) = world.resource::<LiveModels>().problem(policy) {
+        return Err(LiveError::Unavailable { policy: policy.name(), problem });
+    }
+    settings.policy = policy;
+    *world.resource_mut::<LiveSettings>() = settings.clone();
+    let mut config = world.resource::<SimConfig>().config.clone();
+    config.robot.policy = policy;
+    let brain = robot_of(world, policy, &config)?;
+    env::set_policy(world, brain);
+    Ok(())
+}
+
+/// Takes human `human` over (or gives it back: none).
+fn take_control(world: &mut World, human: Option<usize>) -> Result<(), LiveError> {
+    let previous = world.resource::<Control>().human;
+    if let Some(p) = previous {
+        env::set_control(world, p, None);
+    }
+    if let Some(i) = human
+        && !env::set_control(world, i, Some(bevy::math::DVec2::ZERO))
+    {
+        *world.resource_mut::<Control>() = Control::default();
+        return Err(LiveError::NoHuman(i));
+    }
+    *world.resource_mut::<Control>() = Control { human, command: [0.0, 0.0] };
+    Ok(())
+}
+
+/// The controlled human's velocity command.
+fn steer(world: &mut World, v: [f64; 2]) -> Result<(), LiveError> {
+    if !v.iter().all(|x| x.is_finite()) {
+        return Ok(());
+    }
+    let Some(i) = world.resource::<Control>().human else { return Ok(()) };
+    env::set_control(world, i, Some(bevy::math::DVec2::from(v)));
+    world.resource_mut::<Control>().command = v;
+    Ok(())
+}
+
+/// Edits the scene in force and restarts it, paused.
+fn edit_scene(
+    world: &mut World,
+    mut settings: LiveSettings,
+    change: edit::SceneEdit,
+) -> Result<(), LiveError> {
+    if world.resource::<compare::CompareOpen>().0 {
+        return Err(LiveError::Edit("close compare mode to edit the scene".into()));
+    }
+    let scene =
+        world.resource::<LiveTimeline>().scene.clone().ok_or(LiveError::Edit("no scene is loaded".into()))?;
+    let humans = world.resource::<SimConfig>().config.humans.clone();
+    let edited = edit::edited(&scene, &change, &humans, MAX_LIVE_HUMANS as usize).map_err(LiveError::Edit)?;
+    // Edits keep the seed the scene was first drawn from (it also seeds the estimator).
+    let from = settings.seed;
+    settings.humans = edited.humans.len() as i64;
+    settings.scene = Some(edited);
+    reset(world, settings)?;
+    world.resource_mut::<Playback>().playing = false;
+    world.resource_mut::<LiveSeries>().note =
+        Some(format!("edited scene (from seed {from}; no longer that seed's)"));
+    Ok(())
+}
+
+/// Plays a hand-made scene (checked as a scene file is).
+fn play_scene(
+    world: &mut World,
+    mut settings: LiveSettings,
+    scene: crate::scenario::Scene,
+) -> Result<(), LiveError> {
+    crate::config::scene::check_scene(&scene).map_err(|e| LiveError::Edit(e.to_string()))?;
+    if scene.humans.len() > MAX_LIVE_HUMANS as usize {
+        return Err(LiveError::Humans(scene.humans.len() as i64));
+    }
+    settings.humans = scene.humans.len() as i64;
+    settings.seed = scene.seed;
+    settings.scene = Some(scene);
+    reset(world, settings)?;
+    world.resource_mut::<LiveSeries>().note = Some("a hand-made scene".into());
+    Ok(())
+}
+
+/// Lists the paper's worst episodes (compiled in) to replay.
+fn open_paper_episodes(world: &mut World) -> Result<(), LiveError> {
+    let folder = replay::ResultsFolder::from_texts(
+        "the paper's experiment (docs/paper, worst episodes)",
+        include_str!("../../docs/paper/run.json"),
+        include_str!("../../docs/paper/worst_episodes.csv"),
+    )
+    .map_err(|e| LiveError::Replay(e.to_string()))?;
+    *world.resource_mut::<Replays>() = Replays { folder: Some(folder), open: None };
+    Ok(())
+}
+
 /// Widens a circle too small for its crowd up front (in 0.5 m steps); true if it did.
 fn widen_for_crowd(config: &mut Config) -> bool {
     if config.scenario.kind != ScenarioKind::CircleCrossing {
@@ -827,7 +837,7 @@ fn widen_for_crowd(config: &mut Config) -> bool {
 /// a wider circle, and says so in [`LiveSeries::note`].
 fn reset(world: &mut World, settings: LiveSettings) -> Result<(), LiveError> {
     if let Some(problem) = world.resource::<LiveModels>().problem(settings.policy) {
-        return Err(LiveError::Unavailable { policy: settings.policy.name(), problem: problem.into() });
+        return Err(LiveError::Unavailable { policy: settings.policy.name(), problem });
     }
     let mut config = config_of(&settings);
     if let Some(scene) = settings.scene.clone() {
@@ -880,7 +890,7 @@ fn start_episode(
 ) -> Result<(), LiveError> {
     env::configure(world, config.clone());
     *world.resource_mut::<LiveSettings>() = settings.clone();
-    let policy = make_robot_policy(settings.policy, &config, &world.resource::<LiveModels>().models);
+    let policy = robot_of(world, settings.policy, &config)?;
     env::reset_world(world, scene, policy, settings.visible);
     *world.resource_mut::<LiveSeries>() = LiveSeries {
         empowerment: vec![Vec::new(); scene.humans.len()],

@@ -113,6 +113,7 @@ impl ResultsFolder {
             let s: EvalSummary = serde_json::from_str(&read("summary.json")?)
                 .map_err(|e| bad(format!("summary.json is not an eval summary: {e}")))?;
             let policy = RobotPolicyKind::parse(&s.policy)
+                .filter(|&k| crate::policy::registry::check(k).is_ok())
                 .ok_or_else(|| bad(format!("summary.json names policy {:?}", s.policy)))?;
             if let Some(scene) = &s.scene {
                 crate::config::scene::check_scene(scene)
@@ -219,9 +220,9 @@ impl ResultsFolder {
         estimator: Option<Arc<Estimator>>,
     ) -> Result<EpisodeResult, ReplayError> {
         let config = self.config_of(row);
-        if let Some(problem) = models.missing_for(row.policy) {
-            return Err(ReplayError::Unavailable(format!("{} is unavailable: {problem}", row.policy.name())));
-        }
+        let policy = make_robot_policy(row.policy, &config, models).map_err(|problem| {
+            ReplayError::Unavailable(format!("{} is unavailable: {problem}", row.policy.name()))
+        })?;
         if estimator.is_none() && !row.mean_empowerment.is_empty() {
             return Err(ReplayError::Unavailable(
                 "the empowerment model did not load; the rows were scored".into(),
@@ -231,7 +232,7 @@ impl ResultsFolder {
         let estimator = estimator.filter(|_| !row.mean_empowerment.is_empty());
         let scene = self.scene_of(row)?;
         let mut env = Env::with_estimator(config.clone(), estimator);
-        let result = env.run(&scene, make_robot_policy(row.policy, &config, models), row.visible);
+        let result = env.run(&scene, policy, row.visible);
         let s = &result.summary;
         let ours =
             (s.outcome.name().to_string(), text(s.time), s.mean_empowerment.map(text).unwrap_or_default());
@@ -280,6 +281,7 @@ fn parse_rows(text: &str, policy: Option<RobotPolicyKind>) -> Result<Vec<ReplayR
         };
         let policy = match (policy, policy_col) {
             (_, Some(j)) => RobotPolicyKind::parse(cell(j)?)
+                .filter(|&k| crate::policy::registry::check(k).is_ok())
                 .ok_or(format!("line {line_no}: unknown policy {:?}", cell(j)))?,
             (Some(p), None) => p,
             (None, None) => unreachable!("checked above"),

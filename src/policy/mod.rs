@@ -4,6 +4,7 @@
 pub mod linear;
 pub mod onnx_policy;
 pub mod orca;
+pub mod registry;
 pub mod sac;
 pub mod sac_network;
 pub mod sarl;
@@ -15,6 +16,7 @@ use crate::config::{Config, RobotPolicyKind};
 
 pub use linear::Linear;
 pub use orca::OrcaRobot;
+pub use registry::{LearnedModels, ModelDirs};
 
 /// An agent's full state as CrowdNav's `FullState` (what the robot knows of itself).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -92,101 +94,11 @@ impl RobotPolicy for Absent {
     }
 }
 
-/// Trained models the learned policies act with (loaded once, shared by every world).
-#[derive(Clone, Debug, Default)]
-pub struct LearnedModels {
-    /// SARL's value network, its discount and its lookahead form.
-    pub sarl: Option<(std::sync::Arc<sarl_network::ValueNetwork>, f64, bool)>,
-    /// SAC's actor and how many humans it observes.
-    pub sac: Option<(std::sync::Arc<sac_network::Actor>, usize)>,
-    /// The ONNX graphs `onnx:NAME` robots run, by name (loaded by whoever names the files).
-    pub onnx: Vec<(crate::config::OnnxName, onnx_policy::OnnxModel)>,
-}
-
-impl LearnedModels {
-    /// The ONNX graph called `name`, where it is loaded.
-    pub fn onnx_model(&self, name: crate::config::OnnxName) -> Option<&onnx_policy::OnnxModel> {
-        self.onnx.iter().find(|(n, _)| *n == name).map(|(_, m)| m)
-    }
-
-    /// The ONNX graph an `onnx:NAME` policy runs; none for the built-ins.
-    pub fn onnx_model_of_kind(&self, policy: RobotPolicyKind) -> Option<&onnx_policy::OnnxModel> {
-        match policy {
-            RobotPolicyKind::Onnx(name) => self.onnx_model(name),
-            _ => None,
-        }
-    }
-
-    /// Loads (and checks) the ONNX file an `onnx:PATH` spec names, under its name; nothing for a
-    /// built-in. The error names the file and what is wrong.
-    pub fn load_onnx(&mut self, spec: &crate::config::PolicySpec) -> Result<(), String> {
-        if let (RobotPolicyKind::Onnx(name), Some(file)) = (spec.kind, &spec.onnx_file) {
-            self.add_onnx(name, onnx_policy::OnnxModel::load(file)?);
-        }
-        Ok(())
-    }
-
-    /// Adds (or replaces) the ONNX graph called `name`.
-    pub fn add_onnx(&mut self, name: crate::config::OnnxName, model: onnx_policy::OnnxModel) {
-        self.onnx.retain(|(n, _)| *n != name);
-        self.onnx.push((name, model));
-    }
-
-    /// What keeps `policy` from running with these models, in words; none when it can.
-    pub fn missing_for(&self, policy: RobotPolicyKind) -> Option<&'static str> {
-        match policy {
-            RobotPolicyKind::Sarl if self.sarl.is_none() => Some("its model is not loaded"),
-            RobotPolicyKind::Sac if self.sac.is_none() => Some("its model is not loaded"),
-            RobotPolicyKind::Onnx(name) if self.onnx_model(name).is_none() => {
-                Some("that ONNX file is not loaded")
-            }
-            _ => None,
-        }
-    }
-
-    /// Loads the models `policies` need from their folders (SARL's and SAC's); the error names
-    /// the folder and what is wrong with it.
-    pub fn load_for(
-        policies: &[RobotPolicyKind],
-        sarl_dir: &std::path::Path,
-        sac_dir: &std::path::Path,
-    ) -> Result<Self, crate::store::StoreError> {
-        let mut models = Self::default();
-        if policies.contains(&RobotPolicyKind::Sarl) {
-            let (model, sarl) = sarl::load_sarl(sarl_dir)?;
-            models.sarl = Some((std::sync::Arc::new(model), sarl.gamma, sarl.query_env));
-        }
-        if policies.contains(&RobotPolicyKind::Sac) {
-            let (actor, sac) = sac::load_sac(sac_dir)?;
-            models.sac = Some((std::sync::Arc::new(actor), sac.network.humans_observed));
-        }
-        Ok(models)
-    }
-}
-
-/// Builds the configured robot policy.
-///
-/// # Panics
-/// For a learned policy whose model is not in `models` (callers load it first).
+/// Builds the robot `kind` drives (a learned one from `models`); the error says why it cannot.
 pub fn make_robot_policy(
     kind: RobotPolicyKind,
     config: &Config,
     models: &LearnedModels,
-) -> Box<dyn RobotPolicy> {
-    match kind {
-        RobotPolicyKind::Orca => Box::new(OrcaRobot::from_config(config)),
-        RobotPolicyKind::Linear => Box::new(Linear),
-        RobotPolicyKind::Sarl => {
-            let (model, gamma, query_env) = models.sarl.clone().expect("the SARL model should be loaded");
-            Box::new(sarl::Sarl::new(model, gamma, query_env))
-        }
-        RobotPolicyKind::Sac => {
-            let (actor, humans_observed) = models.sac.clone().expect("the SAC model should be loaded");
-            Box::new(sac::Sac::new(actor, humans_observed))
-        }
-        RobotPolicyKind::Onnx(name) => {
-            let model = models.onnx_model(name).cloned().expect("the ONNX model should be loaded");
-            Box::new(onnx_policy::OnnxPolicy::new(name, model))
-        }
-    }
+) -> Result<Box<dyn RobotPolicy>, String> {
+    models.robot(kind, config)
 }

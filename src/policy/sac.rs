@@ -8,9 +8,11 @@ use std::sync::{Arc, Mutex};
 use bevy::math::DVec2;
 use burn::prelude::*;
 
+use super::registry::{Aligned, LearnedPolicy, LoadedPolicy};
 use super::sac_network::{ACTION_DIM, Actor, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sac::SacTrainingConfig;
+use crate::config::{Config, RobotPolicyKind};
 use crate::rng::NoiseRng;
 use crate::store::{self, StoreError};
 
@@ -29,15 +31,65 @@ pub fn load_sac(dir: &std::path::Path) -> Result<(Actor, SacTrainingConfig), Sto
     )
 }
 
-/// SAC compiled into the binary (the browser build): config text, weights, `SHA256SUMS` text.
-pub fn sac_from_embedded(
-    config_toml: &str,
-    weights: &'static [u8],
-    sums: &str,
-) -> Result<(Actor, SacTrainingConfig), StoreError> {
-    let build = |c: &SacTrainingConfig| Actor::new(&c.network, &Device::flex());
-    let files = (config_toml, weights, sums);
-    store::load_embedded_model("embedded SAC actor", WEIGHTS_FILE, files, SacTrainingConfig::from_toml, build)
+/// SAC in the registry: the model folder `actor.bpk` + `config.toml`; the shipped one is compiled
+/// in for the browser and the Python package.
+pub static SAC: SacPolicy = SacPolicy;
+
+pub struct SacPolicy;
+
+/// A loaded SAC actor and how many humans it observes.
+#[derive(Debug)]
+pub struct SacModel {
+    pub actor: Arc<Actor>,
+    pub humans_observed: usize,
+}
+
+impl SacModel {
+    fn of((actor, config): (Actor, SacTrainingConfig)) -> Arc<dyn LoadedPolicy> {
+        Arc::new(Self { actor: Arc::new(actor), humans_observed: config.network.humans_observed })
+    }
+}
+
+impl LoadedPolicy for SacModel {
+    fn robot(&self, _: RobotPolicyKind, _: &Config) -> Box<dyn RobotPolicy> {
+        Box::new(Sac::new(self.actor.clone(), self.humans_observed))
+    }
+}
+
+impl LearnedPolicy for SacPolicy {
+    fn name(&self) -> &'static str {
+        "sac"
+    }
+
+    fn label(&self) -> &'static str {
+        "SAC"
+    }
+
+    fn files(&self) -> &'static [&'static str] {
+        &[WEIGHTS_FILE, store::CONFIG_FILE]
+    }
+
+    fn load(&self, dir: &std::path::Path) -> Result<Arc<dyn LoadedPolicy>, StoreError> {
+        load_sac(dir).map(SacModel::of)
+    }
+
+    fn embedded(&self) -> Option<Result<Arc<dyn LoadedPolicy>, StoreError>> {
+        static WEIGHTS: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sac/actor.bpk"));
+        let files = (
+            include_str!("../../assets/models/sac/config.toml"),
+            &WEIGHTS.0,
+            include_str!("../../assets/models/sac/SHA256SUMS"),
+        );
+        let build = |c: &SacTrainingConfig| Actor::new(&c.network, &Device::flex());
+        let loaded = store::load_embedded_model(
+            "embedded SAC actor",
+            WEIGHTS_FILE,
+            files,
+            SacTrainingConfig::from_toml,
+            build,
+        );
+        Some(loaded.map(SacModel::of))
+    }
 }
 
 /// Stands in for a missing human: still, 20 m behind the robot.

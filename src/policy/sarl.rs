@@ -6,9 +6,11 @@ use std::sync::Arc;
 use bevy::math::DVec2;
 use burn::prelude::*;
 
+use super::registry::{Aligned, LearnedPolicy, LoadedPolicy};
 use super::sarl_network::{JOINT_STATE_DIM, ValueNetwork};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sarl::SarlTrainingConfig;
+use crate::config::{Config, RobotPolicyKind};
 use crate::store::{self, StoreError};
 
 /// The value network's weights in a SARL model folder (beside its `config.toml`).
@@ -26,21 +28,66 @@ pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingCon
     )
 }
 
-/// SARL compiled into the binary (the browser build): config text, weights, `SHA256SUMS` text.
-pub fn sarl_from_embedded(
-    config_toml: &str,
-    weights: &'static [u8],
-    sums: &str,
-) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
-    let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, &Device::flex());
-    let files = (config_toml, weights, sums);
-    store::load_embedded_model(
-        "embedded SARL model",
-        WEIGHTS_FILE,
-        files,
-        SarlTrainingConfig::from_toml,
-        build,
-    )
+/// SARL in the registry: the model folder `model.bpk` + `config.toml`; the shipped one is
+/// compiled in for the browser and the Python package.
+pub static SARL: SarlPolicy = SarlPolicy;
+
+pub struct SarlPolicy;
+
+/// A loaded SARL model: its value network, its discount and its lookahead form.
+#[derive(Debug)]
+pub struct SarlModel {
+    pub network: Arc<ValueNetwork>,
+    pub gamma: f64,
+    pub query_env: bool,
+}
+
+impl SarlModel {
+    fn of((network, config): (ValueNetwork, SarlTrainingConfig)) -> Arc<dyn LoadedPolicy> {
+        Arc::new(Self { network: Arc::new(network), gamma: config.gamma, query_env: config.query_env })
+    }
+}
+
+impl LoadedPolicy for SarlModel {
+    fn robot(&self, _: RobotPolicyKind, _: &Config) -> Box<dyn RobotPolicy> {
+        Box::new(Sarl::new(self.network.clone(), self.gamma, self.query_env))
+    }
+}
+
+impl LearnedPolicy for SarlPolicy {
+    fn name(&self) -> &'static str {
+        "sarl"
+    }
+
+    fn label(&self) -> &'static str {
+        "SARL"
+    }
+
+    fn files(&self) -> &'static [&'static str] {
+        &[WEIGHTS_FILE, store::CONFIG_FILE]
+    }
+
+    fn load(&self, dir: &std::path::Path) -> Result<Arc<dyn LoadedPolicy>, StoreError> {
+        load_sarl(dir).map(SarlModel::of)
+    }
+
+    fn embedded(&self) -> Option<Result<Arc<dyn LoadedPolicy>, StoreError>> {
+        static WEIGHTS: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sarl/model.bpk"));
+        let files = (
+            include_str!("../../assets/models/sarl/config.toml"),
+            &WEIGHTS.0,
+            include_str!("../../assets/models/sarl/SHA256SUMS"),
+        );
+        let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, &Device::flex());
+        let loaded = store::load_embedded_model(
+            "embedded SARL model",
+            WEIGHTS_FILE,
+            files,
+            SarlTrainingConfig::from_toml,
+            build,
+        );
+        Some(loaded.map(SarlModel::of))
+    }
 }
 
 /// CrowdNav's holonomic action space: stop, then 16 headings x 5 speeds

@@ -243,7 +243,7 @@ fn process_alive(pid: u32) -> bool {
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ModelFile {
     pub path: PathBuf,
-    /// `N bytes, fnv1a64 XXXXXXXXXXXXXXXX`.
+    /// `N bytes, sha256 HEX`.
     pub digest: String,
 }
 
@@ -255,13 +255,10 @@ impl ModelFile {
     }
 }
 
-/// A short, stable digest of bytes (FNV-1a 64 and the length).
+/// A stable digest of bytes: the length and SHA-256 (the one digest of the project, as in
+/// `SHA256SUMS`).
 pub fn digest(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h = (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{} bytes, fnv1a64 {h:016x}", bytes.len())
+    format!("{} bytes, sha256 {}", bytes.len(), sha256_hex(bytes))
 }
 
 /// [`write_atomic`] for text.
