@@ -143,8 +143,8 @@ fn a_replay_opens_an_evaluated_episode_with_its_table() {
         .args(["eval", "--policy", "sarl", "--episodes", "12", "--baseline", "--out", "sarl"])
         .arg("--empowerment-model")
         .arg(models.join("empowerment"))
-        .arg("--sarl-model")
-        .arg(models.join("sarl"))
+        .arg("--models")
+        .arg(&models)
         .current_dir(tmp.path())
         .output()
         .unwrap();

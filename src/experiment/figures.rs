@@ -703,14 +703,14 @@ fn over_time_series(
     time_rows: &[Vec<String>],
     visible: bool,
 ) -> Result<Vec<Band>, ExperimentError> {
-    let rows = of_setting(&time_h, &time_rows, visible)?;
+    let rows = of_setting(time_h, time_rows, visible)?;
     let (policy, time, n, mean, lo, hi) = (
-        text_column(&time_h, &rows, "policy")?,
-        column(&time_h, &rows, "time")?,
-        column(&time_h, &rows, "n")?,
-        column(&time_h, &rows, "mean")?,
-        column(&time_h, &rows, "ci95_low")?,
-        column(&time_h, &rows, "ci95_high")?,
+        text_column(time_h, &rows, "policy")?,
+        column(time_h, &rows, "time")?,
+        column(time_h, &rows, "n")?,
+        column(time_h, &rows, "mean")?,
+        column(time_h, &rows, "ci95_low")?,
+        column(time_h, &rows, "ci95_high")?,
     );
     // Late steps hold only a few slow episodes; show steps with at least 30 human-states.
     let series: Vec<Band> = names
@@ -733,12 +733,12 @@ fn crowd_series(
     crowd_rows: &[Vec<String>],
     visible: bool,
 ) -> Result<Vec<(String, Vec<Point3>)>, ExperimentError> {
-    let rows = of_setting(&crowd_h, &crowd_rows, visible)?;
+    let rows = of_setting(crowd_h, crowd_rows, visible)?;
     let (policy, humans, mean, sd) = (
-        text_column(&crowd_h, &rows, "policy")?,
-        column(&crowd_h, &rows, "humans")?,
-        column(&crowd_h, &rows, "mean_empowerment")?,
-        column(&crowd_h, &rows, "sd")?,
+        text_column(crowd_h, &rows, "policy")?,
+        column(crowd_h, &rows, "humans")?,
+        column(crowd_h, &rows, "mean_empowerment")?,
+        column(crowd_h, &rows, "sd")?,
     );
     let series = names
         .iter()

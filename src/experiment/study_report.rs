@@ -233,8 +233,8 @@ fn success_table(
     (sh, success): &Csv,
     visible: bool,
 ) -> Result<(Vec<String>, Vec<f64>), ExperimentError> {
-    let keep = of_setting(&sh, &success, visible)?;
-    let names = text_column(&sh, &keep, "policy")?;
+    let keep = of_setting(sh, success, visible)?;
+    let names = text_column(sh, &keep, "policy")?;
     let cols = [
         "success_rate",
         "collision_rate",
@@ -245,7 +245,7 @@ fn success_table(
         "empowerment_cost",
         "discomfort_rate",
     ];
-    let v: Vec<Vec<f64>> = cols.iter().map(|c| column(&sh, &keep, c)).collect::<Result<_, _>>()?;
+    let v: Vec<Vec<f64>> = cols.iter().map(|c| column(sh, &keep, c)).collect::<Result<_, _>>()?;
     *r += "### Success, Mean Empowerment and its cost (Table II)\n\n";
     *r += "| policy | success | paper success | collision | timeout | nav time (s) | Mean Empowerment (nats) | \
           no-robot baseline (nats) | empowerment cost (nats) | discomfort rate |\n";
@@ -495,14 +495,14 @@ fn crowd_sizes(
     (ch, crowd): &Csv,
     visible: bool,
 ) -> Result<(), ExperimentError> {
-    let keep = of_setting(&ch, &crowd, visible)?;
+    let keep = of_setting(ch, crowd, visible)?;
     let (policy, humans, mean, sd, cost, skipped) = (
-        text_column(&ch, &keep, "policy")?,
-        column(&ch, &keep, "humans")?,
-        column(&ch, &keep, "mean_empowerment")?,
-        column(&ch, &keep, "sd")?,
-        column(&ch, &keep, "empowerment_cost")?,
-        column(&ch, &keep, "skipped_seeds")?,
+        text_column(ch, &keep, "policy")?,
+        column(ch, &keep, "humans")?,
+        column(ch, &keep, "mean_empowerment")?,
+        column(ch, &keep, "sd")?,
+        column(ch, &keep, "empowerment_cost")?,
+        column(ch, &keep, "skipped_seeds")?,
     );
     *r += "\n### Average empowerment (and cost) vs crowd size (Fig. 5)\n\n| policy |";
     for n in &config.crowd_sizes {

@@ -151,6 +151,65 @@ impl Replay {
     }
 }
 
+/// Step 1, demonstrations by the ORCA robot, into a fresh replay buffer.
+fn demonstrations(
+    config: &SacTrainingConfig,
+    env: &Config,
+    scenes: &[Scene],
+    training: &mut Env,
+    dim: usize,
+    progress: &mut dyn FnMut(SacProgress),
+) -> Replay {
+    let mut demo_env = env.clone();
+    demo_env.robot.policy = RobotPolicyKind::Orca;
+    demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.demonstrations.safety_space };
+    let mut replay = Replay::new(dim, config.capacity);
+    for (i, scene) in scenes.iter().enumerate() {
+        let expert = Box::new(OrcaRobot::from_config(&demo_env));
+        let (steps, _) = training_episode(training, &demo_env, config, scene, expert, None);
+        steps.iter().for_each(|t| replay.push(t));
+        progress(SacProgress {
+            phase: "demonstrations",
+            done: i + 1,
+            total: scenes.len(),
+            ..Default::default()
+        });
+    }
+    replay
+}
+
+/// Step 2, pre-training on the demonstrations; returns the learner, the sampling stream (SAC goes on
+/// with it) and the record so far.
+fn pretrain(
+    config: &SacTrainingConfig,
+    replay: &Replay,
+    device: &Device,
+    progress: &mut dyn FnMut(SacProgress),
+) -> (Learner, NoiseRng, SacRecord) {
+    let mut record = SacRecord { demonstration_transitions: replay.len(), ..Default::default() };
+    let mut learner = Learner::new(config, device);
+    let mut rng = NoiseRng::new(config.seed);
+    let steps = config.demonstrations.pretrain_steps;
+    for step in 0..if replay.is_empty() { 0 } else { steps } {
+        let rows: Vec<usize> = (0..config.batch_size).map(|_| rng.below(replay.len())).collect();
+        let (next, c, a) = learner.update(config, replay.batch(&rows, device), &mut rng, true);
+        learner = next;
+        if (step + 1) % 100 == 0 || step + 1 == steps {
+            record.history.push((0, c, a, learner.log_alpha.exp(), 0.0));
+        }
+        progress(SacProgress {
+            phase: "pre-training",
+            done: step + 1,
+            total: steps,
+            critic_loss: c,
+            actor_loss: a,
+            alpha: learner.log_alpha.exp(),
+            ..Default::default()
+        });
+    }
+    (learner, rng, record)
+}
+
 /// Runs one training episode (collisions do not end it), returning its transitions and whether
 /// the goal was reached. With `log`, the policy's raw actions are read from it; else the executed
 /// velocity over v_pref is the action (the ORCA expert).
@@ -427,45 +486,8 @@ pub fn train_sac(
                 (learner, replay, state.rng, state.episode, state.recent, record, state.validation_success)
             }
             None => {
-                // 1. Demonstrations by the ORCA robot.
-                let mut demo_env = env.clone();
-                demo_env.robot.policy = RobotPolicyKind::Orca;
-                demo_env.robot.safety_space =
-                    if env.robot.visible { 0.0 } else { config.demonstrations.safety_space };
-                let mut replay = Replay::new(dim, config.capacity);
-                for (i, scene) in scenes[..demos].iter().enumerate() {
-                    let expert = Box::new(OrcaRobot::from_config(&demo_env));
-                    let (steps, _) = training_episode(&mut training, &demo_env, config, scene, expert, None);
-                    steps.iter().for_each(|t| replay.push(t));
-                    progress(SacProgress {
-                        phase: "demonstrations",
-                        done: i + 1,
-                        total: demos,
-                        ..Default::default()
-                    });
-                }
-                let mut record = SacRecord { demonstration_transitions: replay.len(), ..Default::default() };
-                // 2. Pre-training on them.
-                let mut learner = Learner::new(config, &device);
-                let mut rng = NoiseRng::new(config.seed);
-                let steps = config.demonstrations.pretrain_steps;
-                for step in 0..if replay.is_empty() { 0 } else { steps } {
-                    let rows: Vec<usize> = (0..config.batch_size).map(|_| rng.below(replay.len())).collect();
-                    let (next, c, a) = learner.update(config, replay.batch(&rows, &device), &mut rng, true);
-                    learner = next;
-                    if (step + 1) % 100 == 0 || step + 1 == steps {
-                        record.history.push((0, c, a, learner.log_alpha.exp(), 0.0));
-                    }
-                    progress(SacProgress {
-                        phase: "pre-training",
-                        done: step + 1,
-                        total: steps,
-                        critic_loss: c,
-                        actor_loss: a,
-                        alpha: learner.log_alpha.exp(),
-                        ..Default::default()
-                    });
-                }
+                let replay = demonstrations(config, &env, &scenes[..demos], &mut training, dim, progress);
+                let (learner, rng, record) = pretrain(config, &replay, &device, progress);
                 (learner, replay, rng, 0, Vec::new(), record, None)
             }
         };

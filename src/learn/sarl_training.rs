@@ -264,63 +264,9 @@ pub fn train_sarl(
     let (state, mut model, target, mut optimizer, mut memory) = match load_checkpoint(out, config, &device) {
         Some(resumed) => resumed,
         None => {
-            // 1. Demonstrations.
-            let mut demo_env = env.clone();
-            demo_env.robot.policy = RobotPolicyKind::Orca;
-            demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };
-            let mut memory = Memory::new(rl.capacity.max(1));
-            for (i, scene) in scenes[..config.imitation.episodes].iter().enumerate() {
-                let expert = Box::new(OrcaRobot::from_config(&demo_env));
-                let steps = run_recorded(&mut runner, scene, expert, demo_env.robot.visible);
-                let mut value = 0.0;
-                let mut values = vec![0.0; steps.len()];
-                for t in (0..steps.len()).rev() {
-                    value = steps[t].reward + gamma_bar * value;
-                    values[t] = value;
-                }
-                for (s, v) in steps.iter().zip(values) {
-                    memory.push(Sarl::joint_states(&s.robot, &s.humans), v as f32);
-                }
-                progress(SarlProgress {
-                    phase: "demonstrations",
-                    done: i + 1,
-                    total: config.imitation.episodes,
-                    ..Default::default()
-                });
-            }
-
-            let mut record = SarlRecord { demonstration_states: memory.len(), ..Default::default() };
-            // 2. Imitation.
-            let mut model = ValueNetwork::new(&config.network, &device);
-            let mut optimizer = sgd();
-            let mut rng = NoiseRng::new(config.seed);
-            for epoch in 0..config.imitation.epochs {
-                let mut order: Vec<usize> = (0..memory.len()).collect();
-                for i in (1..order.len()).rev() {
-                    order.swap(i, rng.below(i + 1));
-                }
-                // Shuffled within each crowd size, so (nearly) every batch is one size: one forward
-                // pass per batch.
-                order.sort_by_key(|&r| memory.humans_of(r));
-                let mut total = 0.0;
-                let mut batches = 0;
-                for rows in order.chunks(config.batch_size) {
-                    let lr = config.imitation.learning_rate;
-                    let (m, loss) = fit_batch(model, &mut optimizer, &memory, rows, lr, &device);
-                    model = m;
-                    total += loss;
-                    batches += 1;
-                }
-                let loss = total / batches.max(1) as f64;
-                record.imitation.push(loss);
-                progress(SarlProgress {
-                    phase: "imitation",
-                    done: epoch + 1,
-                    total: config.imitation.epochs,
-                    loss,
-                    ..Default::default()
-                });
-            }
+            let memory =
+                demonstrations(config, &env, &scenes[..config.imitation.episodes], &mut runner, progress);
+            let (model, rng, record) = imitate(config, &memory, &device, progress);
             let state = LoopState {
                 record,
                 config: config.clone(),
@@ -416,6 +362,83 @@ pub fn train_sarl(
     }
     record.seconds += start.elapsed().as_secs_f64();
     Ok((model.valid(), record))
+}
+
+/// Step 1, demonstrations: ORCA drives `scenes`; every state is kept with its discounted return.
+fn demonstrations(
+    config: &SarlTrainingConfig,
+    env: &Config,
+    scenes: &[Scene],
+    runner: &mut Env,
+    progress: &mut dyn FnMut(SarlProgress),
+) -> Memory {
+    let gamma_bar = config.gamma.powf(env.env.time_step * env.robot.v_pref);
+    let mut demo_env = env.clone();
+    demo_env.robot.policy = RobotPolicyKind::Orca;
+    demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };
+    let mut memory = Memory::new(config.reinforcement.capacity.max(1));
+    for (i, scene) in scenes.iter().enumerate() {
+        let expert = Box::new(OrcaRobot::from_config(&demo_env));
+        let steps = run_recorded(runner, scene, expert, demo_env.robot.visible);
+        let mut value = 0.0;
+        let mut values = vec![0.0; steps.len()];
+        for t in (0..steps.len()).rev() {
+            value = steps[t].reward + gamma_bar * value;
+            values[t] = value;
+        }
+        for (s, v) in steps.iter().zip(values) {
+            memory.push(Sarl::joint_states(&s.robot, &s.humans), v as f32);
+        }
+        progress(SarlProgress {
+            phase: "demonstrations",
+            done: i + 1,
+            total: scenes.len(),
+            ..Default::default()
+        });
+    }
+    memory
+}
+
+/// Step 2, imitation: the value network fitted to the demonstrations' returns; returns it, the
+/// shuffling stream (the reinforcement phase goes on with it) and the record so far.
+fn imitate(
+    config: &SarlTrainingConfig,
+    memory: &Memory,
+    device: &Device,
+    progress: &mut dyn FnMut(SarlProgress),
+) -> (ValueNetwork, NoiseRng, SarlRecord) {
+    let mut record = SarlRecord { demonstration_states: memory.len(), ..Default::default() };
+    let mut model = ValueNetwork::new(&config.network, device);
+    let mut optimizer = sgd();
+    let mut rng = NoiseRng::new(config.seed);
+    for epoch in 0..config.imitation.epochs {
+        let mut order: Vec<usize> = (0..memory.len()).collect();
+        for i in (1..order.len()).rev() {
+            order.swap(i, rng.below(i + 1));
+        }
+        // Shuffled within each crowd size, so (nearly) every batch is one size: one forward
+        // pass per batch.
+        order.sort_by_key(|&r| memory.humans_of(r));
+        let mut total = 0.0;
+        let mut batches = 0;
+        for rows in order.chunks(config.batch_size) {
+            let lr = config.imitation.learning_rate;
+            let (m, loss) = fit_batch(model, &mut optimizer, memory, rows, lr, device);
+            model = m;
+            total += loss;
+            batches += 1;
+        }
+        let loss = total / batches.max(1) as f64;
+        record.imitation.push(loss);
+        progress(SarlProgress {
+            phase: "imitation",
+            done: epoch + 1,
+            total: config.imitation.epochs,
+            loss,
+            ..Default::default()
+        });
+    }
+    (model, rng, record)
 }
 
 /// Writes the value network, the config it was trained with and the run's record into `dir`.
