@@ -1,4 +1,12 @@
 //! Seeded standard-normal noise for the Monte Carlo estimate (no global RNG).
+//!
+//! Hand-written rather than `rand` + `rand_distr`, for three reasons: this stream fixes every
+//! published number (docs/paper, the reference tests, the shipped SARL and SAC weights, which
+//! `train` reproduces), and `rand_distr`'s ziggurat normals are another stream; the state is
+//! serialised into training checkpoints, so a resumed run continues the same draws; and rand
+//! promises value stability only within a minor version. The 40 lines are xoshiro256** and
+//! SplitMix64 as their authors publish them (Blackman and Vigna), and `the_stream_is_fixed` below
+//! fails on any change to the draws.
 
 /// xoshiro256** seeded through SplitMix64; Box-Muller for normals.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -55,5 +63,19 @@ impl NoiseRng {
     /// `n` normals as `f32`.
     pub fn normals(&mut self, n: usize) -> Vec<f32> {
         (0..n).map(|_| self.normal() as f32).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::NoiseRng;
+
+    #[test]
+    fn the_stream_is_fixed() {
+        let mut rng = NoiseRng::new(7);
+        let bits: Vec<u64> = (0..3).map(|_| rng.next_u64()).collect();
+        let normals: Vec<f64> = (0..3).map(|_| rng.normal()).collect();
+        assert_eq!(bits, vec![12923355070828475994, 5142052590334782674, 15488392906492639638]);
+        assert_eq!(normals, vec![0.19504021629524756, -0.011212817649168339, 0.48413946312229694]);
     }
 }

@@ -78,6 +78,10 @@ pub fn check_target(path: &Path) -> Result<(), StoreError> {
 /// Writes `contents` to `path` through a temporary file and a rename (creating the folder). The
 /// temporary's name is this process's and a counter's, so two threads never share one; the folder
 /// is synced after the rename, so the new name survives a crash.
+///
+/// Not `tempfile::NamedTempFile::persist`: `store` is in the browser build, where tempfile's
+/// randomness needs a getrandom backend of its own, and a random name would hide the pid that
+/// [`clear_stale_temporaries`] reads to tell a dead run's temporary from a live one's.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), StoreError> {
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     check_target(path)?;
