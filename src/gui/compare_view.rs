@@ -210,44 +210,8 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
         // An ended episode's last state is not scored: its humans keep their last colour.
         let scored =
             (0..=k.min(pane.frames.len() - 1)).rev().find_map(|j| pane.frames[j].empowerment.as_ref());
-        for (i, h) in frame.humans.iter().enumerate() {
-            let centre = to_screen(h.position);
-            let radius = (h.radius as f32 * scale).max(3.0);
-            let value = scored.and_then(|v| v.get(i)).copied();
-            let fill = value
-                .map(|v| palette::egui_colour(palette::scale(palette::position(v))))
-                .unwrap_or(egui::Color32::from_gray(170));
-            painter.circle_filled(centre, radius, fill);
-            if ui_state.selected_human == Some(i) {
-                painter.circle_stroke(centre, radius + 3.0, (2.5, egui::Color32::BLACK));
-            } else if hovered == Some(i) {
-                painter.circle_stroke(centre, radius + 3.0, (2.0, palette::human_colour(i)));
-            }
-            // The difference to the reference pane: red when this human has fewer options here.
-            if let Some(d) = c.difference(p, i, k) {
-                let colour =
-                    if d < 0.0 { palette::discomfort_colour() } else { egui::Color32::from_rgb(30, 120, 60) };
-                if d < -0.05 {
-                    painter.circle_stroke(centre, radius + 1.5, (2.0, colour));
-                }
-                painter.text(
-                    centre + egui::vec2(radius + 2.0, radius),
-                    egui::Align2::LEFT_TOP,
-                    format!("{d:+.2}"),
-                    egui::FontId::proportional(11.0),
-                    colour,
-                );
-            }
-            if ui_state.show_indices {
-                painter.text(
-                    centre + egui::vec2(radius + 2.0, -radius),
-                    egui::Align2::LEFT_BOTTOM,
-                    i.to_string(),
-                    egui::FontId::proportional(12.0),
-                    palette::human_colour(i),
-                );
-            }
-        }
+        let shown = ShownPane { painter: &painter, to_screen: &to_screen, scale, hovered };
+        draw_humans(&shown, c, p, frame, scored, ui_state);
         if let Some(r) = frame.robot {
             let centre = to_screen(r.position);
             let radius = (r.radius as f32 * scale).max(3.0);
@@ -275,6 +239,65 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
             if nearest.is_some() {
                 ui_state.drawers.side = crate::live::view::Side::Teaching;
             }
+        }
+    }
+}
+
+/// How one pane is drawn: its painter, its scene-to-screen map and scale, the hovered human.
+struct ShownPane<'a> {
+    painter: &'a egui::Painter,
+    to_screen: &'a dyn Fn([f64; 2]) -> egui::Pos2,
+    scale: f32,
+    hovered: Option<usize>,
+}
+
+/// A pane's humans at the shown step: coloured by their last scored value, the selection ringed,
+/// the difference to the reference pane beside each, and their numbers where asked for.
+fn draw_humans(
+    shown: &ShownPane,
+    c: &crate::live::compare::Compare,
+    p: usize,
+    frame: &crate::live::compare::Frame,
+    scored: Option<&Vec<f32>>,
+    ui_state: &UiState,
+) {
+    let ShownPane { painter, to_screen, scale, hovered } = *shown;
+    for (i, h) in frame.humans.iter().enumerate() {
+        let centre = to_screen(h.position);
+        let radius = (h.radius as f32 * scale).max(3.0);
+        let value = scored.and_then(|v| v.get(i)).copied();
+        let fill = value
+            .map(|v| palette::egui_colour(palette::scale(palette::position(v))))
+            .unwrap_or(egui::Color32::from_gray(170));
+        painter.circle_filled(centre, radius, fill);
+        if ui_state.selected_human == Some(i) {
+            painter.circle_stroke(centre, radius + 3.0, (2.5, egui::Color32::BLACK));
+        } else if hovered == Some(i) {
+            painter.circle_stroke(centre, radius + 3.0, (2.0, palette::human_colour(i)));
+        }
+        // The difference to the reference pane: red when this human has fewer options here.
+        if let Some(d) = c.difference(p, i, c.cursor) {
+            let colour =
+                if d < 0.0 { palette::discomfort_colour() } else { egui::Color32::from_rgb(30, 120, 60) };
+            if d < -0.05 {
+                painter.circle_stroke(centre, radius + 1.5, (2.0, colour));
+            }
+            painter.text(
+                centre + egui::vec2(radius + 2.0, radius),
+                egui::Align2::LEFT_TOP,
+                format!("{d:+.2}"),
+                egui::FontId::proportional(11.0),
+                colour,
+            );
+        }
+        if ui_state.show_indices {
+            painter.text(
+                centre + egui::vec2(radius + 2.0, -radius),
+                egui::Align2::LEFT_BOTTOM,
+                i.to_string(),
+                egui::FontId::proportional(12.0),
+                palette::human_colour(i),
+            );
         }
     }
 }

@@ -186,10 +186,38 @@ fn controls(
     view: &mut SceneView,
     case: &mut u32,
 ) {
-    let send = |ui_state: &mut UiState, c: LiveCommand| ui_state.pending.push(c);
     ui.heading("EmpowerNav");
     ui.label("A robot crosses a crowd; each human is coloured by their empowerment.");
     measure_selector(ui, s, ui_state);
+    lesson_controls(ui, s, ui_state);
+    ui.separator();
+
+    policy_controls(ui, s, ui_state);
+
+    ui.separator();
+    scene_controls(ui, s, ui_state, case);
+
+    ui.separator();
+    playback_controls(ui, s, ui_state, view);
+
+    ui.separator();
+    episode_numbers(ui, s);
+
+    ui.separator();
+    legend(ui, s.settings.measure);
+    ui.checkbox(&mut ui_state.show_indices, "human numbers (in their plot colours)");
+    ui.label(
+        "Click or tap a human to see its options (the teaching view). Drag to pan; wheel or pinch to zoom.",
+    );
+    ui.label(format!("{} humans, {} steps", s.sim.config.scenario.humans, s.clock.step));
+}
+
+fn send(ui_state: &mut UiState, c: LiveCommand) {
+    ui_state.pending.push(c);
+}
+
+/// The open lesson's text, and the list of lessons.
+fn lesson_controls(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
     if let Some(n) = s.lesson.0
         && let Ok(lesson) = crate::live::lessons::lesson(n)
     {
@@ -210,8 +238,10 @@ fn controls(
             send(ui_state, LiveCommand::Lesson(i + 1));
         }
     }
-    ui.separator();
+}
 
+/// The robot's policy (each disabled one says why), the user's own ONNX policy.
+fn policy_controls(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
     ui.label(egui::RichText::new("Robot policy").strong());
     ui.horizontal_wrapped(|ui| {
         for policy in crate::policy::registry::kinds().into_iter().chain(s.models.onnx_policies()) {
@@ -239,8 +269,10 @@ fn controls(
     if let Some(p) = &s.models.empowerment_problem {
         ui.colored_label(egui::Color32::DARK_RED, p);
     }
+}
 
-    ui.separator();
+/// Crowd size, scenario, visibility, seed and CrowdNav case.
+fn scene_controls(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState, case: &mut u32) {
     let mut humans = s.settings.humans;
     if ui.add(egui::Slider::new(&mut humans, 0..=MAX_LIVE_HUMANS).text("humans")).changed() {
         send(ui_state, LiveCommand::SetHumans(humans));
@@ -274,8 +306,10 @@ fn controls(
             send(ui_state, LiveCommand::CrowdNavCase(*case));
         }
     });
+}
 
-    ui.separator();
+/// Play, step, speed, the timeline and the episode's worst moments; messages for the user.
+fn playback_controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState, view: &mut SceneView) {
     ui.horizontal(|ui| {
         let label = if s.playback.playing { "pause" } else { "play" };
         if ui.button(label).clicked() {
@@ -339,8 +373,10 @@ fn controls(
     if let Some(note) = &s.series.note {
         ui.colored_label(egui::Color32::from_rgb(150, 90, 0), note);
     }
+}
 
-    ui.separator();
+/// This episode's outcome and numbers.
+fn episode_numbers(ui: &mut egui::Ui, s: &Session) {
     ui.label(egui::RichText::new("This episode").strong());
     let outcome = s.episode.outcome.map(|o| o.name()).unwrap_or("running");
     let min_gap = s.episode.metrics.min_gap;
@@ -368,14 +404,6 @@ fn controls(
         });
         ui.end_row();
     });
-
-    ui.separator();
-    legend(ui, s.settings.measure);
-    ui.checkbox(&mut ui_state.show_indices, "human numbers (in their plot colours)");
-    ui.label(
-        "Click or tap a human to see its options (the teaching view). Drag to pan; wheel or pinch to zoom.",
-    );
-    ui.label(format!("{} humans, {} steps", s.sim.config.scenario.humans, s.clock.step));
 }
 
 /// Which measure colours the humans and drives the plot (the stochastic estimator where its model

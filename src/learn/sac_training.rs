@@ -151,6 +151,66 @@ impl Replay {
     }
 }
 
+/// Writes a checkpoint whole: the learner, the best actor so far, the replay buffer and the loop's
+/// state.
+fn save_checkpoint(
+    out: &Path,
+    learner: &Learner,
+    best: Option<&Actor>,
+    replay: &Replay,
+    state: &LoopState,
+) -> Result<(), TrainError> {
+    let dir = checkpoint::begin(out)?;
+    learner.save(&dir)?;
+    if let Some(actor) = best {
+        crate::store::save_weights(actor, &dir.join("best_actor.bpk"))?;
+    }
+    replay.save(&dir)?;
+    crate::store::write_text(
+        &dir.join("state.json"),
+        &serde_json::to_string(state).expect("state serializes"),
+    )?;
+    checkpoint::commit(out)?;
+    Ok(())
+}
+
+/// A resumed run's best-validated actor so far (none on a fresh run).
+fn best_so_far(
+    config: &SacTrainingConfig,
+    record: &SacRecord,
+    out: &Path,
+) -> Result<Option<(f64, Actor)>, TrainError> {
+    if record.kept_episode.is_none() {
+        return Ok(None);
+    }
+    let mut actor = Actor::new(&config.network, &Device::flex());
+    checkpoint::load_module(&mut actor, &checkpoint::dir(out).join("best_actor.bpk"))?;
+    Ok(Some((record.validation.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max), actor)))
+}
+
+/// The updates an episode's steps earn (`updates_per_step` each, the fraction carried over);
+/// returns the learner, the summed critic and actor losses and the count to average them by.
+fn sac_updates(
+    mut learner: Learner,
+    config: &SacTrainingConfig,
+    replay: &Replay,
+    rng: &mut NoiseRng,
+    device: &Device,
+    updates_owed: &mut f64,
+) -> (Learner, f64, f64, f64) {
+    let (mut critic_sum, mut actor_sum, mut count) = (0.0, 0.0, 0usize);
+    while *updates_owed >= 1.0 {
+        *updates_owed -= 1.0;
+        let rows: Vec<usize> = (0..config.batch_size).map(|_| rng.below(replay.len())).collect();
+        let (next, c, a) = learner.update(config, replay.batch(&rows, device), rng, false);
+        learner = next;
+        critic_sum += c;
+        actor_sum += a;
+        count += 1;
+    }
+    (learner, critic_sum, actor_sum, count.max(1) as f64)
+}
+
 /// Step 1, demonstrations by the ORCA robot, into a fresh replay buffer.
 fn demonstrations(
     config: &SacTrainingConfig,
@@ -493,12 +553,7 @@ pub fn train_sac(
         };
 
     // 3. Soft actor-critic. `best` is the best-validated actor so far.
-    let mut best: Option<(f64, Actor)> = None;
-    if record.kept_episode.is_some() {
-        let mut actor = Actor::new(&config.network, &Device::flex());
-        checkpoint::load_module(&mut actor, &checkpoint::dir(out).join("best_actor.bpk"))?;
-        best = Some((record.validation.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max), actor));
-    }
+    let mut best = best_so_far(config, &record, out)?;
     for episode in first_episode..config.episodes {
         let scene = &scenes[demos + episode];
         let seed = scene.seed;
@@ -513,17 +568,9 @@ pub fn train_sac(
             recent.remove(0);
         }
         updates_owed += config.updates_per_step * steps.len() as f64;
-        let (mut critic_sum, mut actor_sum, mut count) = (0.0, 0.0, 0usize);
-        while updates_owed >= 1.0 {
-            updates_owed -= 1.0;
-            let rows: Vec<usize> = (0..config.batch_size).map(|_| rng.below(replay.len())).collect();
-            let (next, c, a) = learner.update(config, replay.batch(&rows, &device), &mut rng, false);
-            learner = next;
-            critic_sum += c;
-            actor_sum += a;
-            count += 1;
-        }
-        let n = count.max(1) as f64;
+        let (next, critic_sum, actor_sum, n) =
+            sac_updates(learner, config, &replay, &mut rng, &device, &mut updates_owed);
+        learner = next;
         let success = recent.iter().filter(|&&s| s).count() as f64 / recent.len() as f64;
         record.history.push((episode + 1, critic_sum / n, actor_sum / n, learner.log_alpha.exp(), success));
         if config.validate_every > 0 && (episode + 1) % config.validate_every == 0 {
@@ -549,12 +596,6 @@ pub fn train_sac(
             && (episode + 1) % config.checkpoint_every == 0
             && episode + 1 < config.episodes
         {
-            let dir = checkpoint::begin(out)?;
-            learner.save(&dir)?;
-            if let Some((_, actor)) = &best {
-                crate::store::save_weights(actor, &dir.join("best_actor.bpk"))?;
-            }
-            replay.save(&dir)?;
             let mut record = record.clone();
             record.seconds += start.elapsed().as_secs_f64();
             let state = LoopState {
@@ -570,11 +611,7 @@ pub fn train_sac(
                 record,
                 validation_success,
             };
-            crate::store::write_text(
-                &dir.join("state.json"),
-                &serde_json::to_string(&state).expect("state serializes"),
-            )?;
-            checkpoint::commit(out)?;
+            save_checkpoint(out, &learner, best.as_ref().map(|(_, a)| a), &replay, &state)?;
         }
     }
     record.seconds += start.elapsed().as_secs_f64();
