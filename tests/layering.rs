@@ -207,3 +207,37 @@ fn main_only_parses_and_dispatches() {
     assert!(lines < 100, "main.rs has {lines} lines: each command belongs in src/cli/");
     assert!(src().join("cli/eval.rs").is_file() && src().join("cli/experiment.rs").is_file());
 }
+
+/// The functions of `src/` longer than `limit` lines, as `file: name (lines)`: a `fn` line and the
+/// first line after it that closes it at its own indentation (rustfmt's layout).
+fn long_functions(dir: &Path, limit: usize) -> Vec<String> {
+    let mut files = Vec::new();
+    rust_files(dir, 0, &mut files);
+    let mut long = Vec::new();
+    for (file, _) in files {
+        let text = std::fs::read_to_string(&file).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let body = line.trim_start();
+            let indent = &line[..line.len() - body.len()];
+            let signature = body.trim_start_matches("pub ").trim_start_matches("pub(crate) ");
+            let Some(rest) = signature.strip_prefix("fn ") else { continue };
+            let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            let close = format!("{indent}}}");
+            if let Some(end) = lines[i + 1..].iter().position(|l| *l == close)
+                && end + 2 > limit
+            {
+                long.push(format!("{}: {name} ({} lines)", file.display(), end + 2));
+            }
+        }
+    }
+    long
+}
+
+#[test]
+fn no_function_is_longer_than_120_lines_but_rvo2s_own() {
+    let long: Vec<String> =
+        long_functions(&src(), 120).into_iter().filter(|f| !f.contains(": add_obstacle_lines (")).collect();
+    assert!(long.is_empty(), "split these by what they do:\n{}", long.join("\n"));
+    assert!(!long_functions(&src(), 20).is_empty(), "the scanner finds functions");
+}
