@@ -42,9 +42,16 @@ impl StatsArgs {
                 empowernav::stats::ZeroMethod::NAMES.join(", ")
             ))
         })?;
+        if let Some(path) = json {
+            check_out_file("--json", path)?;
+        }
+        let text = read_csv(file)?;
+        let bad = |e: &dyn std::fmt::Display| input(format!("{}: {e}", file.display()));
         match block {
-            Some(block) => paired_stats(file, group, value, block, zero_method, filter, json.as_deref()),
-            None => stats(file, group, value, filter, json.as_deref()),
+            Some(block) => {
+                paired_stats(&text, group, value, block, zero_method, filter, json.as_deref(), &bad)
+            }
+            None => stats(&text, group, value, filter, json.as_deref(), &bad),
         }
     }
 }
@@ -57,20 +64,19 @@ fn parse_where(s: &str) -> Result<(String, String), String> {
     }
 }
 
+/// How a CSV's problem is told: naming the file.
+type Bad<'a> = &'a dyn Fn(&dyn std::fmt::Display) -> CliError;
+
 fn stats(
-    file: &Path,
+    text: &str,
     group: &str,
     value: &str,
     filter: &[(String, String)],
     json: Option<&Path>,
+    bad: Bad,
 ) -> Result<(), CliError> {
-    if let Some(path) = json {
-        check_out_file("--json", path)?;
-    }
     use empowernav::stats::report::{GroupedData, StatsReport};
-    let text = read_csv(file)?;
-    let data = GroupedData::from_csv_where(&text, group, value, filter)
-        .map_err(|e| input(format!("{}: {e}", file.display())))?;
+    let data = GroupedData::from_csv_where(text, group, value, filter).map_err(|e| bad(&e))?;
     let report = StatsReport::compute(&data);
     print!("{}", report.table());
     write_json(json, &report)
@@ -91,22 +97,19 @@ fn write_json(json: Option<&Path>, report: &impl serde::Serialize) -> Result<(),
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
 fn paired_stats(
-    file: &Path,
+    text: &str,
     group: &str,
     value: &str,
     block: &str,
     zero_method: empowernav::stats::ZeroMethod,
     filter: &[(String, String)],
     json: Option<&Path>,
+    bad: Bad,
 ) -> Result<(), CliError> {
-    if let Some(path) = json {
-        check_out_file("--json", path)?;
-    }
     use empowernav::stats::report::{BlockedData, PairedReport};
-    let text = read_csv(file)?;
-    let data = BlockedData::from_csv_where(&text, group, value, block, filter)
-        .map_err(|e| input(format!("{}: {e}", file.display())))?;
+    let data = BlockedData::from_csv_where(text, group, value, block, filter).map_err(|e| bad(&e))?;
     let report = PairedReport::compute(&data, zero_method);
     // Two groups (a policy against a baseline, seed by seed): the median paired difference with
     // its bootstrap interval too (1000 resamples: 10^6 rows in seconds, `bench --only stats`).

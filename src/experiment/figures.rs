@@ -713,20 +713,23 @@ fn over_time_series(
         column(time_h, &rows, "ci95_high")?,
     );
     // Late steps hold only a few slow episodes; show steps with at least 30 human-states.
-    let series: Vec<Band> = names
-        .iter()
-        .map(|name| {
-            let points = (0..policy.len())
-                .filter(|&i| &policy[i] == name && n[i] >= 30.0)
-                .map(|i| (time[i], mean[i], lo[i], hi[i]))
-                .collect();
-            (name.clone(), points)
-        })
-        .collect();
-    Ok(series)
+    let point = |i: usize| (n[i] >= 30.0).then(|| (time[i], mean[i], lo[i], hi[i]));
+    Ok(by_policy(names, &policy, point))
 }
 
 /// Fig. 5's series: per policy, (humans, mean, sd).
+/// One series per policy in `names`: the points `point` makes of that policy's rows (a row it
+/// gives none for is left out), in row order.
+fn by_policy<P>(
+    names: &[String],
+    policy: &[String],
+    point: impl Fn(usize) -> Option<P>,
+) -> Vec<(String, Vec<P>)> {
+    let points =
+        |name: &String| (0..policy.len()).filter(|&i| &policy[i] == name).filter_map(&point).collect();
+    names.iter().map(|name| (name.clone(), points(name))).collect()
+}
+
 fn crowd_series(
     names: &[String],
     crowd_h: &[String],
@@ -740,17 +743,7 @@ fn crowd_series(
         column(crowd_h, &rows, "mean_empowerment")?,
         column(crowd_h, &rows, "sd")?,
     );
-    let series = names
-        .iter()
-        .map(|name| {
-            let points = (0..policy.len())
-                .filter(|&i| &policy[i] == name)
-                .map(|i| (humans[i], mean[i], sd[i]))
-                .collect();
-            (name.clone(), points)
-        })
-        .collect();
-    Ok(series)
+    Ok(by_policy(names, &policy, |i| Some((humans[i], mean[i], sd[i]))))
 }
 
 /// The forest plot's two panels: per policy pair, the median paired difference and its interval.

@@ -38,6 +38,39 @@ pub trait LoadedPolicy: Send + Sync + std::fmt::Debug + Any {
     fn robot(&self, kind: RobotPolicyKind, config: &Config) -> Box<dyn RobotPolicy>;
 }
 
+/// A learned policy whose model is a folder of files (weights + `config.toml` + `SHA256SUMS`):
+/// the built-ins are one `static` of this each, beside their loaders.
+pub struct FolderPolicy {
+    pub name: &'static str,
+    pub label: &'static str,
+    pub files: &'static [&'static str],
+    pub load: fn(&Path) -> Result<Arc<dyn LoadedPolicy>, StoreError>,
+    /// The shipped model compiled in, where there is one.
+    pub embedded: Option<fn() -> Result<Arc<dyn LoadedPolicy>, StoreError>>,
+}
+
+impl LearnedPolicy for FolderPolicy {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+
+    fn label(&self) -> &'static str {
+        self.label
+    }
+
+    fn files(&self) -> &'static [&'static str] {
+        self.files
+    }
+
+    fn load(&self, dir: &Path) -> Result<Arc<dyn LoadedPolicy>, StoreError> {
+        (self.load)(dir)
+    }
+
+    fn embedded(&self) -> Option<Result<Arc<dyn LoadedPolicy>, StoreError>> {
+        self.embedded.map(|load| load())
+    }
+}
+
 /// The built-in learned policies, in the order tables and menus list them: one line each.
 pub static BUILT_IN: &[&dyn LearnedPolicy] = &[&super::sarl::SARL, &super::sac::SAC];
 

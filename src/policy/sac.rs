@@ -8,7 +8,7 @@ use std::sync::{Arc, Mutex};
 use bevy::math::DVec2;
 use burn::prelude::*;
 
-use super::registry::{Aligned, LearnedPolicy, LoadedPolicy};
+use super::registry::{Aligned, FolderPolicy, LoadedPolicy};
 use super::sac_network::{ACTION_DIM, Actor, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sac::SacTrainingConfig;
@@ -33,9 +33,13 @@ pub fn load_sac(dir: &std::path::Path) -> Result<(Actor, SacTrainingConfig), Sto
 
 /// SAC in the registry: the model folder `actor.bpk` + `config.toml`; the shipped one is compiled
 /// in for the browser and the Python package.
-pub static SAC: SacPolicy = SacPolicy;
-
-pub struct SacPolicy;
+pub static SAC: FolderPolicy = FolderPolicy {
+    name: "sac",
+    label: "SAC",
+    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
+    load: |dir| load_sac(dir).map(SacModel::of),
+    embedded: Some(embedded),
+};
 
 /// A loaded SAC actor and how many humans it observes.
 #[derive(Debug)]
@@ -56,40 +60,23 @@ impl LoadedPolicy for SacModel {
     }
 }
 
-impl LearnedPolicy for SacPolicy {
-    fn name(&self) -> &'static str {
-        "sac"
-    }
-
-    fn label(&self) -> &'static str {
-        "SAC"
-    }
-
-    fn files(&self) -> &'static [&'static str] {
-        &[WEIGHTS_FILE, store::CONFIG_FILE]
-    }
-
-    fn load(&self, dir: &std::path::Path) -> Result<Arc<dyn LoadedPolicy>, StoreError> {
-        load_sac(dir).map(SacModel::of)
-    }
-
-    fn embedded(&self) -> Option<Result<Arc<dyn LoadedPolicy>, StoreError>> {
-        static WEIGHTS: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sac/actor.bpk"));
-        let files = (
-            include_str!("../../assets/models/sac/config.toml"),
-            &WEIGHTS.0,
-            include_str!("../../assets/models/sac/SHA256SUMS"),
-        );
-        let build = |c: &SacTrainingConfig| Actor::new(&c.network, &Device::flex());
-        let loaded = store::load_embedded_model(
-            "embedded SAC actor",
-            WEIGHTS_FILE,
-            files,
-            SacTrainingConfig::from_toml,
-            build,
-        );
-        Some(loaded.map(SacModel::of))
-    }
+/// The shipped model, compiled in (the browser and the Python package have no assets folder).
+fn embedded() -> Result<Arc<dyn LoadedPolicy>, StoreError> {
+    static WEIGHTS: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sac/actor.bpk"));
+    let files = (
+        include_str!("../../assets/models/sac/config.toml"),
+        &WEIGHTS.0,
+        include_str!("../../assets/models/sac/SHA256SUMS"),
+    );
+    let build = |c: &SacTrainingConfig| Actor::new(&c.network, &Device::flex());
+    let loaded = store::load_embedded_model(
+        "embedded SAC actor",
+        WEIGHTS_FILE,
+        files,
+        SacTrainingConfig::from_toml,
+        build,
+    );
+    loaded.map(SacModel::of)
 }
 
 /// Stands in for a missing human: still, 20 m behind the robot.

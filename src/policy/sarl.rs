@@ -6,7 +6,7 @@ use std::sync::Arc;
 use bevy::math::DVec2;
 use burn::prelude::*;
 
-use super::registry::{Aligned, LearnedPolicy, LoadedPolicy};
+use super::registry::{Aligned, FolderPolicy, LoadedPolicy};
 use super::sarl_network::{JOINT_STATE_DIM, ValueNetwork};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sarl::SarlTrainingConfig;
@@ -30,9 +30,13 @@ pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingCon
 
 /// SARL in the registry: the model folder `model.bpk` + `config.toml`; the shipped one is
 /// compiled in for the browser and the Python package.
-pub static SARL: SarlPolicy = SarlPolicy;
-
-pub struct SarlPolicy;
+pub static SARL: FolderPolicy = FolderPolicy {
+    name: "sarl",
+    label: "SARL",
+    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
+    load: |dir| load_sarl(dir).map(SarlModel::of),
+    embedded: Some(embedded),
+};
 
 /// A loaded SARL model: its value network, its discount and its lookahead form.
 #[derive(Debug)]
@@ -54,40 +58,23 @@ impl LoadedPolicy for SarlModel {
     }
 }
 
-impl LearnedPolicy for SarlPolicy {
-    fn name(&self) -> &'static str {
-        "sarl"
-    }
-
-    fn label(&self) -> &'static str {
-        "SARL"
-    }
-
-    fn files(&self) -> &'static [&'static str] {
-        &[WEIGHTS_FILE, store::CONFIG_FILE]
-    }
-
-    fn load(&self, dir: &std::path::Path) -> Result<Arc<dyn LoadedPolicy>, StoreError> {
-        load_sarl(dir).map(SarlModel::of)
-    }
-
-    fn embedded(&self) -> Option<Result<Arc<dyn LoadedPolicy>, StoreError>> {
-        static WEIGHTS: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sarl/model.bpk"));
-        let files = (
-            include_str!("../../assets/models/sarl/config.toml"),
-            &WEIGHTS.0,
-            include_str!("../../assets/models/sarl/SHA256SUMS"),
-        );
-        let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, &Device::flex());
-        let loaded = store::load_embedded_model(
-            "embedded SARL model",
-            WEIGHTS_FILE,
-            files,
-            SarlTrainingConfig::from_toml,
-            build,
-        );
-        Some(loaded.map(SarlModel::of))
-    }
+/// The shipped model, compiled in (the browser and the Python package have no assets folder).
+fn embedded() -> Result<Arc<dyn LoadedPolicy>, StoreError> {
+    static WEIGHTS: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sarl/model.bpk"));
+    let files = (
+        include_str!("../../assets/models/sarl/config.toml"),
+        &WEIGHTS.0,
+        include_str!("../../assets/models/sarl/SHA256SUMS"),
+    );
+    let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, &Device::flex());
+    let loaded = store::load_embedded_model(
+        "embedded SARL model",
+        WEIGHTS_FILE,
+        files,
+        SarlTrainingConfig::from_toml,
+        build,
+    );
+    loaded.map(SarlModel::of)
 }
 
 /// CrowdNav's holonomic action space: stop, then 16 headings x 5 speeds
