@@ -51,7 +51,7 @@ fn compare_lesson_and_edited_scene_links_reopen_what_wrote_them() {
     assert!(notices.is_empty(), "{notices:?}");
     let world = app.world_mut();
     {
-        let mode = world.non_send::<CompareMode>();
+        let mode = world.resource::<CompareMode>();
         let c = &mode.0.as_ref().expect("compare mode opened").compare;
         assert_eq!(
             c.panes.iter().map(|p| p.robot).collect::<Vec<_>>(),
@@ -67,7 +67,7 @@ fn compare_lesson_and_edited_scene_links_reopen_what_wrote_them() {
     assert!(notices.is_empty(), "{notices:?}");
     let world = app.world_mut();
     assert_eq!(world.resource::<OpenLesson>().0, Some(5));
-    assert!(world.non_send::<CompareMode>().0.is_some(), "lesson 5 compares policies");
+    assert!(world.resource::<CompareMode>().0.is_some(), "lesson 5 compares policies");
     let written = Link::of_world(world).query();
     let (mut again, notices) = opened(&written);
     assert!(notices.is_empty(), "{notices:?}");

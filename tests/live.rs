@@ -261,7 +261,6 @@ fn a_person_takes_a_human_over_steers_it_and_hands_it_back() {
 
 #[test]
 fn every_lesson_opens_its_scene_and_a_bad_number_is_refused() {
-    use empowernav::live::compare::CompareOpen;
     use empowernav::live::lessons::{LessonScene, lessons};
     use empowernav::live::{OpenLesson, open_lesson};
     let mut app = headless_live_app(models());
@@ -277,7 +276,12 @@ fn every_lesson_opens_its_scene_and_a_bad_number_is_refused() {
         assert_eq!(humans(world), expected, "lesson {}", i + 1);
         assert_eq!(world.resource::<SimConfig>().config.robot.policy, lesson.policy);
         assert_eq!(world.resource::<LiveSettings>().visible, lesson.visible);
-        assert_eq!(world.resource::<CompareOpen>().0, lesson.compare.is_some(), "lesson {}", i + 1);
+        assert_eq!(
+            world.resource::<empowernav::live::compare::CompareMode>().0.is_some(),
+            lesson.compare.is_some(),
+            "lesson {}",
+            i + 1
+        );
         assert!(!world.resource::<Playback>().auto_next, "a lesson stays on its scene");
         advance(world, 1.0);
     }

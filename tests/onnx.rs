@@ -511,7 +511,7 @@ fn the_visualiser_loads_an_onnx_file_chooses_it_and_compares_it_with_sac() {
         LiveCommand::Compare(vec![PaneRobot::Policy(RobotPolicyKind::SAC), PaneRobot::Policy(mine)]),
     )
     .unwrap();
-    let mut mode = world.non_send_mut::<CompareMode>();
+    let mut mode = world.resource_mut::<CompareMode>();
     let compare = &mut mode.0.as_mut().unwrap().compare;
     while compare.step_forward() {}
     let (sac, onnx) = (&compare.panes[0], &compare.panes[1]);

@@ -147,7 +147,7 @@ fn the_windows_save_gif_draws_every_kept_step_from_the_start() {
     for _ in 0..6 {
         apply(world, LiveCommand::Step).ok();
         world
-            .non_send_mut::<empowernav::live::compare::CompareMode>()
+            .resource_mut::<empowernav::live::compare::CompareMode>()
             .0
             .as_mut()
             .unwrap()

@@ -8,6 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::stage_files::{ExperimentError, ExperimentProgress, column, of_setting, read_csv, text_column};
+use super::statistics::Statistics;
 use super::study_config::{ExperimentConfig, setting_name};
 use crate::config::RobotPolicyKind;
 use crate::stats::kde::{gaussian_kde, linspace, percentile};
@@ -119,10 +120,7 @@ pub fn draw_all(
 ) -> Result<(), ExperimentError> {
     progress.stage("figures", (FIGURES.len() * config.visible.len()) as u64);
     let names: Vec<String> = config.policies.iter().map(|p| p.kind.name().to_string()).collect();
-    let path = out.join("statistics.json");
-    let text = std::fs::read_to_string(&path).map_err(super::stage_files::io(&path))?;
-    let stats: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| ExperimentError::Stage(format!("{}: {e}", path.display())))?;
+    let stats = Statistics::read(out)?;
     let (episodes_h, episodes) = read_csv(&out.join("episodes.csv"))?;
     let (time_h, time_rows) = read_csv(&out.join("empowerment_time.csv"))?;
     let (crowd_h, crowd_rows) = read_csv(&out.join("crowd_sizes.csv"))?;
@@ -186,34 +184,26 @@ pub fn draw_all(
         save(out, &name(FIGURES[4]), &example)?;
         progress.tick();
 
-        let dunn = &stats[setting]["mean_empowerment"]["unpaired"]["dunn"]["bonferroni"];
-        let (groups, p) = (strings(&dunn["groups"]), numbers(&dunn["p"]));
+        let dunn = &stats.computed(setting, "mean_empowerment")?.unpaired.dunn.bonferroni;
+        let (groups, p) = (dunn.groups.clone(), dunn.p.clone());
         save(out, &name(FIGURES[5]), &Heatmap { groups, p, setting })?;
         progress.tick();
 
-        let panels = forest_panels(&stats[setting]);
+        let panels = forest_panels(&stats, setting)?;
         save(out, &name(FIGURES[6]), &Forest { panels, setting, resamples: config.bootstrap_resamples })?;
         progress.tick();
     }
     Ok(())
 }
 
-use super::stage_files::strings;
-
-/// A JSON matrix of numbers (null: NaN).
-fn numbers(v: &serde_json::Value) -> Vec<Vec<f64>> {
-    v.as_array()
-        .into_iter()
-        .flatten()
-        .map(|r| r.as_array().into_iter().flatten().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
-        .collect()
-}
+/// One policy pair's label, median paired difference and its interval (low, high).
+type PairInterval = (String, f64, f64, f64);
 
 /// Per policy pair, the median paired difference over seeds with its bootstrap 95% interval: Mean
 /// Empowerment (left) and the empowerment cost (right). An interval clear of 0 is a difference.
 struct Forest {
     /// Per panel: (pair label, median, low, high).
-    panels: [Vec<(String, f64, f64, f64)>; 2],
+    panels: [Vec<PairInterval>; 2],
     setting: &'static str,
     resamples: usize,
 }
@@ -747,17 +737,18 @@ fn crowd_series(
 }
 
 /// The forest plot's two panels: per policy pair, the median paired difference and its interval.
-fn forest_panels(stats: &serde_json::Value) -> [Vec<(String, f64, f64, f64)>; 2] {
-    ["mean_empowerment", "empowerment_cost"].map(|value| {
-        let d = &stats[value]["paired_differences"];
-        let groups = strings(&d["groups"]);
-        let (m, lo, hi) = (numbers(&d["median"]), numbers(&d["ci_low"]), numbers(&d["ci_high"]));
-        let k = groups.len();
-        (0..k)
+fn forest_panels(stats: &Statistics, setting: &str) -> Result<[Vec<PairInterval>; 2], ExperimentError> {
+    let panel = |value: &str| -> Result<Vec<PairInterval>, ExperimentError> {
+        let d = &stats.computed(setting, value)?.paired_differences;
+        let at = |m: &[Vec<Option<f64>>], i: usize, j: usize| m[i][j].unwrap_or(f64::NAN);
+        let k = d.groups.len();
+        Ok((0..k)
             .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
             .map(|(i, j)| {
-                (format!("{} - {}", label(&groups[i]), label(&groups[j])), m[i][j], lo[i][j], hi[i][j])
+                let pair = format!("{} - {}", label(&d.groups[i]), label(&d.groups[j]));
+                (pair, at(&d.median, i, j), at(&d.ci_low, i, j), at(&d.ci_high, i, j))
             })
-            .collect::<Vec<_>>()
-    })
+            .collect())
+    };
+    Ok([panel("mean_empowerment")?, panel("empowerment_cost")?])
 }

@@ -40,11 +40,6 @@ pub trait ExperimentProgress: Sync {
     fn tick(&self);
 }
 
-/// A JSON array of strings read back from `statistics.json` (empty when it is not one).
-pub fn strings(v: &serde_json::Value) -> Vec<String> {
-    v.as_array().into_iter().flatten().filter_map(|g| g.as_str().map(str::to_string)).collect()
-}
-
 /// Writes `out/name` atomically.
 pub fn write(out: &Path, name: &str, text: &str) -> Result<(), ExperimentError> {
     let path = out.join(name);

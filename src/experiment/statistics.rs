@@ -49,7 +49,7 @@ pub struct PairMatrix {
 pub use crate::stats::report::PairedDifferences;
 
 /// Every test of one value in one setting.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ValueStatistics {
     /// The `where` of these rows: `visible = false` or `true`.
     pub rows: String,
@@ -96,7 +96,67 @@ pub fn value_statistics(
     })
 }
 
-/// Writes `statistics.json`: `{settings, values, bootstrap, <setting>: {<value>: ...}}`.
+/// One value's tests in one setting, or why they cannot be computed on the run's data (an exact
+/// reference can be constant over a small run: no option ever taken).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ValueResult {
+    Computed(Box<ValueStatistics>),
+    NotComputable { not_computable: String },
+}
+
+/// How the bootstrap intervals were drawn.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Bootstrap {
+    pub resamples: usize,
+    pub seed: u64,
+    pub level: f64,
+    pub of: String,
+}
+
+/// `statistics.json`: `{settings, values, bootstrap, <setting>: {<value>: ...}}`, written by the
+/// statistics stage and read back, typed, by the figures and the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Statistics {
+    pub settings: Vec<String>,
+    pub values: Vec<String>,
+    pub bootstrap: Bootstrap,
+    #[serde(flatten)]
+    pub by_setting: std::collections::BTreeMap<String, std::collections::BTreeMap<String, ValueResult>>,
+}
+
+impl Statistics {
+    /// Reads `out/statistics.json`; the error names the file.
+    pub fn read(out: &std::path::Path) -> Result<Self, ExperimentError> {
+        let path = out.join("statistics.json");
+        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        serde_json::from_str(&text).map_err(|e| {
+            ExperimentError::Stage(format!(
+                "{}: {e} (damaged, or from another version): rerun",
+                path.display()
+            ))
+        })
+    }
+
+    /// One value's result in one setting; the error names what the file lacks.
+    pub fn of(&self, setting: &str, value: &str) -> Result<&ValueResult, ExperimentError> {
+        self.by_setting.get(setting).and_then(|s| s.get(value)).ok_or_else(|| {
+            ExperimentError::Stage(format!("statistics.json has no {value} for the {setting} robot: rerun"))
+        })
+    }
+
+    /// One value's tests in one setting, where they were computed.
+    pub fn computed(&self, setting: &str, value: &str) -> Result<&ValueStatistics, ExperimentError> {
+        match self.of(setting, value)? {
+            ValueResult::Computed(s) => Ok(s),
+            ValueResult::NotComputable { not_computable } => Err(ExperimentError::Stage(format!(
+                "statistics.json: {value} for the {setting} robot is not computable ({not_computable})"
+            ))),
+        }
+    }
+}
+
+/// Writes `statistics.json` ([`Statistics`]).
 pub fn statistics_stage(
     config: &ExperimentConfig,
     out: &std::path::Path,
@@ -106,36 +166,35 @@ pub fn statistics_stage(
     progress.stage("statistics", (config.visible.len() * values.len()) as u64);
     let path = out.join("episodes.csv");
     let text = std::fs::read_to_string(&path).map_err(io(&path))?;
-    let mut json = serde_json::Map::new();
-    let names: Vec<&str> = config.visible.iter().map(|&v| setting_name(v)).collect();
-    json.insert("settings".into(), serde_json::json!(names));
-    json.insert("values".into(), serde_json::json!(values));
-    json.insert(
-        "bootstrap".into(),
-        serde_json::json!({
-            "resamples": config.bootstrap_resamples,
-            "seed": config.bootstrap_seed,
-            "level": LEVEL,
-            "of": "the median over seeds of the paired difference, row minus column (percentile interval)",
-        }),
-    );
+    let mut statistics = Statistics {
+        settings: config.visible.iter().map(|&v| setting_name(v).to_string()).collect(),
+        values: values.iter().map(|v| v.to_string()).collect(),
+        bootstrap: Bootstrap {
+            resamples: config.bootstrap_resamples,
+            seed: config.bootstrap_seed,
+            level: LEVEL,
+            of: "the median over seeds of the paired difference, row minus column (percentile interval)"
+                .into(),
+        },
+        by_setting: Default::default(),
+    };
     for &visible in &config.visible {
-        let mut per_value = serde_json::Map::new();
+        let mut per_value = std::collections::BTreeMap::new();
         for &value in &values {
-            let stats = match value_statistics(config, &text, visible, value) {
-                Ok(stats) => serde_json::to_value(&stats).expect("serializes"),
-                // An exact reference can be constant over a small run (no option ever taken):
-                // its tests are then not computable, which the report says.
+            let result = match value_statistics(config, &text, visible, value) {
+                Ok(stats) => ValueResult::Computed(Box::new(stats)),
                 Err(e) if !matches!(value, "mean_empowerment" | "empowerment_cost") => {
-                    serde_json::json!({ "not_computable": e.to_string() })
+                    ValueResult::NotComputable { not_computable: e.to_string() }
                 }
                 Err(e) => return Err(e),
             };
-            per_value.insert(value.into(), stats);
+            per_value.insert(value.to_string(), result);
             progress.tick();
         }
-        json.insert(setting_name(visible).into(), serde_json::Value::Object(per_value));
+        statistics.by_setting.insert(setting_name(visible).into(), per_value);
     }
+    // Through a JSON value, as the file was always written: the same keys in the same order.
+    let json = serde_json::to_value(&statistics).expect("serializes");
     let text = serde_json::to_string_pretty(&json).expect("serializes") + "\n";
     write(out, "statistics.json", &text)
 }

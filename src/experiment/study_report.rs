@@ -5,7 +5,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use serde_json::Value;
+use super::statistics::{Statistics, ValueResult, ValueStatistics};
+use crate::stats::ShapiroResult;
 
 use super::figures::{FIGURES, figure_name};
 use super::paper::{PAPER_KRUSKAL, paper_shapiro, paper_success};
@@ -17,12 +18,6 @@ use crate::config::RobotPolicyKind;
 
 /// The significance level of the plain sentences.
 const ALPHA: f64 = 0.05;
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or(f64::NAN)
-}
-
-use super::stage_files::strings;
 
 use crate::policy::registry::label_of_name as label;
 
@@ -47,12 +42,12 @@ fn p_text(p: f64) -> String {
     }
 }
 
-/// A k x k matrix of p-values as a markdown table.
-fn matrix(r: &mut String, groups: &[String], m: &Value) {
+/// A k x k matrix of p-values (`p(row, column)`) as a markdown table.
+fn matrix(r: &mut String, groups: &[String], p: impl Fn(usize, usize) -> f64) {
     let names: Vec<String> = groups.iter().map(|g| label(g)).collect();
     writeln!(r, "| | {} |\n|---|{}", names.join(" | "), "---|".repeat(groups.len())).ok();
     for (i, g) in names.iter().enumerate() {
-        let cells: Vec<String> = (0..groups.len()).map(|j| p_text(f(&m[i][j]))).collect();
+        let cells: Vec<String> = (0..groups.len()).map(|j| p_text(p(i, j))).collect();
         writeln!(r, "| {g} | {} |", cells.join(" | ")).ok();
     }
     r.push('\n');
@@ -135,17 +130,12 @@ fn estimator_validity(config: &super::ExperimentConfig, out: &Path) -> Result<St
 pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
     let config = &info.config;
     let mut r = intro(info);
-    let path = out.join("statistics.json");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
-    let stats: Value =
-        serde_json::from_str(&text).map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
+    let stats = Statistics::read(out)?;
     let success = read_csv(&out.join("success.csv"))?;
     let crowd = read_csv(&out.join("crowd_sizes.csv"))?;
     let mut summary_lines = Vec::new();
     for &visible in &config.visible {
         let setting = setting_name(visible);
-        let s = &stats[setting];
         if visible {
             r += "## Visible robot (`visible = true`)\n\nHumans see the robot and avoid it (ORCA): a policy changes \
                   what they can do, not only what their occupancy maps show.\n\n";
@@ -154,24 +144,20 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
                   policy reaches a human's empowerment only through its footprint in that human's occupancy map.\n\n";
         }
         let (names, costs) = success_table(&mut r, &success, visible)?;
-        let dunn_differ = unpaired_tests(&mut r, s, visible);
+        let dunn_differ = unpaired_tests(&mut r, stats.computed(setting, "mean_empowerment")?, visible);
         for value in values(config) {
             let what = value_label(value);
-            if let Some(why) = s[value]["not_computable"].as_str() {
-                writeln!(r, "\n### Paired tests on {what}\n\nNot computable on this run's data: {why}.").ok();
-                summary_lines.push(format!("- {setting} robot, {what}: not computable ({why})."));
-                continue;
-            }
-            let (differ, same) = paired_tables(&mut r, &s[value], value);
-            summary_lines.push(paired_in_words(
-                &mut r,
-                &s[value],
-                value,
-                setting,
-                dunn_differ,
-                &differ,
-                &same,
-            ));
+            let v = match stats.of(setting, value)? {
+                ValueResult::Computed(v) => v,
+                ValueResult::NotComputable { not_computable: why } => {
+                    writeln!(r, "\n### Paired tests on {what}\n\nNot computable on this run's data: {why}.")
+                        .ok();
+                    summary_lines.push(format!("- {setting} robot, {what}: not computable ({why})."));
+                    continue;
+                }
+            };
+            let (differ, same) = paired_tables(&mut r, v, value);
+            summary_lines.push(paired_in_words(&mut r, v, value, setting, dunn_differ, &differ, &same));
         }
         cost_in_words(&mut r, &names, &costs);
         crowd_sizes(&mut r, config, &crowd, visible)?;
@@ -279,24 +265,24 @@ fn success_table(
 
 /// The paper's unpaired tests on Mean Empowerment (Shapiro-Wilk, Kruskal-Wallis, Dunn) and
 /// Cliff's delta; returns how many pairs Dunn's test separates.
-fn unpaired_tests(r: &mut String, s: &Value, visible: bool) -> usize {
-    let u = &s["mean_empowerment"]["unpaired"];
-    let groups = strings(&u["groups"]);
+fn unpaired_tests(r: &mut String, mean: &ValueStatistics, visible: bool) -> usize {
+    let u = &mean.unpaired;
+    let groups = &u.groups;
     *r += "\n### The paper's unpaired tests on Mean Empowerment\n\nShapiro-Wilk per policy (Table III):\n\n\
           | policy | W | p | paper W | paper p |\n|---|---|---|---|---|\n";
-    for g in &groups {
-        let sw = &u["shapiro"][g];
+    for g in groups {
+        let sw = u.shapiro.get(g).copied().unwrap_or(ShapiroResult { w: f64::NAN, p: f64::NAN });
         let (pw, pp) = RobotPolicyKind::parse(g)
             .filter(|_| !visible)
             .and_then(paper_shapiro)
             .map(|(w, p)| (format!("{w:.3}"), format!("{p:.1e}")))
             .unwrap_or_else(|| if visible { Default::default() } else { ("-¹".into(), "-¹".into()) });
-        writeln!(r, "| {} | {:.4} | {:.3e} | {pw} | {pp} |", label(g), f(&sw["w"]), f(&sw["p"])).ok();
+        writeln!(r, "| {} | {:.4} | {:.3e} | {pw} | {pp} |", label(g), sw.w, sw.p).ok();
     }
     if !visible && groups.iter().any(|n| n.starts_with("onnx:")) {
         *r += "\n¹ Not in the paper, which ran the four built-in policies.\n";
     }
-    let k = &u["kruskal"];
+    let k = &u.kruskal;
     let paper_kw = if visible {
         String::new()
     } else {
@@ -305,24 +291,22 @@ fn unpaired_tests(r: &mut String, s: &Value, visible: bool) -> usize {
     writeln!(
         r,
         "\nKruskal-Wallis: H = {:.1}, df = {}, p = {:.3e}{paper_kw}.\n\nDunn's test, Bonferroni (Fig. 8):\n",
-        f(&k["h"]),
-        k["df"],
-        f(&k["p"])
+        k.h, k.df, k.p
     )
     .ok();
-    matrix(r, &groups, &u["dunn"]["bonferroni"]["p"]);
-    let dunn = &u["dunn"]["bonferroni"]["p"];
+    let dunn = &u.dunn.bonferroni.p;
+    matrix(r, groups, |i, j| dunn[i][j]);
     let n = groups.len();
     let dunn_differ =
-        (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|&(i, j)| f(&dunn[i][j]) < ALPHA).count();
+        (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|&(i, j)| dunn[i][j] < ALPHA).count();
     *r += "Cliff's delta (row vs column: P(row > column) - P(row < column) over all pairs of episodes):\n\n";
     {
         let names: Vec<String> = groups.iter().map(|g| label(g)).collect();
-        let d = &s["mean_empowerment"]["cliffs_delta"]["values"];
+        let d = &mean.cliffs_delta.values;
         writeln!(r, "| | {} |\n|---|{}", names.join(" | "), "---|".repeat(groups.len())).ok();
         for (i, g) in names.iter().enumerate() {
             let cells: Vec<String> = (0..groups.len())
-                .map(|j| if i == j { "-".into() } else { format!("{:+.3}", f(&d[i][j])) })
+                .map(|j| if i == j { "-".into() } else { format!("{:+.3}", d[i][j].unwrap_or(f64::NAN)) })
                 .collect();
             writeln!(r, "| {g} | {} |", cells.join(" | ")).ok();
         }
@@ -332,32 +316,31 @@ fn unpaired_tests(r: &mut String, s: &Value, visible: bool) -> usize {
 
 /// The paired tests on one value (Friedman, Nemenyi, Conover, Wilcoxon per pair); returns the
 /// pairs that differ (in words) and those that do not.
-fn paired_tables(r: &mut String, s: &Value, value: &str) -> (Vec<String>, Vec<String>) {
+fn paired_tables(r: &mut String, v: &ValueStatistics, value: &str) -> (Vec<String>, Vec<String>) {
     let what = value_label(value);
-    let p = &s["paired"];
-    let d = &s["paired_differences"];
-    let groups = strings(&p["groups"]);
-    let fr = &p["friedman"];
-    writeln!(r, "\n### Paired tests on {what} ({} seeds as blocks)\n", p["blocks"]).ok();
-    if !fr.is_null() {
+    let p = &v.paired;
+    let d = &v.paired_differences;
+    let groups = &p.groups;
+    writeln!(r, "\n### Paired tests on {what} ({} seeds as blocks)\n", p.blocks).ok();
+    if let Some(fr) = &p.friedman {
         writeln!(
             r,
             "Friedman: chi2 = {:.2}, df = {}, p = {}; Kendall's W = {:.4}.\n",
-            f(&fr["statistic"]),
-            fr["df"],
-            p_text(f(&fr["p"])),
-            f(&fr["kendall_w"])
+            fr.statistic,
+            fr.df,
+            p_text(fr.p),
+            fr.kendall_w
         )
         .ok();
     }
     // A test the data cannot give is named with why; the others stand.
-    for why in strings(&p["not_computable"]) {
+    for why in &p.not_computable {
         writeln!(r, "Not computable on this run's data: {why}.\n").ok();
     }
-    for (title, key) in [("Nemenyi", "nemenyi"), ("Conover (Holm)", "conover_holm")] {
-        if !p[key].is_null() {
+    for (title, test) in [("Nemenyi", &p.nemenyi), ("Conover (Holm)", &p.conover_holm)] {
+        if let Some(m) = test {
             writeln!(r, "{title}:\n").ok();
-            matrix(r, &groups, &p[key]["p"]);
+            matrix(r, groups, |i, j| m.p[i][j]);
         }
     }
     writeln!(
@@ -366,22 +349,19 @@ fn paired_tables(r: &mut String, s: &Value, value: &str) -> (Vec<String>, Vec<St
          matched-pairs rank-biserial correlation r (positive: the first policy higher on more seeds), \
          and the median paired difference with its bootstrap 95% interval:\n\n\
          | pair | median difference (nats) | 95% CI | W | p | p (Holm) | r |\n|---|---|---|---|---|---|---|",
-        p["wilcoxon"]["zero_method"].as_str().unwrap_or("wilcox")
+        p.wilcoxon.zero_method.name()
     )
     .ok();
-    let w = &p["wilcoxon"];
+    let w = &p.wilcoxon;
+    let at = |m: &[Vec<Option<f64>>], i: usize, j: usize| m[i][j].unwrap_or(f64::NAN);
     let n = groups.len();
     let mut differ = Vec::new();
     let mut same = Vec::new();
     for i in 0..n {
         for j in i + 1..n {
-            let (m, lo, hi) = (f(&d["median"][i][j]), f(&d["ci_low"][i][j]), f(&d["ci_high"][i][j]));
-            let (stat, pv, ph, rb) = (
-                f(&w["statistic"][i][j]),
-                f(&w["p"][i][j]),
-                f(&w["p_holm"][i][j]),
-                f(&w["rank_biserial"][i][j]),
-            );
+            let (m, lo, hi) = (at(&d.median, i, j), at(&d.ci_low, i, j), at(&d.ci_high, i, j));
+            let (stat, pv, ph, rb) =
+                (at(&w.statistic, i, j), at(&w.p, i, j), at(&w.p_holm, i, j), at(&w.rank_biserial, i, j));
             let pair = format!("{} - {}", label(&groups[i]), label(&groups[j]));
             writeln!(
                 r,
@@ -417,7 +397,7 @@ fn paired_tables(r: &mut String, s: &Value, value: &str) -> (Vec<String>, Vec<St
 /// The paired tests in plain sentences, whatever they say; returns the summary's line.
 fn paired_in_words(
     r: &mut String,
-    s: &Value,
+    v: &ValueStatistics,
     value: &str,
     setting: &str,
     dunn_differ: usize,
@@ -425,10 +405,10 @@ fn paired_in_words(
     same: &[String],
 ) -> String {
     let what = value_label(value);
-    let fr = &s["paired"]["friedman"];
-    let (fp, fw) = (f(&fr["p"]), f(&fr["kendall_w"]));
+    let fr = v.paired.friedman;
+    let (fp, fw) = fr.map_or((f64::NAN, f64::NAN), |fr| (fr.p, fr.kendall_w));
     *r += "\n**In words.** ";
-    if fr.is_null() {
+    if fr.is_none() {
         *r += "Friedman's test is not computable here (above). ";
     } else {
         write!(
@@ -458,7 +438,7 @@ fn paired_in_words(
     } else {
         String::new()
     };
-    let friedman = if fr.is_null() {
+    let friedman = if fr.is_none() {
         "Friedman not computable".to_string()
     } else {
         format!("Friedman p = {}, Kendall's W = {fw:.3}", p_text(fp))
@@ -562,16 +542,16 @@ fn figures(r: &mut String, visible: bool) {
 }
 
 /// The bootstrap's settings, the config and the model files the run used, and the data files.
-fn inputs(r: &mut String, info: &RunInfo, stats: &Value) {
+fn inputs(r: &mut String, info: &RunInfo, stats: &Statistics) {
     let config = &info.config;
-    let b = &stats["bootstrap"];
+    let b = &stats.bootstrap;
     writeln!(
         r,
         "\n## Inputs\n\nBootstrap: {} resamples of the seeds, seed {}, percentile {:.0}% intervals; every pair uses the \
          same resamples.\n\nExperiment config:\n\n```toml",
-        b["resamples"],
-        b["seed"],
-        100.0 * f(&b["level"])
+        b.resamples,
+        b.seed,
+        100.0 * b.level
     )
     .ok();
     *r += &toml::to_string(config).expect("config serializes");

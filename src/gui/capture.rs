@@ -48,7 +48,7 @@ fn count_system(
     time: Res<Time>,
     clock: Res<crate::sim::SimClock>,
     mut simulation: ResMut<super::stepping::SimulationTime>,
-    compare: NonSend<crate::live::compare::CompareMode>,
+    compare: Res<crate::live::compare::CompareMode>,
 ) {
     counter.frames += 1;
     counter.since_report += f64::from(time.delta_secs());

@@ -57,7 +57,7 @@ pub struct Session<'w> {
     episode: Res<'w, Episode>,
     clock: Res<'w, SimClock>,
     sim: Res<'w, SimConfig>,
-    compare: NonSendMut<'w, crate::live::compare::CompareMode>,
+    compare: ResMut<'w, crate::live::compare::CompareMode>,
     replays: Res<'w, crate::live::Replays>,
     lesson: Res<'w, crate::live::OpenLesson>,
     timeline: Res<'w, crate::live::LiveTimeline>,

@@ -28,7 +28,7 @@ impl Plugin for PointerPlugin {
             (mouse_system, touch_system)
                 .after(super::stepping::Stepping)
                 // Compare mode's panes take their own clicks; a driven human takes the pointer.
-                .run_if(|open: Res<crate::live::compare::CompareOpen>| !open.0)
+                .run_if(|mode: Res<crate::live::compare::CompareMode>| mode.0.is_none())
                 .run_if(|c: Res<crate::live::Control>| c.human.is_none()),
         );
     }

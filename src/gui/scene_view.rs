@@ -40,12 +40,12 @@ fn numbers_system(
     ui_state: Res<super::UiState>,
     viewport: Res<SceneViewport>,
     timeline: Res<crate::live::LiveTimeline>,
-    compare: Res<crate::live::compare::CompareOpen>,
+    compare: Res<crate::live::compare::CompareMode>,
     camera: Query<(&Camera, &GlobalTransform), With<SceneCamera>>,
     humans: Query<(&Human, &Position, &Radius)>,
 ) -> Result {
     let (Some(area), Ok((camera, transform))) = (viewport.0, camera.single()) else { return Ok(()) };
-    if !ui_state.show_indices || compare.0 {
+    if !ui_state.show_indices || compare.0.is_some() {
         return Ok(());
     }
     let ctx = contexts.ctx_mut()?;

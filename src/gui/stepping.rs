@@ -58,7 +58,7 @@ fn step_system(world: &mut World) {
     // A stalled frame (start-up, a dragged window) must not make the scene jump ahead.
     let dt = f64::from(world.resource::<Time>().delta_secs()).min(MAX_FRAME_SECONDS);
     // Compare mode plays its panes; the live session waits, paused.
-    match world.non_send_mut::<crate::live::compare::CompareMode>().0.as_mut() {
+    match world.resource_mut::<crate::live::compare::CompareMode>().0.as_mut() {
         Some(session) => session.advance(dt),
         None => crate::live::advance(world, dt),
     }

@@ -62,7 +62,7 @@ struct LiveState<'w> {
 fn options_system(
     ui_state: Res<UiState>,
     live: LiveState,
-    compare: NonSend<crate::live::compare::CompareMode>,
+    compare: Res<crate::live::compare::CompareMode>,
     timeline: Res<crate::live::LiveTimeline>,
     settings: Res<crate::live::LiveSettings>,
     mut view: ResMut<TeachingOptions>,

@@ -130,6 +130,51 @@ pub fn rank_moments(mut moments: Vec<Moment>, n: usize) -> Vec<Moment> {
 }
 
 /// A human's distance to the robot's body (m).
+/// A kept step of a timeline, as the worst moments read it (the live view's and compare mode's).
+pub trait KeptStep {
+    fn time(&self) -> f64;
+    /// Human `h`'s shown value at this step (none where not scored).
+    fn value(&self, h: usize) -> Option<f32>;
+    fn humans(&self) -> &[AgentFrame];
+    /// The robot here (none in the no-robot pane).
+    fn robot(&self) -> Option<&AgentFrame>;
+}
+
+impl KeptStep for Frame {
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn value(&self, h: usize) -> Option<f32> {
+        self.empowerment.as_ref()?.get(h).copied()
+    }
+
+    fn humans(&self) -> &[AgentFrame] {
+        &self.humans
+    }
+
+    fn robot(&self) -> Option<&AgentFrame> {
+        self.robot.as_ref()
+    }
+}
+
+/// Every one-step drop of a human's value over one pane's kept steps, unranked.
+pub fn drops<F: KeptStep>(pane: usize, frames: &[F]) -> Vec<Moment> {
+    let mut moments = Vec::new();
+    for (k, pair) in frames.windows(2).enumerate() {
+        let (before, now) = (&pair[0], &pair[1]);
+        for h in 0..now.humans().len() {
+            if let (Some(b), Some(a)) = (before.value(h), now.value(h))
+                && b > a
+            {
+                let distance = now.robot().map(|r| distance_to(r, &now.humans()[h]));
+                moments.push(Moment { pane, human: h, step: k + 1, time: now.time(), drop: b - a, distance });
+            }
+        }
+    }
+    moments
+}
+
 pub fn distance_to(robot: &AgentFrame, human: &AgentFrame) -> f64 {
     let (x, r) = (human.position, robot.position);
     ((x[0] - r[0]).powi(2) + (x[1] - r[1]).powi(2)).sqrt() - robot.radius - human.radius
@@ -305,24 +350,7 @@ impl Compare {
     /// The `n` largest one-step drops of a human's E_hat over every pane's kept steps (largest
     /// first; ties in pane, human, step order).
     pub fn worst_moments(&self, n: usize) -> Vec<Moment> {
-        let mut moments = Vec::new();
-        for (p, pane) in self.panes.iter().enumerate() {
-            for k in 1..pane.frames.len() {
-                let (Some(before), Some(now)) =
-                    (&pane.frames[k - 1].empowerment, &pane.frames[k].empowerment)
-                else {
-                    continue;
-                };
-                for (h, (&b, &a)) in before.iter().zip(now).enumerate() {
-                    let drop = b - a;
-                    if drop > 0.0 {
-                        let f = &pane.frames[k];
-                        let distance = f.robot.map(|r| distance_to(&r, &f.humans[h]));
-                        moments.push(Moment { pane: p, human: h, step: k, time: f.time, drop, distance });
-                    }
-                }
-            }
-        }
+        let moments = self.panes.iter().enumerate().flat_map(|(p, pane)| drops(p, &pane.frames)).collect();
         rank_moments(moments, n)
     }
 
@@ -354,12 +382,12 @@ pub struct CompareSession {
     pub playing: bool,
     /// x real time, in [`super::SPEED_RANGE`].
     pub speed: f64,
-    accumulator: f64,
+    clock: super::StepClock,
 }
 
 impl CompareSession {
     pub fn new(compare: Compare) -> Self {
-        Self { compare, playing: true, speed: 1.0, accumulator: 0.0 }
+        Self { compare, playing: true, speed: 1.0, clock: Default::default() }
     }
 
     /// Advances the cursor by `real_seconds` of wall time at the playback speed (new steps are
@@ -370,24 +398,18 @@ impl CompareSession {
         }
         self.speed = self.speed.clamp(super::SPEED_RANGE.0, super::SPEED_RANGE.1);
         let dt = self.compare.time_step;
-        self.accumulator = (self.accumulator + real_seconds.max(0.0) * self.speed).min(dt * 16.0);
-        while self.accumulator >= dt {
-            self.accumulator -= dt;
+        self.clock.add(real_seconds, self.speed, dt);
+        while self.clock.take(dt) {
             if !self.compare.step_forward() {
                 self.playing = false;
-                self.accumulator = 0.0;
+                self.clock.reset();
                 break;
             }
         }
     }
 }
 
-/// Compare mode, when open (beside the live session, which pauses meanwhile). A non-send
-/// resource: each pane's world is an app of its own, which stays on the main thread.
-#[derive(Default)]
+/// Compare mode, when open (beside the live session, which pauses meanwhile): a plain resource,
+/// as each pane's `Env` holds its own `World` and is `Send`.
+#[derive(bevy::prelude::Resource, Default)]
 pub struct CompareMode(pub Option<CompareSession>);
-
-/// Whether compare mode is open, as a plain resource: systems that only need to know (and run
-/// conditions, which may run on any thread) read this, not the non-send [`CompareMode`].
-#[derive(bevy::prelude::Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct CompareOpen(pub bool);

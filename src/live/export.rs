@@ -14,7 +14,7 @@ pub const GIF_WIDTH: u32 = 600;
 
 /// What is exported: the live episode, or pane `p` of compare mode.
 fn pane_of(world: &World, pane: usize) -> Option<usize> {
-    world.non_send::<compare::CompareMode>().0.as_ref().map(|s| pane.min(s.compare.panes.len() - 1))
+    world.resource::<compare::CompareMode>().0.as_ref().map(|s| pane.min(s.compare.panes.len() - 1))
 }
 
 /// The episode as a GIF, one frame per kept step from the start; in compare mode, pane `pane`.
@@ -23,7 +23,7 @@ pub fn episode_gif_of(world: &World, pane: usize, width: u32) -> Result<(Vec<u8>
     let visible = world.resource::<LiveSettings>().visible;
     let discomfort_dist = world.resource::<SimConfig>().config.env.discomfort_dist;
     if let Some(p) = pane_of(world, pane) {
-        let mode = world.non_send::<compare::CompareMode>();
+        let mode = world.resource::<compare::CompareMode>();
         let c = &mode.0.as_ref().expect("compare mode is open").compare;
         let shots: Vec<Shot> = c.panes[p].frames[..=c.cursor.min(c.panes[p].frames.len() - 1)]
             .iter()
@@ -72,7 +72,7 @@ pub fn episode_gif_of(world: &World, pane: usize, width: u32) -> Result<(Vec<u8>
 pub fn plot_of(world: &World, pane: usize) -> EmpowermentPlot {
     let settings = world.resource::<LiveSettings>();
     if let Some(p) = pane_of(world, pane) {
-        let mode = world.non_send::<compare::CompareMode>();
+        let mode = world.resource::<compare::CompareMode>();
         let c = &mode.0.as_ref().expect("compare mode is open").compare;
         let humans = c.panes[p].frames.first().map_or(0, |f| f.humans.len());
         // Scored steps only: the last state of an ended pane has no values.

@@ -245,7 +245,7 @@ impl Link {
     pub fn of_world(world: &World) -> Self {
         let settings = world.resource::<LiveSettings>();
         let playback = world.resource::<Playback>();
-        let compare_mode = world.non_send::<compare::CompareMode>();
+        let compare_mode = world.resource::<compare::CompareMode>();
         let (compare, step, playing, speed) = match &compare_mode.0 {
             Some(session) => (
                 Some(session.compare.panes.iter().map(|p| p.robot).collect()),
@@ -329,12 +329,12 @@ pub fn open_link(world: &mut World, link: &Link) -> Vec<String> {
     }
     let speed = link.speed.unwrap_or(world.resource::<Playback>().speed);
     world.resource_mut::<Playback>().speed = speed;
-    if let Some(session) = world.non_send_mut::<compare::CompareMode>().0.as_mut() {
+    if let Some(session) = world.resource_mut::<compare::CompareMode>().0.as_mut() {
         session.speed = speed;
     }
     if let Some(k) = link.step {
         world.resource_mut::<Playback>().playing = false;
-        if let Some(session) = world.non_send_mut::<compare::CompareMode>().0.as_mut() {
+        if let Some(session) = world.resource_mut::<compare::CompareMode>().0.as_mut() {
             session.playing = false;
             while session.compare.cursor < k && session.compare.step_forward() {}
         } else {

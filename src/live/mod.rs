@@ -124,10 +124,38 @@ pub struct Playback {
     pub auto_next: bool,
     /// x real time, in [`SPEED_RANGE`].
     pub speed: f64,
-    /// Simulated seconds owed to the clock.
-    accumulator: f64,
+    /// Simulated seconds owed to the simulation.
+    clock: StepClock,
     /// Wall seconds the finished episode has been shown.
     shown_finished: f64,
+}
+
+/// Wall time owed to a timeline, paid in steps of `dt`: the live simulation, a scrubbed-back
+/// timeline and compare mode each play through one of these. It holds at most
+/// [`MAX_STEPS_PER_FRAME`] steps, so a slow frame never snowballs.
+#[derive(Clone, Debug, Default)]
+pub struct StepClock {
+    owed: f64,
+}
+
+impl StepClock {
+    /// Owes `real_seconds` of wall time at `speed` more.
+    pub fn add(&mut self, real_seconds: f64, speed: f64, dt: f64) {
+        self.owed = (self.owed + real_seconds.max(0.0) * speed).min(dt * MAX_STEPS_PER_FRAME as f64);
+    }
+
+    /// Pays one step of `dt`, if that much is owed.
+    pub fn take(&mut self, dt: f64) -> bool {
+        let owed = self.owed >= dt;
+        if owed {
+            self.owed -= dt;
+        }
+        owed
+    }
+
+    pub fn reset(&mut self) {
+        self.owed = 0.0;
+    }
 }
 
 /// Wall seconds a finished episode stays on screen before the next one (with `auto_next`).
@@ -135,7 +163,7 @@ pub const LINGER_SECONDS: f64 = 2.0;
 
 impl Default for Playback {
     fn default() -> Self {
-        Self { playing: true, auto_next: true, speed: 1.0, accumulator: 0.0, shown_finished: 0.0 }
+        Self { playing: true, auto_next: true, speed: 1.0, clock: StepClock::default(), shown_finished: 0.0 }
     }
 }
 
@@ -200,7 +228,7 @@ pub struct LiveTimeline {
     pub scene: Option<crate::scenario::Scene>,
     pub frames: Vec<LiveFrame>,
     pub cursor: Option<usize>,
-    accumulator: f64,
+    clock: StepClock,
 }
 
 impl LiveTimeline {
@@ -216,26 +244,25 @@ impl LiveTimeline {
 
     /// The `n` largest one-step drops of a human's colour value over the kept steps (pane 0).
     pub fn worst_moments(&self, n: usize) -> Vec<compare::Moment> {
-        let mut moments = Vec::new();
-        for (k, pair) in self.frames.windows(2).enumerate() {
-            for (h, (b, a)) in pair[0].empowerment.iter().zip(&pair[1].empowerment).enumerate() {
-                if let (Some(b), Some(a)) = (b, a)
-                    && b > a
-                {
-                    let f = &pair[1];
-                    let distance = Some(compare::distance_to(&f.robot, &f.humans[h]));
-                    moments.push(compare::Moment {
-                        pane: 0,
-                        human: h,
-                        step: k + 1,
-                        time: f.time,
-                        drop: b - a,
-                        distance,
-                    });
-                }
-            }
-        }
-        compare::rank_moments(moments, n)
+        compare::rank_moments(compare::drops(0, &self.frames), n)
+    }
+}
+
+impl compare::KeptStep for LiveFrame {
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn value(&self, h: usize) -> Option<f32> {
+        self.empowerment.get(h).copied().flatten()
+    }
+
+    fn humans(&self) -> &[compare::AgentFrame] {
+        &self.humans
+    }
+
+    fn robot(&self) -> Option<&compare::AgentFrame> {
+        Some(&self.robot)
     }
 }
 
@@ -342,8 +369,7 @@ pub fn open_compare(world: &mut World, robots: &[compare::PaneRobot]) -> Result<
     }
     let c = compare::Compare::new(&config, robots, &scene, &models.models, models.estimator.clone())
         .map_err(|e| LiveError::Compare(e.to_string()))?;
-    world.non_send_mut::<compare::CompareMode>().0 = Some(compare::CompareSession::new(c));
-    world.resource_mut::<compare::CompareOpen>().0 = true;
+    world.resource_mut::<compare::CompareMode>().0 = Some(compare::CompareSession::new(c));
     world.resource_mut::<Playback>().playing = false;
     Ok(())
 }
@@ -395,9 +421,8 @@ fn load_scene(
     note: String,
 ) -> Result<(), LiveError> {
     close_compare(world);
-    env::configure(world, config.clone());
     let measure = world.resource::<LiveSettings>().measure;
-    *world.resource_mut::<LiveSettings>() = LiveSettings {
+    let settings = LiveSettings {
         policy: config.robot.policy,
         humans: scene.humans.len() as i64,
         scenario: config.scenario.kind,
@@ -406,19 +431,8 @@ fn load_scene(
         scene: None,
         measure,
     };
-    let policy = robot_of(world, config.robot.policy, &config)?;
-    env::reset_world(world, scene, policy, config.robot.visible);
-    *world.resource_mut::<LiveSeries>() = LiveSeries {
-        empowerment: vec![Vec::new(); scene.humans.len()],
-        seed: scene.seed,
-        note: Some(note),
-        ..Default::default()
-    };
-    restart_timeline(world, scene);
-    *world.resource_mut::<Control>() = Control::default();
+    start_episode(world, settings, config, scene, Some(note))?;
     let mut playback = world.resource_mut::<Playback>();
-    playback.accumulator = 0.0;
-    playback.shown_finished = 0.0;
     playback.auto_next = false;
     playback.playing = true;
     Ok(())
@@ -472,8 +486,7 @@ pub fn open_lesson(world: &mut World, n: usize) -> Result<lessons::Lesson, LiveE
 
 /// Closes compare mode (the live session stays paused where it was).
 pub fn close_compare(world: &mut World) {
-    world.non_send_mut::<compare::CompareMode>().0 = None;
-    world.resource_mut::<compare::CompareOpen>().0 = false;
+    world.resource_mut::<compare::CompareMode>().0 = None;
 }
 
 /// A change the user asked for.
@@ -585,9 +598,8 @@ impl Plugin for LivePlugin {
         .init_resource::<Replays>()
         .init_resource::<LiveTimeline>()
         .init_resource::<Control>()
-        .init_resource::<compare::CompareOpen>()
         .init_resource::<OpenLesson>()
-        .insert_non_send(compare::CompareMode::default());
+        .init_resource::<compare::CompareMode>();
     }
 }
 
@@ -772,7 +784,7 @@ fn edit_scene(
     mut settings: LiveSettings,
     change: edit::SceneEdit,
 ) -> Result<(), LiveError> {
-    if world.resource::<compare::CompareOpen>().0 {
+    if world.resource::<compare::CompareMode>().0.is_some() {
         return Err(LiveError::Edit("close compare mode to edit the scene".into()));
     }
     let scene =
@@ -901,7 +913,7 @@ fn start_episode(
     restart_timeline(world, scene);
     *world.resource_mut::<Control>() = Control::default();
     let mut playback = world.resource_mut::<Playback>();
-    playback.accumulator = 0.0;
+    playback.clock.reset();
     playback.shown_finished = 0.0;
     Ok(())
 }
@@ -956,14 +968,13 @@ pub fn advance(world: &mut World, real_seconds: f64) {
     if world.resource::<LiveTimeline>().cursor.is_some() {
         let speed = world.resource::<Playback>().speed;
         let mut timeline = world.resource_mut::<LiveTimeline>();
-        timeline.accumulator = (timeline.accumulator + real_seconds.max(0.0) * speed).min(dt * 16.0);
-        while timeline.accumulator >= dt {
-            timeline.accumulator -= dt;
+        timeline.clock.add(real_seconds, speed, dt);
+        while timeline.clock.take(dt) {
             match timeline.cursor {
                 Some(k) if k + 1 < timeline.frames.len() - 1 => timeline.cursor = Some(k + 1),
                 _ => {
                     timeline.cursor = None;
-                    timeline.accumulator = 0.0;
+                    timeline.clock.reset();
                     break;
                 }
             }
@@ -984,12 +995,9 @@ pub fn advance(world: &mut World, real_seconds: f64) {
         return;
     }
     let mut playback = world.resource_mut::<Playback>();
-    playback.accumulator =
-        (playback.accumulator + real_seconds.max(0.0) * playback.speed).min(dt * MAX_STEPS_PER_FRAME as f64);
-    let mut steps = 0;
-    while world.resource::<Playback>().accumulator >= dt && steps < MAX_STEPS_PER_FRAME {
-        world.resource_mut::<Playback>().accumulator -= dt;
+    let speed = playback.speed;
+    playback.clock.add(real_seconds, speed, dt);
+    while world.resource_mut::<Playback>().clock.take(dt) {
         step_once(world);
-        steps += 1;
     }
 }

@@ -15,6 +15,9 @@ use crate::store::StoreError;
 use super::RobotPolicy;
 use super::onnx_policy::{OnnxModel, OnnxPolicy};
 
+/// A loaded model, or why its files do not load.
+pub type Loaded = Result<Arc<dyn LoadedPolicy>, StoreError>;
+
 /// A learned policy: how its model folder is read and how a robot is made from it.
 pub trait LearnedPolicy: Sync {
     /// Its name in tables, files, links and `--policy` (`sarl`).
@@ -25,10 +28,10 @@ pub trait LearnedPolicy: Sync {
     /// `run.json`, checked by a replay and the experiment's fingerprint).
     fn files(&self) -> &'static [&'static str];
     /// Loads and checks its model folder; the error names the file and the fix.
-    fn load(&self, dir: &Path) -> Result<Arc<dyn LoadedPolicy>, StoreError>;
+    fn load(&self, dir: &Path) -> Loaded;
     /// The shipped model compiled into the binary (the browser and the Python package have no
     /// assets folder), where the policy ships one.
-    fn embedded(&self) -> Option<Result<Arc<dyn LoadedPolicy>, StoreError>> {
+    fn embedded(&self) -> Option<Loaded> {
         None
     }
 }
@@ -44,9 +47,9 @@ pub struct FolderPolicy {
     pub name: &'static str,
     pub label: &'static str,
     pub files: &'static [&'static str],
-    pub load: fn(&Path) -> Result<Arc<dyn LoadedPolicy>, StoreError>,
+    pub load: fn(&Path) -> Loaded,
     /// The shipped model compiled in, where there is one.
-    pub embedded: Option<fn() -> Result<Arc<dyn LoadedPolicy>, StoreError>>,
+    pub embedded: Option<fn() -> Loaded>,
 }
 
 impl LearnedPolicy for FolderPolicy {
@@ -62,11 +65,11 @@ impl LearnedPolicy for FolderPolicy {
         self.files
     }
 
-    fn load(&self, dir: &Path) -> Result<Arc<dyn LoadedPolicy>, StoreError> {
+    fn load(&self, dir: &Path) -> Loaded {
         (self.load)(dir)
     }
 
-    fn embedded(&self) -> Option<Result<Arc<dyn LoadedPolicy>, StoreError>> {
+    fn embedded(&self) -> Option<Loaded> {
         self.embedded.map(|load| load())
     }
 }
@@ -227,9 +230,7 @@ impl LearnedModels {
         Self::gather(|policy| policy.embedded())
     }
 
-    fn gather(
-        mut load: impl FnMut(&dyn LearnedPolicy) -> Option<Result<Arc<dyn LoadedPolicy>, StoreError>>,
-    ) -> Self {
+    fn gather(mut load: impl FnMut(&dyn LearnedPolicy) -> Option<Loaded>) -> Self {
         let mut models = Self::default();
         for policy in learned() {
             let Ok(name) = LearnedName::new(policy.name()) else { continue };

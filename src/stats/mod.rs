@@ -5,6 +5,7 @@
 
 pub mod correlation;
 pub mod distributions;
+pub mod json;
 pub mod kde;
 pub mod nonparametric;
 pub mod paired;

@@ -5,10 +5,12 @@ use serde::Serialize;
 use super::distributions::{chi2_sf, normal_sf};
 use super::ranks::average_ranks;
 
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct KruskalResult {
     /// Tie-corrected H (NaN when every value is the same, as scipy).
+    #[serde(deserialize_with = "super::json::nan_if_null")]
     pub h: f64,
+    #[serde(deserialize_with = "super::json::nan_if_null")]
     pub p: f64,
     pub df: usize,
 }

@@ -11,14 +11,17 @@ use super::shapiro::StatsError;
 use crate::rng::NoiseRng;
 
 /// Friedman's test over blocks (rows) x treatments (columns).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FriedmanResult {
     /// The tie-corrected chi-square (`scipy.stats.friedmanchisquare`).
+    #[serde(deserialize_with = "super::json::nan_if_null")]
     pub statistic: f64,
+    #[serde(deserialize_with = "super::json::nan_if_null")]
     pub p: f64,
     pub df: usize,
     /// Kendall's coefficient of concordance, statistic / (n (k - 1)): 0 = no agreement between
     /// blocks on the treatments' order, 1 = every block orders them the same.
+    #[serde(deserialize_with = "super::json::nan_if_null")]
     pub kendall_w: f64,
 }
 
@@ -135,12 +138,12 @@ impl ZeroMethod {
     pub const NAMES: [&'static str; 3] = ["wilcox", "pratt", "zsplit"];
 
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "wilcox" => Some(Self::Wilcox),
-            "pratt" => Some(Self::Pratt),
-            "zsplit" => Some(Self::Zsplit),
-            _ => None,
-        }
+        Self::NAMES.iter().position(|&n| n == s).map(|i| [Self::Wilcox, Self::Pratt, Self::Zsplit][i])
+    }
+
+    /// As `--zero-method` and the JSON spell it.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
     }
 }
 

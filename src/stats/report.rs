@@ -138,13 +138,14 @@ impl GroupedData {
 }
 
 /// Dunn's p-values for one adjustment, rows and columns in `groups` order.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct DunnMatrix {
     pub groups: Vec<String>,
+    #[serde(deserialize_with = "super::json::nan_if_null_matrix")]
     pub p: Vec<Vec<f64>>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct DunnReport {
     pub none: DunnMatrix,
     pub bonferroni: DunnMatrix,
@@ -152,7 +153,7 @@ pub struct DunnReport {
 }
 
 /// Shapiro-Wilk per group, Kruskal-Wallis across groups, Dunn's post-hoc test.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct StatsReport {
     pub shapiro: std::collections::BTreeMap<String, ShapiroResult>,
     /// Group names in order of first appearance.
@@ -304,7 +305,7 @@ impl BlockedData {
 
 /// Pairwise Wilcoxon signed-rank tests, x = group i, y = group j. `None` on the diagonal and for
 /// a pair without a non-zero difference (no test).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct WilcoxonMatrix {
     pub groups: Vec<String>,
     pub zero_method: super::ZeroMethod,
@@ -319,7 +320,7 @@ pub struct WilcoxonMatrix {
 /// pairwise Wilcoxon with effect sizes, and the median paired differences with bootstrap
 /// intervals. A test the data cannot give (Friedman with 2 groups, Conover where every block ties)
 /// is `None`, and `not_computable` says why: the others still stand.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct PairedReport {
     pub groups: Vec<String>,
     pub blocks: usize,

@@ -3,9 +3,11 @@
 use super::distributions::{normal_quantile, normal_sf};
 
 /// The result of a Shapiro-Wilk test.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShapiroResult {
+    #[serde(deserialize_with = "super::json::nan_if_null")]
     pub w: f64,
+    #[serde(deserialize_with = "super::json::nan_if_null")]
     pub p: f64,
 }
 
