@@ -30,6 +30,7 @@ pub mod rng;
 pub mod metrics;
 pub mod onnx;
 pub mod orca;
+pub mod palette;
 pub mod scenario;
 pub mod stats;
 

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 /// The tiers, bottom up. A module may import only from a lower tier, never from its own.
 const TIERS: &[&[&str]] = &[
-    &["rng", "input"],
+    &["rng", "input", "palette"],
     &["orca", "scenario", "metrics", "stats", "onnx"],
     &["config"],
     &["store"],
@@ -20,7 +20,7 @@ const TIERS: &[&[&str]] = &[
 ];
 
 /// Ground modules: plain Rust.
-const PLAIN: &[&str] = &["rng", "input", "orca", "scenario", "metrics", "stats", "onnx"];
+const PLAIN: &[&str] = &["rng", "input", "palette", "orca", "scenario", "metrics", "stats", "onnx"];
 
 fn tier_of(module: &str) -> Option<usize> {
     TIERS.iter().position(|tier| tier.contains(&module))

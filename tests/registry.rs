@@ -97,10 +97,11 @@ fn a_dummy_policy_registered_in_one_line_is_listed_loaded_and_run() {
     let scene = empowernav::scenario::generate(&config.scenario_spec(), 1000).unwrap();
     let mut env = empowernav::sim::Env::new(config.clone());
     env.reset(&scene, make_robot_policy(walker, &config, &models).unwrap(), false);
+    let mut robot = Default::default();
     for _ in 0..4 {
-        env.step();
+        robot = env.step().observation.robot;
     }
-    let robot = env.world().resource::<empowernav::sim::Snapshot>().robot;
+    let robot: empowernav::policy::FullState = robot;
     assert!((robot.position.y - (-4.0 + 4.0 * 0.25 * 0.5)).abs() < 1e-9, "{:?}", robot.position);
     assert!(robot.position.x.abs() < 1e-9);
 }
@@ -155,4 +156,17 @@ fn the_cli_lists_the_registered_policies_when_refusing_a_name() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--model teleport=/tmp: `teleport` is not a policy"));
+}
+
+#[test]
+fn an_experiment_names_a_learned_policys_folder_by_its_name_and_nothing_else() {
+    use empowernav::experiment::ExperimentConfig;
+    let parse = |text: &str| empowernav::config::parse_toml::<ExperimentConfig>(text).unwrap();
+    let config = parse("[models]\nsarl = \"elsewhere/sarl\"\n");
+    let dirs = config.models.policy_dirs().unwrap();
+    assert_eq!(dirs.dir("sarl"), std::path::PathBuf::from("elsewhere/sarl"));
+    assert_eq!(dirs.dir("sac"), std::path::PathBuf::from("assets/models/sac"));
+    // A misspelt key is no policy: refused naming it, before any work.
+    let err = parse("[models]\nsarll = \"x\"\n").validate().unwrap_err().to_string();
+    assert!(err.contains("models.sarll") && err.contains("`sarll` is not a policy"), "{err}");
 }

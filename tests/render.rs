@@ -43,9 +43,8 @@ fn an_episode_renders_one_frame_per_state_in_the_visualisers_colours() {
         f.chunks(4).filter(|p| (0..3).all(|k| (i32::from(p[k]) - i32::from(c[k])).abs() < 14)).count()
     };
     let middle = &frames[frames.len() / 2];
-    assert!(count(middle, empowernav::empowerment::colours::ROBOT_HIDDEN_RGB8) > 30, "the robot is drawn");
-    let scale: usize =
-        (0..=8).map(|k| count(middle, empowernav::empowerment::colours::rgb8(k as f32 * 0.5))).sum();
+    assert!(count(middle, empowernav::palette::ROBOT_HIDDEN_RGB8) > 30, "the robot is drawn");
+    let scale: usize = (0..=8).map(|k| count(middle, empowernav::palette::rgb8(k as f32 * 0.5))).sum();
     assert!(scale > 2000, "humans and the legend are on the empowerment scale ({scale} pixels)");
     assert_ne!(frames[0], frames[frames.len() - 1], "the agents move");
 }

@@ -57,8 +57,8 @@ impl Measure {
     }
 
     /// Its colour scale (GIFs, the visualiser).
-    pub fn scale(self) -> super::colours::ColourScale {
-        use super::colours::ColourScale;
+    pub fn scale(self) -> crate::palette::ColourScale {
+        use crate::palette::ColourScale;
         match self {
             Self::Paper => ColourScale::PAPER,
             m => ColourScale { name: m.name(), range: (0.0, ColourScale::EXACT_MAX) },

@@ -2,7 +2,6 @@
 //! the source / transition / planning networks (burn: model, data, training, inference) and the
 //! estimate E_hat. The simulation's scoring system (`sim::scoring`) calls the estimator each step.
 
-pub mod colours;
 pub mod config;
 pub mod data;
 pub mod domain;

@@ -7,11 +7,12 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::error::ExperimentError;
 use super::eval::{
     Baseline, BaselineMeans, EvalOutput, Job, measures_of, run_baselines, run_jobs, summarize,
 };
 use super::plan::{CrowdSeeds, SeedPlan};
-use super::stage_files::{ExperimentError, ExperimentProgress};
+use super::progress::ExperimentProgress;
 use super::study_config::ExperimentConfig;
 use crate::config::{Config, RobotPolicyKind};
 use crate::empowerment::Estimator;

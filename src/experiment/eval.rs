@@ -8,7 +8,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::output::{num, opt};
+use super::cells::{num, opt};
 use crate::config::{Config, RobotPolicyKind};
 use crate::empowerment::{Estimator, Measures};
 use crate::metrics::{EpisodeSummary, ExactValues, Summary, mean_over_scored};

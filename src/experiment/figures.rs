@@ -7,7 +7,9 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::stage_files::{ExperimentError, ExperimentProgress, column, of_setting, read_csv, text_column};
+use super::error::ExperimentError;
+use super::progress::ExperimentProgress;
+use super::stage_files::{column, of_setting, read_csv, text_column};
 use super::statistics::Statistics;
 use super::study_config::{ExperimentConfig, setting_name};
 use crate::config::RobotPolicyKind;
@@ -30,13 +32,8 @@ pub(super) const FONT: &str = "sans-serif";
 
 /// One colour per policy, whatever order the config lists them in.
 fn colour(policy: &str) -> RGBColor {
-    match policy {
-        "orca" => RGBColor(31, 119, 180),
-        "sac" => RGBColor(255, 127, 14),
-        "sarl" => RGBColor(44, 160, 44),
-        "linear" => RGBColor(214, 39, 40),
-        _ => RGBColor(100, 100, 100),
-    }
+    let [r, g, b] = crate::palette::policy_rgb8(policy);
+    RGBColor(r, g, b)
 }
 
 use crate::policy::registry::label_of_name as label;

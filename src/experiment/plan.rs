@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::stage_files::ExperimentError;
+use super::error::ExperimentError;
 use super::study_config::ExperimentConfig;
 use crate::config::{Config, ConfigError};
 use crate::scenario::{SeedSpec, generate};

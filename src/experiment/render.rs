@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use super::stage_files::ExperimentError;
+use super::error::ExperimentError;
 use crate::config::Config;
 use crate::empowerment::Estimator;
 pub use crate::picture::episode::WIDTH_RANGE;

@@ -10,8 +10,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::episodes::{CrowdRecord, ExampleRecord, MainRecord, Records};
+use super::error::ExperimentError;
 use super::plan::{SeedPlan, Shard};
-use super::stage_files::{ExperimentError, ExperimentProgress};
+use super::progress::ExperimentProgress;
 use super::study::{
     Inputs, RunInfo, STAGES, StageTiming, derived_stage, write_all_done, write_crowd_table, write_main_tables,
 };

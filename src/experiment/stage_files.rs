@@ -1,44 +1,10 @@
-//! What the experiment's stages share: their error, progress reports, and the stage files they
-//! write (atomically) and read back.
+//! The stage files the experiment's stages write (atomically) and read back: the CSV tables, by
+//! column and setting.
 
 use std::path::Path;
 
-use crate::config::ConfigError;
-use crate::scenario::ScenarioError;
-use crate::store::{StoreError, write_atomic};
-
-#[derive(Debug, thiserror::Error)]
-pub enum ExperimentError {
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// A model folder that is missing or does not load.
-    #[error("{0}")]
-    Model(String),
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    #[error(transparent)]
-    Eval(#[from] super::eval::EvalError),
-    #[error("{0}")]
-    Io(String),
-    #[error(transparent)]
-    Store(#[from] StoreError),
-    /// A stage file that cannot be read back as written.
-    #[error("{0}")]
-    Stage(String),
-    /// A flag or folder named on the command line that cannot be used (a shard, a slice).
-    #[error("{0}")]
-    Input(String),
-}
-
-pub fn io(path: &Path) -> impl Fn(std::io::Error) -> ExperimentError + '_ {
-    move |e| ExperimentError::Io(format!("{}: {e}", path.display()))
-}
-
-/// Progress reports: a stage starts with `total` units, then one `tick` per unit (from any thread).
-pub trait ExperimentProgress: Sync {
-    fn stage(&self, name: &str, total: u64);
-    fn tick(&self);
-}
+use super::error::ExperimentError;
+use crate::store::write_atomic;
 
 /// Writes `out/name` atomically.
 pub fn write(out: &Path, name: &str, text: &str) -> Result<(), ExperimentError> {

@@ -7,7 +7,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::stage_files::{ExperimentError, ExperimentProgress, io, write};
+use super::error::{ExperimentError, io};
+use super::progress::ExperimentProgress;
+use super::stage_files::write;
 use super::study_config::{ExperimentConfig, setting_name};
 use crate::stats::cliffs_delta;
 use crate::stats::report::{BlockedData, GroupedData, PairedReport, StatsReport};

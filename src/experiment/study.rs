@@ -21,8 +21,10 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::episodes::{Records, Work};
+use super::error::{ExperimentError, io};
 use super::plan::{SeedPlan, Shard};
-use super::stage_files::{ExperimentError, ExperimentProgress, io, write};
+use super::progress::ExperimentProgress;
+use super::stage_files::write;
 use super::study_config::ExperimentConfig;
 use crate::config::Config;
 use crate::empowerment::Estimator;

@@ -3,9 +3,9 @@
 
 use std::fmt::Write as _;
 
+use super::cells::opt;
 use super::episodes::{CrowdRecord, MainRecord, Records};
 use super::eval::{EPISODE_COLUMNS, episode_row, summarize};
-use super::output::opt;
 use super::paper::paper_success;
 use super::plan::SeedPlan;
 use super::study_config::ExperimentConfig;

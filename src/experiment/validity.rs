@@ -16,8 +16,8 @@ use std::sync::Arc;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::error::ExperimentError;
 use super::figures::{Scatter, save_scatter};
-use super::stage_files::ExperimentError;
 use crate::config::scene::load_scene;
 use crate::config::{Config, ConfigError, RobotPolicyKind, check_count};
 use crate::empowerment::exact::{Agent, ExactScorer, Moves, OwnedCrowd};

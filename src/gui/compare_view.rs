@@ -215,7 +215,7 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
         if let Some(r) = frame.robot {
             let centre = to_screen(r.position);
             let radius = (r.radius as f32 * scale).max(3.0);
-            painter.circle_filled(centre, radius, egui::Color32::from_rgb(31, 120, 217));
+            painter.circle_filled(centre, radius, palette::robot_colour());
             let heading = egui::vec2(r.velocity[0] as f32, -(r.velocity[1] as f32)) * scale * 0.5;
             painter.line_segment([centre, centre + heading], (2.0, egui::Color32::from_rgb(10, 50, 120)));
         }

@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 
-pub use crate::empowerment::colours::{EMPOWERMENT_RANGE, position, scale};
+pub use crate::palette::{EMPOWERMENT_RANGE, position, scale};
 
 /// Materials in the scale (one handle per step avoids a material per human per frame).
 pub const STEPS: usize = 32;
@@ -21,14 +21,22 @@ pub fn egui_colour(rgb: [f32; 3]) -> bevy_egui::egui::Color32 {
     bevy_egui::egui::Color32::from_rgb((rgb[0] * 255.0) as u8, (rgb[1] * 255.0) as u8, (rgb[2] * 255.0) as u8)
 }
 
-/// A distinct colour per human for the plots (the rendered GIFs' too).
-/// The discomfort red of every view (the scene's rings, the plot's dots, the GIFs).
-pub fn discomfort_colour() -> bevy_egui::egui::Color32 {
-    let [r, g, b] = crate::empowerment::colours::DISCOMFORT_RGB8;
+/// An 8-bit colour of `crate::palette` as egui's.
+pub fn rgb8([r, g, b]: [u8; 3]) -> bevy_egui::egui::Color32 {
     bevy_egui::egui::Color32::from_rgb(r, g, b)
 }
 
+/// The discomfort red of every view (the scene's rings, the plot's dots, the GIFs).
+pub fn discomfort_colour() -> bevy_egui::egui::Color32 {
+    rgb8(crate::palette::DISCOMFORT_RGB8)
+}
+
+/// A distinct colour per human for the plots (the rendered GIFs' too).
 pub fn human_colour(i: usize) -> bevy_egui::egui::Color32 {
-    let [r, g, b] = crate::empowerment::colours::human_rgb8(i);
-    bevy_egui::egui::Color32::from_rgb(r, g, b)
+    rgb8(crate::palette::human_rgb8(i))
+}
+
+/// The robot's blue (the scene, compare panes, the GIFs).
+pub fn robot_colour() -> bevy_egui::egui::Color32 {
+    rgb8(crate::palette::ROBOT_RGB8)
 }

@@ -469,7 +469,7 @@ fn legend(ui: &mut egui::Ui, measure: crate::live::measure::ShownMeasure) {
         ui.label("= discomfort (robot too close)");
     });
     ui.horizontal_wrapped(|ui| {
-        ui.colored_label(egui::Color32::from_rgb(31, 120, 217), "blue");
+        ui.colored_label(super::palette::robot_colour(), "blue");
         ui.label("= robot (pale: invisible to humans), red star = its goal");
     });
 }

@@ -86,6 +86,30 @@ pub struct Frame {
     pub outcome: Option<Outcome>,
 }
 
+impl Frame {
+    /// The state `o` shows, before the step from it scores it (`with_robot`: false in the no-robot
+    /// pane).
+    fn unscored(o: &crate::sim::env::Observation, with_robot: bool, outcome: Option<Outcome>) -> Self {
+        let (robot, humans) = bodies_of(o);
+        Self {
+            time: o.time,
+            robot: with_robot.then_some(robot),
+            humans,
+            empowerment: None,
+            gaps: None,
+            maps: None,
+            outcome,
+        }
+    }
+}
+
+/// The robot's and the humans' bodies in an observation, as frames keep them.
+pub fn bodies_of(o: &crate::sim::env::Observation) -> (AgentFrame, Vec<AgentFrame>) {
+    let body = |p: bevy::math::DVec2, v: bevy::math::DVec2, r: f64| AgentFrame::new(p, v, r);
+    let humans = o.humans.iter().map(|h| body(h.position, h.velocity, h.radius)).collect();
+    (body(o.robot.position, o.robot.velocity, o.robot.radius), humans)
+}
+
 /// A pane: its world and what it showed so far.
 pub struct Pane {
     pub robot: PaneRobot,
@@ -233,25 +257,7 @@ impl Compare {
             };
             let visible = robot != PaneRobot::None && config.robot.visible;
             let observation = env.reset(scene, policy, visible);
-            let frame = Frame {
-                time: observation.time,
-                robot: (robot != PaneRobot::None).then(|| {
-                    AgentFrame::new(
-                        observation.robot.position,
-                        observation.robot.velocity,
-                        observation.robot.radius,
-                    )
-                }),
-                humans: observation
-                    .humans
-                    .iter()
-                    .map(|h| AgentFrame::new(h.position, h.velocity, h.radius))
-                    .collect(),
-                empowerment: None,
-                gaps: None,
-                maps: None,
-                outcome: None,
-            };
+            let frame = Frame::unscored(&observation, robot != PaneRobot::None, None);
             panes.push(Pane { robot, env, frames: vec![frame] });
         }
         let mut compare = Self { panes, scene: scene.clone(), time_step: config.env.time_step, cursor: 0 };
@@ -287,17 +293,8 @@ impl Compare {
             last.empowerment = (!values.is_empty()).then_some(values);
             last.maps = maps;
             last.gaps = Some(step.gaps.clone());
-            let o = &step.observation;
-            pane.frames.push(Frame {
-                time: o.time,
-                robot: (pane.robot != PaneRobot::None)
-                    .then(|| AgentFrame::new(o.robot.position, o.robot.velocity, o.robot.radius)),
-                humans: o.humans.iter().map(|h| AgentFrame::new(h.position, h.velocity, h.radius)).collect(),
-                empowerment: None,
-                gaps: None,
-                maps: None,
-                outcome: if step.done { pane.env.outcome() } else { None },
-            });
+            let outcome = if step.done { pane.env.outcome() } else { None };
+            pane.frames.push(Frame::unscored(&step.observation, pane.robot != PaneRobot::None, outcome));
         }
     }
 

@@ -47,7 +47,7 @@ pub fn episode_gif_of(world: &World, pane: usize, width: u32) -> Result<(Vec<u8>
             .collect();
         let n = shots.len();
         // Compare panes keep the paper estimator's values.
-        let scale = crate::empowerment::colours::ColourScale::PAPER;
+        let scale = crate::palette::ColourScale::PAPER;
         return Ok((episode_gif(&c.scene, &shots, visible, time_step, width, scale)?, n));
     }
     let timeline = world.resource::<LiveTimeline>();

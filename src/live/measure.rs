@@ -2,7 +2,7 @@
 //! view): the paper's estimator, the stochastic estimator, or an exact reference. Every kept frame
 //! holds all four, so switching is instant and keeps the episode.
 
-use crate::empowerment::colours::{ColourScale, EMPOWERMENT_RANGE};
+use crate::palette::{ColourScale, EMPOWERMENT_RANGE};
 
 /// A measure the visualiser can show.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -10,30 +10,31 @@ pub mod export;
 pub mod lessons;
 pub mod link;
 pub mod measure;
+pub mod models;
 pub mod opening;
+pub mod playback;
 pub mod replay;
+pub mod series;
+pub mod timeline;
 pub mod view;
 
 use std::path::Path;
-use std::sync::Arc;
 
 use bevy::prelude::*;
 
 use crate::config::{Config, RobotPolicyKind};
-use crate::empowerment::Estimator;
-use crate::policy::registry::Aligned;
-use crate::policy::{LearnedModels, ModelDirs, make_robot_policy};
+use crate::policy::make_robot_policy;
 use crate::scenario::{ScenarioKind, SeedSpec, generate};
 use crate::sim::env::{self, mean_empowerment_of};
 use crate::sim::{Episode, MetricsPlugin, PolicyPlugin, ScoringPlugin, SimClock, SimConfig, SimPlugin};
+pub use models::LiveModels;
 pub use opening::Opening;
+pub use playback::{LINGER_SECONDS, MAX_STEPS_PER_FRAME, Playback, SPEED_RANGE, StepClock};
+pub use series::LiveSeries;
+pub use timeline::{LiveFrame, LiveTimeline};
 
 /// The most humans the crowd slider offers.
 pub const MAX_LIVE_HUMANS: i64 = 30;
-/// Playback speeds offered (x real time).
-pub const SPEED_RANGE: (f64, f64) = (0.25, 8.0);
-/// At most this many simulation steps per frame, so a slow frame never snowballs.
-const MAX_STEPS_PER_FRAME: usize = 16;
 
 /// What the user has chosen.
 #[derive(Resource, Clone, Debug, PartialEq)]
@@ -61,208 +62,6 @@ impl Default for LiveSettings {
             scene: None,
             measure: measure::ShownMeasure::Paper,
         }
-    }
-}
-
-/// The trained models, and why any is missing (the UI disables that choice and says why).
-#[derive(Resource, Clone, Debug, Default)]
-pub struct LiveModels {
-    /// The learned policies' models and problems, by kind.
-    pub models: LearnedModels,
-    pub estimator: Option<Arc<Estimator>>,
-    /// The stochastic-transition estimator (`empowerment-stochastic/`), shown beside the paper's.
-    pub stochastic: Option<Arc<Estimator>>,
-    pub empowerment_problem: Option<String>,
-}
-
-impl LiveModels {
-    /// Loads whatever of `dir/{empowerment,NAME...}` loads; never fails.
-    pub fn load(dir: &Path) -> Self {
-        let mut live = Self { models: LearnedModels::load_all(&ModelDirs::under(dir)), ..Self::default() };
-        match Estimator::load(&dir.join("empowerment")) {
-            Ok(e) => live.estimator = Some(Arc::new(e)),
-            Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
-        }
-        live.stochastic = Estimator::load(&dir.join("empowerment-stochastic")).ok().map(Arc::new);
-        live
-    }
-
-    /// The shipped models compiled into the binary (the browser build and the Python package,
-    /// which have no assets folder; a build that never calls it links none of the estimator's
-    /// bytes).
-    pub fn embedded() -> Self {
-        static EMPOWERMENT: &Aligned<[u8]> =
-            &Aligned(*include_bytes!("../../assets/models/empowerment/model.bpk"));
-        let mut live = Self { models: LearnedModels::embedded(), ..Self::default() };
-        match Estimator::from_embedded(
-            include_str!("../../assets/models/empowerment/config.toml"),
-            &EMPOWERMENT.0,
-            include_str!("../../assets/models/empowerment/SHA256SUMS"),
-        ) {
-            Ok(e) => live.estimator = Some(Arc::new(e)),
-            Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
-        }
-        live
-    }
-
-    /// The loaded ONNX policies, in the order they were loaded.
-    pub fn onnx_policies(&self) -> Vec<RobotPolicyKind> {
-        self.models.onnx_kinds()
-    }
-
-    /// Why `policy` cannot be chosen, if it cannot.
-    pub fn problem(&self, policy: RobotPolicyKind) -> Option<String> {
-        self.models.problem(policy)
-    }
-}
-
-/// Play, pause, speed.
-#[derive(Resource, Clone, Debug)]
-pub struct Playback {
-    pub playing: bool,
-    /// After an episode ends, load the next seed (after a short pause to show the outcome).
-    pub auto_next: bool,
-    /// x real time, in [`SPEED_RANGE`].
-    pub speed: f64,
-    /// Simulated seconds owed to the simulation.
-    clock: StepClock,
-    /// Wall seconds the finished episode has been shown.
-    shown_finished: f64,
-}
-
-/// Wall time owed to a timeline, paid in steps of `dt`: the live simulation, a scrubbed-back
-/// timeline and compare mode each play through one of these. It holds at most
-/// [`MAX_STEPS_PER_FRAME`] steps, so a slow frame never snowballs.
-#[derive(Clone, Debug, Default)]
-pub struct StepClock {
-    owed: f64,
-}
-
-impl StepClock {
-    /// Owes `real_seconds` of wall time at `speed` more.
-    pub fn add(&mut self, real_seconds: f64, speed: f64, dt: f64) {
-        self.owed = (self.owed + real_seconds.max(0.0) * speed).min(dt * MAX_STEPS_PER_FRAME as f64);
-    }
-
-    /// Pays one step of `dt`, if that much is owed.
-    pub fn take(&mut self, dt: f64) -> bool {
-        let owed = self.owed >= dt;
-        if owed {
-            self.owed -= dt;
-        }
-        owed
-    }
-
-    pub fn reset(&mut self) {
-        self.owed = 0.0;
-    }
-}
-
-/// Wall seconds a finished episode stays on screen before the next one (with `auto_next`).
-pub const LINGER_SECONDS: f64 = 2.0;
-
-impl Default for Playback {
-    fn default() -> Self {
-        Self { playing: true, auto_next: true, speed: 1.0, clock: StepClock::default(), shown_finished: 0.0 }
-    }
-}
-
-/// What the plots show: per step, each human's empowerment; discomfort events; notes for the user.
-#[derive(Resource, Clone, Debug, Default)]
-pub struct LiveSeries {
-    /// The time of each recorded step's state.
-    pub times: Vec<f64>,
-    /// Per human, the shown measure at each recorded step where it is known.
-    pub empowerment: Vec<Vec<f32>>,
-    /// Per human, every measure at each recorded step (what a switch of measure redraws from).
-    pub all: Vec<Vec<measure::MeasureValues>>,
-    /// (time, human) whenever a human's gap to the robot fell below discomfort_dist.
-    pub discomfort: Vec<(f64, usize)>,
-    /// This step's discomforted humans (the view flashes them).
-    pub discomforted_now: Vec<usize>,
-    /// The scene actually loaded (its seed may differ from the one asked for, see `note`).
-    pub seed: u32,
-    /// A message for the user about the last change (a seed skipped, a circle widened).
-    pub note: Option<String>,
-    /// The paper's Mean Empowerment of the episode so far (`metrics::mean_empowerment`: each
-    /// human until it reaches its goal), the number `eval` writes for the same episode.
-    pub mean_empowerment: Option<f64>,
-}
-
-impl LiveSeries {
-    /// Mean over humans at each recorded step.
-    pub fn mean(&self) -> Vec<f64> {
-        (0..self.times.len())
-            .map(|k| {
-                let v: Vec<f64> =
-                    self.empowerment.iter().filter_map(|h| h.get(k)).map(|&x| f64::from(x)).collect();
-                if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
-            })
-            .collect()
-    }
-}
-
-/// What the scene showed after one step of the live episode, kept so the timeline can show it again.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LiveFrame {
-    pub time: f64,
-    pub robot: compare::AgentFrame,
-    pub humans: Vec<compare::AgentFrame>,
-    /// Each human's colour value then: the shown measure (none before the first scored step).
-    pub empowerment: Vec<Option<f32>>,
-    /// Each human's value of every measure then.
-    pub all: Vec<measure::MeasureValues>,
-    /// The crowd of the step that led here (the exact references' options are drawn from it).
-    pub crowd: Option<crate::empowerment::exact::OwnedCrowd>,
-    pub discomforted: Vec<usize>,
-    /// The occupancy maps and v_max the teaching view samples from.
-    pub maps: Option<(Vec<f32>, Vec<f32>)>,
-}
-
-/// Every step of the live episode, and where the timeline is: `None` follows the simulation;
-/// `Some(k)` shows kept step `k` (the world itself stays at the head, so playing on from there
-/// replays what was kept, then simulates, as an uninterrupted run does).
-#[derive(Resource, Clone, Debug, Default)]
-pub struct LiveTimeline {
-    /// The episode's scene (a seed's, or a replayed hand-made one).
-    pub scene: Option<crate::scenario::Scene>,
-    pub frames: Vec<LiveFrame>,
-    pub cursor: Option<usize>,
-    clock: StepClock,
-}
-
-impl LiveTimeline {
-    /// The step shown.
-    pub fn shown(&self) -> usize {
-        self.cursor.unwrap_or(self.frames.len().saturating_sub(1))
-    }
-
-    /// The frame shown while scrubbing (none while following the simulation).
-    pub fn scrubbed(&self) -> Option<&LiveFrame> {
-        self.cursor.and_then(|k| self.frames.get(k))
-    }
-
-    /// The `n` largest one-step drops of a human's colour value over the kept steps (pane 0).
-    pub fn worst_moments(&self, n: usize) -> Vec<compare::Moment> {
-        compare::rank_moments(compare::drops(0, &self.frames), n)
-    }
-}
-
-impl compare::KeptStep for LiveFrame {
-    fn time(&self) -> f64 {
-        self.time
-    }
-
-    fn value(&self, h: usize) -> Option<f32> {
-        self.empowerment.get(h).copied().flatten()
-    }
-
-    fn humans(&self) -> &[compare::AgentFrame] {
-        &self.humans
-    }
-
-    fn robot(&self) -> Option<&compare::AgentFrame> {
-        Some(&self.robot)
     }
 }
 
@@ -294,7 +93,7 @@ fn measures_now(world: &World) -> Vec<measure::MeasureValues> {
 /// The scene now, as a timeline frame.
 fn frame_of(world: &mut World) -> LiveFrame {
     let o = env::observe_world(world);
-    let agent = compare::AgentFrame::new;
+    let (robot, humans) = compare::bodies_of(&o);
     let all = measures_now(world);
     let shown = world.resource::<LiveSettings>().measure.index();
     let empowerment = all.iter().map(|v| v[shown]).collect();
@@ -303,8 +102,8 @@ fn frame_of(world: &mut World) -> LiveFrame {
     let crowd = (world.resource::<SimClock>().step > 0).then(|| crate::sim::scoring::exact_crowd_of(world));
     LiveFrame {
         time: o.time,
-        robot: agent(o.robot.position, o.robot.velocity, o.robot.radius),
-        humans: o.humans.iter().map(|h| agent(h.position, h.velocity, h.radius)).collect(),
+        robot,
+        humans,
         empowerment,
         all,
         crowd,

@@ -3,7 +3,7 @@
 //! invisible) with its heading, goals, a red ring on discomfort, and the scale's legend.
 
 use super::{Canvas, PictureError};
-use crate::empowerment::colours::{ColourScale, DISCOMFORT_RGB8, ROBOT_HIDDEN_RGB8, ROBOT_RGB8, human_rgb8};
+use crate::palette::{ColourScale, DISCOMFORT_RGB8, ROBOT_HIDDEN_RGB8, ROBOT_RGB8, human_rgb8};
 use crate::scenario::Scene;
 
 /// Widths a GIF may have (pixels; square frames plus the legend strip).

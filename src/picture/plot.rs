@@ -5,7 +5,7 @@
 use std::fmt::Write;
 
 use super::{Canvas, PictureError};
-use crate::empowerment::colours::{DISCOMFORT_RGB8, EMPOWERMENT_RANGE, human_rgb8};
+use crate::palette::{DISCOMFORT_RGB8, EMPOWERMENT_RANGE, human_rgb8};
 
 /// Plot size in pixels.
 pub const SIZE: (u32, u32) = (900, 500);

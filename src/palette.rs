@@ -1,5 +1,7 @@
-//! The empowerment colour scale and the humans' colours, shared by the visualiser, the rendered
-//! GIFs and their legends (so a GIF looks like the window).
+//! The one palette: the empowerment colour scale, the humans', the robot's, discomfort's and each
+//! policy's colours, shared by the visualiser (`gui::palette` turns them into egui colours), the
+//! rendered GIFs and plots (`picture`) and the experiment's figures, so a GIF looks like the window
+//! and a figure's SARL is the legend's SARL.
 
 /// Empowerment values (nats) mapped onto the scale; outside values take its ends.
 pub const EMPOWERMENT_RANGE: (f32, f32) = (0.0, 4.0);
@@ -76,3 +78,14 @@ pub const ROBOT_RGB8: [u8; 3] = [31, 120, 217];
 pub const ROBOT_HIDDEN_RGB8: [u8; 3] = [149, 189, 230];
 /// Discomfort (the robot too close): the ring in the scene, the marks under the plots.
 pub const DISCOMFORT_RGB8: [u8; 3] = [220, 30, 30];
+
+/// A policy's colour in figures (matplotlib's first four, as the paper's plots), grey for others.
+pub fn policy_rgb8(name: &str) -> [u8; 3] {
+    match name {
+        "orca" => [31, 119, 180],
+        "sac" => [255, 127, 14],
+        "sarl" => [44, 160, 44],
+        "linear" => [214, 39, 40],
+        _ => [100, 100, 100],
+    }
+}

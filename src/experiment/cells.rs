@@ -1,4 +1,5 @@
-//! Formatting of results files (written through `store::write_atomic`).
+//! How a number is written into a results CSV cell (every results file is written through
+//! `store::write_atomic`).
 
 /// Formats an optional number for CSV (empty when absent).
 pub fn opt(x: Option<f64>) -> String {

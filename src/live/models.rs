@@ -1,0 +1,63 @@
+//! The trained models the live session offers, and why any is missing (the UI disables that
+//! choice and says why).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use bevy::prelude::*;
+
+use crate::config::RobotPolicyKind;
+use crate::empowerment::Estimator;
+use crate::policy::registry::Aligned;
+use crate::policy::{LearnedModels, ModelDirs};
+
+#[derive(Resource, Clone, Debug, Default)]
+pub struct LiveModels {
+    /// The learned policies' models and problems, by kind.
+    pub models: LearnedModels,
+    pub estimator: Option<Arc<Estimator>>,
+    /// The stochastic-transition estimator (`empowerment-stochastic/`), shown beside the paper's.
+    pub stochastic: Option<Arc<Estimator>>,
+    pub empowerment_problem: Option<String>,
+}
+
+impl LiveModels {
+    /// Loads whatever of `dir/{empowerment,NAME...}` loads; never fails.
+    pub fn load(dir: &Path) -> Self {
+        let mut live = Self { models: LearnedModels::load_all(&ModelDirs::under(dir)), ..Self::default() };
+        match Estimator::load(&dir.join("empowerment")) {
+            Ok(e) => live.estimator = Some(Arc::new(e)),
+            Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
+        }
+        live.stochastic = Estimator::load(&dir.join("empowerment-stochastic")).ok().map(Arc::new);
+        live
+    }
+
+    /// The shipped models compiled into the binary (the browser build and the Python package,
+    /// which have no assets folder; a build that never calls it links none of the estimator's
+    /// bytes).
+    pub fn embedded() -> Self {
+        static EMPOWERMENT: &Aligned<[u8]> =
+            &Aligned(*include_bytes!("../../assets/models/empowerment/model.bpk"));
+        let mut live = Self { models: LearnedModels::embedded(), ..Self::default() };
+        match Estimator::from_embedded(
+            include_str!("../../assets/models/empowerment/config.toml"),
+            &EMPOWERMENT.0,
+            include_str!("../../assets/models/empowerment/SHA256SUMS"),
+        ) {
+            Ok(e) => live.estimator = Some(Arc::new(e)),
+            Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
+        }
+        live
+    }
+
+    /// The loaded ONNX policies, in the order they were loaded.
+    pub fn onnx_policies(&self) -> Vec<RobotPolicyKind> {
+        self.models.onnx_kinds()
+    }
+
+    /// Why `policy` cannot be chosen, if it cannot.
+    pub fn problem(&self, policy: RobotPolicyKind) -> Option<String> {
+        self.models.problem(policy)
+    }
+}
