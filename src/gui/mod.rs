@@ -65,26 +65,40 @@ pub struct UiState {
     pub hovered_in_scene: Option<usize>,
     /// The human whose line in the plot is under the pointer (it is highlighted in the scene).
     pub hovered_in_plot: Option<usize>,
-    /// The "Open results" field.
-    pub results_dir: String,
     /// The models folder the visualiser loaded (a results folder's models are checked against it).
     pub models_dir: PathBuf,
-    /// How the results table is sorted: column and ascending.
-    pub results_sort: (ResultsColumn, bool),
     /// "Edit scene" is on: the pointer drags bodies and goals, a click adds a human.
     pub editing: bool,
-    /// Saves, loads and links the panel asked for (done by `share`).
-    pub share: Vec<share::ShareRequest>,
+    /// The results panel's own state.
+    pub results: ResultsPanel,
+    /// The share panel's.
+    pub share: SharePanel,
+    /// The own-policy controls'.
+    pub own_policy: OwnPolicyPanel,
+}
+
+/// The results panel: the "Open results" field and how its table is sorted (column, ascending).
+pub struct ResultsPanel {
+    pub dir: String,
+    pub sort: (ResultsColumn, bool),
+}
+
+/// The share panel: the saves, loads and links it asked for (done by `share`), its fields, and
+/// what the last request did.
+pub struct SharePanel {
+    pub requests: Vec<share::ShareRequest>,
     /// The scene file field (desktop) and the pasted scene text.
     pub scene_path: String,
     pub scene_text: String,
     /// Saved files' name (desktop): NAME.gif, NAME-plot.png, NAME-plot.svg, NAME.json.
     pub export_name: String,
-    /// What the last save, load or copy did.
     pub done: Option<String>,
-    /// "Load ONNX policy..." (desktop): the file's path, and whether loading it was asked for.
-    pub onnx_path: String,
-    pub load_onnx: bool,
+}
+
+/// "Load ONNX policy..." (desktop): the file's path, and whether loading it was asked for.
+pub struct OwnPolicyPanel {
+    pub path: String,
+    pub load: bool,
 }
 
 impl UiState {
@@ -95,7 +109,7 @@ impl UiState {
             Ok(done) => {
                 info!("empowernav {done}");
                 self.message = None;
-                self.done = Some(done);
+                self.share.done = Some(done);
             }
             Err(e) => {
                 warn!("empowernav {request} failed: {e}");
@@ -141,17 +155,17 @@ impl Default for UiState {
             compare_pane: 0,
             hovered_in_scene: None,
             hovered_in_plot: None,
-            results_dir: "results/paper".into(),
             models_dir: "assets/models".into(),
-            results_sort: (ResultsColumn::Case, true),
             editing: false,
-            share: Vec::new(),
-            scene_path: "scene.json".into(),
-            scene_text: String::new(),
-            export_name: "empowernav-episode".into(),
-            done: None,
-            onnx_path: "models/mine.onnx".into(),
-            load_onnx: false,
+            results: ResultsPanel { dir: "results/paper".into(), sort: (ResultsColumn::Case, true) },
+            share: SharePanel {
+                requests: Vec::new(),
+                scene_path: "scene.json".into(),
+                scene_text: String::new(),
+                export_name: "empowernav-episode".into(),
+                done: None,
+            },
+            own_policy: OwnPolicyPanel { path: "models/mine.onnx".into(), load: false },
         }
     }
 }
@@ -198,7 +212,7 @@ pub fn run(options: GuiOptions) {
         world.resource_mut::<UiState>().message = Some(e.to_string());
     }
     if let Some((dir, row)) = opening.replay {
-        world.resource_mut::<UiState>().results_dir = dir.display().to_string();
+        world.resource_mut::<UiState>().results.dir = dir.display().to_string();
         let models_dir = options.models_dir.clone();
         let opened = crate::live::apply(world, crate::live::LiveCommand::OpenResults { dir, models_dir })
             .and_then(|()| crate::live::apply(world, crate::live::LiveCommand::Replay(row)));

@@ -33,10 +33,10 @@ pub fn controls(ui: &mut egui::Ui, ui_state: &mut UiState) {
     ui.horizontal_wrapped(|ui| {
         #[cfg(not(target_arch = "wasm32"))]
         {
-            ui.add(egui::TextEdit::singleline(&mut ui_state.onnx_path).desired_width(150.0))
+            ui.add(egui::TextEdit::singleline(&mut ui_state.own_policy.path).desired_width(150.0))
                 .on_hover_text("an ONNX file's path (or drop the file on the window)");
             if ui.button("Load ONNX policy...").on_hover_text(CONTRACT).clicked() {
-                ui_state.load_onnx = true;
+                ui_state.own_policy.load = true;
             }
         }
         #[cfg(target_arch = "wasm32")]
@@ -57,8 +57,8 @@ fn dropped_files_system(
 ) {
     for drop in drops.read() {
         if let bevy::window::FileDragAndDrop::DroppedFile { path_buf, .. } = drop {
-            ui_state.onnx_path = path_buf.display().to_string();
-            ui_state.load_onnx = true;
+            ui_state.own_policy.path = path_buf.display().to_string();
+            ui_state.own_policy.load = true;
         }
     }
 }
@@ -66,8 +66,8 @@ fn dropped_files_system(
 /// Reads what was asked for (the path field, or the page's picked and dropped files) and loads it.
 fn load_system(world: &mut World) {
     let mut files: Vec<Result<(String, Vec<u8>), String>> = Vec::new();
-    if std::mem::take(&mut world.resource_mut::<UiState>().load_onnx) {
-        files.push(read_path(&world.resource::<UiState>().onnx_path));
+    if std::mem::take(&mut world.resource_mut::<UiState>().own_policy.load) {
+        files.push(read_path(&world.resource::<UiState>().own_policy.path));
     }
     #[cfg(target_arch = "wasm32")]
     files.extend(super::web_page::take_picked_files());

@@ -367,7 +367,7 @@ fn playback_controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState,
     ui.checkbox(&mut s.playback.auto_next, "next seed when an episode ends");
     if let Some(message) = &ui_state.message {
         ui.colored_label(egui::Color32::DARK_RED, message);
-    } else if let Some(done) = &ui_state.done {
+    } else if let Some(done) = &ui_state.share.done {
         ui.colored_label(egui::Color32::DARK_GREEN, done);
     }
     if let Some(note) = &s.series.note {

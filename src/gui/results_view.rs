@@ -45,11 +45,11 @@ pub fn controls(ui: &mut egui::Ui, replays: &Replays, ui_state: &mut UiState, mo
             let _ = models_dir;
             #[cfg(not(target_arch = "wasm32"))]
             ui.horizontal(|ui| {
-                ui.add(egui::TextEdit::singleline(&mut ui_state.results_dir).desired_width(150.0))
+                ui.add(egui::TextEdit::singleline(&mut ui_state.results.dir).desired_width(150.0))
                     .on_hover_text("an `eval --out` or `experiment --out` folder");
                 if ui.button("open results").clicked() {
                     ui_state.pending.push(LiveCommand::OpenResults {
-                        dir: ui_state.results_dir.clone().into(),
+                        dir: ui_state.results.dir.clone().into(),
                         models_dir: models_dir.to_path_buf(),
                     });
                 }
@@ -89,7 +89,7 @@ pub fn controls(ui: &mut egui::Ui, replays: &Replays, ui_state: &mut UiState, mo
                 }
             }
             ui.label(egui::RichText::new("Every episode (click a heading to sort, a row to open)").strong());
-            let (column, ascending) = ui_state.results_sort;
+            let (column, ascending) = ui_state.results.sort;
             let mut order: Vec<usize> = (0..folder.rows.len()).collect();
             order.sort_by(|&a, &b| {
                 let (x, y) = (value(&folder.rows[a], column), value(&folder.rows[b], column));
@@ -109,7 +109,7 @@ pub fn controls(ui: &mut egui::Ui, replays: &Replays, ui_state: &mut UiState, mo
                 for (c, name) in headings {
                     let arrow = if c == column { if ascending { " ^" } else { " v" } } else { "" };
                     if ui.button(format!("{name}{arrow}")).clicked() {
-                        ui_state.results_sort = (c, if c == column { !ascending } else { true });
+                        ui_state.results.sort = (c, if c == column { !ascending } else { true });
                     }
                 }
             });

@@ -104,46 +104,46 @@ pub fn controls(
             ui.horizontal(|ui| {
                 #[cfg(not(target_arch = "wasm32"))]
                 {
-                    ui.add(egui::TextEdit::singleline(&mut ui_state.scene_path).desired_width(120.0))
+                    ui.add(egui::TextEdit::singleline(&mut ui_state.share.scene_path).desired_width(120.0))
                         .on_hover_text("a scene file (JSON, see the README)");
                     if ui.button("load").clicked() {
-                        ui_state.share.push(ShareRequest::LoadSceneFile);
+                        ui_state.share.requests.push(ShareRequest::LoadSceneFile);
                     }
                 }
                 if ui.button("save scene").on_hover_text("the episode's start as a scene file").clicked() {
-                    ui_state.share.push(ShareRequest::SaveScene);
+                    ui_state.share.requests.push(ShareRequest::SaveScene);
                 }
             });
             ui.horizontal(|ui| {
                 ui.add(
-                    egui::TextEdit::singleline(&mut ui_state.scene_text)
+                    egui::TextEdit::singleline(&mut ui_state.share.scene_text)
                         .hint_text("or paste a scene's JSON")
                         .desired_width(150.0),
                 );
-                if ui.add_enabled(!ui_state.scene_text.trim().is_empty(), egui::Button::new("play it")).clicked() {
-                    ui_state.share.push(ShareRequest::LoadSceneText);
+                if ui.add_enabled(!ui_state.share.scene_text.trim().is_empty(), egui::Button::new("play it")).clicked() {
+                    ui_state.share.requests.push(ShareRequest::LoadSceneText);
                 }
             });
             ui.separator();
             ui.horizontal_wrapped(|ui| {
                 if ui.button("Save GIF").on_hover_text("the episode from its start to the last step kept (key G)").clicked() {
-                    ui_state.share.push(ShareRequest::SaveGif);
+                    ui_state.share.requests.push(ShareRequest::SaveGif);
                 }
                 if ui.button("plot PNG").on_hover_text("key P").clicked() {
-                    ui_state.share.push(ShareRequest::SavePlotPng);
+                    ui_state.share.requests.push(ShareRequest::SavePlotPng);
                 }
                 if ui.button("plot SVG").clicked() {
-                    ui_state.share.push(ShareRequest::SavePlotSvg);
+                    ui_state.share.requests.push(ShareRequest::SavePlotSvg);
                 }
             });
             #[cfg(not(target_arch = "wasm32"))]
             ui.horizontal(|ui| {
                 ui.label("files named");
-                ui.add(egui::TextEdit::singleline(&mut ui_state.export_name).desired_width(140.0))
+                ui.add(egui::TextEdit::singleline(&mut ui_state.share.export_name).desired_width(140.0))
                     .on_hover_text("NAME.gif, NAME-plot.png, NAME-plot.svg, NAME.json");
             });
             if ui.button("copy link").on_hover_text("a link that opens this view: policy, crowd, seed or edited scene, step, lesson, compare panes (key L)").clicked() {
-                ui_state.share.push(ShareRequest::CopyLink);
+                ui_state.share.requests.push(ShareRequest::CopyLink);
             }
             if let Some(link) = &links.copied {
                 let mut text = link.clone();
@@ -169,7 +169,7 @@ fn edit_keys_system(
     ] {
         if keys.just_pressed(key) {
             info!("empowernav key {key:?}: {request:?}");
-            ui_state.share.push(request);
+            ui_state.share.requests.push(request);
         }
     }
     if !ui_state.editing {
@@ -244,11 +244,11 @@ fn deliver(made: &Made) -> Result<String, String> {
 
 /// Does what the panel asked, and keeps the page's address on the view's link.
 fn share_system(world: &mut World) {
-    let requests = std::mem::take(&mut world.resource_mut::<UiState>().share);
+    let requests = std::mem::take(&mut world.resource_mut::<UiState>().share.requests);
     for request in requests {
         let (name, pane) = {
             let ui = world.resource::<UiState>();
-            (ui.export_name.clone(), ui.compare_pane)
+            (ui.share.export_name.clone(), ui.compare_pane)
         };
         let outcome: Result<String, String> = match &request {
             ShareRequest::CopyLink => {
@@ -272,8 +272,8 @@ fn share_system(world: &mut World) {
             ShareRequest::LoadSceneFile | ShareRequest::LoadSceneText => {
                 let ui = world.resource::<UiState>();
                 let read = match request {
-                    ShareRequest::LoadSceneFile => load_file(&ui.scene_path),
-                    _ => crate::config::scene::parse_scene(&ui.scene_text).map_err(|e| e.to_string()),
+                    ShareRequest::LoadSceneFile => load_file(&ui.share.scene_path),
+                    _ => crate::config::scene::parse_scene(&ui.share.scene_text).map_err(|e| e.to_string()),
                 };
                 read.and_then(|scene| {
                     crate::live::apply(world, LiveCommand::LoadScene(scene)).map_err(|e| e.to_string())
