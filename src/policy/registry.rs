@@ -161,11 +161,10 @@ impl ModelDirs {
         Self { root: root.into(), named: Vec::new() }
     }
 
-    /// Names `kind`'s folder; the error says why `name` is not a learned policy.
+    /// Names learned policy `name`'s folder; the error says why `name` is not one.
     pub fn set(&mut self, name: &str, dir: PathBuf) -> Result<(), String> {
-        let kind = RobotPolicyKind::Learned(LearnedName::new(name)?);
-        check(kind)?;
-        let RobotPolicyKind::Learned(name) = kind else { unreachable!("built as learned above") };
+        let name = LearnedName::new(name)?;
+        check(RobotPolicyKind::Learned(name))?;
         self.named.retain(|(n, _)| *n != name);
         self.named.push((name, dir));
         Ok(())
