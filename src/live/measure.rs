@@ -2,6 +2,7 @@
 //! view): the paper's estimator, the stochastic estimator, or an exact reference. Every kept frame
 //! holds all four, so switching is instant and keeps the episode.
 
+use crate::empowerment::Measure;
 use crate::palette::{ColourScale, EMPOWERMENT_RANGE};
 
 /// A measure the visualiser can show.
@@ -25,14 +26,20 @@ pub type MeasureValues = [Option<f32>; 4];
 impl ShownMeasure {
     pub const ALL: [ShownMeasure; 4] = [Self::Paper, Self::Stochastic, Self::Reach, Self::MapExact];
 
-    /// Its name in links (`?measure=reach`).
-    pub fn name(self) -> &'static str {
+    /// The measure a run reports that this is (`empowerment::Measure`, the one list of names,
+    /// columns and scales); none for the stochastic estimator, which only the visualiser shows.
+    pub fn reported(self) -> Option<Measure> {
         match self {
-            Self::Paper => "paper",
-            Self::Stochastic => "stochastic",
-            Self::Reach => "reach",
-            Self::MapExact => "map_exact",
+            Self::Paper => Some(Measure::Paper),
+            Self::Stochastic => None,
+            Self::Reach => Some(Measure::Reach),
+            Self::MapExact => Some(Measure::MapExact),
         }
+    }
+
+    /// Its name in links (`?measure=reach`): a reported measure's name, or `stochastic`.
+    pub fn name(self) -> &'static str {
+        self.reported().map_or("stochastic", Measure::name)
     }
 
     pub fn parse(name: &str) -> Option<Self> {
@@ -62,11 +69,9 @@ impl ShownMeasure {
 
     /// Its colour scale (the scene, the legend, the GIFs).
     pub fn scale(self) -> ColourScale {
-        match self {
-            Self::Paper => ColourScale::PAPER,
-            Self::Stochastic => ColourScale { name: "stochastic E_hat", range: EMPOWERMENT_RANGE },
-            Self::Reach => crate::empowerment::Measure::Reach.scale(),
-            Self::MapExact => crate::empowerment::Measure::MapExact.scale(),
+        match self.reported() {
+            Some(m) => m.scale(),
+            None => ColourScale { name: "stochastic E_hat", range: EMPOWERMENT_RANGE },
         }
     }
 
