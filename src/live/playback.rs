@@ -57,3 +57,24 @@ impl Default for Playback {
         Self { playing: true, auto_next: true, speed: 1.0, clock: StepClock::default(), shown_finished: 0.0 }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{MAX_STEPS_PER_FRAME, StepClock};
+
+    #[test]
+    fn the_clock_pays_whole_steps_and_never_owes_more_than_a_frames_worth() {
+        let (dt, mut clock) = (0.25, StepClock::default());
+        clock.add(0.625, 1.0, dt);
+        let paid = std::iter::from_fn(|| clock.take(dt).then_some(())).count();
+        assert_eq!(paid, 2, "0.625 s pays two 0.25 s steps");
+        clock.add(0.0625, 2.0, dt);
+        assert!(clock.take(dt), "the 0.125 s left over and 0.0625 s at 2x make a step");
+        // A frame that took a minute at 8x owes at most MAX_STEPS_PER_FRAME steps.
+        clock.add(60.0, 8.0, dt);
+        let paid = std::iter::from_fn(|| clock.take(dt).then_some(())).count();
+        assert_eq!(paid, MAX_STEPS_PER_FRAME);
+        clock.add(-5.0, 1.0, dt);
+        assert!(!clock.take(dt), "negative wall time owes nothing");
+    }
+}
