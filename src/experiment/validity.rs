@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::error::ExperimentError;
-use super::figures::{Scatter, save_scatter};
+use super::study::figures::{Scatter, save_scatter};
 use crate::config::scene::load_scene;
 use crate::config::{Config, ConfigError, RobotPolicyKind, check_count};
 use crate::empowerment::exact::{Agent, ExactScorer, Moves, OwnedCrowd};
@@ -39,7 +39,7 @@ pub struct ValidityModels {
     /// The paper's estimator (`empowerment`, deterministic transition) and the learned
     /// policies' folders, as the experiment's `[models]`.
     #[serde(flatten)]
-    pub paths: super::study_config::ModelPaths,
+    pub paths: super::study::config::ModelPaths,
 }
 
 impl Default for ValidityModels {

@@ -9,11 +9,11 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::super::error::ExperimentError;
+use super::super::progress::ExperimentProgress;
 use super::episodes::{CrowdRecord, ExampleRecord, MainRecord, Records};
-use super::error::ExperimentError;
 use super::plan::{SeedPlan, Shard};
-use super::progress::ExperimentProgress;
-use super::study::{
+use super::{
     Inputs, RunInfo, STAGES, StageTiming, derived_stage, write_all_done, write_crowd_table, write_main_tables,
 };
 use crate::store::{verify_set, write_set};
@@ -198,7 +198,7 @@ impl Limits {
         Ok(())
     }
 
-    fn baseline(&self, b: &super::eval::BaselineMeans) -> Result<(), String> {
+    fn baseline(&self, b: &super::super::eval::BaselineMeans) -> Result<(), String> {
         for (name, v) in [
             ("baseline.empowerment", b.empowerment),
             ("baseline.reach", b.reach),
@@ -290,7 +290,7 @@ pub fn merge_slices(
     let info = first.meta.info.clone();
     let plan = check_claims(first, &info)?;
     let records = gather(&by_index, first.meta.shard.count, &info, &plan)?;
-    let _lock = super::study::open_output(out)?;
+    let _lock = super::open_output(out)?;
     let timing = |name, start: Instant| StageTiming {
         name,
         seconds: start.elapsed().as_secs_f64(),
@@ -375,7 +375,7 @@ fn check_claims(first: &Slice, info: &RunInfo) -> Result<SeedPlan, ExperimentErr
             "{META}'s simulation config is not the one its experiment config gives (edited); rerun the shards"
         )));
     }
-    let derived = super::study::fingerprint_of(&info.config, &info.base, &info.model_files)?;
+    let derived = super::fingerprint_of(&info.config, &info.base, &info.model_files)?;
     if derived != info.fingerprint {
         return Err(edited(format!(
             "{META} records fingerprint {} but its config and model files give {derived} (the slice was \

@@ -7,11 +7,11 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::error::ExperimentError;
-use super::progress::ExperimentProgress;
+use super::super::error::ExperimentError;
+use super::super::progress::ExperimentProgress;
+use super::config::{ExperimentConfig, setting_name};
 use super::stage_files::{column, of_setting, read_csv, text_column};
 use super::statistics::Statistics;
-use super::study_config::{ExperimentConfig, setting_name};
 use crate::config::RobotPolicyKind;
 use crate::stats::kde::{gaussian_kde, linspace, percentile};
 use crate::store::write_atomic;
@@ -57,7 +57,7 @@ trait Figure {
 pub(super) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
-        let font: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+        let font: &'static [u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
         if plotters::style::register_font(FONT, FontStyle::Normal, font).is_err() {
             eprintln!("warning: the bundled font did not load; PNG text may be missing");
         }

@@ -7,13 +7,13 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::error::ExperimentError;
-use super::eval::{
+use super::super::error::ExperimentError;
+use super::super::eval::{
     Baseline, BaselineMeans, EvalOutput, Job, measures_of, run_baselines, run_jobs, summarize,
 };
+use super::super::progress::ExperimentProgress;
+use super::config::ExperimentConfig;
 use super::plan::{CrowdSeeds, SeedPlan};
-use super::progress::ExperimentProgress;
-use super::study_config::ExperimentConfig;
 use crate::config::{Config, RobotPolicyKind};
 use crate::empowerment::Estimator;
 use crate::metrics::EpisodeSummary;

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::error::ExperimentError;
+use super::super::error::ExperimentError;
 use crate::store::write_atomic;
 
 /// Writes `out/name` atomically.

@@ -8,13 +8,13 @@ use std::path::Path;
 use super::statistics::{Statistics, ValueResult, ValueStatistics};
 use crate::stats::ShapiroResult;
 
-use super::error::ExperimentError;
+use super::super::error::ExperimentError;
+use super::RunInfo;
+use super::config::setting_name;
 use super::figures::{FIGURES, figure_name};
 use super::paper::{PAPER_KRUSKAL, paper_shapiro, paper_success};
 use super::stage_files::{column, of_setting, read_csv, text_column};
 use super::statistics::{value_label, values};
-use super::study::RunInfo;
-use super::study_config::setting_name;
 use crate::config::RobotPolicyKind;
 
 /// The significance level of the plain sentences.

@@ -3,12 +3,12 @@
 
 use std::fmt::Write as _;
 
-use super::cells::opt;
+use super::super::cells::opt;
+use super::super::eval::{EPISODE_COLUMNS, episode_row, summarize};
+use super::config::ExperimentConfig;
 use super::episodes::{CrowdRecord, MainRecord, Records};
-use super::eval::{EPISODE_COLUMNS, episode_row, summarize};
 use super::paper::paper_success;
 use super::plan::SeedPlan;
-use super::study_config::ExperimentConfig;
 use crate::config::Config;
 use crate::metrics::EpisodeSummary;
 

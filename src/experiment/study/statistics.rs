@@ -7,10 +7,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{ExperimentError, io};
-use super::progress::ExperimentProgress;
+use super::super::error::{ExperimentError, io};
+use super::super::progress::ExperimentProgress;
+use super::config::{ExperimentConfig, setting_name};
 use super::stage_files::write;
-use super::study_config::{ExperimentConfig, setting_name};
 use crate::stats::cliffs_delta;
 use crate::stats::report::{BlockedData, GroupedData, PairedReport, StatsReport};
 

@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error::ExperimentError;
-use super::study_config::ExperimentConfig;
+use super::super::error::ExperimentError;
+use super::config::ExperimentConfig;
 use crate::config::{Config, ConfigError};
 use crate::scenario::{SeedSpec, generate};
 

@@ -10,9 +10,20 @@
 //! 5. `report`: report.md
 //!
 //! With `--shard I/N` only the I-th slice of the seeds runs, into a slice folder
-//! ([`super::shards`]); `experiment merge` gathers the slices and runs stages 3-5, and its folder
+//! ([`self::shards`]); `experiment merge` gathers the slices and runs stages 3-5, and its folder
 //! equals a single run's byte for byte. Every file is written atomically; every number depends
 //! only on the config and the models, so a rerun writes the same bytes.
+
+pub mod config;
+pub mod episodes;
+pub mod figures;
+pub mod paper;
+pub mod plan;
+pub mod report;
+pub mod shards;
+pub mod stage_files;
+pub mod statistics;
+pub mod tables;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -20,12 +31,12 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::episodes::{Records, Work};
+use self::config::ExperimentConfig;
+use self::episodes::{Records, Work};
+use self::plan::{SeedPlan, Shard};
+use self::stage_files::write;
 use super::error::{ExperimentError, io};
-use super::plan::{SeedPlan, Shard};
 use super::progress::ExperimentProgress;
-use super::stage_files::write;
-use super::study_config::ExperimentConfig;
 use crate::config::Config;
 use crate::empowerment::Estimator;
 use crate::policy::LearnedModels;
@@ -42,7 +53,7 @@ pub struct StageTiming {
     pub seconds: f64,
     pub skipped: bool,
     /// Its parts, where it has some (baselines, episodes).
-    pub parts: Vec<super::episodes::PartTiming>,
+    pub parts: Vec<self::episodes::PartTiming>,
 }
 
 /// What `stages.json` keeps: which stages are done for which inputs.
@@ -238,7 +249,7 @@ pub fn run_experiment(
 ) -> Result<Vec<StageTiming>, ExperimentError> {
     let inputs = load_inputs(config, config_path)?;
     if let Some(shard) = shard {
-        return super::shards::run_slice(&inputs, shard, out, progress);
+        return self::shards::run_slice(&inputs, shard, out, progress);
     }
     let _lock = open_output(out)?;
     let stages_path = out.join("stages.json");
@@ -324,7 +335,7 @@ pub(super) fn write_main_tables(
     out: &Path,
 ) -> Result<(), ExperimentError> {
     records.sort(&info.config);
-    for (name, text) in super::tables::main_tables(&info.config, &info.base, &records) {
+    for (name, text) in self::tables::main_tables(&info.config, &info.base, &records) {
         write(out, name, &text)?;
     }
     // What made the episodes (configs, model digests): `gui --replay` re-simulates from it.
@@ -339,7 +350,7 @@ pub(super) fn write_crowd_table(
     out: &Path,
 ) -> Result<(), ExperimentError> {
     records.sort(&info.config);
-    write(out, "crowd_sizes.csv", &super::tables::crowd_table(&info.config, &info.base, plan, &records.crowd))
+    write(out, "crowd_sizes.csv", &self::tables::crowd_table(&info.config, &info.base, plan, &records.crowd))
 }
 
 /// A stage computed from the files of the stages before it.
@@ -350,11 +361,11 @@ pub(super) fn derived_stage(
     progress: &dyn ExperimentProgress,
 ) -> Result<(), ExperimentError> {
     match name {
-        "statistics" => super::statistics::statistics_stage(&info.config, out, progress),
-        "figures" => super::figures::draw_all(&info.config, out, progress),
+        "statistics" => self::statistics::statistics_stage(&info.config, out, progress),
+        "figures" => self::figures::draw_all(&info.config, out, progress),
         "report" => {
             progress.stage("report", 1);
-            let text = super::study_report::report(info, out)?;
+            let text = self::report::report(info, out)?;
             write(out, "report.md", &text)?;
             progress.tick();
             Ok(())
@@ -376,7 +387,7 @@ pub fn stage_files(stage: &str, config: &ExperimentConfig) -> Vec<String> {
         ],
         "crowd_sizes" => &["crowd_sizes.csv"],
         "statistics" => &["statistics.json"],
-        "figures" => return super::figures::figure_files(config),
+        "figures" => return self::figures::figure_files(config),
         "report" => &["report.md"],
         _ => &[],
     };
