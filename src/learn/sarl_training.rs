@@ -257,8 +257,7 @@ pub fn train_sarl(
     let episodes = config.imitation.episodes + config.reinforcement.episodes;
     let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &config.crowd_sizes(), episodes);
     let mut runner = Env::new(env.clone());
-    let dt = env.env.time_step;
-    let gamma_bar = config.gamma.powf(dt * env.robot.v_pref);
+    let gamma_bar = gamma_bar(config, &env);
 
     let rl = &config.reinforcement;
     let (state, mut model, target, mut optimizer, mut memory) = match load_checkpoint(out, config, &device) {
@@ -364,6 +363,11 @@ pub fn train_sarl(
     Ok((model.valid(), record))
 }
 
+/// The discount of one step, gamma^(dt v_pref) (CrowdNav's), for returns and targets alike.
+fn gamma_bar(config: &SarlTrainingConfig, env: &Config) -> f64 {
+    config.gamma.powf(env.env.time_step * env.robot.v_pref)
+}
+
 /// Step 1, demonstrations: ORCA drives `scenes`; every state is kept with its discounted return.
 fn demonstrations(
     config: &SarlTrainingConfig,
@@ -372,7 +376,7 @@ fn demonstrations(
     runner: &mut Env,
     progress: &mut dyn FnMut(SarlProgress),
 ) -> Memory {
-    let gamma_bar = config.gamma.powf(env.env.time_step * env.robot.v_pref);
+    let gamma_bar = gamma_bar(config, env);
     let mut demo_env = env.clone();
     demo_env.robot.policy = RobotPolicyKind::Orca;
     demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };

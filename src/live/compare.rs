@@ -38,7 +38,7 @@ impl PaneRobot {
         if s == "none" {
             return Some(Self::None);
         }
-        RobotPolicyKind::parse(s).filter(|&k| crate::policy::registry::check(k).is_ok()).map(Self::Policy)
+        crate::policy::registry::parse(s).map(Self::Policy)
     }
 
     /// `--compare orca,sarl,none`: 2 to 4 distinct panes.

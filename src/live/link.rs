@@ -109,11 +109,8 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
         let mut ignore = |allowed: &str| notices.push(format!("ignored {key}={shown:?}: allowed {allowed}"));
         match key.as_str() {
             // `onnx` alone names no graph (a config's placeholder until its file is read).
-            "policy" => match RobotPolicyKind::parse(&value) {
-                Some(p)
-                    if p != RobotPolicyKind::Onnx(crate::config::OnnxName::UNNAMED)
-                        && crate::policy::registry::check(p).is_ok() =>
-                {
+            "policy" => match crate::policy::registry::parse(&value) {
+                Some(p) if p != RobotPolicyKind::Onnx(crate::config::OnnxName::UNNAMED) => {
                     link.policy = Some(p)
                 }
                 _ => ignore(&crate::policy::registry::names_allowed()),

@@ -8,8 +8,8 @@ use bevy::prelude::*;
 
 use crate::config::RobotPolicyKind;
 use crate::empowerment::Estimator;
-use crate::policy::registry::Aligned;
 use crate::policy::{LearnedModels, ModelDirs};
+use crate::store::Aligned;
 
 #[derive(Resource, Clone, Debug, Default)]
 pub struct LiveModels {

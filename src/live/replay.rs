@@ -112,8 +112,7 @@ impl ResultsFolder {
         let (config, model_files, policy, scene) = if dir.join("summary.json").is_file() {
             let s: EvalSummary = serde_json::from_str(&read("summary.json")?)
                 .map_err(|e| bad(format!("summary.json is not an eval summary: {e}")))?;
-            let policy = RobotPolicyKind::parse(&s.policy)
-                .filter(|&k| crate::policy::registry::check(k).is_ok())
+            let policy = crate::policy::registry::parse(&s.policy)
                 .ok_or_else(|| bad(format!("summary.json names policy {:?}", s.policy)))?;
             if let Some(scene) = &s.scene {
                 crate::config::scene::check_scene(scene)
@@ -280,8 +279,7 @@ fn parse_rows(text: &str, policy: Option<RobotPolicyKind>) -> Result<Vec<ReplayR
             c.parse().map_err(|_| format!("line {line_no}: {name} {c:?} is not a number"))
         };
         let policy = match (policy, policy_col) {
-            (_, Some(j)) => RobotPolicyKind::parse(cell(j)?)
-                .filter(|&k| crate::policy::registry::check(k).is_ok())
+            (_, Some(j)) => crate::policy::registry::parse(cell(j)?)
                 .ok_or(format!("line {line_no}: unknown policy {:?}", cell(j)))?,
             (Some(p), None) => p,
             (None, None) => unreachable!("checked above"),

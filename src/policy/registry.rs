@@ -127,6 +127,12 @@ pub fn check(kind: RobotPolicyKind) -> Result<(), String> {
     }
 }
 
+/// The policy `name` spells, where it is one the registry knows (or an ONNX name): what links,
+/// compare panes and results folders accept.
+pub fn parse(name: &str) -> Option<RobotPolicyKind> {
+    RobotPolicyKind::parse(name).filter(|&k| check(k).is_ok())
+}
+
 /// How menus, figures and reports write a policy: the paper's spelling, an ONNX policy's name.
 pub fn label(kind: RobotPolicyKind) -> &'static str {
     match kind {
@@ -328,7 +334,3 @@ impl LoadedPolicy for OnnxModel {
         Box::new(OnnxPolicy::new(name, self.clone()))
     }
 }
-
-/// Weights compiled in are read as f32 slices in place: the embedded bytes stay aligned.
-#[repr(C, align(256))]
-pub struct Aligned<B: ?Sized>(pub B);

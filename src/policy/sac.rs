@@ -8,12 +8,13 @@ use std::sync::{Arc, Mutex};
 use bevy::math::DVec2;
 use burn::prelude::*;
 
-use super::registry::{Aligned, FolderPolicy, LoadedPolicy};
+use super::registry::{FolderPolicy, LoadedPolicy};
 use super::sac_network::{ACTION_DIM, Actor, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sac::SacTrainingConfig;
 use crate::config::{Config, RobotPolicyKind};
 use crate::rng::NoiseRng;
+use crate::store::Aligned;
 use crate::store::{self, StoreError};
 
 /// The actor's weights in a SAC model folder (beside its `config.toml`).

@@ -6,11 +6,12 @@ use std::sync::Arc;
 use bevy::math::DVec2;
 use burn::prelude::*;
 
-use super::registry::{Aligned, FolderPolicy, LoadedPolicy};
+use super::registry::{FolderPolicy, LoadedPolicy};
 use super::sarl_network::{JOINT_STATE_DIM, ValueNetwork};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sarl::SarlTrainingConfig;
 use crate::config::{Config, RobotPolicyKind};
+use crate::store::Aligned;
 use crate::store::{self, StoreError};
 
 /// The value network's weights in a SARL model folder (beside its `config.toml`).

@@ -459,6 +459,10 @@ pub fn load_model<M: Module, C>(
     Ok((module, config))
 }
 
+/// Weights compiled in are read as f32 slices in place: the embedded bytes stay aligned.
+#[repr(C, align(256))]
+pub struct Aligned<B: ?Sized>(pub B);
+
 /// [`load_model`] for a folder compiled into the binary (the browser build has no files): its
 /// config text, weights and `SHA256SUMS` text; `name` names it in errors.
 pub fn load_embedded_model<M: Module, C>(
