@@ -6,7 +6,9 @@
 //! - [`rng`]: every random stream: numpy's MT19937 (CrowdNav's scenes) and the sampling noise;
 //! - [`input`]: a user's input files read safely (regular files, capped) and the one CSV reader;
 //! - [`orca`]: RVO2's ORCA in `f32`, line for line (plain Rust);
-//! - [`scenario`]: CrowdNav's scene generators and its seed sets (plain Rust);
+//! - [`walls`]: a scene's static obstacles: RVO2's polygons, parry2d's contacts, sweeps and rays
+//!   (plain Rust);
+//! - [`scenario`]: CrowdNav's scene generators, the walled scenarios, the seed sets (plain Rust);
 //! - [`metrics`]: per-episode metrics, CrowdNav's summary, Mean Empowerment's rule (plain Rust);
 //! - [`stats`]: Shapiro-Wilk, Kruskal-Wallis, Dunn, Mann-Whitney, KDE (plain Rust);
 //! - [`onnx`]: ONNX policy graphs read, written and run (plain Rust);
@@ -31,8 +33,10 @@ pub mod metrics;
 pub mod onnx;
 pub mod orca;
 pub mod palette;
-pub mod scenario;
 pub mod stats;
+pub mod walls;
+
+pub mod scenario;
 
 pub mod config;
 pub mod store;

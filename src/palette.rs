@@ -78,6 +78,11 @@ pub const ROBOT_RGB8: [u8; 3] = [31, 120, 217];
 pub const ROBOT_HIDDEN_RGB8: [u8; 3] = [149, 189, 230];
 /// Discomfort (the robot too close): the ring in the scene, the marks under the plots.
 pub const DISCOMFORT_RGB8: [u8; 3] = [220, 30, 30];
+/// Walls: their edges, and the inside of a solid polygon.
+pub const WALL_RGB8: [u8; 3] = [64, 64, 70];
+pub const WALL_FILL_RGB8: [u8; 3] = [178, 178, 184];
+/// How thick (m) a wall's edge is drawn.
+pub const WALL_WIDTH: f64 = 0.1;
 
 /// A policy's colour in figures (matplotlib's first four, as the paper's plots), grey for others.
 pub fn policy_rgb8(name: &str) -> [u8; 3] {

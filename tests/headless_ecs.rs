@@ -8,7 +8,7 @@ use empowernav::scenario::{AgentInit, Scene};
 use empowernav::sim::{Env, SimClock};
 
 fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
-    AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0 }
+    AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0, route: vec![] }
 }
 
 #[test]
@@ -19,6 +19,7 @@ fn an_env_steps_a_scene_and_entities_move() {
         seed: 0,
         robot: agent([0.0, -4.0], [0.0, 4.0]),
         humans: vec![agent([-3.0, 0.0], [3.0, 0.0]), agent([3.0, 1.0], [-3.0, 1.0])],
+        obstacles: vec![],
     };
     let start = env.reset(
         &scene,
@@ -49,7 +50,12 @@ fn an_env_steps_a_scene_and_entities_move() {
 
 /// A human 0.5 m ahead of the robot: the bodies (0.3 + 0.3) already overlap.
 fn overlapping() -> Scene {
-    Scene { seed: 0, robot: agent([0.0, -4.0], [0.0, 4.0]), humans: vec![agent([0.0, -3.5], [0.0, -3.5])] }
+    Scene {
+        seed: 0,
+        robot: agent([0.0, -4.0], [0.0, 4.0]),
+        humans: vec![agent([0.0, -3.5], [0.0, -3.5])],
+        obstacles: vec![],
+    }
 }
 
 #[test]
@@ -86,7 +92,7 @@ fn an_empty_scene_ends_in_success_and_a_far_goal_in_a_timeout() {
     let mut config = Config::default();
     config.env.time_limit = 5.0;
     let mut env = Env::new(config);
-    let empty = Scene { seed: 0, robot: agent([0.0, -4.0], [0.0, -3.0]), humans: vec![] };
+    let empty = Scene { seed: 0, robot: agent([0.0, -4.0], [0.0, -3.0]), humans: vec![], obstacles: vec![] };
     let result = env.run(&empty, Box::new(Linear), false);
     assert_eq!(result.summary.outcome, Outcome::Success);
     assert_eq!(result.summary.time, 0.75, "1 m to go, within 0.3 m, at 1 m/s: 3 steps");
@@ -95,6 +101,7 @@ fn an_empty_scene_ends_in_success_and_a_far_goal_in_a_timeout() {
         seed: 0,
         robot: agent([0.0, -40.0], [0.0, 40.0]),
         humans: vec![agent([5.0, 5.0], [6.0, 5.0])],
+        obstacles: vec![],
     };
     let result = env.run(&far, Box::new(Linear), false);
     assert_eq!(result.summary.outcome, Outcome::Timeout);
@@ -178,6 +185,7 @@ fn a_controlled_human_moves_as_commanded_and_the_others_react_to_it() {
         seed: 0,
         robot: agent([0.0, -8.0], [0.0, -9.0]),
         humans: vec![agent([-3.0, 0.0], [3.0, 0.0]), agent([3.0, 0.0], [-3.0, 0.0])],
+        obstacles: vec![],
     };
     let run = |control: bool| {
         let mut env = Env::new(config.clone());

@@ -9,7 +9,9 @@ use std::path::{Path, PathBuf};
 /// The tiers, bottom up. A module may import only from a lower tier, never from its own.
 const TIERS: &[&[&str]] = &[
     &["rng", "input", "palette"],
-    &["orca", "scenario", "metrics", "stats", "onnx"],
+    &["orca", "metrics", "stats", "onnx"],
+    &["walls"],
+    &["scenario"],
     &["config"],
     &["store"],
     &["empowerment"],
@@ -20,7 +22,7 @@ const TIERS: &[&[&str]] = &[
 ];
 
 /// Ground modules: plain Rust.
-const PLAIN: &[&str] = &["rng", "input", "palette", "orca", "scenario", "metrics", "stats", "onnx"];
+const PLAIN: &[&str] = &["rng", "input", "palette", "orca", "walls", "scenario", "metrics", "stats", "onnx"];
 
 fn tier_of(module: &str) -> Option<usize> {
     TIERS.iter().position(|tier| tier.contains(&module))

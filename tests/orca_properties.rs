@@ -107,7 +107,7 @@ proptest! {
                 velocity: s.velocity,
                 radius: s.radius,
             });
-            let [vx, vy] = orca.action(me, others, &params, 0.25);
+            let [vx, vy] = orca.action(me, others, &Default::default(), &params, 0.25);
             prop_assert!(vx.is_finite() && vy.is_finite());
             prop_assert!((vx * vx + vy * vy).sqrt() <= me.v_pref + 1e-5);
         }

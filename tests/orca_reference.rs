@@ -94,3 +94,26 @@ fn summary_of_our_replay_matches_the_generators() {
         assert!((a.min_pairwise_gap - b.min_pairwise_gap).abs() < 1e-3, "{}", scene.name);
     }
 }
+
+/// The walls' acceptance: scenes with obstacles (doorways, corridors, pillars) follow RVO2 to
+/// 1e-3 m free-running over every one of their steps (200), not only the first 40.
+#[test]
+fn obstacle_scenes_follow_rvo2_to_1e3_over_all_their_steps() {
+    let mut seen = 0;
+    for path in common::reference_files("orca") {
+        let scene = load(&path);
+        if scene.obstacles.is_empty() || is_degenerate(&scene) || scene.steps.len() < 200 {
+            continue;
+        }
+        seen += 1;
+        let ours = scene.replay().expect("scene should replay");
+        let worst = ours
+            .iter()
+            .zip(&scene.steps)
+            .map(|(o, r)| max_err(&o.positions, &r.positions))
+            .fold(0.0, f64::max);
+        eprintln!("{:<32} free over {} steps: worst position error {worst:e}", scene.name, scene.steps.len());
+        assert!(worst <= 1e-3, "{}: {worst:e} m > 1e-3 m", scene.name);
+    }
+    assert!(seen >= 3, "the doorway, corridor and pillar scenes are in tests/data/orca");
+}

@@ -198,7 +198,7 @@ fn a_press_picks_the_body_before_the_goal_beneath_it() {
     let mut app = headless_live_app(models());
     let world = app.world_mut();
     let s = scene(world);
-    let h = s.humans[3];
+    let h = &s.humans[3];
     assert_eq!(handle_at(&s, h.position), Some(Handle::Human(3)));
     assert_eq!(handle_at(&s, [h.position[0] + h.radius + 0.1, h.position[1]]), Some(Handle::Human(3)));
     // A goal is picked where no body stands on it.

@@ -142,7 +142,7 @@ fn config_of(humans: i64, scenario: &str, visible: bool, config: Option<&str>) -
     }
     c.scenario.humans = humans;
     c.scenario.kind = ScenarioKind::parse(scenario)
-        .ok_or_else(|| bad("scenario", format!("{scenario:?}"), "\"circle\" or \"square\""))?;
+        .ok_or_else(|| bad("scenario", format!("{scenario:?}"), &ScenarioKind::allowed()))?;
     c.robot.visible = visible;
     c.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(c)

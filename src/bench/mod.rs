@@ -124,6 +124,7 @@ fn bench_exact(seconds: f64, humans: i64) {
         moves: &moves,
         robot: Some((exact_agent(&snapshot.robot), false)),
         headings: &[],
+        walls: &crate::walls::Walls::default(),
     };
     let mut scorer = crate::empowerment::ExactScorer::new(&config, Default::default());
     let mut out = Vec::new();
@@ -373,9 +374,12 @@ pub fn run(seconds: f64, only: Option<&str>) {
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     println!("empowernav bench ({threads} threads, {seconds} s per line)");
     let on = |group: &str| only.is_none_or(|o| o == group);
-    for humans in [5, 10, 20].into_iter().filter(|_| on("episodes")) {
+    let open = [5, 10, 20].map(|humans| (crate::scenario::ScenarioKind::CircleCrossing, humans));
+    let doorway = [(crate::scenario::ScenarioKind::NarrowDoorway, 5)];
+    for (kind, humans) in open.into_iter().chain(doorway).filter(|_| on("episodes")) {
         let mut config = Config::default();
         config.scenario.humans = humans;
+        config.scenario.kind = kind;
         // Training seeds whose scene can be placed (a crowded circle sometimes jams).
         let spec = config.scenario_spec();
         let cases: Vec<(usize, u32)> =
@@ -386,8 +390,10 @@ pub fn run(seconds: f64, only: Option<&str>) {
                     .expect("these scenes place");
                 cases.len()
             });
+            // The open floor's lines read as they always have; a walled scenario names itself.
+            let place = if kind.has_walls() { format!(" {}", kind.short_name()) } else { String::new() };
             println!(
-                "episodes/s  ORCA robot, {humans:>2} humans, {threads} thread(s): {:>9.0}",
+                "episodes/s  ORCA robot, {humans:>2} humans{place}, {threads} thread(s): {:>9.0}",
                 n as f64 / t
             );
         }

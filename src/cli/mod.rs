@@ -15,7 +15,7 @@ mod train;
 
 use std::path::{Path, PathBuf};
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 
 use empowernav::config::{Config, MAX_HUMANS, PolicySpec};
 use empowernav::experiment::eval::MAX_THREADS;
@@ -91,10 +91,10 @@ fn input(e: impl std::fmt::Display) -> CliError {
     CliError::Input(e.to_string())
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ScenarioArg {
-    Circle,
-    Square,
+/// `--scenario NAME`: a short or full scenario name; an unknown one is refused with the list.
+fn scenario_parser(name: &str) -> Result<ScenarioKind, String> {
+    ScenarioKind::parse(name)
+        .ok_or_else(|| format!("`{name}` is not a scenario: allowed {}", ScenarioKind::allowed()))
 }
 
 /// The simulation config a command runs under and the flags that override it (`eval`, `render`).
@@ -110,9 +110,10 @@ struct SimArgs {
     /// Number of humans, 0..=50 (overrides scenario.humans).
     #[arg(long, allow_negative_numbers = true)]
     humans: Option<i64>,
-    /// Scenario (overrides scenario.kind).
-    #[arg(long, value_enum)]
-    scenario: Option<ScenarioArg>,
+    /// Scenario (overrides scenario.kind): circle, square, or one with walls (doorway, hallway,
+    /// intersection, blind_corner, entering_room, ..., pillars; README "Scenarios").
+    #[arg(long, value_parser = scenario_parser)]
+    scenario: Option<ScenarioKind>,
     /// Whether humans see the robot (overrides robot.visible).
     #[arg(long, action = clap::ArgAction::Set)]
     visible: Option<bool>,
@@ -139,10 +140,7 @@ fn config_with(args: &SimArgs) -> Result<Config, CliError> {
         config.scenario.humans = humans;
     }
     if let Some(scenario) = *scenario {
-        config.scenario.kind = match scenario {
-            ScenarioArg::Circle => ScenarioKind::CircleCrossing,
-            ScenarioArg::Square => ScenarioKind::SquareCrossing,
-        };
+        config.scenario.kind = scenario;
     }
     if let Some(visible) = *visible {
         config.robot.visible = visible;

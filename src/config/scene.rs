@@ -2,12 +2,15 @@
 //! `render --scene` and the visualiser. Every field is checked, and a bad one is named.
 //!
 //! ```json
-//! { "format": "empowernav-scene/1",
+//! { "format": "empowernav-scene/2",
 //!   "seed": 0,
 //!   "robot":  { "position": [0, -4], "goal": [0, 4], "radius": 0.3, "v_pref": 1.0 },
-//!   "humans": [ { "position": [-3, 0], "goal": [3, 0], "radius": 0.3, "v_pref": 1.0 } ] }
+//!   "humans": [ { "position": [-3, 0], "goal": [3, 0], "radius": 0.3, "v_pref": 1.0 } ],
+//!   "obstacles": [ [[-1, -1], [1, -1], [1, 1], [-1, 1]], [[3, -2], [3, 2]] ] }
 //! ```
 //! `velocity` ([0, 0]) and `theta` (0) may be left out; `seed` seeds the estimator's noise.
+//! `obstacles` (format 2; none if left out) are RVO2's polygons: counter-clockwise vertex lists,
+//! two points for a wall segment. Format 1 files (no obstacles) are still read.
 
 use std::path::Path;
 
@@ -16,13 +19,17 @@ use serde::{Deserialize, Serialize};
 use super::{ConfigError, MAX_HUMANS};
 use crate::scenario::{AgentInit, Scene};
 
-/// The format this build reads and writes.
-pub const SCENE_FORMAT: &str = "empowernav-scene/1";
+/// The format this build writes (and reads, with [`SCENE_FORMAT_V1`]).
+pub const SCENE_FORMAT: &str = "empowernav-scene/2";
+/// The format before walls, still read.
+pub const SCENE_FORMAT_V1: &str = "empowernav-scene/1";
 /// How far from the origin a position or goal may be (metres).
 pub const MAX_COORDINATE: f64 = 100.0;
+/// At most this many points on a human's route.
+pub const MAX_ROUTE: usize = 16;
 
 /// One agent as a scene file writes it.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct AgentEntry {
     position: [f64; 2],
@@ -33,6 +40,9 @@ struct AgentEntry {
     v_pref: f64,
     #[serde(default, skip_serializing_if = "is_zero")]
     theta: f64,
+    /// Format 2: the points a human walks through before its goal.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    route: Vec<[f64; 2]>,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -51,6 +61,8 @@ struct SceneFile {
     seed: u32,
     robot: AgentEntry,
     humans: Vec<AgentEntry>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    obstacles: Vec<crate::walls::Polygon>,
 }
 
 impl From<AgentEntry> for AgentInit {
@@ -62,6 +74,7 @@ impl From<AgentEntry> for AgentInit {
             radius: a.radius,
             v_pref: a.v_pref,
             theta: a.theta,
+            route: a.route,
         }
     }
 }
@@ -75,6 +88,7 @@ impl From<&AgentInit> for AgentEntry {
             radius: a.radius,
             v_pref: a.v_pref,
             theta: a.theta,
+            route: a.route.clone(),
         }
     }
 }
@@ -94,6 +108,16 @@ fn check_agent(name: &str, a: &AgentInit) -> Result<(), ConfigError> {
     };
     coordinate("position", a.position)?;
     coordinate("goal", a.goal)?;
+    if a.route.len() > MAX_ROUTE {
+        return Err(ConfigError::out_of_range(
+            &format!("{name}.route"),
+            a.route.len(),
+            &format!("at most {MAX_ROUTE} points"),
+        ));
+    }
+    for (i, &p) in a.route.iter().enumerate() {
+        coordinate(&format!("route[{i}]"), p)?;
+    }
     if !(a.radius.is_finite() && (0.05..=2.0).contains(&a.radius)) {
         return Err(ConfigError::out_of_range(&format!("{name}.radius"), a.radius, "0.05..=2 m"));
     }
@@ -119,9 +143,16 @@ fn check_agent(name: &str, a: &AgentInit) -> Result<(), ConfigError> {
 }
 
 /// Checks a scene: every agent's fields, at most [`MAX_HUMANS`] humans, no two agents overlapping
-/// at the start (the first step would be a collision).
+/// at the start (the first step would be a collision), and the walls ([`check_walls`]).
 pub fn check_scene(scene: &Scene) -> Result<(), ConfigError> {
     check_agent("robot", &scene.robot)?;
+    if !scene.robot.route.is_empty() {
+        return Err(ConfigError::out_of_range(
+            "robot.route",
+            format!("{:?}", scene.robot.route),
+            "none (the robot's policy finds its own way; routes are for humans)",
+        ));
+    }
     if scene.humans.len() > MAX_HUMANS as usize {
         return Err(ConfigError::out_of_range(
             "humans",
@@ -154,6 +185,54 @@ pub fn check_scene(scene: &Scene) -> Result<(), ConfigError> {
             }
         }
     }
+    check_walls(scene, &names, &agents)
+}
+
+/// The walls are simple counter-clockwise polygons within bounds ([`crate::walls::check_polygons`]),
+/// no agent starts or has its goal touching one, and every goal can be walked to past them.
+fn check_walls(scene: &Scene, names: &[String], agents: &[&AgentInit]) -> Result<(), ConfigError> {
+    if scene.obstacles.is_empty() {
+        return Ok(());
+    }
+    crate::walls::check_polygons(&scene.obstacles, MAX_COORDINATE)
+        .map_err(|e| ConfigError::out_of_range(&e.field, e.value, &e.allowed))?;
+    let walls = crate::walls::Walls::new(&scene.obstacles);
+    for (name, a) in names.iter().zip(agents) {
+        let route = a.route.iter().enumerate().map(|(i, &p)| (format!("route[{i}]"), p));
+        let points: Vec<(String, [f64; 2])> = [("position".to_string(), a.position)]
+            .into_iter()
+            .chain(route)
+            .chain([("goal".into(), a.goal)])
+            .collect();
+        for (field, at) in points.iter().map(|(f, p)| (f.as_str(), *p)) {
+            let clearance = walls.clearance(at.into());
+            if clearance < a.radius {
+                let why = if clearance < 0.0 {
+                    "inside a wall".to_string()
+                } else {
+                    format!("{clearance:.2} m from a wall")
+                };
+                return Err(ConfigError::out_of_range(
+                    &format!("{name}.{field}"),
+                    format!("{at:?}"),
+                    &format!("a point clear of the walls by its radius {} m ({why})", a.radius),
+                ));
+            }
+        }
+        for leg in points.windows(2) {
+            let ((_, from), (field, to)) = (&leg[0], &leg[1]);
+            if !walls.reachable((*from).into(), (*to).into(), a.radius) {
+                return Err(ConfigError::out_of_range(
+                    &format!("{name}.{field}"),
+                    format!("{to:?}"),
+                    &format!(
+                        "a point a body of radius {} m can walk to from the one before past the walls",
+                        a.radius
+                    ),
+                ));
+            }
+        }
+    }
     Ok(())
 }
 
@@ -161,17 +240,26 @@ pub fn check_scene(scene: &Scene) -> Result<(), ConfigError> {
 pub fn parse_scene(text: &str) -> Result<Scene, ConfigError> {
     let parse = |message: String| ConfigError::Parse { path: "<scene>".into(), message };
     let file: SceneFile = serde_json::from_str(text).map_err(|e| parse(e.to_string()))?;
-    if file.format != SCENE_FORMAT {
+    if file.format != SCENE_FORMAT && file.format != SCENE_FORMAT_V1 {
         return Err(ConfigError::out_of_range(
             "format",
             format!("{:?}", file.format),
-            &format!("{SCENE_FORMAT:?}"),
+            &format!("{SCENE_FORMAT:?} or {SCENE_FORMAT_V1:?}"),
+        ));
+    }
+    let routes = std::iter::once(&file.robot).chain(&file.humans).any(|a| !a.route.is_empty());
+    if file.format == SCENE_FORMAT_V1 && (!file.obstacles.is_empty() || routes) {
+        return Err(ConfigError::out_of_range(
+            "format",
+            format!("{:?}", file.format),
+            &format!("{SCENE_FORMAT:?} for a scene with obstacles or routes"),
         ));
     }
     let scene = Scene {
         seed: file.seed,
-        robot: file.robot.into(),
+        robot: file.robot.clone().into(),
         humans: file.humans.into_iter().map(AgentInit::from).collect(),
+        obstacles: file.obstacles,
     };
     check_scene(&scene)?;
     Ok(scene)
@@ -198,6 +286,7 @@ fn scene_file(scene: &Scene) -> SceneFile {
         seed: scene.seed,
         robot: (&scene.robot).into(),
         humans: scene.humans.iter().map(AgentEntry::from).collect(),
+        obstacles: scene.obstacles.clone(),
     }
 }
 
@@ -223,13 +312,18 @@ mod tests {
             radius: 0.3,
             v_pref: 1.0,
             theta: 0.0,
+            route: vec![],
         }
     }
 
     #[test]
     fn a_scene_round_trips_through_its_file() {
-        let scene =
-            Scene { seed: 7, robot: agent(0.0, -4.0), humans: vec![agent(-3.0, 0.0), agent(3.0, 1.0)] };
+        let scene = Scene {
+            seed: 7,
+            robot: agent(0.0, -4.0),
+            humans: vec![agent(-3.0, 0.0), agent(3.0, 1.0)],
+            obstacles: vec![],
+        };
         assert_eq!(parse_scene(&scene_json(&scene)).unwrap(), scene);
         // Velocity and theta may be left out.
         let text = r#"{"format": "empowernav-scene/1", "robot": {"position": [0, -4], "goal": [0, 4], "radius": 0.3, "v_pref": 1},
@@ -244,9 +338,10 @@ mod tests {
             seed: 0,
             robot: agent(0.0, -4.0),
             humans: vec![agent(-3.0, 0.0), agent(3.0, 1.0)],
+            obstacles: vec![],
         });
         for (from, to, message) in [
-            ("empowernav-scene/1", "empowernav-scene/9", "format = \"empowernav-scene/9\" is out of range"),
+            ("empowernav-scene/2", "empowernav-scene/9", "format = \"empowernav-scene/9\" is out of range"),
             ("\"radius\": 0.3", "\"radius\": -1.0", "robot.radius = -1 is out of range"),
             ("-3.0,", "1e400,", "number out of range"),
             ("\"v_pref\": 1.0", "\"v_pref\": 0.0", "robot.v_pref = 0 is out of range"),
@@ -267,9 +362,81 @@ mod tests {
             seed: 0,
             robot: agent(0.0, -40.0),
             humans: (0..51).map(|i| agent(i as f64, 0.0)).collect(),
+            obstacles: vec![],
         };
         assert!(check_scene(&crowd).unwrap_err().to_string().contains("humans = 51 is out of range"));
         assert!(parse_scene("{").is_err());
         assert!(parse_scene("").is_err());
+    }
+
+    /// A doorway: a wall across y = 0 with a 1.2 m gap at x in [-0.6, 0.6].
+    fn doorway() -> Vec<crate::walls::Polygon> {
+        vec![vec![[-5.0, 0.0], [-0.6, 0.0]], vec![[0.6, 0.0], [5.0, 0.0]]]
+    }
+
+    #[test]
+    fn scenes_with_walls_round_trip_and_version_1_is_still_read() {
+        let scene = Scene {
+            seed: 3,
+            robot: agent(0.0, -4.0),
+            humans: vec![agent(-3.0, 2.0)],
+            obstacles: [doorway(), vec![vec![[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]]]].concat(),
+        };
+        let text = scene_json(&scene);
+        assert!(text.contains("empowernav-scene/2") && text.contains("obstacles"), "{text}");
+        assert_eq!(parse_scene(&text).unwrap(), scene);
+        assert_eq!(parse_scene(&scene_json_line(&scene)).unwrap(), scene);
+        let v1 = text.replace("empowernav-scene/2", "empowernav-scene/1");
+        assert!(parse_scene(&v1).unwrap_err().to_string().contains("for a scene with obstacles"));
+        let open = Scene { obstacles: vec![], ..scene };
+        let v1 = scene_json(&open).replace("empowernav-scene/2", "empowernav-scene/1");
+        assert_eq!(parse_scene(&v1).unwrap(), open);
+    }
+
+    #[test]
+    fn walls_that_trap_an_agent_or_its_goal_are_refused_naming_it() {
+        let with = |humans: Vec<AgentInit>, obstacles: Vec<crate::walls::Polygon>| Scene {
+            seed: 0,
+            robot: agent(0.0, -4.0),
+            humans,
+            obstacles,
+        };
+        assert!(check_scene(&with(vec![agent(-3.0, 2.0)], doorway())).is_ok());
+        let closed = vec![vec![[-5.0, 0.0], [5.0, 0.0]]];
+        let long = |x: f64| AgentInit { goal: [x, 9.0], ..agent(x, -1.0) };
+        // A closed room of four segments round (8, 9).
+        let room: Vec<crate::walls::Polygon> = vec![
+            vec![[6.0, 7.0], [10.0, 7.0]],
+            vec![[10.0, 7.0], [10.0, 11.0]],
+            vec![[10.0, 11.0], [6.0, 11.0]],
+            vec![[6.0, 11.0], [6.0, 7.0]],
+        ];
+        let pillar = vec![vec![[-3.5, 1.5], [-2.5, 1.5], [-2.5, 2.5], [-3.5, 2.5]]];
+        for (scene, message) in [
+            (
+                with(vec![agent(-3.0, 0.1)], doorway()),
+                "humans[0].position = [-3.0, 0.1] is out of range: allowed a point clear of the walls by its radius 0.3 m (0.10 m from a wall)",
+            ),
+            (
+                with(vec![agent(-3.0, 2.0)], pillar),
+                "humans[0].position = [-3.0, 2.0] is out of range: allowed a point clear of the walls by its radius 0.3 m (inside a wall)",
+            ),
+            (with(vec![AgentInit { goal: [3.0, -0.2], ..agent(-3.0, 2.0) }], doorway()), "humans[0].goal"),
+            (
+                with(vec![long(8.0)], room.clone()),
+                "humans[0].goal = [8.0, 9.0] is out of range: allowed a point a body of radius 0.3 m can walk to",
+            ),
+            (with(vec![], vec![vec![[0.0, 0.0]]]), "obstacles[0] = 1 vertices"),
+            (with(vec![], vec![vec![[0.0, 0.0], [1e9, 0.0]]]), "obstacles[0][1]"),
+        ] {
+            let e = check_scene(&scene).unwrap_err().to_string();
+            assert!(e.contains(message), "{e}");
+        }
+        // A wall the body can walk round is no obstacle to reaching the goal.
+        assert!(check_scene(&with(vec![], closed)).is_ok());
+        // The robot's goal shut in the room.
+        let shut = Scene { robot: AgentInit { goal: [8.0, 9.0], ..agent(0.0, -4.0) }, ..with(vec![], room) };
+        let e = check_scene(&shut).unwrap_err().to_string();
+        assert!(e.contains("robot.goal = [8.0, 9.0]"), "{e}");
     }
 }

@@ -23,6 +23,7 @@ use crate::empowerment::occupancy::{MapFrame, OccupancyMapConfig, occupancy_map}
 use crate::metrics::{ExactValues, point_to_segment_dist};
 use crate::orca::OrcaAgent;
 use crate::orca::crowdnav::{CrowdNavOrca, CrowdNavOrcaParams, ObservedAgent, linear_velocity, observed};
+use crate::walls::Walls;
 
 /// An agent's state at t, as the references need it: what CrowdNav's ORCA knows of an agent.
 pub use crate::orca::crowdnav::SelfState as Agent;
@@ -48,6 +49,8 @@ pub struct Crowd<'a> {
     pub robot: Option<(Agent, bool)>,
     /// Each human's map heading at t (used in the heading frame when an action stands still).
     pub headings: &'a [f64],
+    /// The scene's walls: an action that would walk into one is blocked there.
+    pub walls: &'a Walls,
 }
 
 /// A [`Crowd`] that owns its data.
@@ -58,6 +61,7 @@ pub struct OwnedCrowd {
     pub moves: Vec<Moves>,
     pub robot: Option<(Agent, bool)>,
     pub headings: Vec<f64>,
+    pub walls: std::sync::Arc<Walls>,
 }
 
 impl OwnedCrowd {
@@ -68,6 +72,7 @@ impl OwnedCrowd {
             moves: &self.moves,
             robot: self.robot,
             headings: &self.headings,
+            walls: &self.walls,
         }
     }
 }
@@ -276,9 +281,14 @@ impl ExactScorer {
                         let h = crowd.humans[j];
                         let state = Agent { position: s.positions[j], velocity: s.velocities[j], ..h };
                         s.next.push(match self.policy {
-                            HumanPolicyKind::Orca => {
-                                self.orca.action_in(&mut s.agents, j, &state, &self.orca_params, dt)
-                            }
+                            HumanPolicyKind::Orca => self.orca.action_in(
+                                &mut s.agents,
+                                j,
+                                &state,
+                                crowd.walls.orca(),
+                                &self.orca_params,
+                                dt,
+                            ),
                             HumanPolicyKind::Linear => linear_velocity(state.position, h.goal, h.v_pref),
                         });
                     }
@@ -289,8 +299,8 @@ impl ExactScorer {
                 }
             }
             for j in (0..n).filter(|&j| j != k) {
-                let (q, v) = (s.positions[j], s.velocities[j]);
-                s.positions[j] = [q[0] + v[0] * dt, q[1] + v[1] * dt];
+                let (q, v) = (s.positions[j].into(), s.velocities[j].into());
+                s.positions[j] = crowd.walls.moved(q, v, crowd.humans[j].radius, dt).to_array();
             }
             if let Some((q, v, _, _)) = &mut robot {
                 *q = [q[0] + v[0] * dt, q[1] + v[1] * dt];
@@ -304,7 +314,10 @@ impl ExactScorer {
                 let after = dist(proposed, q);
                 after < me.radius + r && after < dist(p, q)
             });
-            if blocked {
+            // A wall blocks k as the world's move would stop it there.
+            let walled = !crowd.walls.is_empty()
+                && crowd.walls.sweep(p.into(), [velocity[0] * dt, velocity[1] * dt].into(), me.radius) < 1.0;
+            if blocked || walled {
                 return (p, first, false);
             }
             p = proposed;
@@ -345,7 +358,7 @@ mod tests {
 
     fn score(humans: &[Agent], actions: &[[f64; 2]], robot: Option<(Agent, bool)>) -> Vec<ExactValues> {
         let mut scorer = ExactScorer::new(&Config::default(), OccupancyMapConfig::default());
-        let crowd = Crowd { humans, actions, moves: &[], robot, headings: &[] };
+        let crowd = Crowd { humans, actions, moves: &[], robot, headings: &[], walls: &Walls::default() };
         let mut out = Vec::new();
         scorer.score(&crowd, &mut out);
         out

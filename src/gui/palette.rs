@@ -36,6 +36,11 @@ pub fn human_colour(i: usize) -> bevy_egui::egui::Color32 {
     rgb8(crate::palette::human_rgb8(i))
 }
 
+/// An 8-bit colour of `crate::palette` as bevy's.
+pub fn bevy_rgb8([r, g, b]: [u8; 3]) -> Color {
+    Color::srgb_u8(r, g, b)
+}
+
 /// The robot's blue (the scene, compare panes, the GIFs).
 pub fn robot_colour() -> bevy_egui::egui::Color32 {
     rgb8(crate::palette::ROBOT_RGB8)

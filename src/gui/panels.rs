@@ -277,17 +277,18 @@ fn scene_controls(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState, case: 
     if ui.add(egui::Slider::new(&mut humans, 0..=MAX_LIVE_HUMANS).text("humans")).changed() {
         send(ui_state, LiveCommand::SetHumans(humans));
     }
-    ui.horizontal(|ui| {
-        for (kind, label) in
-            [(ScenarioKind::CircleCrossing, "circle"), (ScenarioKind::SquareCrossing, "square")]
-        {
-            if ui.selectable_label(s.settings.scenario == kind, label).clicked()
-                && s.settings.scenario != kind
-            {
-                send(ui_state, LiveCommand::SetScenario(kind));
+    egui::ComboBox::from_label("scenario").selected_text(s.settings.scenario.short_name()).show_ui(
+        ui,
+        |ui| {
+            for kind in ScenarioKind::ALL {
+                if ui.selectable_label(s.settings.scenario == kind, kind.short_name()).clicked()
+                    && s.settings.scenario != kind
+                {
+                    send(ui_state, LiveCommand::SetScenario(kind));
+                }
             }
-        }
-    });
+        },
+    );
     let mut visible = s.settings.visible;
     if ui.checkbox(&mut visible, "robot visible to humans").changed() {
         send(ui_state, LiveCommand::SetVisible(visible));

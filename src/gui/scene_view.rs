@@ -12,7 +12,9 @@ use bevy_egui::PrimaryEguiContext;
 use super::palette;
 use crate::live::LiveSeries;
 use crate::live::view::SceneView;
-use crate::sim::{Empowerment, Goal, Human, Position, Radius, Robot, SimClock, SimConfig, Velocity, Visible};
+use crate::sim::{
+    Empowerment, Goal, Human, Position, Radius, Robot, SceneWalls, SimClock, SimConfig, Velocity, Visible,
+};
 
 /// Seconds of trail behind each agent.
 const TRAIL_SECONDS: f64 = 2.5;
@@ -25,7 +27,13 @@ impl Plugin for SceneViewPlugin {
             .add_systems(Startup, setup_system)
             .add_systems(
                 Update,
-                (decorate_new_agents_system, follow_simulation_system, trail_system, camera_viewport_system)
+                (
+                    walls_system,
+                    decorate_new_agents_system,
+                    follow_simulation_system,
+                    trail_system,
+                    camera_viewport_system,
+                )
                     .chain()
                     .after(super::stepping::Stepping),
             )
@@ -103,7 +111,14 @@ struct SceneAssets {
     trail_human: Handle<ColorMaterial>,
     trail_robot: Handle<ColorMaterial>,
     unscored: Handle<ColorMaterial>,
+    square: Handle<Mesh>,
+    wall: Handle<ColorMaterial>,
+    wall_fill: Handle<ColorMaterial>,
 }
+
+/// A wall's drawing (an edge, or a solid polygon's inside): replaced when the scene's walls are.
+#[derive(Component)]
+struct WallDrawing;
 
 /// The camera that draws the scene (egui has its own).
 #[derive(Component)]
@@ -149,6 +164,9 @@ fn setup_system(
         trail_human: material(Color::srgba(0.35, 0.35, 0.35, 0.5)),
         trail_robot: material(Color::srgba(0.12, 0.47, 0.85, 0.6)),
         unscored: material(Color::srgb(0.6, 0.6, 0.6)),
+        square: meshes.add(Rectangle::new(1.0, 1.0)),
+        wall: material(palette::bevy_rgb8(crate::palette::WALL_RGB8)),
+        wall_fill: material(palette::bevy_rgb8(crate::palette::WALL_FILL_RGB8)),
     };
     commands.insert_resource(assets);
     commands.insert_resource(ClearColor(Color::srgb(0.96, 0.96, 0.94)));
@@ -177,6 +195,58 @@ fn setup_system(
             ..default()
         },
     ));
+}
+
+/// The scene's walls, drawn anew whenever a reset brings other walls: each edge a dark bar
+/// [`crate::palette::WALL_WIDTH`] thick, each convex solid filled (under the agents).
+fn walls_system(
+    mut commands: Commands,
+    assets: Res<SceneAssets>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    walls: Res<SceneWalls>,
+    drawn: Query<Entity, With<WallDrawing>>,
+) {
+    if !walls.is_changed() {
+        return;
+    }
+    for entity in &drawn {
+        commands.entity(entity).despawn();
+    }
+    for polygon in walls.0.polygons() {
+        if polygon.len() >= 3 && is_convex(polygon) {
+            let vertices: Vec<Vec2> = polygon.iter().map(|p| Vec2::new(p[0] as f32, p[1] as f32)).collect();
+            if let Ok(fill) = ConvexPolygon::new(vertices) {
+                commands.spawn((
+                    WallDrawing,
+                    Mesh2d(meshes.add(fill)),
+                    MeshMaterial2d(assets.wall_fill.clone()),
+                    Transform::from_xyz(0.0, 0.0, -0.2),
+                ));
+            }
+        }
+    }
+    for (a, b) in walls.0.edges() {
+        let (a, b) = (a.as_vec2(), b.as_vec2());
+        let along = b - a;
+        let width = crate::palette::WALL_WIDTH as f32;
+        commands.spawn((
+            WallDrawing,
+            Mesh2d(assets.square.clone()),
+            MeshMaterial2d(assets.wall.clone()),
+            Transform::from_translation(((a + b) / 2.0).extend(-0.1))
+                .with_rotation(Quat::from_rotation_z(along.y.atan2(along.x)))
+                .with_scale(Vec3::new(along.length() + width, width, 1.0)),
+        ));
+    }
+}
+
+/// Whether a counter-clockwise polygon is convex (every turn left).
+fn is_convex(polygon: &[[f64; 2]]) -> bool {
+    let n = polygon.len();
+    (0..n).all(|i| {
+        let (a, b, c) = (polygon[i], polygon[(i + 1) % n], polygon[(i + 2) % n]);
+        (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) >= 0.0
+    })
 }
 
 type NewAgent = (Entity, &'static Radius, &'static Goal, Option<&'static Human>);

@@ -51,8 +51,15 @@ pub fn to_millimetres(scene: &Scene) -> Scene {
         radius: mm(a.radius),
         v_pref: mm(a.v_pref),
         theta: mm(a.theta),
+        route: a.route.iter().map(|&v| mm2(v)).collect(),
     };
-    Scene { seed: scene.seed, robot: round(&scene.robot), humans: scene.humans.iter().map(round).collect() }
+    let corners = |p: &Vec<[f64; 2]>| p.iter().map(|&v| mm2(v)).collect();
+    Scene {
+        seed: scene.seed,
+        robot: round(&scene.robot),
+        humans: scene.humans.iter().map(round).collect(),
+        obstacles: scene.obstacles.iter().map(corners).collect(),
+    }
 }
 
 /// `scene` with `edit` made, checked; `humans` gives a new human's radius and v_pref, and
@@ -107,6 +114,7 @@ pub fn edited(
                 radius: mm(humans.radius),
                 v_pref: mm(humans.v_pref),
                 theta: 0.0,
+                route: Vec::new(),
             });
         }
         SceneEdit::RemoveHuman(i) => {

@@ -33,7 +33,7 @@ pub struct Lesson {
 }
 
 fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
-    AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0 }
+    AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0, route: vec![] }
 }
 
 /// A human standing where it wants to be (its goal is where it stands).
@@ -74,6 +74,7 @@ pub fn lessons() -> Vec<Lesson> {
                     stander([0.7, -2.62]),
                     stander([1.24, -2.31]),
                 ],
+                obstacles: vec![],
             }),
             policy: Orca,
             visible: false,
@@ -91,6 +92,7 @@ pub fn lessons() -> Vec<Lesson> {
                 seed: 2,
                 robot: agent([-4.0, 0.6], [4.0, 0.6]),
                 humans: vec![agent([0.0, -4.0], [0.0, 4.0]), agent([3.5, 3.5], [-3.5, -3.5])],
+                obstacles: vec![],
             }),
             policy: Linear,
             visible: false,

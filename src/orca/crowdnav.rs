@@ -69,15 +69,16 @@ pub fn crowdnav_pref_velocity(position: [f64; 2], goal: [f64; 2]) -> [f64; 2] {
 pub struct CrowdNavOrca {
     agents: Vec<OrcaAgent>,
     scratch: OrcaScratch,
-    no_obstacles: Obstacles,
 }
 
 impl CrowdNavOrca {
-    /// CrowdNav's `ORCA.predict`: the velocity the agent takes this step.
+    /// CrowdNav's `ORCA.predict`: the velocity the agent takes this step, avoiding the agents it
+    /// sees and `obstacles` (RVO2's obstacle ORCA; CrowdNav's own scenes have none).
     pub fn action(
         &mut self,
         me: &SelfState,
         others: impl IntoIterator<Item = ObservedAgent>,
+        obstacles: &Obstacles,
         params: &CrowdNavOrcaParams,
         time_step: f64,
     ) -> [f64; 2] {
@@ -85,7 +86,7 @@ impl CrowdNavOrca {
         self.agents.push(observed(&me.into(), params));
         self.agents.extend(others.into_iter().map(|o| observed(&o, params)));
         let mut agents = std::mem::take(&mut self.agents);
-        let v = self.action_in(&mut agents, 0, me, params, time_step);
+        let v = self.action_in(&mut agents, 0, me, obstacles, params, time_step);
         self.agents = agents;
         v
     }
@@ -101,6 +102,7 @@ impl CrowdNavOrca {
         agents: &mut [OrcaAgent],
         me: usize,
         state: &SelfState,
+        obstacles: &Obstacles,
         params: &CrowdNavOrcaParams,
         time_step: f64,
     ) -> [f64; 2] {
@@ -108,7 +110,7 @@ impl CrowdNavOrca {
         let pref = crowdnav_pref_velocity(state.position, state.goal);
         agents[me].pref_velocity = Vector2::from_f64(pref[0], pref[1]);
         agents[me].max_speed = state.v_pref as f32;
-        let v = compute_new_velocity(agents, me, &self.no_obstacles, time_step as f32, &mut self.scratch);
+        let v = compute_new_velocity(agents, me, obstacles, time_step as f32, &mut self.scratch);
         agents[me] = kept;
         let v = if params.strict_max_speed { clamp_to_max_speed(v, state.v_pref as f32) } else { v };
         [f64::from(v.x), f64::from(v.y)]

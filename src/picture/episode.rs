@@ -101,6 +101,18 @@ fn draw(
         (((p[0] / extent + 1.0) * w / 2.0) as f32, ((1.0 - p[1] / extent) * w / 2.0) as f32)
     };
     let metres = |m: f64| ((m / extent) * w / 2.0).max(2.0) as f32;
+    // Walls under everything: solids filled, every edge dark.
+    for polygon in &scene.obstacles {
+        if polygon.len() >= 3 {
+            canvas
+                .polygon(&polygon.iter().map(|&p| px(p)).collect::<Vec<_>>(), crate::palette::WALL_FILL_RGB8);
+        }
+        let closing = if polygon.len() >= 3 { polygon.len() } else { 1 };
+        for i in 0..closing {
+            let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
+            canvas.line(px(a), px(b), metres(crate::palette::WALL_WIDTH), crate::palette::WALL_RGB8);
+        }
+    }
     // Goals: the humans' as small grey dots, the robot's as a red cross.
     for h in &scene.humans {
         canvas.disc(px(h.goal), 3.0, GREY);

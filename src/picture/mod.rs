@@ -81,12 +81,45 @@ impl Canvas {
             ((a.1.min(b.1) - half - 1.0).floor() as i64, (a.1.max(b.1) + half + 1.0).ceil() as i64);
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
         let length2 = (dx * dx + dy * dy).max(1e-12);
+        let (x0, x1, y0, y1) = self.clip(x0, x1, y0, y1);
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let (px, py) = (x as f32 + 0.5, y as f32 + 0.5);
                 let t = (((px - a.0) * dx + (py - a.1) * dy) / length2).clamp(0.0, 1.0);
                 let d = ((px - a.0 - t * dx).powi(2) + (py - a.1 - t * dy).powi(2)).sqrt();
                 self.blend(x, y, colour, (half + 0.5 - d).clamp(0.0, 1.0));
+            }
+        }
+    }
+
+    /// The pixel box (inclusive) cut to the canvas, so a shape far off it costs nothing.
+    fn clip(&self, x0: i64, x1: i64, y0: i64, y1: i64) -> (i64, i64, i64, i64) {
+        (x0.max(0), x1.min(i64::from(self.width) - 1), y0.max(0), y1.min(i64::from(self.height) - 1))
+    }
+
+    /// A filled polygon (even-odd rule, pixel centres inside).
+    pub fn polygon(&mut self, points: &[(f32, f32)], colour: [u8; 3]) {
+        if points.len() < 3 {
+            return;
+        }
+        let lo =
+            |f: fn(&(f32, f32)) -> f32| points.iter().map(f).fold(f32::INFINITY, f32::min).floor() as i64;
+        let hi =
+            |f: fn(&(f32, f32)) -> f32| points.iter().map(f).fold(f32::NEG_INFINITY, f32::max).ceil() as i64;
+        let (x0, x1, y0, y1) = self.clip(lo(|p| p.0), hi(|p| p.0), lo(|p| p.1), hi(|p| p.1));
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let (px, py) = (x as f32 + 0.5, y as f32 + 0.5);
+                let mut inside = false;
+                for (i, a) in points.iter().enumerate() {
+                    let b = points[(i + 1) % points.len()];
+                    if (a.1 > py) != (b.1 > py) && px < a.0 + (py - a.1) * (b.0 - a.0) / (b.1 - a.1) {
+                        inside = !inside;
+                    }
+                }
+                if inside {
+                    self.blend(x, y, colour, 1.0);
+                }
             }
         }
     }

@@ -62,6 +62,8 @@ pub struct RobotObservation<'a> {
     /// `onestep_lookahead`, used by SARL's query_env form). Their actions do not depend on the
     /// robot's, so one lookahead serves every candidate action.
     pub human_next: Option<&'a [ObservableState]>,
+    /// The scene's walls (empty on the open floor).
+    pub walls: &'a crate::walls::Walls,
 }
 
 /// A robot policy: from the observation to the velocity the robot takes this step (holonomic).

@@ -24,6 +24,7 @@ pub fn orca_velocity<'a>(
     orca: &mut CrowdNavOrca,
     me: &FullState,
     others: impl IntoIterator<Item = &'a ObservableState>,
+    walls: &crate::walls::Walls,
     params: &CrowdNavOrcaParams,
     time_step: f64,
 ) -> DVec2 {
@@ -39,10 +40,11 @@ pub fn orca_velocity<'a>(
         velocity: o.velocity.to_array(),
         radius: o.radius,
     });
-    DVec2::from_array(orca.action(&me, others, params, time_step))
+    DVec2::from_array(orca.action(&me, others, walls.orca(), params, time_step))
 }
 
-/// The robot driven by CrowdNav's ORCA, seeing every human (with the robot's safety_space).
+/// The robot driven by CrowdNav's ORCA, seeing every human (with the robot's safety_space) and
+/// the walls.
 #[derive(Clone, Debug)]
 pub struct OrcaRobot {
     params: CrowdNavOrcaParams,
@@ -61,6 +63,6 @@ impl RobotPolicy for OrcaRobot {
     }
 
     fn act(&mut self, ob: &RobotObservation) -> DVec2 {
-        orca_velocity(&mut self.orca, &ob.robot, ob.humans, &self.params, ob.time_step)
+        orca_velocity(&mut self.orca, &ob.robot, ob.humans, ob.walls, &self.params, ob.time_step)
     }
 }

@@ -1,51 +1,143 @@
-//! Scenario generators, exactly as CrowdNav's `CrowdSim.reset` draws them.
+//! Scenario generators: CrowdNav's two exactly as its `CrowdSim.reset` draws them, and the walled
+//! scenarios of the social-navigation benchmarks ([`walled`]).
 //!
 //! `numpy.random.seed(offset + case)`, then per human (in order): circle_crossing or
 //! square_crossing with rejection against every agent placed so far (the robot first). No bevy.
 
 pub mod seeds;
+pub mod walled;
 
 use serde::{Deserialize, Serialize};
 
 use crate::rng::NumpyRandomState;
+use crate::walls::Walls;
 pub use seeds::{SeedError, SeedSpec};
 
-/// How the crowd is laid out.
+/// How the crowd is laid out, and the walls it moves among.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ScenarioKind {
     /// Humans on a circle of `circle_radius`, each heading to the antipode.
+    #[serde(alias = "circle")]
     CircleCrossing,
     /// Humans start on one side of a square of `square_width` and cross to the other.
+    #[serde(alias = "square")]
     SquareCrossing,
+    /// Francis et al.'s: a group walks straight at the robot (open floor).
+    FrontalApproach,
+    /// Someone stands in the middle of a 3 m hallway, others walk along it.
+    #[serde(alias = "obstruction")]
+    PedestrianObstruction,
+    /// Faster people overtake the robot in a 3 m hallway.
+    PedestrianOvertaking,
+    /// The robot overtakes slow people in a 4 m hallway.
+    RobotOvertaking,
+    /// Two 3 m corridors cross; people cross the robot's way.
+    Intersection,
+    /// A 2 m corridor turns round a solid corner; people come round it.
+    BlindCorner,
+    /// A 2 m hallway, people walking towards the robot.
+    #[serde(alias = "hallway")]
+    NarrowHallway,
+    /// A wall with a 1.2 m doorway, people coming through from the other side.
+    #[serde(alias = "doorway")]
+    NarrowDoorway,
+    /// The robot enters a room through its door while people leave.
+    EnteringRoom,
+    /// The robot leaves a room while people go in.
+    ExitingRoom,
+    /// People walk along a 5 m corridor both ways.
+    ParallelTraffic,
+    /// A stream of people crosses the robot's way (open floor).
+    PerpendicularTraffic,
+    /// People mill about round the middle of the robot's way (open floor).
+    RobotCrowding,
+    /// CrowdNav_HEIGHT's: circle crossing among random rectangular pillars.
+    #[serde(alias = "pillars")]
+    CircleCrossingPillars,
 }
 
 impl ScenarioKind {
+    /// Every scenario, CrowdNav's two first.
+    pub const ALL: [ScenarioKind; 16] = [
+        Self::CircleCrossing,
+        Self::SquareCrossing,
+        Self::FrontalApproach,
+        Self::PedestrianObstruction,
+        Self::PedestrianOvertaking,
+        Self::RobotOvertaking,
+        Self::Intersection,
+        Self::BlindCorner,
+        Self::NarrowHallway,
+        Self::NarrowDoorway,
+        Self::EnteringRoom,
+        Self::ExitingRoom,
+        Self::ParallelTraffic,
+        Self::PerpendicularTraffic,
+        Self::RobotCrowding,
+        Self::CircleCrossingPillars,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             Self::CircleCrossing => "circle_crossing",
             Self::SquareCrossing => "square_crossing",
+            Self::FrontalApproach => "frontal_approach",
+            Self::PedestrianObstruction => "pedestrian_obstruction",
+            Self::PedestrianOvertaking => "pedestrian_overtaking",
+            Self::RobotOvertaking => "robot_overtaking",
+            Self::Intersection => "intersection",
+            Self::BlindCorner => "blind_corner",
+            Self::NarrowHallway => "narrow_hallway",
+            Self::NarrowDoorway => "narrow_doorway",
+            Self::EnteringRoom => "entering_room",
+            Self::ExitingRoom => "exiting_room",
+            Self::ParallelTraffic => "parallel_traffic",
+            Self::PerpendicularTraffic => "perpendicular_traffic",
+            Self::RobotCrowding => "robot_crowding",
+            Self::CircleCrossingPillars => "circle_crossing_pillars",
         }
     }
 
-    /// Its short name, as links and the Python package write it: `circle`, `square`.
+    /// Its short name, as `--scenario`, links and the Python package write it: `circle`,
+    /// `square`, `doorway`, `hallway`, `obstruction`, `pillars`, else its name.
     pub fn short_name(self) -> &'static str {
         match self {
             Self::CircleCrossing => "circle",
             Self::SquareCrossing => "square",
+            Self::PedestrianObstruction => "obstruction",
+            Self::NarrowHallway => "hallway",
+            Self::NarrowDoorway => "doorway",
+            Self::CircleCrossingPillars => "pillars",
+            other => other.name(),
         }
     }
 
     /// The scenario a short or full name spells.
     pub fn parse(name: &str) -> Option<Self> {
-        [Self::CircleCrossing, Self::SquareCrossing]
-            .into_iter()
-            .find(|k| name == k.short_name() || name == k.name())
+        Self::ALL.into_iter().find(|k| name == k.short_name() || name == k.name())
+    }
+
+    /// The short names, for an error's list of what is allowed.
+    pub fn allowed() -> String {
+        Self::ALL.iter().map(|k| k.short_name()).collect::<Vec<_>>().join(", ")
+    }
+
+    /// Whether its scenes have walls.
+    pub fn has_walls(self) -> bool {
+        !matches!(
+            self,
+            Self::CircleCrossing
+                | Self::SquareCrossing
+                | Self::FrontalApproach
+                | Self::PerpendicularTraffic
+                | Self::RobotCrowding
+        )
     }
 }
 
 /// An agent's initial state (CrowdNav's `agent.set(px, py, gx, gy, vx, vy, theta)`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AgentInit {
     pub position: [f64; 2],
     pub goal: [f64; 2],
@@ -53,6 +145,10 @@ pub struct AgentInit {
     pub radius: f64,
     pub v_pref: f64,
     pub theta: f64,
+    /// Points a human walks through on its way to `goal`, in order (a doorway, a corner); none
+    /// for the robot, whose policy finds its own way.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub route: Vec<[f64; 2]>,
 }
 
 /// One episode's initial layout.
@@ -63,6 +159,10 @@ pub struct Scene {
     pub seed: u32,
     pub robot: AgentInit,
     pub humans: Vec<AgentInit>,
+    /// The walls: RVO2's polygons (counter-clockwise; two points = a wall segment). None on the
+    /// open floor.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<crate::walls::Polygon>,
 }
 
 /// What the generator needs to know.
@@ -150,34 +250,46 @@ pub fn generate(spec: &ScenarioSpec, seed: u32) -> Result<Scene, ScenarioError> 
         radius: spec.robot_radius,
         v_pref: spec.robot_v_pref,
         theta: std::f64::consts::FRAC_PI_2,
+        route: Vec::new(),
+    };
+    let cannot_place = |index: usize| ScenarioError::CannotPlace {
+        humans: spec.humans,
+        seed,
+        case: None,
+        index,
+        kind: spec.kind.name(),
+        tries: MAX_PLACEMENT_TRIES,
+        gap: spec.discomfort_dist,
+        circle_radius: spec.circle_radius,
+        square_width: spec.square_width,
+    };
+    let (obstacles, walls) = match spec.kind {
+        ScenarioKind::CircleCrossing | ScenarioKind::SquareCrossing => (Vec::new(), Walls::default()),
+        ScenarioKind::CircleCrossingPillars => {
+            let pillars = walled::pillars(&mut rng, &robot);
+            let walls = Walls::new(&pillars);
+            (pillars, walls)
+        }
+        kind => {
+            let (robot, humans, obstacles) =
+                walled::generate_walled(spec, &mut rng, kind).map_err(cannot_place)?;
+            return Ok(Scene { seed, robot, humans, obstacles });
+        }
     };
     let mut humans: Vec<AgentInit> = Vec::with_capacity(spec.humans);
     for index in 0..spec.humans {
         let human = match spec.kind {
-            ScenarioKind::CircleCrossing => circle_crossing_human(spec, &mut rng, &robot, &humans),
             ScenarioKind::SquareCrossing => square_crossing_human(spec, &mut rng, &robot, &humans),
+            _ => circle_crossing_human(spec, &mut rng, &robot, &humans, &walls),
         };
-        let Some(human) = human else {
-            return Err(ScenarioError::CannotPlace {
-                humans: spec.humans,
-                seed,
-                case: None,
-                index,
-                kind: spec.kind.name(),
-                tries: MAX_PLACEMENT_TRIES,
-                gap: spec.discomfort_dist,
-                circle_radius: spec.circle_radius,
-                square_width: spec.square_width,
-            });
-        };
-        humans.push(human);
+        humans.push(human.ok_or_else(|| cannot_place(index))?);
     }
-    Ok(Scene { seed, robot, humans })
+    Ok(Scene { seed, robot, humans, obstacles })
 }
 
 /// Whether `point` keeps radius + r_agent + discomfort_dist from the chosen point (`at`: start or
 /// goal) of every agent placed so far, the robot first (CrowdNav's rejection test).
-fn clear_of(
+pub(crate) fn clear_of(
     spec: &ScenarioSpec,
     point: [f64; 2],
     radius: f64,
@@ -196,7 +308,7 @@ pub const RANDOM_V_PREF: [f64; 2] = [0.5, 1.5];
 pub const RANDOM_RADIUS: [f64; 2] = [0.3, 0.5];
 
 /// `Human(...)` then `sample_random_attributes()` when asked.
-fn new_human(spec: &ScenarioSpec, rng: &mut NumpyRandomState) -> (f64, f64) {
+pub(crate) fn new_human(spec: &ScenarioSpec, rng: &mut NumpyRandomState) -> (f64, f64) {
     if spec.randomize_attributes {
         let v_pref = rng.uniform(RANDOM_V_PREF[0], RANDOM_V_PREF[1]);
         let radius = rng.uniform(RANDOM_RADIUS[0], RANDOM_RADIUS[1]);
@@ -206,8 +318,8 @@ fn new_human(spec: &ScenarioSpec, rng: &mut NumpyRandomState) -> (f64, f64) {
     }
 }
 
-fn human_at(position: [f64; 2], goal: [f64; 2], radius: f64, v_pref: f64) -> AgentInit {
-    AgentInit { position, goal, velocity: [0.0, 0.0], radius, v_pref, theta: 0.0 }
+pub(crate) fn human_at(position: [f64; 2], goal: [f64; 2], radius: f64, v_pref: f64) -> AgentInit {
+    AgentInit { position, goal, velocity: [0.0, 0.0], radius, v_pref, theta: 0.0, route: Vec::new() }
 }
 
 /// CrowdNav's `generate_circle_crossing_human`.
@@ -216,6 +328,7 @@ fn circle_crossing_human(
     rng: &mut NumpyRandomState,
     robot: &AgentInit,
     humans: &[AgentInit],
+    walls: &Walls,
 ) -> Option<AgentInit> {
     let (radius, v_pref) = new_human(spec, rng);
     for _ in 0..MAX_PLACEMENT_TRIES {
@@ -227,7 +340,9 @@ fn circle_crossing_human(
         let py = spec.circle_radius * angle.sin() + py_noise;
         // Away from every agent's start and goal (the robot's too).
         let collide = !clear_of(spec, [px, py], radius, robot, humans, |a| a.position)
-            || !clear_of(spec, [px, py], radius, robot, humans, |a| a.goal);
+            || !clear_of(spec, [px, py], radius, robot, humans, |a| a.goal)
+            || !walled::clear_of_walls(walls, [px, py], radius, spec.discomfort_dist)
+            || !walled::clear_of_walls(walls, [-px, -py], radius, spec.discomfort_dist);
         if !collide {
             return Some(human_at([px, py], [-px, -py], radius, v_pref));
         }

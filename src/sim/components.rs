@@ -23,9 +23,17 @@ pub struct Position(pub DVec2);
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Velocity(pub DVec2);
 
-/// Where the agent is heading.
+/// Where the agent is heading now: its goal, or the next point of its route.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Goal(pub DVec2);
+
+/// What a human heads for after its [`Goal`], in order, the last its own goal (a scene's route:
+/// a doorway, a corner). Within [`WAYPOINT_REACHED`] of a route point, it heads for the next.
+#[derive(Component, Clone, Debug, Default, PartialEq)]
+pub struct Route(pub Vec<DVec2>);
+
+/// How near (m) a human comes to a point of its route before it heads for the next.
+pub const WAYPOINT_REACHED: f64 = 0.4;
 
 /// Body radius (m).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]

@@ -251,9 +251,17 @@ pub fn reset_world(
     };
     world.spawn((Robot, agent(&scene.robot), Visible(visible), RobotBrain(policy)));
     for (index, human) in scene.humans.iter().enumerate() {
-        world.spawn((Human { index }, agent(human), ReachedGoal(None)));
+        let mut entity = world.spawn((Human { index }, agent(human), ReachedGoal(None)));
+        if let Some((&first, rest)) = human.route.split_first() {
+            let then = rest.iter().chain([&human.goal]).map(|&p| DVec2::from_array(p)).collect();
+            entity.insert((Goal(DVec2::from_array(first)), Route(then)));
+        }
     }
     *world.resource_mut::<SimClock>() = SimClock::default();
+    let walls = &mut world.resource_mut::<SceneWalls>().0;
+    if walls.polygons() != scene.obstacles.as_slice() {
+        *walls = std::sync::Arc::new(crate::walls::Walls::new(&scene.obstacles));
+    }
     if let Some(mut scoring) = world.get_resource_mut::<Scoring>() {
         scoring.reset(scene.seed);
     }

@@ -50,6 +50,7 @@ impl Plugin for SimPlugin {
         app.add_schedule(schedule)
             .insert_resource(SimConfig::new(self.config.clone()))
             .init_resource::<SimClock>()
+            .init_resource::<SceneWalls>()
             .init_resource::<Snapshot>()
             .init_resource::<StepJudgement>()
             .init_resource::<Episode>()

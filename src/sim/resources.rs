@@ -1,5 +1,7 @@
 //! The simulation's resources: configuration, clock, the step's snapshot and judgement.
 
+use std::sync::Arc;
+
 use bevy::prelude::*;
 
 use crate::config::Config;
@@ -31,6 +33,10 @@ impl SimConfig {
         Self { config, human_orca, thresholds }
     }
 }
+
+/// The scene's walls (none on the open floor), replaced by every reset.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct SceneWalls(pub Arc<crate::walls::Walls>);
 
 /// Simulated time: CrowdNav's `global_time` and the number of steps taken.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]

@@ -216,6 +216,7 @@ pub fn exact_crowd_of(world: &World) -> OwnedCrowd {
         moves: vec![Moves::Policy; n],
         robot: scoring.robot_present.then(|| (exact_agent(&snapshot.robot), snapshot.robot_visible)),
         headings: scoring.headings.clone(),
+        walls: world.resource::<super::SceneWalls>().0.clone(),
     };
     for entity in world.iter_entities() {
         let (Some(human), Some(action)) = (entity.get::<Human>(), entity.get::<Action>()) else { continue };

@@ -46,6 +46,7 @@ pub struct HumanOrcaScratch {
 pub fn human_act_system(
     snapshot: Res<Snapshot>,
     sim: Res<SimConfig>,
+    walls: Res<SceneWalls>,
     mut scratch: ResMut<HumanOrcaScratch>,
     mut humans: Query<(&Human, &mut Action, Option<&Controlled>)>,
 ) {
@@ -74,7 +75,7 @@ pub fn human_act_system(
                 if snapshot.robot_visible {
                     others.push(snapshot.robot.into());
                 }
-                orca_velocity(orca, me, others.iter(), &sim.human_orca, dt)
+                orca_velocity(orca, me, others.iter(), &walls.0, &sim.human_orca, dt)
             }
         };
     }
@@ -85,7 +86,7 @@ pub fn human_act_system(
 pub fn robot_act_system(
     snapshot: Res<Snapshot>,
     sim: Res<SimConfig>,
-    clock: Res<SimClock>,
+    (clock, walls): (Res<SimClock>, Res<SceneWalls>),
     mut lookahead: Local<Vec<ObservableState>>,
     humans: Query<(&Human, &Action), Without<Robot>>,
     mut robot: Query<(&mut RobotBrain, &mut Action), With<Robot>>,
@@ -106,6 +107,7 @@ pub fn robot_act_system(
         time_step: dt,
         global_time: clock.global_time,
         human_next: Some(&lookahead),
+        walls: &walls.0,
     };
     action.0 = brain.0.act(&ob);
     if let Some(why) = brain.0.failure()
@@ -120,6 +122,7 @@ pub fn judge_system(
     snapshot: Res<Snapshot>,
     sim: Res<SimConfig>,
     clock: Res<SimClock>,
+    walls: Res<SceneWalls>,
     mut judgement: ResMut<StepJudgement>,
     mut episode: ResMut<Episode>,
     robot: Query<&Action, With<Robot>>,
@@ -151,6 +154,10 @@ pub fn judge_system(
     }
 
     let end = robot_state.position + action * dt;
+    // A robot whose body touches a wall over the step has collided, as with a human.
+    if !walls.0.is_empty() && walls.0.clearance_along(robot_state.position, end) < robot_state.radius {
+        collision = true;
+    }
     let reaching_goal = (end - robot_state.goal).length() < robot_state.radius;
 
     let (reward, event) = if clock.global_time >= env.time_limit - 1.0 {
@@ -178,21 +185,40 @@ type MoveQuery = (
     &'static Action,
     &'static mut Position,
     &'static mut Velocity,
-    &'static Goal,
+    &'static mut Goal,
     &'static Radius,
     Option<&'static mut ReachedGoal>,
+    Option<&'static mut Route>,
 );
 
-/// Move: every agent takes its action (also on the terminal step, as CrowdNav does), then the
-/// humans that reached their goal for the first time note when.
-pub fn move_system(sim: Res<SimConfig>, mut clock: ResMut<SimClock>, mut agents: Query<MoveQuery>) {
+/// Move: every agent takes its action (also on the terminal step, as CrowdNav does), stopping at
+/// a wall it would pass through (its velocity then is what it moved), then the humans that
+/// reached their goal for the first time note when.
+pub fn move_system(
+    sim: Res<SimConfig>,
+    walls: Res<SceneWalls>,
+    mut clock: ResMut<SimClock>,
+    mut agents: Query<MoveQuery>,
+) {
     let dt = sim.config.env.time_step;
     clock.global_time += dt;
     clock.step += 1;
-    for (action, mut position, mut velocity, goal, radius, reached) in &mut agents {
-        position.0 = DVec2::new(position.0.x + action.0.x * dt, position.0.y + action.0.y * dt);
-        velocity.0 = action.0;
+    for (action, mut position, mut velocity, mut goal, radius, reached, route) in &mut agents {
+        let free = DVec2::new(position.0.x + action.0.x * dt, position.0.y + action.0.y * dt);
+        let end = walls.0.moved(position.0, action.0, radius.0, dt);
+        velocity.0 = if end == free { action.0 } else { (end - position.0) / dt };
+        position.0 = end;
+        let mut on_route = false;
+        if let Some(mut route) = route
+            && !route.0.is_empty()
+        {
+            if (position.0 - goal.0).length() < WAYPOINT_REACHED {
+                goal.0 = route.0.remove(0);
+            }
+            on_route = !route.0.is_empty();
+        }
         if let Some(mut reached) = reached
+            && !on_route
             && reached.0.is_none()
             && (position.0 - goal.0).length() < radius.0
         {

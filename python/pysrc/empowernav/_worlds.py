@@ -21,8 +21,9 @@ def make_worlds(num_envs, humans, scenario, visible, empowerment, config, humans
             raise ValueError(f"measures = {measures!r} is out of range: allowed names of paper, reach, map_exact")
         measures = ",".join(measures)
     humans = _args.check_int("humans", humans, 0, 50)
-    if scenario not in ("circle", "square"):
-        raise ValueError(f"scenario = {scenario!r} is out of range: allowed \"circle\" or \"square\"")
+    if not isinstance(scenario, str):
+        # The names themselves are checked by the Rust side, whose list they are (ScenarioKind).
+        raise ValueError(f"scenario = {scenario!r} is out of range: allowed a scenario's name, such as \"circle\" or \"doorway\"")
     return Worlds(_args.check_int("num_envs", num_envs, 1, 1024), humans, scenario, _args.check_bool("visible", visible),
                   _args.check_bool("empowerment", empowerment), None if config is None else str(config),
                   _args.check_int("humans_observed", humans_observed, 1, 50), _args.check_obs_type(obs_type),
