@@ -109,3 +109,75 @@ fn a_robot_that_drives_into_a_wall_has_collided_and_stops_there() {
     assert_eq!(env.run(&door, orca, false).summary.outcome, Outcome::Success, "ORCA passes the doorway");
     assert_eq!(env.run(&door, Box::new(Linear), false).summary.outcome, Outcome::Collision);
 }
+
+/// Human 0's reach, its y and the robot's at every step of an episode of the doorway lesson's
+/// scene (`robot`: none for the no-robot world).
+fn doorway_episode(robot: Option<RobotPolicyKind>) -> Vec<(f64, f64, f64)> {
+    use empowernav::live::lessons::{LessonScene, lesson};
+    use empowernav::sim::scoring::{Scorers, Scoring};
+    let l = lesson(6).unwrap();
+    assert_eq!(l.title, "A doorway");
+    let LessonScene::Made(scene) = l.scene else { panic!("a made scene") };
+    let config = Config::default();
+    let scorers = Scorers { estimator: None, exact: true };
+    let mut env = match robot {
+        Some(_) => Env::with_estimator(config.clone(), scorers),
+        None => Env::without_robot(config.clone(), scorers),
+    };
+    let policy = match robot {
+        Some(kind) => make_robot_policy(kind, &config, &Default::default()).unwrap(),
+        None => Box::new(empowernav::policy::Absent),
+    };
+    env.reset(&scene, policy, robot.is_some());
+    let mut steps = Vec::new();
+    while !env.is_done() && steps.len() < 60 {
+        let o = env.step().observation;
+        let reach = env.world().resource::<Scoring>().exact_values[0].reach;
+        steps.push((reach, o.humans[0].position.y, o.robot.position.y));
+    }
+    steps
+}
+
+/// The first step at which `passed` holds.
+fn first(steps: &[(f64, f64, f64)], passed: impl Fn(&(f64, f64, f64)) -> bool) -> usize {
+    steps.iter().position(passed).unwrap_or(usize::MAX)
+}
+
+#[test]
+fn in_the_doorway_orca_waits_linear_pushes_through_and_the_human_loses_options() {
+    let alone = doorway_episode(None);
+    let orca = doorway_episode(Some(RobotPolicyKind::Orca));
+    let linear = doorway_episode(Some(RobotPolicyKind::Linear));
+    // ORCA's robot lets human 0 through the door first; Linear's goes first.
+    let through = |s: &[(f64, f64, f64)]| (first(s, |x| x.1 < 0.0), first(s, |x| x.2 > 0.0));
+    let ((h_orca, r_orca), (h_linear, r_linear)) = (through(&orca), through(&linear));
+    assert!(h_orca < r_orca, "ORCA waits: human through at step {h_orca}, robot at {r_orca}");
+    assert!(r_linear < h_linear, "Linear pushes: robot through at step {r_linear}, human at {h_linear}");
+    assert!(h_linear > first(&alone, |x| x.1 < 0.0), "with Linear, human 0 is through later than alone");
+    // Where the robot passes closest, human 0's reach falls below the no-robot world's.
+    for (name, with) in [("orca", &orca), ("linear", &linear)] {
+        let n = alone.len().min(with.len());
+        let drop = (0..n).map(|k| alone[k].0 - with[k].0).fold(f64::NEG_INFINITY, f64::max);
+        eprintln!("{name}: human 0 through at step {}, largest reach drop {drop:.2} nats", through(with).0);
+        assert!(drop > 0.3, "{name}: the robot near the doorway cuts human 0's reach ({drop:.2})");
+    }
+}
+
+#[test]
+fn in_the_corridor_the_walls_already_take_options() {
+    use empowernav::live::lessons::{LessonScene, lesson};
+    use empowernav::sim::scoring::{Scorers, Scoring};
+    let l = lesson(7).unwrap();
+    assert_eq!(l.title, "A corridor");
+    let LessonScene::Made(scene) = l.scene else { panic!("a made scene") };
+    let open = Scene { obstacles: vec![], ..scene.clone() };
+    let reach = |scene: &Scene| {
+        let mut env = Env::without_robot(Config::default(), Scorers { estimator: None, exact: true });
+        env.reset(scene, Box::new(empowernav::policy::Absent), false);
+        env.step();
+        env.world().resource::<Scoring>().exact_values[l.watch].reach
+    };
+    let (walled, free) = (reach(&scene), reach(&open));
+    eprintln!("human {}'s reach: {walled:.2} in the corridor, {free:.2} without its walls", l.watch);
+    assert!(walled < free - 0.05, "the walls take options: {walled:.2} against {free:.2}");
+}

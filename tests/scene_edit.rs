@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use bevy::prelude::*;
 use empowernav::config::scene::{parse_scene, scene_json};
-use empowernav::live::edit::{Handle, SceneEdit, handle_at};
+use empowernav::live::edit::{Handle, SceneEdit, WallShape, handle_at, wall_at};
 use empowernav::live::{
     LiveCommand, LiveError, LiveModels, LiveSeries, LiveSettings, LiveTimeline, Playback, advance, apply,
     headless_live_app,
@@ -61,7 +61,7 @@ fn edits_restart_from_the_edited_scene_paused_and_deterministically() {
         advance(world, 2.0);
         let original = scene(world);
         for e in edits() {
-            apply(world, LiveCommand::Edit(e)).unwrap();
+            apply(world, LiveCommand::Edit(e.clone())).unwrap();
             assert_eq!(world.resource::<SimClock>().step, 0, "{e:?} restarts the episode");
             assert!(!world.resource::<Playback>().playing, "an edit pauses");
         }
@@ -165,7 +165,7 @@ fn refused_edits_change_nothing_and_say_why() {
         (SceneEdit::AddHuman(before.humans[2].position), "clear of"),
     ];
     for (edit, says) in refused {
-        let e = apply(world, LiveCommand::Edit(edit)).unwrap_err();
+        let e = apply(world, LiveCommand::Edit(edit.clone())).unwrap_err();
         assert!(matches!(e, LiveError::Edit(_)), "{e}");
         assert!(e.to_string().contains(says), "{edit:?}: {e}");
         assert_eq!(scene(world), before, "{edit:?} changed nothing");
@@ -212,4 +212,57 @@ fn a_press_picks_the_body_before_the_goal_beneath_it() {
     assert_eq!(handle_at(&s, s.robot.position), Some(Handle::Robot));
     assert_eq!(handle_at(&s, s.robot.goal), Some(Handle::RobotGoal));
     assert_eq!(handle_at(&s, [30.0, 30.0]), None, "empty floor");
+}
+
+#[test]
+fn the_editor_draws_a_wall_the_world_then_has_and_deletes_it() {
+    let mut app = headless_live_app(models());
+    let world = app.world_mut();
+    apply(world, LiveCommand::CrowdNavCase(4)).unwrap();
+    let before = scene(world);
+    assert!(before.obstacles.is_empty());
+    // A drag draws a segment; a second, a rectangle (counter-clockwise whichever way it went).
+    let segment = SceneEdit::AddWall { shape: WallShape::Segment, from: [-6.0, 6.0], to: [-2.0, 6.4567891] };
+    let rectangle = SceneEdit::AddWall { shape: WallShape::Rectangle, from: [6.5, 6.5], to: [5.5, 5.0] };
+    apply(world, LiveCommand::Edit(segment)).unwrap();
+    apply(world, LiveCommand::Edit(rectangle)).unwrap();
+    let walled = scene(world);
+    assert_eq!(
+        walled.obstacles,
+        vec![vec![[-6.0, 6.0], [-2.0, 6.457]], vec![[5.5, 5.0], [6.5, 5.0], [6.5, 6.5], [5.5, 6.5]],]
+    );
+    let kept = empowernav::live::edit::to_millimetres(&before).humans;
+    assert_eq!(walled.humans, kept, "a wall changes nothing else (edits keep millimetres)");
+    // The world the episode restarted in has them.
+    let walls = world.resource::<empowernav::sim::SceneWalls>().0.clone();
+    assert_eq!(walls.polygons(), walled.obstacles.as_slice());
+    // The saved scene keeps them; a press on a wall picks it; deleting leaves the other.
+    assert_eq!(parse_scene(&scene_json(&walled)).unwrap(), walled);
+    assert_eq!(wall_at(&walled, [-4.0, 6.3]), Some(0));
+    assert_eq!(wall_at(&walled, [6.0, 6.0]), Some(1), "inside the solid rectangle");
+    assert_eq!(wall_at(&walled, [0.0, 0.0]), None);
+    apply(world, LiveCommand::Edit(SceneEdit::RemoveWall(0))).unwrap();
+    assert_eq!(scene(world).obstacles, vec![walled.obstacles[1].clone()]);
+    // Refused: a wall through a human, a drag too short, a wall that is not there.
+    let through = before.humans[0].position;
+    for (edit, says) in [
+        (
+            SceneEdit::AddWall {
+                shape: WallShape::Segment,
+                from: [through[0] - 1.0, through[1]],
+                to: [through[0] + 1.0, through[1]],
+            },
+            "clear of the walls",
+        ),
+        (
+            SceneEdit::AddWall { shape: WallShape::Rectangle, from: [1.0, 1.0], to: [1.05, 3.0] },
+            "at least 0.1 m",
+        ),
+        (SceneEdit::RemoveWall(7), "no wall 7"),
+    ] {
+        let kept = scene(world);
+        let e = apply(world, LiveCommand::Edit(edit.clone())).unwrap_err();
+        assert!(e.to_string().contains(says), "{edit:?}: {e}");
+        assert_eq!(scene(world), kept);
+    }
 }

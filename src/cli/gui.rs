@@ -47,8 +47,8 @@ pub struct GuiArgs {
     /// Be this human from the start (WASD / arrows / a held pointer drive it; Esc releases).
     #[arg(long, value_name = "HUMAN")]
     control: Option<usize>,
-    /// Open a guided lesson (1-5).
-    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=5))]
+    /// Open a guided lesson (1-7).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=7))]
     lesson: Option<u8>,
     /// Open a link's view, as the browser's address gives it: '?policy=sarl&case=3&step=20'
     /// (fields: README, "Links"). A value that is not allowed is refused before the window.

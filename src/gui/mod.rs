@@ -69,6 +69,10 @@ pub struct UiState {
     pub models_dir: PathBuf,
     /// "Edit scene" is on: the pointer drags bodies and goals, a click adds a human.
     pub editing: bool,
+    /// In edit mode, what a drag on empty floor draws (none: it pans).
+    pub wall_shape: Option<crate::live::edit::WallShape>,
+    /// The wall a click in edit mode selected (Delete removes it; drawn red).
+    pub selected_wall: Option<usize>,
     /// The results panel's own state.
     pub results: ResultsPanel,
     /// The share panel's.
@@ -157,6 +161,8 @@ impl Default for UiState {
             hovered_in_plot: None,
             models_dir: "assets/models".into(),
             editing: false,
+            wall_shape: None,
+            selected_wall: None,
             results: ResultsPanel { dir: "results/paper".into(), sort: (ResultsColumn::Case, true) },
             share: SharePanel {
                 requests: Vec::new(),

@@ -1,6 +1,7 @@
 //! Pointing at the scene, by mouse or by touch (`crate::live::view` holds the math): a tap or
 //! click on a human selects it for the teaching view, a drag pans, the wheel or a two-finger pinch
-//! zooms about the pointer. In edit mode a drag that starts on a body or goal moves it and a tap
+//! zooms about the pointer. In edit mode a drag that starts on a body or goal moves it, a drag on
+//! empty floor draws a wall (when a wall shape is chosen), a tap on a wall selects it and a tap
 //! on empty floor adds a human (`crate::live::edit`). Presses that start on a panel are egui's.
 
 use bevy::input::mouse::{AccumulatedMouseScroll, MouseScrollUnit};
@@ -12,7 +13,7 @@ use bevy_egui::input::EguiWantsInput;
 use super::UiState;
 use super::scene_view::{SceneCamera, world_at};
 use crate::live::LiveCommand;
-use crate::live::edit::{Handle, SceneEdit, handle_at};
+use crate::live::edit::{Handle, SceneEdit, handle_at, wall_at};
 use crate::live::view::{PointerGesture, SceneView};
 use crate::sim::{Human, Position, Radius};
 
@@ -34,14 +35,23 @@ impl Plugin for PointerPlugin {
     }
 }
 
+/// What a drag in edit mode does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Dragging {
+    /// Moves a body or a goal.
+    Body(Handle),
+    /// Draws a wall from this point (metres) to where it is released.
+    Wall([f64; 2]),
+}
+
 /// The gestures in progress: the mouse's, the first finger's, and whether two fingers are down;
 /// in edit mode, what each is dragging.
 #[derive(Resource, Default)]
 struct Pointers {
     mouse: PointerGesture,
-    mouse_drags: Option<Handle>,
+    mouse_drags: Option<Dragging>,
     finger: Option<(u64, PointerGesture)>,
-    finger_drags: Option<Handle>,
+    finger_drags: Option<Dragging>,
     pinching: bool,
 }
 
@@ -91,31 +101,61 @@ impl Scene<'_, '_> {
             .map(|(i, _)| i)
     }
 
+    /// The scene point (metres) under window position `at`.
+    fn point(&self, at: Vec2) -> Option<[f64; 2]> {
+        self.world(at).map(|p| [f64::from(p.x), f64::from(p.y)])
+    }
+
     /// In edit mode: the body or goal under `at`.
     fn handle_at(&self, at: Vec2) -> Option<Handle> {
         if !self.ui_state.editing {
             return None;
         }
-        let point = self.world(at)?;
-        handle_at(self.timeline.scene.as_ref()?, [f64::from(point.x), f64::from(point.y)])
+        handle_at(self.timeline.scene.as_ref()?, self.point(at)?)
     }
 
-    /// Moves a dragged body or goal to `at` (the episode restarts from the edited scene).
-    fn drag(&mut self, handle: Handle, at: Vec2) {
-        if let Some(p) = self.world(at) {
-            let to = [f64::from(p.x), f64::from(p.y)];
+    /// In edit mode, what a press at `at` would drag: a body or goal under it, else a new wall
+    /// when a wall shape is chosen (else nothing: the drag pans).
+    fn press(&self, at: Vec2) -> Option<Dragging> {
+        if let Some(handle) = self.handle_at(at) {
+            return Some(Dragging::Body(handle));
+        }
+        let drawing = self.ui_state.editing && self.ui_state.wall_shape.is_some();
+        self.point(at).filter(|_| drawing).map(Dragging::Wall)
+    }
+
+    /// A drag moved to `at`: a body or goal follows it (the episode restarts from the edited
+    /// scene); a wall is drawn when the drag ends.
+    fn drag(&mut self, dragging: Dragging, at: Vec2) {
+        if let (Dragging::Body(handle), Some(to)) = (dragging, self.point(at)) {
             self.ui_state.pending.push(LiveCommand::Edit(SceneEdit::Move { handle, to }));
         }
     }
 
-    /// A tap: selects the human under `at`; in edit mode, on empty floor, adds one there.
+    /// A drag ended at `at`: a wall being drawn is added.
+    fn drop(&mut self, dragging: Option<Dragging>, at: Vec2) {
+        if let (Some(Dragging::Wall(from)), Some(to), Some(shape)) =
+            (dragging, self.point(at), self.ui_state.wall_shape)
+        {
+            self.ui_state.pending.push(LiveCommand::Edit(SceneEdit::AddWall { shape, from, to }));
+        }
+    }
+
+    /// A tap: selects the human under `at`; in edit mode, on a wall, selects the wall, and on
+    /// empty floor adds a human there.
     fn tap(&mut self, at: Vec2) {
         if self.ui_state.editing
             && self.handle_at(at).is_none()
-            && let Some(p) = self.world(at)
+            && let Some(point) = self.point(at)
         {
-            let point = [f64::from(p.x), f64::from(p.y)];
-            self.ui_state.pending.push(LiveCommand::Edit(SceneEdit::AddHuman(point)));
+            let wall = self.timeline.scene.as_ref().and_then(|s| wall_at(s, point));
+            match wall {
+                Some(i) => {
+                    self.ui_state.selected_wall = Some(i);
+                    info!("empowernav selected wall {i}");
+                }
+                None => self.ui_state.pending.push(LiveCommand::Edit(SceneEdit::AddHuman(point))),
+            }
             return;
         }
         self.select(at);
@@ -151,13 +191,13 @@ fn mouse_system(
     let Pointers { mouse: gesture, mouse_drags: drags, .. } = &mut *pointers;
     if buttons.just_pressed(MouseButton::Left) && !wants.is_pointer_over_area() {
         gesture.press(cursor);
-        *drags = scene.handle_at(cursor);
+        *drags = scene.press(cursor);
     }
     if gesture.is_pressed()
         && let Some((from, to)) = gesture.moved(cursor)
     {
         match *drags {
-            Some(handle) => scene.drag(handle, to),
+            Some(dragging) => scene.drag(dragging, to),
             None => scene.pan(from, to),
         }
     }
@@ -165,6 +205,7 @@ fn mouse_system(
         if gesture.release() {
             scene.tap(cursor);
         } else {
+            scene.drop(*drags, cursor);
             scene.report();
         }
         *drags = None;
@@ -195,7 +236,7 @@ fn touch_system(
             let mut gesture = PointerGesture::default();
             gesture.press(touch.position());
             pointers.finger = Some((touch.id(), gesture));
-            pointers.finger_drags = scene.handle_at(touch.position());
+            pointers.finger_drags = scene.press(touch.position());
         }
     }
     if down.len() >= 2 && pointers.finger.is_some() {
@@ -216,7 +257,7 @@ fn touch_system(
         && let Some((from, to)) = gesture.moved(touch.position())
     {
         match drags {
-            Some(handle) => scene.drag(handle, to),
+            Some(dragging) => scene.drag(dragging, to),
             None => scene.pan(from, to),
         }
     }
@@ -226,10 +267,13 @@ fn touch_system(
         pointers.finger_drags = None;
     } else if let Some(touch) = touches.iter_just_released().find(|t| t.id() == id) {
         let was_pinch = pointers.pinching;
-        pointers.finger_drags = None;
+        let dragging = pointers.finger_drags.take();
         match pointers.finger.take().map(|(_, mut g)| (g.is_pressed(), g.release())) {
             Some((_, true)) => scene.tap(touch.position()),
-            Some((true, false)) if !was_pinch => scene.report(),
+            Some((true, false)) if !was_pinch => {
+                scene.drop(dragging, touch.position());
+                scene.report();
+            }
             _ => {}
         }
     }

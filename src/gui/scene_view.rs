@@ -204,11 +204,14 @@ fn walls_system(
     assets: Res<SceneAssets>,
     mut meshes: ResMut<Assets<Mesh>>,
     walls: Res<SceneWalls>,
+    ui_state: Res<super::UiState>,
+    mut selected: Local<Option<usize>>,
     drawn: Query<Entity, With<WallDrawing>>,
 ) {
-    if !walls.is_changed() {
+    if !walls.is_changed() && *selected == ui_state.selected_wall {
         return;
     }
+    *selected = ui_state.selected_wall;
     for entity in &drawn {
         commands.entity(entity).despawn();
     }
@@ -225,14 +228,29 @@ fn walls_system(
             }
         }
     }
-    for (a, b) in walls.0.edges() {
+    // Edges in polygon order, so the selected polygon's are known by counting.
+    let counts: Vec<usize> =
+        walls.0.polygons().iter().map(|p| if p.len() >= 3 { p.len() } else { 1 }).collect();
+    let owner = |e: usize| {
+        let mut left = e;
+        counts.iter().position(|&c| {
+            if left < c {
+                true
+            } else {
+                left -= c;
+                false
+            }
+        })
+    };
+    for (e, (a, b)) in walls.0.edges().enumerate() {
+        let material = if owner(e) == *selected { assets.red.clone() } else { assets.wall.clone() };
         let (a, b) = (a.as_vec2(), b.as_vec2());
         let along = b - a;
         let width = crate::palette::WALL_WIDTH as f32;
         commands.spawn((
             WallDrawing,
             Mesh2d(assets.square.clone()),
-            MeshMaterial2d(assets.wall.clone()),
+            MeshMaterial2d(material),
             Transform::from_translation(((a + b) / 2.0).extend(-0.1))
                 .with_rotation(Quat::from_rotation_z(along.y.atan2(along.x)))
                 .with_scale(Vec3::new(along.length() + width, width, 1.0)),

@@ -89,6 +89,21 @@ pub fn controls(
             }
             if ui_state.editing {
                 ui.label("Drag a body or a goal; click empty floor to add a human; Delete (or the button) removes the selected human. Each edit restarts the episode.");
+                use crate::live::edit::WallShape;
+                ui.horizontal(|ui| {
+                    ui.label("a drag on the floor:");
+                    for (shape, label) in [(None, "pans"), (Some(WallShape::Segment), "draws a wall"), (Some(WallShape::Rectangle), "draws a block")] {
+                        if ui.selectable_label(ui_state.wall_shape == shape, label).clicked() {
+                            ui_state.wall_shape = shape;
+                        }
+                    }
+                });
+                if let Some(w) = ui_state.selected_wall
+                    && ui.button(format!("remove wall {w}")).on_hover_text("or Delete; click a wall to select it").clicked()
+                {
+                    ui_state.pending.push(LiveCommand::Edit(crate::live::edit::SceneEdit::RemoveWall(w)));
+                    ui_state.selected_wall = None;
+                }
                 ui.horizontal(|ui| {
                     if let Some(h) = ui_state.selected_human
                         && ui.button(format!("remove human {h}")).clicked()
@@ -175,10 +190,13 @@ fn edit_keys_system(
     if !ui_state.editing {
         return;
     }
-    if keys.any_just_pressed([KeyCode::Delete, KeyCode::Backspace])
-        && let Some(h) = ui_state.selected_human.take()
-    {
-        ui_state.pending.push(LiveCommand::Edit(crate::live::edit::SceneEdit::RemoveHuman(h)));
+    if keys.any_just_pressed([KeyCode::Delete, KeyCode::Backspace]) {
+        // A selected wall goes first: it was the last thing clicked in edit mode.
+        if let Some(w) = ui_state.selected_wall.take() {
+            ui_state.pending.push(LiveCommand::Edit(crate::live::edit::SceneEdit::RemoveWall(w)));
+        } else if let Some(h) = ui_state.selected_human.take() {
+            ui_state.pending.push(LiveCommand::Edit(crate::live::edit::SceneEdit::RemoveHuman(h)));
+        }
     }
 }
 

@@ -1,5 +1,5 @@
 //! Editing a scene by hand (the visualiser's "Edit scene"): move the robot, a human or either's
-//! goal, add a human, remove one. An edit applies to the episode's *initial* scene, which is then
+//! goal, add a human, remove one, draw a wall (a segment or a rectangle) or remove one. An edit applies to the episode's *initial* scene, which is then
 //! checked as a scene file is ([`crate::config::scene::check_scene`]) and restarted from step 0.
 //! Coordinates are kept to the millimetre, so a scene written into a link or a file reads back
 //! exactly.
@@ -18,7 +18,7 @@ pub enum Handle {
 }
 
 /// One change to a scene.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum SceneEdit {
     /// Puts a body or a goal at a point (metres).
     Move {
@@ -28,7 +28,42 @@ pub enum SceneEdit {
     /// A new human standing at a point, heading through the centre to the other side.
     AddHuman([f64; 2]),
     RemoveHuman(usize),
+    /// A wall drawn by a drag from one point to another (metres).
+    AddWall {
+        shape: WallShape,
+        from: [f64; 2],
+        to: [f64; 2],
+    },
+    RemoveWall(usize),
 }
+
+/// What a drag in the editor's wall mode draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WallShape {
+    /// A wall segment from the press to the release.
+    #[default]
+    Segment,
+    /// A solid rectangle with the press and the release at opposite corners.
+    Rectangle,
+}
+
+impl WallShape {
+    /// The polygon a drag from `from` to `to` draws (a rectangle counter-clockwise, as RVO2's
+    /// solid obstacles are).
+    pub fn polygon(self, from: [f64; 2], to: [f64; 2]) -> crate::walls::Polygon {
+        match self {
+            Self::Segment => vec![from, to],
+            Self::Rectangle => {
+                let (x0, x1) = (from[0].min(to[0]), from[0].max(to[0]));
+                let (y0, y1) = (from[1].min(to[1]), from[1].max(to[1]));
+                crate::scenario::walled::rectangle(x0, y0, x1, y1)
+            }
+        }
+    }
+}
+
+/// The shortest wall or rectangle side a drag draws (metres): a shorter drag is a tap.
+pub const MIN_WALL: f64 = 0.1;
 
 /// How close to a body or goal a press picks it (metres beyond its radius; goals count as 0.2 m).
 pub const PICK_REACH: f64 = 0.25;
@@ -121,9 +156,44 @@ pub fn edited(
             let i = human(i)?;
             out.humans.remove(i);
         }
+        SceneEdit::AddWall { shape, from, to } => {
+            if !from.iter().chain(&to).all(|v| v.is_finite()) {
+                return Err(format!("cannot draw a wall from {from:?} to {to:?}"));
+            }
+            let (from, to) = (mm2(from), mm2(to));
+            let (dx, dy) = ((to[0] - from[0]).abs(), (to[1] - from[1]).abs());
+            let short = match shape {
+                WallShape::Segment => dx.hypot(dy) < MIN_WALL,
+                WallShape::Rectangle => dx < MIN_WALL || dy < MIN_WALL,
+            };
+            if short {
+                return Err(format!("a wall needs at least {MIN_WALL} m (drag further)"));
+            }
+            out.obstacles.push(shape.polygon(from, to));
+        }
+        SceneEdit::RemoveWall(i) => {
+            if i >= out.obstacles.len() {
+                return Err(format!("there is no wall {i}"));
+            }
+            out.obstacles.remove(i);
+        }
     }
     check_scene(&out).map_err(|e| e.to_string())?;
     Ok(out)
+}
+
+/// The wall nearest `point` within [`PICK_REACH`] (or that holds it), if any.
+pub fn wall_at(scene: &Scene, point: [f64; 2]) -> Option<usize> {
+    scene
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, polygon)| {
+            (i, crate::walls::Walls::new(std::slice::from_ref(polygon)).clearance(point.into()))
+        })
+        .filter(|&(_, d)| d <= PICK_REACH)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
 }
 
 /// The handle nearest `point` within reach: bodies before goals.

@@ -140,7 +140,65 @@ pub fn lessons() -> Vec<Lesson> {
             ]),
             measure: Some(ShownMeasure::Paper),
         },
+        Lesson {
+            title: "A doorway",
+            text: "A wall with a doorway one body wide; human 0 comes through it towards the robot. \
+                   ORCA's robot, which sees the wall and the human, slows and lets human 0 through \
+                   first; Linear's drives straight through while human 0 waits behind the door. \
+                   Watch human 0's reach against the pane with no robot: it dips by about half a nat \
+                   where either robot passes close, and with Linear it waits at the door meanwhile.",
+            scene: LessonScene::Made(doorway()),
+            policy: Orca,
+            visible: true,
+            watch: 0,
+            compare: Some(vec![PaneRobot::Policy(Orca), PaneRobot::Policy(Linear), PaneRobot::None]),
+            measure: Some(ShownMeasure::Reach),
+        },
+        Lesson {
+            title: "A corridor",
+            text: "A hallway 2 m wide. The walls take a few of the ways that lead sideways (those \
+                   that would end against a wall end in the same place), so reach starts a little \
+                   lower than on open floor: 3.40 nats for human 1 against 3.50. People walk down the \
+                   hallway as the robot walks up; beside the pane with no robot, see how much more \
+                   the robot takes where there is no room to step aside.",
+            scene: LessonScene::Made(corridor()),
+            policy: Orca,
+            visible: true,
+            watch: 1,
+            compare: Some(vec![
+                PaneRobot::Policy(Orca),
+                PaneRobot::Policy(RobotPolicyKind::SARL),
+                PaneRobot::None,
+            ]),
+            measure: Some(ShownMeasure::Reach),
+        },
     ]
+}
+
+/// Lesson 6's scene: a wall across y = 0 with a 1.2 m doorway at x = 0; human 0 comes through it
+/// towards the robot, human 1 waits beside the wall on the robot's side.
+fn doorway() -> Scene {
+    let through = AgentInit { route: vec![[0.0, 0.0]], ..agent([0.4, 3.0], [-0.8, -4.5]) };
+    Scene {
+        seed: 6,
+        robot: agent([0.0, -3.5], [0.0, 3.5]),
+        humans: vec![through, stander([-2.5, -1.0])],
+        obstacles: vec![vec![[-6.0, 0.0], [-0.6, 0.0]], vec![[0.6, 0.0], [6.0, 0.0]]],
+    }
+}
+
+/// Lesson 7's scene: a hallway 2 m wide along y, three people walking down it.
+fn corridor() -> Scene {
+    Scene {
+        seed: 7,
+        robot: agent([0.0, -4.0], [0.0, 4.0]),
+        humans: vec![
+            agent([-0.4, 2.0], [-0.4, -5.5]),
+            agent([0.4, 3.5], [0.3, -5.5]),
+            agent([-0.3, 5.0], [0.4, -5.5]),
+        ],
+        obstacles: vec![vec![[-1.0, 7.0], [-1.0, -7.0]], vec![[1.0, -7.0], [1.0, 7.0]]],
+    }
 }
 
 /// Lesson `n` (1-based, as links number them), or why not.
@@ -166,6 +224,6 @@ mod tests {
             }
             assert_eq!(lesson(i + 1).unwrap(), *l);
         }
-        assert!(lesson(0).is_err() && lesson(6).unwrap_err().contains("allowed 1..=5"));
+        assert!(lesson(0).is_err() && lesson(8).unwrap_err().contains("allowed 1..=7"));
     }
 }
