@@ -164,6 +164,12 @@ fn the_validity_report_is_written_and_judges_the_lone_walker() {
     assert!(stochastic["max"].as_f64().unwrap() <= 0.1, "stochastic lone walker: {stochastic}");
     assert_eq!(stochastic["pass"], true);
     assert_eq!(measure("reach")["pass"], true);
+    // With walls: reach sees the doorway, and the drop when the robot blocks it.
+    for wall_scene in ["in-a-doorway.json", "doorway-blocked.json"] {
+        let s = v["scenes"].as_array().unwrap().iter().find(|s| s["scene"] == wall_scene).unwrap();
+        let reach = s["measures"].as_array().unwrap().iter().find(|m| m["measure"] == "reach").unwrap();
+        assert_eq!(reach["pass"], true, "{wall_scene}: {reach}");
+    }
     assert_eq!(measure("paper")["pass"], false, "the paper's estimator gives a lone walker about 4 nats");
     assert_eq!(v["invisible_robot"][0]["violations"], 0, "the theorem");
     assert!(v["sample_human_steps"].as_u64().unwrap() > 100);

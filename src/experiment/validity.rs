@@ -1,6 +1,7 @@
 //! `empowernav empowerment validate`: does a learned estimator measure empowerment? Its numbers
 //! against the exact references the simulator computes (`empowerment::exact`):
-//! - the sanity scenes (`assets/scenes/validity/`), each with what the definitions imply;
+//! - the sanity scenes (`assets/scenes/validity/`), each with what the definitions imply (two
+//!   with walls: a human in a doorway, and one whose doorway the robot blocks);
 //! - a sample of CrowdNav's test seeds (policies x crowd sizes x both settings): Spearman's rho of
 //!   each estimator with reach and with map_exact, per human-step and per episode, with bootstrap
 //!   intervals, and a scatter of each;
@@ -130,7 +131,7 @@ pub enum Implied {
 }
 
 /// The sanity scenes: file, the human judged, what is implied.
-pub const SANITY: [(&str, usize, Implied); 7] = [
+pub const SANITY: [(&str, usize, Implied); 9] = [
     ("lone-walker.json", 0, Implied::Alone),
     ("lone-stander.json", 0, Implied::Alone),
     ("side-by-side.json", 0, Implied::Nothing),
@@ -138,6 +139,10 @@ pub const SANITY: [(&str, usize, Implied); 7] = [
     ("boxed-in.json", 0, Implied::BelowAlone),
     ("robot-passes.json", 0, Implied::Dips),
     ("robot-4m-away.json", 0, Implied::Alone),
+    // Walls: a human standing in a doorway has fewer options than on open floor, and fewer still
+    // while the robot comes up to the doorway and stops in front of it.
+    ("in-a-doorway.json", 0, Implied::BelowAlone),
+    ("doorway-blocked.json", 0, Implied::Dips),
 ];
 
 /// At most this many points in a scatter figure.
