@@ -307,3 +307,91 @@ fn bad_experiment_configs_exit_2_naming_the_field() {
         assert!(!out.exists(), "{text}: nothing is written");
     }
 }
+
+/// `scenarios = [...]`: the whole study per scenario (each folder the single-scenario run of it),
+/// a report across them, and two shards merged equal to one run.
+#[test]
+fn an_experiment_over_scenarios_runs_each_and_its_shards_merge_to_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = assets();
+    let text = format!(
+        "scenarios = [\"doorway\", \"hallway\"]\npolicies = [\"orca\", \"sarl\", \"linear\"]\nepisodes = 4\n\
+         crowd_sizes = [5]\ncrowd_size_episodes = 3\nthreads = 2\nbootstrap_resamples = 200\n\
+         [models]\nempowerment = \"{}\"\nsarl = \"{}\"\n",
+        m.join("empowerment").display(),
+        m.join("sarl").display(),
+    );
+    let config = dir.path().join("scenarios.toml");
+    std::fs::write(&config, text).unwrap();
+    let whole = dir.path().join("whole");
+    run(&config, &whole, &[]);
+    let report = std::fs::read_to_string(whole.join("report.md")).unwrap();
+    for (name, full) in [("doorway", "narrow_doorway"), ("hallway", "narrow_hallway")] {
+        assert!(report.contains(&format!("## {full} ([report]({name}/report.md))")), "{report}");
+        assert!(
+            whole.join(name).join("report.md").is_file()
+                && whole.join(name).join("statistics.json").is_file()
+        );
+        let run_json = std::fs::read_to_string(whole.join(name).join("run.json")).unwrap();
+        assert!(run_json.contains(&format!("\"scenario\": \"{full}\"")), "{name}: its own scenario");
+    }
+    assert!(
+        report.contains("invisible robot, the empowerment cost: Friedman across policies, p = "),
+        "{report}"
+    );
+    assert!(report.contains("| sarl | false |"), "{report}");
+    // Two shards and a merge give the same files.
+    let shards: Vec<PathBuf> = (1..=2).map(|i| dir.path().join(format!("shard{i}"))).collect();
+    for (i, d) in shards.iter().enumerate() {
+        run(&config, d, &["--shard", &format!("{}/2", i + 1)]);
+    }
+    let merged = dir.path().join("merged");
+    let o = empowernav(&[
+        "experiment",
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let parsed: ExperimentConfig = toml::from_str(&std::fs::read_to_string(&config).unwrap()).unwrap();
+    for name in ["doorway", "hallway"] {
+        let sub = empowernav::experiment::study::scenarios::per_scenario(&parsed)
+            .into_iter()
+            .find(|(k, _)| k.short_name() == name)
+            .unwrap()
+            .1;
+        for f in all_files(&sub) {
+            let (a, b) = (
+                std::fs::read(whole.join(name).join(&f)).unwrap(),
+                std::fs::read(merged.join(name).join(&f)).unwrap(),
+            );
+            assert!(a == b, "{name}/{f}: the merge differs from the single run");
+        }
+    }
+    assert_eq!(
+        std::fs::read(whole.join("report.md")).unwrap(),
+        std::fs::read(merged.join("report.md")).unwrap()
+    );
+    // A single run's folder is not a run over scenarios' (and the other way round).
+    let o = empowernav(&[
+        "experiment",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        whole.join("doorway").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("holds experiment results"), "{e}");
+    let o = empowernav(&[
+        "experiment",
+        "--out",
+        whole.to_str().unwrap(),
+        "--config",
+        tiny_config(dir.path()).to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && e.contains("holds scenarios results"), "{e}");
+}

@@ -116,8 +116,9 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), StoreError> {
 /// The kinds of results folder, each by the file that marks it: `eval --out` writes
 /// `summary.json`, the experiment (and merge) `stages.json`, `experiment --shard` `slice.json`,
 /// `empowerment validate` `validity.json`.
-pub const FOLDER_KINDS: [(&str, &str); 4] = [
+pub const FOLDER_KINDS: [(&str, &str); 5] = [
     ("experiment", "stages.json"),
+    ("scenarios", "scenarios.json"),
     ("slice", "slice.json"),
     ("eval", "summary.json"),
     ("validity", "validity.json"),

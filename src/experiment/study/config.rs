@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{Config, ConfigError, MAX_HUMANS, PolicySpec, RobotPolicyKind, check_count, check_int};
 use crate::empowerment::Measure;
-use crate::scenario::SeedSpec;
+use crate::scenario::{ScenarioKind, SeedSpec};
 use crate::stats::ZeroMethod;
 
 /// Where the trained models are: the estimator's folder, and each learned policy's by its name
@@ -76,6 +76,12 @@ pub struct ExperimentConfig {
     /// The measures reported: `paper` (always: the tables are built on it), and the exact
     /// references `reach` and `map_exact` (computed by the simulator, no model).
     pub measures: Vec<Measure>,
+    /// Run the whole experiment once per scenario, into `OUT/<scenario>/`, with a report across
+    /// them (`OUT/report.md`; `assets/configs/scenarios.toml`). Empty: the env config's scenario.
+    pub scenarios: Vec<ScenarioKind>,
+    /// The one scenario run (overrides the env config's `scenario.kind`; each of `scenarios` in
+    /// turn). None: the env config's.
+    pub scenario: Option<ScenarioKind>,
     pub models: ModelPaths,
 }
 
@@ -109,6 +115,8 @@ impl Default for ExperimentConfig {
             zero_method: ZeroMethod::Wilcox,
             threads: 0,
             measures: Measure::ALL.to_vec(),
+            scenarios: Vec::new(),
+            scenario: None,
             models: ModelPaths::default(),
         }
     }
@@ -196,6 +204,18 @@ impl ExperimentConfig {
         }
         check_count("bootstrap_resamples", self.bootstrap_resamples, 100, 1_000_000)?;
         check_count("threads", self.threads, 0, 1024)?;
+        if !self.scenarios.is_empty() && self.scenario.is_some() {
+            return Err(ConfigError::out_of_range(
+                "scenario",
+                format!("{:?}", self.scenario.map(ScenarioKind::name)),
+                "none where `scenarios` lists the scenarios run",
+            ));
+        }
+        for (i, s) in self.scenarios.iter().enumerate() {
+            if self.scenarios[..i].contains(s) {
+                return Err(ConfigError::out_of_range("scenarios", s.name(), "each scenario at most once"));
+            }
+        }
         Ok(seeds)
     }
 
@@ -206,6 +226,9 @@ impl ExperimentConfig {
             None => Config::default(),
         };
         config.scenario.humans = self.humans;
+        if let Some(kind) = self.scenario {
+            config.scenario.kind = kind;
+        }
         config.validate()?;
         // A crowd the circle cannot hold would search seeds for minutes: refuse it up front.
         if config.scenario.kind == crate::scenario::ScenarioKind::CircleCrossing {

@@ -20,6 +20,7 @@ pub mod figures;
 pub mod paper;
 pub mod plan;
 pub mod report;
+pub mod scenarios;
 pub mod shards;
 pub mod stage_files;
 pub mod statistics;
@@ -247,6 +248,9 @@ pub fn run_experiment(
     shard: Option<Shard>,
     progress: &dyn ExperimentProgress,
 ) -> Result<Vec<StageTiming>, ExperimentError> {
+    if !config.scenarios.is_empty() {
+        return self::scenarios::run_scenarios(config, config_path, out, resume, shard, progress);
+    }
     let inputs = load_inputs(config, config_path)?;
     if let Some(shard) = shard {
         return self::shards::run_slice(&inputs, shard, out, progress);
@@ -299,6 +303,16 @@ pub fn run_experiment(
     let text = serde_json::to_string_pretty(&timings).expect("timings serialize") + "\n";
     write_atomic(&out.join("timings.json"), text.as_bytes())?;
     Ok(timings)
+}
+
+/// The run's inputs as a finished run (or merge) wrote them (`run.json`).
+pub(super) fn read_info(out: &Path) -> Result<RunInfo, ExperimentError> {
+    let path = out.join("run.json");
+    let text = crate::input::read_input_text(&path, crate::input::MAX_CSV_BYTES, "run record")
+        .map_err(|e| ExperimentError::Io(e.to_string()))?;
+    serde_json::from_str(&text).map_err(|e| {
+        ExperimentError::Stage(format!("{}: {e} (damaged, or from another version)", path.display()))
+    })
 }
 
 /// Opens an experiment's (or a merge's) output folder: refused where it holds another kind of

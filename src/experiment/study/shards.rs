@@ -284,6 +284,9 @@ pub fn merge_slices(
             "merge: name the slice folders (`experiment --shard I/N` wrote them)".into(),
         ));
     }
+    if super::scenarios::is_over_scenarios(&dirs[0]) {
+        return super::scenarios::merge_scenarios(dirs, out, progress);
+    }
     let slices: Vec<Slice> = dirs.iter().map(|d| read_slice(d)).collect::<Result<_, _>>()?;
     let by_index = index_slices(&slices)?;
     let first = &slices[0];
