@@ -264,3 +264,19 @@ fn without_a_display_gui_says_what_is_missing_and_exits_2() {
     assert_eq!(out.status.code(), Some(2), "{log}");
     assert!(log.contains("DISPLAY nor WAYLAND_DISPLAY") && !log.contains("panicked"), "{log}");
 }
+
+#[test]
+fn a_scenario_with_walls_draws_them_under_the_crowd() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let wall = empowernav::palette::WALL_RGB8.map(i32::from);
+    let args = ["gui", "--link", "?scenario=doorway&policy=orca&visible=1&case=2", "--frames", "90"];
+    let (image, log) = screenshot_and_log(&args, &dir.join("docs/screenshot-doorway.png"), dir);
+    assert!(log.contains("scenario=doorway"), "{log}");
+    // Two wall segments across the scene, 0.1 m thick: hundreds of wall-coloured pixels.
+    let n = near(&image, wall, 6);
+    assert!(n > 800, "the doorway's walls are drawn ({n} pixels)");
+    assert!(near(&image, [31, 120, 217], 20) > 50, "the robot is drawn");
+    // The open floor has none.
+    let open = screenshot(&["gui", "--link", "?scenario=circle&case=2", "--frames", "60"], &std::env::temp_dir().join("empowernav-screenshot-open.png"), dir);
+    assert!(near(&open, wall, 6) < n / 10, "no walls on the open floor");
+}

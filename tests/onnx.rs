@@ -593,3 +593,37 @@ fn the_shipped_example_is_what_export_onnx_writes_and_drives_as_linear_does() {
         assert!((p - q).abs() < 1e-12, "case {}: total reward {p} vs {q}", a[0]);
     }
 }
+
+/// Contract 2: a graph whose input is `[batch, 5 + 7 m + 16]` sees walls and drives walled
+/// scenes; a contract 1 graph is refused there before anything runs, and still runs on open floor.
+#[test]
+fn contract_2_sees_walls_and_contract_1_is_refused_on_walled_scenes() {
+    use empowernav::policy::onnx_policy::{OnnxModel, RAYS, straight_example_of};
+    let v2 = OnnxModel::from_bytes(&straight_example_of(5, true).encode()).unwrap();
+    assert!(v2.sees_walls && v2.humans_observed == 5);
+    assert_eq!(v2.graph.input_width, 5 + 7 * 5 + RAYS);
+    let v1 = OnnxModel::from_bytes(&straight_example_of(5, false).encode()).unwrap();
+    assert!(!v1.sees_walls && v1.problem_with_walls("x").unwrap().contains("contract 1"));
+    let dir = tempfile::tempdir().unwrap();
+    let (one, two) = (dir.path().join("one.onnx"), dir.path().join("two.onnx"));
+    std::fs::write(&one, straight_example_of(5, false).encode()).unwrap();
+    std::fs::write(&two, straight_example_of(5, true).encode()).unwrap();
+    let eval = |file: &std::path::Path, scenario: &str| {
+        let policy = format!("onnx:{}", file.display());
+        let out = dir.path().join(format!("out-{scenario}-{}", file.file_stem().unwrap().to_str().unwrap()));
+        std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
+            .args(["eval", "--policy", &policy, "--scenario", scenario, "--episodes", "3", "--no-empowerment"])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let o = eval(&one, "doorway");
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("onnx:one observes no walls") && e.contains("5 + 7 m + 16"), "{e}");
+    for (file, scenario) in [(&one, "circle"), (&two, "doorway"), (&two, "circle")] {
+        let o = eval(file, scenario);
+        assert!(o.status.success(), "{scenario}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+}

@@ -49,15 +49,24 @@ enum Scenes {
 enum ObsType {
     /// `[5 + 7 m]`: see `policy::sac::observation`.
     Sac(usize),
+    /// `[5 + 7 m + 16]`: the same, then the rays to the walls (the ONNX contract 2,
+    /// `policy::onnx_policy::rays_of`).
+    SacWalls(usize),
     /// The robot's full state (px, py, vx, vy, radius, gx, gy, v_pref, theta), then each human's
     /// observable state (px, py, vx, vy, radius), in scene order: `[9 + 5 n]`.
     Joint,
 }
 
 impl ObsType {
-    fn of(&self, ob: &empowernav::sim::env::Observation) -> Vec<f32> {
+    fn of(&self, ob: &empowernav::sim::env::Observation, env: &Env) -> Vec<f32> {
         match *self {
             Self::Sac(m) => observation(&ob.robot, &ob.humans, m),
+            Self::SacWalls(m) => {
+                let walls = &env.world().resource::<empowernav::sim::SceneWalls>().0;
+                let mut out = observation(&ob.robot, &ob.humans, m);
+                out.extend(empowernav::policy::onnx_policy::rays_of(&ob.robot, walls));
+                out
+            }
             Self::Joint => {
                 let r = &ob.robot;
                 let mut out = vec![
@@ -204,7 +213,7 @@ impl World {
         self.episode = (case, seed);
         self.started = true;
         self.done = false;
-        Ok(obs.of(&ob))
+        Ok(obs.of(&ob, &self.env))
     }
 
     /// One step with `action` (v_pref units, world frame); an ended world is reset instead when
@@ -242,7 +251,7 @@ impl World {
             let values = &self.env.scoring().exact_values;
             values.iter().map(|v| [v.reach, f64::from(v.options_free), v.map_exact]).collect()
         });
-        let observation = obs.of(&step.observation);
+        let observation = obs.of(&step.observation, &self.env);
         let (mut outcome, mut row) = (None, None);
         if step.done {
             self.done = true;
@@ -338,16 +347,28 @@ impl Worlds {
         }
         let obs = match obs_type {
             "sac" => ObsType::Sac(humans_observed as usize),
+            "sac-walls" => ObsType::SacWalls(humans_observed as usize),
             "joint" => ObsType::Joint,
             other => {
                 return Err(bad(
                     "obs_type",
                     format!("{other:?}"),
-                    "\"sac\" (the SAC vector, the ONNX contract) or \"joint\"",
+                    "\"sac\" (the SAC vector, the ONNX contract), \"sac-walls\" (with rays to the walls, \
+                     contract 2) or \"joint\"",
                 ));
             }
         };
         let config = config_of(humans, scenario, visible, config)?;
+        if config.scenario.kind.has_walls() && !matches!(obs, ObsType::SacWalls(_)) {
+            return Err(bad(
+                "obs_type",
+                format!("{obs_type:?}"),
+                &format!(
+                    "\"sac-walls\" for scenario {:?}, which has walls (\"{obs_type}\" observes none)",
+                    config.scenario.kind.short_name()
+                ),
+            ));
+        }
         let estimator = if measures.paper { Some(shipped_estimator()?) } else { None };
         let scorers = Scorers { estimator, exact: measures.exact() };
         let worlds = (0..num_envs as usize)
@@ -362,6 +383,7 @@ impl Worlds {
     fn observation_width(&self) -> usize {
         match self.obs {
             ObsType::Sac(m) => 5 + 7 * m,
+            ObsType::SacWalls(m) => empowernav::policy::onnx_policy::contract_width(m, true),
             ObsType::Joint => 9 + 5 * self.humans(),
         }
     }

@@ -282,3 +282,21 @@ def test_the_exact_references_are_in_the_infos():
         empowernav.CrowdNavEnv(measures="reach,options")
     with pytest.raises(ValueError, match="needs empowerment=True"):
         empowernav.CrowdNavEnv(measures="paper", empowerment=False)
+
+
+def test_a_scenario_with_walls_needs_the_observation_that_sees_them():
+    with pytest.raises(ValueError, match='obs_type = "sac" is out of range: allowed "sac-walls" for scenario "doorway"'):
+        make(scenario="doorway", empowerment=False)
+    env = make(scenario="doorway", obs_type="sac-walls", empowerment=False)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (5 + 7 * 5 + 16,)
+    rays = obs[-16:]
+    # The robot starts 4 m below the wall of the doorway: the ray towards its goal passes the door
+    # and sees nothing within 4 m, the sideways ones see nothing either, some see the wall.
+    assert np.all((rays > 0) & (rays <= 4.0))
+    assert np.any(rays < 4.0)
+    check_env(env.unwrapped, skip_render_check=True)
+    # Open floor: the rays are all 4 (nothing within range), and plain "sac" still works.
+    open_floor, _ = make(scenario="circle", obs_type="sac-walls", empowerment=False).reset(seed=0)
+    assert np.all(open_floor[-16:] == 4.0)
+    assert make(scenario="circle", empowerment=False).reset(seed=0)[0].shape == (40,)

@@ -144,6 +144,10 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         input(format!("{e} (--models DIR holds each learned policy's folder; --model NAME=DIR names one)"))
     })?;
     onnx_model_of(&config, &mut models)?;
+    let walled = scene.as_ref().map_or(config.scenario.kind.has_walls(), |s| !s.obstacles.is_empty());
+    if let Some(why) = models.problem_with_walls(config.robot.policy).filter(|_| walled) {
+        return Err(input(why));
+    }
     // The model files the results depend on, listed in summary.json (a replay checks them).
     use empowernav::store::{CONFIG_FILE, ModelFile};
     let mut paths = Vec::new();

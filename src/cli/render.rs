@@ -27,7 +27,10 @@ pub struct RenderArgs {
     /// Folder with empowerment/, sarl/, sac/.
     #[arg(long, default_value = "assets/models")]
     models: PathBuf,
-    /// The GIF to write.
+    /// Write a PNG of the scene's start instead of the episode's GIF (no episode runs).
+    #[arg(long)]
+    still: bool,
+    /// The GIF (with --still: the PNG) to write.
     #[arg(long)]
     out: PathBuf,
 }
@@ -64,6 +67,13 @@ pub fn render(args: &RenderArgs) -> Result<(), CliError> {
     };
     config.scenario.humans = scene.humans.len() as i64;
     config.validate().map_err(input)?;
+    if args.still {
+        let png = empowernav::picture::episode::scene_png(&scene, config.robot.visible, args.width)
+            .map_err(input)?;
+        empowernav::store::write_atomic(&args.out, &png).map_err(input)?;
+        eprintln!("the start of the scene: {} bytes -> {}", png.len(), args.out.display());
+        return Ok(());
+    }
     let mut live = empowernav::live::LiveModels::load(&args.models);
     onnx_model_of(&config, &mut live.models)?;
     if let Some(problem) = live.problem(config.robot.policy) {

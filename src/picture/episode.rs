@@ -62,13 +62,7 @@ pub fn episode_gif(
     if shots.is_empty() {
         return Err(PictureError::Empty("the episode has no states"));
     }
-    // The view: every start, goal and visited position, with a metre to spare.
-    let extent = std::iter::once(&scene.robot)
-        .chain(&scene.humans)
-        .flat_map(|a| [a.position, a.goal])
-        .chain(shots.iter().flat_map(|s| s.robot.iter().chain(&s.humans).map(|b| b.position)))
-        .fold(1.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()))
-        + 1.0;
+    let extent = extent_of(scene, shots);
     let height = width + LEGEND;
     let delay = (time_step * 100.0).round().clamp(2.0, 65535.0) as u16;
     let failed = |e: gif::EncodingError| PictureError::Encode("GIF", e.to_string());
@@ -84,6 +78,38 @@ pub fn episode_gif(
         }
     }
     Ok(gif)
+}
+
+/// The view's half-width (m): every start, goal and visited position, with a metre to spare.
+fn extent_of(scene: &Scene, shots: &[Shot]) -> f64 {
+    std::iter::once(&scene.robot)
+        .chain(&scene.humans)
+        .flat_map(|a| [a.position, a.goal])
+        .chain(shots.iter().flat_map(|s| s.robot.iter().chain(&s.humans).map(|b| b.position)))
+        .fold(1.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()))
+        + 1.0
+}
+
+/// A PNG of the scene's start (`render --still`): its walls, bodies and goals, the humans grey
+/// (no step has been scored); `width` in [`WIDTH_RANGE`].
+pub fn scene_png(scene: &Scene, visible: bool, width: u32) -> Result<Vec<u8>, PictureError> {
+    if !(WIDTH_RANGE.0..=WIDTH_RANGE.1).contains(&width) {
+        return Err(PictureError::OutOfRange {
+            field: "width",
+            value: width.to_string(),
+            allowed: format!("{}..={} pixels", WIDTH_RANGE.0, WIDTH_RANGE.1),
+        });
+    }
+    let body = |a: &crate::scenario::AgentInit| Body { position: a.position, velocity: a.velocity, radius: a.radius };
+    let shot = Shot {
+        time: 0.0,
+        robot: Some(body(&scene.robot)),
+        humans: scene.humans.iter().map(body).collect(),
+        empowerment: vec![None; scene.humans.len()],
+        discomforted: Vec::new(),
+    };
+    let extent = extent_of(scene, std::slice::from_ref(&shot));
+    draw(scene, &shot, visible, extent, width, width + LEGEND, ColourScale::PAPER).png()
 }
 
 fn draw(

@@ -1,6 +1,9 @@
 //! A robot policy from an ONNX graph (the README's contract): the SAC observation of the m nearest
 //! humans in, (vx, vy) in units of v_pref out, turned into a velocity as SAC's is. The graph is
-//! checked when it is loaded: its input must be `[batch, 5 + 7 m]` and its output `[batch, 2]`.
+//! checked when it is loaded: its input must be `[batch, 5 + 7 m]` (contract 1, no walls seen) or
+//! `[batch, 5 + 7 m + 16]` (contract 2: then 16 ray distances to the walls, [`RAYS`]), and its
+//! output `[batch, 2]`. The two widths never coincide (16 is not a multiple of 7). A contract 1
+//! graph drives only scenes without walls.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -33,30 +36,65 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
-/// A checked policy graph and the number of humans its input observes.
+/// Contract 2's wall observation: this many rays from the robot, the first towards its goal and
+/// the rest evenly round counter-clockwise, each the distance (m) to the first wall along it,
+/// at most [`RAY_RANGE`] (which stands for "nothing within range").
+pub const RAYS: usize = 16;
+pub const RAY_RANGE: f64 = 4.0;
+
+/// The rays of contract 2 for a robot at `robot` among `walls`.
+pub fn rays_of(robot: &super::FullState, walls: &crate::walls::Walls) -> Vec<f32> {
+    let d = robot.goal - robot.position;
+    let mut out = Vec::with_capacity(RAYS);
+    walls.rays(robot.position, d.y.atan2(d.x), RAYS, RAY_RANGE, &mut out);
+    out.into_iter().map(|x| x as f32).collect()
+}
+
+/// A checked policy graph, the number of humans its input observes, and whether it sees walls
+/// (contract 2).
 #[derive(Clone, Debug)]
 pub struct OnnxModel {
     pub graph: Arc<Runnable>,
     pub humans_observed: usize,
+    pub sees_walls: bool,
 }
 
 impl OnnxModel {
     /// Checks a graph against the contract.
     pub fn new(graph: Runnable) -> Result<Self, String> {
         let width = graph.input_width;
-        if width < ROBOT_STATE_DIM || !(width - ROBOT_STATE_DIM).is_multiple_of(HUMAN_STATE_DIM) {
-            return Err(format!(
-                "the input is [batch, {width}]; a policy's is [batch, 5 + 7 m] ({ROBOT_STATE_DIM} robot numbers, \
-                 {HUMAN_STATE_DIM} per observed human: 5, 12, 19, ...)"
-            ));
-        }
+        let humans = |w: usize| {
+            (w >= ROBOT_STATE_DIM && (w - ROBOT_STATE_DIM).is_multiple_of(HUMAN_STATE_DIM))
+                .then(|| (w - ROBOT_STATE_DIM) / HUMAN_STATE_DIM)
+        };
+        let (humans_observed, sees_walls) = match (humans(width), width.checked_sub(RAYS).and_then(humans)) {
+            (Some(m), _) => (m, false),
+            (None, Some(m)) => (m, true),
+            (None, None) => {
+                return Err(format!(
+                    "the input is [batch, {width}]; a policy's is [batch, 5 + 7 m] ({ROBOT_STATE_DIM} robot \
+                     numbers, {HUMAN_STATE_DIM} per observed human: 5, 12, 19, ...) or, seeing walls, \
+                     [batch, 5 + 7 m + {RAYS}] (21, 28, 35, ...)"
+                ));
+            }
+        };
         if graph.output_width != ACTION_DIM {
             return Err(format!(
                 "the output is [batch, {}]; a policy's is [batch, {ACTION_DIM}] (vx, vy in units of v_pref)",
                 graph.output_width
             ));
         }
-        Ok(Self { humans_observed: (width - ROBOT_STATE_DIM) / HUMAN_STATE_DIM, graph: Arc::new(graph) })
+        Ok(Self { humans_observed, sees_walls, graph: Arc::new(graph) })
+    }
+
+    /// Why this graph cannot drive a scene with walls (contract 1 observes none), if it cannot.
+    pub fn problem_with_walls(&self, name: &str) -> Option<String> {
+        (!self.sees_walls).then(|| {
+            format!(
+                "onnx:{name} observes no walls (its input is [batch, 5 + 7 m], contract 1): a scene with walls \
+                 needs [batch, 5 + 7 m + {RAYS}] (contract 2, README \"Evaluate your own policy\")"
+            )
+        })
     }
 
     /// Reads, checks and loads an ONNX file; the error names the file and what is wrong.
@@ -99,7 +137,14 @@ impl RobotPolicy for OnnxPolicy {
         if robot.at_goal() {
             return DVec2::ZERO;
         }
-        let input = observation(&robot, ob.humans, self.model.humans_observed);
+        let mut input = observation(&robot, ob.humans, self.model.humans_observed);
+        if self.model.sees_walls {
+            input.extend(rays_of(&robot, ob.walls));
+        } else if !ob.walls.is_empty() {
+            // Checked before runs start; a scene edited to have walls ends here, said plainly.
+            self.failure = self.model.problem_with_walls(self.name.as_str());
+            return DVec2::ZERO;
+        }
         match self.model.graph.run(&input, 1) {
             // A huge finite action is scaled to v_pref, as the contract says.
             Ok((out, _)) if out.iter().all(|v| v.is_finite()) => velocity_of([out[0], out[1]], robot.v_pref),
@@ -128,8 +173,18 @@ impl RobotPolicy for OnnxPolicy {
 /// A graph with the contract's input `observation` `[batch, 5 + 7 m]` and output `action`
 /// `[batch, 2]`, and no nodes yet.
 pub fn contract_graph(humans_observed: usize) -> crate::onnx::model::Graph {
+    contract_graph_of(humans_observed, false)
+}
+
+/// The input's width: contract 1, or 2 where the graph sees walls.
+pub fn contract_width(humans_observed: usize, sees_walls: bool) -> usize {
+    ROBOT_STATE_DIM + HUMAN_STATE_DIM * humans_observed + if sees_walls { RAYS } else { 0 }
+}
+
+/// [`contract_graph`], of contract 2 (`[batch, 5 + 7 m + 16]`) where `sees_walls`.
+pub fn contract_graph_of(humans_observed: usize, sees_walls: bool) -> crate::onnx::model::Graph {
     use crate::onnx::model::{Dim, FLOAT, Graph, ValueInfo};
-    let width = ROBOT_STATE_DIM + HUMAN_STATE_DIM * humans_observed;
+    let width = contract_width(humans_observed, sees_walls);
     let value = |name: &str, width: usize| ValueInfo {
         name: name.into(),
         elem_type: FLOAT,
@@ -157,9 +212,14 @@ pub fn model_of(graph: crate::onnx::model::Graph) -> crate::onnx::Model {
 /// CrowdNav's scenarios put the robot's goal (it starts at (0, -4), its goal is (0, 4)). On those
 /// scenes it drives as the Linear robot does; a file to try the contract with, not a good policy.
 pub fn straight_example(humans_observed: usize) -> crate::onnx::Model {
+    straight_example_of(humans_observed, false)
+}
+
+/// [`straight_example`] of contract 2 (it reads the rays and ignores them).
+pub fn straight_example_of(humans_observed: usize, sees_walls: bool) -> crate::onnx::Model {
     use crate::onnx::model::Tensor;
-    let width = ROBOT_STATE_DIM + HUMAN_STATE_DIM * humans_observed;
-    let mut graph = contract_graph(humans_observed);
+    let width = contract_width(humans_observed, sees_walls);
+    let mut graph = contract_graph_of(humans_observed, sees_walls);
     graph.initializers.push(Tensor {
         name: "w".into(),
         dims: vec![width as i64, 2],

@@ -265,6 +265,13 @@ impl LearnedModels {
         self.model(RobotPolicyKind::Onnx(name))
     }
 
+    /// Why `kind` cannot drive scenes with walls (an ONNX graph of contract 1), if it cannot; the
+    /// built-in robots all run there (Linear and the learned ones walk into walls and collide).
+    pub fn problem_with_walls(&self, kind: RobotPolicyKind) -> Option<String> {
+        let RobotPolicyKind::Onnx(name) = kind else { return None };
+        self.onnx_model(name)?.problem_with_walls(name.as_str())
+    }
+
     /// The loaded ONNX policies, in the order they were loaded.
     pub fn onnx_kinds(&self) -> Vec<RobotPolicyKind> {
         self.loaded.iter().map(|&(k, _)| k).filter(|k| k.is_onnx()).collect()

@@ -14,6 +14,7 @@
 //    damaged file dropped on the page is refused, naming it; the example dropped loads again.
 // 8. The measure is part of a link: lesson 1 on reach, then on map_exact. The lone walker is yellow
 //    (the top) on reach and not on map_exact, and the watched human's 33 held actions are drawn.
+// 9. A scenario with walls (`?scenario=doorway`): its walls are drawn.
 // Throughout: no console error or warning (but the refusal part 7 asks for), no panic, no build-machine path in any log line.
 // Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 8; THROTTLE_MBIT,
 // default 20, 0 = no throttling)
@@ -276,6 +277,25 @@ const result = {};
   }
   if (!(seen.reach.yellow > seen.map_exact.yellow + 150)) failures.push(`reach should colour the lone walker yellow, map_exact not: ${JSON.stringify(seen)}`);
   result.measure = seen;
+}
+// 9. A scenario with walls from the link: the doorway's two wall segments are drawn.
+{
+  const sep = url.includes('?') ? '&' : '?';
+  const query = 'scenario=doorway&policy=orca&visible=1&case=2&step=4';
+  const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { url: `${url}${sep}${query}` });
+  await waitFor(state, () => state.frames >= 60 && state.step >= 4, `the link ?${query} did not open at step 4`);
+  const file = path.join(docs, 'screenshot-browser-doorway.png');
+  await page.screenshot({ path: file });
+  const png = PNG.sync.read(fs.readFileSync(file));
+  // The walls' colour (palette::WALL_RGB8).
+  let wall = 0;
+  for (let i = 0; i < png.data.length; i += 4) {
+    const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
+    if (Math.abs(r - 64) <= 6 && Math.abs(g - 64) <= 6 && Math.abs(b - 70) <= 6) wall++;
+  }
+  if (wall < 800) failures.push(`?${query}: the doorway's walls are not drawn (${wall} wall pixels)`);
+  result.doorway = { wall };
+  await context.close();
 }
 await browser.close();
 

@@ -52,7 +52,8 @@ def actions_of(action, n):
 
 
 def check_obs_type(obs_type):
-    if obs_type not in ("sac", "joint"):
+    if obs_type not in ("sac", "sac-walls", "joint"):
         raise ValueError(f"obs_type = {obs_type!r} is out of range: allowed \"sac\" (the SAC vector, the ONNX "
-                         "contract) or \"joint\" (CrowdNav's joint state)")
+                         "contract), \"sac-walls\" (the same with 16 rays to the walls, contract 2) or \"joint\" "
+                         "(CrowdNav's joint state)")
     return obs_type

@@ -50,7 +50,7 @@ def episode_row(row, columns):
 def observation_space(obs_type, width, humans):
     """One world's observation space: SAC's Box, or the joint state's Dict (robot, humans)."""
     import gymnasium as gym
-    if obs_type == "sac":
+    if obs_type in ("sac", "sac-walls"):
         return gym.spaces.Box(-np.inf, np.inf, (width,), np.float32)
     return gym.spaces.Dict({
         "robot": gym.spaces.Box(-np.inf, np.inf, (9,), np.float32),
@@ -63,7 +63,7 @@ def observation(flat, obs_type, humans, worlds=None):
     a = np.frombuffer(flat, dtype="<f4")
     lead = () if worlds is None else (worlds,)
     a = a.reshape(lead + (-1,)).copy()
-    if obs_type == "sac":
+    if obs_type in ("sac", "sac-walls"):
         return a
     return {"robot": a[..., :9], "humans": a[..., 9:].reshape(lead + (humans, 5))}
 

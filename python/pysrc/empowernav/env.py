@@ -12,7 +12,9 @@ class CrowdNavEnv(gym.Env):
     Observation (obs_type="sac"): the SAC robot's (the ONNX policy contract), float32 [5 + 7 m]:
     the robot's distance to its goal, v_pref, radius and velocity in the frame whose x axis points
     to the goal, then the m nearest humans (position, velocity, radius, distance, radius sum),
-    nearest first. obs_type="joint": CrowdNav's joint state, a Dict of "robot" (px, py, vx, vy,
+    nearest first. obs_type="sac-walls" (contract 2; the one a scenario with walls takes): the same,
+    then 16 distances (m, at most 4) from the robot to the first wall, the first ray towards the
+    goal, the rest evenly round counter-clockwise: float32 [5 + 7 m + 16]. obs_type="joint": CrowdNav's joint state, a Dict of "robot" (px, py, vx, vy,
     radius, gx, gy, v_pref, theta) and "humans" [n, 5] (px, py, vx, vy, radius), world frame. Action: (vx, vy) in units of v_pref in the world frame, scaled down to norm <= 1.
     Reward: CrowdNav's. `terminated` on success or collision, `truncated` on timeout.
 

@@ -203,6 +203,9 @@ pub(super) fn load_inputs(
     })?;
     for spec in &config.policies {
         models.load_onnx(spec).map_err(|e| ExperimentError::Model(format!("policies: {e}")))?;
+        if let Some(why) = models.problem_with_walls(spec.kind).filter(|_| base.scenario.kind.has_walls()) {
+            return Err(ExperimentError::Model(format!("policies: {why}")));
+        }
     }
     use crate::store::CONFIG_FILE;
     let mut paths =
