@@ -277,6 +277,10 @@ fn a_scenario_with_walls_draws_them_under_the_crowd() {
     assert!(n > 800, "the doorway's walls are drawn ({n} pixels)");
     assert!(near(&image, [31, 120, 217], 20) > 50, "the robot is drawn");
     // The open floor has none.
-    let open = screenshot(&["gui", "--link", "?scenario=circle&case=2", "--frames", "60"], &std::env::temp_dir().join("empowernav-screenshot-open.png"), dir);
+    let open = screenshot(
+        &["gui", "--link", "?scenario=circle&case=2", "--frames", "60"],
+        &std::env::temp_dir().join("empowernav-screenshot-open.png"),
+        dir,
+    );
     assert!(near(&open, wall, 6) < n / 10, "no walls on the open floor");
 }

@@ -612,7 +612,16 @@ fn contract_2_sees_walls_and_contract_1_is_refused_on_walled_scenes() {
         let policy = format!("onnx:{}", file.display());
         let out = dir.path().join(format!("out-{scenario}-{}", file.file_stem().unwrap().to_str().unwrap()));
         std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
-            .args(["eval", "--policy", &policy, "--scenario", scenario, "--episodes", "3", "--no-empowerment"])
+            .args([
+                "eval",
+                "--policy",
+                &policy,
+                "--scenario",
+                scenario,
+                "--episodes",
+                "3",
+                "--no-empowerment",
+            ])
             .arg("--out")
             .arg(&out)
             .output()

@@ -140,6 +140,16 @@ pub fn lessons() -> Vec<Lesson> {
             ]),
             measure: Some(ShownMeasure::Paper),
         },
+    ]
+    .into_iter()
+    .chain(wall_lessons())
+    .collect()
+}
+
+/// The lessons with walls (6 and 7).
+fn wall_lessons() -> Vec<Lesson> {
+    use RobotPolicyKind::*;
+    vec![
         Lesson {
             title: "A doorway",
             text: "A wall with a doorway one body wide; human 0 comes through it towards the robot. \

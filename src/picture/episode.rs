@@ -100,7 +100,11 @@ pub fn scene_png(scene: &Scene, visible: bool, width: u32) -> Result<Vec<u8>, Pi
             allowed: format!("{}..={} pixels", WIDTH_RANGE.0, WIDTH_RANGE.1),
         });
     }
-    let body = |a: &crate::scenario::AgentInit| Body { position: a.position, velocity: a.velocity, radius: a.radius };
+    let body = |a: &crate::scenario::AgentInit| Body {
+        position: a.position,
+        velocity: a.velocity,
+        radius: a.radius,
+    };
     let shot = Shot {
         time: 0.0,
         robot: Some(body(&scene.robot)),
