@@ -269,18 +269,22 @@ fn without_a_display_gui_says_what_is_missing_and_exits_2() {
 fn a_scenario_with_walls_draws_them_under_the_crowd() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let wall = empowernav::palette::WALL_RGB8.map(i32::from);
+    // Wall-coloured pixels in the scene's part of the window (right of the side panel, above the
+    // plot), where nothing else is that dark grey.
+    let in_scene = |image: &image::RgbImage| {
+        let scene = image::imageops::crop_imm(image, 300, 0, image.width() - 300, 630).to_image();
+        near(&scene, wall, 6)
+    };
     let args = ["gui", "--link", "?scenario=doorway&policy=orca&visible=1&case=2", "--frames", "90"];
     let (image, log) = screenshot_and_log(&args, &dir.join("docs/screenshot-doorway.png"), dir);
     assert!(log.contains("scenario=doorway"), "{log}");
     // Two wall segments across the scene, 0.1 m thick: hundreds of wall-coloured pixels.
-    let n = near(&image, wall, 6);
+    let n = in_scene(&image);
     assert!(n > 800, "the doorway's walls are drawn ({n} pixels)");
     assert!(near(&image, [31, 120, 217], 20) > 50, "the robot is drawn");
     // The open floor has none.
-    let open = screenshot(
-        &["gui", "--link", "?scenario=circle&case=2", "--frames", "60"],
-        &std::env::temp_dir().join("empowernav-screenshot-open.png"),
-        dir,
-    );
-    assert!(near(&open, wall, 6) < n / 10, "no walls on the open floor");
+    let shot = std::env::temp_dir().join("empowernav-screenshot-open.png");
+    let open = screenshot(&["gui", "--link", "?scenario=circle&case=2", "--frames", "60"], &shot, dir);
+    let m = in_scene(&open);
+    assert!(m < n / 10, "no walls on the open floor ({m} pixels against {n})");
 }
