@@ -290,11 +290,16 @@ def test_a_scenario_with_walls_needs_the_observation_that_sees_them():
     env = make(scenario="doorway", obs_type="sac-walls", empowerment=False)
     obs, _ = env.reset(seed=0)
     assert obs.shape == (5 + 7 * 5 + 16,)
+    # The robot starts 4 m below the doorway's wall: nothing within 4 m yet. Walked 1.5 m up, the
+    # rays beside the goal's see the wall (2.5 m straight ahead, farther aslant); the one towards
+    # the goal goes through the door and sees nothing.
+    assert np.all(obs[-16:] == 4.0)
+    for _ in range(6):
+        obs, *_ = env.step(np.array([0.0, 1.0], np.float32))
     rays = obs[-16:]
-    # The robot starts 4 m below the wall of the doorway: the ray towards its goal passes the door
-    # and sees nothing within 4 m, the sideways ones see nothing either, some see the wall.
     assert np.all((rays > 0) & (rays <= 4.0))
-    assert np.any(rays < 4.0)
+    assert rays[0] == 4.0, rays
+    assert 2.5 < rays[2] < 4.0 and 2.5 < rays[14] < 4.0, rays
     check_env(env.unwrapped, skip_render_check=True)
     # Open floor: the rays are all 4 (nothing within range), and plain "sac" still works.
     open_floor, _ = make(scenario="circle", obs_type="sac-walls", empowerment=False).reset(seed=0)
