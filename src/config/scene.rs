@@ -196,7 +196,14 @@ fn check_walls(scene: &Scene, names: &[String], agents: &[&AgentInit]) -> Result
     }
     crate::walls::check_polygons(&scene.obstacles, MAX_COORDINATE)
         .map_err(|e| ConfigError::out_of_range(&e.field, e.value, &e.allowed))?;
+    use parry2d_f64::math::Vector;
     let walls = crate::walls::Walls::new(&scene.obstacles);
+    let everywhere: Vec<Vector> = agents
+        .iter()
+        .flat_map(|a| std::iter::once(a.position).chain(a.route.iter().copied()).chain([a.goal]))
+        .map(Vector::from)
+        .collect();
+    let mut maps: Vec<(u64, crate::walls::reach::ReachMap)> = Vec::new();
     for (name, a) in names.iter().zip(agents) {
         let route = a.route.iter().enumerate().map(|(i, &p)| (format!("route[{i}]"), p));
         let points: Vec<(String, [f64; 2])> = [("position".to_string(), a.position)]
@@ -221,10 +228,20 @@ fn check_walls(scene: &Scene, names: &[String], agents: &[&AgentInit]) -> Result
         }
         for leg in points.windows(2) {
             let ((_, from), (field, to)) = (&leg[0], &leg[1]);
-            if !walls.reachable((*from).into(), (*to).into(), a.radius) {
+            let (from, to) = (Vector::from(*from), Vector::from(*to));
+            // The straight way first; the grid (one per radius, over the whole scene) only where
+            // it is blocked.
+            let reached = walls.clearance_along(from, to) >= a.radius || {
+                let key = a.radius.to_bits();
+                if !maps.iter().any(|(k, _)| *k == key) {
+                    maps.push((key, walls.reach_map(&everywhere, a.radius)));
+                }
+                maps.iter().find(|(k, _)| *k == key).is_some_and(|(_, m)| m.connects(from, to))
+            };
+            if !reached {
                 return Err(ConfigError::out_of_range(
                     &format!("{name}.{field}"),
-                    format!("{to:?}"),
+                    format!("{:?}", to.to_array()),
                     &format!(
                         "a point a body of radius {} m can walk to from the one before past the walls",
                         a.radius

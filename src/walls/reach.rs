@@ -1,71 +1,168 @@
-//! Whether a body can get from its start to its goal past the walls: a breadth-first search over
-//! a grid of [`CELL`] squares, a square free where a body of the radius fits at its centre (within
-//! half a cell, so a doorway exactly as wide as the body still counts as open).
+//! Whether a body can get from its start to its goal past the walls. A straight way that keeps
+//! clear is the quick answer; otherwise a grid over the scene, each square free where a body of
+//! the radius fits at its centre (within half a square, so a doorway exactly as wide as the body
+//! still counts as open) and blocked wherever a wall passes through it (so no step can jump a thin
+//! wall), its free squares labelled by connected part once: every leg is then a lookup.
+//!
+//! The work is bounded for any checked scene: at most [`MAX_CELLS`] squares (coarser squares on a
+//! larger scene), and each square's test looks only at the walls near it (edges bucketed by place).
 
 use std::collections::VecDeque;
 
 use parry2d_f64::math::Vector;
+use parry2d_f64::query::PointQuery;
 
 use super::Walls;
 
-/// The grid's cell (m).
+/// The finest square (m).
 pub const CELL: f64 = 0.1;
-/// How far (m) past the start, the goal and the walls the search may go round them.
+/// At most this many squares: a scene 100 m across is searched in 0.1 m squares, one 200 m
+/// across in 0.2 m ones.
+pub const MAX_CELLS: usize = 1_000_000;
+/// How far (m) past the points and the walls the search may go round them.
 const MARGIN: f64 = 2.0;
-/// The largest grid searched (cells); scene coordinates are bounded, so this is never reached
-/// by a checked scene (200 m + margins at 0.1 m is ~2,040 cells a side).
-const MAX_SIDE: usize = 4096;
+
+/// The connected free parts of a scene's grid for one body radius.
+pub struct ReachMap {
+    lo: Vector,
+    cell: f64,
+    w: usize,
+    h: usize,
+    /// Per square: 0 blocked, else its part's number.
+    part: Vec<u32>,
+}
+
+impl ReachMap {
+    fn square(&self, p: Vector) -> Option<usize> {
+        let c = ((p - self.lo) / self.cell).floor();
+        let inside = c.x >= 0.0 && c.y >= 0.0 && (c.x as usize) < self.w && (c.y as usize) < self.h;
+        inside.then(|| c.y as usize * self.w + c.x as usize)
+    }
+
+    /// Whether `a` and `b` lie in one free part (points off the grid or in a blocked square, which
+    /// the scene checks refuse before asking, connect to nothing).
+    pub fn connects(&self, a: Vector, b: Vector) -> bool {
+        match (self.square(a), self.square(b)) {
+            (Some(i), Some(j)) => self.part[i] != 0 && self.part[i] == self.part[j],
+            _ => false,
+        }
+    }
+}
 
 impl Walls {
     /// Whether a body of `radius` can walk from `start` to `goal` without touching a wall.
     pub fn reachable(&self, start: Vector, goal: Vector, radius: f64) -> bool {
-        if self.is_empty() {
-            return true;
-        }
-        let (mut lo, mut hi) = (start.min(goal), start.max(goal));
-        for (a, b) in self.edges() {
-            lo = lo.min(a).min(b);
-            hi = hi.max(a).max(b);
+        self.is_empty()
+            || self.clearance_along(start, goal) >= radius
+            || self.reach_map(&[start, goal], radius).connects(start, goal)
+    }
+
+    /// The grid's free parts for a body of `radius`, over the walls and `points` with a margin.
+    pub fn reach_map(&self, points: &[Vector], radius: f64) -> ReachMap {
+        let (mut lo, mut hi) = (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY));
+        for &p in points.iter().chain(self.edges().flat_map(|(a, b)| [a, b]).collect::<Vec<_>>().iter()) {
+            lo = lo.min(p);
+            hi = hi.max(p);
         }
         lo -= Vector::splat(MARGIN + radius);
         hi += Vector::splat(MARGIN + radius);
-        let side = |extent: f64| ((extent / CELL).ceil() as usize + 1).min(MAX_SIDE);
-        let (w, h) = (side(hi.x - lo.x), side(hi.y - lo.y));
-        let cell_of = |p: Vector| {
-            let c = ((p - lo) / CELL).floor();
-            (c.x.clamp(0.0, (w - 1) as f64) as usize, c.y.clamp(0.0, (h - 1) as f64) as usize)
-        };
-        let (from, to) = (cell_of(start), cell_of(goal));
-        // 0 unknown, 1 free, 2 blocked; free squares are tested on first visit only.
-        let mut state = vec![0u8; w * h];
-        let free = |(x, y): (usize, usize), state: &mut Vec<u8>| {
-            let i = y * w + x;
-            if state[i] == 0 {
-                let centre = lo + Vector::new((x as f64 + 0.5) * CELL, (y as f64 + 0.5) * CELL);
-                let fits = (x, y) == from || (x, y) == to || self.clearance(centre) >= radius - 0.5 * CELL;
-                state[i] = if fits { 1 } else { 2 };
+        let area = (hi.x - lo.x) * (hi.y - lo.y);
+        let cell = CELL.max((area / MAX_CELLS as f64).sqrt() * 1.001);
+        let (w, h) = (((hi.x - lo.x) / cell).ceil() as usize + 1, ((hi.y - lo.y) / cell).ceil() as usize + 1);
+        // A square is blocked where a wall comes nearer its centre than the body fits, or passes
+        // through it at all (within half its diagonal).
+        let reach = (radius - 0.5 * cell).max(0.71 * cell);
+        let near = Buckets::new(self, lo, hi, reach);
+        let mut part = vec![0u32; w * h];
+        let mut blocked = vec![false; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let centre = lo + Vector::new((x as f64 + 0.5) * cell, (y as f64 + 0.5) * cell);
+                blocked[y * w + x] = near.blocks(self, centre, reach);
             }
-            state[i] == 1
-        };
-        let mut queue = VecDeque::from([from]);
-        free(from, &mut state);
-        state[from.1 * w + from.0] = 3;
-        while let Some((x, y)) = queue.pop_front() {
-            if (x, y) == to {
-                return true;
+        }
+        let mut next = 0u32;
+        let mut queue = VecDeque::new();
+        for start in 0..w * h {
+            if blocked[start] || part[start] != 0 {
+                continue;
             }
-            let neighbours = [(x.wrapping_sub(1), y), (x + 1, y), (x, y.wrapping_sub(1)), (x, y + 1)];
-            for n in neighbours {
-                if n.0 >= w || n.1 >= h {
-                    continue;
-                }
-                if free(n, &mut state) {
-                    state[n.1 * w + n.0] = 3;
-                    queue.push_back(n);
+            next += 1;
+            part[start] = next;
+            queue.push_back(start);
+            while let Some(i) = queue.pop_front() {
+                let (x, y) = (i % w, i / w);
+                let around = [
+                    (x > 0).then(|| i - 1),
+                    (x + 1 < w).then(|| i + 1),
+                    (y > 0).then(|| i - w),
+                    (y + 1 < h).then(|| i + w),
+                ];
+                for j in around.into_iter().flatten() {
+                    if !blocked[j] && part[j] == 0 {
+                        part[j] = next;
+                        queue.push_back(j);
+                    }
                 }
             }
         }
-        false
+        ReachMap { lo, cell, w, h, part }
+    }
+}
+
+/// The walls' edges and solids bucketed by place, so a point's test looks at the few near it.
+struct Buckets {
+    lo: Vector,
+    size: f64,
+    w: usize,
+    h: usize,
+    /// Per bucket: the edges (index into `Walls::edges`) and solids (index into `solids`) that
+    /// come within the reach of it.
+    edges: Vec<Vec<u32>>,
+    solids: Vec<Vec<u32>>,
+}
+
+/// Buckets per side at most (a scene's walls are at most 1024 edges).
+const BUCKETS: usize = 256;
+
+impl Buckets {
+    fn new(walls: &Walls, lo: Vector, hi: Vector, reach: f64) -> Self {
+        let size = ((hi.x - lo.x).max(hi.y - lo.y) / BUCKETS as f64).max(1.0);
+        let (w, h) = (((hi.x - lo.x) / size) as usize + 1, ((hi.y - lo.y) / size) as usize + 1);
+        let mut b = Self { lo, size, w, h, edges: vec![Vec::new(); w * h], solids: vec![Vec::new(); w * h] };
+        for (i, e) in walls.edges.iter().enumerate() {
+            b.insert(e.a.min(e.b) - Vector::splat(reach), e.a.max(e.b) + Vector::splat(reach), i, true);
+        }
+        for (i, s) in walls.solids.iter().enumerate() {
+            let (slo, shi) = s.iter().fold((s[0], s[0]), |(l, u), &p| (l.min(p), u.max(p)));
+            b.insert(slo, shi, i, false);
+        }
+        b
+    }
+
+    fn index(&self, p: Vector) -> (usize, usize) {
+        let c = ((p - self.lo) / self.size).floor().max(Vector::ZERO);
+        ((c.x as usize).min(self.w - 1), (c.y as usize).min(self.h - 1))
+    }
+
+    fn insert(&mut self, lo: Vector, hi: Vector, item: usize, edge: bool) {
+        let ((x0, y0), (x1, y1)) = (self.index(lo), self.index(hi));
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let list = if edge { &mut self.edges } else { &mut self.solids };
+                list[y * self.w + x].push(item as u32);
+            }
+        }
+    }
+
+    /// Whether a wall comes within `reach` of `p`, or `p` is inside a solid.
+    fn blocks(&self, walls: &Walls, p: Vector, reach: f64) -> bool {
+        let (x, y) = self.index(p);
+        let i = y * self.w + x;
+        self.edges[i].iter().any(|&e| walls.edges[e as usize].distance_to_local_point(p, true) < reach)
+            || self.solids[i]
+                .iter()
+                .any(|&s| parry2d_f64::utils::point_in_poly2d(p, &walls.solids[s as usize]))
     }
 }
 
@@ -95,6 +192,19 @@ mod tests {
         assert!(!room(false).reachable(outside, inside, 0.3));
         assert!(room(true).reachable(outside, inside, 0.3));
         assert!(!room(true).reachable(outside, inside, 0.6), "a 1 m door is too narrow for a 1.2 m body");
+        assert!(!room(false).reachable(outside, inside, 0.05), "a thin body does not slip through a wall");
         assert!(Walls::default().reachable(outside, inside, 0.3));
+        // Round a wall's end is a way too.
+        let wall = Walls::new(&[vec![[-3.0, 0.0], [3.0, 0.0]]]);
+        assert!(wall.reachable(Vector::new(0.0, -2.0), Vector::new(0.0, 2.0), 0.3));
+    }
+
+    #[test]
+    fn a_scene_as_large_as_allowed_stays_within_the_cells_bound_and_still_sees_its_walls() {
+        // The room in a corner of a 200 m scene: the grid coarsens, the room stays shut.
+        let map = room(false).reach_map(&[Vector::new(-100.0, -100.0), Vector::new(100.0, 100.0)], 0.3);
+        assert!(map.part.len() <= MAX_CELLS + 2 * 2100, "{} squares", map.part.len());
+        assert!(!map.connects(Vector::new(0.0, -5.0), Vector::new(0.0, 0.0)));
+        assert!(map.connects(Vector::new(0.0, -5.0), Vector::new(90.0, 90.0)));
     }
 }
