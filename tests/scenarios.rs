@@ -181,3 +181,49 @@ fn in_the_corridor_the_walls_already_take_options() {
     eprintln!("human {}'s reach: {walled:.2} in the corridor, {free:.2} without its walls", l.watch);
     assert!(walled < free - 0.05, "the walls take options: {walled:.2} against {free:.2}");
 }
+
+/// Bad walls in a scene file are refused by `eval --scene` before anything runs, naming the field.
+#[test]
+fn a_scene_file_with_bad_walls_is_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = |obstacles: &str, human: &str| {
+        format!(
+            r#"{{ "format": "empowernav-scene/2",
+                 "robot": {{ "position": [0, -4], "goal": [0, 4], "radius": 0.3, "v_pref": 1 }},
+                 "humans": [ {human} ], "obstacles": {obstacles} }}"#
+        )
+    };
+    let walker = r#"{ "position": [-3, 2], "goal": [3, 2], "radius": 0.3, "v_pref": 1 }"#;
+    for (obstacles, human, message) in [
+        (
+            "[[[0, 1], [0, 1]]]",
+            walker,
+            "obstacles[0][1] = [0.0, 1.0] is out of range: allowed a vertex apart",
+        ),
+        ("[[[-1, 1], [1, 1], [1, 0], [-1, 0]]]", walker, "obstacles[0] = a clockwise polygon"),
+        ("[[[0, 0], [2, 2], [2, 0], [0, 2]]]", walker, "obstacles[0] = edges 0 and 2 crossing"),
+        ("[[[5, 5]]]", walker, "obstacles[0] = 1 vertices"),
+        ("[[[-5, 2], [5, 2]]]", walker, "humans[0].position = [-3.0, 2.0] is out of range"),
+        (
+            "[[[-9, 0], [9, 0], [9, 9], [-9, 9]]]",
+            r#"{ "position": [0, -2], "goal": [0, -2], "radius": 0.3, "v_pref": 1 }"#,
+            "robot.goal = [0.0, 4.0]",
+        ),
+        ("[[[0, 0], [1e300, 0]]]", walker, "obstacles[0][1]"),
+    ] {
+        let path = dir.path().join("scene.json");
+        std::fs::write(&path, scene(obstacles, human)).unwrap();
+        let out = dir.path().join("out");
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_empowernav"))
+            .args(["eval", "--policy", "orca", "--no-empowerment", "--scene"])
+            .arg(&path)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{obstacles}: {e}");
+        assert!(e.contains(message), "{obstacles}: {e}");
+        assert!(!out.exists(), "nothing written");
+    }
+}
