@@ -78,9 +78,12 @@ pub struct ExperimentConfig {
     pub measures: Vec<Measure>,
     /// Run the whole experiment once per scenario, into `OUT/<scenario>/`, with a report across
     /// them (`OUT/report.md`; `assets/configs/scenarios.toml`). Empty: the env config's scenario.
+    /// (Left out of `run.json` when empty, so a run without it writes the bytes it always did.)
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub scenarios: Vec<ScenarioKind>,
     /// The one scenario run (overrides the env config's `scenario.kind`; each of `scenarios` in
     /// turn). None: the env config's.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub scenario: Option<ScenarioKind>,
     pub models: ModelPaths,
 }
