@@ -287,4 +287,20 @@ fn a_scenario_with_walls_draws_them_under_the_crowd() {
     let open = screenshot(&["gui", "--link", "?scenario=circle&case=2", "--frames", "60"], &shot, dir);
     let m = in_scene(&open);
     assert!(m < n / 10, "no walls on the open floor ({m} pixels against {n})");
+    // Lesson 6 opens on its doorway, walls drawn; compare mode's panes draw them too.
+    let lesson = screenshot(
+        &["gui", "--lesson", "6", "--frames", "60"],
+        &dir.join("docs/screenshot-lesson-doorway.png"),
+        dir,
+    );
+    let walls = in_scene(&lesson);
+    assert!(walls > 600, "the doorway lesson's walls ({walls} pixels)");
+    let shot = std::env::temp_dir().join("empowernav-screenshot-compare-doorway.png");
+    let compare = screenshot(
+        &["gui", "--link", "?scenario=doorway&compare=orca,none&case=2", "--frames", "60"],
+        &shot,
+        dir,
+    );
+    let walls = in_scene(&compare);
+    assert!(walls > 400, "the doorway's walls in both panes ({walls} pixels)");
 }

@@ -197,6 +197,17 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
         let scale = (inner.width().min(inner.height()) as f64 / (2.0 * extent)) as f32;
         let to_screen =
             |x: [f64; 2]| inner.center() + egui::vec2(x[0] as f32 * scale, -(x[1] as f32) * scale);
+        // Walls under everything, cut to the pane (a hallway runs past its edges).
+        let walls = painter.with_clip_rect(rect);
+        let wall = palette::rgb8(crate::palette::WALL_RGB8);
+        let width = (crate::palette::WALL_WIDTH as f32 * scale).max(1.5);
+        for polygon in &c.scene.obstacles {
+            let closing = if polygon.len() >= 3 { polygon.len() } else { 1 };
+            for i in 0..closing {
+                let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
+                walls.line_segment([to_screen(a), to_screen(b)], (width, wall));
+            }
+        }
         // Goals: the robot's star-less cross, the humans' small dots.
         let g = c.scene.robot.goal;
         let gp = to_screen(g);

@@ -154,14 +154,15 @@ fn wall_lessons() -> Vec<Lesson> {
             title: "A doorway",
             text: "A wall with a doorway one body wide; human 0 comes through it towards the robot. \
                    ORCA's robot, which sees the wall and the human, slows and lets human 0 through \
-                   first; Linear's drives straight through while human 0 waits behind the door. \
-                   Watch human 0's reach against the pane with no robot: it dips by about half a nat \
-                   where either robot passes close, and with Linear it waits at the door meanwhile.",
+                   first. Choose Linear and press reset: it drives straight through while human 0 \
+                   waits behind the door. Either way human 0's reach dips by about half a nat where \
+                   the robot passes close.",
             scene: LessonScene::Made(doorway()),
             policy: Orca,
             visible: true,
             watch: 0,
-            compare: Some(vec![PaneRobot::Policy(Orca), PaneRobot::Policy(Linear), PaneRobot::None]),
+            // Compare panes colour by the paper estimator only; this lesson is about reach.
+            compare: None,
             measure: Some(ShownMeasure::Reach),
         },
         Lesson {
@@ -169,17 +170,13 @@ fn wall_lessons() -> Vec<Lesson> {
             text: "A hallway 2 m wide. The walls take a few of the ways that lead sideways (those \
                    that would end against a wall end in the same place), so reach starts a little \
                    lower than on open floor: 3.40 nats for human 1 against 3.50. People walk down the \
-                   hallway as the robot walks up; beside the pane with no robot, see how much more \
-                   the robot takes where there is no room to step aside.",
+                   hallway as the robot walks up: watch how much more the robot takes where there is \
+                   no room to step aside.",
             scene: LessonScene::Made(corridor()),
             policy: Orca,
             visible: true,
             watch: 1,
-            compare: Some(vec![
-                PaneRobot::Policy(Orca),
-                PaneRobot::Policy(RobotPolicyKind::SARL),
-                PaneRobot::None,
-            ]),
+            compare: None,
             measure: Some(ShownMeasure::Reach),
         },
     ]
