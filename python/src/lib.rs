@@ -63,9 +63,7 @@ impl ObsType {
             Self::Sac(m) => observation(&ob.robot, &ob.humans, m),
             Self::SacWalls(m) => {
                 let walls = &env.world().resource::<empowernav::sim::SceneWalls>().0;
-                let mut out = observation(&ob.robot, &ob.humans, m);
-                out.extend(empowernav::policy::onnx_policy::rays_of(&ob.robot, walls));
-                out
+                empowernav::policy::onnx_policy::contract_observation(&ob.robot, &ob.humans, m, Some(walls))
             }
             Self::Joint => {
                 let r = &ob.robot;

@@ -202,9 +202,7 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
         let wall = palette::rgb8(crate::palette::WALL_RGB8);
         let width = (crate::palette::WALL_WIDTH as f32 * scale).max(1.5);
         for polygon in &c.scene.obstacles {
-            let closing = if polygon.len() >= 3 { polygon.len() } else { 1 };
-            for i in 0..closing {
-                let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
+            for (a, b) in crate::walls::polygon_edges(polygon) {
                 walls.line_segment([to_screen(a), to_screen(b)], (width, wall));
             }
         }

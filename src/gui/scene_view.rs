@@ -228,23 +228,16 @@ fn walls_system(
             }
         }
     }
-    // Edges in polygon order, so the selected polygon's are known by counting.
-    let counts: Vec<usize> =
-        walls.0.polygons().iter().map(|p| if p.len() >= 3 { p.len() } else { 1 }).collect();
-    let owner = |e: usize| {
-        let mut left = e;
-        counts.iter().position(|&c| {
-            if left < c {
-                true
-            } else {
-                left -= c;
-                false
-            }
-        })
-    };
-    for (e, (a, b)) in walls.0.edges().enumerate() {
-        let material = if owner(e) == *selected { assets.red.clone() } else { assets.wall.clone() };
-        let (a, b) = (a.as_vec2(), b.as_vec2());
+    let edges = walls
+        .0
+        .polygons()
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| crate::walls::polygon_edges(p).map(move |(a, b)| (i, a, b)));
+    for (polygon, a, b) in edges {
+        let material = if Some(polygon) == *selected { assets.red.clone() } else { assets.wall.clone() };
+        let point = |p: [f64; 2]| Vec2::new(p[0] as f32, p[1] as f32);
+        let (a, b) = (point(a), point(b));
         let along = b - a;
         let width = crate::palette::WALL_WIDTH as f32;
         commands.spawn((

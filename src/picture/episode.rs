@@ -137,9 +137,7 @@ fn draw(
             canvas
                 .polygon(&polygon.iter().map(|&p| px(p)).collect::<Vec<_>>(), crate::palette::WALL_FILL_RGB8);
         }
-        let closing = if polygon.len() >= 3 { polygon.len() } else { 1 };
-        for i in 0..closing {
-            let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
+        for (a, b) in crate::walls::polygon_edges(polygon) {
             canvas.line(px(a), px(b), metres(crate::palette::WALL_WIDTH), crate::palette::WALL_RGB8);
         }
     }

@@ -50,6 +50,21 @@ pub fn rays_of(robot: &super::FullState, walls: &crate::walls::Walls) -> Vec<f32
     out.into_iter().map(|x| x as f32).collect()
 }
 
+/// A graph's input: SAC's observation of the `m` nearest humans, then, for a graph that sees
+/// walls (contract 2), the rays to `walls` (the Python env's `sac-walls` is this too).
+pub fn contract_observation(
+    robot: &super::FullState,
+    humans: &[super::ObservableState],
+    m: usize,
+    walls: Option<&crate::walls::Walls>,
+) -> Vec<f32> {
+    let mut input = observation(robot, humans, m);
+    if let Some(walls) = walls {
+        input.extend(rays_of(robot, walls));
+    }
+    input
+}
+
 /// A checked policy graph, the number of humans its input observes, and whether it sees walls
 /// (contract 2).
 #[derive(Clone, Debug)]
@@ -137,14 +152,13 @@ impl RobotPolicy for OnnxPolicy {
         if robot.at_goal() {
             return DVec2::ZERO;
         }
-        let mut input = observation(&robot, ob.humans, self.model.humans_observed);
-        if self.model.sees_walls {
-            input.extend(rays_of(&robot, ob.walls));
-        } else if !ob.walls.is_empty() {
+        if !self.model.sees_walls && !ob.walls.is_empty() {
             // Checked before runs start; a scene edited to have walls ends here, said plainly.
             self.failure = self.model.problem_with_walls(self.name.as_str());
             return DVec2::ZERO;
         }
+        let walls = self.model.sees_walls.then_some(ob.walls);
+        let input = contract_observation(&robot, ob.humans, self.model.humans_observed, walls);
         match self.model.graph.run(&input, 1) {
             // A huge finite action is scaled to v_pref, as the contract says.
             Ok((out, _)) if out.iter().all(|v| v.is_finite()) => velocity_of([out[0], out[1]], robot.v_pref),

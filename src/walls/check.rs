@@ -60,8 +60,9 @@ fn check_polygon(field: &str, polygon: &Polygon, max_coordinate: f64) -> Result<
             ));
         }
     }
-    let edges = if n == 2 { 1 } else { n };
-    let edge = |e: usize| (polygon[e], polygon[(e + 1) % n]);
+    let all: Vec<([f64; 2], [f64; 2])> = super::polygon_edges(polygon).collect();
+    let edges = all.len();
+    let edge = |e: usize| all[e];
     for e in 0..edges {
         let (a, b) = edge(e);
         if a == b {

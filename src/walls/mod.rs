@@ -18,6 +18,14 @@ pub use check::{MAX_POLYGONS, MAX_VERTICES, WallError, check_polygons};
 /// A polygon as scene files write it: its vertices in order.
 pub type Polygon = Vec<[f64; 2]>;
 
+/// A polygon's edges in order: a closed polygon's (three or more vertices) last one back to its
+/// first, a segment's one. Every view and check walks a polygon through this.
+pub fn polygon_edges(polygon: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+    let n = polygon.len();
+    let count = if n >= 3 { n } else { n.saturating_sub(1) };
+    (0..count).map(move |i| (polygon[i], polygon[(i + 1) % n]))
+}
+
 /// The gap (m) a body blocked by a wall keeps from it, so that it can slide along it next step
 /// (a body at distance 0 is "touching" whichever way it moves).
 const CONTACT_GAP: f64 = 1e-6;
@@ -45,13 +53,8 @@ impl Walls {
         let mut edges = Vec::new();
         let mut solids = Vec::new();
         for polygon in polygons {
-            let n = polygon.len();
-            let closed = n >= 3;
-            let count = if closed { n } else { n.saturating_sub(1) };
-            for i in 0..count {
-                edges.push(Segment::new(point(&polygon[i]), point(&polygon[(i + 1) % n])));
-            }
-            if closed {
+            edges.extend(polygon_edges(polygon).map(|(a, b)| Segment::new(point(&a), point(&b))));
+            if polygon.len() >= 3 {
                 solids.push(polygon.iter().map(point).collect());
             }
         }

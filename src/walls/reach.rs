@@ -60,7 +60,7 @@ impl Walls {
     /// The grid's free parts for a body of `radius`, over the walls and `points` with a margin.
     pub fn reach_map(&self, points: &[Vector], radius: f64) -> ReachMap {
         let (mut lo, mut hi) = (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY));
-        for &p in points.iter().chain(self.edges().flat_map(|(a, b)| [a, b]).collect::<Vec<_>>().iter()) {
+        for p in points.iter().copied().chain(self.edges().flat_map(|(a, b)| [a, b])) {
             lo = lo.min(p);
             hi = hi.max(p);
         }
