@@ -3,11 +3,10 @@
 //! and bad pane lists are refused.
 
 use std::path::PathBuf;
-use std::sync::Arc;
-
 use empowernav::config::{Config, RobotPolicyKind};
 use empowernav::live::LiveModels;
 use empowernav::live::compare::{Compare, PaneRobot};
+use empowernav::live::measure::ShownMeasure;
 use empowernav::scenario::generate;
 use empowernav::sim::Env;
 
@@ -20,7 +19,7 @@ fn open(robots: &[PaneRobot], seed: u32, visible: bool) -> (Compare, Config, Liv
     let mut config = Config::default();
     config.robot.visible = visible;
     let scene = generate(&config.scenario_spec(), seed).unwrap();
-    let compare = Compare::new(&config, robots, &scene, &m.models, m.estimator.clone()).unwrap();
+    let compare = Compare::new(&config, robots, &scene, &m).unwrap();
     (compare, config, m)
 }
 
@@ -34,15 +33,15 @@ fn lockstep_panes_equal_separate_runs_step_for_step() {
         assert!(compare.is_done());
         let scene = compare.scene.clone();
         for (p, pane) in compare.panes.iter().enumerate() {
-            // The same episode alone, stepped through the environment API.
-            let estimator: Option<Arc<_>> = m.estimator.clone();
+            // The same episode alone, stepped through the environment API, with every measure.
+            let estimator = empowernav::sim::Scorers { estimator: m.estimator.clone(), exact: true };
             let (mut env, policy): (Env, Box<dyn empowernav::policy::RobotPolicy>) = match pane.robot {
                 None => (Env::without_robot(config.clone(), estimator), Box::new(empowernav::policy::Absent)),
                 Policy(kind) => {
                     let mut c = config.clone();
                     c.robot.policy = kind;
                     (
-                        Env::with_estimator(c.clone(), estimator),
+                        Env::with_estimator(c.clone(), estimator.clone()),
                         empowernav::policy::make_robot_policy(kind, &c, &m.models).unwrap(),
                     )
                 }
@@ -52,7 +51,13 @@ fn lockstep_panes_equal_separate_runs_step_for_step() {
             loop {
                 let step = env.step();
                 let f = &pane.frames[k];
-                assert_eq!(f.empowerment.as_deref(), Some(&env.scoring().values[..]), "pane {p} step {k}");
+                let paper: Vec<f32> = (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Paper)).collect();
+                assert_eq!(paper, env.scoring().values, "pane {p} step {k}");
+                // The exact references too, so a pane shows whichever measure the view does.
+                let reach: Vec<f32> = env.scoring().exact_values.iter().map(|e| e.reach as f32).collect();
+                let shown: Vec<f32> = (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Reach)).collect();
+                assert_eq!(shown, reach, "pane {p} step {k}");
+                assert!(!reach.is_empty());
                 assert_eq!(f.gaps.as_deref(), Some(&step.gaps[..]), "pane {p} step {k}");
                 let next = &pane.frames[k + 1];
                 for (h, o) in next.humans.iter().zip(&step.observation.humans) {
@@ -70,8 +75,11 @@ fn lockstep_panes_equal_separate_runs_step_for_step() {
                 }
             }
             // And Mean Empowerment's input equals `eval`'s.
-            let values: Vec<f32> =
-                pane.frames.iter().filter_map(|f| f.empowerment.clone()).flatten().collect();
+            let values: Vec<f32> = pane
+                .frames
+                .iter()
+                .flat_map(|f| (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Paper)))
+                .collect();
             assert_eq!(values, env.result().metrics.empowerment, "pane {p}");
         }
         // A finished pane holds its last frame while the others run on.
@@ -128,7 +136,13 @@ fn the_worst_moments_are_the_largest_drops_in_order() {
     // Crafted values: pane 0 human 1 drops 0.5 at step 2; pane 1 human 0 drops 0.9 at step 1, and
     // 0.5 at step 3 (a tie with pane 0's, broken by pane order); rises are not drops.
     let humans = c.panes[0].frames[0].humans.len();
-    let set = |c: &mut Compare, p: usize, k: usize, v: Vec<f32>| c.panes[p].frames[k].empowerment = Some(v);
+    // Set as the shown measure (reach), whose values the ranking and the differences read.
+    let set = |c: &mut Compare, p: usize, k: usize, v: Vec<f32>| {
+        let values = &mut c.panes[p].frames[k].values;
+        for (h, x) in v.into_iter().enumerate() {
+            values[h][ShownMeasure::Reach.index()] = Some(x);
+        }
+    };
     let flat = |x: f32| vec![x; humans];
     for p in 0..2 {
         for k in 0..4 {
@@ -146,17 +160,19 @@ fn the_worst_moments_are_the_largest_drops_in_order() {
     set(&mut c, 1, 2, v.clone());
     v[0] = 1.5;
     set(&mut c, 1, 3, v);
-    let moments = c.worst_moments(10);
+    let moments = c.worst_moments(10, ShownMeasure::Reach);
     let got: Vec<(usize, usize, usize, f32)> =
         moments.iter().map(|m| (m.pane, m.human, m.step, m.drop)).collect();
     assert_eq!(got, vec![(1, 0, 1, 0.9), (0, 1, 2, 0.5), (1, 0, 3, 0.5)]);
     assert!(moments[0].distance.is_none(), "no robot in the no-robot pane");
     assert!(moments[1].distance.is_some());
-    assert_eq!(c.worst_moments(1).len(), 1);
+    assert_eq!(c.worst_moments(1, ShownMeasure::Reach).len(), 1);
     // Differences are to the no-robot pane.
     assert_eq!(c.reference(), 1);
-    assert_eq!(c.difference(0, 1, 2), Some(-0.5));
-    assert_eq!(c.difference(1, 0, 2), Option::None, "the reference pane itself");
+    assert_eq!(c.difference(0, 1, 2, ShownMeasure::Reach), Some(-0.5));
+    assert_eq!(c.difference(1, 0, 2, ShownMeasure::Reach), Option::None, "the reference pane itself");
+    // Another measure's values are its own (these were not set).
+    assert_ne!(c.difference(0, 1, 2, ShownMeasure::Paper), Some(-0.5));
 }
 
 #[test]

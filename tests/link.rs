@@ -52,7 +52,7 @@ fn compare_lesson_and_edited_scene_links_reopen_what_wrote_them() {
     let world = app.world_mut();
     {
         let mode = world.resource::<CompareMode>();
-        let c = &mode.0.as_ref().expect("compare mode opened").compare;
+        let c = mode.0.as_ref().expect("compare mode opened");
         assert_eq!(
             c.panes.iter().map(|p| p.robot).collect::<Vec<_>>(),
             [PaneRobot::Policy(RobotPolicyKind::Orca), PaneRobot::None]
@@ -159,9 +159,9 @@ fn the_measure_shown_is_part_of_a_link() {
     assert!(notices.is_empty(), "{notices:?}");
     let world = app.world_mut();
     assert_eq!(world.resource::<LiveSettings>().measure, ShownMeasure::Reach);
-    let frame = world.resource::<LiveTimeline>().frames.last().unwrap().clone();
-    let shown = frame.empowerment[0].expect("scored");
-    assert_eq!(Some(shown), frame.all[0][ShownMeasure::Reach.index()], "the colours are reach's");
+    let frame = world.resource::<LiveTimeline>().coloured_by().expect("a scored step").clone();
+    let reach = frame.value(0, ShownMeasure::Reach).expect("reach is measured");
+    assert!((0.0..=33f32.ln() + 1e-6).contains(&reach), "reach {reach} in 0..=ln 33");
     assert_eq!(Link::of_world(world).query(), query);
     let (_, notices) = opened("?measure=empowerment");
     assert_eq!(notices, vec!["ignored measure=\"empowerment\": allowed paper, stochastic, reach, map_exact"]);

@@ -290,18 +290,19 @@ fn every_lesson_opens_its_scene_and_a_bad_number_is_refused() {
 
 #[test]
 fn the_live_views_worst_moments_rank_the_kept_steps() {
-    use empowernav::live::compare::AgentFrame;
-    use empowernav::live::{LiveFrame, LiveTimeline};
+    use empowernav::live::measure::ShownMeasure;
+    use empowernav::live::timeline::AgentFrame;
+    use empowernav::live::{Frame, LiveTimeline};
     let at = |x: f64| AgentFrame { position: [x, 0.0], velocity: [0.0, 0.0], radius: 0.3 };
-    let frame = |t: f64, e: [Option<f32>; 2]| LiveFrame {
+    let frame = |t: f64, e: [Option<f32>; 2]| Frame {
         time: t,
-        robot: at(0.0),
+        robot: Some(at(0.0)),
         humans: vec![at(2.0), at(5.0)],
-        empowerment: e.to_vec(),
-        all: Vec::new(),
+        values: e.iter().map(|&v| [v, None, None, None]).collect(),
+        gaps: Some(vec![1.0, 1.0]),
         crowd: None,
-        discomforted: Vec::new(),
         maps: None,
+        outcome: None,
     };
     let mut timeline = LiveTimeline::default();
     timeline.frames = vec![
@@ -310,7 +311,7 @@ fn the_live_views_worst_moments_rank_the_kept_steps() {
         frame(0.5, [Some(2.0), Some(2.5)]),
         frame(0.75, [Some(2.5), Some(1.0)]),
     ];
-    let m = timeline.worst_moments(10);
+    let m = timeline.worst_moments(10, ShownMeasure::Paper);
     let got: Vec<(usize, usize, f32)> = m.iter().map(|m| (m.human, m.step, m.drop)).collect();
     assert_eq!(
         got,
@@ -318,7 +319,8 @@ fn the_live_views_worst_moments_rank_the_kept_steps() {
         "drops only, largest first; rises and unscored steps skipped"
     );
     assert!((m[1].distance.unwrap() - 1.4).abs() < 1e-12, "distance between bodies");
-    assert_eq!(timeline.worst_moments(1).len(), 1);
+    assert_eq!(timeline.worst_moments(1, ShownMeasure::Paper).len(), 1);
+    assert!(timeline.worst_moments(10, ShownMeasure::Reach).is_empty(), "reach was not measured here");
 }
 
 #[test]
@@ -335,10 +337,15 @@ fn switching_the_measure_recolours_every_kept_step_and_keeps_the_episode() {
     let step = world.resource::<SimClock>().step;
     assert_eq!(step, 4);
     let ln33 = 33f32.ln();
-    let shown = |world: &World| world.resource::<LiveTimeline>().frames.last().unwrap().empowerment[0];
+    // What the scene colours a human by: the shown measure at the last scored state.
+    let value = |world: &World, h: usize| {
+        let m = world.resource::<LiveSettings>().measure;
+        world.resource::<LiveTimeline>().coloured_by().unwrap().value(h, m)
+    };
+    let shown = |world: &World| value(world, 0);
     assert!((shown(world).unwrap() - ln33).abs() < 1e-5, "reach of the lone walker: {:?}", shown(world));
     // What the text says of the knot: its middle (human 2) can go nowhere at first (dark).
-    let middle = world.resource::<LiveTimeline>().frames.last().unwrap().empowerment[2].unwrap();
+    let middle = value(world, 2).unwrap();
     assert!(middle < 0.5, "the knot's middle human has reach {middle}");
     let paper = {
         apply(world, LiveCommand::SetMeasure(ShownMeasure::Paper)).unwrap();
@@ -349,7 +356,9 @@ fn switching_the_measure_recolours_every_kept_step_and_keeps_the_episode() {
     assert_eq!(shown(world), Some(0.0), "map_exact of a lone walker");
     // Every kept step and the plot's series follow; the episode goes on where it was.
     let timeline = world.resource::<LiveTimeline>();
-    assert!(timeline.frames[1..].iter().all(|f| f.empowerment[0] == Some(0.0)));
+    let scored: Vec<_> = timeline.frames.iter().filter(|f| f.is_scored()).collect();
+    assert_eq!(scored.len(), step, "every state a step started from is scored");
+    assert!(scored.iter().all(|f| f.value(0, ShownMeasure::MapExact) == Some(0.0)));
     assert!(world.resource::<LiveSeries>().empowerment[0].iter().all(|&v| v == 0.0));
     assert_eq!(world.resource::<SimClock>().step, step);
     // The lesson's text says what each measure gives a lone walker.

@@ -139,7 +139,7 @@ fn the_shipped_sac_actor_exports_and_gives_the_burn_actors_actions() {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sac");
     let (actor, config) = load_sac(&dir).expect("the shipped SAC actor loads");
     let m = config.network.humans_observed;
-    let bytes = actor_onnx(&actor, m).encode();
+    let bytes = actor_onnx(&actor, &config.network).encode();
     let run = Runnable::from_bytes(&bytes).expect("the exported actor checks");
     assert_eq!((run.input_width, run.output_width), (5 + 7 * m, 2));
     // Observations as the SAC robot records them, along CrowdNav test cases 0-4.
@@ -210,7 +210,7 @@ fn the_exported_sac_drives_the_robot_as_sac_does_on_crowdnav_cases() {
     use empowernav::policy::{LearnedModels, make_robot_policy};
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/sac");
     let (actor, config) = load_sac(&dir).unwrap();
-    let graph = Runnable::new(&actor_onnx(&actor, config.network.humans_observed)).unwrap();
+    let graph = Runnable::new(&actor_onnx(&actor, &config.network)).unwrap();
     let model = OnnxModel::new(graph).unwrap();
     assert_eq!(model.humans_observed, config.network.humans_observed);
     let mut cfg = empowernav::Config::default();
@@ -244,7 +244,7 @@ fn the_exported_sac_drives_the_robot_as_sac_does_on_crowdnav_cases() {
     assert!(worst < 1e-5);
 
     // Graphs that do not fit the contract are refused naming the shapes.
-    let m = actor_onnx(&actor, config.network.humans_observed);
+    let m = actor_onnx(&actor, &config.network);
     // The mean head widened to an extra output column: [batch, 3].
     let mut wide = m;
     let last = wide.graph.initializers.len() - 2;
@@ -479,7 +479,7 @@ fn the_visualiser_loads_an_onnx_file_chooses_it_and_compares_it_with_sac() {
     use empowernav::live::{LiveCommand, LiveModels, LiveSettings, apply, headless_live_app};
     let models = LiveModels::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models"));
     let sac = models.models.model::<empowernav::policy::sac::SacModel>(RobotPolicyKind::SAC).unwrap();
-    let bytes = empowernav::policy::sac::actor_onnx(&sac.actor, sac.humans_observed).encode();
+    let bytes = empowernav::policy::sac::actor_onnx(&sac.actor, &sac.network).encode();
     let mut app = headless_live_app(models.clone());
     let world = app.world_mut();
     let before = world.resource::<LiveSettings>().clone();
@@ -512,7 +512,7 @@ fn the_visualiser_loads_an_onnx_file_chooses_it_and_compares_it_with_sac() {
     )
     .unwrap();
     let mut mode = world.resource_mut::<CompareMode>();
-    let compare = &mut mode.0.as_mut().unwrap().compare;
+    let compare = mode.0.as_mut().unwrap();
     while compare.step_forward() {}
     let (sac, onnx) = (&compare.panes[0], &compare.panes[1]);
     assert!(sac.frames.len() > 10);

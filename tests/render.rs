@@ -150,7 +150,6 @@ fn the_windows_save_gif_draws_every_kept_step_from_the_start() {
             .0
             .as_mut()
             .unwrap()
-            .compare
             .step_forward();
     }
     let (gif, frames) = episode_gif_of(world, 1, GIF_WIDTH).unwrap();

@@ -110,6 +110,40 @@ fn a_robot_that_drives_into_a_wall_has_collided_and_stops_there() {
     assert_eq!(env.run(&door, Box::new(Linear), false).summary.outcome, Outcome::Collision);
 }
 
+#[test]
+fn robots_head_for_their_waypoint_through_a_door_off_their_straight_way() {
+    let agent = |position: [f64; 2], goal: [f64; 2]| AgentInit {
+        position,
+        goal,
+        velocity: [0.0, 0.0],
+        radius: 0.3,
+        v_pref: 1.0,
+        theta: 0.0,
+        route: vec![],
+    };
+    // A wall across the way with its 1 m door 2 m to the side: the straight way is blocked, and a
+    // robot heading straight for its goal stalls against the wall (ORCA) or hits it (Linear).
+    let scene = Scene {
+        seed: 0,
+        robot: agent([0.0, -2.0], [0.0, 2.5]),
+        humans: vec![agent([-4.0, 4.0], [-4.0, 4.0])],
+        obstacles: vec![vec![[-4.0, 0.0], [1.5, 0.0]], vec![[2.5, 0.0], [4.0, 0.0]]],
+    };
+    let config = Config::default();
+    let mut env = Env::new(config.clone());
+    let first = env.reset(&scene, Box::new(Linear), false);
+    assert!(first.waypoint.x > 0.5 && first.waypoint.y < 0.3, "the waypoint is toward the door: {:?}", first.waypoint);
+    let models = empowernav::policy::LearnedModels::load_all(&empowernav::policy::ModelDirs::under(
+        &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models"),
+    ));
+    for kind in [RobotPolicyKind::Orca, RobotPolicyKind::SARL] {
+        let policy = make_robot_policy(kind, &config, &models).unwrap();
+        let result = env.run(&scene, policy, false);
+        assert_eq!(result.summary.outcome, Outcome::Success, "{} goes round through the door", kind.name());
+    }
+    assert_eq!(env.run(&scene, Box::new(Linear), false).summary.outcome, Outcome::Collision);
+}
+
 /// Human 0's reach, its y and the robot's at every step of an episode of the doorway lesson's
 /// scene (`robot`: none for the no-robot world).
 fn doorway_episode(robot: Option<RobotPolicyKind>) -> Vec<(f64, f64, f64)> {

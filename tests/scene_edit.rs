@@ -25,7 +25,7 @@ fn scene(world: &World) -> Scene {
 }
 
 /// A kept frame: time, each human's position, each human's colour value.
-type Shown = (f64, Vec<[f64; 2]>, Vec<Option<f32>>);
+type Shown = (f64, Vec<[f64; 2]>, Vec<[Option<f32>; 4]>);
 
 /// Every kept frame after playing `seconds`.
 fn play(world: &mut World, seconds: f64) -> Vec<Shown> {
@@ -37,7 +37,7 @@ fn play(world: &mut World, seconds: f64) -> Vec<Shown> {
         .resource::<LiveTimeline>()
         .frames
         .iter()
-        .map(|f| (f.time, f.humans.iter().map(|h| h.position).collect(), f.empowerment.clone()))
+        .map(|f| (f.time, f.humans.iter().map(|h| h.position).collect(), f.values.clone()))
         .collect()
 }
 

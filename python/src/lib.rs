@@ -63,7 +63,8 @@ impl ObsType {
             Self::Sac(m) => observation(&ob.robot, &ob.humans, m),
             Self::SacWalls(m) => {
                 let walls = &env.world().resource::<empowernav::sim::SceneWalls>().0;
-                empowernav::policy::onnx_policy::contract_observation(&ob.robot, &ob.humans, m, Some(walls))
+                let walls = Some((&**walls, ob.waypoint));
+                empowernav::policy::onnx_policy::contract_observation(&ob.robot, &ob.humans, m, walls)
             }
             Self::Joint => {
                 let r = &ob.robot;

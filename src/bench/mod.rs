@@ -226,7 +226,8 @@ fn bench_live_frame(seconds: f64) {
 }
 
 /// Compare mode's work per step: 4 panes (ORCA, SARL, SAC, no robot) in lockstep, each one
-/// simulation step with scoring (no rendering). At 1x a frame takes at most one such step.
+/// simulation step with every measure the visualiser shows (the estimators and the exact
+/// references; no rendering). At 1x a frame takes at most one such step.
 fn bench_compare_frame(seconds: f64) {
     use crate::live::compare::{Compare, PaneRobot};
     let models = crate::live::LiveModels::load(std::path::Path::new("assets/models"));
@@ -250,9 +251,7 @@ fn bench_compare_frame(seconds: f64) {
         while started.elapsed().as_secs_f64() < seconds && next < seeds.len() {
             let scene = crate::scenario::generate(&spec, seeds[next]).expect("placeable");
             next += 1;
-            let mut compare =
-                Compare::new(&config, &robots, &scene, &models.models, models.estimator.clone())
-                    .expect("the panes open");
+            let mut compare = Compare::new(&config, &robots, &scene, &models).expect("the panes open");
             loop {
                 let frame = Instant::now();
                 let stepped = compare.step_forward();
@@ -264,7 +263,7 @@ fn bench_compare_frame(seconds: f64) {
             }
         }
         println!(
-            "compare     4 panes x {humans:>2} humans, one lockstep step + scoring (no rendering): {:>7.3} ms (target 8 ms)",
+            "compare     4 panes x {humans:>2} humans, one lockstep step + every measure (no rendering): {:>7.3} ms (target 8 ms)",
             t / n.max(1) as f64 * 1e3
         );
     }
@@ -283,7 +282,7 @@ fn bench_sac() {
     bench_test_cases("SAC", crate::config::RobotPolicyKind::SAC, &models, "shipped model");
     // The same actor exported as ONNX and run by `onnx` (what `--policy onnx:sac.onnx` runs).
     let Some(sac) = models.model::<crate::policy::sac::SacModel>(sac) else { return };
-    let graph = crate::onnx::Runnable::new(&crate::policy::sac::actor_onnx(&sac.actor, sac.humans_observed))
+    let graph = crate::onnx::Runnable::new(&crate::policy::sac::actor_onnx(&sac.actor, &sac.network))
         .expect("the exported actor checks");
     let onnx = crate::policy::onnx_policy::OnnxModel::new(graph).expect("it fits the contract");
     let name = crate::config::OnnxName::of_stem("sac").expect("a plain stem");

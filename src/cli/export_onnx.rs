@@ -36,7 +36,7 @@ fn export_onnx(policy: &str, model: &Path, out: &Path) -> Result<(), CliError> {
         let (actor, config) =
             empowernav::policy::sac::load_sac(model).map_err(|e| input(format!("--model: {e}")))?;
         let m = config.network.humans_observed;
-        (m, empowernav::policy::sac::actor_onnx(&actor, m).encode())
+        (m, empowernav::policy::sac::actor_onnx(&actor, &config.network).encode())
     };
     // The file is run once before it is written: what is written is a graph that runs.
     let run =

@@ -244,6 +244,16 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Confi
     })
 }
 
+/// [`parse_toml`], then `validate`: a config text with every field's range checked.
+pub fn parse_checked<T: serde::de::DeserializeOwned>(
+    text: &str,
+    validate: impl FnOnce(&T) -> Result<(), ConfigError>,
+) -> Result<T, ConfigError> {
+    let config: T = parse_toml(text)?;
+    validate(&config)?;
+    Ok(config)
+}
+
 /// Largest config file read: every config is a few kilobytes.
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 

@@ -13,11 +13,15 @@ pub struct SacNetworkConfig {
     pub humans_observed: usize,
     pub actor: Vec<usize>,
     pub critic: Vec<usize>,
+    /// Observes the walls: 16 rays after the humans (the ONNX contract 2's observation). Left
+    /// out of a written config when false, so an open-floor model's files are what they were.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub sees_walls: bool,
 }
 
 impl Default for SacNetworkConfig {
     fn default() -> Self {
-        Self { humans_observed: 5, actor: vec![256, 256], critic: vec![256, 256] }
+        Self { humans_observed: 5, actor: vec![256, 256], critic: vec![256, 256], sees_walls: false }
     }
 }
 
@@ -68,6 +72,10 @@ pub struct SacTrainingConfig {
     /// `humans_min + i mod (humans - humans_min + 1)` humans, so every size is trained on equally.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub humans_min: Option<i64>,
+    /// The scenarios episodes cycle through (absent: the environment's, CrowdNav's circle
+    /// crossing), so a model learns open floor and walls alike.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub scenarios: Vec<crate::scenario::ScenarioKind>,
     /// Discount per step.
     pub gamma: f64,
     pub batch_size: usize,
@@ -102,6 +110,7 @@ impl Default for SacTrainingConfig {
             network: SacNetworkConfig::default(),
             humans: 5,
             humans_min: None,
+            scenarios: Vec::new(),
             gamma: 0.99,
             batch_size: 256,
             actor_learning_rate: 3e-4,
@@ -132,9 +141,7 @@ impl SacTrainingConfig {
 
     /// Parses a TOML text (unknown keys refused) and checks every field's range.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Self = super::parse_toml(text)?;
-        config.validate()?;
-        Ok(config)
+        super::parse_checked(text, Self::validate)
     }
 
     /// Checks the fields a run relies on.

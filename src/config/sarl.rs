@@ -13,6 +13,10 @@ pub struct ValueNetworkConfig {
     pub mlp2: Vec<usize>,
     pub attention: Vec<usize>,
     pub mlp3: Vec<usize>,
+    /// Observes the walls: 16 rays in the robot's own state (beside its 6 numbers). Left out of
+    /// a written config when false, so an open-floor model's files are what they were.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub sees_walls: bool,
 }
 
 impl Default for ValueNetworkConfig {
@@ -22,6 +26,7 @@ impl Default for ValueNetworkConfig {
             mlp2: vec![100, 50],
             attention: vec![100, 100, 1],
             mlp3: vec![150, 100, 100, 1],
+            sees_walls: false,
         }
     }
 }
@@ -93,6 +98,10 @@ pub struct SarlTrainingConfig {
     /// `humans_min + i mod (humans - humans_min + 1)` humans, so every size is trained on equally.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub humans_min: Option<i64>,
+    /// The scenarios episodes cycle through (absent: the environment's, CrowdNav's circle
+    /// crossing), so a model learns open floor and walls alike.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub scenarios: Vec<crate::scenario::ScenarioKind>,
     pub query_env: bool,
     pub imitation: ImitationConfig,
     pub reinforcement: ReinforcementConfig,
@@ -107,6 +116,7 @@ impl Default for SarlTrainingConfig {
             batch_size: 100,
             humans: 5,
             humans_min: None,
+            scenarios: Vec::new(),
             query_env: true,
             imitation: ImitationConfig::default(),
             reinforcement: ReinforcementConfig::default(),
@@ -123,9 +133,7 @@ impl SarlTrainingConfig {
 
     /// Parses a TOML text (unknown keys refused) and checks every field's range.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Self = super::parse_toml(text)?;
-        config.validate()?;
-        Ok(config)
+        super::parse_checked(text, Self::validate)
     }
 
     /// Checks the fields a run relies on.

@@ -164,9 +164,7 @@ impl Default for EstimatorConfig {
 
 impl EstimatorConfig {
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Self = crate::config::parse_toml(text)?;
-        config.validate()?;
-        Ok(config)
+        crate::config::parse_checked(text, Self::validate)
     }
 
     pub fn load(path: &std::path::Path) -> Result<Self, ConfigError> {

@@ -66,7 +66,7 @@ fn count_system(
         );
         if let Some(s) = &compare.0 {
             // The browser test follows compare mode by this line.
-            info!("empowernav compare: {} panes, step {}", s.compare.panes.len(), s.compare.cursor);
+            info!("empowernav compare: {} panes, step {}", s.panes.len(), s.cursor);
         }
         counter.since_report = 0.0;
         *simulation = Default::default();

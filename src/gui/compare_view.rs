@@ -9,7 +9,9 @@ use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
 
 use super::UiState;
 use super::palette;
-use crate::live::compare::{CompareSession, PANES, PaneRobot};
+use crate::live::compare::{Compare, PANES, PaneRobot};
+use crate::live::measure::ShownMeasure;
+use crate::live::timeline;
 use crate::live::{LiveCommand, SPEED_RANGE};
 
 /// One colour per pane (lines, titles).
@@ -41,12 +43,13 @@ fn choices(onnx: &[crate::config::RobotPolicyKind]) -> Vec<PaneRobot> {
 /// open) its playback, timeline and worst moments.
 pub fn controls(
     ui: &mut egui::Ui,
-    session: Option<&mut CompareSession>,
+    session: Option<&mut Compare>,
     ui_state: &mut UiState,
     onnx: &[crate::config::RobotPolicyKind],
+    measure: ShownMeasure,
 ) {
     ui.label(egui::RichText::new("Compare policies").strong());
-    let Some(s) = session else {
+    let Some(c) = session else {
         ui.label("2 to 4 panes on this scene, stepping together:");
         ui.horizontal_wrapped(|ui| {
             for r in choices(onnx) {
@@ -67,40 +70,39 @@ pub fn controls(
         }
         return;
     };
-    let c = &mut s.compare;
     ui.horizontal(|ui| {
         if ui.button("|<").on_hover_text("to the start").clicked() {
             c.seek(0);
         }
         if ui.button("<").on_hover_text("one step back").clicked() {
-            s.playing = false;
+            c.playing = false;
             c.step_back();
         }
-        let label = if s.playing { "pause" } else { "play" };
+        let label = if c.playing { "pause" } else { "play" };
         if ui.button(label).clicked() {
-            s.playing = !s.playing;
+            c.playing = !c.playing;
         }
         if ui.button(">").on_hover_text("one step forward").clicked() {
-            s.playing = false;
+            c.playing = false;
             c.step_forward();
         }
         if ui.button("close").clicked() {
             ui_state.pending.push(LiveCommand::CloseCompare);
         }
     });
-    ui.add(egui::Slider::new(&mut s.speed, SPEED_RANGE.0..=SPEED_RANGE.1).logarithmic(true).text("x speed"));
+    ui.add(egui::Slider::new(&mut c.speed, SPEED_RANGE.0..=SPEED_RANGE.1).logarithmic(true).text("x speed"));
     let head = c.head();
     let mut k = c.cursor;
     let seconds = k as f64 * c.time_step;
     let slider = egui::Slider::new(&mut k, 0..=head.max(1)).text(format!("step ({seconds:.2} s)"));
     if ui.add(slider).changed() {
-        s.playing = false;
+        c.playing = false;
         c.seek(k);
     }
     ui.checkbox(&mut ui_state.show_indices, "human numbers");
     ui.label(egui::RichText::new("Worst moments").strong());
-    ui.label("largest one-step drops of a human's empowerment (click: go there)");
-    let moments = c.worst_moments(10);
+    ui.label(format!("largest one-step drops of a human's {} (click: go there)", measure.label()));
+    let moments = c.worst_moments(10, measure);
     if moments.is_empty() {
         ui.label("none yet");
     }
@@ -125,7 +127,7 @@ pub fn controls(
         }
     });
     if let Some(m) = go {
-        s.playing = false;
+        c.playing = false;
         c.seek(m.step);
         ui_state.selected_human = Some(m.human);
         ui_state.compare_pane = m.pane;
@@ -152,8 +154,7 @@ pub fn pane_rects(area: egui::Rect, n: usize) -> Vec<egui::Rect> {
 }
 
 /// Paints every pane into `area`; a click on a human selects it in all of them.
-pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: &mut UiState) {
-    let c = &s.compare;
+pub fn panes(ui: &mut egui::Ui, area: egui::Rect, c: &Compare, ui_state: &mut UiState, measure: ShownMeasure) {
     let painter = ui.painter_at(area);
     painter.rect_filled(area, 0.0, egui::Color32::from_gray(245));
     let reference = c.reference();
@@ -217,9 +218,8 @@ pub fn panes(ui: &mut egui::Ui, area: egui::Rect, s: &CompareSession, ui_state: 
         );
         let response = ui.interact(rect, ui.id().with(("pane", p)), egui::Sense::click());
         // An ended episode's last state is not scored: its humans keep their last colour.
-        let scored =
-            (0..=k.min(pane.frames.len() - 1)).rev().find_map(|j| pane.frames[j].empowerment.as_ref());
-        let shown = ShownPane { painter: &painter, to_screen: &to_screen, scale, hovered };
+        let scored = timeline::scored_at(&pane.frames, k);
+        let shown = ShownPane { painter: &painter, to_screen: &to_screen, scale, hovered, measure };
         draw_humans(&shown, c, p, frame, scored, ui_state);
         if let Some(r) = frame.robot {
             let centre = to_screen(r.position);
@@ -258,25 +258,26 @@ struct ShownPane<'a> {
     to_screen: &'a dyn Fn([f64; 2]) -> egui::Pos2,
     scale: f32,
     hovered: Option<usize>,
+    measure: ShownMeasure,
 }
 
 /// A pane's humans at the shown step: coloured by their last scored value, the selection ringed,
 /// the difference to the reference pane beside each, and their numbers where asked for.
 fn draw_humans(
     shown: &ShownPane,
-    c: &crate::live::compare::Compare,
+    c: &Compare,
     p: usize,
-    frame: &crate::live::compare::Frame,
-    scored: Option<&Vec<f32>>,
+    frame: &timeline::Frame,
+    scored: Option<&timeline::Frame>,
     ui_state: &UiState,
 ) {
-    let ShownPane { painter, to_screen, scale, hovered } = *shown;
+    let ShownPane { painter, to_screen, scale, hovered, measure } = *shown;
     for (i, h) in frame.humans.iter().enumerate() {
         let centre = to_screen(h.position);
         let radius = (h.radius as f32 * scale).max(3.0);
-        let value = scored.and_then(|v| v.get(i)).copied();
+        let value = scored.and_then(|f| f.value(i, measure));
         let fill = value
-            .map(|v| palette::egui_colour(palette::scale(palette::position(v))))
+            .map(|v| palette::rgb8(measure.scale().rgb8(v)))
             .unwrap_or(egui::Color32::from_gray(170));
         painter.circle_filled(centre, radius, fill);
         if ui_state.selected_human == Some(i) {
@@ -285,7 +286,7 @@ fn draw_humans(
             painter.circle_stroke(centre, radius + 3.0, (2.0, palette::human_colour(i)));
         }
         // The difference to the reference pane: red when this human has fewer options here.
-        if let Some(d) = c.difference(p, i, c.cursor) {
+        if let Some(d) = c.difference(p, i, c.cursor, measure) {
             let colour =
                 if d < 0.0 { palette::discomfort_colour() } else { egui::Color32::from_rgb(30, 120, 60) };
             if d < -0.05 {
@@ -317,14 +318,14 @@ fn draw_humans(
 /// Returns the human whose trace is under the pointer.
 pub fn plot(
     ui: &mut egui::Ui,
-    s: &CompareSession,
+    c: &Compare,
     selected: Option<usize>,
     hovered: Option<usize>,
+    measure: ShownMeasure,
 ) -> Option<usize> {
-    let c = &s.compare;
-    ui.label(egui::RichText::new("Empowerment over time, per pane").strong());
+    ui.label(egui::RichText::new(format!("{} over time, per pane", measure.label())).strong());
     let height = (ui.available_height() - 4.0).max(80.0);
-    let (lo, hi) = palette::EMPOWERMENT_RANGE;
+    let (lo, hi) = measure.range();
     let response = Plot::new("compare")
         .legend(Legend::default())
         .height(height)
@@ -344,14 +345,14 @@ pub fn plot(
                 };
                 let name = format!("{} (mean)", robot_label(pane.robot));
                 plot.line(
-                    Line::new(name, PlotPoints::from(points(c.mean_series(p))))
+                    Line::new(name, PlotPoints::from(points(timeline::mean_series(&pane.frames, measure))))
                         .color(pane_colour(p))
                         .width(3.0),
                 );
                 for (h, width) in [(selected, 1.2), (hovered.filter(|h| Some(*h) != selected), 2.5)] {
                     if let Some(h) = h {
                         let name = format!("{}: human {h}", robot_label(pane.robot));
-                        let line = Line::new(name, PlotPoints::from(points(c.human_series(p, h))));
+                        let line = Line::new(name, PlotPoints::from(points(timeline::human_series(&pane.frames, h, measure))));
                         plot.line(line.color(pane_colour(p)).width(width).id(egui::Id::new(("trace", p, h))));
                     }
                 }

@@ -95,7 +95,8 @@ fn layout_system(
             egui::ScrollArea::vertical().show(ui, |ui| {
                 // Compare mode's controls come first while it is open (it is what the scene shows).
                 if session.compare.0.is_some() {
-                    super::compare_view::controls(ui, session.compare.0.as_mut(), &mut ui_state, &[]);
+                    let measure = session.settings.measure;
+                    super::compare_view::controls(ui, session.compare.0.as_mut(), &mut ui_state, &[], measure);
                     ui.separator();
                 }
                 controls(ui, &mut session, &mut ui_state, &mut view, &mut case);
@@ -106,7 +107,7 @@ fn layout_system(
                 ui.separator();
                 if session.compare.0.is_none() {
                     let onnx = session.models.onnx_policies();
-                    super::compare_view::controls(ui, None, &mut ui_state, &onnx);
+                    super::compare_view::controls(ui, None, &mut ui_state, &onnx, session.settings.measure);
                     ui.separator();
                 }
                 let models_dir = ui_state.models_dir.clone();
@@ -122,7 +123,13 @@ fn layout_system(
         panel.show(&mut root, |ui| match &session.compare.0 {
             Some(compare) => {
                 ui_state.hovered_in_plot =
-                    super::compare_view::plot(ui, compare, ui_state.selected_human, ui_state.hovered());
+                    super::compare_view::plot(
+                    ui,
+                    compare,
+                    ui_state.selected_human,
+                    ui_state.hovered(),
+                    session.settings.measure,
+                );
             }
             None => {
                 ui_state.hovered_in_plot = super::plots::draw(
@@ -154,7 +161,7 @@ fn layout_system(
     }
     let area = root.available_rect_before_wrap();
     if let Some(compare) = &session.compare.0 {
-        super::compare_view::panes(&mut root, area, compare, &mut ui_state);
+        super::compare_view::panes(&mut root, area, compare, &mut ui_state, session.settings.measure);
     }
     viewport.0 = Some(area).map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
     Ok(())

@@ -13,7 +13,7 @@ use super::palette;
 use crate::live::LiveSeries;
 use crate::live::view::SceneView;
 use crate::sim::{
-    Empowerment, Goal, Human, Position, Radius, Robot, SceneWalls, SimClock, SimConfig, Velocity, Visible,
+    Goal, Human, Position, Radius, Robot, SceneWalls, SimClock, SimConfig, Velocity, Visible,
 };
 
 /// Seconds of trail behind each agent.
@@ -345,7 +345,6 @@ type HumanView = (
     &'static Human,
     &'static Position,
     &'static Radius,
-    Option<&'static Empowerment>,
     &'static mut Transform,
     &'static mut MeshMaterial2d<ColorMaterial>,
     &'static Children,
@@ -366,6 +365,7 @@ struct Shown<'w> {
     series: Res<'w, LiveSeries>,
     timeline: Res<'w, crate::live::LiveTimeline>,
     ui_state: Res<'w, super::UiState>,
+    sim: Res<'w, SimConfig>,
 }
 
 /// Every frame: positions, the robot's heading and visibility, empowerment colours, rings.
@@ -377,21 +377,18 @@ fn follow_simulation_system(
     mut rings: Query<&mut Visibility, (With<DiscomfortRing>, Without<SelectionRing>)>,
     mut selection: Query<&mut Visibility, (With<SelectionRing>, Without<DiscomfortRing>)>,
 ) {
-    let Shown { settings, series, timeline, ui_state } = shown;
+    let Shown { settings, series, timeline, ui_state, sim } = shown;
+    let discomfort_dist = sim.config.env.discomfort_dist;
     // Scrubbed back: the kept step, not the world's (which stays at the head).
     let shown = timeline.scrubbed();
-    for (human, position, radius, empowerment, mut transform, mut material, children) in &mut humans {
-        let (at, value) = match shown.and_then(|f| Some((f.humans.get(human.index)?, f))) {
-            Some((h, f)) => {
-                (Vec2::new(h.position[0] as f32, h.position[1] as f32), f.empowerment[human.index])
-            }
-            // The head: the last kept frame holds the shown measure's value (the component holds
-            // the paper estimator's, for the pane's own bookkeeping).
-            None => match timeline.frames.last() {
-                Some(f) => (position.0.as_vec2(), f.empowerment.get(human.index).copied().flatten()),
-                None => (position.0.as_vec2(), empowerment.map(|e| e.0)),
-            },
+    // Coloured by the last scored state at or before the step shown (the head is not scored yet).
+    let coloured = timeline.coloured_by();
+    for (human, position, radius, mut transform, mut material, children) in &mut humans {
+        let at = match shown.and_then(|f| f.humans.get(human.index)) {
+            Some(h) => Vec2::new(h.position[0] as f32, h.position[1] as f32),
+            None => position.0.as_vec2(),
         };
+        let value = coloured.and_then(|f| f.value(human.index, settings.measure));
         transform.translation = at.extend(2.0);
         transform.scale = Vec3::splat(radius.0 as f32);
         let wanted = match value {
@@ -402,7 +399,7 @@ fn follow_simulation_system(
             material.0 = wanted.clone();
         }
         let flashing = match shown {
-            Some(f) => f.discomforted.contains(&human.index),
+            Some(f) => f.discomforted(discomfort_dist).contains(&human.index),
             None => series.discomforted_now.contains(&human.index),
         };
         // The selection ring also marks the human whose line the pointer is on.

@@ -10,7 +10,7 @@ use super::palette;
 use crate::empowerment::MapFrame;
 use crate::live::{LiveModels, LiveSeries};
 use crate::rng::NoiseRng;
-use crate::sim::{Scoring, SimClock};
+use crate::sim::Scoring;
 
 /// Actions sampled for the view.
 const OPTIONS: usize = 5;
@@ -53,7 +53,6 @@ pub struct TeachingData<'w> {
 struct LiveState<'w> {
     scoring: Res<'w, Scoring>,
     models: Res<'w, LiveModels>,
-    clock: Res<'w, SimClock>,
     series: Res<'w, LiveSeries>,
     sim: Res<'w, crate::sim::SimConfig>,
 }
@@ -67,56 +66,39 @@ fn options_system(
     settings: Res<crate::live::LiveSettings>,
     mut view: ResMut<TeachingOptions>,
 ) {
-    let LiveState { scoring, models, clock, series, sim } = live;
+    let LiveState { scoring, models, series, sim, .. } = live;
     let Some(human) = ui_state.selected_human else { return };
-    // In compare mode: the human in the chosen pane at the timeline's step.
-    // An ended pane shows its last scored state.
-    let shown = compare.0.as_ref().map(|s| {
-        let pane = &s.compare.panes[ui_state.compare_pane.min(s.compare.panes.len() - 1)];
-        let last = s.compare.cursor.min(pane.frames.len() - 1);
-        let k = (0..=last).rev().find(|&j| pane.frames[j].maps.is_some()).unwrap_or(last);
-        (ui_state.compare_pane, k, &pane.frames[k])
-    });
-    // Scrubbed back along the live timeline: that step's maps.
-    let scrubbed = timeline.scrubbed().filter(|_| shown.is_none());
-    let key = match (shown, scrubbed) {
-        (Some((pane, k, _)), _) => Some((human, k, series.seed, Some(pane), settings.measure)),
-        (None, Some(_)) => Some((human, timeline.shown(), series.seed, None, settings.measure)),
-        (None, None) => Some((human, clock.step, series.seed, None, settings.measure)),
+    // The step shown: in compare mode the chosen pane's, else the live timeline's; either shows
+    // its last scored state (a running episode's head is scored by the step after it).
+    let (pane, seed, frames, shown) = match compare.0.as_ref() {
+        Some(c) => {
+            let p = ui_state.compare_pane.min(c.panes.len() - 1);
+            (Some(p), c.scene.seed, &c.panes[p].frames, c.cursor)
+        }
+        None => (None, series.seed, &timeline.frames, timeline.shown()),
     };
+    let k = crate::live::timeline::scored_index(frames, shown);
+    // Before the first scored step the key still names the human, so a new selection redraws.
+    let key = Some((human, k.unwrap_or(usize::MAX), seed, pane, settings.measure));
     if view.key == key {
         return;
     }
+    let frame = k.map(|k| &frames[k]);
     let map = &scoring.map;
     let len = map.len();
-    let empowerment = match (shown, scrubbed) {
-        (Some((_, _, frame)), _) => frame.empowerment.as_ref().and_then(|v| v.get(human).copied()),
-        (None, Some(f)) => f.empowerment.get(human).copied().flatten(),
-        // The head: the last kept frame holds the shown measure (the human's component holds the
-        // paper estimator's).
-        (None, None) => timeline.frames.last().and_then(|f| f.empowerment.get(human).copied().flatten()),
-    };
     let none: (&[f32], &[f32]) = (&[], &[]);
-    let (maps, v_max) = match (shown, scrubbed) {
-        (Some((_, _, frame)), _) => frame.maps.as_ref().map_or(none, |(m, v)| (&m[..], &v[..])),
-        (None, Some(f)) => f.maps.as_ref().map_or(none, |(m, v)| (&m[..], &v[..])),
-        (None, None) => (&scoring.maps[..], &scoring.v_max[..]),
-    };
-    let step = key.map_or(0, |k| k.1);
+    let (maps, v_max) = frame.and_then(|f| f.maps.as_ref()).map_or(none, |(m, v)| (&m[..], &v[..]));
+    let step = k.unwrap_or(0);
     let mut next = TeachingOptions {
         key,
-        empowerment,
+        empowerment: frame.and_then(|f| f.value(human, settings.measure)),
         cells_x: map.cells_x,
         cells_y: map.cells_y,
         frame: Some(map.frame),
         ..default()
     };
-    // The exact options: held actions from the crowd of the step shown (live view only).
-    let crowd = match (shown, scrubbed) {
-        (Some(_), _) => None,
-        (None, Some(f)) => f.crowd.as_ref(),
-        (None, None) => timeline.frames.last().and_then(|f| f.crowd.as_ref()),
-    };
+    // The exact options: held actions from the crowd of the step shown.
+    let crowd = frame.and_then(|f| f.crowd.as_ref());
     if let Some(crowd) = crowd.filter(|c| human < c.humans.len()) {
         let mut scorer = crate::empowerment::ExactScorer::new(&sim.config, scoring.map.clone());
         let me = crowd.humans[human];
@@ -125,7 +107,7 @@ fn options_system(
     if let (Some(estimator), Some(z)) = (&models.estimator, maps.get(human * len..(human + 1) * len)) {
         let v_max = v_max.get(human).copied().unwrap_or(1.0);
         // Seeded by scene, step and human: the same options every time this moment is shown.
-        let mut rng = NoiseRng::new(u64::from(series.seed) << 32 ^ (step as u64) << 8 ^ human as u64);
+        let mut rng = NoiseRng::new(u64::from(seed) << 32 ^ (step as u64) << 8 ^ human as u64);
         next.options = estimator.options(z, v_max, OPTIONS, &mut rng);
         next.map = z.to_vec();
     }

@@ -19,14 +19,24 @@ pub fn crowd_size(sizes: &std::ops::RangeInclusive<i64>, i: usize) -> i64 {
     sizes.start() + (i % span) as i64
 }
 
-/// `n` scenes from `seeds`, scene i with [`crowd_size`]`(sizes, i)` humans, each on the next seed
-/// of the set whose scene places (a seed is used at most once).
-pub fn scenes(env: &Config, seeds: SeedSpec, sizes: &std::ops::RangeInclusive<i64>, n: usize) -> Vec<Scene> {
+/// What training episodes (or validation cases) are drawn from: the crowd sizes cycled through,
+/// and the scenarios (none: the environment's own; else scene i is of `scenarios[i mod len]`).
+pub struct Drawn<'a> {
+    pub sizes: std::ops::RangeInclusive<i64>,
+    pub scenarios: &'a [crate::scenario::ScenarioKind],
+}
+
+/// `n` scenes from `seeds`, scene i with [`crowd_size`]`(sizes, i)` humans in its scenario, each
+/// on the next seed of the set whose scene places (a seed is used at most once).
+pub fn scenes(env: &Config, seeds: SeedSpec, drawn: &Drawn, n: usize) -> Vec<Scene> {
     let mut out = Vec::with_capacity(n);
     let mut case = 0;
     while out.len() < n && (case as u64) < seeds.capacity() {
         let mut config = env.clone();
-        config.scenario.humans = crowd_size(sizes, out.len());
+        config.scenario.humans = crowd_size(&drawn.sizes, out.len());
+        if !drawn.scenarios.is_empty() {
+            config.scenario.kind = drawn.scenarios[out.len() % drawn.scenarios.len()];
+        }
         if let Ok(scene) = generate(&config.scenario_spec(), seeds.seed(case)) {
             out.push(scene);
         }
@@ -36,16 +46,15 @@ pub fn scenes(env: &Config, seeds: SeedSpec, sizes: &std::ops::RangeInclusive<i6
 }
 
 /// The success rate of `policy` under CrowdNav's rules on CrowdNav's validation seeds (the first
-/// `cases` that place, their crowds cycling through `sizes`), as training's periodic validation
-/// reports it.
+/// `cases` that place, drawn as training's), as training's periodic validation reports it.
 pub fn success_rate(
     runner: &mut Env,
     env: &Config,
     cases: usize,
-    sizes: &std::ops::RangeInclusive<i64>,
+    drawn: &Drawn,
     policy: &mut dyn FnMut() -> Box<dyn RobotPolicy>,
 ) -> f64 {
-    let scenes = scenes(env, SeedSpec::CrowdNavVal, sizes, cases.max(1));
+    let scenes = scenes(env, SeedSpec::CrowdNavVal, drawn, cases.max(1));
     let successes = scenes
         .iter()
         .filter(|scene| runner.run(scene, policy(), env.robot.visible).summary.outcome == Outcome::Success)

@@ -283,7 +283,12 @@ fn training_episode(
 ) -> (Vec<Transition>, bool) {
     debug_assert_eq!(runner.config().env.collision, CollisionRule::Continue);
     let mut observation = runner.reset(scene, policy, env.robot.visible);
-    let m = config.network.humans_observed;
+    let walls = runner.world().resource::<crate::sim::SceneWalls>().0.clone();
+    let route = runner.world().resource::<crate::sim::RobotRoute>().clone();
+    let (m, sees_walls) = (config.network.humans_observed, config.network.sees_walls);
+    let observe = |o: &crate::sim::env::Observation| {
+        sac::observation_for(m, sees_walls, &o.robot, &o.humans, &walls, o.waypoint)
+    };
     let r = &config.rewards;
     let dt = env.env.time_step;
     let mut steps: Vec<Transition> = Vec::new();
@@ -291,10 +296,14 @@ fn training_episode(
     while !runner.is_done() {
         let step = runner.step();
         let robot = observation.robot;
-        let obs = sac::observation(&robot, &observation.humans, m);
-        let collisions = step.gaps.iter().filter(|&&g| g < 0.0).count();
+        let obs = observe(&observation);
+        let human_hits = step.gaps.iter().filter(|&&g| g < 0.0).count();
+        // A wall touched is a collision too (the judge's, where no human was hit).
+        let wall_hit = matches!(step.event, StepEvent::Done(Outcome::Collision)) && human_hits == 0;
+        let collisions = human_hits + usize::from(wall_hit);
         let success = matches!(step.event, StepEvent::Done(Outcome::Success));
-        let d_g = (robot.position + step.action * dt - robot.goal).length();
+        // The distance left along the way past the walls (straight on the open floor).
+        let d_g = route.distance(&walls, robot.position + step.action * dt, robot.goal);
         let reward =
             if success { r.success } else { -r.goal_distance * d_g + r.collision * collisions as f64 }
                 * r.scale;
@@ -322,7 +331,7 @@ fn training_episode(
     }
     // The state after the last step (bootstrapped from on a timeout).
     if let Some(last) = steps.last_mut() {
-        last.next_observation = sac::observation(&observation.robot, &observation.humans, m);
+        last.next_observation = observe(&observation);
     }
     (steps, reached)
 }
@@ -330,8 +339,9 @@ fn training_episode(
 /// The greedy policy's success rate under CrowdNav's rules on the validation seeds.
 fn validate(actor: &Actor, config: &SacTrainingConfig, env: &Config, runner: &mut Env) -> f64 {
     let actor = Arc::new(actor.clone());
-    super::success_rate(runner, env, config.validation_cases, &config.crowd_sizes(), &mut || {
-        Box::new(Sac::new(actor.clone(), config.network.humans_observed))
+    let drawn = super::Drawn { sizes: config.crowd_sizes(), scenarios: &config.scenarios };
+    super::success_rate(runner, env, config.validation_cases, &drawn, &mut || {
+        Box::new(Sac::new(actor.clone(), &config.network))
     })
 }
 
@@ -519,7 +529,8 @@ pub fn train_sac(
     device.seed(config.seed);
     let env = env.clone();
     let demos = config.demonstrations.episodes;
-    let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &config.crowd_sizes(), demos + config.episodes);
+    let drawn = super::Drawn { sizes: config.crowd_sizes(), scenarios: &config.scenarios };
+    let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &drawn, demos + config.episodes);
     // Training episodes go on through a collision; validation ends them, as CrowdNav does.
     let mut training = {
         let mut env = env.clone();
@@ -558,7 +569,7 @@ pub fn train_sac(
         let scene = &scenes[demos + episode];
         let seed = scene.seed;
         let log: ActionLog = Arc::new(Mutex::new(Vec::new()));
-        let policy = Sac::new(Arc::new(learner.actor.valid()), config.network.humans_observed)
+        let policy = Sac::new(Arc::new(learner.actor.valid()), &config.network)
             .with_exploration(config.seed ^ (u64::from(seed) << 20), log.clone());
         let (steps, reached) =
             training_episode(&mut training, &env, config, scene, Box::new(policy), Some(&log));

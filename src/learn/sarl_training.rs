@@ -25,19 +25,22 @@ use crate::rng::NoiseRng;
 use crate::scenario::{Scene, SeedSpec};
 use crate::sim::Env;
 
-/// Replay memory of (joint states [humans x 13], value target); states of different crowd
-/// sizes live side by side (a batch is fitted one crowd size at a time).
+/// Replay memory of (joint states [humans x (13 + rays)], value target); states of different
+/// crowd sizes live side by side (a batch is fitted one crowd size at a time).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Memory {
     pub capacity: usize,
+    /// A joint state's width (the network's `state_dim`; set again on resuming).
+    #[serde(default)]
+    pub state_dim: usize,
     states: Vec<Vec<f32>>,
     values: Vec<f32>,
     next: usize,
 }
 
 impl Memory {
-    pub fn new(capacity: usize) -> Self {
-        Self { capacity, ..Default::default() }
+    pub fn new(capacity: usize, state_dim: usize) -> Self {
+        Self { capacity, state_dim, ..Default::default() }
     }
 
     pub fn len(&self) -> usize {
@@ -62,7 +65,7 @@ impl Memory {
 
     /// The crowd size of row `r`'s joint state.
     pub fn humans_of(&self, r: usize) -> usize {
-        self.states[r].len() / JOINT_STATE_DIM
+        self.states[r].len() / self.state_dim
     }
 
     /// `n` rows drawn uniformly among those of one crowd size, the size that of a uniformly drawn
@@ -79,12 +82,13 @@ impl Memory {
         rows
     }
 
-    /// The rows as batches of one crowd size each: ([n, humans, 13] states, [n, 1] targets),
-    /// in the order each size first appears among `rows`.
+    /// The rows as batches of one crowd size each: ([n, humans, 13 + rays] states, [n, 1]
+    /// targets), in the order each size first appears among `rows`.
     fn batches(&self, rows: &[usize], device: &Device) -> Vec<(Tensor<3>, Tensor<2>)> {
+        let dim = self.state_dim;
         let mut sizes: Vec<usize> = Vec::new();
         for &r in rows {
-            let humans = self.states[r].len() / JOINT_STATE_DIM;
+            let humans = self.humans_of(r);
             if !sizes.contains(&humans) {
                 sizes.push(humans);
             }
@@ -95,12 +99,12 @@ impl Memory {
                 let rows: Vec<usize> = rows
                     .iter()
                     .copied()
-                    .filter(|&r| self.states[r].len() == humans * JOINT_STATE_DIM)
+                    .filter(|&r| self.states[r].len() == humans * dim)
                     .collect();
                 let s: Vec<f32> = rows.iter().flat_map(|&r| self.states[r].iter().copied()).collect();
                 let v: Vec<f32> = rows.iter().map(|&r| self.values[r]).collect();
                 (
-                    Tensor::from_data(TensorData::new(s, [rows.len(), humans, JOINT_STATE_DIM]), device),
+                    Tensor::from_data(TensorData::new(s, [rows.len(), humans, dim]), device),
                     Tensor::from_data(TensorData::new(v, [rows.len(), 1]), device),
                 )
             })
@@ -108,20 +112,38 @@ impl Memory {
     }
 }
 
-/// One recorded step: the state at its start and its reward.
+/// One recorded step: the state at its start (the robot's goal its waypoint, as SARL observes
+/// it), its rays where the network sees walls, and its reward.
 struct Step {
     robot: FullState,
     humans: Vec<ObservableState>,
+    rays: Vec<f32>,
     reward: f64,
 }
 
-/// Runs one episode to its end, recording every step.
-fn run_recorded(runner: &mut Env, scene: &Scene, policy: Box<dyn RobotPolicy>, visible: bool) -> Vec<Step> {
+impl Step {
+    fn joint_states(&self) -> Vec<f32> {
+        Sarl::joint_states(&self.robot, &self.humans, &self.rays)
+    }
+}
+
+/// Runs one episode to its end, recording every step (with `rays` rays where the network sees
+/// walls).
+fn run_recorded(
+    runner: &mut Env,
+    scene: &Scene,
+    policy: Box<dyn RobotPolicy>,
+    visible: bool,
+    rays: usize,
+) -> Vec<Step> {
     let mut observation = runner.reset(scene, policy, visible);
+    let walls = runner.world().resource::<crate::sim::SceneWalls>().0.clone();
     let mut steps = Vec::new();
     while !runner.is_done() {
+        let robot = FullState { goal: observation.waypoint, ..observation.robot };
+        let rays = Sarl::rays_of(rays, &robot, &walls);
         let step = runner.step();
-        steps.push(Step { robot: observation.robot, humans: observation.humans, reward: step.reward });
+        steps.push(Step { robot, humans: observation.humans, rays, reward: step.reward });
         observation = step.observation;
     }
     steps
@@ -174,8 +196,8 @@ pub struct SarlProgress {
 /// The greedy policy's success rate on CrowdNav's validation seeds.
 fn validate(model: &ValueNetwork, config: &SarlTrainingConfig, env: &Config, runner: &mut Env) -> f64 {
     let model = Arc::new(model.clone());
-    let sizes = config.crowd_sizes();
-    super::success_rate(runner, env, config.reinforcement.validation_cases, &sizes, &mut || {
+    let drawn = super::Drawn { sizes: config.crowd_sizes(), scenarios: &config.scenarios };
+    super::success_rate(runner, env, config.reinforcement.validation_cases, &drawn, &mut || {
         Box::new(Sarl::new(model.clone(), config.gamma, config.query_env))
     })
 }
@@ -237,7 +259,8 @@ fn load_checkpoint(out: &std::path::Path, config: &SarlTrainingConfig, device: &
     let mut target = ValueNetwork::new(&config.network, &Device::flex());
     checkpoint::load_module(&mut target, &dir.join("target.bpk")).ok()?;
     let optimizer = checkpoint::load_optimizer(sgd(), &dir.join("optimizer.bpk")).ok()?;
-    let memory = serde_json::from_slice(&std::fs::read(dir.join("memory.json")).ok()?).ok()?;
+    let mut memory: Memory = serde_json::from_slice(&std::fs::read(dir.join("memory.json")).ok()?).ok()?;
+    memory.state_dim = model.state_dim();
     Some((state, model, target, optimizer, memory))
 }
 
@@ -255,7 +278,8 @@ pub fn train_sarl(
     device.seed(config.seed);
     let env = env.clone();
     let episodes = config.imitation.episodes + config.reinforcement.episodes;
-    let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &config.crowd_sizes(), episodes);
+    let drawn = super::Drawn { sizes: config.crowd_sizes(), scenarios: &config.scenarios };
+    let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &drawn, episodes);
     let mut runner = Env::new(env.clone());
     let gamma_bar = gamma_bar(config, &env);
 
@@ -293,19 +317,18 @@ pub fn train_sarl(
         let epsilon = rl.epsilon_start + (rl.epsilon_end - rl.epsilon_start) * fraction;
         let policy = Sarl::new(Arc::new(model.valid()), config.gamma, config.query_env)
             .with_exploration(epsilon, config.seed ^ u64::from(seed));
-        let steps = run_recorded(&mut runner, scene, Box::new(policy), env.robot.visible);
+        let steps = run_recorded(&mut runner, scene, Box::new(policy), env.robot.visible, config.network.rays());
         if runner.outcome() == Some(crate::metrics::Outcome::Success) {
             successes += 1;
         }
         // Targets from the target network: r_t + gamma_bar V_target(s_{t+1}); the last is r_T.
         let plain = Device::flex();
-        let states: Vec<Vec<f32>> = steps.iter().map(|s| Sarl::joint_states(&s.robot, &s.humans)).collect();
+        let states: Vec<Vec<f32>> = steps.iter().map(Step::joint_states).collect();
         let next_values: Vec<f32> = if states.len() > 1 {
             let data: Vec<f32> = states[1..].iter().flatten().copied().collect();
-            let input = Tensor::<3>::from_data(
-                TensorData::new(data, [states.len() - 1, states[1].len() / JOINT_STATE_DIM, JOINT_STATE_DIM]),
-                &plain,
-            );
+            let dim = memory.state_dim;
+            let input =
+                Tensor::<3>::from_data(TensorData::new(data, [states.len() - 1, states[1].len() / dim, dim]), &plain);
             target.forward(input).into_data().try_to_vec::<f32>().expect("f32 values")
         } else {
             Vec::new()
@@ -380,10 +403,11 @@ fn demonstrations(
     let mut demo_env = env.clone();
     demo_env.robot.policy = RobotPolicyKind::Orca;
     demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };
-    let mut memory = Memory::new(config.reinforcement.capacity.max(1));
+    let rays = config.network.rays();
+    let mut memory = Memory::new(config.reinforcement.capacity.max(1), JOINT_STATE_DIM + rays);
     for (i, scene) in scenes.iter().enumerate() {
         let expert = Box::new(OrcaRobot::from_config(&demo_env));
-        let steps = run_recorded(runner, scene, expert, demo_env.robot.visible);
+        let steps = run_recorded(runner, scene, expert, demo_env.robot.visible, rays);
         let mut value = 0.0;
         let mut values = vec![0.0; steps.len()];
         for t in (0..steps.len()).rev() {
@@ -391,7 +415,7 @@ fn demonstrations(
             values[t] = value;
         }
         for (s, v) in steps.iter().zip(values) {
-            memory.push(Sarl::joint_states(&s.robot, &s.humans), v as f32);
+            memory.push(s.joint_states(), v as f32);
         }
         progress(SarlProgress {
             phase: "demonstrations",

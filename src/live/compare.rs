@@ -5,12 +5,10 @@
 //! what was kept, and playing on from a scrubbed step replays the kept steps before simulating new
 //! ones, so it shows exactly what an uninterrupted run shows.
 
-use std::sync::Arc;
-
+use super::measure::{Measuring, ShownMeasure};
+use super::timeline::{self, Frame, Moment};
 use crate::config::{Config, RobotPolicyKind};
-use crate::empowerment::Estimator;
-use crate::metrics::Outcome;
-use crate::policy::{LearnedModels, make_robot_policy};
+use crate::policy::make_robot_policy;
 use crate::scenario::Scene;
 use crate::sim::Env;
 
@@ -66,50 +64,6 @@ impl PaneRobot {
     }
 }
 
-/// One agent as drawn at one step (the picture module's, so a kept step draws into a GIF).
-pub type AgentFrame = crate::picture::episode::Body;
-
-/// One pane at one step: the state at `time`, each human's E_hat of that state (none once the
-/// episode has ended: the last state is not scored) and its gap to the robot over the next step.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Frame {
-    pub time: f64,
-    /// None in the no-robot pane.
-    pub robot: Option<AgentFrame>,
-    pub humans: Vec<AgentFrame>,
-    pub empowerment: Option<Vec<f32>>,
-    pub gaps: Option<Vec<f64>>,
-    /// Each human's occupancy map of that state (`[humans, map len]`) and v_max, for the
-    /// teaching view.
-    pub maps: Option<(Vec<f32>, Vec<f32>)>,
-    /// Set on the pane's last frame.
-    pub outcome: Option<Outcome>,
-}
-
-impl Frame {
-    /// The state `o` shows, before the step from it scores it (`with_robot`: false in the no-robot
-    /// pane).
-    fn unscored(o: &crate::sim::env::Observation, with_robot: bool, outcome: Option<Outcome>) -> Self {
-        let (robot, humans) = bodies_of(o);
-        Self {
-            time: o.time,
-            robot: with_robot.then_some(robot),
-            humans,
-            empowerment: None,
-            gaps: None,
-            maps: None,
-            outcome,
-        }
-    }
-}
-
-/// The robot's and the humans' bodies in an observation, as frames keep them.
-pub fn bodies_of(o: &crate::sim::env::Observation) -> (AgentFrame, Vec<AgentFrame>) {
-    let body = |p: bevy::math::DVec2, v: bevy::math::DVec2, r: f64| AgentFrame::new(p, v, r);
-    let humans = o.humans.iter().map(|h| body(h.position, h.velocity, h.radius)).collect();
-    (body(o.robot.position, o.robot.velocity, o.robot.radius), humans)
-}
-
 /// A pane: its world and what it showed so far.
 pub struct Pane {
     pub robot: PaneRobot,
@@ -129,81 +83,6 @@ impl Pane {
     }
 }
 
-/// A largest one-step drop of one human's empowerment.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Moment {
-    pub pane: usize,
-    pub human: usize,
-    /// The step whose value is lower than the step before's.
-    pub step: usize,
-    pub time: f64,
-    /// E_hat(step - 1) - E_hat(step), nats (> 0).
-    pub drop: f32,
-    /// The human's distance to the robot's body at that step (none in the no-robot pane).
-    pub distance: Option<f64>,
-}
-
-/// The `n` largest drops of `moments`, largest first (ties in pane, human, step order): the one
-/// ranking of compare mode's and the live view's worst moments.
-pub fn rank_moments(mut moments: Vec<Moment>, n: usize) -> Vec<Moment> {
-    moments.sort_by(|a, b| {
-        b.drop.total_cmp(&a.drop).then((a.pane, a.human, a.step).cmp(&(b.pane, b.human, b.step)))
-    });
-    moments.truncate(n);
-    moments
-}
-
-/// A human's distance to the robot's body (m).
-/// A kept step of a timeline, as the worst moments read it (the live view's and compare mode's).
-pub trait KeptStep {
-    fn time(&self) -> f64;
-    /// Human `h`'s shown value at this step (none where not scored).
-    fn value(&self, h: usize) -> Option<f32>;
-    fn humans(&self) -> &[AgentFrame];
-    /// The robot here (none in the no-robot pane).
-    fn robot(&self) -> Option<&AgentFrame>;
-}
-
-impl KeptStep for Frame {
-    fn time(&self) -> f64 {
-        self.time
-    }
-
-    fn value(&self, h: usize) -> Option<f32> {
-        self.empowerment.as_ref()?.get(h).copied()
-    }
-
-    fn humans(&self) -> &[AgentFrame] {
-        &self.humans
-    }
-
-    fn robot(&self) -> Option<&AgentFrame> {
-        self.robot.as_ref()
-    }
-}
-
-/// Every one-step drop of a human's value over one pane's kept steps, unranked.
-pub fn drops<F: KeptStep>(pane: usize, frames: &[F]) -> Vec<Moment> {
-    let mut moments = Vec::new();
-    for (k, pair) in frames.windows(2).enumerate() {
-        let (before, now) = (&pair[0], &pair[1]);
-        for h in 0..now.humans().len() {
-            if let (Some(b), Some(a)) = (before.value(h), now.value(h))
-                && b > a
-            {
-                let distance = now.robot().map(|r| distance_to(r, &now.humans()[h]));
-                moments.push(Moment { pane, human: h, step: k + 1, time: now.time(), drop: b - a, distance });
-            }
-        }
-    }
-    moments
-}
-
-pub fn distance_to(robot: &AgentFrame, human: &AgentFrame) -> f64 {
-    let (x, r) = (human.position, robot.position);
-    ((x[0] - r[0]).powi(2) + (x[1] - r[1]).powi(2)).sqrt() - robot.radius - human.radius
-}
-
 /// Why compare mode cannot open.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CompareError {
@@ -213,24 +92,30 @@ pub enum CompareError {
     Unavailable { policy: &'static str, problem: String },
 }
 
-/// The panes, their shared timeline and its cursor.
+/// Compare mode: the panes, their shared timeline's cursor, and its one play / pause / speed
+/// control.
 pub struct Compare {
     pub panes: Vec<Pane>,
     pub scene: Scene,
     pub time_step: f64,
     /// The step shown (<= the head, the last kept step).
     pub cursor: usize,
+    pub playing: bool,
+    /// x real time, in [`super::SPEED_RANGE`].
+    pub speed: f64,
+    clock: super::StepClock,
+    measuring: Measuring,
 }
 
 impl Compare {
     /// Opens `robots` on `scene` under `config` (its visibility, its crowd). Each pane's world
-    /// scores its humans with `estimator`.
+    /// measures its humans as the live view does: every measure `models` has, and the exact
+    /// references.
     pub fn new(
         config: &Config,
         robots: &[PaneRobot],
         scene: &Scene,
-        models: &LearnedModels,
-        estimator: Option<Arc<Estimator>>,
+        models: &super::LiveModels,
     ) -> Result<Self, CompareError> {
         if !(PANES.0..=PANES.1).contains(&robots.len()) {
             return Err(CompareError::Panes(format!(
@@ -240,18 +125,19 @@ impl Compare {
                 PANES.1
             )));
         }
+        let scorers = crate::sim::Scorers { estimator: models.estimator.clone(), exact: true };
         let mut panes = Vec::new();
         for &robot in robots {
             let mut env = match robot {
-                PaneRobot::None => Env::without_robot(config.clone(), estimator.clone()),
-                PaneRobot::Policy(_) => Env::with_estimator(config.clone(), estimator.clone()),
+                PaneRobot::None => Env::without_robot(config.clone(), scorers.clone()),
+                PaneRobot::Policy(_) => Env::with_estimator(config.clone(), scorers.clone()),
             };
             let policy = match robot {
                 PaneRobot::None => Box::new(crate::policy::Absent) as Box<dyn crate::policy::RobotPolicy>,
                 PaneRobot::Policy(p) => {
                     let mut c = config.clone();
                     c.robot.policy = p;
-                    make_robot_policy(p, &c, models)
+                    make_robot_policy(p, &c, &models.models)
                         .map_err(|problem| CompareError::Unavailable { policy: p.name(), problem })?
                 }
             };
@@ -260,8 +146,17 @@ impl Compare {
             let frame = Frame::unscored(&observation, robot != PaneRobot::None, None);
             panes.push(Pane { robot, env, frames: vec![frame] });
         }
-        let mut compare = Self { panes, scene: scene.clone(), time_step: config.env.time_step, cursor: 0 };
-        // A step's E_hat is known once the step after it has run: keep one step ahead.
+        let mut compare = Self {
+            panes,
+            scene: scene.clone(),
+            time_step: config.env.time_step,
+            cursor: 0,
+            playing: true,
+            speed: 1.0,
+            clock: Default::default(),
+            measuring: Measuring { stochastic: models.stochastic.clone() },
+        };
+        // A step's values are known once the step after it has run: keep one step ahead.
         compare.simulate();
         Ok(compare)
     }
@@ -285,16 +180,13 @@ impl Compare {
                 continue;
             }
             let step = pane.env.step();
-            let scoring = pane.env.scoring();
-            let values = scoring.values.clone();
-            let maps = (!scoring.maps.is_empty()).then(|| (scoring.maps.clone(), scoring.v_max.clone()));
+            let (gaps, done, observation) = (step.gaps.clone(), step.done, step.observation.clone());
+            let k = pane.frames.len();
             let last = pane.frames.last_mut().expect("a pane has its first frame");
             // The step scored the state it started from and measured the gaps over it.
-            last.empowerment = (!values.is_empty()).then_some(values);
-            last.maps = maps;
-            last.gaps = Some(step.gaps.clone());
-            let outcome = if step.done { pane.env.outcome() } else { None };
-            pane.frames.push(Frame::unscored(&step.observation, pane.robot != PaneRobot::None, outcome));
+            last.score(pane.env.world(), &self.measuring, self.scene.seed, k, &gaps);
+            let outcome = if done { pane.env.outcome() } else { None };
+            pane.frames.push(Frame::unscored(&observation, pane.robot != PaneRobot::None, outcome));
         }
     }
 
@@ -331,60 +223,22 @@ impl Compare {
         self.panes.iter().position(|p| p.robot == PaneRobot::None).unwrap_or(0)
     }
 
-    /// Human `human`'s E_hat in `pane` at step `k` minus the reference pane's (negative: fewer
-    /// options than there); none for the reference pane itself or where either is not scored.
-    pub fn difference(&self, pane: usize, human: usize, k: usize) -> Option<f32> {
+    /// Human `human`'s value of `m` in `pane` at step `k` minus the reference pane's (negative:
+    /// fewer options than there); none for the reference pane itself or where either is not known.
+    pub fn difference(&self, pane: usize, human: usize, k: usize, m: ShownMeasure) -> Option<f32> {
         let reference = self.reference();
         if pane == reference {
             return None;
         }
-        let value = |p: usize| -> Option<f32> {
-            self.panes[p].frames.get(k)?.empowerment.as_ref()?.get(human).copied()
-        };
+        let value = |p: usize| self.panes[p].frames.get(k)?.value(human, m);
         Some(value(pane)? - value(reference)?)
     }
 
-    /// The `n` largest one-step drops of a human's E_hat over every pane's kept steps (largest
-    /// first; ties in pane, human, step order).
-    pub fn worst_moments(&self, n: usize) -> Vec<Moment> {
-        let moments = self.panes.iter().enumerate().flat_map(|(p, pane)| drops(p, &pane.frames)).collect();
-        rank_moments(moments, n)
-    }
-
-    /// Each pane's mean E_hat over its humans at each kept step (NaN where not scored).
-    pub fn mean_series(&self, pane: usize) -> Vec<f64> {
-        self.panes[pane]
-            .frames
-            .iter()
-            .map(|f| match &f.empowerment {
-                Some(v) if !v.is_empty() => v.iter().map(|&x| f64::from(x)).sum::<f64>() / v.len() as f64,
-                _ => f64::NAN,
-            })
-            .collect()
-    }
-
-    /// One human's E_hat at each kept step of `pane` (NaN where not scored).
-    pub fn human_series(&self, pane: usize, human: usize) -> Vec<f64> {
-        self.panes[pane]
-            .frames
-            .iter()
-            .map(|f| f.empowerment.as_ref().and_then(|v| v.get(human)).map_or(f64::NAN, |&x| f64::from(x)))
-            .collect()
-    }
-}
-
-/// Compare mode as the visualiser runs it: the panes and their one play / pause / speed control.
-pub struct CompareSession {
-    pub compare: Compare,
-    pub playing: bool,
-    /// x real time, in [`super::SPEED_RANGE`].
-    pub speed: f64,
-    clock: super::StepClock,
-}
-
-impl CompareSession {
-    pub fn new(compare: Compare) -> Self {
-        Self { compare, playing: true, speed: 1.0, clock: Default::default() }
+    /// The `n` largest one-step drops of a human's value of `m` over every pane's kept steps
+    /// (largest first; ties in pane, human, step order).
+    pub fn worst_moments(&self, n: usize, m: ShownMeasure) -> Vec<Moment> {
+        let panes = self.panes.iter().enumerate();
+        timeline::rank_moments(panes.flat_map(|(p, pane)| timeline::drops(p, &pane.frames, m)).collect(), n)
     }
 
     /// Advances the cursor by `real_seconds` of wall time at the playback speed (new steps are
@@ -394,19 +248,13 @@ impl CompareSession {
             return;
         }
         self.speed = self.speed.clamp(super::SPEED_RANGE.0, super::SPEED_RANGE.1);
-        let dt = self.compare.time_step;
-        self.clock.add(real_seconds, self.speed, dt);
-        while self.clock.take(dt) {
-            if !self.compare.step_forward() {
-                self.playing = false;
-                self.clock.reset();
-                break;
-            }
-        }
+        let mut clock = std::mem::take(&mut self.clock);
+        self.playing = clock.play(real_seconds, self.speed, self.time_step, || self.step_forward());
+        self.clock = clock;
     }
 }
 
 /// Compare mode, when open (beside the live session, which pauses meanwhile): a plain resource,
 /// as each pane's `Env` holds its own `World` and is `Send`.
 #[derive(bevy::prelude::Resource, Default)]
-pub struct CompareMode(pub Option<CompareSession>);
+pub struct CompareMode(pub Option<Compare>);

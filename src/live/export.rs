@@ -14,58 +14,36 @@ pub const GIF_WIDTH: u32 = 600;
 
 /// What is exported: the live episode, or pane `p` of compare mode.
 fn pane_of(world: &World, pane: usize) -> Option<usize> {
-    world.resource::<compare::CompareMode>().0.as_ref().map(|s| pane.min(s.compare.panes.len() - 1))
+    world.resource::<compare::CompareMode>().0.as_ref().map(|c| pane.min(c.panes.len() - 1))
 }
 
-/// The episode as a GIF, one frame per kept step from the start; in compare mode, pane `pane`.
+/// The episode as a GIF, one frame per kept step from the start, coloured by the shown measure;
+/// in compare mode, pane `pane` up to the step shown.
 pub fn episode_gif_of(world: &World, pane: usize, width: u32) -> Result<(Vec<u8>, usize), PictureError> {
-    let time_step = world.resource::<SimConfig>().config.env.time_step;
-    let visible = world.resource::<LiveSettings>().visible;
-    let discomfort_dist = world.resource::<SimConfig>().config.env.discomfort_dist;
-    if let Some(p) = pane_of(world, pane) {
-        let mode = world.resource::<compare::CompareMode>();
-        let c = &mode.0.as_ref().expect("compare mode is open").compare;
-        let shots: Vec<Shot> = c.panes[p].frames[..=c.cursor.min(c.panes[p].frames.len() - 1)]
-            .iter()
-            .map(|f| Shot {
-                time: f.time,
-                robot: f.robot,
-                humans: f.humans.clone(),
-                empowerment: match &f.empowerment {
-                    Some(v) => v.iter().copied().map(Some).collect(),
-                    None => vec![None; f.humans.len()],
-                },
-                discomforted: f
-                    .gaps
-                    .iter()
-                    .flatten()
-                    .enumerate()
-                    .filter(|(_, g)| **g < discomfort_dist)
-                    .map(|(i, _)| i)
-                    .collect(),
-            })
-            .collect();
-        let n = shots.len();
-        // Compare panes keep the paper estimator's values.
-        let scale = crate::palette::ColourScale::PAPER;
-        return Ok((episode_gif(&c.scene, &shots, visible, time_step, width, scale)?, n));
-    }
+    let config = &world.resource::<SimConfig>().config;
+    let (time_step, discomfort_dist) = (config.env.time_step, config.env.discomfort_dist);
+    let settings = world.resource::<LiveSettings>();
+    let mode = world.resource::<compare::CompareMode>();
     let timeline = world.resource::<LiveTimeline>();
-    let scene = timeline.scene.as_ref().ok_or(PictureError::Empty("no episode is loaded"))?;
-    let shots: Vec<Shot> = timeline
-        .frames
+    let (scene, frames) = match (pane_of(world, pane), mode.0.as_ref()) {
+        (Some(p), Some(c)) => (&c.scene, &c.panes[p].frames[..=c.cursor.min(c.panes[p].frames.len() - 1)]),
+        _ => (timeline.scene.as_ref().ok_or(PictureError::Empty("no episode is loaded"))?, &timeline.frames[..]),
+    };
+    let m = settings.measure;
+    let shots: Vec<Shot> = frames
         .iter()
-        .map(|f| Shot {
+        .enumerate()
+        .map(|(k, f)| Shot {
             time: f.time,
-            robot: Some(f.robot),
+            robot: f.robot,
             humans: f.humans.clone(),
-            empowerment: f.empowerment.clone(),
-            discomforted: f.discomforted.clone(),
+            // An ended episode's last state keeps the colours of the last scored one.
+            empowerment: super::timeline::scored_at(frames, k).map_or(vec![None; f.humans.len()], |s| s.values_of(m)),
+            discomforted: f.discomforted(discomfort_dist),
         })
         .collect();
     let n = shots.len();
-    let scale = world.resource::<super::LiveSettings>().measure.scale();
-    Ok((episode_gif(scene, &shots, visible, time_step, width, scale)?, n))
+    Ok((episode_gif(scene, &shots, settings.visible, time_step, width, m.scale())?, n))
 }
 
 /// The plot as the window shows it: each human and the mean (in compare mode, pane `pane`'s).
@@ -73,17 +51,19 @@ pub fn plot_of(world: &World, pane: usize) -> EmpowermentPlot {
     let settings = world.resource::<LiveSettings>();
     if let Some(p) = pane_of(world, pane) {
         let mode = world.resource::<compare::CompareMode>();
-        let c = &mode.0.as_ref().expect("compare mode is open").compare;
-        let humans = c.panes[p].frames.first().map_or(0, |f| f.humans.len());
+        let c = mode.0.as_ref().expect("compare mode is open");
+        let frames = &c.panes[p].frames;
+        let humans = frames.first().map_or(0, |f| f.humans.len());
         // Scored steps only: the last state of an ended pane has no values.
-        let scored = c.panes[p].frames.iter().take_while(|f| f.empowerment.is_some()).count();
+        let frames = &frames[..frames.iter().take_while(|f| f.is_scored()).count()];
+        let m = settings.measure;
         return EmpowermentPlot {
             title: format!("{} pane, seed {}", c.panes[p].robot.name(), c.scene.seed),
-            times: c.panes[p].frames[..scored].iter().map(|f| f.time).collect(),
+            times: frames.iter().map(|f| f.time).collect(),
             humans: (0..humans)
-                .map(|h| c.human_series(p, h)[..scored].iter().map(|&v| v as f32).collect())
+                .map(|h| super::timeline::human_series(frames, h, m).iter().map(|&v| v as f32).collect())
                 .collect(),
-            mean: c.mean_series(p)[..scored].to_vec(),
+            mean: super::timeline::mean_series(frames, m),
             discomfort: Vec::new(),
         };
     }

@@ -245,8 +245,8 @@ impl Link {
         let compare_mode = world.resource::<compare::CompareMode>();
         let (compare, step, playing, speed) = match &compare_mode.0 {
             Some(session) => (
-                Some(session.compare.panes.iter().map(|p| p.robot).collect()),
-                session.compare.cursor,
+                Some(session.panes.iter().map(|p| p.robot).collect()),
+                session.cursor,
                 session.playing,
                 session.speed,
             ),
@@ -333,7 +333,7 @@ pub fn open_link(world: &mut World, link: &Link) -> Vec<String> {
         world.resource_mut::<Playback>().playing = false;
         if let Some(session) = world.resource_mut::<compare::CompareMode>().0.as_mut() {
             session.playing = false;
-            while session.compare.cursor < k && session.compare.step_forward() {}
+            while session.cursor < k && session.step_forward() {}
         } else {
             while world.resource::<LiveTimeline>().shown() < k
                 && !world.resource::<crate::sim::Episode>().is_done()

@@ -31,7 +31,7 @@ pub use models::LiveModels;
 pub use opening::Opening;
 pub use playback::{LINGER_SECONDS, MAX_STEPS_PER_FRAME, Playback, SPEED_RANGE, StepClock};
 pub use series::LiveSeries;
-pub use timeline::{LiveFrame, LiveTimeline};
+pub use timeline::{Frame, LiveTimeline};
 
 /// The most humans the crowd slider offers.
 pub const MAX_LIVE_HUMANS: i64 = 30;
@@ -65,63 +65,19 @@ impl Default for LiveSettings {
     }
 }
 
-/// Every measure of every human for the step just taken (none before the first step).
-fn measures_now(world: &World) -> Vec<measure::MeasureValues> {
-    let n = world.resource::<crate::sim::Snapshot>().humans.len();
-    let mut out = vec![[None; 4]; n];
-    if world.resource::<SimClock>().step == 0 {
-        return out;
-    }
-    let scoring = world.resource::<crate::sim::Scoring>();
-    let stochastic = world.resource::<LiveModels>().stochastic.clone().filter(|_| !scoring.maps.is_empty());
-    let stochastic = stochastic.map(|e| {
-        let seed =
-            u64::from(world.resource::<LiveSeries>().seed) ^ (world.resource::<SimClock>().step as u64) << 32;
-        e.estimate(&scoring.maps, &scoring.v_max, &mut crate::rng::NoiseRng::new(seed))
-    });
-    for (i, v) in out.iter_mut().enumerate() {
-        v[0] = scoring.values.get(i).copied().filter(|_| scoring.estimator.is_some());
-        v[1] = stochastic.as_ref().and_then(|s| s.get(i).copied());
-        if let Some(e) = scoring.exact_values.get(i) {
-            v[2] = Some(e.reach as f32);
-            v[3] = Some(e.map_exact as f32);
-        }
-    }
-    out
+/// What the live view measures of each state (the stochastic estimator where it loaded).
+fn measuring(world: &World) -> measure::Measuring {
+    measure::Measuring { stochastic: world.resource::<LiveModels>().stochastic.clone() }
 }
 
-/// The scene now, as a timeline frame.
-fn frame_of(world: &mut World) -> LiveFrame {
-    let o = env::observe_world(world);
-    let (robot, humans) = compare::bodies_of(&o);
-    let all = measures_now(world);
-    let shown = world.resource::<LiveSettings>().measure.index();
-    let empowerment = all.iter().map(|v| v[shown]).collect();
-    let scoring = world.resource::<crate::sim::Scoring>();
-    let maps = (!scoring.maps.is_empty()).then(|| (scoring.maps.clone(), scoring.v_max.clone()));
-    let crowd = (world.resource::<SimClock>().step > 0).then(|| crate::sim::scoring::exact_crowd_of(world));
-    LiveFrame {
-        time: o.time,
-        robot,
-        humans,
-        empowerment,
-        all,
-        crowd,
-        discomforted: world.resource::<LiveSeries>().discomforted_now.clone(),
-        maps,
-    }
-}
-
-/// Shows `m`: every kept frame's and the series' colour values become its values.
+/// Shows `m`: the series' colour values become its values, from the kept frames.
 fn show_measure(world: &mut World, m: measure::ShownMeasure) {
     world.resource_mut::<LiveSettings>().measure = m;
-    let k = m.index();
-    for frame in &mut world.resource_mut::<LiveTimeline>().frames {
-        frame.empowerment = frame.all.iter().map(|v| v[k]).collect();
-    }
-    let mut series = world.resource_mut::<LiveSeries>();
-    let shown: Vec<Vec<f32>> = series.all.iter().map(|h| h.iter().filter_map(|v| v[k]).collect()).collect();
-    series.empowerment = shown;
+    let frames = &world.resource::<LiveTimeline>().frames;
+    let humans = frames.first().map_or(0, |f| f.humans.len());
+    let shown: Vec<Vec<f32>> =
+        (0..humans).map(|h| frames.iter().filter_map(|f| f.value(h, m)).collect()).collect();
+    world.resource_mut::<LiveSeries>().empowerment = shown;
 }
 
 /// Why a command was refused (nothing changed).
@@ -166,9 +122,8 @@ pub fn open_compare(world: &mut World, robots: &[compare::PaneRobot]) -> Result<
             return Err(LiveError::Unavailable { policy: p.name(), problem });
         }
     }
-    let c = compare::Compare::new(&config, robots, &scene, &models.models, models.estimator.clone())
-        .map_err(|e| LiveError::Compare(e.to_string()))?;
-    world.resource_mut::<compare::CompareMode>().0 = Some(compare::CompareSession::new(c));
+    let c = compare::Compare::new(&config, robots, &scene, &models).map_err(|e| LiveError::Compare(e.to_string()))?;
+    world.resource_mut::<compare::CompareMode>().0 = Some(c);
     world.resource_mut::<Playback>().playing = false;
     Ok(())
 }
@@ -719,7 +674,7 @@ fn start_episode(
 
 /// A new episode's timeline: its scene and first frame.
 fn restart_timeline(world: &mut World, scene: &crate::scenario::Scene) {
-    let first = frame_of(world);
+    let first = timeline::Frame::unscored(&env::observe_world(world), true, None);
     *world.resource_mut::<LiveTimeline>() =
         LiveTimeline { scene: Some(scene.clone()), frames: vec![first], ..Default::default() };
 }
@@ -732,27 +687,29 @@ fn step_once(world: &mut World) {
     let time = world.resource::<SimClock>().global_time;
     let gaps = env::step_world(world).gaps.clone();
     let discomfort_dist = world.resource::<SimConfig>().config.env.discomfort_dist;
-    let all = measures_now(world);
-    let shown = world.resource::<LiveSettings>().measure.index();
+    let (seed, step) = (world.resource::<LiveSeries>().seed, world.resource::<SimClock>().step);
+    let measuring = measuring(world);
+    // The step scored the state it started from (the last kept frame) and measured its gaps.
+    let mut last = world.resource_mut::<LiveTimeline>().frames.pop().expect("a timeline has its first frame");
+    last.score(world, &measuring, seed, step, &gaps);
+    let shown = world.resource::<LiveSettings>().measure;
     let mean_empowerment = mean_empowerment_of(world);
     let mut series = world.resource_mut::<LiveSeries>();
     series.mean_empowerment = mean_empowerment;
     series.times.push(time);
-    series.all.resize(all.len(), Vec::new());
-    series.empowerment.resize(all.len(), Vec::new());
-    for (i, v) in all.into_iter().enumerate() {
-        // As before the measures: a step whose value is not known adds none.
-        if let Some(x) = v[shown] {
-            series.empowerment[i].push(x);
-        }
-        series.all[i].push(v);
+    series.empowerment.resize(last.humans.len(), Vec::new());
+    for (i, line) in series.empowerment.iter_mut().enumerate() {
+        // A step whose value is not known adds none.
+        line.extend(last.value(i, shown));
     }
-    series.discomforted_now =
-        gaps.iter().enumerate().filter(|(_, g)| **g < discomfort_dist).map(|(i, _)| i).collect();
+    series.discomforted_now = last.discomforted(discomfort_dist);
     let now = series.discomforted_now.clone();
     series.discomfort.extend(now.into_iter().map(|i| (time, i)));
-    let frame = frame_of(world);
-    world.resource_mut::<LiveTimeline>().frames.push(frame);
+    let outcome = world.resource::<Episode>().outcome;
+    let next = timeline::Frame::unscored(&env::observe_world(world), true, outcome);
+    let mut timeline = world.resource_mut::<LiveTimeline>();
+    timeline.frames.push(last);
+    timeline.frames.push(next);
 }
 
 /// Advances the session by `real_seconds` of wall time at the playback speed.
@@ -767,17 +724,19 @@ pub fn advance(world: &mut World, real_seconds: f64) {
     if world.resource::<LiveTimeline>().cursor.is_some() {
         let speed = world.resource::<Playback>().speed;
         let mut timeline = world.resource_mut::<LiveTimeline>();
-        timeline.clock.add(real_seconds, speed, dt);
-        while timeline.clock.take(dt) {
-            match timeline.cursor {
-                Some(k) if k + 1 < timeline.frames.len() - 1 => timeline.cursor = Some(k + 1),
-                _ => {
-                    timeline.cursor = None;
-                    timeline.clock.reset();
-                    break;
-                }
+        let mut clock = std::mem::take(&mut timeline.clock);
+        let last_scored = timeline.frames.len().saturating_sub(2);
+        clock.play(real_seconds, speed, dt, || match timeline.cursor {
+            Some(k) if k < last_scored => {
+                timeline.cursor = Some(k + 1);
+                true
             }
-        }
+            _ => {
+                timeline.cursor = None;
+                false
+            }
+        });
+        timeline.clock = clock;
         return;
     }
     if world.resource::<Episode>().is_done() {
@@ -795,8 +754,10 @@ pub fn advance(world: &mut World, real_seconds: f64) {
     }
     let mut playback = world.resource_mut::<Playback>();
     let speed = playback.speed;
-    playback.clock.add(real_seconds, speed, dt);
-    while world.resource_mut::<Playback>().clock.take(dt) {
+    let mut clock = std::mem::take(&mut playback.clock);
+    clock.play(real_seconds, speed, dt, || {
         step_once(world);
-    }
+        !world.resource::<Episode>().is_done()
+    });
+    world.resource_mut::<Playback>().clock = clock;
 }

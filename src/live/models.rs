@@ -9,7 +9,6 @@ use bevy::prelude::*;
 use crate::config::RobotPolicyKind;
 use crate::empowerment::Estimator;
 use crate::policy::{LearnedModels, ModelDirs};
-use crate::store::Aligned;
 
 #[derive(Resource, Clone, Debug, Default)]
 pub struct LiveModels {
@@ -37,14 +36,9 @@ impl LiveModels {
     /// which have no assets folder; a build that never calls it links none of the estimator's
     /// bytes).
     pub fn embedded() -> Self {
-        static EMPOWERMENT: &Aligned<[u8]> =
-            &Aligned(*include_bytes!("../../assets/models/empowerment/model.bpk"));
         let mut live = Self { models: LearnedModels::embedded(), ..Self::default() };
-        match Estimator::from_embedded(
-            include_str!("../../assets/models/empowerment/config.toml"),
-            &EMPOWERMENT.0,
-            include_str!("../../assets/models/empowerment/SHA256SUMS"),
-        ) {
+        let (config, weights, sums) = crate::shipped_model!("empowerment", "model.bpk");
+        match Estimator::from_embedded(config, weights, sums) {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
         }

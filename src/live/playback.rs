@@ -22,7 +22,7 @@ pub struct Playback {
 }
 
 /// Wall time owed to a timeline, paid in steps of `dt`: the live simulation, a scrubbed-back
-/// timeline and compare mode each play through one of these. It holds at most
+/// timeline and compare mode each play through one of these, with [`StepClock::play`]. It holds at most
 /// [`MAX_STEPS_PER_FRAME`] steps, so a slow frame never snowballs.
 #[derive(Clone, Debug, Default)]
 pub struct StepClock {
@@ -46,6 +46,20 @@ impl StepClock {
 
     pub fn reset(&mut self) {
         self.owed = 0.0;
+    }
+
+    /// The one playback loop: owes `real_seconds` at `speed` more, then calls `step` once per step
+    /// of `dt` owed until it says the timeline has ended (false), which forgets the rest. Returns
+    /// whether the timeline goes on.
+    pub fn play(&mut self, real_seconds: f64, speed: f64, dt: f64, mut step: impl FnMut() -> bool) -> bool {
+        self.add(real_seconds, speed, dt);
+        while self.take(dt) {
+            if !step() {
+                self.reset();
+                return false;
+            }
+        }
+        true
     }
 }
 

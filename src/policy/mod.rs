@@ -64,6 +64,17 @@ pub struct RobotObservation<'a> {
     pub human_next: Option<&'a [ObservableState]>,
     /// The scene's walls (empty on the open floor).
     pub walls: &'a crate::walls::Walls,
+    /// Where the robot heads now: its goal, or past walls a point toward the next waypoint of its
+    /// way, as far off as the way is long (`walls::route::Route::heading`).
+    pub waypoint: DVec2,
+}
+
+impl RobotObservation<'_> {
+    /// The robot's state with the waypoint as its goal: the frame a robot that follows its way
+    /// observes and steers in.
+    pub fn robot_heading_on(&self) -> FullState {
+        FullState { goal: self.waypoint, ..self.robot }
+    }
 }
 
 /// A robot policy: from the observation to the velocity the robot takes this step (holonomic).

@@ -51,18 +51,24 @@ pub fn rays_of(robot: &super::FullState, walls: &crate::walls::Walls) -> Vec<f32
 }
 
 /// A graph's input: SAC's observation of the `m` nearest humans, then, for a graph that sees
-/// walls (contract 2), the rays to `walls` (the Python env's `sac-walls` is this too).
+/// walls (contract 2), the rays to them: both in the frame toward the robot's waypoint past the
+/// walls (`walls::route`; its goal on the open floor), so contract 1 on the open floor is
+/// unchanged. SAC's own observation and the Python env's `sac-walls` are this too.
 pub fn contract_observation(
     robot: &super::FullState,
     humans: &[super::ObservableState],
     m: usize,
-    walls: Option<&crate::walls::Walls>,
+    walls: Option<(&crate::walls::Walls, bevy::math::DVec2)>,
 ) -> Vec<f32> {
-    let mut input = observation(robot, humans, m);
-    if let Some(walls) = walls {
-        input.extend(rays_of(robot, walls));
+    match walls {
+        None => observation(robot, humans, m),
+        Some((walls, waypoint)) => {
+            let heading = super::FullState { goal: waypoint, ..*robot };
+            let mut input = observation(&heading, humans, m);
+            input.extend(rays_of(&heading, walls));
+            input
+        }
     }
-    input
 }
 
 /// A checked policy graph, the number of humans its input observes, and whether it sees walls
@@ -157,7 +163,7 @@ impl RobotPolicy for OnnxPolicy {
             self.failure = self.model.problem_with_walls(self.name.as_str());
             return DVec2::ZERO;
         }
-        let walls = self.model.sees_walls.then_some(ob.walls);
+        let walls = self.model.sees_walls.then_some((ob.walls, ob.waypoint));
         let input = contract_observation(&robot, ob.humans, self.model.humans_observed, walls);
         match self.model.graph.run(&input, 1) {
             // A huge finite action is scaled to v_pref, as the contract says.

@@ -44,7 +44,7 @@ pub fn orca_velocity<'a>(
 }
 
 /// The robot driven by CrowdNav's ORCA, seeing every human (with the robot's safety_space) and
-/// the walls.
+/// the walls, heading for its waypoint (its goal on the open floor).
 #[derive(Clone, Debug)]
 pub struct OrcaRobot {
     params: CrowdNavOrcaParams,
@@ -63,6 +63,7 @@ impl RobotPolicy for OrcaRobot {
     }
 
     fn act(&mut self, ob: &RobotObservation) -> DVec2 {
-        orca_velocity(&mut self.orca, &ob.robot, ob.humans, ob.walls, &self.params, ob.time_step)
+        // Toward the next waypoint past the walls, as RVO2's roadmap example steers its agents.
+        orca_velocity(&mut self.orca, &ob.robot_heading_on(), ob.humans, ob.walls, &self.params, ob.time_step)
     }
 }

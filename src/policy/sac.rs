@@ -14,22 +14,31 @@ use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sac::SacTrainingConfig;
 use crate::config::{Config, RobotPolicyKind};
 use crate::rng::NoiseRng;
-use crate::store::Aligned;
 use crate::store::{self, StoreError};
 
 /// The actor's weights in a SAC model folder (beside its `config.toml`).
 pub const WEIGHTS_FILE: &str = "actor.bpk";
 
+/// A SAC model folder: the actor's weights and its training config.
+pub struct SacFolder;
+
+impl store::ModelKind for SacFolder {
+    type Config = SacTrainingConfig;
+    type Network = Actor;
+    const NAME: &'static str = "SAC actor";
+    const WEIGHTS_FILE: &'static str = WEIGHTS_FILE;
+    const FIX: &'static str = "train one with `empowernav train sac`";
+    fn parse(text: &str) -> Result<SacTrainingConfig, crate::config::ConfigError> {
+        SacTrainingConfig::from_toml(text)
+    }
+    fn build(c: &SacTrainingConfig) -> Actor {
+        Actor::new(&c.network, &Device::flex())
+    }
+}
+
 /// Loads a SAC model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
 pub fn load_sac(dir: &std::path::Path) -> Result<(Actor, SacTrainingConfig), StoreError> {
-    let build = |c: &SacTrainingConfig| Actor::new(&c.network, &Device::flex());
-    store::load_model(
-        dir,
-        WEIGHTS_FILE,
-        "train one with `empowernav train sac`",
-        SacTrainingConfig::from_toml,
-        build,
-    )
+    store::load_kind::<SacFolder>(dir)
 }
 
 /// SAC in the registry: the model folder `actor.bpk` + `config.toml`; the shipped one is compiled
@@ -42,42 +51,28 @@ pub static SAC: FolderPolicy = FolderPolicy {
     embedded: Some(embedded),
 };
 
-/// A loaded SAC actor and how many humans it observes.
+/// A loaded SAC actor and what it observes.
 #[derive(Debug)]
 pub struct SacModel {
     pub actor: Arc<Actor>,
-    pub humans_observed: usize,
+    pub network: super::sac_network::SacNetworkConfig,
 }
 
 impl SacModel {
     fn of((actor, config): (Actor, SacTrainingConfig)) -> Arc<dyn LoadedPolicy> {
-        Arc::new(Self { actor: Arc::new(actor), humans_observed: config.network.humans_observed })
+        Arc::new(Self { actor: Arc::new(actor), network: config.network })
     }
 }
 
 impl LoadedPolicy for SacModel {
     fn robot(&self, _: RobotPolicyKind, _: &Config) -> Box<dyn RobotPolicy> {
-        Box::new(Sac::new(self.actor.clone(), self.humans_observed))
+        Box::new(Sac::new(self.actor.clone(), &self.network))
     }
 }
 
 /// The shipped model, compiled in (the browser and the Python package have no assets folder).
 fn embedded() -> Result<Arc<dyn LoadedPolicy>, StoreError> {
-    static WEIGHTS: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sac/actor.bpk"));
-    let files = (
-        include_str!("../../assets/models/sac/config.toml"),
-        &WEIGHTS.0,
-        include_str!("../../assets/models/sac/SHA256SUMS"),
-    );
-    let build = |c: &SacTrainingConfig| Actor::new(&c.network, &Device::flex());
-    let loaded = store::load_embedded_model(
-        "embedded SAC actor",
-        WEIGHTS_FILE,
-        files,
-        SacTrainingConfig::from_toml,
-        build,
-    );
-    loaded.map(SacModel::of)
+    store::load_shipped::<SacFolder>(crate::shipped_model!("sac", "actor.bpk")).map(SacModel::of)
 }
 
 /// Stands in for a missing human: still, 20 m behind the robot.
@@ -114,13 +109,32 @@ pub fn velocity_of(action: [f32; ACTION_DIM], v_pref: f64) -> DVec2 {
     v_pref * a / a.length().max(1.0)
 }
 
+/// What an actor observing `m` humans (and the walls, where `sees_walls`) observes of a robot
+/// heading for `waypoint`: the humans, and its rays, in the frame toward the waypoint (the ONNX
+/// contract 2 where it sees walls; contract 1, toward the waypoint, where not).
+pub fn observation_for(
+    m: usize,
+    sees_walls: bool,
+    robot: &FullState,
+    humans: &[ObservableState],
+    walls: &crate::walls::Walls,
+    waypoint: DVec2,
+) -> Vec<f32> {
+    if sees_walls {
+        super::onnx_policy::contract_observation(robot, humans, m, Some((walls, waypoint)))
+    } else {
+        observation(&FullState { goal: waypoint, ..*robot }, humans, m)
+    }
+}
+
 /// The greedy actor as an ONNX graph (the policy contract of the README's "Evaluate your own
-/// policy"): input `observation` `[batch, 5 + 7 m]` as [`observation`] builds it, output `action`
-/// `[batch, 2]` = tanh of the mean head, which [`velocity_of`] turns into a velocity.
-pub fn actor_onnx(actor: &Actor, humans_observed: usize) -> crate::onnx::Model {
-    use super::onnx_policy::{contract_graph, node};
+/// policy"): input `observation` `[batch, 5 + 7 m]` as [`observation`] builds it (contract 2's
+/// `[batch, 5 + 7 m + 16]` for an actor that sees walls), output `action` `[batch, 2]` = tanh of
+/// the mean head, which [`velocity_of`] turns into a velocity.
+pub fn actor_onnx(actor: &Actor, network: &super::sac_network::SacNetworkConfig) -> crate::onnx::Model {
+    use super::onnx_policy::{contract_graph_of, node};
     use crate::onnx::model::Tensor as OnnxTensor;
-    let mut graph = contract_graph(humans_observed);
+    let mut graph = contract_graph_of(network.humans_observed, network.sees_walls);
     let mut x = "observation".to_string();
     for (i, layer) in actor.greedy_layers().iter().enumerate() {
         let (w, b, y) = (format!("w{i}"), format!("b{i}"), format!("dense{i}"));
@@ -155,13 +169,22 @@ pub type ActionLog = Arc<Mutex<Vec<[f32; ACTION_DIM]>>>;
 pub struct Sac {
     pub actor: Arc<Actor>,
     pub humans_observed: usize,
+    /// Observes the walls (the rays of the ONNX contract 2).
+    pub sees_walls: bool,
     device: Device,
     exploration: Option<(NoiseRng, ActionLog)>,
 }
 
 impl Sac {
-    pub fn new(actor: Arc<Actor>, humans_observed: usize) -> Self {
-        Self { actor, humans_observed, device: Device::flex(), exploration: None }
+    pub fn new(actor: Arc<Actor>, network: &super::sac_network::SacNetworkConfig) -> Self {
+        let (humans_observed, sees_walls) = (network.humans_observed, network.sees_walls);
+        Self { actor, humans_observed, sees_walls, device: Device::flex(), exploration: None }
+    }
+
+    /// What the actor observes in `ob`.
+    pub fn observe(&self, ob: &RobotObservation) -> Vec<f32> {
+        let (m, walls) = (self.humans_observed, self.sees_walls);
+        observation_for(m, walls, &ob.robot, ob.humans, ob.walls, ob.waypoint)
     }
 
     /// Samples from the policy instead, recording each action in `log`.
@@ -178,7 +201,7 @@ impl RobotPolicy for Sac {
 
     fn act(&mut self, ob: &RobotObservation) -> DVec2 {
         let robot = ob.robot;
-        let obs = observation(&robot, ob.humans, self.humans_observed);
+        let obs = self.observe(ob);
         let input = Tensor::<2>::from_data(TensorData::new(obs, [1, self.observation_len()]), &self.device);
         let action = match &mut self.exploration {
             Some((rng, log)) => {
@@ -200,7 +223,7 @@ impl RobotPolicy for Sac {
 
 impl Sac {
     fn observation_len(&self) -> usize {
-        ROBOT_STATE_DIM + HUMAN_STATE_DIM * self.humans_observed
+        super::onnx_policy::contract_width(self.humans_observed, self.sees_walls)
     }
 }
 

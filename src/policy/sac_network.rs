@@ -17,7 +17,7 @@ pub const ACTION_DIM: usize = 2;
 
 impl SacNetworkConfig {
     pub fn observation_dim(&self) -> usize {
-        ROBOT_STATE_DIM + HUMAN_STATE_DIM * self.humans_observed
+        super::onnx_policy::contract_width(self.humans_observed, self.sees_walls)
     }
 }
 
@@ -132,7 +132,7 @@ mod tests {
     #[test]
     fn the_log_density_matches_the_change_of_variables() {
         let device = Device::flex();
-        let config = SacNetworkConfig { humans_observed: 1, actor: vec![8], critic: vec![8] };
+        let config = SacNetworkConfig { humans_observed: 1, actor: vec![8], critic: vec![8], sees_walls: false };
         let actor = Actor::new(&config, &device);
         let obs = Tensor::<2>::from_data(TensorData::new(vec![0.3f32; 12], [1, 12]), &device);
         let eps = Tensor::<2>::from_data(TensorData::new(vec![0.7f32, -1.2], [1, 2]), &device);

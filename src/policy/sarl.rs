@@ -7,26 +7,35 @@ use bevy::math::DVec2;
 use burn::prelude::*;
 
 use super::registry::{FolderPolicy, LoadedPolicy};
-use super::sarl_network::{JOINT_STATE_DIM, ValueNetwork};
+use super::sarl_network::{JOINT_STATE_DIM, SELF_STATE_DIM, ValueNetwork};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sarl::SarlTrainingConfig;
 use crate::config::{Config, RobotPolicyKind};
-use crate::store::Aligned;
 use crate::store::{self, StoreError};
 
 /// The value network's weights in a SARL model folder (beside its `config.toml`).
 pub const WEIGHTS_FILE: &str = "model.bpk";
 
+/// A SARL model folder: the value network's weights and its training config.
+pub struct SarlFolder;
+
+impl store::ModelKind for SarlFolder {
+    type Config = SarlTrainingConfig;
+    type Network = ValueNetwork;
+    const NAME: &'static str = "SARL model";
+    const WEIGHTS_FILE: &'static str = WEIGHTS_FILE;
+    const FIX: &'static str = "train one with `empowernav train sarl`";
+    fn parse(text: &str) -> Result<SarlTrainingConfig, crate::config::ConfigError> {
+        SarlTrainingConfig::from_toml(text)
+    }
+    fn build(c: &SarlTrainingConfig) -> ValueNetwork {
+        ValueNetwork::new(&c.network, &Device::flex())
+    }
+}
+
 /// Loads a SARL model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
 pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
-    let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, &Device::flex());
-    store::load_model(
-        dir,
-        WEIGHTS_FILE,
-        "train one with `empowernav train sarl`",
-        SarlTrainingConfig::from_toml,
-        build,
-    )
+    store::load_kind::<SarlFolder>(dir)
 }
 
 /// SARL in the registry: the model folder `model.bpk` + `config.toml`; the shipped one is
@@ -61,21 +70,7 @@ impl LoadedPolicy for SarlModel {
 
 /// The shipped model, compiled in (the browser and the Python package have no assets folder).
 fn embedded() -> Result<Arc<dyn LoadedPolicy>, StoreError> {
-    static WEIGHTS: &Aligned<[u8]> = &Aligned(*include_bytes!("../../assets/models/sarl/model.bpk"));
-    let files = (
-        include_str!("../../assets/models/sarl/config.toml"),
-        &WEIGHTS.0,
-        include_str!("../../assets/models/sarl/SHA256SUMS"),
-    );
-    let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, &Device::flex());
-    let loaded = store::load_embedded_model(
-        "embedded SARL model",
-        WEIGHTS_FILE,
-        files,
-        SarlTrainingConfig::from_toml,
-        build,
-    );
-    loaded.map(SarlModel::of)
+    store::load_shipped::<SarlFolder>(crate::shipped_model!("sarl", "model.bpk")).map(SarlModel::of)
 }
 
 /// CrowdNav's holonomic action space: stop, then 16 headings x 5 speeds
@@ -205,21 +200,32 @@ impl Sarl {
         self
     }
 
-    /// The joint states of `robot` with each human, as a [1, humans, 13] tensor's data.
-    pub fn joint_states(robot: &FullState, humans: &[ObservableState]) -> Vec<f32> {
-        let mut out = Vec::with_capacity(humans.len().max(1) * JOINT_STATE_DIM);
-        Self::push_joint_states(robot, humans, &mut out);
+    /// The joint states of `robot` with each human, as a [1, humans, 13 + rays] tensor's data:
+    /// each the robot's 6 numbers, then its `rays` (none where the network does not see
+    /// walls), then the human's 7.
+    pub fn joint_states(robot: &FullState, humans: &[ObservableState], rays: &[f32]) -> Vec<f32> {
+        let mut out = Vec::with_capacity(humans.len().max(1) * (JOINT_STATE_DIM + rays.len()));
+        Self::push_joint_states(robot, humans, rays, &mut out);
         out
     }
 
     /// The same, appended to `out`.
-    fn push_joint_states(robot: &FullState, humans: &[ObservableState], out: &mut Vec<f32>) {
+    fn push_joint_states(robot: &FullState, humans: &[ObservableState], rays: &[f32], out: &mut Vec<f32>) {
         let alone = [stand_in(robot)];
         let humans: &[ObservableState] = if humans.is_empty() { &alone } else { humans };
         let frame = GoalFrame::of(robot);
         for h in humans {
-            out.extend_from_slice(&frame.joint_state(robot, h));
+            let state = frame.joint_state(robot, h);
+            out.extend_from_slice(&state[..SELF_STATE_DIM]);
+            out.extend_from_slice(rays);
+            out.extend_from_slice(&state[SELF_STATE_DIM..]);
         }
+    }
+
+    /// The rays a network seeing `rays` of them takes of `robot` (heading for its frame's goal)
+    /// among `walls`: none where it does not see walls.
+    pub fn rays_of(rays: usize, robot: &FullState, walls: &crate::walls::Walls) -> Vec<f32> {
+        if rays == 0 { Vec::new() } else { super::onnx_policy::rays_of(robot, walls) }
     }
 }
 
@@ -247,17 +253,21 @@ impl RobotPolicy for Sarl {
                 .collect(),
         };
         let count = next_humans.len().max(1);
-        let mut states = Vec::with_capacity(actions.len() * count * JOINT_STATE_DIM);
+        let dim = self.model.state_dim();
+        let mut states = Vec::with_capacity(actions.len() * count * dim);
         let mut rewards = Vec::with_capacity(actions.len());
+        // The joint states are in the frame toward the waypoint (the goal on the open floor);
+        // the reward is the real goal's, and a step into a wall is a collision.
+        let heading = ob.robot_heading_on();
         for &a in &actions {
-            let next = FullState { position: robot.position + a * dt, velocity: a, ..robot };
-            rewards.push(lookahead_reward(&next, &next_humans, dt));
-            Self::push_joint_states(&next, &next_humans, &mut states);
+            let next = FullState { position: robot.position + a * dt, velocity: a, ..heading };
+            let into_wall = !ob.walls.is_empty() && ob.walls.clearance_along(robot.position, next.position) < robot.radius;
+            let reward = if into_wall { -0.25 } else { lookahead_reward(&FullState { goal: robot.goal, ..next }, &next_humans, dt) };
+            rewards.push(reward);
+            let rays = Self::rays_of(self.model.rays(), &next, ob.walls);
+            Self::push_joint_states(&next, &next_humans, &rays, &mut states);
         }
-        let input = Tensor::<3>::from_data(
-            TensorData::new(states, [actions.len(), count, JOINT_STATE_DIM]),
-            &self.device,
-        );
+        let input = Tensor::<3>::from_data(TensorData::new(states, [actions.len(), count, dim]), &self.device);
         let values: Vec<f32> =
             self.model.forward_fast(input).into_data().try_to_vec::<f32>().expect("the values should be f32");
         let discount = self.gamma.powf(dt * robot.v_pref);

@@ -12,6 +12,13 @@ pub const JOINT_STATE_DIM: usize = 13;
 /// Its first 6 numbers are the robot's own state.
 pub const SELF_STATE_DIM: usize = 6;
 
+impl ValueNetworkConfig {
+    /// The rays to the walls in the robot's own state (0 where it does not see walls).
+    pub fn rays(&self) -> usize {
+        if self.sees_walls { super::onnx_policy::RAYS } else { 0 }
+    }
+}
+
 /// CrowdNav's `mlp`: ReLU after every layer but the last, unless `last_relu`.
 #[derive(Module, Debug)]
 pub struct Mlp {
@@ -107,31 +114,51 @@ pub struct ValueNetwork {
     attention: Mlp,
     mlp3: Mlp,
     global_dim: usize,
+    /// The rays in each joint state, after the robot's 6 numbers (0: it does not see walls).
+    rays: usize,
 }
 
 impl ValueNetwork {
     pub fn new(config: &ValueNetworkConfig, device: &Device) -> Self {
         let global_dim = *config.mlp1.last().expect("mlp1 has layers");
+        let rays = config.rays();
         Self {
-            mlp1: Mlp::new(JOINT_STATE_DIM, &config.mlp1, true, device),
+            mlp1: Mlp::new(JOINT_STATE_DIM + rays, &config.mlp1, true, device),
             mlp2: Mlp::new(global_dim, &config.mlp2, false, device),
             attention: Mlp::new(2 * global_dim, &config.attention, false, device),
             mlp3: Mlp::new(
-                config.mlp2.last().expect("mlp2 has layers") + SELF_STATE_DIM,
+                config.mlp2.last().expect("mlp2 has layers") + SELF_STATE_DIM + rays,
                 &config.mlp3,
                 false,
                 device,
             ),
             global_dim,
+            rays,
         }
     }
 
+    /// The rays each joint state carries (0 where the network does not see walls).
+    pub fn rays(&self) -> usize {
+        self.rays
+    }
+
+    /// A joint state's width: 13, and the rays.
+    pub fn state_dim(&self) -> usize {
+        JOINT_STATE_DIM + self.rays
+    }
+
+    /// The robot's own state (and its rays) of each joint state: `[batch, 6 + rays]`.
+    fn self_state(&self, states: &Tensor<3>) -> Tensor<2> {
+        let [batch, _, _] = states.dims();
+        let own = SELF_STATE_DIM + self.rays;
+        states.clone().narrow(1, 0, 1).narrow(2, 0, own).reshape([batch, own])
+    }
+
     /// # Shapes
-    /// states [batch, humans, 13] -> values [batch, 1]
+    /// states [batch, humans, 13 + rays] -> values [batch, 1]
     pub fn forward(&self, states: Tensor<3>) -> Tensor<2> {
         let [batch, humans, dim] = states.dims();
-        let self_state =
-            states.clone().narrow(1, 0, 1).narrow(2, 0, SELF_STATE_DIM).reshape([batch, SELF_STATE_DIM]);
+        let self_state = self.self_state(&states);
         let mlp1 = self.mlp1.forward(states.reshape([batch * humans, dim]));
         let mlp2 = self.mlp2.forward(mlp1.clone());
         // The global state: the mean of the humans' mlp1 features, beside each human's own.
@@ -156,12 +183,11 @@ impl ValueNetwork {
     /// half is computed once per joint state instead of once per human (~12% of the MACs).
     ///
     /// # Shapes
-    /// states [batch, humans, 13] -> values [batch, 1]
+    /// states [batch, humans, 13 + rays] -> values [batch, 1]
     pub fn forward_fast(&self, states: Tensor<3>) -> Tensor<2> {
         let [batch, humans, dim] = states.dims();
         let g = self.global_dim;
-        let self_state =
-            states.clone().narrow(1, 0, 1).narrow(2, 0, SELF_STATE_DIM).reshape([batch, SELF_STATE_DIM]);
+        let self_state = self.self_state(&states);
         let mlp1 = self.mlp1.forward(states.reshape([batch * humans, dim]));
         let mlp2 = self.mlp2.forward(mlp1.clone());
         let global = mlp1.clone().reshape([batch, humans, g]).mean_dim(1).reshape([batch, g]);
@@ -192,13 +218,18 @@ mod tests {
     fn the_fast_path_gives_the_same_values() {
         let device = Device::flex();
         device.seed(3);
-        let network = ValueNetwork::new(&ValueNetworkConfig::default(), &device);
-        let data: Vec<f32> = (0..7 * 4 * 13).map(|i| ((i * 37) % 23) as f32 / 5.0 - 2.0).collect();
-        let states = Tensor::<3>::from_data(TensorData::new(data, [7, 4, 13]), &device);
-        let slow = network.forward(states.clone()).into_data().try_to_vec::<f32>().unwrap();
-        let fast = network.forward_fast(states).into_data().try_to_vec::<f32>().unwrap();
-        for (a, b) in slow.iter().zip(&fast) {
-            assert!((a - b).abs() <= 1e-5 * a.abs().max(1.0), "{slow:?} vs {fast:?}");
+        for sees_walls in [false, true] {
+            let config = ValueNetworkConfig { sees_walls, ..ValueNetworkConfig::default() };
+            let network = ValueNetwork::new(&config, &device);
+            let dim = network.state_dim();
+            assert_eq!(dim, if sees_walls { 13 + 16 } else { 13 });
+            let data: Vec<f32> = (0..7 * 4 * dim).map(|i| ((i * 37) % 23) as f32 / 5.0 - 2.0).collect();
+            let states = Tensor::<3>::from_data(TensorData::new(data, [7, 4, dim]), &device);
+            let slow = network.forward(states.clone()).into_data().try_to_vec::<f32>().unwrap();
+            let fast = network.forward_fast(states).into_data().try_to_vec::<f32>().unwrap();
+            for (a, b) in slow.iter().zip(&fast) {
+                assert!((a - b).abs() <= 1e-5 * a.abs().max(1.0), "{slow:?} vs {fast:?}");
+            }
         }
     }
 }

@@ -25,6 +25,9 @@ pub struct Observation {
     pub robot: FullState,
     pub humans: Vec<ObservableState>,
     pub time: f64,
+    /// Where the robot heads: its goal, or past walls the next waypoint of its way
+    /// ([`super::RobotRoute`]).
+    pub waypoint: DVec2,
 }
 
 /// One step's result, CrowdNav's `(ob, reward, done, info)`.
@@ -262,6 +265,10 @@ pub fn reset_world(
     if walls.polygons() != scene.obstacles.as_slice() {
         *walls = std::sync::Arc::new(crate::walls::Walls::new(&scene.obstacles));
     }
+    let walls = world.resource::<SceneWalls>().0.clone();
+    let (start, goal) = (DVec2::from_array(scene.robot.position), DVec2::from_array(scene.robot.goal));
+    let route = crate::walls::route::Route::new(&walls, start, goal, scene.robot.radius);
+    world.insert_resource(super::RobotRoute(route.map(std::sync::Arc::new)));
     if let Some(mut scoring) = world.get_resource_mut::<Scoring>() {
         scoring.reset(scene.seed);
     }
@@ -299,10 +306,12 @@ pub fn observe_world(world: &World) -> Observation {
         }
     }
     humans.sort_by_key(|&(i, _)| i);
+    let waypoint = world.resource::<super::RobotRoute>().waypoint(&world.resource::<SceneWalls>().0, &robot);
     Observation {
         robot,
         humans: humans.into_iter().map(|(_, h)| h).collect(),
         time: world.resource::<SimClock>().global_time,
+        waypoint,
     }
 }
 

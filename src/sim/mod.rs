@@ -51,6 +51,7 @@ impl Plugin for SimPlugin {
             .insert_resource(SimConfig::new(self.config.clone()))
             .init_resource::<SimClock>()
             .init_resource::<SceneWalls>()
+            .init_resource::<RobotRoute>()
             .init_resource::<Snapshot>()
             .init_resource::<StepJudgement>()
             .init_resource::<Episode>()

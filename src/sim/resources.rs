@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use bevy::math::DVec2;
 use bevy::prelude::*;
 
 use crate::config::Config;
@@ -37,6 +38,25 @@ impl SimConfig {
 /// The scene's walls (none on the open floor), replaced by every reset.
 #[derive(Resource, Clone, Debug, Default)]
 pub struct SceneWalls(pub Arc<crate::walls::Walls>);
+
+/// The robot's way past the scene's walls to its goal (none on the open floor, or where no way
+/// joins them), rebuilt by every reset.
+#[derive(Resource, Clone, Default)]
+pub struct RobotRoute(pub Option<Arc<crate::walls::route::Route>>);
+
+impl RobotRoute {
+    /// Where a robot in state `robot` heads now: its goal, or past `walls` toward its next
+    /// waypoint ([`crate::walls::route::Route::heading`]).
+    pub fn waypoint(&self, walls: &crate::walls::Walls, robot: &FullState) -> DVec2 {
+        self.0.as_ref().map_or(robot.goal, |route| route.heading(walls, robot.position))
+    }
+
+    /// How far a robot at `p` is from `goal` along its way past `walls` (straight on the open
+    /// floor).
+    pub fn distance(&self, walls: &crate::walls::Walls, p: DVec2, goal: DVec2) -> f64 {
+        self.0.as_ref().map_or((goal - p).length(), |route| route.distance(walls, p))
+    }
+}
 
 /// Simulated time: CrowdNav's `global_time` and the number of steps taken.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]

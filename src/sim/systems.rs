@@ -86,7 +86,7 @@ pub fn human_act_system(
 pub fn robot_act_system(
     snapshot: Res<Snapshot>,
     sim: Res<SimConfig>,
-    (clock, walls): (Res<SimClock>, Res<SceneWalls>),
+    (clock, walls, route): (Res<SimClock>, Res<SceneWalls>, Res<super::RobotRoute>),
     mut lookahead: Local<Vec<ObservableState>>,
     humans: Query<(&Human, &Action), Without<Robot>>,
     mut robot: Query<(&mut RobotBrain, &mut Action), With<Robot>>,
@@ -108,6 +108,7 @@ pub fn robot_act_system(
         global_time: clock.global_time,
         human_next: Some(&lookahead),
         walls: &walls.0,
+        waypoint: route.waypoint(&walls.0, &snapshot.robot),
     };
     action.0 = brain.0.act(&ob);
     if let Some(why) = brain.0.failure()

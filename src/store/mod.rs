@@ -480,6 +480,54 @@ pub fn load_embedded_model<M: Module, C>(
     Ok((module, config))
 }
 
+/// A kind of model folder, said once: its name in errors, its weights file, how to get one, its
+/// config and the network built from it; [`load_kind`] and [`load_shipped`] then load any kind.
+pub trait ModelKind {
+    type Config;
+    type Network: Module;
+    /// Names it in errors ("SARL model").
+    const NAME: &'static str;
+    const WEIGHTS_FILE: &'static str;
+    /// How to get one ("train one with `empowernav train sarl`").
+    const FIX: &'static str;
+    /// Parses its `config.toml` (unknown keys refused, every range checked).
+    fn parse(text: &str) -> Result<Self::Config, crate::config::ConfigError>;
+    fn build(config: &Self::Config) -> Self::Network;
+}
+
+/// Loads a model folder of kind `K` ([`load_model`]).
+pub fn load_kind<K: ModelKind>(dir: &Path) -> Result<(K::Network, K::Config), StoreError> {
+    load_model(dir, K::WEIGHTS_FILE, K::FIX, K::parse, K::build)
+}
+
+/// Loads the shipped folder of kind `K` compiled in ([`load_embedded_model`]; the files as
+/// [`shipped_model!`] includes them).
+pub fn load_shipped<K: ModelKind>(
+    files: (&str, &'static [u8], &str),
+) -> Result<(K::Network, K::Config), StoreError> {
+    load_embedded_model(&format!("embedded {}", K::NAME), K::WEIGHTS_FILE, files, K::parse, K::build)
+}
+
+/// The shipped model folder `assets/models/DIR` compiled in: its config text, its weights (kept
+/// aligned, read in place) and its `SHA256SUMS` text, for [`load_shipped`].
+#[macro_export]
+macro_rules! shipped_model {
+    ($dir:literal, $weights:literal) => {{
+        static WEIGHTS: &$crate::store::Aligned<[u8]> = &$crate::store::Aligned(*include_bytes!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/assets/models/",
+            $dir,
+            "/",
+            $weights
+        )));
+        (
+            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/", $dir, "/config.toml")),
+            &WEIGHTS.0,
+            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/", $dir, "/SHA256SUMS")),
+        )
+    }};
+}
+
 /// A model folder's `config.toml`, parsed by `parse` (which refuses unknown keys and checks
 /// ranges); the error names the file.
 pub fn read_model_config<C>(

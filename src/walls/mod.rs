@@ -6,6 +6,7 @@
 
 pub mod check;
 pub mod reach;
+pub mod route;
 
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query::{self, PointQuery, Ray, RayCast, ShapeCastOptions};

@@ -24,25 +24,16 @@ const MARGIN: f64 = 2.0;
 
 /// The connected free parts of a scene's grid for one body radius.
 pub struct ReachMap {
-    lo: Vector,
-    cell: f64,
-    w: usize,
-    h: usize,
+    grid: Grid,
     /// Per square: 0 blocked, else its part's number.
     part: Vec<u32>,
 }
 
 impl ReachMap {
-    fn square(&self, p: Vector) -> Option<usize> {
-        let c = ((p - self.lo) / self.cell).floor();
-        let inside = c.x >= 0.0 && c.y >= 0.0 && (c.x as usize) < self.w && (c.y as usize) < self.h;
-        inside.then(|| c.y as usize * self.w + c.x as usize)
-    }
-
     /// Whether `a` and `b` lie in one free part (points off the grid or in a blocked square, which
     /// the scene checks refuse before asking, connect to nothing).
     pub fn connects(&self, a: Vector, b: Vector) -> bool {
-        match (self.square(a), self.square(b)) {
+        match (self.grid.square(a), self.grid.square(b)) {
             (Some(i), Some(j)) => self.part[i] != 0 && self.part[i] == self.part[j],
             _ => false,
         }
@@ -59,6 +50,34 @@ impl Walls {
 
     /// The grid's free parts for a body of `radius`, over the walls and `points` with a margin.
     pub fn reach_map(&self, points: &[Vector], radius: f64) -> ReachMap {
+        let grid = self.grid(points, radius, 0.0);
+        let (w, h, blocked) = (grid.w, grid.h, &grid.blocked);
+        let mut part = vec![0u32; w * h];
+        let mut next = 0u32;
+        let mut queue = VecDeque::new();
+        for start in 0..w * h {
+            if blocked[start] || part[start] != 0 {
+                continue;
+            }
+            next += 1;
+            part[start] = next;
+            queue.push_back(start);
+            while let Some(i) = queue.pop_front() {
+                for j in neighbours(i, w, h).into_iter().flatten() {
+                    if !blocked[j] && part[j] == 0 {
+                        part[j] = next;
+                        queue.push_back(j);
+                    }
+                }
+            }
+        }
+        ReachMap { grid, part }
+    }
+
+    /// The squares over the walls and `points` (with a margin), each blocked where a body of
+    /// `radius` does not fit at its centre; with `near > 0`, each free square's distance to the
+    /// nearest wall too, up to `near`.
+    pub(super) fn grid(&self, points: &[Vector], radius: f64, near: f64) -> Grid {
         let (mut lo, mut hi) = (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY));
         for p in points.iter().copied().chain(self.edges().flat_map(|(a, b)| [a, b])) {
             lo = lo.min(p);
@@ -72,42 +91,52 @@ impl Walls {
         // A square is blocked where a wall comes nearer its centre than the body fits, or passes
         // through it at all (within half its diagonal).
         let reach = (radius - 0.5 * cell).max(0.71 * cell);
-        let near = Buckets::new(self, lo, hi, reach);
-        let mut part = vec![0u32; w * h];
+        let buckets = Buckets::new(self, lo, hi, reach.max(near));
         let mut blocked = vec![false; w * h];
+        let mut clearance = vec![near as f32; if near > 0.0 { w * h } else { 0 }];
         for y in 0..h {
             for x in 0..w {
-                let centre = lo + Vector::new((x as f64 + 0.5) * cell, (y as f64 + 0.5) * cell);
-                blocked[y * w + x] = near.blocks(self, centre, reach);
-            }
-        }
-        let mut next = 0u32;
-        let mut queue = VecDeque::new();
-        for start in 0..w * h {
-            if blocked[start] || part[start] != 0 {
-                continue;
-            }
-            next += 1;
-            part[start] = next;
-            queue.push_back(start);
-            while let Some(i) = queue.pop_front() {
-                let (x, y) = (i % w, i / w);
-                let around = [
-                    (x > 0).then(|| i - 1),
-                    (x + 1 < w).then(|| i + 1),
-                    (y > 0).then(|| i - w),
-                    (y + 1 < h).then(|| i + w),
-                ];
-                for j in around.into_iter().flatten() {
-                    if !blocked[j] && part[j] == 0 {
-                        part[j] = next;
-                        queue.push_back(j);
-                    }
+                let (i, centre) = (y * w + x, lo + Vector::new((x as f64 + 0.5) * cell, (y as f64 + 0.5) * cell));
+                blocked[i] = buckets.blocks(self, centre, reach);
+                if near > 0.0 && !blocked[i] {
+                    clearance[i] = buckets.distance(self, centre, near) as f32;
                 }
             }
         }
-        ReachMap { lo, cell, w, h, part }
+        Grid { lo, cell, w, h, blocked, clearance }
     }
+}
+
+/// Squares over a scene, `w` x `h` of side `cell` from `lo`, each free or blocked for one radius.
+pub(super) struct Grid {
+    pub lo: Vector,
+    pub cell: f64,
+    pub w: usize,
+    pub h: usize,
+    pub blocked: Vec<bool>,
+    /// Each free square's distance to the nearest wall, up to the grid's `near` (empty where it
+    /// was not asked for).
+    pub clearance: Vec<f32>,
+}
+
+impl Grid {
+    /// The square `p` lies in, if on the grid.
+    pub fn square(&self, p: Vector) -> Option<usize> {
+        let c = ((p - self.lo) / self.cell).floor();
+        let inside = c.x >= 0.0 && c.y >= 0.0 && (c.x as usize) < self.w && (c.y as usize) < self.h;
+        inside.then(|| c.y as usize * self.w + c.x as usize)
+    }
+
+    /// Square `i`'s centre.
+    pub fn centre(&self, i: usize) -> Vector {
+        self.lo + Vector::new((i % self.w) as f64 + 0.5, (i / self.w) as f64 + 0.5) * self.cell
+    }
+}
+
+/// Square `i`'s four side neighbours on a `w` x `h` grid.
+pub(super) fn neighbours(i: usize, w: usize, h: usize) -> [Option<usize>; 4] {
+    let (x, y) = (i % w, i / w);
+    [(x > 0).then(|| i - 1), (x + 1 < w).then(|| i + 1), (y > 0).then(|| i - w), (y + 1 < h).then(|| i + w)]
 }
 
 /// The walls' edges and solids bucketed by place, so a point's test looks at the few near it.
@@ -153,6 +182,13 @@ impl Buckets {
                 list[y * self.w + x].push(item as u32);
             }
         }
+    }
+
+    /// The distance from `p` to the nearest wall, up to `cap` (no farther than the buckets' reach).
+    fn distance(&self, walls: &Walls, p: Vector, cap: f64) -> f64 {
+        let (x, y) = self.index(p);
+        let edges = self.edges[y * self.w + x].iter();
+        edges.map(|&e| walls.edges[e as usize].distance_to_local_point(p, true)).fold(cap, f64::min)
     }
 
     /// Whether a wall comes within `reach` of `p`, or `p` is inside a solid.
