@@ -2,13 +2,13 @@
 //! scrubbing then playing gives an uninterrupted run's states, the worst moments are ranked right,
 //! and bad pane lists are refused.
 
-use std::path::PathBuf;
 use empowernav::config::{Config, RobotPolicyKind};
 use empowernav::live::LiveModels;
 use empowernav::live::compare::{Compare, PaneRobot};
 use empowernav::live::measure::ShownMeasure;
 use empowernav::scenario::generate;
 use empowernav::sim::Env;
+use std::path::PathBuf;
 
 fn models() -> LiveModels {
     LiveModels::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models"))
@@ -51,11 +51,13 @@ fn lockstep_panes_equal_separate_runs_step_for_step() {
             loop {
                 let step = env.step();
                 let f = &pane.frames[k];
-                let paper: Vec<f32> = (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Paper)).collect();
+                let paper: Vec<f32> =
+                    (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Paper)).collect();
                 assert_eq!(paper, env.scoring().values, "pane {p} step {k}");
                 // The exact references too, so a pane shows whichever measure the view does.
                 let reach: Vec<f32> = env.scoring().exact_values.iter().map(|e| e.reach as f32).collect();
-                let shown: Vec<f32> = (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Reach)).collect();
+                let shown: Vec<f32> =
+                    (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Reach)).collect();
                 assert_eq!(shown, reach, "pane {p} step {k}");
                 assert!(!reach.is_empty());
                 assert_eq!(f.gaps.as_deref(), Some(&step.gaps[..]), "pane {p} step {k}");
@@ -181,7 +183,7 @@ fn bad_pane_lists_are_refused_naming_the_problem() {
         ("orca", "1 panes; allowed 2..=4"),
         ("orca,sarl,sac,linear,none", "5 panes"),
         ("orca,orca", "named twice"),
-        ("orca,teleport", "`teleport` is not one of orca, linear, sarl, sac, none"),
+        ("orca,teleport", "`teleport` is not one of orca, linear, sarl, sac, sarl-walls, sac-walls, none"),
         ("", "`` is not one of"),
     ] {
         let e = PaneRobot::parse_list(list).unwrap_err();

@@ -171,6 +171,43 @@ fn a_tiny_training_run_lowers_its_losses_and_resumes() {
     assert!(!resumed_dir.path().join("checkpoint.json").exists(), "the checkpoint is cleaned up");
 }
 
+#[test]
+fn a_walls_channel_is_collected_over_walled_scenarios_and_trains() {
+    use empowernav::scenario::ScenarioKind;
+    let mut config = tiny_config();
+    config.map.walls = true;
+    config.collect.scenarios =
+        ["circle", "doorway", "hallway"].map(|n| ScenarioKind::parse(n).unwrap()).to_vec();
+    let plan = empowernav::learn::collect::collect_plan(&Config::default(), &{
+        let mut c = config.clone();
+        c.collect.episodes_per_policy = 6;
+        c.collect.humans = vec![5];
+        c
+    });
+    // Each scenario gets its share of seeds, and no episode is planned twice.
+    let kinds: std::collections::BTreeSet<String> = plan.iter().map(|p| p.2.name().to_string()).collect();
+    assert_eq!(kinds.len(), 3, "{kinds:?}");
+    let mut unique = plan.clone();
+    unique.sort_by_key(|p| (p.0.name().to_string(), p.2.name().to_string(), p.3));
+    unique.dedup();
+    assert_eq!(unique.len(), plan.len());
+    let data = tiny_data(&config);
+    assert_eq!(data.z_dim, 64, "4 channels of 16 cells");
+    // Some maps see walls (the walled scenes), and the open floor's see none.
+    let walls_cells = |z: &[f32]| z[48..].iter().filter(|&&x| x == 1.0).count();
+    let rows: Vec<&[f32]> = data.z.chunks(64).collect();
+    assert!(rows.iter().any(|z| walls_cells(z) > 0), "walls in the maps");
+    assert!(rows.iter().any(|z| walls_cells(z) == 0), "open floor too");
+    let dir = tempfile::tempdir().unwrap();
+    train(&config, &data, dir.path(), &mut |_, _| {}).unwrap();
+    let estimator = Estimator::load(dir.path()).expect("a walls model loads");
+    assert!(estimator.domain().sees_walls);
+    // A stochastic transition has no walls channel to model: refused, naming the field.
+    let text = "transition = \"stochastic\"\n[map]\nwalls = true\n";
+    let err = EstimatorConfig::from_toml(text).unwrap_err().to_string();
+    assert!(err.starts_with("map.walls = true is out of range"), "{err}");
+}
+
 fn copy_model(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for f in ["config.toml", "model.bpk"] {

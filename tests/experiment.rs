@@ -272,7 +272,7 @@ fn bad_experiment_configs_exit_2_naming_the_field() {
         ),
         (
             "policies = [\"teleport\"]\n",
-            "`teleport` is not a policy: allowed orca, linear, sarl, sac or onnx:NAME",
+            "`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls or onnx:NAME",
         ),
         ("policies = []\n", "policies = [] is out of range"),
         (
@@ -280,7 +280,10 @@ fn bad_experiment_configs_exit_2_naming_the_field() {
             "example_policy = sac is out of range",
         ),
         // One policy: nothing to compare (it used to run every episode, then fail in statistics).
-        ("policies = [\"orca\"]\nexample_policy = \"orca\"\n", "at least 3 of orca, linear, sarl, sac"),
+        (
+            "policies = [\"orca\"]\nexample_policy = \"orca\"\n",
+            "at least 3 of orca, linear, sarl, sac, sarl-walls, sac-walls",
+        ),
         // Two: Friedman's test needs three.
         ("policies = [\"orca\", \"sarl\"]\nexample_policy = \"orca\"\n", "at least 3 of orca"),
         ("visible = []\n", "visible = [] is out of range"),

@@ -64,13 +64,16 @@ fn a_dummy_policy_registered_in_one_line_is_listed_loaded_and_run() {
     let walker = RobotPolicyKind::parse("walker").unwrap();
     // Before: not a policy, and the CLI's list says what is.
     let before = registry::check(walker).unwrap_err();
-    assert!(before.contains("orca, linear, sarl, sac or onnx:NAME"), "{before}");
+    assert!(before.contains("orca, linear, sarl, sac, sarl-walls, sac-walls or onnx:NAME"), "{before}");
     assert!(LearnedModels::load_for(&[walker], &ModelDirs::default()).is_err());
 
     registry::register(&WALKER).unwrap(); // the one line
 
     assert!(registry::register(&WALKER).unwrap_err().contains("already registered"));
-    assert_eq!(registry::names_allowed(), "orca, linear, sarl, sac, walker or onnx:NAME");
+    assert_eq!(
+        registry::names_allowed(),
+        "orca, linear, sarl, sac, sarl-walls, sac-walls, walker or onnx:NAME"
+    );
     assert!(registry::kinds().contains(&walker), "the menus list it");
     assert_eq!(registry::label(walker), "Walker");
     assert_eq!(PolicySpec::parse("walker").unwrap().kind, walker);
@@ -110,7 +113,10 @@ fn a_dummy_policy_registered_in_one_line_is_listed_loaded_and_run() {
 fn an_unregistered_name_is_refused_naming_the_policies_there_are() {
     let teleport = RobotPolicyKind::parse("teleport").unwrap();
     let why = LearnedModels::default().problem(teleport).unwrap();
-    assert!(why.starts_with("`teleport` is not a policy: allowed orca, linear, sarl, sac"), "{why}");
+    assert!(
+        why.starts_with("`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls"),
+        "{why}"
+    );
     assert!(make_robot_policy(teleport, &Config::default(), &LearnedModels::default()).is_err());
     assert!(registry::register(&BadName).unwrap_err().contains("lower-case"));
 }
@@ -145,7 +151,9 @@ fn the_cli_lists_the_registered_policies_when_refusing_a_name() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("`teleport` is not a policy: allowed orca, linear, sarl, sac or onnx:NAME"),
+        err.contains(
+            "`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls or onnx:NAME"
+        ),
         "{err}"
     );
     // A learned policy's folder by name, checked as a name.

@@ -145,12 +145,7 @@ fn the_windows_save_gif_draws_every_kept_step_from_the_start() {
         .unwrap();
     for _ in 0..6 {
         apply(world, LiveCommand::Step).ok();
-        world
-            .resource_mut::<empowernav::live::compare::CompareMode>()
-            .0
-            .as_mut()
-            .unwrap()
-            .step_forward();
+        world.resource_mut::<empowernav::live::compare::CompareMode>().0.as_mut().unwrap().step_forward();
     }
     let (gif, frames) = episode_gif_of(world, 1, GIF_WIDTH).unwrap();
     assert_eq!(frames, 7, "the start and 6 steps of the no-robot pane");

@@ -73,6 +73,26 @@ fn a_tiny_run_lowers_its_pretraining_loss_validates_and_saves() {
 }
 
 #[test]
+fn a_tiny_walls_run_observes_contract_2_on_walled_scenarios_and_saves() {
+    use empowernav::scenario::ScenarioKind;
+    let mut config = tiny();
+    config.network.sees_walls = true;
+    config.scenarios = ["hallway", "circle"].map(|n| ScenarioKind::parse(n).unwrap()).to_vec();
+    // Contract 2: 5 + 7 m + 16 numbers.
+    assert_eq!(config.network.observation_dim(), 5 + 7 * 5 + 16);
+    let out = tempfile::tempdir().unwrap();
+    let (actor, record) = train_sac(&config, &Config::default(), out.path(), &mut |p| {
+        assert!(p.actor_loss.is_finite() && p.critic_loss.is_finite());
+    })
+    .unwrap();
+    assert_eq!(record.validation.len(), 1);
+    save_sac(&actor, &config, &record, out.path()).unwrap();
+    let (loaded, loaded_config) = load_sac(out.path()).unwrap();
+    assert_eq!(loaded_config, config);
+    assert_eq!(fingerprint(&loaded, &config), fingerprint(&actor, &config));
+}
+
+#[test]
 fn an_interrupted_run_resumes_to_the_same_weights() {
     let config = tiny();
     let env = Config::default();

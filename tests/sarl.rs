@@ -20,6 +20,34 @@ fn tiny() -> SarlTrainingConfig {
 }
 
 #[test]
+fn a_tiny_walls_run_trains_on_walled_scenarios_with_rays_and_saves() {
+    use empowernav::scenario::ScenarioKind;
+    let mut config = tiny();
+    config.network.sees_walls = true;
+    config.scenarios = ["doorway", "circle"].map(|n| ScenarioKind::parse(n).unwrap()).to_vec();
+    let out = tempfile::tempdir().unwrap();
+    let mut losses = Vec::new();
+    let (model, record) =
+        train_sarl(&config, &Config::default(), out.path(), &mut |p| losses.push(p.loss)).unwrap();
+    assert!(losses.iter().all(|l| l.is_finite()), "{losses:?}");
+    // The joint state holds the 16 rays after the robot's own 6 numbers.
+    assert_eq!((model.rays(), model.state_dim()), (16, 29));
+    let dir = tempfile::tempdir().unwrap();
+    save_sarl(&model, &config, &record, dir.path()).unwrap();
+    let (loaded, loaded_config) = load_sarl(dir.path()).unwrap();
+    assert_eq!(loaded_config, config);
+    assert_eq!(loaded.state_dim(), 29);
+    // The file says what it sees; a blind config of the same sizes does not fit the weights.
+    let text = std::fs::read_to_string(dir.path().join("config.toml")).unwrap();
+    assert!(text.contains("sees_walls = true") && text.contains("narrow_doorway"), "{text}");
+    let mut blind = config.clone();
+    blind.network.sees_walls = false;
+    std::fs::write(dir.path().join("config.toml"), toml::to_string(&blind).unwrap()).unwrap();
+    common::reseal(dir.path(), "model.bpk");
+    assert!(load_sarl(dir.path()).is_err(), "29-wide weights refused by a 13-wide config");
+}
+
+#[test]
 fn a_tiny_training_run_lowers_the_imitation_loss_and_runs_reinforcement() {
     let config = tiny();
     let mut imitation = Vec::new();

@@ -132,9 +132,17 @@ fn robots_head_for_their_waypoint_through_a_door_off_their_straight_way() {
     let config = Config::default();
     let mut env = Env::new(config.clone());
     let first = env.reset(&scene, Box::new(Linear), false);
-    assert!(first.waypoint.x > 0.5 && first.waypoint.y < 0.3, "the waypoint is toward the door: {:?}", first.waypoint);
+    // The robot heads toward the door (the observation's point lies along the way's first leg,
+    // as far off as the way to the goal is long).
+    let (start, door) = (bevy::math::DVec2::new(0.0, -2.0), bevy::math::DVec2::new(2.0, 0.0));
+    let to = first.waypoint - start;
+    assert!(
+        to.normalize().dot((door - start).normalize()) > 0.9 && to.length() > (door - start).length(),
+        "the heading is toward the door: {:?}",
+        first.waypoint
+    );
     let models = empowernav::policy::LearnedModels::load_all(&empowernav::policy::ModelDirs::under(
-        &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models"),
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models"),
     ));
     for kind in [RobotPolicyKind::Orca, RobotPolicyKind::SARL] {
         let policy = make_robot_policy(kind, &config, &models).unwrap();

@@ -31,7 +31,8 @@ pub struct EvalArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
-    /// Empowerment model folder (default: assets/models/empowerment when it exists).
+    /// Empowerment model folder (default: assets/models/empowerment when it exists, or
+    /// assets/models/empowerment-walls on a scene with walls).
     #[arg(long)]
     empowerment_model: Option<PathBuf>,
     /// Do not score empowerment (no measure at all).
@@ -76,24 +77,32 @@ impl EvalArgs {
     }
 }
 
-/// The shipped estimator's folder.
-const DEFAULT_EMPOWERMENT_MODEL: &str = "assets/models/empowerment";
-
-/// The estimator `eval` scores with: the named folder (which must load), or the shipped one if
-/// present, or none.
-fn estimator_of(args: &EvalArgs) -> Result<Option<Arc<Estimator>>, CliError> {
+/// The estimator `eval` scores with and its folder: the named folder (which must load), or the
+/// shipped one for the scene (`assets/models/empowerment`, or `empowerment-walls` on a scene with
+/// walls where it is there) if present, or none.
+fn estimator_of(args: &EvalArgs, walled: bool) -> Result<Option<(Arc<Estimator>, PathBuf)>, CliError> {
     if args.no_empowerment || !args.measures.paper {
         return Ok(None);
     }
+    // As the visualiser: the walls model where it is there, else the open floor's (which then
+    // says the scene is outside its domain).
+    let shipped = [walled, false]
+        .map(|w| PathBuf::from("assets/models").join(empowernav::empowerment::inference::paper_folder(w)))
+        .into_iter()
+        .find(|dir| dir.join("model.bpk").is_file())
+        .unwrap_or_else(|| {
+            PathBuf::from("assets/models").join(empowernav::empowerment::inference::PAPER_FOLDER)
+        });
     let (dir, named) = match &args.empowerment_model {
         Some(dir) => (dir.clone(), true),
-        None => (PathBuf::from(DEFAULT_EMPOWERMENT_MODEL), false),
+        None => (shipped, false),
     };
     if !named && !dir.join("model.bpk").is_file() {
         eprintln!("note: no empowerment model at {} (train one, see README); not scoring", dir.display());
         return Ok(None);
     }
-    Estimator::load(&dir).map(|e| Some(Arc::new(e))).map_err(|e| input(format!("--empowerment-model: {e}")))
+    let estimator = Estimator::load(&dir).map_err(|e| input(format!("--empowerment-model: {e}")))?;
+    Ok(Some((Arc::new(estimator), dir)))
 }
 
 fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
@@ -131,7 +140,8 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         other => input(other),
     })?;
     let threads = threads_of(args.threads)?;
-    let estimator = estimator_of(args)?;
+    let walled = scene.as_ref().map_or(config.scenario.kind.has_walls(), |s| !s.obstacles.is_empty());
+    let (estimator, estimator_dir) = estimator_of(args, walled)?.unzip();
     let measures = if args.no_empowerment { Measures::NONE } else { args.measures };
     if args.baseline && estimator.is_none() && !measures.exact() {
         return Err(input(
@@ -144,17 +154,12 @@ fn eval_options(args: &EvalArgs) -> Result<EvalOptions, CliError> {
         input(format!("{e} (--models DIR holds each learned policy's folder; --model NAME=DIR names one)"))
     })?;
     onnx_model_of(&config, &mut models)?;
-    let walled = scene.as_ref().map_or(config.scenario.kind.has_walls(), |s| !s.obstacles.is_empty());
     if let Some(why) = models.problem_with_walls(config.robot.policy).filter(|_| walled) {
         return Err(input(why));
     }
     // The model files the results depend on, listed in summary.json (a replay checks them).
-    use empowernav::store::{CONFIG_FILE, ModelFile};
-    let mut paths = Vec::new();
-    if estimator.is_some() {
-        let dir = args.empowerment_model.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_EMPOWERMENT_MODEL));
-        paths.extend([dir.join(empowernav::empowerment::model::WEIGHTS_FILE), dir.join(CONFIG_FILE)]);
-    }
+    use empowernav::store::ModelFile;
+    let mut paths: Vec<PathBuf> = estimator_dir.iter().flat_map(|dir| Estimator::files(dir)).collect();
     paths.extend(dirs.files_of(&[config.robot.policy]));
     paths.extend(config.robot.onnx_model.iter().map(PathBuf::from));
     let model_files = paths

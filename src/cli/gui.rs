@@ -154,7 +154,8 @@ fn replay_row(
     }
     let mut live = empowernav::live::LiveModels::load(models_dir);
     live.models.add_onnx_of(onnx);
-    folder.replay(row, &live.models, live.estimator.clone()).map_err(|e| input(format!("--replay: {e}")))?;
+    let estimator = live.paper(folder.has_walls(row)).cloned();
+    folder.replay(row, &live.models, estimator).map_err(|e| input(format!("--replay: {e}")))?;
     Ok(folder.rows.iter().position(|r| r == row).expect("the row is the folder's"))
 }
 

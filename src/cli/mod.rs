@@ -103,7 +103,7 @@ struct SimArgs {
     /// TOML config (default: CrowdNav's, as in assets/configs/crowdnav.toml).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Robot policy (overrides robot.policy): orca, linear, a learned one (sarl, sac), or
+    /// Robot policy (overrides robot.policy): orca, linear, a learned one (sarl, sac, sarl-walls, sac-walls), or
     /// onnx:PATH (an ONNX graph, README "Evaluate your own policy").
     #[arg(long, value_parser = policy_parser)]
     policy: Option<PolicySpec>,

@@ -80,21 +80,23 @@ pub fn render(args: &RenderArgs) -> Result<(), CliError> {
         return Err(input(format!("--models {}: {problem}", args.models.display())));
     }
     let start = std::time::Instant::now();
-    let rendered =
-        render_episode(&config, &scene, &live.models, live.estimator.clone(), args.width, args.measure)
-            .map_err(|e| match e {
-                // The case the user named (render_episode sees a scene).
-                empowernav::experiment::ExperimentError::Eval(EvalError::Policy {
-                    policy,
-                    seed,
-                    step,
-                    why,
-                    ..
-                }) if args.scene.is_none() => {
-                    CliError::Run(EvalError::Policy { policy, case: args.case, seed, step, why }.into())
-                }
-                e => CliError::Run(e.into()),
-            })?;
+    let rendered = render_episode(
+        &config,
+        &scene,
+        &live.models,
+        live.paper(!scene.obstacles.is_empty()).cloned(),
+        args.width,
+        args.measure,
+    )
+    .map_err(|e| match e {
+        // The case the user named (render_episode sees a scene).
+        empowernav::experiment::ExperimentError::Eval(EvalError::Policy {
+            policy, seed, step, why, ..
+        }) if args.scene.is_none() => {
+            CliError::Run(EvalError::Policy { policy, case: args.case, seed, step, why }.into())
+        }
+        e => CliError::Run(e.into()),
+    })?;
     write_gif(&args.out, &rendered).map_err(|e| CliError::Run(e.into()))?;
     eprintln!(
         "{} ({} steps, {}): {} frames, {} bytes in {:.1} s -> {}",

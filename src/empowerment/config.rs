@@ -113,11 +113,15 @@ pub struct CollectConfig {
     pub episodes_per_policy: usize,
     /// Crowd sizes to pool (each 0..=50); episodes are split evenly over them.
     pub humans: Vec<i64>,
+    /// Scenarios to pool (none: the environment's own); each crowd size's episodes are split
+    /// evenly over them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub scenarios: Vec<crate::scenario::ScenarioKind>,
 }
 
 impl Default for CollectConfig {
     fn default() -> Self {
-        Self { episodes_per_policy: 800, humans: vec![5, 10, 15, 20] }
+        Self { episodes_per_policy: 800, humans: vec![5, 10, 15, 20], scenarios: Vec::new() }
     }
 }
 
@@ -178,7 +182,7 @@ impl EstimatorConfig {
             samples,
             sigma_min,
             squash: _,
-            transition: _,
+            transition,
             widths,
             training,
             collect,
@@ -199,6 +203,14 @@ impl EstimatorConfig {
         check_count("map.cells_x", map.cells_x, 1, 32)?;
         check_count("map.cells_y", map.cells_y, 1, 32)?;
         check_open_closed("map.cell_size", map.cell_size, 0.0, 10.0)?;
+        if map.walls && *transition == TransitionKind::Stochastic {
+            // The stochastic transition models occupancy and velocity only (NextMapDistribution).
+            return Err(ConfigError::out_of_range(
+                "map.walls",
+                "true",
+                "false with transition = \"stochastic\" (its next-map distribution has no walls channel)",
+            ));
+        }
         check_count("samples", *samples, 1, 4096)?;
         check_open_closed("sigma_min", *sigma_min, 0.0, 10.0)?;
         for (field, w) in [

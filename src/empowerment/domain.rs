@@ -16,16 +16,23 @@ use crate::scenario::Scene;
 pub struct TrainingDomain {
     pub v_pref: [f64; 2],
     pub radius: [f64; 2],
+    /// Whether its maps see walls (`map.walls`): taken from the model's map, never from a file.
+    #[serde(skip)]
+    pub sees_walls: bool,
 }
 
 impl TrainingDomain {
     /// The humans `config`'s scenes hold.
     pub fn of(config: &Config) -> Self {
         if config.env.randomize_attributes {
-            Self { v_pref: crate::scenario::RANDOM_V_PREF, radius: crate::scenario::RANDOM_RADIUS }
+            Self {
+                v_pref: crate::scenario::RANDOM_V_PREF,
+                radius: crate::scenario::RANDOM_RADIUS,
+                sees_walls: false,
+            }
         } else {
             let h = &config.humans;
-            Self { v_pref: [h.v_pref, h.v_pref], radius: [h.radius, h.radius] }
+            Self { v_pref: [h.v_pref, h.v_pref], radius: [h.radius, h.radius], sees_walls: false }
         }
     }
 
@@ -53,6 +60,14 @@ impl TrainingDomain {
             }
         };
         let mut why = Vec::new();
+        let walled = scene.map_or(config.scenario.kind.has_walls(), |s| !s.obstacles.is_empty());
+        if walled && !self.sees_walls {
+            why.push(
+                "the scene has walls; the estimator's maps have no walls channel (map.walls = false: \
+                 assets/models/empowerment-walls has one)"
+                    .to_string(),
+            );
+        }
         if !(inside(v_pref[0], self.v_pref) && inside(v_pref[1], self.v_pref)) {
             why.push(format!(
                 "{whose} v_pref {}; the estimator was trained on {}",
@@ -106,5 +121,20 @@ mod tests {
                 && why.contains("radius 0.3..=0.5"),
             "{why}"
         );
+    }
+
+    #[test]
+    fn a_walled_scenario_leaves_a_map_without_walls_and_not_one_with_them() {
+        let mut doorway = Config::default();
+        doorway.scenario.kind = crate::scenario::ScenarioKind::ALL
+            .iter()
+            .copied()
+            .find(|k| k.has_walls())
+            .expect("a walled scenario");
+        let blind = TrainingDomain::of(&Config::default());
+        let why = blind.leaves(&doorway, None).unwrap();
+        assert!(why.contains("map.walls = false"), "{why}");
+        let seeing = TrainingDomain { sees_walls: true, ..blind };
+        assert_eq!(seeing.leaves(&doorway, None), None);
     }
 }

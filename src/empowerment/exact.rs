@@ -128,7 +128,9 @@ impl ExactScorer {
         }
         Self {
             config: exact,
-            map,
+            // map_exact counts the paper's three channels whichever estimator runs beside it: a
+            // walls channel would make the reference depend on that choice.
+            map: OccupancyMapConfig { walls: false, ..map },
             orca_params: crate::orca::crowdnav::CrowdNavOrcaParams {
                 neighbor_dist: config.orca.neighbor_dist,
                 max_neighbors: config.orca.max_neighbors.max(0) as usize,
@@ -213,7 +215,7 @@ impl ExactScorer {
             .filter(|&(j, _)| j != k)
             .map(|(_, (h, &a))| step(h, a));
         let robot = crowd.robot.filter(|_| self.map.include_robot).map(|(r, _)| step(&r, r.velocity));
-        occupancy_map(&self.map, first, heading, others.chain(robot), &mut self.scratch.map);
+        occupancy_map(&self.map, first, heading, others.chain(robot), crowd.walls, &mut self.scratch.map);
         let q = self.config.quantum as f32;
         let cells = self.map.cells();
         self.scratch

@@ -23,6 +23,17 @@ pub fn next_map_noise(rows: usize, cells: usize, rng: &mut NoiseRng, device: &De
     }
 }
 
+/// The shipped estimators' folders in a models folder (`assets/models`): the paper's for the open
+/// floor, the paper's whose maps see walls (scenes with walls), and the stochastic transition's.
+pub const PAPER_FOLDER: &str = "empowerment";
+pub const WALLS_FOLDER: &str = "empowerment-walls";
+pub const STOCHASTIC_FOLDER: &str = "empowerment-stochastic";
+
+/// The paper estimator's folder for a scene with walls or without.
+pub fn paper_folder(walled: bool) -> &'static str {
+    if walled { WALLS_FOLDER } else { PAPER_FOLDER }
+}
+
 /// The estimator, ready to score (no autodiff).
 #[derive(Debug)]
 pub struct Estimator {
@@ -37,13 +48,21 @@ impl Estimator {
         Self { config, model: model.valid(), device }
     }
 
+    /// The files of the model folder `dir` that its scores depend on.
+    pub fn files(dir: &Path) -> [std::path::PathBuf; 2] {
+        [dir.join(WEIGHTS_FILE), dir.join(crate::store::CONFIG_FILE)]
+    }
+
     /// Loads a model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
     /// The humans it was trained on (recorded, or CrowdNav's where the folder predates that).
     pub fn domain(&self) -> super::domain::TrainingDomain {
-        self.config
+        let mut domain = self
+            .config
             .domain
             .clone()
-            .unwrap_or_else(|| super::domain::TrainingDomain::of(&crate::config::Config::default()))
+            .unwrap_or_else(|| super::domain::TrainingDomain::of(&crate::config::Config::default()));
+        domain.sees_walls = self.config.map.walls;
+        domain
     }
 
     pub fn load(dir: &Path) -> Result<Self, StoreError> {

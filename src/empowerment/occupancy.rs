@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::walls::Walls;
+
 /// Which axes the map uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -25,11 +27,22 @@ pub struct OccupancyMapConfig {
     pub frame: MapFrame,
     /// Whether the robot appears in the humans' maps (it is physically there, visible or not).
     pub include_robot: bool,
+    /// A fourth, static channel: 1 in each cell a wall passes through (or a solid fills). Off,
+    /// the map is the paper's three channels, and a config without it reads and writes as before.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub walls: bool,
 }
 
 impl Default for OccupancyMapConfig {
     fn default() -> Self {
-        Self { cells_x: 4, cells_y: 4, cell_size: 1.0, frame: MapFrame::World, include_robot: true }
+        Self {
+            cells_x: 4,
+            cells_y: 4,
+            cell_size: 1.0,
+            frame: MapFrame::World,
+            include_robot: true,
+            walls: false,
+        }
     }
 }
 
@@ -39,9 +52,14 @@ impl OccupancyMapConfig {
         self.cells_x * self.cells_y
     }
 
-    /// Numbers per map: occupancy, vx, vy for every cell.
+    /// Channels: occupancy, vx, vy, and the walls where they are on.
+    pub fn channels(&self) -> usize {
+        3 + usize::from(self.walls)
+    }
+
+    /// Numbers per map: every channel for every cell.
     pub fn len(&self) -> usize {
-        3 * self.cells()
+        self.channels() * self.cells()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -62,6 +80,23 @@ impl OccupancyMapConfig {
     }
 }
 
+/// `maps` (one after another, shaped as `from`) shaped as `to`: as they are where the shapes
+/// agree, each map's first three channels where `from` is `to`'s grid with the walls channel
+/// added (it comes last), and none where the grids differ. So an estimator without the walls
+/// channel (the stochastic one) can score a world whose maps have it.
+pub fn maps_as<'a>(
+    maps: &'a [f32],
+    from: &OccupancyMapConfig,
+    to: &OccupancyMapConfig,
+) -> Option<std::borrow::Cow<'a, [f32]>> {
+    let grid = |m: &OccupancyMapConfig| (m.cells_x, m.cells_y, m.cell_size.to_bits(), m.frame);
+    if from.len() == to.len() {
+        return Some(std::borrow::Cow::Borrowed(maps));
+    }
+    (grid(from) == grid(to) && from.walls && !to.walls)
+        .then(|| maps.chunks(from.len()).flat_map(|z| &z[..to.len()]).copied().collect::<Vec<f32>>().into())
+}
+
 /// Rotates `v` into a frame whose x axis points along `heading` (radians).
 pub fn into_frame(v: [f64; 2], heading: f64) -> [f64; 2] {
     let (s, c) = heading.sin_cos();
@@ -70,18 +105,22 @@ pub fn into_frame(v: [f64; 2], heading: f64) -> [f64; 2] {
 
 /// One human's map: for each other agent (position, velocity) whose centre falls in a cell, that
 /// cell's occupancy is 1 and its velocity the mean of those agents' velocities (in the map's
-/// frame). Channel-major: all occupancies, then all vx, then all vy. `heading` is used only in
-/// the heading frame.
+/// frame). Channel-major: all occupancies, then all vx, then all vy, then (with `config.walls`)
+/// 1 where `walls` pass through the cell. `heading` is used only in the heading frame.
 pub fn occupancy_map(
     config: &OccupancyMapConfig,
     center: [f64; 2],
     heading: f64,
     others: impl IntoIterator<Item = ([f64; 2], [f64; 2])>,
+    walls: &Walls,
     out: &mut Vec<f32>,
 ) {
     let cells = config.cells();
     out.clear();
-    out.resize(3 * cells, 0.0);
+    out.resize(config.len(), 0.0);
+    if config.walls && !walls.is_empty() {
+        static_channel(config, center, heading, walls, &mut out[3 * cells..]);
+    }
     let mut counts = [0u16; 1024];
     let mut sums = vec![[0.0f64; 2]; cells];
     for (position, velocity) in others {
@@ -107,13 +146,37 @@ pub fn occupancy_map(
     }
 }
 
+/// The walls channel: each cell's square, placed in the world (turned with the map in the heading
+/// frame), tested against the walls.
+fn static_channel(
+    config: &OccupancyMapConfig,
+    center: [f64; 2],
+    heading: f64,
+    walls: &Walls,
+    out: &mut [f32],
+) {
+    let angle = if config.frame == MapFrame::Heading { heading } else { 0.0 };
+    let half = config.cell_size / 2.0;
+    let corner = [-(config.cells_x as f64) * half, -(config.cells_y as f64) * half];
+    for (cell, value) in out.iter_mut().enumerate() {
+        let (row, col) = (cell / config.cells_x, cell % config.cells_x);
+        let local = [corner[0] + (2 * col + 1) as f64 * half, corner[1] + (2 * row + 1) as f64 * half];
+        // Back from the map's frame to the world's: the inverse of into_frame.
+        let offset = into_frame(local, -angle);
+        let at = parry2d_f64::math::Vector::new(center[0] + offset[0], center[1] + offset[1]);
+        if walls.in_square(at, half, angle) {
+            *value = 1.0;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn map(config: &OccupancyMapConfig, others: &[([f64; 2], [f64; 2])]) -> Vec<f32> {
         let mut out = Vec::new();
-        occupancy_map(config, [10.0, 20.0], 0.0, others.iter().copied(), &mut out);
+        occupancy_map(config, [10.0, 20.0], 0.0, others.iter().copied(), &Walls::default(), &mut out);
         out
     }
 
@@ -158,9 +221,50 @@ mod tests {
         // Heading north: an agent 1.5 m north (ahead) moving north lands at +x, moving +x.
         let mut out = Vec::new();
         let north = std::f64::consts::FRAC_PI_2;
-        occupancy_map(&config, [0.0, 0.0], north, [([0.0, 1.5], [0.0, 1.0])], &mut out);
+        occupancy_map(&config, [0.0, 0.0], north, [([0.0, 1.5], [0.0, 1.0])], &Walls::default(), &mut out);
         let cell = config.cell_of([1.5, 0.0]).unwrap();
         assert_eq!(out[cell], 1.0);
         assert!((out[16 + cell] - 1.0).abs() < 1e-6 && out[32 + cell].abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_walls_channel_marks_the_cells_a_wall_crosses_and_turns_with_the_heading_frame() {
+        // A wall along x = 11.5 from y = 17 to 23: through column 3 of the grid round (10, 20).
+        let walls = Walls::new(&[vec![[11.5, 17.0], [11.5, 23.0]]]);
+        let config = OccupancyMapConfig { walls: true, ..Default::default() };
+        let mut out = Vec::new();
+        occupancy_map(&config, [10.0, 20.0], 0.0, [], &walls, &mut out);
+        assert_eq!(out.len(), 64);
+        let marked: Vec<usize> = (0..16).filter(|&c| out[48 + c] == 1.0).collect();
+        assert_eq!(marked, [3, 7, 11, 15], "column 3, every row");
+        assert!(out[..48].iter().all(|&x| x == 0.0), "the other channels see no agent");
+        // Off, the map is the paper's 48 numbers whatever the walls.
+        let paper = OccupancyMapConfig::default();
+        occupancy_map(&paper, [10.0, 20.0], 0.0, [], &walls, &mut out);
+        assert_eq!(out.len(), 48);
+        // Heading north, the wall 1.5 m east is on the human's right: row 0 (y < -1 in its frame).
+        let turned = OccupancyMapConfig { frame: MapFrame::Heading, ..config };
+        occupancy_map(&turned, [10.0, 20.0], std::f64::consts::FRAC_PI_2, [], &walls, &mut out);
+        let marked: Vec<usize> = (0..16).filter(|&c| out[48 + c] == 1.0).collect();
+        assert_eq!(marked, [0, 1, 2, 3]);
+        // Inside a solid block the cells are walls though no edge crosses them.
+        let block = Walls::new(&[vec![[0.0, 0.0], [20.0, 0.0], [20.0, 40.0], [0.0, 40.0]]]);
+        occupancy_map(&config, [10.0, 20.0], 0.0, [], &block, &mut out);
+        assert!(out[48..].iter().all(|&x| x == 1.0));
+    }
+
+    #[test]
+    fn maps_with_walls_reshape_to_the_paper_s_three_channels_and_other_grids_do_not() {
+        let paper = OccupancyMapConfig::default();
+        let walled = OccupancyMapConfig { walls: true, ..paper.clone() };
+        let maps: Vec<f32> = (0..128).map(|i| i as f32).collect();
+        let three = maps_as(&maps, &walled, &paper).unwrap();
+        assert_eq!(three.len(), 96);
+        assert_eq!(&three[..48], &maps[..48]);
+        assert_eq!(&three[48..], &maps[64..112], "the second human's first three channels");
+        assert!(matches!(maps_as(&maps[..96], &paper, &paper), Some(std::borrow::Cow::Borrowed(_))));
+        let finer = OccupancyMapConfig { cell_size: 0.5, ..paper.clone() };
+        assert!(maps_as(&maps, &walled, &finer).is_none());
+        assert!(maps_as(&maps[..96], &paper, &walled).is_none(), "no walls channel to make up");
     }
 }

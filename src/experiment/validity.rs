@@ -506,7 +506,7 @@ fn sample_episode(
             let robot =
                 crowd.robot.filter(|_| map_config.include_robot).map(|(r, _)| (r.position, r.velocity));
             let heading = crowd.headings.get(k).copied().unwrap_or(0.0);
-            occupancy_map(&map_config, me.position, heading, others.chain(robot), &mut map);
+            occupancy_map(&map_config, me.position, heading, others.chain(robot), &crowd.walls, &mut map);
             let len = map_config.len();
             let mut noise = NoiseRng::new(u64::from(seed) ^ (step as u64) << 20 ^ k as u64);
             let v_max = [me.v_pref as f32];

@@ -154,7 +154,13 @@ pub fn pane_rects(area: egui::Rect, n: usize) -> Vec<egui::Rect> {
 }
 
 /// Paints every pane into `area`; a click on a human selects it in all of them.
-pub fn panes(ui: &mut egui::Ui, area: egui::Rect, c: &Compare, ui_state: &mut UiState, measure: ShownMeasure) {
+pub fn panes(
+    ui: &mut egui::Ui,
+    area: egui::Rect,
+    c: &Compare,
+    ui_state: &mut UiState,
+    measure: ShownMeasure,
+) {
     let painter = ui.painter_at(area);
     painter.rect_filled(area, 0.0, egui::Color32::from_gray(245));
     let reference = c.reference();
@@ -276,9 +282,8 @@ fn draw_humans(
         let centre = to_screen(h.position);
         let radius = (h.radius as f32 * scale).max(3.0);
         let value = scored.and_then(|f| f.value(i, measure));
-        let fill = value
-            .map(|v| palette::rgb8(measure.scale().rgb8(v)))
-            .unwrap_or(egui::Color32::from_gray(170));
+        let fill =
+            value.map(|v| palette::rgb8(measure.scale().rgb8(v))).unwrap_or(egui::Color32::from_gray(170));
         painter.circle_filled(centre, radius, fill);
         if ui_state.selected_human == Some(i) {
             painter.circle_stroke(centre, radius + 3.0, (2.5, egui::Color32::BLACK));
@@ -352,7 +357,10 @@ pub fn plot(
                 for (h, width) in [(selected, 1.2), (hovered.filter(|h| Some(*h) != selected), 2.5)] {
                     if let Some(h) = h {
                         let name = format!("{}: human {h}", robot_label(pane.robot));
-                        let line = Line::new(name, PlotPoints::from(points(timeline::human_series(&pane.frames, h, measure))));
+                        let line = Line::new(
+                            name,
+                            PlotPoints::from(points(timeline::human_series(&pane.frames, h, measure))),
+                        );
                         plot.line(line.color(pane_colour(p)).width(width).id(egui::Id::new(("trace", p, h))));
                     }
                 }

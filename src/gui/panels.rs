@@ -96,7 +96,13 @@ fn layout_system(
                 // Compare mode's controls come first while it is open (it is what the scene shows).
                 if session.compare.0.is_some() {
                     let measure = session.settings.measure;
-                    super::compare_view::controls(ui, session.compare.0.as_mut(), &mut ui_state, &[], measure);
+                    super::compare_view::controls(
+                        ui,
+                        session.compare.0.as_mut(),
+                        &mut ui_state,
+                        &[],
+                        measure,
+                    );
                     ui.separator();
                 }
                 controls(ui, &mut session, &mut ui_state, &mut view, &mut case);
@@ -122,8 +128,7 @@ fn layout_system(
         let panel = if plan.bar { panel.exact_size(height) } else { panel.resizable(true) };
         panel.show(&mut root, |ui| match &session.compare.0 {
             Some(compare) => {
-                ui_state.hovered_in_plot =
-                    super::compare_view::plot(
+                ui_state.hovered_in_plot = super::compare_view::plot(
                     ui,
                     compare,
                     ui_state.selected_human,
@@ -437,7 +442,9 @@ fn measure_selector(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
     ui.label(format!("A lone human on open floor gets {}.", s.settings.measure.alone()));
     // The same notice the CLI prints: an estimator outside the humans it was trained on.
     let estimator = match s.settings.measure {
-        ShownMeasure::Paper => s.models.estimator.as_ref(),
+        ShownMeasure::Paper => {
+            s.models.paper(s.timeline.scene.as_ref().is_some_and(|scene| !scene.obstacles.is_empty()))
+        }
         ShownMeasure::Stochastic => s.models.stochastic.as_ref(),
         _ => None,
     };

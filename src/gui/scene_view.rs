@@ -12,9 +12,7 @@ use bevy_egui::PrimaryEguiContext;
 use super::palette;
 use crate::live::LiveSeries;
 use crate::live::view::SceneView;
-use crate::sim::{
-    Goal, Human, Position, Radius, Robot, SceneWalls, SimClock, SimConfig, Velocity, Visible,
-};
+use crate::sim::{Goal, Human, Position, Radius, Robot, SceneWalls, SimClock, SimConfig, Velocity, Visible};
 
 /// Seconds of trail behind each agent.
 const TRAIL_SECONDS: f64 = 2.5;

@@ -84,7 +84,10 @@ fn options_system(
         return;
     }
     let frame = k.map(|k| &frames[k]);
-    let map = &scoring.map;
+    // The estimator that scored the frame (the walls model on a scene with walls) and its map.
+    let walled = frame.and_then(|f| f.crowd.as_ref()).is_some_and(|c| !c.walls.is_empty());
+    let estimator = models.paper(walled);
+    let map = estimator.map_or(&scoring.map, |e| &e.config.map);
     let len = map.len();
     let none: (&[f32], &[f32]) = (&[], &[]);
     let (maps, v_max) = frame.and_then(|f| f.maps.as_ref()).map_or(none, |(m, v)| (&m[..], &v[..]));
@@ -100,11 +103,11 @@ fn options_system(
     // The exact options: held actions from the crowd of the step shown.
     let crowd = frame.and_then(|f| f.crowd.as_ref());
     if let Some(crowd) = crowd.filter(|c| human < c.humans.len()) {
-        let mut scorer = crate::empowerment::ExactScorer::new(&sim.config, scoring.map.clone());
+        let mut scorer = crate::empowerment::ExactScorer::new(&sim.config, map.clone());
         let me = crowd.humans[human];
         next.exact = Some((me.position, me.v_pref, scorer.options(&crowd.view(), human)));
     }
-    if let (Some(estimator), Some(z)) = (&models.estimator, maps.get(human * len..(human + 1) * len)) {
+    if let (Some(estimator), Some(z)) = (estimator, maps.get(human * len..(human + 1) * len)) {
         let v_max = v_max.get(human).copied().unwrap_or(1.0);
         // Seeded by scene, step and human: the same options every time this moment is shown.
         let mut rng = NoiseRng::new(u64::from(seed) << 32 ^ (step as u64) << 8 ^ human as u64);

@@ -7,26 +7,38 @@ use crate::config::{Config, HumanPolicyKind, RobotPolicyKind};
 use crate::empowerment::EstimatorConfig;
 use crate::empowerment::data::Triples;
 use crate::policy::make_robot_policy;
-use crate::scenario::{SeedSpec, generate};
+use crate::scenario::{ScenarioKind, SeedSpec, generate};
 use crate::sim::Env;
 use crate::sim::TransitionLog;
 
 /// The robot policies the data pools (all that exist; the learned ones join when trained).
 pub const COLLECT_POLICIES: [RobotPolicyKind; 2] = RobotPolicyKind::HAND_WRITTEN;
 
-/// The (policy, humans, seed) episodes to run: `episodes_per_policy` per policy, split over the
-/// crowd sizes, on the first training seeds whose scenes can be placed (never a test seed).
-pub fn collect_plan(env: &Config, est: &EstimatorConfig) -> Vec<(RobotPolicyKind, i64, u32)> {
+/// One episode to collect: the robot's policy, the crowd size, the scenario and the seed.
+pub type Planned = (RobotPolicyKind, i64, ScenarioKind, u32);
+
+/// The episodes to run: `episodes_per_policy` per policy, split over the crowd sizes (and over
+/// `collect.scenarios`, where it names some), on the first training seeds whose scenes can be
+/// placed (never a test seed, nor one seed twice).
+pub fn collect_plan(env: &Config, est: &EstimatorConfig) -> Vec<Planned> {
     let sizes = &est.collect.humans;
+    let own = [env.scenario.kind];
+    let kinds: &[ScenarioKind] = if est.collect.scenarios.is_empty() { &own } else { &est.collect.scenarios };
     let per_size = est.collect.episodes_per_policy.div_ceil(sizes.len());
+    let per_kind = per_size.div_ceil(kinds.len());
     let mut plan = Vec::new();
     for &humans in sizes {
-        let mut config = env.clone();
-        config.scenario.humans = humans;
-        let spec = config.scenario_spec();
-        let seeds = SeedSpec::CrowdNavTrain.placeable(&spec, per_size);
-        for policy in COLLECT_POLICIES {
-            plan.extend(seeds.iter().map(|&s| (policy, humans, s)));
+        // A scenario named k times gets k shares of seeds (never one seed twice).
+        for (i, &kind) in kinds.iter().enumerate().filter(|&(i, k)| !kinds[..i].contains(k)) {
+            let shares = kinds[i..].iter().filter(|&&k| k == kind).count();
+            let mut config = env.clone();
+            config.scenario.humans = humans;
+            config.scenario.kind = kind;
+            let spec = config.scenario_spec();
+            let seeds = SeedSpec::CrowdNavTrain.placeable(&spec, per_kind * shares);
+            for policy in COLLECT_POLICIES {
+                plan.extend(seeds.iter().map(|&s| (policy, humans, kind, s)));
+            }
         }
     }
     plan
@@ -43,9 +55,10 @@ pub fn collect(env: &Config, est: &EstimatorConfig, threads: usize, progress: &(
         .expect("a thread pool should start");
     let parts: Vec<Triples> = pool.install(|| {
         plan.par_iter()
-            .map(|&(policy, humans, seed)| {
+            .map(|&(policy, humans, kind, seed)| {
                 let mut config = env.clone();
                 config.scenario.humans = humans;
+                config.scenario.kind = kind;
                 config.robot.policy = policy;
                 let mut env = Env::recording_transitions(config.clone(), est.map.clone());
                 let scene = generate(&config.scenario_spec(), seed).expect("the plan holds placeable seeds");

@@ -26,16 +26,18 @@ pub struct Drawn<'a> {
     pub scenarios: &'a [crate::scenario::ScenarioKind],
 }
 
-/// `n` scenes from `seeds`, scene i with [`crowd_size`]`(sizes, i)` humans in its scenario, each
-/// on the next seed of the set whose scene places (a seed is used at most once).
+/// `n` scenes from `seeds`: case i is seed i with [`crowd_size`]`(sizes, i)` humans in scenario
+/// `scenarios[i mod len]`, and a case whose scene does not place is passed over (so a crowd too
+/// large for a narrow scenario skips that case instead of holding up every case after it; each
+/// seed is used at most once).
 pub fn scenes(env: &Config, seeds: SeedSpec, drawn: &Drawn, n: usize) -> Vec<Scene> {
     let mut out = Vec::with_capacity(n);
     let mut case = 0;
     while out.len() < n && (case as u64) < seeds.capacity() {
         let mut config = env.clone();
-        config.scenario.humans = crowd_size(&drawn.sizes, out.len());
+        config.scenario.humans = crowd_size(&drawn.sizes, case);
         if !drawn.scenarios.is_empty() {
-            config.scenario.kind = drawn.scenarios[out.len() % drawn.scenarios.len()];
+            config.scenario.kind = drawn.scenarios[case % drawn.scenarios.len()];
         }
         if let Ok(scene) = generate(&config.scenario_spec(), seeds.seed(case)) {
             out.push(scene);
@@ -60,4 +62,32 @@ pub fn success_rate(
         .filter(|scene| runner.run(scene, policy(), env.robot.visible).summary.outcome == Outcome::Success)
         .count();
     successes as f64 / scenes.len().max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::ScenarioKind;
+
+    /// On the open floor every case places, so case i is scene i: the shipped open-floor models'
+    /// draws (SAC's 9,200 scenes, crowds of 0 to 10) are the ones they were trained on.
+    #[test]
+    fn open_floor_cases_all_place_and_a_walled_crowd_too_large_skips_only_its_own_cases() {
+        let env = Config::default();
+        let open = Drawn { sizes: 0..=10, scenarios: &[] };
+        let drawn = scenes(&env, SeedSpec::CrowdNavTrain, &open, 9200);
+        for (i, scene) in drawn.iter().enumerate() {
+            assert_eq!(scene.seed, SeedSpec::CrowdNavTrain.seed(i), "case {i} placed on its own seed");
+            assert_eq!(scene.humans.len() as i64, crowd_size(&open.sizes, i));
+        }
+        // A hallway too narrow for 10 humans passes over those cases; the validation set still
+        // fills, and holds every scenario.
+        let kinds = ["circle", "hallway"].map(|n| ScenarioKind::parse(n).unwrap());
+        let walled = Drawn { sizes: 0..=10, scenarios: &kinds };
+        let drawn = scenes(&env, SeedSpec::CrowdNavVal, &walled, 550);
+        assert_eq!(drawn.len(), 550);
+        assert!(
+            drawn.iter().any(|s| !s.obstacles.is_empty()) && drawn.iter().any(|s| s.obstacles.is_empty())
+        );
+    }
 }

@@ -96,11 +96,8 @@ impl Memory {
         sizes
             .into_iter()
             .map(|humans| {
-                let rows: Vec<usize> = rows
-                    .iter()
-                    .copied()
-                    .filter(|&r| self.states[r].len() == humans * dim)
-                    .collect();
+                let rows: Vec<usize> =
+                    rows.iter().copied().filter(|&r| self.states[r].len() == humans * dim).collect();
                 let s: Vec<f32> = rows.iter().flat_map(|&r| self.states[r].iter().copied()).collect();
                 let v: Vec<f32> = rows.iter().map(|&r| self.values[r]).collect();
                 (
@@ -266,6 +263,32 @@ fn load_checkpoint(out: &std::path::Path, config: &SarlTrainingConfig, device: &
 
 /// Trains SARL, checkpointing into `out` (and resuming from a checkpoint there made with the
 /// same config); returns the value network (on the plain device, ready to act).
+/// An episode's joint states with their targets from the target network:
+/// r_t + gamma_bar V_target(s_{t+1}), the last one r_T.
+fn td_targets(steps: &[Step], target: &ValueNetwork, gamma_bar: f64, dim: usize) -> Vec<(Vec<f32>, f32)> {
+    let states: Vec<Vec<f32>> = steps.iter().map(Step::joint_states).collect();
+    let next_values: Vec<f32> = if states.len() > 1 {
+        let data: Vec<f32> = states[1..].iter().flatten().copied().collect();
+        let input = Tensor::<3>::from_data(
+            TensorData::new(data, [states.len() - 1, states[1].len() / dim, dim]),
+            &Device::flex(),
+        );
+        target.forward(input).into_data().try_to_vec::<f32>().expect("f32 values")
+    } else {
+        Vec::new()
+    };
+    let value = |t: usize, step: &Step| match next_values.get(t) {
+        Some(v) => step.reward + gamma_bar * f64::from(*v),
+        None => step.reward,
+    };
+    states
+        .into_iter()
+        .zip(steps)
+        .enumerate()
+        .map(|(t, (state, step))| (state, value(t, step) as f32))
+        .collect()
+}
+
 pub fn train_sarl(
     config: &SarlTrainingConfig,
     env: &Config,
@@ -317,28 +340,13 @@ pub fn train_sarl(
         let epsilon = rl.epsilon_start + (rl.epsilon_end - rl.epsilon_start) * fraction;
         let policy = Sarl::new(Arc::new(model.valid()), config.gamma, config.query_env)
             .with_exploration(epsilon, config.seed ^ u64::from(seed));
-        let steps = run_recorded(&mut runner, scene, Box::new(policy), env.robot.visible, config.network.rays());
+        let steps =
+            run_recorded(&mut runner, scene, Box::new(policy), env.robot.visible, config.network.rays());
         if runner.outcome() == Some(crate::metrics::Outcome::Success) {
             successes += 1;
         }
-        // Targets from the target network: r_t + gamma_bar V_target(s_{t+1}); the last is r_T.
-        let plain = Device::flex();
-        let states: Vec<Vec<f32>> = steps.iter().map(Step::joint_states).collect();
-        let next_values: Vec<f32> = if states.len() > 1 {
-            let data: Vec<f32> = states[1..].iter().flatten().copied().collect();
-            let dim = memory.state_dim;
-            let input =
-                Tensor::<3>::from_data(TensorData::new(data, [states.len() - 1, states[1].len() / dim, dim]), &plain);
-            target.forward(input).into_data().try_to_vec::<f32>().expect("f32 values")
-        } else {
-            Vec::new()
-        };
-        for (t, (state, step)) in states.into_iter().zip(&steps).enumerate() {
-            let value = match next_values.get(t) {
-                Some(v) => step.reward + gamma_bar * f64::from(*v),
-                None => step.reward,
-            };
-            memory.push(state, value as f32);
+        for (state, value) in td_targets(&steps, &target, gamma_bar, memory.state_dim) {
+            memory.push(state, value);
         }
         let mut loss = 0.0;
         for _ in 0..rl.batches_per_episode {

@@ -125,7 +125,8 @@ impl Compare {
                 PANES.1
             )));
         }
-        let scorers = crate::sim::Scorers { estimator: models.estimator.clone(), exact: true };
+        let estimator = models.paper(!scene.obstacles.is_empty()).cloned();
+        let scorers = crate::sim::Scorers { estimator, exact: true };
         let mut panes = Vec::new();
         for &robot in robots {
             let mut env = match robot {

@@ -27,7 +27,10 @@ pub fn episode_gif_of(world: &World, pane: usize, width: u32) -> Result<(Vec<u8>
     let timeline = world.resource::<LiveTimeline>();
     let (scene, frames) = match (pane_of(world, pane), mode.0.as_ref()) {
         (Some(p), Some(c)) => (&c.scene, &c.panes[p].frames[..=c.cursor.min(c.panes[p].frames.len() - 1)]),
-        _ => (timeline.scene.as_ref().ok_or(PictureError::Empty("no episode is loaded"))?, &timeline.frames[..]),
+        _ => (
+            timeline.scene.as_ref().ok_or(PictureError::Empty("no episode is loaded"))?,
+            &timeline.frames[..],
+        ),
     };
     let m = settings.measure;
     let shots: Vec<Shot> = frames
@@ -38,7 +41,8 @@ pub fn episode_gif_of(world: &World, pane: usize, width: u32) -> Result<(Vec<u8>
             robot: f.robot,
             humans: f.humans.clone(),
             // An ended episode's last state keeps the colours of the last scored one.
-            empowerment: super::timeline::scored_at(frames, k).map_or(vec![None; f.humans.len()], |s| s.values_of(m)),
+            empowerment: super::timeline::scored_at(frames, k)
+                .map_or(vec![None; f.humans.len()], |s| s.values_of(m)),
             discomforted: f.discomforted(discomfort_dist),
         })
         .collect();

@@ -138,14 +138,22 @@ impl Measuring {
     /// Every measure of each of `humans` for the state `scoring` just scored, step `step` of the
     /// episode of scene seed `seed` (the stochastic estimate's noise is seeded by both, so a
     /// moment shows the same values every time, in the live view and in a compare pane alike).
-    pub fn values(&self, scoring: &crate::sim::Scoring, humans: usize, seed: u32, step: usize) -> Vec<MeasureValues> {
-        let stochastic = self.stochastic.as_ref().filter(|_| !scoring.maps.is_empty()).map(|e| {
+    pub fn values(
+        &self,
+        scoring: &crate::sim::Scoring,
+        humans: usize,
+        seed: u32,
+        step: usize,
+    ) -> Vec<MeasureValues> {
+        let stochastic = self.stochastic.as_ref().filter(|_| !scoring.maps.is_empty()).and_then(|e| {
             let seed = u64::from(seed) ^ (step as u64) << 32;
-            e.estimate(&scoring.maps, &scoring.v_max, &mut crate::rng::NoiseRng::new(seed))
+            let maps = crate::empowerment::occupancy::maps_as(&scoring.maps, &scoring.map, &e.config.map)?;
+            Some(e.estimate(&maps, &scoring.v_max, &mut crate::rng::NoiseRng::new(seed)))
         });
         let mut out = vec![[None; 4]; humans];
         for (i, v) in out.iter_mut().enumerate() {
-            v[ShownMeasure::Paper.index()] = scoring.values.get(i).copied().filter(|_| scoring.estimator.is_some());
+            v[ShownMeasure::Paper.index()] =
+                scoring.values.get(i).copied().filter(|_| scoring.estimator.is_some());
             v[ShownMeasure::Stochastic.index()] = stochastic.as_ref().and_then(|s| s.get(i).copied());
             if let Some(e) = scoring.exact_values.get(i) {
                 v[ShownMeasure::Reach.index()] = Some(e.reach as f32);

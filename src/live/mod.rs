@@ -122,7 +122,8 @@ pub fn open_compare(world: &mut World, robots: &[compare::PaneRobot]) -> Result<
             return Err(LiveError::Unavailable { policy: p.name(), problem });
         }
     }
-    let c = compare::Compare::new(&config, robots, &scene, &models).map_err(|e| LiveError::Compare(e.to_string()))?;
+    let c = compare::Compare::new(&config, robots, &scene, &models)
+        .map_err(|e| LiveError::Compare(e.to_string()))?;
     world.resource_mut::<compare::CompareMode>().0 = Some(c);
     world.resource_mut::<Playback>().playing = false;
     Ok(())
@@ -148,7 +149,7 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
     let row = folder.rows.get(index).cloned().ok_or(LiveError::Replay(format!("no row {index}")))?;
     let models = world.resource::<LiveModels>().clone();
     folder
-        .replay(&row, &models.models, models.estimator.clone())
+        .replay(&row, &models.models, models.paper(folder.has_walls(&row)).cloned())
         .map_err(|e| LiveError::Replay(e.to_string()))?;
     let config = folder.config_of(&row);
     let scene = folder.scene_of(&row).map_err(|e| LiveError::Replay(e.to_string()))?;
@@ -657,6 +658,8 @@ fn start_episode(
     env::configure(world, config.clone());
     *world.resource_mut::<LiveSettings>() = settings.clone();
     let policy = robot_of(world, settings.policy, &config)?;
+    let estimator = world.resource::<LiveModels>().paper(!scene.obstacles.is_empty()).cloned();
+    world.resource_mut::<crate::sim::scoring::Scoring>().use_estimator(estimator);
     env::reset_world(world, scene, policy, settings.visible);
     *world.resource_mut::<LiveSeries>() = LiveSeries {
         empowerment: vec![Vec::new(); scene.humans.len()],

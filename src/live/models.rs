@@ -8,6 +8,7 @@ use bevy::prelude::*;
 
 use crate::config::RobotPolicyKind;
 use crate::empowerment::Estimator;
+use crate::empowerment::inference::{PAPER_FOLDER, STOCHASTIC_FOLDER, WALLS_FOLDER};
 use crate::policy::{LearnedModels, ModelDirs};
 
 #[derive(Resource, Clone, Debug, Default)]
@@ -15,6 +16,8 @@ pub struct LiveModels {
     /// The learned policies' models and problems, by kind.
     pub models: LearnedModels,
     pub estimator: Option<Arc<Estimator>>,
+    /// The paper estimator whose maps see walls (`empowerment-walls/`), for scenes with walls.
+    pub walls_estimator: Option<Arc<Estimator>>,
     /// The stochastic-transition estimator (`empowerment-stochastic/`), shown beside the paper's.
     pub stochastic: Option<Arc<Estimator>>,
     pub empowerment_problem: Option<String>,
@@ -24,12 +27,20 @@ impl LiveModels {
     /// Loads whatever of `dir/{empowerment,NAME...}` loads; never fails.
     pub fn load(dir: &Path) -> Self {
         let mut live = Self { models: LearnedModels::load_all(&ModelDirs::under(dir)), ..Self::default() };
-        match Estimator::load(&dir.join("empowerment")) {
+        match Estimator::load(&dir.join(PAPER_FOLDER)) {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
         }
-        live.stochastic = Estimator::load(&dir.join("empowerment-stochastic")).ok().map(Arc::new);
+        live.walls_estimator = Estimator::load(&dir.join(WALLS_FOLDER)).ok().map(Arc::new);
+        live.stochastic = Estimator::load(&dir.join(STOCHASTIC_FOLDER)).ok().map(Arc::new);
         live
+    }
+
+    /// The paper estimator a scene is scored with: the walls model where the scene has walls and
+    /// that model is loaded (the browser embeds only the open floor's), else the open floor's.
+    pub fn paper(&self, walled: bool) -> Option<&Arc<Estimator>> {
+        let walls = self.walls_estimator.as_ref().filter(|_| walled);
+        walls.or(self.estimator.as_ref())
     }
 
     /// The shipped models compiled into the binary (the browser build and the Python package,

@@ -138,15 +138,12 @@ impl ResultsFolder {
     /// Refuses models whose files are not those the folder lists (by digest).
     /// An ONNX policy's file counts where it is `onnx_files` or the file the folder's config names.
     pub fn check_models(&self, models_dir: &Path, onnx_files: &[&Path]) -> Result<(), ReplayError> {
-        let shipped = [
-            "empowerment/model.bpk",
-            "empowerment/config.toml",
-            "sarl/model.bpk",
-            "sarl/config.toml",
-            "sac/actor.bpk",
-            "sac/config.toml",
-        ]
-        .map(|f| models_dir.join(f));
+        use crate::empowerment::inference::{PAPER_FOLDER, WALLS_FOLDER};
+        let dirs = crate::policy::ModelDirs::under(models_dir);
+        let estimators =
+            [PAPER_FOLDER, WALLS_FOLDER].into_iter().flat_map(|d| Estimator::files(&models_dir.join(d)));
+        let shipped: Vec<_> =
+            dirs.files_of(&crate::policy::registry::kinds()).into_iter().chain(estimators).collect();
         let named = self.config.robot.onnx_model.iter().map(std::path::PathBuf::from);
         let onnx = onnx_files.iter().map(|f| f.to_path_buf());
         let ours: Vec<String> = shipped
@@ -201,6 +198,11 @@ impl ResultsFolder {
             None => generate(&self.config_of(row).scenario_spec(), row.seed)
                 .map_err(|e| ReplayError::Unavailable(format!("case {}: {e}", row.case))),
         }
+    }
+
+    /// Whether `row`'s scene has walls (it is then scored by the walls estimator).
+    pub fn has_walls(&self, row: &ReplayRow) -> bool {
+        self.scene_of(row).is_ok_and(|s| !s.obstacles.is_empty())
     }
 
     /// The simulation config of `row`'s episode.

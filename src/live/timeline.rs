@@ -50,7 +50,14 @@ impl Frame {
 
     /// Records what the step from this state measured in `world` (the world just stepped from it):
     /// every measure, the gaps, the crowd and the maps.
-    pub fn score(&mut self, world: &World, measuring: &measure::Measuring, seed: u32, step: usize, gaps: &[f64]) {
+    pub fn score(
+        &mut self,
+        world: &World,
+        measuring: &measure::Measuring,
+        seed: u32,
+        step: usize,
+        gaps: &[f64],
+    ) {
         let scoring = world.resource::<crate::sim::Scoring>();
         self.values = measuring.values(scoring, self.humans.len(), seed, step);
         self.maps = (!scoring.maps.is_empty()).then(|| (scoring.maps.clone(), scoring.v_max.clone()));

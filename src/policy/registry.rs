@@ -75,7 +75,8 @@ impl LearnedPolicy for FolderPolicy {
 }
 
 /// The built-in learned policies, in the order tables and menus list them: one line each.
-pub static BUILT_IN: &[&dyn LearnedPolicy] = &[&super::sarl::SARL, &super::sac::SAC];
+pub static BUILT_IN: &[&dyn LearnedPolicy] =
+    &[&super::sarl::SARL, &super::sac::SAC, &super::sarl::SARL_WALLS, &super::sac::SAC_WALLS];
 
 /// Policies registered at run time ([`register`]: a plug-in, a test's dummy).
 static REGISTERED: RwLock<Vec<&'static dyn LearnedPolicy>> = RwLock::new(Vec::new());

@@ -51,6 +51,16 @@ pub static SAC: FolderPolicy = FolderPolicy {
     embedded: Some(embedded),
 };
 
+/// SAC trained on the open floor and every walled scenario, observing contract 2
+/// (`assets/configs/sac-walls.toml`): the model folder `sac-walls/`. Not compiled in.
+pub static SAC_WALLS: FolderPolicy = FolderPolicy {
+    name: "sac-walls",
+    label: "SAC (walls)",
+    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
+    load: |dir| load_sac(dir).map(SacModel::of),
+    embedded: None,
+};
+
 /// A loaded SAC actor and what it observes.
 #[derive(Debug)]
 pub struct SacModel {

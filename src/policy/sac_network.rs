@@ -132,7 +132,8 @@ mod tests {
     #[test]
     fn the_log_density_matches_the_change_of_variables() {
         let device = Device::flex();
-        let config = SacNetworkConfig { humans_observed: 1, actor: vec![8], critic: vec![8], sees_walls: false };
+        let config =
+            SacNetworkConfig { humans_observed: 1, actor: vec![8], critic: vec![8], sees_walls: false };
         let actor = Actor::new(&config, &device);
         let obs = Tensor::<2>::from_data(TensorData::new(vec![0.3f32; 12], [1, 12]), &device);
         let eps = Tensor::<2>::from_data(TensorData::new(vec![0.7f32, -1.2], [1, 2]), &device);

@@ -48,6 +48,16 @@ pub static SARL: FolderPolicy = FolderPolicy {
     embedded: Some(embedded),
 };
 
+/// SARL trained on the open floor and every walled scenario, seeing 16 rays to the walls
+/// (`assets/configs/sarl-walls.toml`): the model folder `sarl-walls/`. Not compiled in.
+pub static SARL_WALLS: FolderPolicy = FolderPolicy {
+    name: "sarl-walls",
+    label: "SARL (walls)",
+    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
+    load: |dir| load_sarl(dir).map(SarlModel::of),
+    embedded: None,
+};
+
 /// A loaded SARL model: its value network, its discount and its lookahead form.
 #[derive(Debug)]
 pub struct SarlModel {
@@ -261,13 +271,19 @@ impl RobotPolicy for Sarl {
         let heading = ob.robot_heading_on();
         for &a in &actions {
             let next = FullState { position: robot.position + a * dt, velocity: a, ..heading };
-            let into_wall = !ob.walls.is_empty() && ob.walls.clearance_along(robot.position, next.position) < robot.radius;
-            let reward = if into_wall { -0.25 } else { lookahead_reward(&FullState { goal: robot.goal, ..next }, &next_humans, dt) };
+            let into_wall = !ob.walls.is_empty()
+                && ob.walls.clearance_along(robot.position, next.position) < robot.radius;
+            let reward = if into_wall {
+                -0.25
+            } else {
+                lookahead_reward(&FullState { goal: robot.goal, ..next }, &next_humans, dt)
+            };
             rewards.push(reward);
             let rays = Self::rays_of(self.model.rays(), &next, ob.walls);
             Self::push_joint_states(&next, &next_humans, &rays, &mut states);
         }
-        let input = Tensor::<3>::from_data(TensorData::new(states, [actions.len(), count, dim]), &self.device);
+        let input =
+            Tensor::<3>::from_data(TensorData::new(states, [actions.len(), count, dim]), &self.device);
         let values: Vec<f32> =
             self.model.forward_fast(input).into_data().try_to_vec::<f32>().expect("the values should be f32");
         let discount = self.gamma.powf(dt * robot.v_pref);

@@ -60,6 +60,15 @@ pub struct Scoring {
 }
 
 impl Scoring {
+    /// Scores with `estimator` from now on, its maps shaped as it was trained (a walls channel or
+    /// none); without one the maps keep their shape.
+    pub fn use_estimator(&mut self, estimator: Option<Arc<Estimator>>) {
+        if let Some(e) = &estimator {
+            self.map = OccupancyMapConfig { include_robot: self.map.include_robot, ..e.config.map.clone() };
+        }
+        self.estimator = estimator;
+    }
+
     pub fn new(map: OccupancyMapConfig, scorers: Scorers) -> Self {
         Self {
             map,
@@ -120,6 +129,7 @@ impl Plugin for ScoringPlugin {
 /// estimator or a transition log; plain evaluation skips the work).
 pub fn occupancy_system(
     snapshot: Res<Snapshot>,
+    walls: Res<super::SceneWalls>,
     mut scoring: ResMut<Scoring>,
     log: Option<Res<TransitionLog>>,
 ) {
@@ -152,6 +162,7 @@ pub fn occupancy_system(
             me.position.to_array(),
             scoring.headings[i],
             others,
+            &walls.0,
             &mut scoring.scratch,
         );
         debug_assert_eq!(scoring.scratch.len(), len);

@@ -10,7 +10,7 @@ pub mod route;
 
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query::{self, PointQuery, Ray, RayCast, ShapeCastOptions};
-use parry2d_f64::shape::{Ball, Segment};
+use parry2d_f64::shape::{Ball, Cuboid, Segment};
 
 use crate::orca::{Obstacles, Vector2};
 
@@ -162,6 +162,22 @@ impl Walls {
     pub fn ray(&self, origin: Vector, direction: Vector, range: f64) -> f64 {
         let ray = Ray::new(origin, direction);
         self.edges.iter().filter_map(|edge| edge.cast_local_ray(&ray, range, true)).fold(range, f64::min)
+    }
+
+    /// Whether a wall lies in the square of half-side `half` centred on `centre` and turned by
+    /// `angle` (radians): an edge crossing it, or the square inside a solid (parry2d's
+    /// intersection test of a cuboid against each edge). An occupancy map's static channel.
+    pub fn in_square(&self, centre: Vector, half: f64, angle: f64) -> bool {
+        if self.is_empty() {
+            return false;
+        }
+        let square = Cuboid::new(Vector::splat(half));
+        let at = Pose::new(centre, angle);
+        self.inside(centre)
+            || self
+                .edges
+                .iter()
+                .any(|edge| query::intersection_test(&at, &square, &Pose::IDENTITY, edge).unwrap_or(false))
     }
 
     /// `count` rays from `origin`, the first along `heading` (radians) and the rest evenly round

@@ -96,7 +96,8 @@ impl Walls {
         let mut clearance = vec![near as f32; if near > 0.0 { w * h } else { 0 }];
         for y in 0..h {
             for x in 0..w {
-                let (i, centre) = (y * w + x, lo + Vector::new((x as f64 + 0.5) * cell, (y as f64 + 0.5) * cell));
+                let (i, centre) =
+                    (y * w + x, lo + Vector::new((x as f64 + 0.5) * cell, (y as f64 + 0.5) * cell));
                 blocked[i] = buckets.blocks(self, centre, reach);
                 if near > 0.0 && !blocked[i] {
                     clearance[i] = buckets.distance(self, centre, near) as f32;

@@ -102,9 +102,13 @@ impl Route {
             // The way ends at the goal itself, not the centre of its square.
             way.pop();
         }
-        let points: Vec<Vector> =
-            way.iter().map(|&j| self.grid.centre(j)).chain((self.cost[i] == 0).then_some(self.goal)).collect();
-        let farthest = |room: f64| points.iter().rev().copied().find(|&p| walls.clearance_along(from, p) >= room);
+        let points: Vec<Vector> = way
+            .iter()
+            .map(|&j| self.grid.centre(j))
+            .chain((self.cost[i] == 0).then_some(self.goal))
+            .collect();
+        let farthest =
+            |room: f64| points.iter().rev().copied().find(|&p| walls.clearance_along(from, p) >= room);
         farthest(roomy).or_else(|| farthest(self.radius)).or(points.first().copied()).unwrap_or(self.goal)
     }
 
