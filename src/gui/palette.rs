@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 
-pub use crate::palette::{EMPOWERMENT_RANGE, position, scale};
+pub use crate::palette::scale;
 
 /// Materials in the scale (one handle per step avoids a material per human per frame).
 pub const STEPS: usize = 32;

@@ -362,7 +362,7 @@ fn playback_controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState,
         }
     });
     // This episode's worst moments: a click goes there and opens that human's teaching view.
-    let moments = s.timeline.worst_moments(5);
+    let moments = s.timeline.worst_moments(5, s.settings.measure);
     if !moments.is_empty() {
         ui.label("worst moments (largest one-step drops of a human's empowerment):");
         ui.horizontal_wrapped(|ui| {

@@ -414,8 +414,8 @@ fn follow_simulation_system(
         }
     }
     if let Ok((position, velocity, radius, visible, mut transform, mut material)) = robot.single_mut() {
-        let (at, v) = match shown {
-            Some(f) => (bevy::math::DVec2::from(f.robot.position), bevy::math::DVec2::from(f.robot.velocity)),
+        let (at, v) = match shown.and_then(|f| f.robot.as_ref()) {
+            Some(r) => (bevy::math::DVec2::from(r.position), bevy::math::DVec2::from(r.velocity)),
             None => (position.0, velocity.0),
         };
         transform.translation = at.as_vec2().extend(2.5);
@@ -464,7 +464,7 @@ fn trail_system(
 fn camera_viewport_system(
     viewport: Res<SceneViewport>,
     view: Res<SceneView>,
-    sim: Res<SimConfig>,
+    (sim, walls): (Res<SimConfig>, Res<SceneWalls>),
     window: Single<&Window, With<PrimaryWindow>>,
     mut camera: Query<(&mut Camera, &mut Projection, &mut Transform), With<SceneCamera>>,
 ) {
@@ -484,7 +484,11 @@ fn camera_viewport_system(
         })
     });
     let s = &sim.config.scenario;
-    let extent = 2.0 * (s.circle_radius.max(s.square_width / 2.0) as f32 + 1.5);
+    let open = 2.0 * (s.circle_radius.max(s.square_width / 2.0) as f32 + 1.5);
+    // Walls may run farther than the crowd (a hallway's ends): at zoom 1 they fit too, up to 24 m.
+    let far =
+        walls.0.polygons().iter().flatten().map(|p| p[0].abs().max(p[1].abs()) as f32).fold(0.0, f32::max);
+    let extent = open.max((2.0 * far + 1.0).min(24.0));
     if let Projection::Orthographic(ortho) = &mut *projection {
         let current = match ortho.scaling_mode {
             ScalingMode::AutoMin { min_width, .. } => Some(min_width),
