@@ -464,7 +464,7 @@ fn trail_system(
 fn camera_viewport_system(
     viewport: Res<SceneViewport>,
     view: Res<SceneView>,
-    (sim, walls): (Res<SimConfig>, Res<SceneWalls>),
+    sim: Res<SimConfig>,
     window: Single<&Window, With<PrimaryWindow>>,
     mut camera: Query<(&mut Camera, &mut Projection, &mut Transform), With<SceneCamera>>,
 ) {
@@ -484,11 +484,7 @@ fn camera_viewport_system(
         })
     });
     let s = &sim.config.scenario;
-    let open = 2.0 * (s.circle_radius.max(s.square_width / 2.0) as f32 + 1.5);
-    // Walls may run farther than the crowd (a hallway's ends): at zoom 1 they fit too, up to 24 m.
-    let far =
-        walls.0.polygons().iter().flatten().map(|p| p[0].abs().max(p[1].abs()) as f32).fold(0.0, f32::max);
-    let extent = open.max((2.0 * far + 1.0).min(24.0));
+    let extent = 2.0 * (s.circle_radius.max(s.square_width / 2.0) as f32 + 1.5);
     if let Projection::Orthographic(ortho) = &mut *projection {
         let current = match ortho.scaling_mode {
             ScalingMode::AutoMin { min_width, .. } => Some(min_width),
