@@ -78,17 +78,13 @@ fn no_agent_passes_through_a_wall_and_humans_keep_off_them() {
     }
 }
 
+/// A standing CrowdNav-sized agent at `position` bound for `goal`.
+fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
+    AgentInit { position, goal, velocity: [0.0, 0.0], radius: 0.3, v_pref: 1.0, theta: 0.0, route: vec![] }
+}
+
 #[test]
 fn a_robot_that_drives_into_a_wall_has_collided_and_stops_there() {
-    let agent = |position: [f64; 2], goal: [f64; 2]| AgentInit {
-        position,
-        goal,
-        velocity: [0.0, 0.0],
-        radius: 0.3,
-        v_pref: 1.0,
-        theta: 0.0,
-        route: vec![],
-    };
     // A wall across the robot's way (no door): Linear drives straight into it.
     let scene = Scene {
         seed: 0,
@@ -112,15 +108,6 @@ fn a_robot_that_drives_into_a_wall_has_collided_and_stops_there() {
 
 #[test]
 fn robots_head_for_their_waypoint_through_a_door_off_their_straight_way() {
-    let agent = |position: [f64; 2], goal: [f64; 2]| AgentInit {
-        position,
-        goal,
-        velocity: [0.0, 0.0],
-        radius: 0.3,
-        v_pref: 1.0,
-        theta: 0.0,
-        route: vec![],
-    };
     // A wall across the way with its 1 m door 2 m to the side: the straight way is blocked, and a
     // robot heading straight for its goal stalls against the wall (ORCA) or hits it (Linear).
     let scene = Scene {
