@@ -84,6 +84,12 @@ pub const WALL_FILL_RGB8: [u8; 3] = [178, 178, 184];
 /// How thick (m) a wall's edge is drawn.
 pub const WALL_WIDTH: f64 = 0.1;
 
+/// A visibility setting's colour in figures (the trade-off curve): invisible dark blue, visible
+/// purple, apart from every policy's.
+pub fn setting_rgb8(visible: bool) -> [u8; 3] {
+    if visible { [117, 52, 160] } else { [20, 60, 120] }
+}
+
 /// A policy's colour in figures (matplotlib's first four, as the paper's plots), grey for others.
 pub fn policy_rgb8(name: &str) -> [u8; 3] {
     match name {
@@ -93,6 +99,7 @@ pub fn policy_rgb8(name: &str) -> [u8; 3] {
         "linear" => [214, 39, 40],
         "sac-walls" => [188, 189, 34],
         "sarl-walls" => [23, 190, 207],
+        "sarl-e" => [148, 103, 189],
         _ => [100, 100, 100],
     }
 }

@@ -3,9 +3,9 @@
 //! and bad pane lists are refused.
 
 use empowernav::config::{Config, RobotPolicyKind};
+use empowernav::empowerment::Measure;
 use empowernav::live::LiveModels;
 use empowernav::live::compare::{Compare, PaneRobot};
-use empowernav::live::measure::ShownMeasure;
 use empowernav::scenario::generate;
 use empowernav::sim::Env;
 use std::path::PathBuf;
@@ -52,12 +52,12 @@ fn lockstep_panes_equal_separate_runs_step_for_step() {
                 let step = env.step();
                 let f = &pane.frames[k];
                 let paper: Vec<f32> =
-                    (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Paper)).collect();
+                    (0..f.humans.len()).filter_map(|h| f.value(h, Measure::Paper)).collect();
                 assert_eq!(paper, env.scoring().values, "pane {p} step {k}");
                 // The exact references too, so a pane shows whichever measure the view does.
                 let reach: Vec<f32> = env.scoring().exact_values.iter().map(|e| e.reach as f32).collect();
                 let shown: Vec<f32> =
-                    (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Reach)).collect();
+                    (0..f.humans.len()).filter_map(|h| f.value(h, Measure::Reach)).collect();
                 assert_eq!(shown, reach, "pane {p} step {k}");
                 assert!(!reach.is_empty());
                 assert_eq!(f.gaps.as_deref(), Some(&step.gaps[..]), "pane {p} step {k}");
@@ -80,7 +80,7 @@ fn lockstep_panes_equal_separate_runs_step_for_step() {
             let values: Vec<f32> = pane
                 .frames
                 .iter()
-                .flat_map(|f| (0..f.humans.len()).filter_map(|h| f.value(h, ShownMeasure::Paper)))
+                .flat_map(|f| (0..f.humans.len()).filter_map(|h| f.value(h, Measure::Paper)))
                 .collect();
             assert_eq!(values, env.result().metrics.empowerment, "pane {p}");
         }
@@ -142,7 +142,7 @@ fn the_worst_moments_are_the_largest_drops_in_order() {
     let set = |c: &mut Compare, p: usize, k: usize, v: Vec<f32>| {
         let values = &mut c.panes[p].frames[k].values;
         for (h, x) in v.into_iter().enumerate() {
-            values[h][ShownMeasure::Reach.index()] = Some(x);
+            values[h][Measure::Reach.index()] = Some(x);
         }
     };
     let flat = |x: f32| vec![x; humans];
@@ -162,19 +162,19 @@ fn the_worst_moments_are_the_largest_drops_in_order() {
     set(&mut c, 1, 2, v.clone());
     v[0] = 1.5;
     set(&mut c, 1, 3, v);
-    let moments = c.worst_moments(10, ShownMeasure::Reach);
+    let moments = c.worst_moments(10, Measure::Reach);
     let got: Vec<(usize, usize, usize, f32)> =
         moments.iter().map(|m| (m.pane, m.human, m.step, m.drop)).collect();
     assert_eq!(got, vec![(1, 0, 1, 0.9), (0, 1, 2, 0.5), (1, 0, 3, 0.5)]);
     assert!(moments[0].distance.is_none(), "no robot in the no-robot pane");
     assert!(moments[1].distance.is_some());
-    assert_eq!(c.worst_moments(1, ShownMeasure::Reach).len(), 1);
+    assert_eq!(c.worst_moments(1, Measure::Reach).len(), 1);
     // Differences are to the no-robot pane.
     assert_eq!(c.reference(), 1);
-    assert_eq!(c.difference(0, 1, 2, ShownMeasure::Reach), Some(-0.5));
-    assert_eq!(c.difference(1, 0, 2, ShownMeasure::Reach), Option::None, "the reference pane itself");
+    assert_eq!(c.difference(0, 1, 2, Measure::Reach), Some(-0.5));
+    assert_eq!(c.difference(1, 0, 2, Measure::Reach), Option::None, "the reference pane itself");
     // Another measure's values are its own (these were not set).
-    assert_ne!(c.difference(0, 1, 2, ShownMeasure::Paper), Some(-0.5));
+    assert_ne!(c.difference(0, 1, 2, Measure::Paper), Some(-0.5));
 }
 
 #[test]

@@ -153,14 +153,14 @@ fn percent_encoding_round_trips_any_text() {
 
 #[test]
 fn the_measure_shown_is_part_of_a_link() {
-    use empowernav::live::measure::ShownMeasure;
+    use empowernav::empowerment::Measure;
     let query = "?policy=orca&humans=5&scenario=circle&visible=0&case=2&measure=reach&step=6";
     let (mut app, notices) = opened(query);
     assert!(notices.is_empty(), "{notices:?}");
     let world = app.world_mut();
-    assert_eq!(world.resource::<LiveSettings>().measure, ShownMeasure::Reach);
+    assert_eq!(world.resource::<LiveSettings>().measure, Measure::Reach);
     let frame = world.resource::<LiveTimeline>().coloured_by().expect("a scored step").clone();
-    let reach = frame.value(0, ShownMeasure::Reach).expect("reach is measured");
+    let reach = frame.value(0, Measure::Reach).expect("reach is measured");
     assert!((0.0..=33f32.ln() + 1e-6).contains(&reach), "reach {reach} in 0..=ln 33");
     assert_eq!(Link::of_world(world).query(), query);
     let (_, notices) = opened("?measure=empowerment");

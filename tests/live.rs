@@ -290,7 +290,7 @@ fn every_lesson_opens_its_scene_and_a_bad_number_is_refused() {
 
 #[test]
 fn the_live_views_worst_moments_rank_the_kept_steps() {
-    use empowernav::live::measure::ShownMeasure;
+    use empowernav::empowerment::Measure;
     use empowernav::live::timeline::AgentFrame;
     use empowernav::live::{Frame, LiveTimeline};
     let at = |x: f64| AgentFrame { position: [x, 0.0], velocity: [0.0, 0.0], radius: 0.3 };
@@ -311,7 +311,7 @@ fn the_live_views_worst_moments_rank_the_kept_steps() {
         frame(0.5, [Some(2.0), Some(2.5)]),
         frame(0.75, [Some(2.5), Some(1.0)]),
     ];
-    let m = timeline.worst_moments(10, ShownMeasure::Paper);
+    let m = timeline.worst_moments(10, Measure::Paper);
     let got: Vec<(usize, usize, f32)> = m.iter().map(|m| (m.human, m.step, m.drop)).collect();
     assert_eq!(
         got,
@@ -319,19 +319,19 @@ fn the_live_views_worst_moments_rank_the_kept_steps() {
         "drops only, largest first; rises and unscored steps skipped"
     );
     assert!((m[1].distance.unwrap() - 1.4).abs() < 1e-12, "distance between bodies");
-    assert_eq!(timeline.worst_moments(1, ShownMeasure::Paper).len(), 1);
-    assert!(timeline.worst_moments(10, ShownMeasure::Reach).is_empty(), "reach was not measured here");
+    assert_eq!(timeline.worst_moments(1, Measure::Paper).len(), 1);
+    assert!(timeline.worst_moments(10, Measure::Reach).is_empty(), "reach was not measured here");
 }
 
 #[test]
 fn switching_the_measure_recolours_every_kept_step_and_keeps_the_episode() {
+    use empowernav::empowerment::Measure;
     use empowernav::live::LiveTimeline;
-    use empowernav::live::measure::ShownMeasure;
     let mut app = headless_live_app(models());
     let world = app.world_mut();
     // Lesson 1: a lone walker (human 0) on open floor, shown on reach.
     apply(world, LiveCommand::Lesson(1)).unwrap();
-    assert_eq!(world.resource::<LiveSettings>().measure, ShownMeasure::Reach);
+    assert_eq!(world.resource::<LiveSettings>().measure, Measure::Reach);
     world.resource_mut::<Playback>().playing = true;
     advance(world, 1.0);
     let step = world.resource::<SimClock>().step;
@@ -348,17 +348,17 @@ fn switching_the_measure_recolours_every_kept_step_and_keeps_the_episode() {
     let middle = value(world, 2).unwrap();
     assert!(middle < 0.5, "the knot's middle human has reach {middle}");
     let paper = {
-        apply(world, LiveCommand::SetMeasure(ShownMeasure::Paper)).unwrap();
+        apply(world, LiveCommand::SetMeasure(Measure::Paper)).unwrap();
         shown(world).unwrap()
     };
     assert!(paper > 2.0, "the paper's estimator on a lone walker: {paper}");
-    apply(world, LiveCommand::SetMeasure(ShownMeasure::MapExact)).unwrap();
+    apply(world, LiveCommand::SetMeasure(Measure::MapExact)).unwrap();
     assert_eq!(shown(world), Some(0.0), "map_exact of a lone walker");
     // Every kept step and the plot's series follow; the episode goes on where it was.
     let timeline = world.resource::<LiveTimeline>();
     let scored: Vec<_> = timeline.frames.iter().filter(|f| f.is_scored()).collect();
     assert_eq!(scored.len(), step, "every state a step started from is scored");
-    assert!(scored.iter().all(|f| f.value(0, ShownMeasure::MapExact) == Some(0.0)));
+    assert!(scored.iter().all(|f| f.value(0, Measure::MapExact) == Some(0.0)));
     assert!(world.resource::<LiveSeries>().empowerment[0].iter().all(|&v| v == 0.0));
     assert_eq!(world.resource::<SimClock>().step, step);
     // The lesson's text says what each measure gives a lone walker.
@@ -370,10 +370,10 @@ fn switching_the_measure_recolours_every_kept_step_and_keeps_the_episode() {
 
 #[test]
 fn which_commands_restart_is_said_in_one_place() {
-    use empowernav::live::measure::ShownMeasure;
+    use empowernav::empowerment::Measure;
     // These keep the episode (and, in the window, the selected human and its teaching view).
     for keeps in [
-        LiveCommand::SetMeasure(ShownMeasure::Reach),
+        LiveCommand::SetMeasure(Measure::Reach),
         LiveCommand::LoadOnnx { file_name: "mine.onnx".into(), bytes: Vec::new() },
         LiveCommand::SetPolicy(empowernav::config::RobotPolicyKind::Linear),
         LiveCommand::SetVisible(true),
@@ -393,6 +393,6 @@ fn which_commands_restart_is_said_in_one_place() {
     let world = app.world_mut();
     apply(world, LiveCommand::Step).unwrap();
     let step = world.resource::<SimClock>().step;
-    apply(world, LiveCommand::SetMeasure(ShownMeasure::Reach)).unwrap();
+    apply(world, LiveCommand::SetMeasure(Measure::Reach)).unwrap();
     assert_eq!(world.resource::<SimClock>().step, step);
 }

@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use bevy::math::DVec2;
 use empowernav::config::{Config, ConfigError, MAX_HUMANS, OnnxName, RobotPolicyKind};
-use empowernav::empowerment::{Estimator, Measures};
+use empowernav::empowerment::{Estimator, Measure, Measures};
 use empowernav::experiment::eval::{EPISODE_COLUMNS, episode_row, run_cases, summarize};
 use empowernav::metrics::{EpisodeSummary, Outcome};
 use empowernav::policy::sac::{observation, velocity_of};
@@ -327,7 +327,7 @@ impl Worlds {
             None if empowerment => Measures::default(),
             None => Measures::NONE,
         };
-        if measures.paper && !empowerment {
+        if measures.has(Measure::Paper) && !empowerment {
             return Err(bad(
                 "measures",
                 "paper",
@@ -368,12 +368,12 @@ impl Worlds {
                 ),
             ));
         }
-        let estimator = if measures.paper { Some(shipped_estimator()?) } else { None };
+        let estimator = if measures.has(Measure::Paper) { Some(shipped_estimator()?) } else { None };
         let scorers = Scorers { estimator, exact: measures.exact() };
         let worlds = (0..num_envs as usize)
             .map(|i| World::new(&config, scorers.clone(), Scenes::Seeds { next: i as u64 }, record_episodes))
             .collect();
-        let scored = measures.paper;
+        let scored = measures.has(Measure::Paper);
         Ok(Self { worlds, config, obs, scored, measures, record: record_episodes })
     }
 

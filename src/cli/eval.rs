@@ -81,7 +81,7 @@ impl EvalArgs {
 /// shipped one for the scene (`assets/models/empowerment`, or `empowerment-walls` on a scene with
 /// walls where it is there) if present, or none.
 fn estimator_of(args: &EvalArgs, walled: bool) -> Result<Option<(Arc<Estimator>, PathBuf)>, CliError> {
-    if args.no_empowerment || !args.measures.paper {
+    if args.no_empowerment || !args.measures.has(empowernav::empowerment::Measure::Paper) {
         return Ok(None);
     }
     // As the visualiser: the walls model where it is there, else the open floor's (which then

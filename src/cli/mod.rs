@@ -11,6 +11,7 @@ mod gui;
 mod orca_replay;
 mod render;
 mod stats;
+mod sweep;
 mod train;
 
 use std::path::{Path, PathBuf};
@@ -103,7 +104,7 @@ struct SimArgs {
     /// TOML config (default: CrowdNav's, as in assets/configs/crowdnav.toml).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Robot policy (overrides robot.policy): orca, linear, a learned one (sarl, sac, sarl-walls, sac-walls), or
+    /// Robot policy (overrides robot.policy): orca, linear, a learned one (sarl, sac, sarl-walls, sac-walls, sarl-e), or
     /// onnx:PATH (an ONNX graph, README "Evaluate your own policy").
     #[arg(long, value_parser = policy_parser)]
     policy: Option<PolicySpec>,
@@ -165,10 +166,7 @@ fn check_out_file(flag: &str, file: &Path) -> Result<(), CliError> {
 
 /// `--measure`: one measure's name.
 fn measure_parser(value: &str) -> Result<empowernav::empowerment::Measure, String> {
-    empowernav::empowerment::Measure::parse(value).ok_or_else(|| {
-        let names: Vec<&str> = empowernav::empowerment::Measure::ALL.iter().map(|m| m.name()).collect();
-        format!("unknown measure {value:?}: allowed one of {}", names.join(", "))
-    })
+    empowernav::empowerment::Measure::parse_reported(value)
 }
 
 /// `--policy`: a policy the registry knows (`empowernav::policy::registry`), or `onnx:PATH`.

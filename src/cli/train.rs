@@ -17,6 +17,51 @@ pub enum TrainCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// SARL-E: SARL trained with the humans' empowerment (the config's `[empowerment]`: SCR's
+    /// value target or a reward term); `--sweep` trains the config's `[sweep]` weights at their
+    /// reduced budget and measures each on validation seeds (the trade-off curve).
+    #[command(name = "sarl-e")]
+    SarlE {
+        /// Training config (TOML with an `[empowerment]` table; assets/configs/sarl-e.toml).
+        #[arg(long)]
+        config: PathBuf,
+        /// Where the model goes (with --sweep: the sweep's folder).
+        #[arg(long)]
+        out: PathBuf,
+        /// Train and measure the config's `[sweep]` points instead of one model.
+        #[arg(long)]
+        sweep: bool,
+        /// With --sweep: only the I-th of N disjoint slices of the points (1-based); `train
+        /// sarl-e-merge` gathers them.
+        #[arg(long, value_name = "I/N", requires = "sweep", value_parser = empowernav::experiment::Shard::parse)]
+        shard: Option<empowernav::experiment::Shard>,
+    },
+    /// The trade-off curve from every point of a sharded `train sarl-e --sweep` (each point
+    /// checked to be this config's).
+    #[command(name = "sarl-e-merge")]
+    SarlEMerge {
+        /// The sweep's config (the one each slice ran).
+        #[arg(long)]
+        config: PathBuf,
+        /// The sweep's folder (the slices' shared --out).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Two SARL-E models on the same validation seeds (never the test seeds), both settings, and
+    /// the paired test of each measure's cost: which to ship.
+    #[command(name = "sarl-e-pick")]
+    SarlEPick {
+        /// The first model folder.
+        a: PathBuf,
+        /// The second model folder.
+        b: PathBuf,
+        /// Validation seeds, 1..=10000.
+        #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+        episodes: u64,
+        /// The JSON report.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// SAC: ORCA demonstrations, pre-training on them, then soft actor-critic.
     Sac {
         /// Training config (TOML; default: the paper's settings).
@@ -33,19 +78,41 @@ impl TrainCommand {
     pub fn run(&self) -> Result<(), CliError> {
         match self {
             Self::Sarl { config, out } => train_sarl(config.as_deref(), out),
+            Self::SarlE { config, out, sweep: false, .. } => {
+                let parsed = read_sarl_config(Some(config))?;
+                if parsed.empowerment.is_none() {
+                    return Err(input(format!(
+                        "{}: [empowerment] is missing: allowed a table with form (target or reward), measure \
+                         and weight (SARL-E trains with the humans' empowerment)",
+                        config.display()
+                    )));
+                }
+                train_sarl(Some(config), out)
+            }
+            Self::SarlE { config, out, sweep: true, shard } => super::sweep::run(config, out, *shard),
+            Self::SarlEMerge { config, out } => super::sweep::merge(config, out),
+            Self::SarlEPick { a, b, episodes, out } => super::sweep::pick(a, b, *episodes as usize, out),
             Self::Sac { config, out } => train_sac(config.as_deref(), out),
         }
     }
 }
 
-fn train_sarl(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
+/// A SARL training config (default: CrowdNav's), every field checked.
+pub fn read_sarl_config(
+    config: Option<&Path>,
+) -> Result<empowernav::config::sarl::SarlTrainingConfig, CliError> {
     use empowernav::config::sarl::SarlTrainingConfig;
-    use empowernav::learn::sarl_training::{save_sarl, train_sarl};
     let config: SarlTrainingConfig = match config {
         Some(p) => empowernav::config::load_toml(p, empowernav::config::parse_toml).map_err(input)?,
         None => SarlTrainingConfig::default(),
     };
     config.validate().map_err(input)?;
+    Ok(config)
+}
+
+fn train_sarl(config: Option<&Path>, out: &Path) -> Result<(), CliError> {
+    use empowernav::learn::sarl_training::{save_sarl, train_sarl};
+    let config = read_sarl_config(config)?;
     check_out("--out", out)?;
     let bar = progress_bar(1, "{msg} [{bar:30}] {pos}/{len} ({per_sec}, eta {eta})");
     let start = std::time::Instant::now();

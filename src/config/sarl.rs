@@ -85,6 +85,62 @@ impl Default for ReinforcementConfig {
     }
 }
 
+/// How an empowerment-aware SARL (`sarl-e`) uses the humans' empowerment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TermForm {
+    /// SCR's value target (van der Heiden et al. 2020, `crowd_nav/policy/scr.py`):
+    /// (1 - weight) y_TD + weight E(s'), E the humans' mean measure at the next state.
+    Target,
+    /// The reward less weight x the step's empowerment cost against the no-robot baseline (the
+    /// same seed's crowd alone): the baseline's mean measure minus the episode's, at the next state.
+    Reward,
+}
+
+/// The empowerment term of an empowerment-aware SARL (`[empowerment]`; absent: plain SARL).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmpowermentTerm {
+    pub form: TermForm,
+    /// The measure whose mean over the humans is used: paper, stochastic, reach or map_exact.
+    pub measure: crate::metrics::Measure,
+    /// beta (form `target`, 0..=1) or lambda (form `reward`, 0..=10).
+    pub weight: f64,
+    /// The estimator's model folder, for an estimated measure (default: `assets/models/empowerment`,
+    /// or `assets/models/empowerment-stochastic` for `stochastic`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<std::path::PathBuf>,
+}
+
+impl EmpowermentTerm {
+    /// The weight's allowed range for the form.
+    pub fn weight_range(form: TermForm) -> (f64, f64) {
+        match form {
+            TermForm::Target => (0.0, 1.0),
+            TermForm::Reward => (0.0, 10.0),
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let (lo, hi) = Self::weight_range(self.form);
+        super::check_closed("empowerment.weight", self.weight, lo, hi)
+    }
+}
+
+/// `train sarl-e --sweep`: the same training at a reduced budget, once per weight, each model
+/// then measured on validation seeds (the trade-off curve).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepConfig {
+    /// The weights (beta or lambda) trained, each in the form's range.
+    pub weights: Vec<f64>,
+    /// Each point's ORCA demonstrations and reinforcement episodes (the reduced budget).
+    pub imitation_episodes: usize,
+    pub episodes: usize,
+    /// Validation seeds each point is measured on (CrowdNav's, from 0; never the test seeds).
+    pub validation_episodes: usize,
+}
+
 /// Everything SARL's training uses (CrowdNav's policy.config and train.config in [`Default`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -106,6 +162,16 @@ pub struct SarlTrainingConfig {
     pub imitation: ImitationConfig,
     pub reinforcement: ReinforcementConfig,
     pub seed: u64,
+    /// Whether the humans see the robot in training (react to it), as SCR trains. Left out of a
+    /// written config when false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub visible: bool,
+    /// The empowerment term (`sarl-e`); absent: CrowdNav's SARL.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub empowerment: Option<EmpowermentTerm>,
+    /// The trade-off sweep (`train sarl-e --sweep`); not written beside a model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<SweepConfig>,
 }
 
 impl Default for SarlTrainingConfig {
@@ -121,6 +187,9 @@ impl Default for SarlTrainingConfig {
             imitation: ImitationConfig::default(),
             reinforcement: ReinforcementConfig::default(),
             seed: 0,
+            visible: false,
+            empowerment: None,
+            sweep: None,
         }
     }
 }
@@ -152,6 +221,35 @@ impl SarlTrainingConfig {
         num("imitation.learning_rate", self.imitation.learning_rate, 0.0, 10.0)?;
         int("reinforcement.episodes", self.reinforcement.episodes, 0, 10_000_000)?;
         int("reinforcement.capacity", self.reinforcement.capacity, 1, 100_000_000)?;
+        if let Some(term) = &self.empowerment {
+            term.validate()?;
+        }
+        if let Some(sweep) = &self.sweep {
+            let Some(term) = &self.empowerment else {
+                return Err(ConfigError::out_of_range(
+                    "sweep",
+                    "a table",
+                    "a sweep only beside an [empowerment] table (the weights are its weight)",
+                ));
+            };
+            let (lo, hi) = EmpowermentTerm::weight_range(term.form);
+            let ok = |w: f64| w.is_finite() && (lo..=hi).contains(&w);
+            let distinct = sweep.weights.iter().enumerate().all(|(i, w)| !sweep.weights[..i].contains(w));
+            if sweep.weights.is_empty()
+                || sweep.weights.len() > 20
+                || !sweep.weights.iter().all(|&w| ok(w))
+                || !distinct
+            {
+                return Err(ConfigError::out_of_range(
+                    "sweep.weights",
+                    format!("{:?}", sweep.weights),
+                    &format!("1 to 20 distinct weights in {lo}..={hi}"),
+                ));
+            }
+            int("sweep.imitation_episodes", sweep.imitation_episodes, 1, 1_000_000)?;
+            int("sweep.episodes", sweep.episodes, 0, 10_000_000)?;
+            int("sweep.validation_episodes", sweep.validation_episodes, 1, 10_000)?;
+        }
         num("reinforcement.learning_rate", self.reinforcement.learning_rate, 0.0, 10.0)?;
         for (field, list) in [
             ("network.mlp1", &self.network.mlp1),

@@ -7,14 +7,13 @@ pub mod data;
 pub mod domain;
 pub mod exact;
 pub mod inference;
-pub mod measures;
 pub mod model;
 pub mod occupancy;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod training;
 
+pub use crate::metrics::measures::{self, Measure, Measures};
 pub use config::{EstimatorConfig, SourceMode, TransitionKind};
 pub use exact::ExactScorer;
 pub use inference::Estimator;
-pub use measures::{Measure, Measures};
 pub use occupancy::{MapFrame, OccupancyMapConfig, occupancy_map};

@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::cells::{num, opt};
 use crate::config::{Config, RobotPolicyKind};
-use crate::empowerment::{Estimator, Measures};
+use crate::empowerment::{Estimator, Measure, Measures};
 use crate::metrics::{EpisodeSummary, ExactValues, Summary, mean_over_scored};
 use crate::policy::{LearnedModels, make_robot_policy};
 use crate::scenario::{ScenarioError, SeedSpec, generate};
@@ -43,7 +43,7 @@ impl EvalOptions {
     /// With an estimator scoring: why the scenes leave its training domain (`Some(None)`: they
     /// do not); `None` without one.
     pub fn domain_problem(&self) -> Option<Option<String>> {
-        let estimator = self.estimator.as_ref().filter(|_| self.measures.paper)?;
+        let estimator = self.estimator.as_ref().filter(|_| self.measures.has(Measure::Paper))?;
         Some(estimator.domain().leaves(&self.config, self.scene.as_ref()))
     }
 }
@@ -92,7 +92,7 @@ impl EvalOptions {
     /// references where one of them is.
     pub fn scorers(&self) -> Scorers {
         Scorers {
-            estimator: self.estimator.clone().filter(|_| self.measures.paper),
+            estimator: self.estimator.clone().filter(|_| self.measures.has(Measure::Paper)),
             exact: self.measures.exact(),
         }
     }
@@ -100,7 +100,15 @@ impl EvalOptions {
 
 /// The measures a set of scorers yields.
 pub fn measures_of(scorers: &Scorers) -> Measures {
-    Measures { paper: scorers.estimator.is_some(), reach: scorers.exact, map_exact: scorers.exact }
+    use crate::empowerment::measures::Source;
+    Measure::reported_all().fold(Measures::NONE, |set, m| {
+        let on = match m.info().source {
+            Source::PaperEstimator => scorers.estimator.is_some(),
+            Source::StochasticEstimator => false,
+            Source::Exact(_) => scorers.exact,
+        };
+        set.with(m, on)
+    })
 }
 
 /// The no-robot crowd's episode means over a policy episode's window, per measure (none where not
@@ -115,12 +123,22 @@ pub struct BaselineMeans {
 }
 
 impl BaselineMeans {
+    /// The baseline's mean of a reported measure.
+    pub fn of(&self, m: Measure) -> Option<f64> {
+        match m {
+            Measure::Paper => self.empowerment,
+            Measure::Reach => self.reach,
+            Measure::MapExact => self.map_exact,
+            Measure::Stochastic => None,
+        }
+    }
+
     /// The means of the measures in `m` alone.
     pub fn only(self, m: Measures) -> Self {
         Self {
-            empowerment: self.empowerment.filter(|_| m.paper),
-            reach: self.reach.filter(|_| m.reach),
-            map_exact: self.map_exact.filter(|_| m.map_exact),
+            empowerment: self.empowerment.filter(|_| m.has(Measure::Paper)),
+            reach: self.reach.filter(|_| m.has(Measure::Reach)),
+            map_exact: self.map_exact.filter(|_| m.has(Measure::MapExact)),
         }
     }
 }
@@ -446,9 +464,9 @@ impl EvalOutput {
         let exact = |v: Option<ExactValues>| match v {
             Some(v) => format!(
                 "{},{},{}",
-                if m.reach { v.reach.to_string() } else { String::new() },
+                if m.has(Measure::Reach) { v.reach.to_string() } else { String::new() },
                 if m.exact() { v.options_free.to_string() } else { String::new() },
-                if m.map_exact { v.map_exact.to_string() } else { String::new() },
+                if m.has(Measure::MapExact) { v.map_exact.to_string() } else { String::new() },
             ),
             None => ",,".into(),
         };
@@ -483,8 +501,8 @@ impl EvalOutput {
     /// The summary with the means of measures not asked for left out.
     fn only_measured(&self, s: &EpisodeSummary) -> EpisodeSummary {
         let mut s = s.clone();
-        s.mean_reach = s.mean_reach.filter(|_| self.measures.reach);
-        s.mean_map_exact = s.mean_map_exact.filter(|_| self.measures.map_exact);
+        s.mean_reach = s.mean_reach.filter(|_| self.measures.has(Measure::Reach));
+        s.mean_map_exact = s.mean_map_exact.filter(|_| self.measures.has(Measure::MapExact));
         s
     }
 

@@ -7,6 +7,7 @@ pub mod eval;
 pub mod progress;
 pub mod render;
 pub mod study;
+pub mod tradeoff;
 pub mod validity;
 
 pub use error::ExperimentError;

@@ -55,15 +55,7 @@ pub fn render_episode(
         let step = env.step();
         // The step scored the state it started from and measured the gaps over it.
         let scoring = env.scoring();
-        let values: Vec<f32> = match measure {
-            crate::empowerment::Measure::Paper => scoring.values.clone(),
-            crate::empowerment::Measure::Reach => {
-                scoring.exact_values.iter().map(|v| v.reach as f32).collect()
-            }
-            crate::empowerment::Measure::MapExact => {
-                scoring.exact_values.iter().map(|v| v.map_exact as f32).collect()
-            }
-        };
+        let values = scoring.values_of(measure).unwrap_or_default();
         let last = shots.last_mut().expect("the first state is there");
         if !values.is_empty() {
             last.empowerment = values.into_iter().map(Some).collect();

@@ -9,8 +9,8 @@ use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
 
 use super::UiState;
 use super::palette;
+use crate::empowerment::Measure;
 use crate::live::compare::{Compare, PANES, PaneRobot};
-use crate::live::measure::ShownMeasure;
 use crate::live::timeline;
 use crate::live::{LiveCommand, SPEED_RANGE};
 
@@ -46,7 +46,7 @@ pub fn controls(
     session: Option<&mut Compare>,
     ui_state: &mut UiState,
     onnx: &[crate::config::RobotPolicyKind],
-    measure: ShownMeasure,
+    measure: Measure,
 ) {
     ui.label(egui::RichText::new("Compare policies").strong());
     let Some(c) = session else {
@@ -101,7 +101,7 @@ pub fn controls(
     }
     ui.checkbox(&mut ui_state.show_indices, "human numbers");
     ui.label(egui::RichText::new("Worst moments").strong());
-    ui.label(format!("largest one-step drops of a human's {} (click: go there)", measure.label()));
+    ui.label(format!("largest one-step drops of a human's {} (click: go there)", measure.info().menu));
     let moments = c.worst_moments(10, measure);
     if moments.is_empty() {
         ui.label("none yet");
@@ -154,13 +154,7 @@ pub fn pane_rects(area: egui::Rect, n: usize) -> Vec<egui::Rect> {
 }
 
 /// Paints every pane into `area`; a click on a human selects it in all of them.
-pub fn panes(
-    ui: &mut egui::Ui,
-    area: egui::Rect,
-    c: &Compare,
-    ui_state: &mut UiState,
-    measure: ShownMeasure,
-) {
+pub fn panes(ui: &mut egui::Ui, area: egui::Rect, c: &Compare, ui_state: &mut UiState, measure: Measure) {
     let painter = ui.painter_at(area);
     painter.rect_filled(area, 0.0, egui::Color32::from_gray(245));
     let reference = c.reference();
@@ -264,7 +258,7 @@ struct ShownPane<'a> {
     to_screen: &'a dyn Fn([f64; 2]) -> egui::Pos2,
     scale: f32,
     hovered: Option<usize>,
-    measure: ShownMeasure,
+    measure: Measure,
 }
 
 /// A pane's humans at the shown step: coloured by their last scored value, the selection ringed,
@@ -326,11 +320,11 @@ pub fn plot(
     c: &Compare,
     selected: Option<usize>,
     hovered: Option<usize>,
-    measure: ShownMeasure,
+    measure: Measure,
 ) -> Option<usize> {
-    ui.label(egui::RichText::new(format!("{} over time, per pane", measure.label())).strong());
+    ui.label(egui::RichText::new(format!("{} over time, per pane", measure.info().menu)).strong());
     let height = (ui.available_height() - 4.0).max(80.0);
-    let (lo, hi) = measure.range();
+    let (lo, hi) = measure.scale().range;
     let response = Plot::new("compare")
         .legend(Legend::default())
         .height(height)

@@ -7,7 +7,7 @@ pub use crate::palette::scale;
 /// Materials in the scale (one handle per step avoids a material per human per frame).
 pub const STEPS: usize = 32;
 
-/// The scale step of `value` on the scale `range` (a measure's own, `ShownMeasure::range`).
+/// The scale step of `value` on the scale `range` (a measure's own, `Measure::scale`).
 pub fn step_in(value: f32, range: (f32, f32)) -> usize {
     let t = ((value - range.0) / (range.1 - range.0)).clamp(0.0, 1.0);
     ((t * (STEPS - 1) as f32).round() as usize).min(STEPS - 1)

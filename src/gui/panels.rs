@@ -422,31 +422,31 @@ fn episode_numbers(ui: &mut egui::Ui, s: &Session) {
 /// Which measure colours the humans and drives the plot (the stochastic estimator where its model
 /// is loaded), and what it gives a lone human.
 fn measure_selector(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
-    use crate::live::measure::ShownMeasure;
+    use crate::empowerment::{Measure, measures::Source};
     ui.label(egui::RichText::new("Measure shown").strong());
     ui.horizontal_wrapped(|ui| {
-        for m in ShownMeasure::ALL {
-            let missing = match m {
-                ShownMeasure::Paper => s.models.estimator.is_none(),
-                ShownMeasure::Stochastic => s.models.stochastic.is_none(),
-                _ => false,
+        for m in Measure::ALL {
+            let missing = match m.info().source {
+                Source::PaperEstimator => s.models.estimator.is_none(),
+                Source::StochasticEstimator => s.models.stochastic.is_none(),
+                Source::Exact(_) => false,
             };
             let button =
-                ui.add_enabled(!missing, egui::Button::selectable(s.settings.measure == m, m.label()));
+                ui.add_enabled(!missing, egui::Button::selectable(s.settings.measure == m, m.info().menu));
             let button = button.on_disabled_hover_text("its model is not loaded");
             if button.clicked() && s.settings.measure != m {
                 ui_state.pending.push(LiveCommand::SetMeasure(m));
             }
         }
     });
-    ui.label(format!("A lone human on open floor gets {}.", s.settings.measure.alone()));
+    ui.label(format!("A lone human on open floor gets {}.", s.settings.measure.info().alone));
     // The same notice the CLI prints: an estimator outside the humans it was trained on.
-    let estimator = match s.settings.measure {
-        ShownMeasure::Paper => {
+    let estimator = match s.settings.measure.info().source {
+        Source::PaperEstimator => {
             s.models.paper(s.timeline.scene.as_ref().is_some_and(|scene| !scene.obstacles.is_empty()))
         }
-        ShownMeasure::Stochastic => s.models.stochastic.as_ref(),
-        _ => None,
+        Source::StochasticEstimator => s.models.stochastic.as_ref(),
+        Source::Exact(_) => None,
     };
     if let Some(why) = estimator.and_then(|e| e.domain().leaves(&s.sim.config, s.settings.scene.as_ref())) {
         ui.colored_label(
@@ -457,8 +457,8 @@ fn measure_selector(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
 }
 
 /// The colour scale of the humans, with its ticks.
-fn legend(ui: &mut egui::Ui, measure: crate::live::measure::ShownMeasure) {
-    ui.label(egui::RichText::new(format!("{} (nats)", measure.label())).strong());
+fn legend(ui: &mut egui::Ui, measure: crate::empowerment::Measure) {
+    ui.label(egui::RichText::new(format!("{} (nats)", measure.info().menu)).strong());
     let (rect, _) =
         ui.allocate_exact_size(egui::vec2(ui.available_width().min(240.0), 16.0), egui::Sense::hover());
     let painter = ui.painter_at(rect);
@@ -474,7 +474,7 @@ fn legend(ui: &mut egui::Ui, measure: crate::live::measure::ShownMeasure) {
         );
     }
     ui.horizontal(|ui| {
-        let (lo, hi) = measure.range();
+        let (lo, hi) = measure.scale().range;
         ui.label(format!("{lo:.1} (no options)"));
         ui.add_space(40.0);
         ui.label(format!("{hi:.1}+ (many)"));

@@ -21,7 +21,7 @@ impl Plugin for PlotsPlugin {
 pub fn draw(
     ui: &mut egui::Ui,
     series: &LiveSeries,
-    measure: crate::live::measure::ShownMeasure,
+    measure: crate::empowerment::Measure,
     time_step: f64,
     selected: Option<usize>,
     hovered: Option<usize>,
@@ -29,7 +29,7 @@ pub fn draw(
 ) -> Option<usize> {
     let mean_colour = ui.visuals().strong_text_color();
     ui.horizontal_wrapped(|ui| {
-        ui.label(egui::RichText::new(format!("Empowerment over time: {}", measure.label())).strong());
+        ui.label(egui::RichText::new(format!("Empowerment over time: {}", measure.info().menu)).strong());
         // A phone-wide plot keeps its height for the lines; the legend names them.
         if ui.available_width() > 420.0 {
             ui.label("(thin: each human; thick: their mean; red dots below: discomfort events)");
@@ -59,7 +59,7 @@ pub fn draw(
             format!("{:.*} s", decimals, mark.value)
         })
         .include_y(0.0)
-        .include_y(f64::from(measure.range().1))
+        .include_y(f64::from(measure.scale().range.1))
         .allow_scroll(false)
         .show(ui, |plot| {
             for (i, values) in series.empowerment.iter().enumerate() {

@@ -390,7 +390,7 @@ fn follow_simulation_system(
         transform.translation = at.extend(2.0);
         transform.scale = Vec3::splat(radius.0 as f32);
         let wanted = match value {
-            Some(e) => &assets.scale[palette::step_in(e, settings.measure.range())],
+            Some(e) => &assets.scale[palette::step_in(e, settings.measure.scale().range)],
             None => &assets.unscored,
         };
         if material.0 != *wanted {

@@ -28,7 +28,7 @@ impl Plugin for TeachingPlugin {
 #[derive(Resource, Clone, Debug, Default)]
 pub struct TeachingOptions {
     /// (human, step, scene seed, compare pane, measure shown).
-    pub key: Option<(usize, usize, u32, Option<usize>, crate::live::measure::ShownMeasure)>,
+    pub key: Option<(usize, usize, u32, Option<usize>, crate::empowerment::Measure)>,
     pub map: Vec<f32>,
     pub empowerment: Option<f32>,
     pub options: Vec<([f32; 2], Vec<f32>)>,
@@ -167,7 +167,7 @@ pub fn draw(
         }
     }
     match view.empowerment {
-        Some(e) => ui.label(format!("{} now: {e:.2} nats", data.settings.measure.label())),
+        Some(e) => ui.label(format!("{} now: {e:.2} nats", data.settings.measure.info().menu)),
         None => ui.label("not scored yet (or this measure's model is not loaded)"),
     };
     if let Some((_, v_pref, options)) = &view.exact {
@@ -202,7 +202,7 @@ pub fn draw(
     );
     ui.separator();
     egui::CollapsingHeader::new("What is empowerment?").default_open(true).show(ui, |ui| {
-        ui.label(data.settings.measure.explanation());
+        ui.label(data.settings.measure.info().explanation);
     });
     close
 }

@@ -3,6 +3,7 @@
 
 pub mod checkpoint;
 pub mod collect;
+pub mod empowerment_term;
 pub mod sac_training;
 pub mod sarl_training;
 

@@ -15,6 +15,7 @@ use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::{self, TrainError};
+use super::empowerment_term::Term;
 use crate::config::sarl::SarlTrainingConfig;
 use crate::config::{Config, RobotPolicyKind};
 use crate::policy::orca::OrcaRobot;
@@ -299,7 +300,10 @@ pub fn train_sarl(
     let start = std::time::Instant::now();
     let device = Device::flex().autodiff();
     device.seed(config.seed);
-    let env = env.clone();
+    let mut env = env.clone();
+    env.robot.visible |= config.visible;
+    // The empowerment term's estimator is loaded (and refused) before any episode runs.
+    let mut term = config.empowerment.as_ref().map(|t| Term::new(t, &env)).transpose()?;
     let episodes = config.imitation.episodes + config.reinforcement.episodes;
     let drawn = super::Drawn { sizes: config.crowd_sizes(), scenarios: &config.scenarios };
     let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &drawn, episodes);
@@ -340,12 +344,28 @@ pub fn train_sarl(
         let epsilon = rl.epsilon_start + (rl.epsilon_end - rl.epsilon_start) * fraction;
         let policy = Sarl::new(Arc::new(model.valid()), config.gamma, config.query_env)
             .with_exploration(epsilon, config.seed ^ u64::from(seed));
-        let steps =
-            run_recorded(&mut runner, scene, Box::new(policy), env.robot.visible, config.network.rays());
-        if runner.outcome() == Some(crate::metrics::Outcome::Success) {
+        let shaped = term.is_some();
+        let world = term.as_mut().map_or(&mut runner, |t| &mut t.world);
+        let mut steps =
+            run_recorded(world, scene, Box::new(policy), env.robot.visible, config.network.rays());
+        if world.outcome() == Some(crate::metrics::Outcome::Success) {
             successes += 1;
         }
-        for (state, value) in td_targets(&steps, &target, gamma_bar, memory.state_dim) {
+        let scored = shaped.then(|| world.result().metrics);
+        let mut targets = match (term.as_mut(), &scored) {
+            (Some(term), Some(metrics)) => {
+                let mut rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
+                term.shape_rewards(scene, metrics, &mut rewards);
+                steps.iter_mut().zip(rewards).for_each(|(s, r)| s.reward = r);
+                let mut targets = td_targets(&steps, &target, gamma_bar, memory.state_dim);
+                let mut ys: Vec<f32> = targets.iter().map(|t| t.1).collect();
+                term.mix_targets(metrics, &mut ys);
+                targets.iter_mut().zip(ys).for_each(|(t, y)| t.1 = y);
+                targets
+            }
+            _ => td_targets(&steps, &target, gamma_bar, memory.state_dim),
+        };
+        for (state, value) in targets.drain(..) {
             memory.push(state, value);
         }
         let mut loss = 0.0;
@@ -484,7 +504,9 @@ pub fn save_sarl(
     record: &SarlRecord,
     dir: &std::path::Path,
 ) -> Result<(), crate::store::StoreError> {
-    crate::store::save_model_folder(dir, crate::policy::sarl::WEIGHTS_FILE, model, config, record)?;
+    // A sweep is how models are made, not part of one: the model's config is what trained it.
+    let config = SarlTrainingConfig { sweep: None, ..config.clone() };
+    crate::store::save_model_folder(dir, crate::policy::sarl::WEIGHTS_FILE, model, &config, record)?;
     checkpoint::remove(dir);
     Ok(())
 }

@@ -5,9 +5,10 @@
 //! what was kept, and playing on from a scrubbed step replays the kept steps before simulating new
 //! ones, so it shows exactly what an uninterrupted run shows.
 
-use super::measure::{Measuring, ShownMeasure};
+use super::measure::Measuring;
 use super::timeline::{self, Frame, Moment};
 use crate::config::{Config, RobotPolicyKind};
+use crate::empowerment::Measure;
 use crate::policy::make_robot_policy;
 use crate::scenario::Scene;
 use crate::sim::Env;
@@ -226,7 +227,7 @@ impl Compare {
 
     /// Human `human`'s value of `m` in `pane` at step `k` minus the reference pane's (negative:
     /// fewer options than there); none for the reference pane itself or where either is not known.
-    pub fn difference(&self, pane: usize, human: usize, k: usize, m: ShownMeasure) -> Option<f32> {
+    pub fn difference(&self, pane: usize, human: usize, k: usize, m: Measure) -> Option<f32> {
         let reference = self.reference();
         if pane == reference {
             return None;
@@ -237,7 +238,7 @@ impl Compare {
 
     /// The `n` largest one-step drops of a human's value of `m` over every pane's kept steps
     /// (largest first; ties in pane, human, step order).
-    pub fn worst_moments(&self, n: usize, m: ShownMeasure) -> Vec<Moment> {
+    pub fn worst_moments(&self, n: usize, m: Measure) -> Vec<Moment> {
         let panes = self.panes.iter().enumerate();
         timeline::rank_moments(panes.flat_map(|(p, pane)| timeline::drops(p, &pane.frames, m)).collect(), n)
     }

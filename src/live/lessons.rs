@@ -3,8 +3,8 @@
 //! opened by `gui --lesson N` / the browser's `?lesson=N`.
 
 use crate::config::RobotPolicyKind;
+use crate::empowerment::Measure;
 use crate::live::compare::PaneRobot;
-use crate::live::measure::ShownMeasure;
 use crate::scenario::{AgentInit, Scene};
 
 /// Where a lesson's scene comes from.
@@ -29,7 +29,7 @@ pub struct Lesson {
     /// Open compare mode with these panes.
     pub compare: Option<Vec<PaneRobot>>,
     /// The measure the lesson's text is about (none: the one shown stays).
-    pub measure: Option<ShownMeasure>,
+    pub measure: Option<Measure>,
 }
 
 fn agent(position: [f64; 2], goal: [f64; 2]) -> AgentInit {
@@ -80,7 +80,7 @@ pub fn lessons() -> Vec<Lesson> {
             visible: false,
             watch: 1,
             compare: None,
-            measure: Some(ShownMeasure::Reach),
+            measure: Some(Measure::Reach),
         },
         Lesson {
             title: "A robot that cuts in front",
@@ -98,7 +98,7 @@ pub fn lessons() -> Vec<Lesson> {
             visible: false,
             watch: 0,
             compare: None,
-            measure: Some(ShownMeasure::Reach),
+            measure: Some(Measure::Reach),
         },
         Lesson {
             title: "A bigger crowd",
@@ -110,7 +110,7 @@ pub fn lessons() -> Vec<Lesson> {
             visible: false,
             watch: 0,
             compare: None,
-            measure: Some(ShownMeasure::Reach),
+            measure: Some(Measure::Reach),
         },
         Lesson {
             title: "Seen or unseen",
@@ -122,7 +122,7 @@ pub fn lessons() -> Vec<Lesson> {
             visible: true,
             watch: 2,
             compare: None,
-            measure: Some(ShownMeasure::Reach),
+            measure: Some(Measure::Reach),
         },
         Lesson {
             title: "The same crossing, two policies",
@@ -138,7 +138,7 @@ pub fn lessons() -> Vec<Lesson> {
                 PaneRobot::Policy(RobotPolicyKind::SARL),
                 PaneRobot::None,
             ]),
-            measure: Some(ShownMeasure::Paper),
+            measure: Some(Measure::Paper),
         },
     ]
     .into_iter()
@@ -163,7 +163,7 @@ fn wall_lessons() -> Vec<Lesson> {
             watch: 0,
             // Compare panes colour by the paper estimator only; this lesson is about reach.
             compare: None,
-            measure: Some(ShownMeasure::Reach),
+            measure: Some(Measure::Reach),
         },
         Lesson {
             title: "A corridor",
@@ -177,7 +177,7 @@ fn wall_lessons() -> Vec<Lesson> {
             visible: true,
             watch: 1,
             compare: None,
-            measure: Some(ShownMeasure::Reach),
+            measure: Some(Measure::Reach),
         },
     ]
 }

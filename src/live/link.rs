@@ -40,7 +40,7 @@ pub struct Link {
     pub compare: Option<Vec<compare::PaneRobot>>,
     pub scene: Option<Scene>,
     /// The measure shown (`measure=reach`).
-    pub measure: Option<super::measure::ShownMeasure>,
+    pub measure: Option<crate::empowerment::Measure>,
 }
 
 /// `%XX` and `+` decoded (by the `percent-encoding` crate); `None` where a `%` is not followed by
@@ -149,7 +149,7 @@ pub fn parse_query(query: &str) -> (Link, Vec<String>) {
                 Ok(k) if k <= MAX_STEP => link.step = Some(k),
                 _ => ignore(&format!("a whole number 0..={MAX_STEP}")),
             },
-            "measure" => match super::measure::ShownMeasure::parse(&value) {
+            "measure" => match crate::empowerment::Measure::parse(&value) {
                 Some(m) => link.measure = Some(m),
                 None => ignore("paper, stochastic, reach, map_exact"),
             },
@@ -263,7 +263,7 @@ impl Link {
             lesson: world.resource::<OpenLesson>().0,
             compare,
             scene: settings.scene.clone(),
-            measure: (settings.measure != super::measure::ShownMeasure::Paper).then_some(settings.measure),
+            measure: (settings.measure != crate::empowerment::Measure::Paper).then_some(settings.measure),
         }
     }
 }

@@ -48,7 +48,7 @@ pub struct LiveSettings {
     /// it instead of the seed's. Choosing a seed, crowd size or scenario drops it.
     pub scene: Option<crate::scenario::Scene>,
     /// The measure the colours, the plot and the teaching view show.
-    pub measure: measure::ShownMeasure,
+    pub measure: crate::empowerment::Measure,
 }
 
 impl Default for LiveSettings {
@@ -60,7 +60,7 @@ impl Default for LiveSettings {
             visible: false,
             seed: SeedSpec::CrowdNavTest.seed(0),
             scene: None,
-            measure: measure::ShownMeasure::Paper,
+            measure: crate::empowerment::Measure::Paper,
         }
     }
 }
@@ -71,7 +71,7 @@ fn measuring(world: &World) -> measure::Measuring {
 }
 
 /// Shows `m`: the series' colour values become its values, from the kept frames.
-fn show_measure(world: &mut World, m: measure::ShownMeasure) {
+fn show_measure(world: &mut World, m: crate::empowerment::Measure) {
     world.resource_mut::<LiveSettings>().measure = m;
     let frames = &world.resource::<LiveTimeline>().frames;
     let humans = frames.first().map_or(0, |f| f.humans.len());
@@ -282,7 +282,7 @@ pub enum LiveCommand {
     /// The controlled human's commanded velocity (m/s; clipped to its v_pref as it moves).
     Steer([f64; 2]),
     /// Shows this measure (colours, plot, teaching view), keeping the episode.
-    SetMeasure(measure::ShownMeasure),
+    SetMeasure(crate::empowerment::Measure),
     /// Opens lesson `n` (1-based).
     Lesson(usize),
     /// Hides the open lesson's text (its scene stays).

@@ -4,7 +4,8 @@
 
 use bevy::prelude::*;
 
-use super::measure::{self, MeasureValues, ShownMeasure};
+use super::measure::{self, MeasureValues};
+use crate::empowerment::Measure;
 use crate::metrics::Outcome;
 
 /// One agent as drawn at one step (the picture module's, so a kept step draws into a GIF).
@@ -71,12 +72,12 @@ impl Frame {
     }
 
     /// Human `h`'s value of `m` here (none where not known).
-    pub fn value(&self, h: usize, m: ShownMeasure) -> Option<f32> {
+    pub fn value(&self, h: usize, m: Measure) -> Option<f32> {
         self.values.get(h)?[m.index()]
     }
 
     /// Every human's value of `m` here.
-    pub fn values_of(&self, m: ShownMeasure) -> Vec<Option<f32>> {
+    pub fn values_of(&self, m: Measure) -> Vec<Option<f32>> {
         (0..self.humans.len()).map(|h| self.value(h, m)).collect()
     }
 
@@ -99,12 +100,12 @@ pub fn scored_index(frames: &[Frame], k: usize) -> Option<usize> {
 }
 
 /// Each human's value of `m` at each kept step (NaN where not known).
-pub fn human_series(frames: &[Frame], human: usize, m: ShownMeasure) -> Vec<f64> {
+pub fn human_series(frames: &[Frame], human: usize, m: Measure) -> Vec<f64> {
     frames.iter().map(|f| f.value(human, m).map_or(f64::NAN, f64::from)).collect()
 }
 
 /// The mean over the humans of `m` at each kept step (NaN where none is known).
-pub fn mean_series(frames: &[Frame], m: ShownMeasure) -> Vec<f64> {
+pub fn mean_series(frames: &[Frame], m: Measure) -> Vec<f64> {
     let mean = |f: &Frame| {
         let v: Vec<f64> = (0..f.humans.len()).filter_map(|h| f.value(h, m)).map(f64::from).collect();
         if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
@@ -137,7 +138,7 @@ pub fn rank_moments(mut moments: Vec<Moment>, n: usize) -> Vec<Moment> {
 }
 
 /// Every one-step drop of a human's value of `m` over one pane's kept steps, unranked.
-pub fn drops(pane: usize, frames: &[Frame], m: ShownMeasure) -> Vec<Moment> {
+pub fn drops(pane: usize, frames: &[Frame], m: Measure) -> Vec<Moment> {
     let mut moments = Vec::new();
     for (k, pair) in frames.windows(2).enumerate() {
         let (before, now) = (&pair[0], &pair[1]);
@@ -188,7 +189,7 @@ impl LiveTimeline {
     }
 
     /// The `n` largest one-step drops of a human's value of `m` over the kept steps (pane 0).
-    pub fn worst_moments(&self, n: usize, m: ShownMeasure) -> Vec<Moment> {
+    pub fn worst_moments(&self, n: usize, m: Measure) -> Vec<Moment> {
         rank_moments(drops(0, &self.frames, m), n)
     }
 }

@@ -3,6 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
+pub mod measures;
+pub use measures::{Measure, Measures};
+
 /// How an episode ended (CrowdNav's `ReachGoal`, `Collision`, `Timeout`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -266,6 +269,19 @@ pub struct EpisodeSummary {
     /// Mean map_exact (nats) over the same scored steps, when computed.
     #[serde(default)]
     pub mean_map_exact: Option<f64>,
+}
+
+impl EpisodeSummary {
+    /// The episode's mean of a reported measure (none where it was not scored, or for a measure
+    /// runs do not report).
+    pub fn mean_of(&self, m: Measure) -> Option<f64> {
+        match m {
+            Measure::Paper => self.mean_empowerment,
+            Measure::Reach => self.mean_reach,
+            Measure::MapExact => self.mean_map_exact,
+            Measure::Stochastic => None,
+        }
+    }
 }
 
 /// CrowdNav's test summary over many episodes (explorer.run_k_episodes).

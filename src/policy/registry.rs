@@ -75,8 +75,13 @@ impl LearnedPolicy for FolderPolicy {
 }
 
 /// The built-in learned policies, in the order tables and menus list them: one line each.
-pub static BUILT_IN: &[&dyn LearnedPolicy] =
-    &[&super::sarl::SARL, &super::sac::SAC, &super::sarl::SARL_WALLS, &super::sac::SAC_WALLS];
+pub static BUILT_IN: &[&dyn LearnedPolicy] = &[
+    &super::sarl::SARL,
+    &super::sac::SAC,
+    &super::sarl::SARL_WALLS,
+    &super::sac::SAC_WALLS,
+    &super::sarl::SARL_E,
+];
 
 /// Policies registered at run time ([`register`]: a plug-in, a test's dummy).
 static REGISTERED: RwLock<Vec<&'static dyn LearnedPolicy>> = RwLock::new(Vec::new());

@@ -19,26 +19,10 @@ use crate::store::{self, StoreError};
 /// The actor's weights in a SAC model folder (beside its `config.toml`).
 pub const WEIGHTS_FILE: &str = "actor.bpk";
 
-/// A SAC model folder: the actor's weights and its training config.
-pub struct SacFolder;
-
-impl store::ModelKind for SacFolder {
-    type Config = SacTrainingConfig;
-    type Network = Actor;
-    const NAME: &'static str = "SAC actor";
-    const WEIGHTS_FILE: &'static str = WEIGHTS_FILE;
-    const FIX: &'static str = "train one with `empowernav train sac`";
-    fn parse(text: &str) -> Result<SacTrainingConfig, crate::config::ConfigError> {
-        SacTrainingConfig::from_toml(text)
-    }
-    fn build(c: &SacTrainingConfig) -> Actor {
-        Actor::new(&c.network, &Device::flex())
-    }
-}
-
-/// Loads a SAC model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
-pub fn load_sac(dir: &std::path::Path) -> Result<(Actor, SacTrainingConfig), StoreError> {
-    store::load_kind::<SacFolder>(dir)
+crate::model_folder! {
+    /// A SAC model folder: the actor's weights and its training config.
+    SacFolder, load_sac: SacTrainingConfig => Actor,
+    name "SAC actor", weights WEIGHTS_FILE, fix "train one with `empowernav train sac`"
 }
 
 /// SAC in the registry: the model folder `actor.bpk` + `config.toml`; the shipped one is compiled

@@ -16,26 +16,10 @@ use crate::store::{self, StoreError};
 /// The value network's weights in a SARL model folder (beside its `config.toml`).
 pub const WEIGHTS_FILE: &str = "model.bpk";
 
-/// A SARL model folder: the value network's weights and its training config.
-pub struct SarlFolder;
-
-impl store::ModelKind for SarlFolder {
-    type Config = SarlTrainingConfig;
-    type Network = ValueNetwork;
-    const NAME: &'static str = "SARL model";
-    const WEIGHTS_FILE: &'static str = WEIGHTS_FILE;
-    const FIX: &'static str = "train one with `empowernav train sarl`";
-    fn parse(text: &str) -> Result<SarlTrainingConfig, crate::config::ConfigError> {
-        SarlTrainingConfig::from_toml(text)
-    }
-    fn build(c: &SarlTrainingConfig) -> ValueNetwork {
-        ValueNetwork::new(&c.network, &Device::flex())
-    }
-}
-
-/// Loads a SARL model folder (`store::load_model`: checksums, config ranges, fit, finite weights).
-pub fn load_sarl(dir: &std::path::Path) -> Result<(ValueNetwork, SarlTrainingConfig), StoreError> {
-    store::load_kind::<SarlFolder>(dir)
+crate::model_folder! {
+    /// A SARL model folder: the value network's weights and its training config.
+    SarlFolder, load_sarl: SarlTrainingConfig => ValueNetwork,
+    name "SARL model", weights WEIGHTS_FILE, fix "train one with `empowernav train sarl`"
 }
 
 /// SARL in the registry: the model folder `model.bpk` + `config.toml`; the shipped one is
@@ -53,6 +37,17 @@ pub static SARL: FolderPolicy = FolderPolicy {
 pub static SARL_WALLS: FolderPolicy = FolderPolicy {
     name: "sarl-walls",
     label: "SARL (walls)",
+    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
+    load: |dir| load_sarl(dir).map(SarlModel::of),
+    embedded: None,
+};
+
+/// SARL trained with the humans' empowerment in its value target or reward (issue 27, after
+/// SCR; `assets/configs/sarl-e.toml`, `learn::empowerment_term`): the model folder `sarl-e/`.
+/// It acts as SARL does; only its training differs. Not compiled in.
+pub static SARL_E: FolderPolicy = FolderPolicy {
+    name: "sarl-e",
+    label: "SARL-E",
     files: &[WEIGHTS_FILE, store::CONFIG_FILE],
     load: |dir| load_sarl(dir).map(SarlModel::of),
     embedded: None,

@@ -86,6 +86,19 @@ impl Scoring {
         }
     }
 
+    /// This step's values of measure `m` for every human, in index order: none where the world
+    /// does not compute it (no estimator, no exact references, or the stochastic estimator, which
+    /// the visualiser runs beside the world).
+    pub fn values_of(&self, m: crate::empowerment::Measure) -> Option<Vec<f32>> {
+        use crate::empowerment::measures::Source;
+        match m.info().source {
+            Source::PaperEstimator => self.estimator.as_ref().map(|_| self.values.clone()),
+            Source::StochasticEstimator => None,
+            Source::Exact(field) => (!self.exact_values.is_empty())
+                .then(|| self.exact_values.iter().map(|v| field(v) as f32).collect()),
+        }
+    }
+
     /// Starts an episode: fresh headings and the noise stream of this scene's seed.
     pub fn reset(&mut self, seed: u32) {
         self.headings.clear();

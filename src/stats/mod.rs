@@ -5,6 +5,7 @@
 
 pub mod correlation;
 pub mod distributions;
+pub mod intervals;
 pub mod json;
 pub mod kde;
 pub mod nonparametric;
@@ -14,6 +15,7 @@ pub mod report;
 pub mod shapiro;
 
 pub use correlation::{bootstrap_spearman_ci, spearman};
+pub use intervals::{mean_interval, wilson};
 pub use kde::{gaussian_kde, linspace, percentile, scott_bandwidth};
 pub use nonparametric::{Adjustment, KruskalResult, MannWhitneyResult, dunn, kruskal, mann_whitney};
 pub use paired::{

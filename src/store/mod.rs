@@ -495,6 +495,38 @@ pub trait ModelKind {
     fn build(config: &Self::Config) -> Self::Network;
 }
 
+/// A model folder kind (`$kind`, a [`ModelKind`] whose network is built from its config's
+/// `network` table) and its loader `$load(dir)`: one invocation per kind, so the learned policies'
+/// files carry only what differs (`policy::sarl`, `policy::sac`).
+#[macro_export]
+macro_rules! model_folder {
+    ($(#[$doc:meta])* $kind:ident, $load:ident: $config:ty => $network:ty,
+     name $name:literal, weights $weights:expr, fix $fix:literal) => {
+        $(#[$doc])*
+        pub struct $kind;
+
+        impl $crate::store::ModelKind for $kind {
+            type Config = $config;
+            type Network = $network;
+            const NAME: &'static str = $name;
+            const WEIGHTS_FILE: &'static str = $weights;
+            const FIX: &'static str = $fix;
+            fn parse(text: &str) -> Result<$config, $crate::config::ConfigError> {
+                <$config>::from_toml(text)
+            }
+            fn build(c: &$config) -> $network {
+                <$network>::new(&c.network, &Device::flex())
+            }
+        }
+
+        /// Loads a model folder of this kind (`store::load_model`: checksums, config ranges, fit,
+        /// finite weights).
+        pub fn $load(dir: &std::path::Path) -> Result<($network, $config), $crate::store::StoreError> {
+            $crate::store::load_kind::<$kind>(dir)
+        }
+    };
+}
+
 /// Loads a model folder of kind `K` ([`load_model`]).
 pub fn load_kind<K: ModelKind>(dir: &Path) -> Result<(K::Network, K::Config), StoreError> {
     load_model(dir, K::WEIGHTS_FILE, K::FIX, K::parse, K::build)

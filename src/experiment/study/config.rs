@@ -117,7 +117,7 @@ impl Default for ExperimentConfig {
             bootstrap_seed: 2024,
             zero_method: ZeroMethod::Wilcox,
             threads: 0,
-            measures: Measure::ALL.to_vec(),
+            measures: Measure::reported_all().collect(),
             scenarios: Vec::new(),
             scenario: None,
             models: ModelPaths::default(),
@@ -137,11 +137,12 @@ impl ExperimentConfig {
     }
 
     pub fn validate(&self) -> Result<SeedSpec, ConfigError> {
-        if !self.measures.contains(&Measure::Paper) {
+        if !self.measures.contains(&Measure::Paper) || self.measures.iter().any(|m| !m.reported()) {
+            let names: Vec<&str> = Measure::reported_all().map(Measure::name).collect();
             return Err(ConfigError::out_of_range(
                 "measures",
                 format!("{:?}", self.measures.iter().map(|m| m.name()).collect::<Vec<_>>()),
-                "a list of paper, reach, map_exact that holds paper (the tables are built on it)",
+                &format!("a list of {} that holds paper (the tables are built on it)", names.join(", ")),
             ));
         }
         let kinds = self.policy_kinds();

@@ -642,6 +642,82 @@ impl Figure for Heatmap {
     }
 }
 
+/// Curves with intervals, one panel per value: the trade-off sweep's (`experiment::tradeoff`).
+pub struct Curves {
+    pub title: String,
+    pub x_desc: String,
+    pub panels: Vec<Panel>,
+}
+
+/// A curve's point: x, the mean, and its interval's low and high ends.
+pub type CurvePoint = (f64, f64, f64, f64);
+
+/// One panel: its y axis and its lines, each named by its visibility setting.
+pub struct Panel {
+    pub y_desc: String,
+    pub series: Vec<(String, Vec<CurvePoint>)>,
+}
+
+impl Figure for Curves {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
+        let root = root.titled(&self.title, (FONT, 18)).map_err(err)?;
+        let cols = self.panels.len().clamp(1, 3);
+        let rows = self.panels.len().div_ceil(cols).max(1);
+        for (k, (panel, area)) in self.panels.iter().zip(root.split_evenly((rows, cols))).enumerate() {
+            let points = || panel.series.iter().flat_map(|s| s.1.iter());
+            let xs: Vec<f64> = points().map(|p| p.0).collect();
+            let ys: Vec<f64> = points().flat_map(|p| [p.2, p.3]).collect();
+            let ((x0, x1), (y0, y1)) = (bounds(&xs), bounds(&ys));
+            let pad = (x1 - x0).max(1e-9) * 0.05;
+            let mut chart = ChartBuilder::on(&area)
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(55)
+                .build_cartesian_2d(x0 - pad..x1 + pad, y0..y1)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc(&self.x_desc)
+                .y_desc(&panel.y_desc)
+                .label_style((FONT, 13))
+                .draw()
+                .map_err(err)?;
+            for (name, line) in &panel.series {
+                let [r, g, b] = crate::palette::setting_rgb8(name == setting_name(true));
+                let c = RGBColor(r, g, b);
+                chart
+                    .draw_series(
+                        line.iter().map(|&(x, _, lo, hi)| {
+                            PathElement::new(vec![(x, lo), (x, hi)], c.stroke_width(1))
+                        }),
+                    )
+                    .map_err(err)?;
+                chart
+                    .draw_series(LineSeries::new(line.iter().map(|p| (p.0, p.1)), c.stroke_width(2)))
+                    .map_err(err)?
+                    .label(name.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                chart
+                    .draw_series(line.iter().map(|p| Circle::new((p.0, p.1), 3, c.filled())))
+                    .map_err(err)?;
+            }
+            chart
+                .configure_series_labels()
+                .label_font((FONT, 12))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes `figures/{name}.svg` and `.png` of curves under `out`.
+pub fn save_curves(out: &Path, name: &str, curves: &Curves) -> Result<(), ExperimentError> {
+    save(out, name, curves)
+}
+
 /// Points (x, y) with their axes named: the validity report's estimator-against-reference plots.
 /// Many points share a value on a discrete axis, so each is drawn small and translucent.
 pub struct Scatter {

@@ -88,8 +88,7 @@ fn estimator_validity(config: &super::ExperimentConfig, out: &Path) -> Result<St
     let mut sentences = Vec::new();
     for &visible in &config.visible {
         let keep = of_setting(&h, &rows, visible)?;
-        for m in crate::empowerment::Measure::ALL
-            .into_iter()
+        for m in crate::empowerment::Measure::reported_all()
             .filter(|m| m.is_exact() && config.measures.contains(m))
         {
             for (a, b) in [("mean_empowerment", m.episode_column()), ("empowerment_cost", m.cost_column())] {

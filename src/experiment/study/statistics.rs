@@ -17,8 +17,7 @@ use crate::stats::report::{BlockedData, GroupedData, PairedReport, StatsReport};
 /// The values compared, as `episodes.csv` names them: each measure's episode mean and its cost
 /// against the no-robot baseline, the paper's first.
 pub fn values(config: &ExperimentConfig) -> Vec<&'static str> {
-    crate::empowerment::Measure::ALL
-        .into_iter()
+    crate::empowerment::Measure::reported_all()
         .filter(|m| config.measures.contains(m))
         .flat_map(|m| [m.episode_column(), m.cost_column()])
         .collect()
