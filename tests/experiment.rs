@@ -183,7 +183,9 @@ fn three_shards_merged_equal_one_run_byte_for_byte_and_bad_slices_are_named() {
     run(&config_path, &whole, &[]);
     let shards: Vec<PathBuf> = (1..=3).map(|i| dir.path().join(format!("shard{i}"))).collect();
     for (i, d) in shards.iter().enumerate() {
-        let stdout = run(&config_path, d, &["--shard", &format!("{}/3", i + 1)]);
+        // Slices on machines of other sizes merge: the threads are not part of the fingerprint.
+        let threads = (i + 1).to_string();
+        let stdout = run(&config_path, d, &["--shard", &format!("{}/3", i + 1), "--threads", &threads]);
         assert!(stdout.contains(&format!("shard {}/3 done", i + 1)), "{stdout}");
         assert!(!d.join("episodes.csv").exists(), "a shard writes only its slice");
     }
@@ -238,6 +240,15 @@ fn three_shards_merged_equal_one_run_byte_for_byte_and_bad_slices_are_named() {
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("shard2: not a whole slice"), "{stderr}");
 
+    // A Slurm task's core count that is not one is named, before any work.
+    let o = Command::new(env!("CARGO_BIN_EXE_empowernav"))
+        .args(["experiment", "--config", config_path.to_str().unwrap(), "--out", s[0], "--shard", "1/3"])
+        .env("SLURM_CPUS_PER_TASK", "four")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && stderr.contains("SLURM_CPUS_PER_TASK=\"four\""), "{stderr}");
     // Bad --shard values, before any work.
     for (shard, message) in [("0/3", "1 <= I <= N"), ("4/3", "1 <= I <= N"), ("13/13", "at most 12 shards")] {
         let d = dir.path().join("never");

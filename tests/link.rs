@@ -105,7 +105,7 @@ fn hostile_values_are_ignored_with_a_notice_and_defaults() {
         "ignored seed: 10240 characters long (at most 64)",
         "ignored policy: its value is not readable text",
         "ignored visible=\"maybe\"",
-        "ignored lesson=\"0\": allowed a lesson 1..=7",
+        "ignored lesson=\"0\": allowed a lesson 1..=8",
         "ignored step=\"-3\"",
         "ignored compare=\"NaN\"",
         "ignored scenario: its value is not readable text",

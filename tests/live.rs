@@ -285,7 +285,7 @@ fn every_lesson_opens_its_scene_and_a_bad_number_is_refused() {
         assert!(!world.resource::<Playback>().auto_next, "a lesson stays on its scene");
         advance(world, 1.0);
     }
-    assert!(apply(world, LiveCommand::Lesson(9)).unwrap_err().to_string().contains("allowed 1..=7"));
+    assert!(apply(world, LiveCommand::Lesson(9)).unwrap_err().to_string().contains("allowed 1..=8"));
 }
 
 #[test]

@@ -11,15 +11,13 @@ use empowernav::empowerment::Measure;
 use empowernav::learn::sarl_training::train_sarl;
 
 fn tiny() -> SarlTrainingConfig {
-    let mut config = SarlTrainingConfig::default();
-    config.humans = 3;
+    let mut config = SarlTrainingConfig { humans: 3, visible: true, ..Default::default() };
     config.imitation.episodes = 4;
     config.imitation.epochs = 2;
     config.reinforcement.episodes = 3;
     config.reinforcement.batches_per_episode = 3;
     config.reinforcement.epsilon_decay = 2;
     config.reinforcement.validate_every = 0;
-    config.visible = true;
     config
 }
 
@@ -77,7 +75,7 @@ fn bad_terms_and_sweeps_name_the_field() {
     paper.empowerment.as_mut().unwrap().measure = Measure::Paper;
     paper.empowerment.as_mut().unwrap().model = Some("no/such/folder".into());
     let out = tempfile::tempdir().unwrap();
-    let e = train_sarl(&paper, &Config::default(), out.path(), &mut |_| {}).err().expect("refused");
+    let e = train_sarl(&paper, &Config::default(), out.path(), &mut |_| {}).map(|_| ()).expect_err("refused");
     assert!(e.to_string().contains("no/such/folder"), "{e}");
 }
 

@@ -29,6 +29,11 @@ pub struct ExperimentArgs {
     /// are built on it), reach, map_exact, comma-separated.
     #[arg(long, value_parser = Measures::parse)]
     measures: Option<Measures>,
+    /// Worker threads, 1..=1024 (overrides the config's `threads`; default: SLURM_CPUS_PER_TASK
+    /// where Slurm sets it, else the config's, whose 0 means every core). Results do not depend
+    /// on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    threads: Option<u64>,
     #[command(subcommand)]
     merge: Option<ExperimentCommand>,
 }
@@ -39,9 +44,25 @@ impl ExperimentArgs {
             Some(ExperimentCommand::Merge { slices, out }) => merge(slices, out),
             None => {
                 let out = self.out.as_deref().ok_or_else(|| input("--out is required"))?;
-                experiment(self.config.as_deref(), out, self.resume, self.shard, self.measures)
+                let threads = match self.threads {
+                    Some(n) => Some(n as usize),
+                    None => slurm_cpus()?,
+                };
+                experiment(self.config.as_deref(), out, self.resume, self.shard, self.measures, threads)
             }
         }
+    }
+}
+
+/// The cores Slurm gave the task (`--cpus-per-task`), where it runs under Slurm; a value that is
+/// not a count in 1..=1024 is refused, naming the variable.
+fn slurm_cpus() -> Result<Option<usize>, CliError> {
+    let Ok(value) = std::env::var("SLURM_CPUS_PER_TASK") else { return Ok(None) };
+    match value.trim().parse::<usize>() {
+        Ok(n) if (1..=1024).contains(&n) => Ok(Some(n)),
+        _ => Err(input(format!(
+            "SLURM_CPUS_PER_TASK={value:?} is not a core count: allowed 1..=1024 (or give --threads)"
+        ))),
     }
 }
 
@@ -86,6 +107,7 @@ pub fn experiment(
     resume: bool,
     shard: Option<empowernav::experiment::Shard>,
     measures: Option<Measures>,
+    threads: Option<usize>,
 ) -> Result<(), CliError> {
     use empowernav::experiment::{ExperimentConfig, run_experiment};
     let mut config: ExperimentConfig = match config_path {
@@ -94,6 +116,9 @@ pub fn experiment(
     };
     if let Some(m) = measures {
         config.measures = m.list();
+    }
+    if let Some(n) = threads {
+        config.threads = n;
     }
     check_out("--out", out)?;
     let start = std::time::Instant::now();

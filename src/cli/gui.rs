@@ -47,8 +47,8 @@ pub struct GuiArgs {
     /// Be this human from the start (WASD / arrows / a held pointer drive it; Esc releases).
     #[arg(long, value_name = "HUMAN")]
     control: Option<usize>,
-    /// Open a guided lesson (1-7).
-    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=7))]
+    /// Open a guided lesson (1-8).
+    #[arg(long, value_parser = lesson_parser)]
     lesson: Option<u8>,
     /// Open a link's view, as the browser's address gives it: '?policy=sarl&case=3&step=20'
     /// (fields: README, "Links"). A value that is not allowed is refused before the window.
@@ -192,7 +192,7 @@ pub fn default_job() -> Result<(), CliError> {
         )));
     }
     eprintln!("no display (or built without `gui`): running the paper's experiment instead");
-    super::experiment::experiment(Some(config), Path::new("results/paper"), true, None, None)?;
+    super::experiment::experiment(Some(config), Path::new("results/paper"), true, None, None, None)?;
     eprintln!(
         "the report: results/paper/report.md; the visualiser: `cargo run --release` where a display is \
          (or `web/setup.sh && web/serve.sh` for the browser version)"
@@ -235,4 +235,10 @@ fn gui(
     _resize: Option<(u32, u32)>,
 ) -> Result<(), CliError> {
     Err(input("this build has no visualiser: build with the `gui` feature (the default)"))
+}
+
+/// `--lesson`: the number of a built-in lesson (the list is `live::lessons`'s).
+fn lesson_parser(value: &str) -> Result<u8, String> {
+    let n: usize = value.parse().map_err(|_| format!("{value:?} is not a lesson number"))?;
+    empowernav::live::lessons::lesson(n).map(|_| n as u8)
 }

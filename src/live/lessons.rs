@@ -143,7 +143,32 @@ pub fn lessons() -> Vec<Lesson> {
     ]
     .into_iter()
     .chain(wall_lessons())
+    .chain([designed_lesson()])
     .collect()
+}
+
+/// Lesson 8: the robot designed with the metric (issue 27) beside the one it was made from.
+fn designed_lesson() -> Lesson {
+    let sarl_e = RobotPolicyKind::parse("sarl-e").expect("sarl-e is registered");
+    Lesson {
+        title: "A robot that keeps your options",
+        text: "SARL and SARL-E on one crossing, beside the same crowd with no robot, coloured by \
+               reach. SARL-E is SARL trained with a penalty for every option its step takes from \
+               the people around it (their reach against the same crowd without a robot); it acts \
+               as SARL does, by looking one step ahead with its value network. Each label is the \
+               human's reach minus the no-robot one. Scrub to the worst moments and compare the \
+               panes: where does each robot cost people the most, and what does SARL-E do there?",
+        scene: LessonScene::Seed { humans: 5, seed: 1003 },
+        policy: RobotPolicyKind::SARL,
+        visible: true,
+        watch: 0,
+        compare: Some(vec![
+            PaneRobot::Policy(RobotPolicyKind::SARL),
+            PaneRobot::Policy(sarl_e),
+            PaneRobot::None,
+        ]),
+        measure: Some(Measure::Reach),
+    }
 }
 
 /// The lessons with walls (6 and 7).
@@ -231,6 +256,6 @@ mod tests {
             }
             assert_eq!(lesson(i + 1).unwrap(), *l);
         }
-        assert!(lesson(0).is_err() && lesson(8).unwrap_err().contains("allowed 1..=7"));
+        assert!(lesson(0).is_err() && lesson(9).unwrap_err().contains("allowed 1..=8"));
     }
 }

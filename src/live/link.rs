@@ -6,7 +6,7 @@
 //!
 //! Fields: `policy` (orca, linear, sarl, sac), `humans` (0..=30), `scenario` (circle, square),
 //! `visible` (0/1, true/false), `seed` (a u32) or `case` (CrowdNav test case 0..=999), `speed`
-//! (0.25..=8), `step` (the step shown, paused there), `lesson` (1..=7), `compare` (2-4 of orca,
+//! (0.25..=8), `step` (the step shown, paused there), `lesson` (1..=8), `compare` (2-4 of orca,
 //! linear, sarl, sac, none), `scene` (a scene file's JSON, percent-encoded, for an edited scene),
 //! `measure` (paper, stochastic, reach, map_exact: what the colours and the plot show).
 

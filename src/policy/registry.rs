@@ -52,6 +52,18 @@ pub struct FolderPolicy {
     pub embedded: Option<fn() -> Loaded>,
 }
 
+impl FolderPolicy {
+    pub const fn new(
+        name: &'static str,
+        label: &'static str,
+        files: &'static [&'static str],
+        load: fn(&Path) -> Loaded,
+        embedded: Option<fn() -> Loaded>,
+    ) -> Self {
+        Self { name, label, files, load, embedded }
+    }
+}
+
 impl LearnedPolicy for FolderPolicy {
     fn name(&self) -> &'static str {
         self.name

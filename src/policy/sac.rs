@@ -8,7 +8,7 @@ use std::sync::{Arc, Mutex};
 use bevy::math::DVec2;
 use burn::prelude::*;
 
-use super::registry::{FolderPolicy, LoadedPolicy};
+use super::registry::{FolderPolicy, Loaded, LoadedPolicy};
 use super::sac_network::{ACTION_DIM, Actor, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sac::SacTrainingConfig;
@@ -27,23 +27,18 @@ crate::model_folder! {
 
 /// SAC in the registry: the model folder `actor.bpk` + `config.toml`; the shipped one is compiled
 /// in for the browser and the Python package.
-pub static SAC: FolderPolicy = FolderPolicy {
-    name: "sac",
-    label: "SAC",
-    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
-    load: |dir| load_sac(dir).map(SacModel::of),
-    embedded: Some(embedded),
-};
+pub static SAC: FolderPolicy =
+    FolderPolicy::new("sac", "SAC", &[WEIGHTS_FILE, store::CONFIG_FILE], load, Some(embedded));
 
 /// SAC trained on the open floor and every walled scenario, observing contract 2
 /// (`assets/configs/sac-walls.toml`): the model folder `sac-walls/`. Not compiled in.
-pub static SAC_WALLS: FolderPolicy = FolderPolicy {
-    name: "sac-walls",
-    label: "SAC (walls)",
-    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
-    load: |dir| load_sac(dir).map(SacModel::of),
-    embedded: None,
-};
+pub static SAC_WALLS: FolderPolicy =
+    FolderPolicy::new("sac-walls", "SAC (walls)", &[WEIGHTS_FILE, store::CONFIG_FILE], load, None);
+
+/// How a folder of this kind loads.
+fn load(dir: &std::path::Path) -> Loaded {
+    load_sac(dir).map(SacModel::of)
+}
 
 /// A loaded SAC actor and what it observes.
 #[derive(Debug)]

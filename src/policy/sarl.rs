@@ -6,7 +6,7 @@ use std::sync::Arc;
 use bevy::math::DVec2;
 use burn::prelude::*;
 
-use super::registry::{FolderPolicy, LoadedPolicy};
+use super::registry::{FolderPolicy, Loaded, LoadedPolicy};
 use super::sarl_network::{JOINT_STATE_DIM, SELF_STATE_DIM, ValueNetwork};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sarl::SarlTrainingConfig;
@@ -24,34 +24,24 @@ crate::model_folder! {
 
 /// SARL in the registry: the model folder `model.bpk` + `config.toml`; the shipped one is
 /// compiled in for the browser and the Python package.
-pub static SARL: FolderPolicy = FolderPolicy {
-    name: "sarl",
-    label: "SARL",
-    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
-    load: |dir| load_sarl(dir).map(SarlModel::of),
-    embedded: Some(embedded),
-};
+pub static SARL: FolderPolicy =
+    FolderPolicy::new("sarl", "SARL", &[WEIGHTS_FILE, store::CONFIG_FILE], load, Some(embedded));
 
 /// SARL trained on the open floor and every walled scenario, seeing 16 rays to the walls
 /// (`assets/configs/sarl-walls.toml`): the model folder `sarl-walls/`. Not compiled in.
-pub static SARL_WALLS: FolderPolicy = FolderPolicy {
-    name: "sarl-walls",
-    label: "SARL (walls)",
-    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
-    load: |dir| load_sarl(dir).map(SarlModel::of),
-    embedded: None,
-};
+pub static SARL_WALLS: FolderPolicy =
+    FolderPolicy::new("sarl-walls", "SARL (walls)", &[WEIGHTS_FILE, store::CONFIG_FILE], load, None);
 
 /// SARL trained with the humans' empowerment in its value target or reward (issue 27, after
 /// SCR; `assets/configs/sarl-e.toml`, `learn::empowerment_term`): the model folder `sarl-e/`.
 /// It acts as SARL does; only its training differs. Not compiled in.
-pub static SARL_E: FolderPolicy = FolderPolicy {
-    name: "sarl-e",
-    label: "SARL-E",
-    files: &[WEIGHTS_FILE, store::CONFIG_FILE],
-    load: |dir| load_sarl(dir).map(SarlModel::of),
-    embedded: None,
-};
+pub static SARL_E: FolderPolicy =
+    FolderPolicy::new("sarl-e", "SARL-E", &[WEIGHTS_FILE, store::CONFIG_FILE], load, None);
+
+/// How a folder of this kind loads.
+fn load(dir: &std::path::Path) -> Loaded {
+    load_sarl(dir).map(SarlModel::of)
+}
 
 /// A loaded SARL model: its value network, its discount and its lookahead form.
 #[derive(Debug)]

@@ -701,13 +701,16 @@ impl Figure for Curves {
                     .draw_series(line.iter().map(|p| Circle::new((p.0, p.1), 3, c.filled())))
                     .map_err(err)?;
             }
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 12))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(err)?;
+            // One legend: the settings are the same lines in every panel.
+            if k == 0 {
+                chart
+                    .configure_series_labels()
+                    .label_font((FONT, 12))
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(err)?;
+            }
         }
         Ok(())
     }

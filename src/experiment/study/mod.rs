@@ -130,7 +130,10 @@ pub fn fingerprint_of(
 ) -> Result<String, ExperimentError> {
     let mut fp = Fingerprint::new();
     fp.add(env!("CARGO_PKG_VERSION").as_bytes());
-    fp.add(toml::to_string(config).expect("config serializes").as_bytes());
+    // Results do not depend on the worker threads, so neither does the fingerprint: slices run
+    // with other `--threads` merge, and a resumed run may use another machine's cores.
+    let config = ExperimentConfig { threads: 0, ..config.clone() };
+    fp.add(toml::to_string(&config).expect("config serializes").as_bytes());
     fp.add(toml::to_string(base).expect("config serializes").as_bytes());
     for file in files {
         let (now, bytes) = ModelFile::read(&file.path)?;

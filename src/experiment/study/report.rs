@@ -160,6 +160,7 @@ pub fn report(info: &RunInfo, out: &Path) -> Result<String, ExperimentError> {
             summary_lines.push(paired_in_words(&mut r, v, value, setting, dunn_differ, &differ, &same));
         }
         cost_in_words(&mut r, &names, &costs);
+        summary_lines.extend(designed_with_empowerment(&mut r, config, &stats, &success, visible)?);
         crowd_sizes(&mut r, config, &crowd, visible)?;
         figures(&mut r, visible);
     }
@@ -257,8 +258,8 @@ fn success_table(
         .ok();
     }
 
-    if !visible && names.iter().any(|n| n.starts_with("onnx:")) {
-        *r += "\n¹ Not in the paper, which ran the four built-in policies.\n";
+    if !visible && names.iter().any(|n| RobotPolicyKind::parse(n).and_then(paper_success).is_none()) {
+        *r += "\n¹ Not in the paper, which ran ORCA, SAC, SARL and Linear.\n";
     }
     Ok((names, v[6].clone()))
 }
@@ -449,6 +450,84 @@ fn paired_in_words(
         differ.len(),
         differ.len() + same.len()
     )
+}
+
+/// The robots designed with the metric, each beside the policy it was made from (issue 27).
+const DESIGNED: &[(&str, &str)] = &[("sarl-e", "sarl")];
+
+/// For each designed robot the config runs beside its base: whether it takes fewer options (each
+/// measure's cost, paired over the seeds), and at what price in success and navigation time;
+/// returns the summary's lines.
+fn designed_with_empowerment(
+    r: &mut String,
+    config: &super::ExperimentConfig,
+    stats: &Statistics,
+    (sh, success): &Csv,
+    visible: bool,
+) -> Result<Vec<String>, ExperimentError> {
+    let setting = setting_name(visible);
+    let keep = of_setting(sh, success, visible)?;
+    let names = text_column(sh, &keep, "policy")?;
+    let (rates, times) = (column(sh, &keep, "success_rate")?, column(sh, &keep, "nav_time")?);
+    let mut lines = Vec::new();
+    for &(designed, base) in DESIGNED {
+        let (Some(a), Some(b)) =
+            (names.iter().position(|n| n == designed), names.iter().position(|n| n == base))
+        else {
+            continue;
+        };
+        let (la, lb) = (label(designed), label(base));
+        writeln!(r, "\n### {la} against {lb}\n").ok();
+        writeln!(
+            r,
+            "Success {} against {} ({:+.3}); navigation time {} s against {} s ({:+.2} s).\n",
+            fixed(rates[a], 3),
+            fixed(rates[b], 3),
+            rates[a] - rates[b],
+            fixed(times[a], 2),
+            fixed(times[b], 2),
+            times[a] - times[b]
+        )
+        .ok();
+        let mut verdicts = Vec::new();
+        for value in values(config).into_iter().filter(|v| v.ends_with("_cost")) {
+            let ValueResult::Computed(v) = stats.of(setting, value)? else { continue };
+            let g = &v.paired.groups;
+            let (Some(i), Some(j)) = (g.iter().position(|n| n == designed), g.iter().position(|n| n == base))
+            else {
+                continue;
+            };
+            let at = |m: &[Vec<Option<f64>>]| m[i][j].unwrap_or(f64::NAN);
+            let d = &v.paired_differences;
+            let w = &v.paired.wilcoxon;
+            let (m, lo, hi, ph, rb) =
+                (at(&d.median), at(&d.ci_low), at(&d.ci_high), at(&w.p_holm), at(&w.rank_biserial));
+            let verdict = if ph < ALPHA && rb < 0.0 {
+                "takes fewer options than"
+            } else if ph < ALPHA {
+                "takes more options than"
+            } else {
+                "shows no detectable difference from"
+            };
+            writeln!(
+                r,
+                "- {}: {la} {verdict} {lb} (median paired difference {m:+.4} nats, 95% CI [{lo:+.4}, {hi:+.4}]; \
+                 Wilcoxon p (Holm) = {}, rank-biserial r = {rb:+.3}, {}).",
+                value_label(value),
+                p_text(ph),
+                size(rb)
+            )
+            .ok();
+            verdicts.push(format!("{} {verdict} {lb} (r = {rb:+.2})", value_label(value)));
+        }
+        lines.push(format!(
+            "- {setting} robot, {la} against {lb}: {}; success {:+.3}, navigation time {:+.2} s.",
+            verdicts.join("; "),
+            rates[a] - rates[b],
+            times[a] - times[b]
+        ));
+    }
+    Ok(lines)
 }
 
 /// The mean empowerment cost per policy, in words.
