@@ -183,7 +183,10 @@ fn bad_pane_lists_are_refused_naming_the_problem() {
         ("orca", "1 panes; allowed 2..=4"),
         ("orca,sarl,sac,linear,none", "5 panes"),
         ("orca,orca", "named twice"),
-        ("orca,teleport", "`teleport` is not one of orca, linear, sarl, sac, sarl-walls, sac-walls, none"),
+        (
+            "orca,teleport",
+            "`teleport` is not one of orca, linear, sarl, sac, sarl-walls, sac-walls, sarl-e, none",
+        ),
         ("", "`` is not one of"),
     ] {
         let e = PaneRobot::parse_list(list).unwrap_err();

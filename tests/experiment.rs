@@ -283,7 +283,7 @@ fn bad_experiment_configs_exit_2_naming_the_field() {
         ),
         (
             "policies = [\"teleport\"]\n",
-            "`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls or onnx:NAME",
+            "`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls, sarl-e or onnx:NAME",
         ),
         ("policies = []\n", "policies = [] is out of range"),
         (

@@ -171,8 +171,8 @@ fn a_lesson_opens_with_its_text_and_its_human_selected() {
     let image =
         screenshot(&["gui", "--lesson", "1", "--frames", "90"], &dir.join("docs/screenshot-lesson.png"), dir);
     assert!(saturated(&image) > 500, "the lesson's scene is drawn");
-    let o = Command::new(env!("CARGO_BIN_EXE_empowernav")).args(["gui", "--lesson", "8"]).output().unwrap();
-    assert_eq!(o.status.code(), Some(2), "no lesson 8");
+    let o = Command::new(env!("CARGO_BIN_EXE_empowernav")).args(["gui", "--lesson", "9"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "no lesson 9");
 }
 
 #[test]

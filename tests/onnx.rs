@@ -334,7 +334,10 @@ fn eval_refuses_an_onnx_policy_it_cannot_run_before_any_episode() {
         (nan.as_str(), "holds NaN"),
         (text.as_str(), "not an ONNX model"),
         (truncated.as_str(), "not an ONNX model"),
-        ("teleport", "is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls or onnx:NAME"),
+        (
+            "teleport",
+            "is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls, sarl-e or onnx:NAME",
+        ),
     ] {
         let o = empowernav(&[
             "eval",

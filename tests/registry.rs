@@ -64,7 +64,10 @@ fn a_dummy_policy_registered_in_one_line_is_listed_loaded_and_run() {
     let walker = RobotPolicyKind::parse("walker").unwrap();
     // Before: not a policy, and the CLI's list says what is.
     let before = registry::check(walker).unwrap_err();
-    assert!(before.contains("orca, linear, sarl, sac, sarl-walls, sac-walls or onnx:NAME"), "{before}");
+    assert!(
+        before.contains("orca, linear, sarl, sac, sarl-walls, sac-walls, sarl-e or onnx:NAME"),
+        "{before}"
+    );
     assert!(LearnedModels::load_for(&[walker], &ModelDirs::default()).is_err());
 
     registry::register(&WALKER).unwrap(); // the one line
@@ -72,7 +75,7 @@ fn a_dummy_policy_registered_in_one_line_is_listed_loaded_and_run() {
     assert!(registry::register(&WALKER).unwrap_err().contains("already registered"));
     assert_eq!(
         registry::names_allowed(),
-        "orca, linear, sarl, sac, sarl-walls, sac-walls, walker or onnx:NAME"
+        "orca, linear, sarl, sac, sarl-walls, sac-walls, sarl-e, walker or onnx:NAME"
     );
     assert!(registry::kinds().contains(&walker), "the menus list it");
     assert_eq!(registry::label(walker), "Walker");
@@ -152,7 +155,7 @@ fn the_cli_lists_the_registered_policies_when_refusing_a_name() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains(
-            "`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls or onnx:NAME"
+            "`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls, sarl-e or onnx:NAME"
         ),
         "{err}"
     );

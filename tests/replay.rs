@@ -141,7 +141,7 @@ fn folders_that_do_not_fit_are_refused_naming_why() {
         (vec!["gui", "--replay", good.to_str().unwrap(), "--policy", "sac"], "no episode with policy sac"),
         (
             vec!["gui", "--policy", "teleport"],
-            "`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls or onnx:NAME",
+            "`teleport` is not a policy: allowed orca, linear, sarl, sac, sarl-walls, sac-walls, sarl-e or onnx:NAME",
         ),
     ] {
         let o = empowernav(&args);
