@@ -117,9 +117,7 @@ pub fn experiment(
     if let Some(m) = measures {
         config.measures = m.list();
     }
-    if let Some(n) = threads {
-        config.threads = n;
-    }
+    config.workers = threads;
     check_out("--out", out)?;
     let start = std::time::Instant::now();
     let bars = StageBars(std::sync::Mutex::new(None));

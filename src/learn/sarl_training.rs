@@ -354,14 +354,7 @@ pub fn train_sarl(
         let scored = shaped.then(|| world.result().metrics);
         let mut targets = match (term.as_mut(), &scored) {
             (Some(term), Some(metrics)) => {
-                let mut rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
-                term.shape_rewards(scene, metrics, &mut rewards);
-                steps.iter_mut().zip(rewards).for_each(|(s, r)| s.reward = r);
-                let mut targets = td_targets(&steps, &target, gamma_bar, memory.state_dim);
-                let mut ys: Vec<f32> = targets.iter().map(|t| t.1).collect();
-                term.mix_targets(metrics, &mut ys);
-                targets.iter_mut().zip(ys).for_each(|(t, y)| t.1 = y);
-                targets
+                term_targets(term, scene, metrics, &mut steps, &target, gamma_bar, memory.state_dim)
             }
             _ => td_targets(&steps, &target, gamma_bar, memory.state_dim),
         };
@@ -412,6 +405,27 @@ pub fn train_sarl(
     }
     record.seconds += start.elapsed().as_secs_f64();
     Ok((model.valid(), record))
+}
+
+/// An episode's value targets with the empowerment term: its rewards shaped (form `reward`),
+/// then its TD targets mixed (form `target`).
+fn term_targets(
+    term: &mut Term,
+    scene: &Scene,
+    metrics: &crate::metrics::EpisodeMetrics,
+    steps: &mut [Step],
+    target: &ValueNetwork,
+    gamma_bar: f64,
+    state_dim: usize,
+) -> Vec<(Vec<f32>, f32)> {
+    let mut rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
+    term.shape_rewards(scene, metrics, &mut rewards);
+    steps.iter_mut().zip(rewards).for_each(|(s, r)| s.reward = r);
+    let mut targets = td_targets(steps, target, gamma_bar, state_dim);
+    let mut ys: Vec<f32> = targets.iter().map(|t| t.1).collect();
+    term.mix_targets(metrics, &mut ys);
+    targets.iter_mut().zip(ys).for_each(|(t, y)| t.1 = y);
+    targets
 }
 
 /// The discount of one step, gamma^(dt v_pref) (CrowdNav's), for returns and targets alike.

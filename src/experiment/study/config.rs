@@ -73,6 +73,11 @@ pub struct ExperimentConfig {
     pub zero_method: ZeroMethod,
     /// Worker threads (0: all cores). Results do not depend on it.
     pub threads: usize,
+    /// `experiment --threads N` (or Slurm's cores): this run's workers over `threads`. Not part
+    /// of the config's record (`run.json`, slices), so slices run with other counts merge into
+    /// the bytes of one run.
+    #[serde(skip)]
+    pub workers: Option<usize>,
     /// The measures reported: `paper` (always: the tables are built on it), and the exact
     /// references `reach` and `map_exact` (computed by the simulator, no model).
     pub measures: Vec<Measure>,
@@ -117,6 +122,7 @@ impl Default for ExperimentConfig {
             bootstrap_seed: 2024,
             zero_method: ZeroMethod::Wilcox,
             threads: 0,
+            workers: None,
             measures: Measure::reported_all().collect(),
             scenarios: Vec::new(),
             scenario: None,

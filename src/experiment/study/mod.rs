@@ -218,7 +218,7 @@ pub(super) fn load_inputs(
     let model_files: Vec<ModelFile> =
         paths.iter().map(|p| ModelFile::read(p).map(|(f, _)| f)).collect::<Result<_, _>>()?;
     let fingerprint = fingerprint_of(config, &base, &model_files)?;
-    let threads = match config.threads {
+    let threads = match config.workers.unwrap_or(config.threads) {
         0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
         n => n,
     };

@@ -518,7 +518,7 @@ fn designed_with_empowerment(
                 size(rb)
             )
             .ok();
-            verdicts.push(format!("{} {verdict} {lb} (r = {rb:+.2})", value_label(value)));
+            verdicts.push(format!("by {}, it {verdict} {lb} (r = {rb:+.2})", value_label(value)));
         }
         lines.push(format!(
             "- {setting} robot, {la} against {lb}: {}; success {:+.3}, navigation time {:+.2} s.",
