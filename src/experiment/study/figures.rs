@@ -48,6 +48,20 @@ fn err(e: impl std::fmt::Display) -> DrawError {
     DrawError(e.to_string())
 }
 
+/// The series' legend, boxed, in the figures' one style.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    size: u32,
+) -> Result<(), DrawError> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, size))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)
+}
+
 /// A figure that can draw itself on any plotters backend.
 trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError>;
@@ -413,13 +427,7 @@ impl Figure for OverTime {
                 .label(label(name))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)
+        legend(&mut chart, 16)
     }
 }
 
@@ -480,13 +488,7 @@ impl Figure for CrowdSize {
                 .draw_series(points.iter().map(|p| Circle::new((p.0 + dx, p.1), 4, c.filled())))
                 .map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)
+        legend(&mut chart, 16)
     }
 }
 
@@ -703,13 +705,7 @@ impl Figure for Curves {
             }
             // One legend: the settings are the same lines in every panel.
             if k == 0 {
-                chart
-                    .configure_series_labels()
-                    .label_font((FONT, 12))
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(err)?;
+                legend(&mut chart, 12)?;
             }
         }
         Ok(())
