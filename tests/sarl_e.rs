@@ -3,8 +3,10 @@
 //! config made is refused.
 
 use std::path::Path;
-use std::process::Command;
 
+mod common;
+
+use common::empowernav;
 use empowernav::config::Config;
 use empowernav::config::sarl::{EmpowermentTerm, SarlTrainingConfig, TermForm};
 use empowernav::empowerment::Measure;
@@ -77,14 +79,6 @@ fn bad_terms_and_sweeps_name_the_field() {
     let out = tempfile::tempdir().unwrap();
     let e = train_sarl(&paper, &Config::default(), out.path(), &mut |_| {}).map(|_| ()).expect_err("refused");
     assert!(e.to_string().contains("no/such/folder"), "{e}");
-}
-
-fn empowernav(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_empowernav"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
 }
 
 fn sweep_config(dir: &Path) -> String {
