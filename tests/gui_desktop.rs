@@ -6,6 +6,19 @@
 use std::path::Path;
 use std::process::Command;
 
+/// Where a screenshot goes: `$EMPOWERNAV_SCREENSHOTS` (docs/screenshots.sh sets it to docs/ to
+/// refresh the README's pictures), else a folder under the target folder, so a test run leaves the
+/// checkout as it was.
+fn shot_file(name: &str) -> std::path::PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let folder = match std::env::var_os("EMPOWERNAV_SCREENSHOTS") {
+        Some(folder) => root.join(folder),
+        None => Path::new(env!("CARGO_TARGET_TMPDIR")).join("screenshots"),
+    };
+    std::fs::create_dir_all(&folder).unwrap();
+    folder.join(name)
+}
+
 /// Runs `empowernav ARGS --screenshot SHOT` under Xvfb from `cwd`; the screenshot, once the app
 /// exited cleanly.
 fn screenshot(args: &[&str], shot: &Path, cwd: &Path) -> image::RgbImage {
@@ -56,8 +69,7 @@ fn saturated(image: &image::RgbImage) -> usize {
 #[test]
 fn the_desktop_app_draws_agents_and_takes_its_screenshot() {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let shot = dir.join("docs/screenshot-desktop.png");
-    std::fs::create_dir_all(shot.parent().unwrap()).unwrap();
+    let shot = shot_file("screenshot-desktop.png");
     let _ = std::fs::remove_file(&shot);
     let started = std::time::Instant::now();
     let out = Command::new("xvfb-run")
@@ -122,7 +134,7 @@ fn the_layout_follows_a_resized_window() {
 fn compare_mode_draws_four_panes_with_their_robots_and_humans() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = ["gui", "--compare", "orca,sarl,sac,none", "--seed", "1003", "--frames", "150"];
-    let image = screenshot(&args, &dir.join("docs/screenshot-compare.png"), dir);
+    let image = screenshot(&args, &shot_file("screenshot-compare.png"), dir);
     // The panes' borders, one colour each (see `compare_view::pane_colour`), and robots in 3 of 4.
     for (pane, colour) in [[31, 119, 180], [255, 127, 14], [44, 160, 44], [148, 103, 189]].iter().enumerate()
     {
@@ -152,7 +164,7 @@ fn a_replay_opens_an_evaluated_episode_with_its_table() {
     let models = models.to_str().unwrap();
     let args =
         ["gui", "--replay", "sarl", "--models", models, "--case", "7", "--select", "0", "--frames", "120"];
-    let image = screenshot(&args, &dir.join("docs/screenshot-replay.png"), tmp.path());
+    let image = screenshot(&args, &shot_file("screenshot-replay.png"), tmp.path());
     let robot = near(&image, [31, 120, 217], 19) + near(&image, [149, 189, 230], 19);
     assert!(robot > 50, "the replayed robot is drawn");
 }
@@ -161,7 +173,7 @@ fn a_replay_opens_an_evaluated_episode_with_its_table() {
 fn a_controlled_human_shows_what_it_feels_like() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = ["gui", "--control", "1", "--seed", "1003", "--frames", "120"];
-    let image = screenshot(&args, &dir.join("docs/screenshot-be-the-human.png"), dir);
+    let image = screenshot(&args, &shot_file("screenshot-be-the-human.png"), dir);
     assert!(saturated(&image) > 500, "the scene and the teaching view are drawn");
 }
 
@@ -169,7 +181,7 @@ fn a_controlled_human_shows_what_it_feels_like() {
 fn a_lesson_opens_with_its_text_and_its_human_selected() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let image =
-        screenshot(&["gui", "--lesson", "1", "--frames", "90"], &dir.join("docs/screenshot-lesson.png"), dir);
+        screenshot(&["gui", "--lesson", "1", "--frames", "90"], &shot_file("screenshot-lesson.png"), dir);
     assert!(saturated(&image) > 500, "the lesson's scene is drawn");
     let o = Command::new(env!("CARGO_BIN_EXE_empowernav")).args(["gui", "--lesson", "9"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "no lesson 9");
@@ -189,7 +201,7 @@ fn a_scene_file_and_a_link_open_in_the_window() {
                          { "position": [0.4, 3], "goal": [0.4, -3], "radius": 0.3, "v_pref": 1 } ] }"#,
     )
     .unwrap();
-    let shot = dir.join("docs/screenshot-scene-and-link.png");
+    let shot = shot_file("screenshot-scene-and-link.png");
     let link = "?policy=linear&visible=1&step=6";
     let args = ["gui", "--frames", "60", "--scene", scene.to_str().unwrap(), "--link", link];
     let (image, log) = screenshot_and_log(&args, &shot, &dir);
@@ -217,7 +229,7 @@ fn an_onnx_policy_opens_beside_sac_in_compare_mode() {
         "--frames",
         "150",
     ];
-    let (image, log) = screenshot_and_log(&args, &dir.join("docs/screenshot-onnx-compare.png"), dir);
+    let (image, log) = screenshot_and_log(&args, &shot_file("screenshot-onnx-compare.png"), dir);
     assert!(!log.contains("unavailable"), "{log}");
     for (pane, colour) in [[31, 119, 180], [255, 127, 14]].iter().enumerate() {
         let n = near(&image, *colour, 6);
@@ -276,26 +288,26 @@ fn a_scenario_with_walls_draws_them_under_the_crowd() {
         near(&scene, wall, 6)
     };
     let args = ["gui", "--link", "?scenario=doorway&policy=orca&visible=1&case=2", "--frames", "90"];
-    let (image, log) = screenshot_and_log(&args, &dir.join("docs/screenshot-doorway.png"), dir);
+    let (image, log) = screenshot_and_log(&args, &shot_file("screenshot-doorway.png"), dir);
     assert!(log.contains("scenario=doorway"), "{log}");
     // Two wall segments across the scene, 0.1 m thick: hundreds of wall-coloured pixels.
     let n = in_scene(&image);
     assert!(n > 800, "the doorway's walls are drawn ({n} pixels)");
     assert!(near(&image, [31, 120, 217], 20) > 50, "the robot is drawn");
     // The open floor has none.
-    let shot = std::env::temp_dir().join("empowernav-screenshot-open.png");
+    let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("screenshot-open.png");
     let open = screenshot(&["gui", "--link", "?scenario=circle&case=2", "--frames", "60"], &shot, dir);
     let m = in_scene(&open);
     assert!(m < n / 10, "no walls on the open floor ({m} pixels against {n})");
     // Lesson 6 opens on its doorway, walls drawn; compare mode's panes draw them too.
     let lesson = screenshot(
         &["gui", "--lesson", "6", "--frames", "60"],
-        &dir.join("docs/screenshot-lesson-doorway.png"),
+        &shot_file("screenshot-lesson-doorway.png"),
         dir,
     );
     let walls = in_scene(&lesson);
     assert!(walls > 600, "the doorway lesson's walls ({walls} pixels)");
-    let shot = std::env::temp_dir().join("empowernav-screenshot-compare-doorway.png");
+    let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("screenshot-compare-doorway.png");
     let compare = screenshot(
         &["gui", "--link", "?scenario=doorway&compare=orca,none&case=2", "--frames", "60"],
         &shot,

@@ -10,6 +10,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 want=$(awk '/^name = "wasm-bindgen"$/{getline; gsub(/version = |"/,""); print; exit}' Cargo.lock)
 if [[ "${1:-}" == "--wasm-bindgen-version" ]]; then echo "$want"; exit 0; fi
+# --compile-only: the cargo build alone (CI starts it early, in the background; a later plain run
+# finds it done and packs web/dist/).
+compile_only=false
+if [[ "${1:-}" == "--compile-only" ]]; then compile_only=true; fi
 export PATH="${EMPOWERNAV_TOOLS:-$HOME/.cache/empowernav-tools}/bin:$PATH"
 have=$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)
 if [[ "$have" != "$want" ]]; then
@@ -35,6 +39,7 @@ export RUSTFLAGS="${RUSTFLAGS:-} ${flags[*]}"
 target_dir=${CARGO_TARGET_DIR:-target}
 cargo build --profile web-release --target wasm32-unknown-unknown --features web --bin empowernav-web
 wasm=$target_dir/wasm32-unknown-unknown/web-release/empowernav-web.wasm
+if $compile_only; then echo "built $wasm ($(stat -c %s "$wasm") bytes)"; exit 0; fi
 
 staging=web/.dist-staging
 rm -rf "$staging"

@@ -86,7 +86,7 @@ async function waitFor(state, predicate, what) {
   if (!predicate()) failures.push(`${what} (frames ${state.frames}, step ${state.step})`);
 }
 
-/// Screenshots the page into docs/ and checks it shows a scene with agents.
+/// Screenshots the page into the screenshot folder and checks it shows a scene with agents.
 async function shot(page, name) {
   const file = path.join(docs, name);
   await page.screenshot({ path: file });

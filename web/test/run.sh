@@ -2,7 +2,8 @@
 # The browser test: build web/dist/ (web/build.sh), serve it as a static host does (web/serve.py:
 # gzip, application/wasm) on a free port, and load it in headless Chromium (browser.mjs): time to
 # the first frame at 20 Mbit/s, screenshots at 1280 x 800, 1024 x 768 and a 390 x 844 phone
-# (docs/), touch gestures, a clean console.
+# (into $EMPOWERNAV_SCREENSHOTS, else a folder under the target folder: docs/screenshots.sh sets it
+# to docs/), touch gestures, a clean console.
 set -euo pipefail
 cd "$(dirname "$0")"
 ../build.sh
@@ -17,5 +18,7 @@ for _ in $(seq 50); do
   kill -0 "$server" 2>/dev/null || { echo "the web server did not start on port $port" >&2; cat "$log" >&2; exit 1; }
   sleep 0.2
 done
-mkdir -p ../../docs
-node browser.mjs "http://127.0.0.1:$port/index.html" ../../docs
+shots=${EMPOWERNAV_SCREENSHOTS:-${CARGO_TARGET_DIR:-../../target}/screenshots}
+[[ "$shots" = /* ]] || shots="$(cd ../.. && pwd)/$shots"
+mkdir -p "$shots"
+node browser.mjs "http://127.0.0.1:$port/index.html" "$shots"
