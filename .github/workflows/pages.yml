@@ -26,8 +26,8 @@ jobs:
             ~/.cache/empowernav-tools
             target
           key: web-${{ hashFiles('Cargo.lock') }}
-      - name: Tools (wasm32 target, wasm-bindgen-cli)
-        run: web/setup.sh
+      - name: Tools (wasm32 target, wasm-bindgen-cli, brotli)
+        run: web/setup.sh && sudo apt-get update -qq && sudo apt-get install -y -qq brotli
       - name: Build web/dist/
         run: web/build.sh
       - uses: actions/upload-pages-artifact@v3
