@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds the visualiser for the browser into web/dist/, a folder any static host serves as is:
-# index.html, the module (empowernav_web_bg.wasm, inference and rendering only) and its JS glue.
-# The shipped models are compiled into the module. Prints the module's size, raw and gzipped.
+# index.html, the module (empowernav_web_bg.wasm, inference and rendering only) and its JS glue,
+# with the module also precompressed (.wasm.gz, gzip -9; .wasm.br, brotli -q 11) for hosts that
+# serve such files as they are (web/serve.py does: brotli where the browser accepts it). The
+# shipped models are compiled into the module. Prints the module's three sizes.
 #
 # Needs the wasm32 target and wasm-bindgen-cli at the lock's wasm-bindgen version (web/setup.sh
 # installs both). No wasm-opt: Debian's binaryen 108 with -Oz took 12 % off the raw module but
@@ -40,6 +42,7 @@ target_dir=${CARGO_TARGET_DIR:-target}
 cargo build --profile web-release --target wasm32-unknown-unknown --features web --bin empowernav-web
 wasm=$target_dir/wasm32-unknown-unknown/web-release/empowernav-web.wasm
 if $compile_only; then echo "built $wasm ($(stat -c %s "$wasm") bytes)"; exit 0; fi
+command -v brotli >/dev/null || { echo "brotli is needed for the .wasm.br file: apt install brotli" >&2; exit 2; }
 
 staging=web/.dist-staging
 rm -rf "$staging"
@@ -48,11 +51,11 @@ wasm-bindgen --target web --no-typescript --remove-name-section --remove-produce
   --out-dir "$staging" --out-name empowernav_web "$wasm"
 module=$staging/empowernav_web_bg.wasm
 size() { stat -c %s "$1"; }
-gz() { gzip -9 -c "$1" | wc -c; }
-echo "module after wasm-bindgen: $(size "$module") bytes, gzip $(gz "$module")"
 sed "s/__MODULE_BYTES__/$(size "$module")/" web/index.html > "$staging/index.html"
+gzip -9 -n -c "$module" > "$module.gz"
+brotli -q 11 -c "$module" > "$module.br"
 rm -rf web/dist
 mv "$staging" web/dist
-bytes=$(size web/dist/empowernav_web_bg.wasm)
-gzipped=$(gz web/dist/empowernav_web_bg.wasm)
-echo "web/dist/empowernav_web_bg.wasm: $bytes bytes ($((bytes / 1048576)) MiB), gzip $gzipped bytes ($((gzipped / 1048576)) MiB)"
+out=web/dist/empowernav_web_bg.wasm
+mib() { awk -v b="$1" 'BEGIN { printf "%.2f MiB", b / 1048576 }'; }
+for f in "$out" "$out.gz" "$out.br"; do echo "$f: $(size "$f") bytes ($(mib "$(size "$f")"))"; done

@@ -16,8 +16,10 @@
 //    (the top) on reach and not on map_exact, and the watched human's 33 held actions are drawn.
 // 9. A scenario with walls (`?scenario=doorway`): its walls are drawn.
 // Throughout: no console error or warning (but the refusal part 7 asks for), no panic, no build-machine path in any log line.
-// Usage: node browser.mjs URL DOCS_FOLDER   (env FIRST_FRAME_LIMIT_S, default 8; THROTTLE_MBIT,
-// default 20, 0 = no throttling)
+// 1b. With GZIP_URL (the same folder from a gzip-only host, as GitHub Pages): the first frame and
+//    the bytes transferred again, beside part 1's (brotli where the host serves it).
+// Usage: node browser.mjs URL SCREENSHOT_FOLDER   (env FIRST_FRAME_LIMIT_S, default 8; THROTTLE_MBIT,
+// default 20, 0 = no throttling; GZIP_URL)
 import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
 import fs from 'node:fs';
@@ -68,6 +70,7 @@ async function open(options, { throttle = false, url: at = url } = {}) {
     if (v) state.views.push({ x: +v[1], y: +v[2], zoom: +v[3] });
   });
   page.on('pageerror', (e) => problems.push(`page error: ${e}`));
+  page.on('response', (r) => { if (r.url().endsWith('.wasm')) state.moduleEncoding = r.headers()['content-encoding'] ?? 'none'; });
   if (throttle && mbit > 0) {
     const cdp = await context.newCDPSession(page);
     await cdp.send('Network.enable');
@@ -109,13 +112,28 @@ async function shot(page, name) {
   return check;
 }
 
+// What the page downloaded until now (transferSize: compressed bytes and headers) and how the
+// module came (its Content-Encoding).
+async function transfer(page, state) {
+  const bytes = await page.evaluate(() => performance.getEntriesByType('navigation').concat(performance.getEntriesByType('resource'))
+    .reduce((sum, e) => sum + (e.transferSize || 0), 0));
+  return { bytes, encoding: state.moduleEncoding ?? 'none' };
+}
+const describe = (t) => `${t.bytes} bytes transferred (${(t.bytes / 1048576).toFixed(2)} MiB), the module as ${t.encoding}`;
+// The goal for the transfer with brotli.
+const transferGoal = 4 * 1048576;
+
 const result = {};
 // 1. Desktop at 20 Mbit/s.
 {
   const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { throttle: true });
   await waitFor(state, () => state.firstFrameAt !== null, 'no first frame');
   result.firstFrameSeconds = state.firstFrameAt ? (state.firstFrameAt - state.navigatedAt) / 1000 : null;
-  console.log(`first frame ${result.firstFrameSeconds} s after navigation (${mbit > 0 ? `${mbit} Mbit/s, 20 ms latency` : 'not throttled'})`);
+  result.transfer = await transfer(page, state);
+  console.log(`first frame ${result.firstFrameSeconds} s after navigation (${mbit > 0 ? `${mbit} Mbit/s, 20 ms latency` : 'not throttled'}), ${describe(result.transfer)}`);
+  if (result.transfer.bytes > transferGoal) {
+    console.log(`the download misses the ${(transferGoal / 1048576).toFixed(0)} MiB goal by ${((result.transfer.bytes - transferGoal) / 1048576).toFixed(2)} MiB`);
+  }
   if (result.firstFrameSeconds !== null && result.firstFrameSeconds > firstFrameGoal) {
     console.log(`the first frame misses the ${firstFrameGoal} s goal by ${(result.firstFrameSeconds - firstFrameGoal).toFixed(2)} s`);
   }
@@ -131,6 +149,17 @@ const result = {};
   const after = state.frames;
   await waitFor(state, () => state.frames >= after + 60, 'no frames after resizing to 1024 x 768');
   result.medium = await shot(page, 'screenshot-browser-1024x768.png');
+  await context.close();
+}
+// 1b. The first frame from a host that sends gzip only (GitHub Pages): a second server, GZIP_URL.
+if (process.env.GZIP_URL) {
+  const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { throttle: true, url: process.env.GZIP_URL });
+  await waitFor(state, () => state.firstFrameAt !== null, 'no first frame from the gzip-only host');
+  const seconds = state.firstFrameAt ? (state.firstFrameAt - state.navigatedAt) / 1000 : null;
+  result.gzipOnly = { firstFrameSeconds: seconds, transfer: await transfer(page, state) };
+  console.log(`first frame ${seconds} s after navigation from a gzip-only host, ${describe(result.gzipOnly.transfer)}`);
+  if (seconds !== null && seconds > firstFrameLimit) failures.push(`gzip only: the first frame came ${seconds} s after navigation (limit ${firstFrameLimit} s)`);
+  if (result.gzipOnly.transfer.encoding !== 'gzip') failures.push(`the gzip-only host sent the module as ${result.gzipOnly.transfer.encoding}`);
   await context.close();
 }
 // 3. A phone.
