@@ -90,16 +90,44 @@ pub fn setting_rgb8(visible: bool) -> [u8; 3] {
     if visible { [117, 52, 160] } else { [20, 60, 120] }
 }
 
+/// matplotlib's tab10 (the paper's plots): policies' colours in figures, compare panes' colours.
+const TAB10: [[u8; 3]; 10] = [
+    [31, 119, 180],
+    [255, 127, 14],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [127, 127, 127],
+    [188, 189, 34],
+    [23, 190, 207],
+];
+
 /// A policy's colour in figures (matplotlib's first four, as the paper's plots), grey for others.
 pub fn policy_rgb8(name: &str) -> [u8; 3] {
     match name {
-        "orca" => [31, 119, 180],
-        "sac" => [255, 127, 14],
-        "sarl" => [44, 160, 44],
-        "linear" => [214, 39, 40],
-        "sac-walls" => [188, 189, 34],
-        "sarl-walls" => [23, 190, 207],
-        "sarl-e" => [148, 103, 189],
+        "orca" => TAB10[0],
+        "sac" => TAB10[1],
+        "sarl" => TAB10[2],
+        "linear" => TAB10[3],
+        "sac-walls" => TAB10[8],
+        "sarl-walls" => TAB10[9],
+        "sarl-e" => TAB10[4],
         _ => [100, 100, 100],
     }
 }
+
+/// A compare pane's colour (its frame, title and lines): tab10 without its red, which is
+/// discomfort's.
+pub fn pane_rgb8(pane: usize) -> [u8; 3] {
+    [TAB10[0], TAB10[1], TAB10[2], TAB10[4]][pane % 4]
+}
+
+/// The visualiser's text for a notice (a value ignored, a caveat such as an estimator outside its
+/// domain): amber on the light panel.
+pub const NOTICE_RGB8: [u8; 3] = [150, 90, 0];
+/// The human the teaching view is about, at the centre of its drawings.
+pub const SELF_RGB8: [u8; 3] = [30, 120, 220];
+/// Options kept: a way to move that is free, a human with more options than in the reference pane.
+pub const FREE_RGB8: [u8; 3] = [40, 160, 70];

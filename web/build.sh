@@ -5,18 +5,30 @@
 # serve such files as they are (web/serve.py does: brotli where the browser accepts it). The
 # shipped models are compiled into the module. Prints the module's three sizes.
 #
-# Needs the wasm32 target and wasm-bindgen-cli at the lock's wasm-bindgen version (web/setup.sh
-# installs both). No wasm-opt: Debian's binaryen 108 with -Oz took 12 % off the raw module but
-# 0.2 % off the gzipped download, and its output broke wasm-bindgen's externref table at start.
+# Needs the wasm32 target, wasm-bindgen-cli at the lock's wasm-bindgen version and Binaryen
+# (web/setup.sh installs them). The module is then optimised for size (web/wasm_opt.py: wasm-opt -Oz
+# through Binaryen 116's library, cached by the input's digest); `--no-wasm-opt` ships it as
+# wasm-bindgen wrote it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 want=$(awk '/^name = "wasm-bindgen"$/{getline; gsub(/version = |"/,""); print; exit}' Cargo.lock)
 if [[ "${1:-}" == "--wasm-bindgen-version" ]]; then echo "$want"; exit 0; fi
 # --compile-only: the cargo build alone (CI starts it early, in the background; a later plain run
 # finds it done and packs web/dist/).
-compile_only=false
-if [[ "${1:-}" == "--compile-only" ]]; then compile_only=true; fi
-export PATH="${EMPOWERNAV_TOOLS:-$HOME/.cache/empowernav-tools}/bin:$PATH"
+compile_only=false wasm_opt=true
+case "${1:-}" in
+  --compile-only) compile_only=true ;;
+  --no-wasm-opt) wasm_opt=false ;;
+  "") ;;
+  *) echo "web/build.sh: unknown option $1: allowed --compile-only, --no-wasm-opt, --wasm-bindgen-version" >&2; exit 2 ;;
+esac
+tools=${EMPOWERNAV_TOOLS:-$HOME/.cache/empowernav-tools}
+export PATH="$tools/bin:$PATH"
+binaryen_python=$tools/binaryen-venv/bin/python
+if $wasm_opt && ! $compile_only && ! [ -x "$binaryen_python" ]; then
+  echo "Binaryen is needed for wasm-opt: run web/setup.sh (or build with --no-wasm-opt)" >&2
+  exit 2
+fi
 have=$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)
 if [[ "$have" != "$want" ]]; then
   echo "wasm-bindgen-cli $want is needed (found: ${have:-none}): run web/setup.sh" >&2
@@ -50,6 +62,7 @@ mkdir -p "$staging"
 wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \
   --out-dir "$staging" --out-name empowernav_web "$wasm"
 module=$staging/empowernav_web_bg.wasm
+if $wasm_opt; then "$binaryen_python" web/wasm_opt.py --features-from "$wasm" "$module"; fi
 size() { stat -c %s "$1"; }
 sed "s/__MODULE_BYTES__/$(size "$module")/" web/index.html > "$staging/index.html"
 gzip -9 -n -c "$module" > "$module.gz"

@@ -16,12 +16,7 @@ use crate::live::{LiveCommand, SPEED_RANGE};
 
 /// One colour per pane (lines, titles).
 pub fn pane_colour(pane: usize) -> egui::Color32 {
-    [
-        egui::Color32::from_rgb(31, 119, 180),
-        egui::Color32::from_rgb(255, 127, 14),
-        egui::Color32::from_rgb(44, 160, 44),
-        egui::Color32::from_rgb(148, 103, 189),
-    ][pane % 4]
+    palette::rgb8(crate::palette::pane_rgb8(pane))
 }
 
 fn robot_label(r: PaneRobot) -> &'static str {
@@ -287,7 +282,7 @@ fn draw_humans(
         // The difference to the reference pane: red when this human has fewer options here.
         if let Some(d) = c.difference(p, i, c.cursor, measure) {
             let colour =
-                if d < 0.0 { palette::discomfort_colour() } else { egui::Color32::from_rgb(30, 120, 60) };
+                if d < 0.0 { palette::discomfort_colour() } else { palette::rgb8(crate::palette::FREE_RGB8) };
             if d < -0.05 {
                 painter.circle_stroke(centre, radius + 1.5, (2.0, colour));
             }

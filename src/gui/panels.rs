@@ -384,7 +384,7 @@ fn playback_controls(ui: &mut egui::Ui, s: &mut Session, ui_state: &mut UiState,
         ui.colored_label(egui::Color32::DARK_GREEN, done);
     }
     if let Some(note) = &s.series.note {
-        ui.colored_label(egui::Color32::from_rgb(150, 90, 0), note);
+        ui.colored_label(palette::rgb8(crate::palette::NOTICE_RGB8), note);
     }
 }
 
@@ -450,7 +450,7 @@ fn measure_selector(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
     };
     if let Some(why) = estimator.and_then(|e| e.domain().leaves(&s.sim.config, s.settings.scene.as_ref())) {
         ui.colored_label(
-            egui::Color32::from_rgb(230, 140, 20),
+            palette::rgb8(crate::palette::NOTICE_RGB8),
             format!("Outside the estimator's training domain ({why}): its E_hat extrapolates."),
         );
     }

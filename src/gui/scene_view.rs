@@ -154,13 +154,13 @@ fn setup_system(
         scale: (0..palette::STEPS)
             .map(|k| material(palette::bevy_colour(palette::scale(k as f32 / (palette::STEPS - 1) as f32))))
             .collect(),
-        robot: material(Color::srgb(0.12, 0.47, 0.85)),
-        robot_hidden: material(Color::srgba(0.12, 0.47, 0.85, 0.45)),
-        red: material(Color::srgb(0.9, 0.1, 0.1)),
+        robot: material(palette::bevy_rgb8(crate::palette::ROBOT_RGB8)),
+        robot_hidden: material(palette::bevy_rgb8(crate::palette::ROBOT_RGB8).with_alpha(0.45)),
+        red: material(palette::bevy_rgb8(crate::palette::DISCOMFORT_RGB8)),
         goal: material(Color::srgba(0.3, 0.3, 0.3, 0.5)),
         selection: material(Color::srgb(0.1, 0.1, 0.1)),
         trail_human: material(Color::srgba(0.35, 0.35, 0.35, 0.5)),
-        trail_robot: material(Color::srgba(0.12, 0.47, 0.85, 0.6)),
+        trail_robot: material(palette::bevy_rgb8(crate::palette::ROBOT_RGB8).with_alpha(0.6)),
         unscored: material(Color::srgb(0.6, 0.6, 0.6)),
         square: meshes.add(Rectangle::new(1.0, 1.0)),
         wall: material(palette::bevy_rgb8(crate::palette::WALL_RGB8)),

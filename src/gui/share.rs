@@ -8,7 +8,7 @@ use bevy::prelude::*;
 use bevy_egui::egui;
 use bevy_egui::input::EguiWantsInput;
 
-use super::UiState;
+use super::{UiState, palette};
 use crate::live::export::{GIF_WIDTH, episode_gif_of, plot_of};
 use crate::live::link::Link;
 use crate::live::{LiveCommand, LiveTimeline, Playback};
@@ -61,11 +61,11 @@ pub fn controls(
 ) {
     if !links.notices.is_empty() {
         ui.colored_label(
-            egui::Color32::from_rgb(150, 90, 0),
+            palette::rgb8(crate::palette::NOTICE_RGB8),
             "The link asked for values that are not allowed; they were ignored:",
         );
         for n in &links.notices {
-            ui.colored_label(egui::Color32::from_rgb(150, 90, 0), format!("- {n}"));
+            ui.colored_label(palette::rgb8(crate::palette::NOTICE_RGB8), format!("- {n}"));
         }
         if ui.small_button("dismiss").clicked() {
             links.notices.clear();

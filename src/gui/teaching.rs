@@ -249,7 +249,7 @@ fn draw_map(
             }
         }
     }
-    painter.circle_filled(rect.center(), cell * 0.15, egui::Color32::from_rgb(30, 120, 220));
+    painter.circle_filled(rect.center(), cell * 0.15, palette::rgb8(crate::palette::SELF_RGB8));
     if let Some(c) = border {
         painter.rect_stroke(rect, 2.0, egui::Stroke::new(3.0, c), egui::StrokeKind::Inside);
     }
@@ -261,7 +261,7 @@ fn draw_actions(ui: &mut egui::Ui, options: &[([f32; 2], Vec<f32>)]) {
     let painter = ui.painter_at(rect);
     let scale = rect.width() * 0.4;
     painter.circle_stroke(rect.center(), scale, egui::Stroke::new(1.0, egui::Color32::GRAY));
-    painter.circle_filled(rect.center(), 5.0, egui::Color32::from_rgb(30, 120, 220));
+    painter.circle_filled(rect.center(), 5.0, palette::rgb8(crate::palette::SELF_RGB8));
     for (i, (a, _)) in options.iter().enumerate() {
         let v = egui::vec2(a[0], -a[1]) * scale;
         painter.arrow(rect.center(), v, egui::Stroke::new(3.0, option_colour(i)));
@@ -283,12 +283,12 @@ fn draw_exact(ui: &mut egui::Ui, v_pref: f64, options: &crate::empowerment::exac
     let reach = options.ends.iter().map(|e| ((e[0] - start[0]).powi(2) + (e[1] - start[1]).powi(2)).sqrt());
     let far = reach.fold(v_pref.max(1e-3), f64::max);
     let scale = rect.width() as f64 * 0.42 / far;
-    painter.circle_filled(rect.center(), 5.0, egui::Color32::from_rgb(30, 120, 220));
+    painter.circle_filled(rect.center(), 5.0, palette::rgb8(crate::palette::SELF_RGB8));
     for (end, &ok) in options.ends.iter().zip(&options.free) {
         let at = rect.center()
             + egui::vec2(((end[0] - start[0]) * scale) as f32, (-(end[1] - start[1]) * scale) as f32);
         if ok {
-            painter.circle_filled(at, 3.5, egui::Color32::from_rgb(40, 160, 70));
+            painter.circle_filled(at, 3.5, palette::rgb8(crate::palette::FREE_RGB8));
         } else {
             let red = egui::Stroke::new(2.0, palette::discomfort_colour());
             painter.line_segment([at - egui::vec2(4.0, 4.0), at + egui::vec2(4.0, 4.0)], red);

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, RwLock};
 
 use crate::config::{Config, LearnedName, OnnxName, RobotPolicyKind};
-use crate::store::StoreError;
+use crate::store::{self, StoreError};
 
 use super::RobotPolicy;
 use super::onnx_policy::{OnnxModel, OnnxPolicy};
@@ -62,6 +62,34 @@ impl FolderPolicy {
     ) -> Self {
         Self { name, label, files, load, embedded }
     }
+
+    /// A policy whose folder is of kind `K` (its files, its loader); several policies may share a
+    /// kind (SARL, SARL (walls) and SARL-E are all SARL folders).
+    pub const fn of<K: PolicyFolder>(
+        name: &'static str,
+        label: &'static str,
+        embedded: Option<fn() -> Loaded>,
+    ) -> Self {
+        Self::new(name, label, K::FILES, load_folder::<K>, embedded)
+    }
+}
+
+/// A model folder kind ([`store::ModelKind`]) whose loaded network drives a robot.
+pub trait PolicyFolder: store::ModelKind + Sized {
+    /// The folder's files a result depends on: the weights and the training config.
+    const FILES: &'static [&'static str] = &[Self::WEIGHTS_FILE, store::CONFIG_FILE];
+    /// The loaded model of a checked folder.
+    fn model(network: Self::Network, config: Self::Config) -> Arc<dyn LoadedPolicy>;
+
+    /// The shipped folder compiled in (the files as [`crate::shipped_model!`] includes them).
+    fn shipped(files: (&str, &'static [u8], &str)) -> Loaded {
+        store::load_shipped::<Self>(files).map(|(network, config)| Self::model(network, config))
+    }
+}
+
+/// Loads a folder of kind `K` (checksums, config ranges, fit, finite weights).
+fn load_folder<K: PolicyFolder>(dir: &Path) -> Loaded {
+    store::load_kind::<K>(dir).map(|(network, config)| K::model(network, config))
 }
 
 impl LearnedPolicy for FolderPolicy {

@@ -8,13 +8,12 @@ use std::sync::{Arc, Mutex};
 use bevy::math::DVec2;
 use burn::prelude::*;
 
-use super::registry::{FolderPolicy, Loaded, LoadedPolicy};
+use super::registry::{FolderPolicy, Loaded, LoadedPolicy, PolicyFolder};
 use super::sac_network::{ACTION_DIM, Actor, HUMAN_STATE_DIM, ROBOT_STATE_DIM};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sac::SacTrainingConfig;
 use crate::config::{Config, RobotPolicyKind};
 use crate::rng::NoiseRng;
-use crate::store::{self, StoreError};
 
 /// The actor's weights in a SAC model folder (beside its `config.toml`).
 pub const WEIGHTS_FILE: &str = "actor.bpk";
@@ -27,18 +26,11 @@ crate::model_folder! {
 
 /// SAC in the registry: the model folder `actor.bpk` + `config.toml`; the shipped one is compiled
 /// in for the browser and the Python package.
-pub static SAC: FolderPolicy =
-    FolderPolicy::new("sac", "SAC", &[WEIGHTS_FILE, store::CONFIG_FILE], load, Some(embedded));
+pub static SAC: FolderPolicy = FolderPolicy::of::<SacFolder>("sac", "SAC", Some(embedded));
 
 /// SAC trained on the open floor and every walled scenario, observing contract 2
 /// (`assets/configs/sac-walls.toml`): the model folder `sac-walls/`. Not compiled in.
-pub static SAC_WALLS: FolderPolicy =
-    FolderPolicy::new("sac-walls", "SAC (walls)", &[WEIGHTS_FILE, store::CONFIG_FILE], load, None);
-
-/// How a folder of this kind loads.
-fn load(dir: &std::path::Path) -> Loaded {
-    load_sac(dir).map(SacModel::of)
-}
+pub static SAC_WALLS: FolderPolicy = FolderPolicy::of::<SacFolder>("sac-walls", "SAC (walls)", None);
 
 /// A loaded SAC actor and what it observes.
 #[derive(Debug)]
@@ -47,9 +39,9 @@ pub struct SacModel {
     pub network: super::sac_network::SacNetworkConfig,
 }
 
-impl SacModel {
-    fn of((actor, config): (Actor, SacTrainingConfig)) -> Arc<dyn LoadedPolicy> {
-        Arc::new(Self { actor: Arc::new(actor), network: config.network })
+impl PolicyFolder for SacFolder {
+    fn model(actor: Actor, config: SacTrainingConfig) -> Arc<dyn LoadedPolicy> {
+        Arc::new(SacModel { actor: Arc::new(actor), network: config.network })
     }
 }
 
@@ -60,8 +52,8 @@ impl LoadedPolicy for SacModel {
 }
 
 /// The shipped model, compiled in (the browser and the Python package have no assets folder).
-fn embedded() -> Result<Arc<dyn LoadedPolicy>, StoreError> {
-    store::load_shipped::<SacFolder>(crate::shipped_model!("sac", "actor.bpk")).map(SacModel::of)
+fn embedded() -> Loaded {
+    SacFolder::shipped(crate::shipped_model!("sac", "actor.bpk"))
 }
 
 /// Stands in for a missing human: still, 20 m behind the robot.

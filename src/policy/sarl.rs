@@ -6,12 +6,11 @@ use std::sync::Arc;
 use bevy::math::DVec2;
 use burn::prelude::*;
 
-use super::registry::{FolderPolicy, Loaded, LoadedPolicy};
+use super::registry::{FolderPolicy, Loaded, LoadedPolicy, PolicyFolder};
 use super::sarl_network::{JOINT_STATE_DIM, SELF_STATE_DIM, ValueNetwork};
 use super::{FullState, ObservableState, RobotObservation, RobotPolicy};
 use crate::config::sarl::SarlTrainingConfig;
 use crate::config::{Config, RobotPolicyKind};
-use crate::store::{self, StoreError};
 
 /// The value network's weights in a SARL model folder (beside its `config.toml`).
 pub const WEIGHTS_FILE: &str = "model.bpk";
@@ -24,24 +23,16 @@ crate::model_folder! {
 
 /// SARL in the registry: the model folder `model.bpk` + `config.toml`; the shipped one is
 /// compiled in for the browser and the Python package.
-pub static SARL: FolderPolicy =
-    FolderPolicy::new("sarl", "SARL", &[WEIGHTS_FILE, store::CONFIG_FILE], load, Some(embedded));
+pub static SARL: FolderPolicy = FolderPolicy::of::<SarlFolder>("sarl", "SARL", Some(embedded));
 
 /// SARL trained on the open floor and every walled scenario, seeing 16 rays to the walls
 /// (`assets/configs/sarl-walls.toml`): the model folder `sarl-walls/`. Not compiled in.
-pub static SARL_WALLS: FolderPolicy =
-    FolderPolicy::new("sarl-walls", "SARL (walls)", &[WEIGHTS_FILE, store::CONFIG_FILE], load, None);
+pub static SARL_WALLS: FolderPolicy = FolderPolicy::of::<SarlFolder>("sarl-walls", "SARL (walls)", None);
 
 /// SARL trained with the humans' empowerment in its value target or reward (issue 27, after
 /// SCR; `assets/configs/sarl-e.toml`, `learn::empowerment_term`): the model folder `sarl-e/`.
 /// It acts as SARL does; only its training differs. Not compiled in.
-pub static SARL_E: FolderPolicy =
-    FolderPolicy::new("sarl-e", "SARL-E", &[WEIGHTS_FILE, store::CONFIG_FILE], load, None);
-
-/// How a folder of this kind loads.
-fn load(dir: &std::path::Path) -> Loaded {
-    load_sarl(dir).map(SarlModel::of)
-}
+pub static SARL_E: FolderPolicy = FolderPolicy::of::<SarlFolder>("sarl-e", "SARL-E", None);
 
 /// A loaded SARL model: its value network, its discount and its lookahead form.
 #[derive(Debug)]
@@ -51,9 +42,9 @@ pub struct SarlModel {
     pub query_env: bool,
 }
 
-impl SarlModel {
-    fn of((network, config): (ValueNetwork, SarlTrainingConfig)) -> Arc<dyn LoadedPolicy> {
-        Arc::new(Self { network: Arc::new(network), gamma: config.gamma, query_env: config.query_env })
+impl PolicyFolder for SarlFolder {
+    fn model(network: ValueNetwork, config: SarlTrainingConfig) -> Arc<dyn LoadedPolicy> {
+        Arc::new(SarlModel { network: Arc::new(network), gamma: config.gamma, query_env: config.query_env })
     }
 }
 
@@ -64,8 +55,8 @@ impl LoadedPolicy for SarlModel {
 }
 
 /// The shipped model, compiled in (the browser and the Python package have no assets folder).
-fn embedded() -> Result<Arc<dyn LoadedPolicy>, StoreError> {
-    store::load_shipped::<SarlFolder>(crate::shipped_model!("sarl", "model.bpk")).map(SarlModel::of)
+fn embedded() -> Loaded {
+    SarlFolder::shipped(crate::shipped_model!("sarl", "model.bpk"))
 }
 
 /// CrowdNav's holonomic action space: stop, then 16 headings x 5 speeds

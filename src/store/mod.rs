@@ -3,7 +3,6 @@
 //! committed whole, and model folders (weights + the config they were trained with), loaded only
 //! when the weights fit that config exactly.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use burn::module::Module;
@@ -75,42 +74,36 @@ pub fn check_target(path: &Path) -> Result<(), StoreError> {
     }
 }
 
-/// Writes `contents` to `path` through a temporary file and a rename (creating the folder). The
-/// temporary's name is this process's and a counter's, so two threads never share one; the folder
-/// is synced after the rename, so the new name survives a crash.
-///
-/// Not `tempfile::NamedTempFile::persist`: `store` is in the browser build, where tempfile's
-/// randomness needs a getrandom backend of its own, and a random name would hide the pid that
-/// [`clear_stale_temporaries`] reads to tell a dead run's temporary from a live one's.
+/// Writes `contents` to `path` through a temporary file and a rename (creating the folder), so an
+/// interrupt leaves the old file or the new one; the folder is synced after the rename, so the
+/// new name survives a crash.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), StoreError> {
-    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     check_target(path)?;
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(StoreError::io(dir))?;
     let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = dir.join(format!(".{file_name}.tmp-{}-{n}", std::process::id()));
-    let result = (|| {
-        let create = || std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp);
-        // This process's pid and counter name it, so one already there is a dead run's (its pid
-        // reused): it goes.
-        let mut file = match create() {
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                std::fs::remove_file(&tmp)?;
-                create()?
-            }
-            other => other?,
-        };
-        file.write_all(contents)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        // The rename is durable once the folder is.
-        std::fs::File::open(dir).and_then(|d| d.sync_all()).or(Ok(()))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(StoreError::io(path))
+    replace_by_temporary(dir, &file_name, path, contents).map_err(StoreError::io(path))
+}
+
+/// tempfile's temporary: a fresh name created exclusively (two threads or two runs never share
+/// one), removed if the write fails. Its prefix holds this process's pid, so that
+/// [`clear_stale_temporaries`] can tell a killed run's temporary from a live one's.
+#[cfg(not(target_arch = "wasm32"))]
+fn replace_by_temporary(dir: &Path, file_name: &str, path: &Path, contents: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let prefix = format!(".{file_name}.tmp-{}-", std::process::id());
+    let mut tmp = tempfile::Builder::new().prefix(&prefix).tempfile_in(dir)?;
+    tmp.write_all(contents)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    // The rename is durable once the folder is.
+    std::fs::File::open(dir).and_then(|d| d.sync_all()).or(Ok(()))
+}
+
+/// The browser build has no disk to write to.
+#[cfg(target_arch = "wasm32")]
+fn replace_by_temporary(_: &Path, _: &str, _: &Path, _: &[u8]) -> std::io::Result<()> {
+    Err(std::io::ErrorKind::Unsupported.into())
 }
 
 /// The kinds of results folder, each by the file that marks it: `eval --out` writes
@@ -230,7 +223,7 @@ pub fn clear_stale_temporaries(dir: &Path) {
         let Some(tail) = name.strip_prefix('.').and_then(|n| n.rsplit_once(".tmp-")).map(|(_, t)| t) else {
             continue;
         };
-        // `PID-N` (and an older build's `PID`).
+        // `PID-RANDOM` (and an older build's `PID-N` or `PID`).
         let Ok(pid) = tail.split('-').next().unwrap_or_default().parse::<u32>() else { continue };
         if pid != std::process::id() && !process_alive(pid) {
             let _ = std::fs::remove_file(entry.path());

@@ -4,9 +4,16 @@
 # the first frame at 20 Mbit/s, screenshots at 1280 x 800, 1024 x 768 and a 390 x 844 phone
 # (into $EMPOWERNAV_SCREENSHOTS, else a folder under the target folder: docs/screenshots.sh sets it
 # to docs/), touch gestures, a clean console.
+#
+#   web/test/run.sh [--no-wasm-opt]   (the option goes to web/build.sh: the module as wasm-bindgen
+#                                      wrote it, to time the first frame without wasm-opt)
 set -euo pipefail
 cd "$(dirname "$0")"
-../build.sh
+case "${1:-}" in
+  "" | --no-wasm-opt) ;;
+  *) echo "web/test/run.sh: unknown option $1: allowed --no-wasm-opt" >&2; exit 2 ;;
+esac
+../build.sh "$@"
 [[ -d node_modules/playwright-core && -d node_modules/pngjs ]] || npm ci --no-audit --no-fund
 free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 # Two hosts of the same folder: one as Cloudflare Pages or Netlify (brotli where accepted), one as
