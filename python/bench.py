@@ -3,8 +3,8 @@
     python python/bench.py [--seconds S]
 
 Times a random policy through: the single env, `VectorEnv` with 16 worlds (empowerment off and on),
-all with 5 humans; prints steps/s and the ratio to CrowdNav's raw env loop (~3,100 steps/s on these
-machines, the issue's figure: `CrowdSim.step` with ORCA humans, no policy network).
+all with 5 humans; prints steps/s. The ratio to CrowdNav's own simulator needs CrowdNav measured on
+the same machine in the same run: bench/crowdnav/run.sh does that (it calls these functions).
 """
 
 import argparse
@@ -15,8 +15,6 @@ import gymnasium
 import numpy as np
 
 import empowernav
-
-CROWDNAV_STEPS_PER_S = 3100
 
 
 def timed(step_many, seconds):
@@ -64,15 +62,15 @@ def main():
     args = parser.parse_args()
     if not 0.1 <= args.seconds <= 600:
         parser.error(f"--seconds {args.seconds} is out of range: allowed 0.1..=600")
-    print(f"{os.cpu_count()} cores; CrowdNav's raw env loop: ~{CROWDNAV_STEPS_PER_S} steps/s")
-    print(f"{'case':<44} {'steps/s':>10} {'x CrowdNav':>10}")
+    print(f"{os.cpu_count()} cores (for the ratio to CrowdNav, run bench/crowdnav/run.sh)")
+    print(f"{'case':<44} {'steps/s':>10}")
     for name, rate in [
         ("single env, 5 humans, empowerment off", single(False, args.seconds)),
         ("single env, 5 humans, empowerment on", single(True, args.seconds)),
         ("VectorEnv(16), 5 humans, empowerment off", vector(16, False, args.seconds)),
         ("VectorEnv(16), 5 humans, empowerment on", vector(16, True, args.seconds)),
     ]:
-        print(f"{name:<44} {rate:>10,.0f} {rate / CROWDNAV_STEPS_PER_S:>10.1f}")
+        print(f"{name:<44} {rate:>10,.0f}")
 
 
 if __name__ == "__main__":

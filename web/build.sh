@@ -5,28 +5,30 @@
 # serve such files as they are (web/serve.py does: brotli where the browser accepts it). The
 # shipped models are compiled into the module. Prints the module's three sizes.
 #
-# Needs the wasm32 target, wasm-bindgen-cli at the lock's wasm-bindgen version and Binaryen
-# (web/setup.sh installs them). The module is then optimised for size (web/wasm_opt.py: wasm-opt -Oz
-# through Binaryen 116's library, cached by the input's digest); `--no-wasm-opt` ships it as
-# wasm-bindgen wrote it.
+# Needs the wasm32 target and wasm-bindgen-cli at the lock's wasm-bindgen version (web/setup.sh
+# installs them, and Binaryen). `--wasm-opt` also optimises the module for size (web/wasm_opt.py:
+# wasm-opt -Oz through Binaryen 116's library, cached by the input's digest). It is not the default
+# because it does not bring the first frame sooner: 12 % less code, the same bytes transferred, and
+# first frames of 3.81 s against 3.77 s (brotli) and 4.41 s against 4.21 s (gzip), medians of 6
+# alternating loads each at 20 Mbit/s (web/test/first-frame.sh, 2026-12-23; README, "In the browser").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 want=$(awk '/^name = "wasm-bindgen"$/{getline; gsub(/version = |"/,""); print; exit}' Cargo.lock)
 if [[ "${1:-}" == "--wasm-bindgen-version" ]]; then echo "$want"; exit 0; fi
 # --compile-only: the cargo build alone (CI starts it early, in the background; a later plain run
 # finds it done and packs web/dist/).
-compile_only=false wasm_opt=true
+compile_only=false wasm_opt=false
 case "${1:-}" in
   --compile-only) compile_only=true ;;
-  --no-wasm-opt) wasm_opt=false ;;
-  "") ;;
-  *) echo "web/build.sh: unknown option $1: allowed --compile-only, --no-wasm-opt, --wasm-bindgen-version" >&2; exit 2 ;;
+  --wasm-opt) wasm_opt=true ;;
+  --no-wasm-opt | "") ;;
+  *) echo "web/build.sh: unknown option $1: allowed --compile-only, --wasm-opt, --no-wasm-opt, --wasm-bindgen-version" >&2; exit 2 ;;
 esac
 tools=${EMPOWERNAV_TOOLS:-$HOME/.cache/empowernav-tools}
 export PATH="$tools/bin:$PATH"
 binaryen_python=$tools/binaryen-venv/bin/python
 if $wasm_opt && ! $compile_only && ! [ -x "$binaryen_python" ]; then
-  echo "Binaryen is needed for wasm-opt: run web/setup.sh (or build with --no-wasm-opt)" >&2
+  echo "Binaryen is needed for --wasm-opt: run web/setup.sh" >&2
   exit 2
 fi
 have=$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)

@@ -13,7 +13,7 @@ work=$(mktemp -d -t empowernav-first-frame.XXXXXX)
 pids=()
 trap 'kill "${pids[@]}" 2>/dev/null || true; rm -rf "$work"' EXIT
 ../build.sh --no-wasm-opt && cp -r ../dist "$work/plain"
-../build.sh && cp -r ../dist "$work/wasm-opt"
+../build.sh --wasm-opt && cp -r ../dist "$work/wasm-opt"
 free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 sides=()
 for build in plain wasm-opt; do

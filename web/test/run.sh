@@ -5,13 +5,13 @@
 # (into $EMPOWERNAV_SCREENSHOTS, else a folder under the target folder: docs/screenshots.sh sets it
 # to docs/), touch gestures, a clean console.
 #
-#   web/test/run.sh [--no-wasm-opt]   (the option goes to web/build.sh: the module as wasm-bindgen
-#                                      wrote it, to time the first frame without wasm-opt)
+#   web/test/run.sh [--wasm-opt]   (the option goes to web/build.sh: the module optimised by
+#                                   wasm-opt, tested the same way)
 set -euo pipefail
 cd "$(dirname "$0")"
 case "${1:-}" in
-  "" | --no-wasm-opt) ;;
-  *) echo "web/test/run.sh: unknown option $1: allowed --no-wasm-opt" >&2; exit 2 ;;
+  "" | --wasm-opt | --no-wasm-opt) ;;
+  *) echo "web/test/run.sh: unknown option $1: allowed --wasm-opt, --no-wasm-opt" >&2; exit 2 ;;
 esac
 ../build.sh "$@"
 [[ -d node_modules/playwright-core && -d node_modules/pngjs ]] || npm ci --no-audit --no-fund
