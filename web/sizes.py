@@ -122,17 +122,9 @@ def crate_of(symbol):
     return crates[0] if crates else "(unnamed: wasm-bindgen shims, libc, compiler intrinsics)"
 
 
-def main():
-    target = os.environ.get("CARGO_TARGET_DIR", os.path.join(os.path.dirname(__file__), "..", "target"))
-    default = os.path.join(target, "wasm32-unknown-unknown", "web-release", "empowernav-web.wasm")
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("module", nargs="?", default=default)
-    parser.add_argument("--top", type=int, default=30, help="rows before the rest is summed (1..=1000, default 30)")
-    args = parser.parse_args()
-    if not 1 <= args.top <= 1000:
-        parser.error(f"--top {args.top} is out of range: allowed 1..=1000")
-    with open(args.module, "rb") as f:
-        data = f.read()
+def read(data):
+    """The module's function-import count, function names, body sizes, data bytes, other section
+    bytes, and code bytes per crate."""
     imports, names, bodies, data_bytes, other = 0, None, [], 0, 0
     for kind, at, end in sections(data):
         if kind == 2:
@@ -151,11 +143,29 @@ def main():
                 names = function_names(data, p, end)
         else:
             other += end - at
-    if names is None:
-        sys.exit(f"web/sizes.py: {args.module} has no name section (build it with web/build.sh --compile-only)")
     per_crate = collections.Counter()
     for i, size in enumerate(bodies):
-        per_crate[crate_of(names.get(imports + i, ""))] += size
+        per_crate[crate_of((names or {}).get(imports + i, ""))] += size
+    return imports, names, bodies, data_bytes, other, per_crate
+
+
+def main():
+    target = os.environ.get("CARGO_TARGET_DIR", os.path.join(os.path.dirname(__file__), "..", "target"))
+    default = os.path.join(target, "wasm32-unknown-unknown", "web-release", "empowernav-web.wasm")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("module", nargs="?", default=default)
+    parser.add_argument("--top", type=int, default=30, help="rows before the rest is summed (1..=1000, default 30)")
+    args = parser.parse_args()
+    if not 1 <= args.top <= 1000:
+        parser.error(f"--top {args.top} is out of range: allowed 1..=1000")
+    try:
+        with open(args.module, "rb") as f:
+            data = f.read()
+        imports, names, bodies, data_bytes, other, per_crate = read(data)
+    except (OSError, ValueError, IndexError) as e:
+        sys.exit(f"web/sizes.py: {args.module}: {e}")
+    if names is None:
+        sys.exit(f"web/sizes.py: {args.module} has no name section (build it with web/build.sh --compile-only)")
     code = sum(bodies)
     print(f"{args.module}: {len(data):,} bytes; code {code:,} in {len(bodies):,} functions, data segments {data_bytes:,}, "
           f"other sections {other:,} (custom sections not counted: names and wasm-bindgen's, dropped when shipped)")

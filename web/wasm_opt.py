@@ -149,6 +149,8 @@ def write_atomic(path, data):
     folder = os.path.dirname(os.path.abspath(path))
     with tempfile.NamedTemporaryFile(dir=folder, prefix=".wasm-opt-", delete=False) as f:
         f.write(data)
+    # A temporary file is private (0600); the module is served to anyone.
+    os.chmod(f.name, 0o644)
     os.replace(f.name, path)
 
 
@@ -158,23 +160,35 @@ def main():
     parser.add_argument("--cache", default=os.path.join(os.environ.get("EMPOWERNAV_TOOLS", os.path.expanduser("~/.cache/empowernav-tools")), "wasm-opt-cache"))
     parser.add_argument("module", help="wasm-bindgen's module, rewritten in place")
     args = parser.parse_args()
-    with open(args.features_from, "rb") as f:
-        features = target_features(f.read())
+    try:
+        with open(args.features_from, "rb") as f:
+            features = target_features(f.read())
+        with open(args.module, "rb") as f:
+            data = f.read()
+        target_features(data)  # checks it is a module at all
+    except (OSError, ValueError) as e:
+        sys.exit(f"web/wasm_opt.py: {e}")
     if features is None:
         sys.exit(f"web/wasm_opt.py: {args.features_from} has no target_features section to take the feature set from")
-    with open(args.module, "rb") as f:
-        data = f.read()
     lib, version = library()
     key = hashlib.sha256(data + f"\nbinaryen {version} -Oz {','.join(sorted(features))}".encode()).hexdigest()
-    cached = os.path.join(args.cache, f"{key}.wasm")
-    if os.path.isfile(cached):
-        with open(cached, "rb") as f:
+    # The output beside its own SHA-256: a damaged or edited cache entry is optimised again.
+    cached, digest_file = (os.path.join(args.cache, f"{key}.{ext}") for ext in ("wasm", "sha256"))
+    for path in (cached, digest_file):
+        if os.path.lexists(path) and not os.path.isfile(path) or os.path.islink(path):
+            sys.exit(f"web/wasm_opt.py: the cache entry {path} is not a regular file: remove it")
+    out = None
+    if os.path.isfile(cached) and os.path.isfile(digest_file):
+        with open(cached, "rb") as f, open(digest_file) as d:
             out = f.read()
-        how = "from the cache"
-    else:
+            if hashlib.sha256(out).hexdigest() != d.read().strip():
+                out = None
+    how = "from the cache"
+    if out is None:
         out = optimise(lib, data, features)
         os.makedirs(args.cache, exist_ok=True)
         write_atomic(cached, out)
+        write_atomic(digest_file, hashlib.sha256(out).hexdigest().encode())
         how = "optimised"
     write_atomic(args.module, out)
     print(f"wasm-opt -Oz (Binaryen {version}, features {', '.join(features)}): {len(data)} -> {len(out)} bytes, {how}")
