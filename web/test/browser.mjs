@@ -129,6 +129,14 @@ const describe = (t) => `${t.bytes} bytes transferred (${(t.bytes / 1048576).toF
 const transferGoal = 4 * 1048576;
 
 const result = {};
+// Each part's wall time, printed as it ends (the test is most of a warm CI run: docs/CI.md).
+const started = Date.now();
+let partStart = started;
+const partDone = (part) => {
+  const now = Date.now();
+  console.log(`part ${part} took ${((now - partStart) / 1000).toFixed(1)} s (${((now - started) / 1000).toFixed(1)} s in all)`);
+  partStart = now;
+};
 // 1. Desktop at 20 Mbit/s.
 {
   const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { throttle: true });
@@ -156,6 +164,7 @@ const result = {};
   result.medium = await shot(page, 'screenshot-browser-1024x768.png');
   await context.close();
 }
+partDone('1');
 // 1b. The first frame from a host that sends gzip only (GitHub Pages): a second server, GZIP_URL.
 if (process.env.GZIP_URL) {
   const { context, page, state } = await open({ viewport: { width: 1280, height: 800 } }, { throttle: true, url: process.env.GZIP_URL });
@@ -167,6 +176,7 @@ if (process.env.GZIP_URL) {
   if (result.gzipOnly.transfer.encoding !== 'gzip') failures.push(`the gzip-only host sent the module as ${result.gzipOnly.transfer.encoding}`);
   await context.close();
 }
+partDone('1b');
 // 3. A phone.
 {
   const phone = { viewport: { width: 390, height: 844 }, isMobile: true, hasTouch: true, deviceScaleFactor: 2 };
@@ -205,6 +215,7 @@ if (process.env.GZIP_URL) {
   if (pinch && drag && !(drag.x < pinch.x - 0.1)) failures.push(`a drag to the right did not pan the scene right (${JSON.stringify(result.touch)})`);
   await context.close();
 }
+partDone('3');
 // 4. Compare mode from the page's query: 4 panes stepping together.
 {
   const sep = url.includes('?') ? '&' : '?';
@@ -219,6 +230,7 @@ if (process.env.GZIP_URL) {
   result.compare = { ...(await shot(page, 'screenshot-browser-compare.png')), frameMs: state.frameMs, simulationMsWhileStepping: stepping, step: state.compareStep };
   await context.close();
 }
+partDone('4');
 // 5. A lesson link: lesson 5 opens compare mode with its 3 panes (ORCA, SARL, no robot); a hostile
 //    query (unknown keys, a huge and a unicode value) is ignored without a console error.
 {
@@ -235,6 +247,7 @@ if (process.env.GZIP_URL) {
   result.lesson = { panes: state.comparePanes, step: state.compareStep, notices: notices.length };
   await context.close();
 }
+partDone('5');
 // 6. A link with state opens that state, paused at its step, and the page's address is rewritten
 //    to the view's link (history.replaceState); key G downloads the episode as a GIF.
 {
@@ -260,6 +273,7 @@ if (process.env.GZIP_URL) {
   result.link = { query, address, step: state.step, gif: { name: gif.suggestedFilename(), bytes: bytes.length, said } };
   await context.close();
 }
+partDone('6');
 // 7. An ONNX policy through the page: picked, then a damaged file and the example dropped.
 {
   const example = new URL('../../assets/models/onnx/straight-up.onnx', import.meta.url);
@@ -286,6 +300,7 @@ if (process.env.GZIP_URL) {
   result.onnx = { loaded: loaded(), step: state.step, address, refused: state.log.find((l) => /ONNX policy refused/.test(l)) };
   await context.close();
 }
+partDone('7');
 // 8. The measure shown, from the link: lesson 1 on reach and on map_exact, paused at step 6.
 {
   const sep = url.includes('?') ? '&' : '?';
@@ -313,6 +328,7 @@ if (process.env.GZIP_URL) {
   if (!(seen.reach.yellow > seen.map_exact.yellow + 150)) failures.push(`reach should colour the lone walker yellow, map_exact not: ${JSON.stringify(seen)}`);
   result.measure = seen;
 }
+partDone('8');
 // 9. A scenario with walls from the link: the doorway's two wall segments are drawn.
 {
   const sep = url.includes('?') ? '&' : '?';
@@ -332,6 +348,7 @@ if (process.env.GZIP_URL) {
   result.doorway = { wall };
   await context.close();
 }
+partDone('9');
 await browser.close();
 
 result.problems = problems;
