@@ -284,8 +284,11 @@ partDone('6');
   const loaded = () => state.log.filter((l) => /empowernav loaded onnx:straight-up and chose it/.test(l)).length;
   await page.setInputFiles('#empowernav-onnx-file', example.pathname);
   await waitFor(state, () => loaded() === 1, 'the picked ONNX file did not load');
-  const stepAtLoad = state.step;
-  await waitFor(state, () => state.step >= stepAtLoad + 5, 'the ONNX robot did not step');
+  // The app reports its step once per 60 frames (about a minute under software WebGL here), and an
+  // episode of this robot ends within about 20 steps, so "5 steps more" may never be reported: any
+  // later report with another step shows the simulation going on under the loaded policy.
+  const [stepAtLoad, framesAtLoad] = [state.step, state.frames];
+  await waitFor(state, () => state.frames > framesAtLoad && state.step !== stepAtLoad, 'the ONNX robot did not step');
   const address = await page.evaluate(() => location.search);
   if (!address.includes('policy=onnx%3Astraight-up')) failures.push(`the address does not name the ONNX policy: ${address}`);
   const drop = (name, data) => page.evaluate(([name, data]) => {
