@@ -16,25 +16,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from wasm_opt import leb  # noqa: E402  (one LEB128 reader for the web scripts)
-
-
-def sections(data):
-    if data[:8] != b"\0asm\1\0\0\0":
-        raise ValueError("not a WebAssembly module (version 1)")
-    at = 8
-    while at < len(data):
-        kind = data[at]
-        size, body = leb(data, at + 1)
-        if body + size > len(data):
-            raise ValueError("a section runs past the end of the module")
-        yield kind, body, body + size
-        at = body + size
-
-
-def name(data, at):
-    n, at = leb(data, at)
-    return data[at : at + n].decode("utf-8", "replace"), at + n
+from wasm_opt import leb, name, sections  # noqa: E402  (one module reader for the web scripts)
 
 
 def imported_functions(data, at):

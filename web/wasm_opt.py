@@ -61,31 +61,41 @@ def leb(data, at):
             raise ValueError("a LEB128 number is longer than 64 bits")
 
 
-def target_features(data):
-    """The features a module's `target_features` section enables (`+name`), or None without one."""
+def sections(data):
+    """Each section of a module: (kind, body start, body end)."""
     if data[:8] != b"\0asm\1\0\0\0":
         raise ValueError("not a WebAssembly module (version 1)")
     at = 8
     while at < len(data):
         kind = data[at]
         size, body = leb(data, at + 1)
-        end = body + size
-        if end > len(data):
+        if body + size > len(data):
             raise ValueError("a section runs past the end of the module")
-        if kind == 0:
-            name_len, name_at = leb(data, body)
-            if data[name_at : name_at + name_len] == b"target_features":
-                p = name_at + name_len
-                count, p = leb(data, p)
-                enabled = []
-                for _ in range(count):
-                    prefix = data[p : p + 1]
-                    n, p = leb(data, p + 1)
-                    if prefix == b"+":
-                        enabled.append(data[p : p + n].decode())
-                    p += n
-                return enabled
-        at = end
+        yield kind, body, body + size
+        at = body + size
+
+
+def name(data, at):
+    """A length-prefixed name at `at`: (text, next offset)."""
+    n, at = leb(data, at)
+    return data[at : at + n].decode("utf-8", "replace"), at + n
+
+
+def target_features(data):
+    """The features a module's `target_features` section enables (`+name`), or None without one."""
+    for kind, at, _ in sections(data):
+        if kind != 0:
+            continue
+        title, p = name(data, at)
+        if title == "target_features":
+            count, p = leb(data, p)
+            enabled = []
+            for _ in range(count):
+                prefix = data[p : p + 1]
+                feature, p = name(data, p + 1)
+                if prefix == b"+":
+                    enabled.append(feature)
+            return enabled
     return None
 
 

@@ -28,7 +28,6 @@ def crowdnav_rate(crowdnav_dir, seconds):
     """Steps/s of CrowdNav's env (this process imports the RVO2 build on its PYTHONPATH)."""
     import configparser
     import logging
-    import time
     import warnings
 
     warnings.simplefilter("ignore")
@@ -56,11 +55,10 @@ def crowdnav_rate(crowdnav_dir, seconds):
                 env.reset("test")
         return 100
 
-    run()  # warm-up
-    steps, start = 0, time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        steps += run()
-    return steps / (time.perf_counter() - start)
+    sys.path.insert(0, os.path.join(ROOT, "python"))
+    import bench  # python/bench.py's timing loop, so both sides are timed alike
+
+    return bench.timed(run, seconds)
 
 
 def empowernav_rate(case, seconds):
