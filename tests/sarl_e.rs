@@ -13,7 +13,7 @@ use empowernav::empowerment::Measure;
 use empowernav::learn::sarl_training::train_sarl;
 
 fn tiny() -> SarlTrainingConfig {
-    let mut config = SarlTrainingConfig { humans: 3, visible: true, ..Default::default() };
+    let mut config = SarlTrainingConfig { humans: 3, visible: true.into(), ..Default::default() };
     config.imitation.episodes = 4;
     config.imitation.epochs = 2;
     config.reinforcement.episodes = 3;
@@ -148,4 +148,81 @@ fn train_sarl_e_refuses_a_config_without_a_term() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("[empowerment] is missing"), "{stderr}");
+}
+
+#[test]
+fn a_visibility_share_spreads_evenly_and_bad_ones_name_the_field() {
+    use empowernav::config::sarl::TrainingVisibility;
+    let half = SarlTrainingConfig::from_toml("visible = 0.5\n").unwrap().visible;
+    assert_eq!(half, TrainingVisibility::Share(0.5));
+    let shown: Vec<bool> = (0..6).map(|i| half.in_episode(i)).collect();
+    assert_eq!(shown, [false, true, false, true, false, true], "every other episode");
+    assert_eq!(half.settings(), [false, true]);
+    // Exactly floor(n s) of the first n episodes see the robot, for any share.
+    let third = TrainingVisibility::Share(1.0 / 3.0);
+    for n in 1..50 {
+        let seen = (0..n).filter(|&i| third.in_episode(i)).count();
+        assert_eq!(seen, (n as f64 / 3.0).floor() as usize, "n = {n}");
+    }
+    let always = SarlTrainingConfig::from_toml("visible = true\n").unwrap().visible;
+    assert!((0..10).all(|i| always.in_episode(i)) && always.settings() == [true]);
+    assert_eq!(SarlTrainingConfig::from_toml("visible = 1\n").unwrap().visible.share(), 1.0);
+    let err = |text: &str| SarlTrainingConfig::from_toml(text).unwrap_err().to_string();
+    let e = err("visible = 1.5\n");
+    assert!(e.contains("visible") && e.contains("1.5") && e.contains("[0, 1]"), "{e}");
+    let e = err("visible = \"sometimes\"\n");
+    assert!(e.contains("visible"), "{e}");
+    // A written config keeps the share.
+    let text = toml::to_string(&SarlTrainingConfig { visible: half, ..Default::default() }).unwrap();
+    assert_eq!(SarlTrainingConfig::from_toml(&text).unwrap().visible, half);
+}
+
+#[test]
+fn training_from_an_init_network_starts_from_it_and_refuses_another_network_or_init() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = tmp.path().join("base");
+    let mut plain = tiny();
+    plain.visible = false.into();
+    let (model, record) = train_sarl(&plain, &Config::default(), &base, &mut |_| {}).unwrap();
+    empowernav::learn::sarl_training::save_sarl(&model, &plain, &record, &base).unwrap();
+    // No reinforcement at all: the network is the init's, bit for bit.
+    let mut from_base = with_term(TermForm::Reward, 1.0);
+    from_base.visible = empowernav::config::sarl::TrainingVisibility::Share(0.5);
+    from_base.init = Some(base.clone());
+    from_base.reinforcement.episodes = 0;
+    let forward = |m: &empowernav::policy::sarl_network::ValueNetwork| {
+        use burn::prelude::{Device, Tensor, TensorData};
+        let data: Vec<f32> = (0..2 * 5 * 13).map(|i| ((i * 31) % 17) as f32 / 4.0 - 2.0).collect();
+        let input = Tensor::<3>::from_data(TensorData::new(data, [2, 5, 13]), &Device::flex());
+        m.forward(input)
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap()
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>()
+    };
+    let out = tmp.path().join("from-base");
+    let (started, record) = train_sarl(&from_base, &Config::default(), &out, &mut |_| {}).unwrap();
+    assert_eq!(forward(&started), forward(&model), "starts from the init network");
+    let weights = std::fs::read(base.join("model.bpk")).unwrap();
+    assert_eq!(record.init_sha256, Some(empowernav::store::sha256_hex(&weights)));
+    assert_eq!(record.settings, [false, true]);
+    assert!(record.imitation.is_empty(), "not refitted to the demonstrations");
+    // With reinforcement it moves away from it.
+    from_base.reinforcement.episodes = 3;
+    let (trained, _) =
+        train_sarl(&from_base, &Config::default(), &tmp.path().join("rl"), &mut |_| {}).unwrap();
+    assert!(forward(&trained) != forward(&model));
+    // Another network's sizes are refused before any episode, naming the field.
+    let mut wider = from_base.clone();
+    wider.network.mlp1 = vec![20, 10];
+    let e =
+        train_sarl(&wider, &Config::default(), &tmp.path().join("w"), &mut |_| {}).map(|_| ()).unwrap_err();
+    assert!(e.to_string().contains("init") && e.to_string().contains("[network]"), "{e}");
+    let mut missing = from_base.clone();
+    missing.init = Some(tmp.path().join("no-such-model"));
+    let e =
+        train_sarl(&missing, &Config::default(), &tmp.path().join("m"), &mut |_| {}).map(|_| ()).unwrap_err();
+    assert!(e.to_string().contains("no-such-model"), "{e}");
 }

@@ -141,6 +141,56 @@ pub struct SweepConfig {
     pub validation_episodes: usize,
 }
 
+/// Whether the humans see the robot in training: `false` (CrowdNav's invisible robot), `true`
+/// (SCR's visible one), or the share of reinforcement episodes, in 0..=1, in which they see it,
+/// spread evenly (0.5: every other episode), so a model learns both crowds. Demonstrations and
+/// validation follow the same rule (validation measures each setting trained in).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum TrainingVisibility {
+    Always(bool),
+    Share(f64),
+}
+
+impl Default for TrainingVisibility {
+    fn default() -> Self {
+        Self::Always(false)
+    }
+}
+
+impl From<bool> for TrainingVisibility {
+    fn from(visible: bool) -> Self {
+        Self::Always(visible)
+    }
+}
+
+impl TrainingVisibility {
+    /// The share of episodes with a visible robot.
+    pub fn share(self) -> f64 {
+        match self {
+            Self::Always(v) => f64::from(u8::from(v)),
+            Self::Share(s) => s,
+        }
+    }
+
+    /// Whether the robot is visible in episode `i`: exactly `floor(n s)` of the first n episodes
+    /// have it, for every n.
+    pub fn in_episode(self, i: usize) -> bool {
+        let s = self.share();
+        ((i + 1) as f64 * s).floor() > (i as f64 * s).floor()
+    }
+
+    /// The settings episodes are trained in: `[false]`, `[true]` or both.
+    pub fn settings(self) -> Vec<bool> {
+        let s = self.share();
+        [false, true].into_iter().filter(|&v| if v { s > 0.0 } else { s < 1.0 }).collect()
+    }
+
+    fn is_never(&self) -> bool {
+        *self == Self::Always(false)
+    }
+}
+
 /// Everything SARL's training uses (CrowdNav's policy.config and train.config in [`Default`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -162,10 +212,16 @@ pub struct SarlTrainingConfig {
     pub imitation: ImitationConfig,
     pub reinforcement: ReinforcementConfig,
     pub seed: u64,
-    /// Whether the humans see the robot in training (react to it), as SCR trains. Left out of a
-    /// written config when false.
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
-    pub visible: bool,
+    /// Whether the humans see the robot in training (react to it), as SCR trains ([`TrainingVisibility`]).
+    /// Left out of a written config when false.
+    #[serde(skip_serializing_if = "TrainingVisibility::is_never")]
+    pub visible: TrainingVisibility,
+    /// A SARL model folder whose value network starts reinforcement: it drives the
+    /// `imitation.episodes` demonstrations that fill the replay memory (in ORCA's place), and
+    /// imitation's fitting is skipped. Its network must be this config's; its weights' SHA-256 is
+    /// kept in the record.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub init: Option<std::path::PathBuf>,
     /// The empowerment term (`sarl-e`); absent: CrowdNav's SARL.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub empowerment: Option<EmpowermentTerm>,
@@ -187,7 +243,8 @@ impl Default for SarlTrainingConfig {
             imitation: ImitationConfig::default(),
             reinforcement: ReinforcementConfig::default(),
             seed: 0,
-            visible: false,
+            visible: TrainingVisibility::Always(false),
+            init: None,
             empowerment: None,
             sweep: None,
         }
@@ -221,6 +278,9 @@ impl SarlTrainingConfig {
         num("imitation.learning_rate", self.imitation.learning_rate, 0.0, 10.0)?;
         int("reinforcement.episodes", self.reinforcement.episodes, 0, 10_000_000)?;
         int("reinforcement.capacity", self.reinforcement.capacity, 1, 100_000_000)?;
+        if let TrainingVisibility::Share(share) = self.visible {
+            super::check_closed("visible", share, 0.0, 1.0)?;
+        }
         if let Some(term) = &self.empowerment {
             term.validate()?;
         }

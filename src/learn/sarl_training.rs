@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::checkpoint::{self, TrainError};
 use super::empowerment_term::Term;
-use crate::config::sarl::SarlTrainingConfig;
+use crate::config::sarl::{SarlTrainingConfig, TrainingVisibility};
 use crate::config::{Config, RobotPolicyKind};
 use crate::policy::orca::OrcaRobot;
 use crate::policy::sarl::Sarl;
@@ -192,12 +192,52 @@ pub struct SarlProgress {
 }
 
 /// The greedy policy's success rate on CrowdNav's validation seeds.
-fn validate(model: &ValueNetwork, config: &SarlTrainingConfig, env: &Config, runner: &mut Env) -> f64 {
+/// The greedy policy's validation success: the worse of the settings it is trained in (with the
+/// robot visible, invisible, or both).
+fn validate(
+    model: &ValueNetwork,
+    config: &SarlTrainingConfig,
+    env: &Config,
+    visibility: TrainingVisibility,
+    runner: &mut Env,
+) -> f64 {
     let model = Arc::new(model.clone());
     let drawn = super::Drawn { sizes: config.crowd_sizes(), scenarios: &config.scenarios };
-    super::success_rate(runner, env, config.reinforcement.validation_cases, &drawn, &mut || {
-        Box::new(Sarl::new(model.clone(), config.gamma, config.query_env))
-    })
+    let mut env = env.clone();
+    let mut worst = f64::INFINITY;
+    for visible in visibility.settings() {
+        env.robot.visible = visible;
+        let rate =
+            super::success_rate(runner, &env, config.reinforcement.validation_cases, &drawn, &mut || {
+                Box::new(Sarl::new(model.clone(), config.gamma, config.query_env))
+            });
+        worst = worst.min(rate);
+    }
+    worst
+}
+
+/// The network `init` names, on the training device: its folder checked as every loaded model
+/// is (checksums, config, finite weights), its network required to be `config`'s; and the
+/// SHA-256 of its weights.
+fn initial_network(
+    dir: &std::path::Path,
+    config: &SarlTrainingConfig,
+    device: &Device,
+) -> Result<(ValueNetwork, String), TrainError> {
+    let (_, init_config) = crate::policy::sarl::load_sarl(dir)?;
+    if init_config.network != config.network {
+        return Err(crate::config::ConfigError::out_of_range(
+            "init",
+            dir.display(),
+            "a SARL model folder whose [network] is this config's",
+        )
+        .into());
+    }
+    let weights = dir.join(crate::policy::sarl::WEIGHTS_FILE);
+    let bytes = std::fs::read(&weights).map_err(crate::store::StoreError::io(&weights))?;
+    let mut model = ValueNetwork::new(&config.network, device);
+    crate::store::load_weights(&mut model, &weights, "train one with `empowernav train sarl`")?;
+    Ok((model, crate::store::sha256_hex(&bytes)))
 }
 
 /// What `record.json` keeps of a run.
@@ -208,10 +248,16 @@ pub struct SarlRecord {
     pub imitation: Vec<f64>,
     /// (episode, mean loss, training success so far) every 10 reinforcement episodes.
     pub reinforcement: Vec<(usize, f64, f64)>,
-    /// (episode, validation success).
+    /// (episode, validation success; with both settings trained in, the worse of the two).
     pub validation: Vec<(usize, f64)>,
     pub seconds: f64,
     pub resumed_from: Option<usize>,
+    /// The settings trained and validated in (false: invisible robot); absent in older records.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub settings: Vec<bool>,
+    /// The SHA-256 of the `init` network's weights, when training started from one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init_sha256: Option<String>,
 }
 
 /// What a checkpoint holds beside the networks and the optimizer: taken between reinforcement
@@ -262,8 +308,6 @@ fn load_checkpoint(out: &std::path::Path, config: &SarlTrainingConfig, device: &
     Some((state, model, target, optimizer, memory))
 }
 
-/// Trains SARL, checkpointing into `out` (and resuming from a checkpoint there made with the
-/// same config); returns the value network (on the plain device, ready to act).
 /// An episode's joint states with their targets from the target network:
 /// r_t + gamma_bar V_target(s_{t+1}), the last one r_T.
 fn td_targets(steps: &[Step], target: &ValueNetwork, gamma_bar: f64, dim: usize) -> Vec<(Vec<f32>, f32)> {
@@ -290,6 +334,8 @@ fn td_targets(steps: &[Step], target: &ValueNetwork, gamma_bar: f64, dim: usize)
         .collect()
 }
 
+/// Trains SARL, checkpointing into `out` (and resuming from a checkpoint there made with the
+/// same config); returns the value network (on the plain device, ready to act).
 pub fn train_sarl(
     config: &SarlTrainingConfig,
     env: &Config,
@@ -301,9 +347,14 @@ pub fn train_sarl(
     let device = Device::flex().autodiff();
     device.seed(config.seed);
     let mut env = env.clone();
-    env.robot.visible |= config.visible;
-    // The empowerment term's estimator is loaded (and refused) before any episode runs.
+    // Which episodes the humans see the robot in; an environment whose robot is visible keeps it so.
+    let visibility = if env.robot.visible { TrainingVisibility::Always(true) } else { config.visible };
+    env.robot.visible = false;
+    // The empowerment term's estimator and the starting network are loaded (and refused) before
+    // any episode runs.
     let mut term = config.empowerment.as_ref().map(|t| Term::new(t, &env)).transpose()?;
+    let init = config.init.as_deref().map(|dir| initial_network(dir, config, &device)).transpose()?;
+    let init_sha256 = init.as_ref().map(|(_, digest)| digest.clone());
     let episodes = config.imitation.episodes + config.reinforcement.episodes;
     let drawn = super::Drawn { sizes: config.crowd_sizes(), scenarios: &config.scenarios };
     let scenes = super::scenes(&env, SeedSpec::CrowdNavTrain, &drawn, episodes);
@@ -312,11 +363,34 @@ pub fn train_sarl(
 
     let rl = &config.reinforcement;
     let (state, mut model, target, mut optimizer, mut memory) = match load_checkpoint(out, config, &device) {
+        Some(resumed) if resumed.0.record.init_sha256 != init_sha256 => {
+            return Err(TrainError::Checkpoint {
+                path: checkpoint::dir(out).display().to_string(),
+                message: format!(
+                    "was made from another `init` network (sha256 {:?}, now {:?}); remove it to start again",
+                    resumed.0.record.init_sha256, init_sha256
+                ),
+            });
+        }
         Some(resumed) => resumed,
         None => {
-            let memory =
-                demonstrations(config, &env, &scenes[..config.imitation.episodes], &mut runner, progress);
-            let (model, rng, record) = imitate(config, &memory, &device, progress);
+            let demos = &scenes[..config.imitation.episodes];
+            let demonstrator = init.as_ref().map(|(model, _)| Arc::new(model.valid()));
+            let memory = demonstrations(config, &env, visibility, demonstrator, demos, &mut runner, progress);
+            let (model, rng, mut record) = match init {
+                // A network that already acts: its own episodes fill the memory, and it is not
+                // fitted to them (ORCA's returns would pull it toward ORCA's values).
+                Some((model, digest)) => {
+                    let record = SarlRecord {
+                        demonstration_states: memory.len(),
+                        init_sha256: Some(digest),
+                        ..Default::default()
+                    };
+                    (model, NoiseRng::new(config.seed), record)
+                }
+                None => imitate(config, &memory, &device, progress),
+            };
+            record.settings = visibility.settings();
             let state = LoopState {
                 record,
                 config: config.clone(),
@@ -346,8 +420,8 @@ pub fn train_sarl(
             .with_exploration(epsilon, config.seed ^ u64::from(seed));
         let shaped = term.is_some();
         let world = term.as_mut().map_or(&mut runner, |t| &mut t.world);
-        let mut steps =
-            run_recorded(world, scene, Box::new(policy), env.robot.visible, config.network.rays());
+        let visible = visibility.in_episode(episode);
+        let mut steps = run_recorded(world, scene, Box::new(policy), visible, config.network.rays());
         if world.outcome() == Some(crate::metrics::Outcome::Success) {
             successes += 1;
         }
@@ -372,7 +446,7 @@ pub fn train_sarl(
             target = Arc::new(model.valid());
         }
         if rl.validate_every > 0 && (episode + 1) % rl.validate_every == 0 {
-            let v = validate(&model.valid(), config, &env, &mut runner);
+            let v = validate(&model.valid(), config, &env, visibility, &mut runner);
             record.validation.push((episode + 1, v));
             validation_success = Some(v);
         }
@@ -433,10 +507,13 @@ fn gamma_bar(config: &SarlTrainingConfig, env: &Config) -> f64 {
     config.gamma.powf(env.env.time_step * env.robot.v_pref)
 }
 
-/// Step 1, demonstrations: ORCA drives `scenes`; every state is kept with its discounted return.
+/// Step 1, demonstrations: ORCA (or the `init` network) drives `scenes`; every state is kept with
+/// its discounted return.
 fn demonstrations(
     config: &SarlTrainingConfig,
     env: &Config,
+    visibility: TrainingVisibility,
+    init: Option<Arc<ValueNetwork>>,
     scenes: &[Scene],
     runner: &mut Env,
     progress: &mut dyn FnMut(SarlProgress),
@@ -444,12 +521,17 @@ fn demonstrations(
     let gamma_bar = gamma_bar(config, env);
     let mut demo_env = env.clone();
     demo_env.robot.policy = RobotPolicyKind::Orca;
-    demo_env.robot.safety_space = if env.robot.visible { 0.0 } else { config.imitation.safety_space };
     let rays = config.network.rays();
     let mut memory = Memory::new(config.reinforcement.capacity.max(1), JOINT_STATE_DIM + rays);
     for (i, scene) in scenes.iter().enumerate() {
-        let expert = Box::new(OrcaRobot::from_config(&demo_env));
-        let steps = run_recorded(runner, scene, expert, demo_env.robot.visible, rays);
+        let visible = visibility.in_episode(i);
+        // CrowdNav's demonstrator keeps a safety space from humans who cannot see it.
+        demo_env.robot.safety_space = if visible { 0.0 } else { config.imitation.safety_space };
+        let expert: Box<dyn RobotPolicy> = match &init {
+            Some(model) => Box::new(Sarl::new(model.clone(), config.gamma, config.query_env)),
+            None => Box::new(OrcaRobot::from_config(&demo_env)),
+        };
+        let steps = run_recorded(runner, scene, expert, visible, rays);
         let mut value = 0.0;
         let mut values = vec![0.0; steps.len()];
         for t in (0..steps.len()).rev() {
