@@ -3,7 +3,9 @@
 # index.html, the module (empowernav_web_bg.wasm, inference and rendering only) and its JS glue,
 # with the module also precompressed (.wasm.gz, gzip -9; .wasm.br, brotli -q 11) for hosts that
 # serve such files as they are (web/serve.py does: brotli where the browser accepts it). The
-# shipped models are compiled into the module. Prints the module's three sizes.
+# shipped models and the font lie beside the module under data/ (index.html fetches them in
+# parallel with it; `store::page` checks each against a digest compiled in), precompressed too.
+# Prints the module's three sizes, the data's, and the page's totals.
 #
 # Needs the wasm32 target and wasm-bindgen-cli at the lock's wasm-bindgen version (web/setup.sh
 # installs them, and Binaryen). `--wasm-opt` also optimises the module for size (web/wasm_opt.py:
@@ -66,11 +68,41 @@ wasm-bindgen --target web --no-typescript --remove-name-section --remove-produce
 module=$staging/empowernav_web_bg.wasm
 if $wasm_opt; then "$binaryen_python" web/wasm_opt.py --features-from "$wasm" "$module"; fi
 size() { stat -c %s "$1"; }
-sed "s/__MODULE_BYTES__/$(size "$module")/" web/index.html > "$staging/index.html"
-gzip -9 -n -c "$module" > "$module.gz"
-brotli -q 11 -c "$module" > "$module.br"
+# The data beside the module: every shipped model the code names (`shipped_model!("DIR",
+# "WEIGHTS")` in src/ is the one list: its config.toml and weights) and the font (egui's Ubuntu
+# Light, from the epaint_default_fonts crate the lock names), where store::page looks for them.
+data=$staging/data
+mkdir -p "$data/fonts"
+font=$(cargo metadata --format-version 1 --locked --filter-platform wasm32-unknown-unknown | python3 -c '
+import json, os, sys
+pkgs = [p for p in json.load(sys.stdin)["packages"] if p["name"] == "epaint_default_fonts"]
+print(os.path.join(os.path.dirname(pkgs[0]["manifest_path"]), "fonts", "Ubuntu-Light.ttf") if len(pkgs) == 1 else "")')
+[[ -f "$font" ]] || { echo "web/build.sh: egui's font was not found in the epaint_default_fonts crate (${font:-no single such package})" >&2; exit 1; }
+install -m 644 "$font" "$data/fonts/Ubuntu-Light.ttf"
+models=$(grep -rhoE 'shipped_model!\("[a-z0-9_-]+", "[A-Za-z0-9_.-]+"\)' src/ | sort -u | sed -E 's/.*\("([^"]+)", "([^"]+)"\)/\1 \2/')
+[[ -n "$models" ]] || { echo "web/build.sh: no shipped_model! found in src/" >&2; exit 1; }
+while read -r dir weights; do
+  mkdir -p "$data/models/$dir"
+  cp "assets/models/$dir/config.toml" "assets/models/$dir/$weights" "$data/models/$dir/"
+done <<< "$models"
+# [[path, bytes], ...] for the page's fetches and its progress bar.
+files=$(cd "$data" && find . -type f | sed 's|^\./||' | sort)
+listing=$(cd "$data" && for f in $files; do printf '["%s",%s],' "$f" "$(stat -c %s "$f")"; done)
+listing="[${listing%,}]"
+sed -e "s/__MODULE_BYTES__/$(size "$module")/" -e "s|__DATA_FILES__|$listing|" web/index.html > "$staging/index.html"
+for f in "$module" $(for f in $files; do echo "$data/$f"; done); do
+  gzip -9 -n -c "$f" > "$f.gz"
+  brotli -q 11 -c "$f" > "$f.br"
+done
 rm -rf web/dist
 mv "$staging" web/dist
 out=web/dist/empowernav_web_bg.wasm
 mib() { awk -v b="$1" 'BEGIN { printf "%.2f MiB", b / 1048576 }'; }
 for f in "$out" "$out.gz" "$out.br"; do echo "$f: $(size "$f") bytes ($(mib "$(size "$f")"))"; done
+# The data, and everything a first visit downloads (index.html and the JS glue are a few KB more).
+total() { local sum=0 f; for f in "$@"; do sum=$((sum + $(size "$f"))); done; echo "$sum"; }
+mapfile -t raw < <(cd web/dist/data && find . -type f ! -name '*.gz' ! -name '*.br' | sed 's|^\./|web/dist/data/|' | sort)
+for kind in "" .gz .br; do
+  d=$(total $(for f in "${raw[@]}"; do echo "$f$kind"; done))
+  echo "web/dist/data/ (${#raw[@]} files${kind:+, $kind}): $d bytes ($(mib "$d")); with the module: $((d + $(size "$out$kind"))) bytes ($(mib $((d + $(size "$out$kind")))))"
+done

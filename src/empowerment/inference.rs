@@ -81,7 +81,7 @@ impl Estimator {
         let build = |c: &EstimatorConfig| EmpowermentModel::new(c, &device);
         let files = (config_toml, weights, sums);
         let (model, config) = crate::store::load_embedded_model(
-            "embedded empowerment model",
+            "shipped empowerment model",
             WEIGHTS_FILE,
             files,
             EstimatorConfig::from_toml,

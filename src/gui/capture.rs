@@ -1,6 +1,7 @@
 //! `--screenshot PATH --frames N`: the app saves its own window after N frames and exits (the
-//! desktop test); it logs its first frame, then every 60 frames the frame count and the mean frame
-//! time (the browser test waits for these lines).
+//! desktop test); it logs its first frame, then every 60 frames or 2 s, whichever comes first, the
+//! frame count and the mean frame time (the browser test waits for these lines: under software
+//! WebGL, about 1 frame a second, 60 frames would keep it waiting a minute for each).
 
 use std::path::PathBuf;
 
@@ -25,6 +26,7 @@ pub struct CapturePlugin {
 struct FrameCounter {
     frames: u32,
     since_report: f64,
+    frames_since_report: u32,
     requested: bool,
     waited: u32,
 }
@@ -51,16 +53,17 @@ fn count_system(
     compare: Res<crate::live::compare::CompareMode>,
 ) {
     counter.frames += 1;
+    counter.frames_since_report += 1;
     counter.since_report += f64::from(time.delta_secs());
     if counter.frames == 1 {
         // The browser test times the page from navigation to this line.
         info!("empowernav first frame (simulation step {})", clock.step);
     }
-    if counter.frames.is_multiple_of(60) {
+    if counter.frames_since_report >= 60 || counter.since_report >= 2.0 {
         info!(
             "empowernav frame {} (mean frame {:.1} ms, of it simulation + scoring {:.2} ms), simulation step {}",
             counter.frames,
-            counter.since_report / 60.0 * 1e3,
+            counter.since_report / f64::from(counter.frames_since_report) * 1e3,
             simulation.seconds / f64::from(simulation.frames.max(1)) * 1e3,
             clock.step
         );
@@ -69,6 +72,7 @@ fn count_system(
             info!("empowernav compare: {} panes, step {}", s.panes.len(), s.cursor);
         }
         counter.since_report = 0.0;
+        counter.frames_since_report = 0;
         *simulation = Default::default();
     }
 }

@@ -29,15 +29,15 @@ impl Plugin for PanelsPlugin {
     }
 }
 
-/// One font for all text: egui's proportional Ubuntu Light (its emoji, icon and monospace fonts
-/// would only make the browser's download larger).
+/// One font for all text (`store::page::font`).
 fn fonts_system(mut contexts: EguiContexts, mut done: Local<bool>) -> Result {
     if *done {
         return Ok(());
     }
     let mut fonts = egui::FontDefinitions::empty();
     let name = "Ubuntu-Light".to_string();
-    let data = egui::FontData::from_static(epaint_default_fonts::UBUNTU_LIGHT);
+    let bytes = crate::store::page::font().map_err(|e| format!("no font, so no text: {e}"))?;
+    let data = egui::FontData::from_static(bytes);
     fonts.font_data.insert(name.clone(), std::sync::Arc::new(data));
     for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
         fonts.families.insert(family, vec![name.clone()]);

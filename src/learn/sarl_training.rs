@@ -375,32 +375,7 @@ pub fn train_sarl(
         Some(resumed) => resumed,
         None => {
             let demos = &scenes[..config.imitation.episodes];
-            let demonstrator = init.as_ref().map(|(model, _)| Arc::new(model.valid()));
-            let memory = demonstrations(config, &env, visibility, demonstrator, demos, &mut runner, progress);
-            let (model, rng, mut record) = match init {
-                // A network that already acts: its own episodes fill the memory, and it is not
-                // fitted to them (ORCA's returns would pull it toward ORCA's values).
-                Some((model, digest)) => {
-                    let record = SarlRecord {
-                        demonstration_states: memory.len(),
-                        init_sha256: Some(digest),
-                        ..Default::default()
-                    };
-                    (model, NoiseRng::new(config.seed), record)
-                }
-                None => imitate(config, &memory, &device, progress),
-            };
-            record.settings = visibility.settings();
-            let state = LoopState {
-                record,
-                config: config.clone(),
-                episode: 0,
-                rng,
-                successes: 0,
-                validation_success: None,
-            };
-            let target = model.valid();
-            (state, model, target, sgd(), memory)
+            first_phases(config, &env, visibility, init, demos, &mut runner, &device, progress)
         }
     };
     let LoopState {
@@ -479,6 +454,41 @@ pub fn train_sarl(
     }
     record.seconds += start.elapsed().as_secs_f64();
     Ok((model.valid(), record))
+}
+
+/// Steps 1 and 2 of a fresh run: the demonstrations (by ORCA, or by the `init` network), then
+/// imitation (skipped for an `init` network, which already acts); the loop's state at episode 0.
+#[allow(clippy::too_many_arguments)]
+fn first_phases(
+    config: &SarlTrainingConfig,
+    env: &Config,
+    visibility: TrainingVisibility,
+    init: Option<(ValueNetwork, String)>,
+    demos: &[Scene],
+    runner: &mut Env,
+    device: &Device,
+    progress: &mut dyn FnMut(SarlProgress),
+) -> Resumed {
+    let demonstrator = init.as_ref().map(|(model, _)| Arc::new(model.valid()));
+    let memory = demonstrations(config, env, visibility, demonstrator, demos, runner, progress);
+    let (model, rng, mut record) = match init {
+        // A network that already acts: its own episodes fill the memory, and it is not fitted to
+        // them (ORCA's returns would pull it toward ORCA's values).
+        Some((model, digest)) => {
+            let record = SarlRecord {
+                demonstration_states: memory.len(),
+                init_sha256: Some(digest),
+                ..Default::default()
+            };
+            (model, NoiseRng::new(config.seed), record)
+        }
+        None => imitate(config, &memory, device, progress),
+    };
+    record.settings = visibility.settings();
+    let state =
+        LoopState { record, config: config.clone(), episode: 0, rng, successes: 0, validation_success: None };
+    let target = model.valid();
+    (state, model, target, sgd(), memory)
 }
 
 /// An episode's value targets with the empowerment term: its rewards shaped (form `reward`),

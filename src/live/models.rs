@@ -43,13 +43,13 @@ impl LiveModels {
         walls.or(self.estimator.as_ref())
     }
 
-    /// The shipped models compiled into the binary (the browser build and the Python package,
-    /// which have no assets folder; a build that never calls it links none of the estimator's
-    /// bytes).
+    /// The shipped models (`shipped_model!`: compiled into the Python package; fetched beside the
+    /// module by the browser page). A build that never calls it links none of the estimator's
+    /// bytes.
     pub fn embedded() -> Self {
         let mut live = Self { models: LearnedModels::embedded(), ..Self::default() };
-        let (config, weights, sums) = crate::shipped_model!("empowerment", "model.bpk");
-        match Estimator::from_embedded(config, weights, sums) {
+        let files = crate::shipped_model!("empowerment", "model.bpk");
+        match files.and_then(|(config, weights, sums)| Estimator::from_embedded(config, weights, sums)) {
             Ok(e) => live.estimator = Some(Arc::new(e)),
             Err(e) => live.empowerment_problem = Some(format!("no empowerment scores: {e}")),
         }

@@ -26,9 +26,11 @@ pub struct Canvas {
     pub rgb: Vec<u8>,
 }
 
-/// The font text is drawn in (egui's proportional font, already in the browser build).
+/// The font text is drawn in (`store::page::font`, the panels' own). The browser page starts the
+/// app only once its font is in, and the panels refuse a font that fails its digest first.
 fn font() -> FontRef<'static> {
-    FontRef::try_from_slice(epaint_default_fonts::UBUNTU_LIGHT).expect("egui's bundled font parses")
+    let bytes = crate::store::page::font().expect("the page's font (checked when the panels start)");
+    FontRef::try_from_slice(bytes).expect("egui's bundled font parses")
 }
 
 impl Canvas {

@@ -81,8 +81,8 @@ pub trait PolicyFolder: store::ModelKind + Sized {
     /// The loaded model of a checked folder.
     fn model(network: Self::Network, config: Self::Config) -> Arc<dyn LoadedPolicy>;
 
-    /// The shipped folder compiled in (the files as [`crate::shipped_model!`] includes them).
-    fn shipped(files: (&str, &'static [u8], &str)) -> Loaded {
+    /// The shipped folder (the files as [`crate::shipped_model!`] gives them).
+    fn shipped(files: Result<store::ShippedFiles, store::StoreError>) -> Loaded {
         store::load_shipped::<Self>(files).map(|(network, config)| Self::model(network, config))
     }
 }

@@ -6,6 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use burn::module::Module;
+
+pub mod page;
 use burn::store::{BurnpackStore, ModuleSnapshot};
 
 /// A model folder's config file (the config the weights were trained with).
@@ -56,6 +58,9 @@ pub enum StoreError {
     NoChecksum { dir: String, file: String },
     #[error("{name}: tensor {tensor} holds a NaN or infinite value; retrain (the run diverged)")]
     NonFinite { name: String, tensor: String },
+    /// A file the browser page was to fetch beside the module (`page`).
+    #[error("data/{path}: {problem}; serve web/dist/ whole, as web/build.sh writes it")]
+    PageFile { path: String, problem: String },
 }
 
 impl StoreError {
@@ -525,31 +530,37 @@ pub fn load_kind<K: ModelKind>(dir: &Path) -> Result<(K::Network, K::Config), St
     load_model(dir, K::WEIGHTS_FILE, K::FIX, K::parse, K::build)
 }
 
-/// Loads the shipped folder of kind `K` compiled in ([`load_embedded_model`]; the files as
-/// [`shipped_model!`] includes them).
+/// A shipped model folder's files: its config text, its weights (aligned, read in place) and its
+/// `SHA256SUMS` text.
+pub type ShippedFiles = (&'static str, &'static [u8], &'static str);
+
+/// Loads the shipped folder of kind `K` ([`load_embedded_model`]; the files as [`shipped_model!`]
+/// gives them).
 pub fn load_shipped<K: ModelKind>(
-    files: (&str, &'static [u8], &str),
+    files: Result<ShippedFiles, StoreError>,
 ) -> Result<(K::Network, K::Config), StoreError> {
-    load_embedded_model(&format!("embedded {}", K::NAME), K::WEIGHTS_FILE, files, K::parse, K::build)
+    load_embedded_model(&format!("shipped {}", K::NAME), K::WEIGHTS_FILE, files?, K::parse, K::build)
 }
 
-/// The shipped model folder `assets/models/DIR` compiled in: its config text, its weights (kept
-/// aligned, read in place) and its `SHA256SUMS` text, for [`load_shipped`].
+/// The shipped model folder `assets/models/DIR`, as [`ShippedFiles`]: compiled in natively (the
+/// Python package has no assets folder); in the browser build only its `SHA256SUMS` is, and the
+/// config and weights are the files the page fetched beside the module ([`page`]).
 #[macro_export]
 macro_rules! shipped_model {
     ($dir:literal, $weights:literal) => {{
-        static WEIGHTS: &$crate::store::Aligned<[u8]> = &$crate::store::Aligned(*include_bytes!(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/assets/models/",
-            $dir,
-            "/",
-            $weights
-        )));
-        (
-            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/", $dir, "/config.toml")),
-            &WEIGHTS.0,
-            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/", $dir, "/SHA256SUMS")),
-        )
+        let sums = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/", $dir, "/SHA256SUMS"));
+        #[cfg(not(target_arch = "wasm32"))]
+        let files: Result<$crate::store::ShippedFiles, $crate::store::StoreError> = {
+            static WEIGHTS: &$crate::store::Aligned<[u8]> = &$crate::store::Aligned(*include_bytes!(
+                concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/", $dir, "/", $weights)
+            ));
+            let config =
+                include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/", $dir, "/config.toml"));
+            Ok((config, &WEIGHTS.0, sums))
+        };
+        #[cfg(target_arch = "wasm32")]
+        let files = $crate::store::page::model_files($dir, $weights, sums);
+        files
     }};
 }
 

@@ -1,0 +1,104 @@
+//! The font, and the files the web page fetched beside the module (the browser build). web/index.html
+//! downloads the shipped models and the font in parallel with the module, so they are neither
+//! compiled in nor holding up compilation, and hands them over as `globalThis.empowernavData`
+//! (path -> Uint8Array) before the module starts. Each is checked against a digest compiled into
+//! the module (a model's `SHA256SUMS`, the font's [`FONT_SHA256`]), as the embedded copies were.
+
+#[cfg(target_arch = "wasm32")]
+use std::collections::HashMap;
+#[cfg(target_arch = "wasm32")]
+use std::sync::Mutex;
+
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen::JsCast;
+
+#[cfg(target_arch = "wasm32")]
+use super::ShippedFiles;
+use super::StoreError;
+
+/// The page's name for the font (web/build.sh copies egui's Ubuntu Light there).
+pub const FONT: &str = "fonts/Ubuntu-Light.ttf";
+
+/// The SHA-256 of epaint_default_fonts 0.36's Ubuntu-Light.ttf (a native test checks it
+/// against the crate's copy, so a version bump that changes the font fails there first).
+pub const FONT_SHA256: &str = "80307b8da7649aa4ee4d484b232140e3ce1ec0ca093073d3c53c8f5a5ced7a70";
+
+/// 256-byte blocks: a file's bytes stay aligned for burn to read f32 weights in place (as
+/// [`super::Aligned`] keeps the compiled-in ones).
+#[cfg(target_arch = "wasm32")]
+#[repr(C, align(256))]
+#[derive(Clone, Copy)]
+struct Block([u8; 256]);
+
+/// Files already taken from the page (each is copied once and kept for the session).
+#[cfg(target_arch = "wasm32")]
+static TAKEN: Mutex<Option<HashMap<String, &'static [u8]>>> = Mutex::new(None);
+
+/// The bytes of `path` as the page fetched them; the error names the file and who ships it.
+#[cfg(target_arch = "wasm32")]
+pub fn file(path: &str) -> Result<&'static [u8], StoreError> {
+    let mut taken = TAKEN.lock().unwrap_or_else(|e| e.into_inner());
+    let taken = taken.get_or_insert_with(HashMap::new);
+    if let Some(bytes) = taken.get(path) {
+        return Ok(bytes);
+    }
+    let missing = || StoreError::PageFile { path: path.into(), problem: "the page did not fetch it".into() };
+    let data = js_sys::Reflect::get(&js_sys::global(), &"empowernavData".into()).map_err(|_| missing())?;
+    let array = js_sys::Reflect::get(&data, &path.into())
+        .ok()
+        .and_then(|v| v.dyn_into::<js_sys::Uint8Array>().ok())
+        .ok_or_else(missing)?;
+    let len = array.length() as usize;
+    let blocks: &'static mut [Block] = Box::leak(vec![Block([0; 256]); len.div_ceil(256)].into_boxed_slice());
+    // SAFETY: the leaked blocks hold at least `len` initialised bytes for the rest of the session,
+    // and u8 has no alignment demands.
+    let bytes: &'static mut [u8] =
+        unsafe { std::slice::from_raw_parts_mut(blocks.as_mut_ptr().cast::<u8>(), len) };
+    array.copy_to(bytes);
+    let bytes: &'static [u8] = bytes;
+    taken.insert(path.to_string(), bytes);
+    Ok(bytes)
+}
+
+/// A shipped model folder as the page fetched it: `data/models/DIR/config.toml` and its weights,
+/// with the `SHA256SUMS` compiled in (checked by [`super::load_embedded_model`]).
+#[cfg(target_arch = "wasm32")]
+pub fn model_files(dir: &str, weights: &str, sums: &'static str) -> Result<ShippedFiles, StoreError> {
+    let config = file(&format!("models/{dir}/{}", super::CONFIG_FILE))?;
+    let config = std::str::from_utf8(config).map_err(|_| StoreError::PageFile {
+        path: format!("models/{dir}/{}", super::CONFIG_FILE),
+        problem: "not UTF-8 text".into(),
+    })?;
+    Ok((config, file(&format!("models/{dir}/{weights}"))?, sums))
+}
+
+/// The font all text is drawn in, the panels' and the pictures' alike: egui's proportional
+/// Ubuntu Light (its emoji, icon and monospace fonts would only make the browser's download
+/// larger). Compiled in natively; in the browser the page's copy, checked against
+/// [`FONT_SHA256`].
+pub fn font() -> Result<&'static [u8], StoreError> {
+    #[cfg(not(target_arch = "wasm32"))]
+    return Ok(epaint_default_fonts::UBUNTU_LIGHT);
+    #[cfg(target_arch = "wasm32")]
+    {
+        let bytes = file(FONT)?;
+        let found = super::sha256_hex(bytes);
+        if found != FONT_SHA256 {
+            return Err(StoreError::PageFile {
+                path: FONT.into(),
+                problem: format!("damaged (its SHA-256 is {found}, this build's font is {FONT_SHA256})"),
+            });
+        }
+        Ok(bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The digest the browser build checks its fetched font against is that of the font natively
+    /// compiled in (a new epaint_default_fonts with another font fails here, not in a browser).
+    #[test]
+    fn the_page_font_digest_is_the_compiled_in_font_s() {
+        assert_eq!(super::super::sha256_hex(super::font().unwrap()), super::FONT_SHA256);
+    }
+}
