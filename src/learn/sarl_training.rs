@@ -191,9 +191,8 @@ pub struct SarlProgress {
     pub validation_success: Option<f64>,
 }
 
-/// The greedy policy's success rate on CrowdNav's validation seeds.
-/// The greedy policy's validation success: the worse of the settings it is trained in (with the
-/// robot visible, invisible, or both).
+/// The greedy policy's success on CrowdNav's validation seeds: the worse of the settings it is
+/// trained in (the robot visible, invisible, or both).
 fn validate(
     model: &ValueNetwork,
     config: &SarlTrainingConfig,

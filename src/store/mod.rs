@@ -6,9 +6,9 @@
 use std::path::{Path, PathBuf};
 
 use burn::module::Module;
+use burn::store::{BurnpackStore, ModuleSnapshot};
 
 pub mod page;
-use burn::store::{BurnpackStore, ModuleSnapshot};
 
 /// A model folder's config file (the config the weights were trained with).
 pub const CONFIG_FILE: &str = "config.toml";
