@@ -215,15 +215,19 @@ fn validate(
     worst
 }
 
-/// The network `init` names, on the training device: its folder checked as every loaded model
-/// is (checksums, config, finite weights), its network required to be `config`'s; and the
-/// SHA-256 of its weights.
+/// The network `init` names, loaded once, on the training device, as every model folder is
+/// (`store::load_model`: checksums, config, fit, finite weights), its network required to be
+/// `config`'s; and the SHA-256 of its weights.
 fn initial_network(
     dir: &std::path::Path,
     config: &SarlTrainingConfig,
     device: &Device,
 ) -> Result<(ValueNetwork, String), TrainError> {
-    let (_, init_config) = crate::policy::sarl::load_sarl(dir)?;
+    use crate::store::ModelKind;
+    type Kind = crate::policy::sarl::SarlFolder;
+    let build = |c: &SarlTrainingConfig| ValueNetwork::new(&c.network, device);
+    let (model, init_config) =
+        crate::store::load_model(dir, Kind::WEIGHTS_FILE, Kind::FIX, Kind::parse, build)?;
     if init_config.network != config.network {
         return Err(crate::config::ConfigError::out_of_range(
             "init",
@@ -232,10 +236,8 @@ fn initial_network(
         )
         .into());
     }
-    let weights = dir.join(crate::policy::sarl::WEIGHTS_FILE);
+    let weights = dir.join(Kind::WEIGHTS_FILE);
     let bytes = std::fs::read(&weights).map_err(crate::store::StoreError::io(&weights))?;
-    let mut model = ValueNetwork::new(&config.network, device);
-    crate::store::load_weights(&mut model, &weights, "train one with `empowernav train sarl`")?;
     Ok((model, crate::store::sha256_hex(&bytes)))
 }
 
