@@ -9,6 +9,11 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
+/// The networks allocate a fresh buffer for each layer's output at every step; mimalloc reuses
+/// freed ones where glibc's malloc returns the large ones to the OS and zeroes new pages again.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match &cli.command {

@@ -29,15 +29,49 @@ impl Mlp {
 
     /// # Shapes
     /// [n, sizes[0]] -> [n, sizes.last()]
-    pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        self.forward_from(x, 0)
+    }
+
+    /// Layers `first..` on `x` (the input of layer `first`).
+    fn forward_from(&self, mut x: Tensor<2>, first: usize) -> Tensor<2> {
         let last = self.layers.len().saturating_sub(1);
-        for (i, layer) in self.layers.iter().enumerate() {
+        for (i, layer) in self.layers.iter().enumerate().skip(first) {
             x = layer.forward(x);
             if i < last {
                 x = relu(x);
             }
         }
         x
+    }
+
+    /// [`Mlp::forward`] of each row of `rows` joined with its group's row of `groups`, with less
+    /// work when many rows share a group (scoring: M samples per human). Rows `i m..(i + 1) m`
+    /// belong to group `i`, and the joined input is `[rows, groups]` or, with `groups_first`,
+    /// `[groups, rows]`. The first layer splits into its two halves, W [r; g] + b =
+    /// W_r r + (W_g g + b), and the group half is computed once per group instead of once per
+    /// row. The same values up to rounding.
+    ///
+    /// # Shapes
+    /// rows [n * m, r], groups [n, g] -> [n * m, sizes.last()]
+    pub fn forward_grouped(&self, rows: Tensor<2>, groups: Tensor<2>, groups_first: bool) -> Tensor<2> {
+        let [rows_n, r] = rows.dims();
+        let [n, g] = groups.dims();
+        let m = rows_n.checked_div(n).unwrap_or(0);
+        let first = &self.layers[0];
+        let weight = first.weight.val();
+        let [_, width] = weight.dims();
+        let (row_at, group_at) = if groups_first { (g, 0) } else { (0, r) };
+        let own = rows.matmul(weight.clone().narrow(0, row_at, r)).reshape([n, m, width]);
+        let mut shared = groups.matmul(weight.narrow(0, group_at, g));
+        if let Some(bias) = &first.bias {
+            shared = shared + bias.val().reshape([1, width]);
+        }
+        let mut x = (own + shared.reshape([n, 1, width])).reshape([rows_n, width]);
+        if self.layers.len() > 1 {
+            x = relu(x);
+        }
+        self.forward_from(x, 1)
     }
 }
 
@@ -253,7 +287,25 @@ impl TransitionNet {
             return d.mean();
         }
         let joined = Tensor::cat(vec![relu(self.action_in.forward(a)), state], 1);
-        let out = self.body.forward(joined);
+        self.map_of(self.body.forward(joined))
+    }
+
+    /// [`TransitionNet::forward_with_state`] for `m` actions per human, each human's state
+    /// features once ([`Mlp::forward_grouped`]): the same maps up to rounding.
+    ///
+    /// # Shapes
+    /// state features [n, transition_state], a [n * m, 2] -> z' [n * m, z_dim]
+    pub fn forward_samples(&self, state: Tensor<2>, a: Tensor<2>) -> Tensor<2> {
+        let [n, _] = state.dims();
+        let [rows, _] = a.dims();
+        if self.stochastic || n == 0 {
+            return self.forward_with_state(repeat_rows(state, rows / n.max(1)), a);
+        }
+        self.map_of(self.body.forward_grouped(relu(self.action_in.forward(a)), state, false))
+    }
+
+    /// The body's output as a map: occupancy through a sigmoid, the rest as it is.
+    fn map_of(&self, out: Tensor<2>) -> Tensor<2> {
         let [_, z_dim] = out.dims();
         if self.cells == 0 {
             return out;
@@ -305,6 +357,17 @@ impl PlanningNet {
     pub fn forward_with_state(&self, state: Tensor<2>, z_next: Tensor<2>, sigma_min: f64) -> Gaussian {
         let joined = Tensor::cat(vec![state, relu(self.next_in.forward(z_next))], 1);
         Gaussian::from_head(self.body.forward(joined), sigma_min)
+    }
+
+    /// [`PlanningNet::forward_with_state`] for `m` next maps per human, each human's state
+    /// features once ([`Mlp::forward_grouped`]; at the paper's widths this is about 40 % of the
+    /// planning network's work): the same Gaussians up to rounding.
+    ///
+    /// # Shapes
+    /// state features [n, planning_state], z' [n * m, z_dim] -> Gaussian over u [n * m, 2]
+    pub fn forward_samples(&self, state: Tensor<2>, z_next: Tensor<2>, sigma_min: f64) -> Gaussian {
+        let next = relu(self.next_in.forward(z_next));
+        Gaussian::from_head(self.body.forward_grouped(next, state, true), sigma_min)
     }
 }
 
@@ -366,15 +429,65 @@ pub fn empowerment(
     let [n, _] = z.dims();
     // Whatever depends on z alone is computed once per human, then repeated for the M samples.
     let w = model.source.forward(z.clone(), config.sigma_min).repeat_rows(m);
-    let transition_state = repeat_rows(model.transition.state_features(z.clone()), m);
-    let planning_state = repeat_rows(model.planning.state_features(z), m);
+    let transition_state = model.transition.state_features(z.clone());
+    let planning_state = model.planning.state_features(z);
     let u = w.sample(eps);
     let a = action_of(u.clone(), repeat_rows(v_max, m), config.squash);
-    let z_next = match (model.transition.distribution_with_state(transition_state.clone(), a.clone()), next) {
-        (Some(d), Some(noise)) => d.sample(noise.uniform, noise.normal),
-        _ => model.transition.forward_with_state(transition_state, a),
+    let z_next = match next {
+        Some(noise) if model.transition.is_stochastic() => model
+            .transition
+            .distribution_with_state(repeat_rows(transition_state, m), a)
+            .expect("a stochastic transition has a distribution")
+            .sample(noise.uniform, noise.normal),
+        _ => model.transition.forward_samples(transition_state, a),
     };
-    let q = model.planning.forward_with_state(planning_state, z_next, config.sigma_min);
+    let q = model.planning.forward_samples(planning_state, z_next, config.sigma_min);
     let bound = q.log_prob(u.clone()) - w.log_prob(u);
     bound.reshape([n, m]).mean_dim(1).reshape([n])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Tensor<2>, b: Tensor<2>) {
+        let a = a.into_data().try_to_vec::<f32>().unwrap();
+        let b = b.into_data().try_to_vec::<f32>().unwrap();
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-5 * x.abs().max(1.0), "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn the_grouped_paths_give_the_repeated_paths_values() {
+        let device = Device::flex();
+        device.seed(5);
+        // The paper's widths, and extra hidden layers on both (the split is of the first layer).
+        let deeper = NetworkWidths {
+            transition_hidden: vec![64],
+            planning_hidden: vec![96, 32],
+            ..Default::default()
+        };
+        for widths in [NetworkWidths::default(), deeper] {
+            let config = EstimatorConfig { widths, ..EstimatorConfig::default() };
+            let model = EmpowermentModel::new(&config, &device);
+            let (n, m, z_dim) = (3, 4, config.map.len());
+            let data = |rows: usize, cols: usize, k: usize| {
+                let v: Vec<f32> = (0..rows * cols).map(|i| ((i * k) % 17) as f32 / 8.0 - 1.0).collect();
+                Tensor::<2>::from_data(TensorData::new(v, [rows, cols]), &device)
+            };
+            let (z, a, z_next) = (data(n, z_dim, 7), data(n * m, ACTION_DIM, 5), data(n * m, z_dim, 11));
+            let state = model.transition.state_features(z.clone());
+            close(
+                model.transition.forward_samples(state.clone(), a.clone()),
+                model.transition.forward_with_state(repeat_rows(state, m), a),
+            );
+            let state = model.planning.state_features(z);
+            let fast = model.planning.forward_samples(state.clone(), z_next.clone(), 0.05);
+            let slow = model.planning.forward_with_state(repeat_rows(state, m), z_next, 0.05);
+            close(fast.mean, slow.mean);
+            close(fast.std, slow.std);
+        }
+    }
 }
