@@ -85,9 +85,13 @@ while read -r dir weights; do
   mkdir -p "$data/models/$dir"
   cp "assets/models/$dir/config.toml" "assets/models/$dir/$weights" "$data/models/$dir/"
 done <<< "$models"
-# [[path, bytes], ...] for the page's fetches and its progress bar.
+# [[path, bytes, on demand], ...] for the page's fetches and its progress bar. The policies'
+# models (those named by `shipped_model!` under src/policy/) are fetched only when a view needs
+# them; the estimator's and the font are fetched at start.
 files=$(cd "$data" && find . -type f | sed 's|^\./||' | sort)
-listing=$(cd "$data" && for f in $files; do printf '["%s",%s],' "$f" "$(stat -c %s "$f")"; done)
+policy_dirs=" $(grep -rhoE 'shipped_model!\("[a-z0-9_-]+"' src/policy/ | sed -E 's/.*\("//; s/"$//' | sort -u | tr '\n' ' ')"
+on_demand() { local dir=${1#models/}; dir=${dir%%/*}; [[ "$1" == models/* && "$policy_dirs" == *" $dir "* ]] && echo true || echo false; }
+listing=$(cd "$data" && for f in $files; do printf '["%s",%s,%s],' "$f" "$(stat -c %s "$f")" "$(on_demand "$f")"; done)
 listing="[${listing%,}]"
 sed -e "s/__MODULE_BYTES__/$(size "$module")/" -e "s|__DATA_FILES__|$listing|" web/index.html > "$staging/index.html"
 for f in "$module" $(for f in $files; do echo "$data/$f"; done); do
@@ -99,10 +103,16 @@ mv "$staging" web/dist
 out=web/dist/empowernav_web_bg.wasm
 mib() { awk -v b="$1" 'BEGIN { printf "%.2f MiB", b / 1048576 }'; }
 for f in "$out" "$out.gz" "$out.br"; do echo "$f: $(size "$f") bytes ($(mib "$(size "$f")"))"; done
-# The data, and everything a first visit downloads (index.html and the JS glue are a few KB more).
+# The data fetched at start, and with the module what a first visit downloads before its first
+# frame (index.html and the JS glue are a few KB more); then the policies' models, fetched when a
+# view needs them.
 total() { local sum=0 f; for f in "$@"; do sum=$((sum + $(size "$f"))); done; echo "$sum"; }
-mapfile -t raw < <(cd web/dist/data && find . -type f ! -name '*.gz' ! -name '*.br' | sed 's|^\./|web/dist/data/|' | sort)
+start=() later=()
+for f in $files; do
+  if [[ $(on_demand "$f") == true ]]; then later+=("web/dist/data/$f"); else start+=("web/dist/data/$f"); fi
+done
 for kind in "" .gz .br; do
-  d=$(total $(for f in "${raw[@]}"; do echo "$f$kind"; done))
-  echo "web/dist/data/ (${#raw[@]} files${kind:+, $kind}): $d bytes ($(mib "$d")); with the module: $((d + $(size "$out$kind"))) bytes ($(mib $((d + $(size "$out$kind")))))"
+  d=$(total $(for f in "${start[@]}"; do echo "$f$kind"; done))
+  l=$(total $(for f in "${later[@]}"; do echo "$f$kind"; done))
+  echo "web/dist/data/ at start (${#start[@]} files${kind:+, $kind}): $d bytes ($(mib "$d")); with the module: $((d + $(size "$out$kind"))) bytes ($(mib $((d + $(size "$out$kind"))))); on demand (${#later[@]} files): $l bytes ($(mib "$l"))"
 done

@@ -207,7 +207,33 @@ pub fn run(options: GuiOptions) {
     }
     // The first episode, as the headless app starts it.
     crate::live::apply(app.world_mut(), crate::live::LiveCommand::Reset).expect("the default scene loads");
-    let world = app.world_mut();
+    // The browser fetches a learned policy's model when a view needs it: an opening that shows
+    // one opens once it is in (the default scene plays meanwhile).
+    let waiting = WaitingOpening(Some((opening, options.models_dir.clone())));
+    if crate::live::downloads::request(app.world_mut(), &waiting.policies()) {
+        app.world_mut().resource_mut::<UiState>().message =
+            Some("downloading the models this view needs...".into());
+        app.insert_resource(waiting);
+    } else if let Some((opening, models_dir)) = waiting.0 {
+        open(app.world_mut(), opening, models_dir);
+    }
+    app.run();
+}
+
+/// An opening that waits for the models it needs ([`crate::live::downloads`]).
+#[derive(Resource)]
+pub struct WaitingOpening(pub Option<(crate::live::opening::Opening, std::path::PathBuf)>);
+
+impl WaitingOpening {
+    fn policies(&self) -> Vec<crate::config::RobotPolicyKind> {
+        self.0.as_ref().map(|(o, _)| o.policies()).unwrap_or_default()
+    }
+}
+
+/// Opens what the session was started on (`gui`'s flags, or the browser's address), after the
+/// first episode: a seed, a policy, a replay, a lesson, a human taken over, a scene, compare
+/// panes, then a link's view.
+pub fn open(world: &mut World, opening: crate::live::opening::Opening, models_dir: std::path::PathBuf) {
     if let Some(seed) = opening.seed {
         crate::live::apply(world, crate::live::LiveCommand::SetSeed(seed)).expect("a seed always loads");
     }
@@ -219,7 +245,6 @@ pub fn run(options: GuiOptions) {
     }
     if let Some((dir, row)) = opening.replay {
         world.resource_mut::<UiState>().results.dir = dir.display().to_string();
-        let models_dir = options.models_dir.clone();
         let opened = crate::live::apply(world, crate::live::LiveCommand::OpenResults { dir, models_dir })
             .and_then(|()| crate::live::apply(world, crate::live::LiveCommand::Replay(row)));
         if let Err(e) = opened {
@@ -262,7 +287,6 @@ pub fn run(options: GuiOptions) {
         info!("empowernav link opened {}", crate::live::link::Link::of_world(world).query());
     }
     world.resource_mut::<share::LinkState>().notices = notices;
-    app.run();
 }
 
 /// What a rendering error does: a window that just shrank can be drawn once more with the

@@ -257,13 +257,16 @@ fn policy_controls(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
     ui.label(egui::RichText::new("Robot policy").strong());
     ui.horizontal_wrapped(|ui| {
         for policy in crate::policy::registry::kinds().into_iter().chain(s.models.onnx_policies()) {
-            let problem = s.models.problem(policy);
+            // A model the page fetches when chosen (the browser) is not a reason to disable.
+            let fetchable = crate::live::downloads::fetchable(&s.models, policy);
+            let problem = s.models.problem(policy).filter(|_| !fetchable);
             let button = ui.add_enabled(
                 problem.is_none(),
                 egui::Button::selectable(s.settings.policy == policy, crate::policy::registry::label(policy)),
             );
             let button = match problem {
                 Some(p) => button.on_disabled_hover_text(p),
+                None if fetchable => button.on_hover_text("downloads its model, then switches"),
                 None => button.on_hover_text("switches now, mid-episode"),
             };
             if button.clicked() && s.settings.policy != policy {
@@ -272,7 +275,9 @@ fn policy_controls(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
         }
     });
     for policy in crate::policy::registry::kinds() {
-        if let Some(p) = s.models.problem(policy) {
+        if let Some(p) =
+            s.models.problem(policy).filter(|_| !crate::live::downloads::fetchable(&s.models, policy))
+        {
             let label = crate::policy::registry::label(policy);
             ui.colored_label(egui::Color32::DARK_RED, format!("{label} disabled: {p}"));
         }

@@ -27,10 +27,20 @@ pub struct SimulationTime {
 const MAX_FRAME_SECONDS: f64 = 0.25;
 
 /// Applies the panels' commands (a refusal becomes the UI's message), then advances the clock.
-fn step_system(world: &mut World) {
+fn step_system(world: &mut World, mut said: Local<Option<String>>) {
     // bevy's Instant also works in the browser (std's panics there).
     let start = bevy::platform::time::Instant::now();
-    let pending = std::mem::take(&mut world.resource_mut::<UiState>().pending);
+    // A command or the opening that waited for a model the page was downloading goes first.
+    let ready = crate::live::downloads::poll(world);
+    if !world.resource::<crate::live::downloads::Downloads>().busy()
+        && let Some((opening, models_dir)) =
+            world.get_resource_mut::<super::WaitingOpening>().and_then(|mut w| w.0.take())
+    {
+        world.resource_mut::<UiState>().message = None;
+        super::open(world, opening, models_dir);
+    }
+    let mut pending = std::mem::take(&mut world.resource_mut::<UiState>().pending);
+    pending.splice(0..0, ready);
     for command in pending {
         // A lesson selects the human it is about and opens its teaching view.
         let lesson = match command {
@@ -65,4 +75,12 @@ fn step_system(world: &mut World) {
     let mut time = world.resource_mut::<SimulationTime>();
     time.seconds += start.elapsed().as_secs_f64();
     time.frames += 1;
+    // Each new message is logged too (the browser test reads the console).
+    let message = &world.resource::<UiState>().message;
+    if *message != *said {
+        if let Some(m) = message {
+            info!("empowernav message: {m}");
+        }
+        *said = message.clone();
+    }
 }

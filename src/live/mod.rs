@@ -5,6 +5,7 @@
 //! of its pan, zoom and gestures, here so that it is tested headless.
 
 pub mod compare;
+pub mod downloads;
 pub mod edit;
 pub mod export;
 pub mod lessons;
@@ -85,6 +86,8 @@ fn show_measure(world: &mut World, m: crate::empowerment::Measure) {
 pub enum LiveError {
     #[error("{policy} is unavailable: {problem}")]
     Unavailable { policy: &'static str, problem: String },
+    #[error("downloading {policy}'s model: it starts once it is in")]
+    Downloading { policy: &'static str },
     #[error("humans = {0} is out of range: allowed 0..={MAX_LIVE_HUMANS}")]
     Humans(i64),
     #[error("CrowdNav test case {case} is out of range: allowed 0..={last}")]
@@ -148,6 +151,10 @@ pub fn open_replay(world: &mut World, index: usize) -> Result<(), LiveError> {
         .ok_or(LiveError::Replay("no results folder is open".into()))?;
     let row = folder.rows.get(index).cloned().ok_or(LiveError::Replay(format!("no row {index}")))?;
     let models = world.resource::<LiveModels>().clone();
+    // Refused as a missing model, before any work (the browser then fetches it: `downloads`).
+    if let Some(problem) = models.problem(row.policy) {
+        return Err(LiveError::Unavailable { policy: row.policy.name(), problem });
+    }
     folder
         .replay(&row, &models.models, models.paper(folder.has_walls(&row)).cloned())
         .map_err(|e| LiveError::Replay(e.to_string()))?;
@@ -354,7 +361,8 @@ impl Plugin for LivePlugin {
         .init_resource::<LiveTimeline>()
         .init_resource::<Control>()
         .init_resource::<OpenLesson>()
-        .init_resource::<compare::CompareMode>();
+        .init_resource::<compare::CompareMode>()
+        .init_resource::<downloads::Downloads>();
     }
 }
 
@@ -396,8 +404,22 @@ fn load_onnx(world: &mut World, file_name: &str, bytes: &[u8]) -> Result<RobotPo
 }
 
 /// Applies one command. A refused one (a policy whose model is missing, an out-of-range crowd)
-/// returns the message and changes nothing.
+/// returns the message and changes nothing. One that needs a model the browser page has not
+/// fetched yet starts its download and is applied once it is in ([`downloads`]); meanwhile the
+/// answer is [`LiveError::Downloading`].
 pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
+    match apply_now(world, command.clone()) {
+        Err(LiveError::Unavailable { policy, problem }) => match RobotPolicyKind::parse(policy) {
+            Some(kind) if downloads::defer(world, kind, command) => {
+                Err(LiveError::Downloading { policy: crate::policy::registry::label(kind) })
+            }
+            _ => Err(LiveError::Unavailable { policy, problem }),
+        },
+        result => result,
+    }
+}
+
+fn apply_now(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
     let mut settings = world.resource::<LiveSettings>().clone();
     let restarts = command.restarts();
     match command {

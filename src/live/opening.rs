@@ -31,3 +31,58 @@ pub struct Opening {
     /// ONNX policies loaded (and checked) by the caller.
     pub onnx: LearnedModels,
 }
+
+impl Opening {
+    /// The policies this opening shows: its policy, compare panes and lesson, and its link's (the
+    /// browser fetches those whose models it has not yet before it opens).
+    pub fn policies(&self) -> Vec<RobotPolicyKind> {
+        fn panes(panes: &Option<Vec<super::compare::PaneRobot>>) -> Vec<RobotPolicyKind> {
+            let policy = |p: &super::compare::PaneRobot| match p {
+                super::compare::PaneRobot::Policy(kind) => Some(*kind),
+                super::compare::PaneRobot::None => None,
+            };
+            panes.iter().flatten().filter_map(policy).collect()
+        }
+        let lesson = |n: Option<usize>| {
+            let lesson = n.and_then(|n| super::lessons::lesson(n).ok());
+            lesson
+                .map(|l| std::iter::once(l.policy).chain(panes(&l.compare)).collect::<Vec<_>>())
+                .unwrap_or_default()
+        };
+        let link = self.link.as_ref();
+        let mut kinds: Vec<RobotPolicyKind> = self
+            .policy
+            .into_iter()
+            .chain(panes(&self.compare))
+            .chain(lesson(self.lesson))
+            .chain(link.and_then(|l| l.policy))
+            .chain(link.map(|l| panes(&l.compare)).unwrap_or_default())
+            .chain(lesson(link.and_then(|l| l.lesson)))
+            .collect();
+        kinds.dedup();
+        kinds
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::live::compare::PaneRobot;
+
+    #[test]
+    fn an_opening_names_the_policies_of_its_panes_lessons_and_link() {
+        assert!(Opening::default().policies().is_empty());
+        let link = crate::live::link::Link { lesson: Some(5), ..Default::default() };
+        let opening = Opening {
+            compare: Some(vec![PaneRobot::Policy(RobotPolicyKind::SAC), PaneRobot::None]),
+            link: Some(link),
+            ..Default::default()
+        };
+        let kinds = opening.policies();
+        // Lesson 5 compares ORCA with SARL.
+        for kind in [RobotPolicyKind::SAC, RobotPolicyKind::SARL, RobotPolicyKind::Orca] {
+            assert!(kinds.contains(&kind), "{kinds:?}");
+        }
+        assert!(!kinds.contains(&RobotPolicyKind::Linear), "{kinds:?}");
+    }
+}

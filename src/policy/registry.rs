@@ -281,6 +281,19 @@ impl LearnedModels {
         Self::gather(|policy| policy.embedded())
     }
 
+    /// Loads `kind`'s compiled-in model again (the browser's, once the page has fetched its
+    /// files), replacing what was known of it.
+    pub fn reload_embedded(&mut self, kind: RobotPolicyKind) {
+        let Some(loaded) = find(kind).and_then(|policy| policy.embedded()) else { return };
+        match loaded {
+            Ok(model) => self.insert(kind, model),
+            Err(e) => {
+                self.problems.retain(|(k, _)| *k != kind);
+                self.problems.push((kind, e.to_string()));
+            }
+        }
+    }
+
     fn gather(mut load: impl FnMut(&dyn LearnedPolicy) -> Option<Loaded>) -> Self {
         let mut models = Self::default();
         for policy in learned() {

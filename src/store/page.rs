@@ -42,7 +42,10 @@ pub fn file(path: &str) -> Result<&'static [u8], StoreError> {
     if let Some(bytes) = taken.get(path) {
         return Ok(bytes);
     }
-    let missing = || StoreError::PageFile { path: path.into(), problem: "the page did not fetch it".into() };
+    let missing = || StoreError::PageFile {
+        path: path.into(),
+        problem: failure(path).unwrap_or_else(|| "the page did not fetch it".into()),
+    };
     let data = js_sys::Reflect::get(&js_sys::global(), &"empowernavData".into()).map_err(|_| missing())?;
     let array = js_sys::Reflect::get(&data, &path.into())
         .ok()
@@ -58,6 +61,63 @@ pub fn file(path: &str) -> Result<&'static [u8], StoreError> {
     let bytes: &'static [u8] = bytes;
     taken.insert(path.to_string(), bytes);
     Ok(bytes)
+}
+
+/// A property of the page's global object (`globalThis.NAME`), where it is one.
+#[cfg(target_arch = "wasm32")]
+fn page_global(name: &str) -> Option<wasm_bindgen::JsValue> {
+    js_sys::Reflect::get(&js_sys::global(), &name.into()).ok().filter(|v| !v.is_undefined() && !v.is_null())
+}
+
+/// Whether the page fetches `path` only when asked ([`request`]; web/index.html's on-demand
+/// files: the policies' models, which a visit that never picks them does not download). Natively,
+/// never.
+pub fn on_demand(path: &str) -> bool {
+    #[cfg(target_arch = "wasm32")]
+    return page_global("empowernavOnDemand")
+        .and_then(|v| v.dyn_into::<js_sys::Array>().ok())
+        .is_some_and(|list| list.includes(&path.into(), 0));
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let _ = path;
+        false
+    }
+}
+
+/// Asks the page to download on-demand file `path` (once; [`arrived`] and [`failure`] tell how
+/// it went).
+pub fn request(path: &str) {
+    #[cfg(target_arch = "wasm32")]
+    if let Some(fetch) = page_global("empowernavFetch").and_then(|v| v.dyn_into::<js_sys::Function>().ok()) {
+        let _ = fetch.call1(&wasm_bindgen::JsValue::NULL, &path.into());
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    let _ = path;
+}
+
+/// Whether the page holds `path`'s bytes.
+pub fn arrived(path: &str) -> bool {
+    #[cfg(target_arch = "wasm32")]
+    return page_global("empowernavData")
+        .is_some_and(|data| js_sys::Reflect::has(&data, &path.into()).unwrap_or(false));
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let _ = path;
+        false
+    }
+}
+
+/// Why the page could not download `path`, where it could not.
+pub fn failure(path: &str) -> Option<String> {
+    #[cfg(target_arch = "wasm32")]
+    return page_global("empowernavFailed")
+        .and_then(|failed| js_sys::Reflect::get(&failed, &path.into()).ok())
+        .and_then(|v| v.as_string());
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let _ = path;
+        None
+    }
 }
 
 /// A shipped model folder as the page fetched it: `data/models/DIR/config.toml` and its weights,

@@ -5,6 +5,8 @@
 // 3. A phone, 390 x 844 with touch: screenshot, then a pinch and a one-finger drag must reach the
 //    scene's view (the app logs the view after each gesture).
 // 4. Compare mode (`?compare=orca,sarl,sac,none&seed=1003`): 4 panes open and step; screenshot.
+//    The policies' models were not fetched for part 1's first frame, and are fetched now.
+// 4b. The same with SAC's weights answered 404: no compare mode, a message naming the file.
 // 5. A lesson link (`?lesson=5`) among hostile query values: the lesson opens, each value ignored
 //    is named in a notice.
 // 6. A link with state (policy, crowd, scenario, visibility, case, speed, step) opens that state,
@@ -127,6 +129,9 @@ async function transfer(page, state) {
     .reduce((sum, e) => sum + (e.transferSize || 0), 0));
   return { bytes, encoding: state.moduleEncoding ?? 'none' };
 }
+// The policies' model files the page has fetched (data/models/sarl/..., data/models/sac/...).
+const policyModels = (page) => page.evaluate(() => performance.getEntriesByType('resource').map((e) => e.name)
+  .filter((n) => /\/data\/models\/(sarl|sac)\//.test(n)).map((n) => n.replace(/.*\/data\//, '')).sort());
 const describe = (t) => `${t.bytes} bytes transferred (${(t.bytes / 1048576).toFixed(2)} MiB), the module as ${t.encoding}`;
 // The goal for the transfer with brotli.
 const transferGoal = 4 * 1048576;
@@ -158,6 +163,9 @@ const partDone = (part) => {
   }
   const loading = await page.locator('#loading').count();
   if (loading) failures.push('the loading indicator is still shown after the first frame');
+  // The policies' models come only when a view needs them (part 4 checks that they then do).
+  result.policyModelsAtStart = await policyModels(page);
+  if (result.policyModelsAtStart.length) failures.push(`the policies' models were fetched at start: ${result.policyModelsAtStart}`);
   await waitFor(state, () => state.frames >= 10 && state.step >= 1, 'the app did not report 10 frames and a step');
   result.desktop = { ...(await shot(page, 'screenshot-browser-1280x800.png')), frameMs: state.frameMs, simulationMs: state.simulationMs };
   // 2. The same page resized.
@@ -233,9 +241,33 @@ partDone('3');
   if (worst !== null && worst > compareGoalMs) console.log(`compare mode misses the ${compareGoalMs} ms goal by ${(worst - compareGoalMs).toFixed(2)} ms`);
   if (worst !== null && worst > compareLimitMs) failures.push(`compare mode takes ${worst} ms of simulation + scoring per frame (limit ${compareLimitMs} ms)`);
   result.compare = { ...(await shot(page, 'screenshot-browser-compare.png')), frameMs: state.frameMs, simulationMsWhileStepping: stepping, step: state.compareStep };
+  const fetched = await policyModels(page);
+  for (const file of ['models/sac/actor.bpk', 'models/sarl/model.bpk']) {
+    if (!fetched.includes(file)) failures.push(`compare mode with SARL and SAC did not fetch ${file} (fetched: ${fetched})`);
+  }
   await context.close();
 }
 partDone('4');
+// 4b. A policy's model that cannot be downloaded (the host answers 404): the link's compare mode
+//     does not open, and the message names the policy and the file.
+{
+  const sep = url.includes('?') ? '&' : '?';
+  const context = await browser.newContext({ viewport: { width: 1024, height: 768 } });
+  await context.route('**/data/models/sac/actor.bpk*', (route) => route.fulfill({ status: 404, body: 'not here' }));
+  const page = await context.newPage();
+  const log = [];
+  page.on('console', (m) => log.push(m.text()));
+  page.on('pageerror', (e) => problems.push(`page error: ${e}`));
+  await page.goto(`${url}${sep}compare=orca,sac`);
+  const deadline = Date.now() + timeoutMs;
+  const refused = () => log.find((l) => /empowernav (message|link notice): .*sac is unavailable: .*models\/sac\/actor\.bpk.*HTTP 404/.test(l));
+  while (!refused() && Date.now() < deadline) await new Promise((r) => setTimeout(r, 200));
+  if (!refused()) failures.push(`a 404 for SAC's weights gave no message naming them (log: ${JSON.stringify(log.filter((l) => /empowernav (message|link notice)/.test(l)))})`);
+  if (log.some((l) => /empowernav compare: /.test(l))) failures.push('compare mode opened without SAC\'s weights');
+  result.missingModel = refused() ?? null;
+  await context.close();
+}
+partDone('4b');
 // 5. A lesson link: lesson 5 opens compare mode with its 3 panes (ORCA, SARL, no robot); a hostile
 //    query (unknown keys, a huge and a unicode value) is ignored without a console error.
 {
