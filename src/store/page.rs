@@ -1,7 +1,8 @@
 //! The font, and the files the web page fetched beside the module (the browser build). web/index.html
-//! downloads the shipped models and the font in parallel with the module, so they are neither
+//! downloads the estimator's model and the font in parallel with the module, so they are neither
 //! compiled in nor holding up compilation, and hands them over as `globalThis.empowernavData`
-//! (path -> Uint8Array) before the module starts. Each is checked against a digest compiled into
+//! (path -> Uint8Array) before the module starts; the policies' models it fetches only when asked
+//! ([`request`], by `live::downloads` when a view first needs one). Each is checked against a digest compiled into
 //! the module (a model's `SHA256SUMS`, the font's [`FONT_SHA256`]), as the embedded copies were.
 
 #[cfg(target_arch = "wasm32")]
