@@ -35,10 +35,14 @@ fn page_files(kind: RobotPolicyKind) -> Option<Vec<String>> {
     files.iter().all(|f| page::on_demand(f)).then_some(files)
 }
 
-/// Whether `kind` is not loaded yet but the page can fetch its model (and has not failed to).
+/// Whether `kind` is not loaded yet but the page can fetch its model: not every file is in, and
+/// none failed. A model whose files are all in and still does not load (a damaged file) has a
+/// problem that stands; waiting again would loop.
 pub fn fetchable(models: &LiveModels, kind: RobotPolicyKind) -> bool {
     models.problem(kind).is_some()
-        && page_files(kind).is_some_and(|files| files.iter().all(|f| page::failure(f).is_none()))
+        && page_files(kind).is_some_and(|files| {
+            files.iter().all(|f| page::failure(f).is_none()) && !files.iter().all(|f| page::arrived(f))
+        })
 }
 
 /// Starts downloading the models of those of `kinds` that are fetchable; whether any is pending.

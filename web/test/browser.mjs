@@ -6,7 +6,8 @@
 //    scene's view (the app logs the view after each gesture).
 // 4. Compare mode (`?compare=orca,sarl,sac,none&seed=1003`): 4 panes open and step; screenshot.
 //    The policies' models were not fetched for part 1's first frame, and are fetched now.
-// 4b. The same with SAC's weights answered 404: no compare mode, a message naming the file.
+// 4b. The same with SAC's weights answered 404, and with SARL's damaged: no compare mode, a
+//    notice naming the file, and no endless waiting.
 // 5. A lesson link (`?lesson=5`) among hostile query values: the lesson opens, each value ignored
 //    is named in a notice.
 // 6. A link with state (policy, crowd, scenario, visibility, case, speed, step) opens that state,
@@ -265,6 +266,28 @@ partDone('4');
   if (!refused()) failures.push(`a 404 for SAC's weights gave no message naming them (log: ${JSON.stringify(log.filter((l) => /empowernav (message|link notice)/.test(l)))})`);
   if (log.some((l) => /empowernav compare: /.test(l))) failures.push('compare mode opened without SAC\'s weights');
   result.missingModel = refused() ?? null;
+  await context.close();
+}
+{
+  // And a damaged one (the host answers 200 with other bytes): refused by its digest, once.
+  const sep = url.includes('?') ? '&' : '?';
+  const context = await browser.newContext({ viewport: { width: 1024, height: 768 } });
+  await context.route('**/data/models/sarl/model.bpk*', (route) => route.fulfill({ status: 200, body: Buffer.alloc(4096, 7) }));
+  const page = await context.newPage();
+  const log = [];
+  page.on('console', (m) => log.push(m.text()));
+  page.on('pageerror', (e) => problems.push(`page error: ${e}`));
+  await page.goto(`${url}${sep}compare=orca,sarl`);
+  const deadline = Date.now() + timeoutMs;
+  const refused = () => log.find((l) => /empowernav (message|link notice): .*sarl is unavailable: .*model\.bpk/.test(l));
+  while (!refused() && Date.now() < deadline) await new Promise((r) => setTimeout(r, 200));
+  if (!refused()) failures.push(`damaged SARL weights gave no notice naming them (log: ${JSON.stringify(log.filter((l) => /empowernav (message|link notice)/.test(l)))})`);
+  // A few more frames: a damaged model is not downloaded again and again.
+  await new Promise((r) => setTimeout(r, 3000));
+  const downloads = log.filter((l) => /empowernav message: downloading/.test(l)).length;
+  if (downloads > 1) failures.push(`damaged SARL weights were waited for ${downloads} times`);
+  if (log.some((l) => /empowernav compare: /.test(l))) failures.push('compare mode opened with damaged SARL weights');
+  result.damagedModel = refused() ?? null;
   await context.close();
 }
 partDone('4b');
