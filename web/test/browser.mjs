@@ -249,47 +249,35 @@ partDone('3');
   await context.close();
 }
 partDone('4');
-// 4b. A policy's model that cannot be downloaded (the host answers 404): the link's compare mode
-//     does not open, and the message names the policy and the file.
-{
+// 4b. A policy's model the host cannot give: answered 404 (SAC's), or damaged (SARL's, refused by
+//     its digest). The link's compare mode does not open, a notice names the file, and the page
+//     waits for the download once (not again and again).
+async function withBrokenModel(file, answer, panes, notice) {
   const sep = url.includes('?') ? '&' : '?';
   const context = await browser.newContext({ viewport: { width: 1024, height: 768 } });
-  await context.route('**/data/models/sac/actor.bpk*', (route) => route.fulfill({ status: 404, body: 'not here' }));
+  await context.route(`**/data/models/${file}*`, (route) => route.fulfill(answer));
   const page = await context.newPage();
   const log = [];
   page.on('console', (m) => log.push(m.text()));
   page.on('pageerror', (e) => problems.push(`page error: ${e}`));
-  await page.goto(`${url}${sep}compare=orca,sac`);
+  await page.goto(`${url}${sep}compare=${panes}`);
   const deadline = Date.now() + timeoutMs;
-  const refused = () => log.find((l) => /empowernav (message|link notice): .*sac is unavailable: .*models\/sac\/actor\.bpk.*HTTP 404/.test(l));
+  const refused = () => log.find((l) => /empowernav (message|link notice): /.test(l) && notice.test(l));
   while (!refused() && Date.now() < deadline) await new Promise((r) => setTimeout(r, 200));
-  if (!refused()) failures.push(`a 404 for SAC's weights gave no message naming them (log: ${JSON.stringify(log.filter((l) => /empowernav (message|link notice)/.test(l)))})`);
-  if (log.some((l) => /empowernav compare: /.test(l))) failures.push('compare mode opened without SAC\'s weights');
-  result.missingModel = refused() ?? null;
-  await context.close();
-}
-{
-  // And a damaged one (the host answers 200 with other bytes): refused by its digest, once.
-  const sep = url.includes('?') ? '&' : '?';
-  const context = await browser.newContext({ viewport: { width: 1024, height: 768 } });
-  await context.route('**/data/models/sarl/model.bpk*', (route) => route.fulfill({ status: 200, body: Buffer.alloc(4096, 7) }));
-  const page = await context.newPage();
-  const log = [];
-  page.on('console', (m) => log.push(m.text()));
-  page.on('pageerror', (e) => problems.push(`page error: ${e}`));
-  await page.goto(`${url}${sep}compare=orca,sarl`);
-  const deadline = Date.now() + timeoutMs;
-  const refused = () => log.find((l) => /empowernav (message|link notice): .*sarl is unavailable: .*model\.bpk/.test(l));
-  while (!refused() && Date.now() < deadline) await new Promise((r) => setTimeout(r, 200));
-  if (!refused()) failures.push(`damaged SARL weights gave no notice naming them (log: ${JSON.stringify(log.filter((l) => /empowernav (message|link notice)/.test(l)))})`);
-  // A few more frames: a damaged model is not downloaded again and again.
+  const said = log.filter((l) => /empowernav (message|link notice)/.test(l));
+  if (!refused()) failures.push(`${file} answered ${answer.status} gave no notice naming it (log: ${JSON.stringify(said)})`);
+  // A few more frames: the download is not waited for again.
   await new Promise((r) => setTimeout(r, 3000));
-  const downloads = log.filter((l) => /empowernav message: downloading/.test(l)).length;
-  if (downloads > 1) failures.push(`damaged SARL weights were waited for ${downloads} times`);
-  if (log.some((l) => /empowernav compare: /.test(l))) failures.push('compare mode opened with damaged SARL weights');
-  result.damagedModel = refused() ?? null;
+  const waits = log.filter((l) => /empowernav message: downloading/.test(l)).length;
+  if (waits > 1) failures.push(`${file} answered ${answer.status} was waited for ${waits} times`);
+  if (log.some((l) => /empowernav compare: /.test(l))) failures.push(`compare mode opened without ${file}`);
   await context.close();
+  return refused() ?? null;
 }
+result.missingModel = await withBrokenModel('sac/actor.bpk', { status: 404, body: 'not here' }, 'orca,sac',
+  /sac is unavailable: .*models\/sac\/actor\.bpk.*HTTP 404/);
+result.damagedModel = await withBrokenModel('sarl/model.bpk', { status: 200, body: Buffer.alloc(4096, 7) }, 'orca,sarl',
+  /sarl is unavailable: .*model\.bpk: damaged/);
 partDone('4b');
 // 5. A lesson link: lesson 5 opens compare mode with its 3 panes (ORCA, SARL, no robot); a hostile
 //    query (unknown keys, a huge and a unicode value) is ignored without a console error.
