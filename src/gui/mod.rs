@@ -209,26 +209,21 @@ pub fn run(options: GuiOptions) {
     crate::live::apply(app.world_mut(), crate::live::LiveCommand::Reset).expect("the default scene loads");
     // The browser fetches a learned policy's model when a view needs it: an opening that shows
     // one opens once it is in (the default scene plays meanwhile).
-    let waiting = WaitingOpening(Some((opening, options.models_dir.clone())));
-    if crate::live::downloads::request(app.world_mut(), &waiting.policies()) {
+    let models_dir = options.models_dir.clone();
+    if crate::live::downloads::request(app.world_mut(), &opening.policies()) {
         app.world_mut().resource_mut::<UiState>().message =
             Some("downloading the models this view needs...".into());
-        app.insert_resource(waiting);
-    } else if let Some((opening, models_dir)) = waiting.0 {
+        app.insert_resource(WaitingOpening(opening, models_dir));
+    } else {
         open(app.world_mut(), opening, models_dir);
     }
     app.run();
 }
 
-/// An opening that waits for the models it needs ([`crate::live::downloads`]).
+/// An opening that waits for the models it needs ([`crate::live::downloads`]); the stepping
+/// system opens it once none is pending.
 #[derive(Resource)]
-pub struct WaitingOpening(pub Option<(crate::live::opening::Opening, std::path::PathBuf)>);
-
-impl WaitingOpening {
-    fn policies(&self) -> Vec<crate::config::RobotPolicyKind> {
-        self.0.as_ref().map(|(o, _)| o.policies()).unwrap_or_default()
-    }
-}
+pub struct WaitingOpening(pub crate::live::opening::Opening, pub std::path::PathBuf);
 
 /// Opens what the session was started on (`gui`'s flags, or the browser's address), after the
 /// first episode: a seed, a policy, a replay, a lesson, a human taken over, a scene, compare

@@ -33,8 +33,8 @@ fn step_system(world: &mut World, mut said: Local<Option<String>>) {
     // A command or the opening that waited for a model the page was downloading goes first.
     let ready = crate::live::downloads::poll(world);
     if !world.resource::<crate::live::downloads::Downloads>().busy()
-        && let Some((opening, models_dir)) =
-            world.get_resource_mut::<super::WaitingOpening>().and_then(|mut w| w.0.take())
+        && let Some(super::WaitingOpening(opening, models_dir)) =
+            world.remove_resource::<super::WaitingOpening>()
     {
         world.resource_mut::<UiState>().message = None;
         super::open(world, opening, models_dir);

@@ -31,7 +31,7 @@ impl Downloads {
 /// fetches every one of them on demand.
 fn page_files(kind: RobotPolicyKind) -> Option<Vec<String>> {
     let policy = crate::policy::registry::find(kind)?;
-    let files: Vec<String> = policy.files().iter().map(|f| format!("models/{}/{f}", policy.name())).collect();
+    let files: Vec<String> = policy.files().iter().map(|f| page::model_path(policy.name(), f)).collect();
     files.iter().all(|f| page::on_demand(f)).then_some(files)
 }
 
@@ -45,12 +45,9 @@ pub fn fetchable(models: &LiveModels, kind: RobotPolicyKind) -> bool {
         })
 }
 
-/// Starts downloading the models of those of `kinds` that are fetchable; whether any is pending.
-pub fn request(world: &mut World, kinds: &[RobotPolicyKind]) -> bool {
-    for &kind in kinds {
-        if !fetchable(world.resource::<LiveModels>(), kind) {
-            continue;
-        }
+/// Starts downloading `kind`'s model where it is fetchable; whether it is now pending.
+fn start(world: &mut World, kind: RobotPolicyKind) -> bool {
+    if fetchable(world.resource::<LiveModels>(), kind) {
         for file in page_files(kind).unwrap_or_default() {
             page::request(&file);
         }
@@ -59,13 +56,21 @@ pub fn request(world: &mut World, kinds: &[RobotPolicyKind]) -> bool {
             downloads.pending.push(kind);
         }
     }
+    world.resource::<Downloads>().pending.contains(&kind)
+}
+
+/// Starts downloading the models of those of `kinds` that are fetchable; whether any is pending.
+pub fn request(world: &mut World, kinds: &[RobotPolicyKind]) -> bool {
+    for &kind in kinds {
+        start(world, kind);
+    }
     world.resource::<Downloads>().busy()
 }
 
 /// Starts downloading `kind`'s model and keeps `command` to apply once it is in; false where
 /// `kind` is not fetchable (its problem stands).
 pub fn defer(world: &mut World, kind: RobotPolicyKind, command: LiveCommand) -> bool {
-    if !request(world, &[kind]) || !world.resource::<Downloads>().pending.contains(&kind) {
+    if !start(world, kind) {
         return false;
     }
     world.resource_mut::<Downloads>().waiting = Some(command);

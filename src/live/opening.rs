@@ -50,17 +50,15 @@ impl Opening {
                 .unwrap_or_default()
         };
         let link = self.link.as_ref();
-        let mut kinds: Vec<RobotPolicyKind> = self
-            .policy
+        // Repeats are harmless: `downloads::request` starts each download once.
+        self.policy
             .into_iter()
             .chain(panes(&self.compare))
             .chain(lesson(self.lesson))
             .chain(link.and_then(|l| l.policy))
             .chain(link.map(|l| panes(&l.compare)).unwrap_or_default())
             .chain(lesson(link.and_then(|l| l.lesson)))
-            .collect();
-        kinds.dedup();
-        kinds
+            .collect()
     }
 }
 

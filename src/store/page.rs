@@ -121,16 +121,20 @@ pub fn failure(path: &str) -> Option<String> {
     }
 }
 
+/// The page's name for file `file` of shipped model folder `dir` (web/build.sh puts it there).
+pub fn model_path(dir: &str, file: &str) -> String {
+    format!("models/{dir}/{file}")
+}
+
 /// A shipped model folder as the page fetched it: `data/models/DIR/config.toml` and its weights,
 /// with the `SHA256SUMS` compiled in (checked by [`super::load_embedded_model`]).
 #[cfg(target_arch = "wasm32")]
 pub fn model_files(dir: &str, weights: &str, sums: &'static str) -> Result<ShippedFiles, StoreError> {
-    let config = file(&format!("models/{dir}/{}", super::CONFIG_FILE))?;
-    let config = std::str::from_utf8(config).map_err(|_| StoreError::PageFile {
-        path: format!("models/{dir}/{}", super::CONFIG_FILE),
-        problem: "not UTF-8 text".into(),
-    })?;
-    Ok((config, file(&format!("models/{dir}/{weights}"))?, sums))
+    let config_path = model_path(dir, super::CONFIG_FILE);
+    let config = file(&config_path)?;
+    let config = std::str::from_utf8(config)
+        .map_err(|_| StoreError::PageFile { path: config_path.clone(), problem: "not UTF-8 text".into() })?;
+    Ok((config, file(&model_path(dir, weights))?, sums))
 }
 
 /// The font all text is drawn in, the panels' and the pictures' alike: egui's proportional
