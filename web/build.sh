@@ -70,15 +70,10 @@ if $wasm_opt; then "$binaryen_python" web/wasm_opt.py --features-from "$wasm" "$
 size() { stat -c %s "$1"; }
 # The data beside the module: every shipped model the code names (`shipped_model!("DIR",
 # "WEIGHTS")` in src/ is the one list: its config.toml and weights) and the font (egui's Ubuntu
-# Light, from the epaint_default_fonts crate the lock names), where store::page looks for them.
+# Light without its hinting: assets/fonts/, made by web/font.sh), where store::page looks for them.
 data=$staging/data
 mkdir -p "$data/fonts"
-font=$(cargo metadata --format-version 1 --locked --filter-platform wasm32-unknown-unknown | python3 -c '
-import json, os, sys
-pkgs = [p for p in json.load(sys.stdin)["packages"] if p["name"] == "epaint_default_fonts"]
-print(os.path.join(os.path.dirname(pkgs[0]["manifest_path"]), "fonts", "Ubuntu-Light.ttf") if len(pkgs) == 1 else "")')
-[[ -f "$font" ]] || { echo "web/build.sh: egui's font was not found in the epaint_default_fonts crate (${font:-no single such package})" >&2; exit 1; }
-install -m 644 "$font" "$data/fonts/Ubuntu-Light.ttf"
+install -m 644 assets/fonts/Ubuntu-Light-derivative-EmpowerNav.ttf "$data/fonts/"
 models=$(grep -rhoE 'shipped_model!\("[a-z0-9_-]+", "[A-Za-z0-9_.-]+"\)' src/ | sort -u | sed -E 's/.*\("([^"]+)", "([^"]+)"\)/\1 \2/')
 [[ -n "$models" ]] || { echo "web/build.sh: no shipped_model! found in src/" >&2; exit 1; }
 while read -r dir weights; do
@@ -100,6 +95,8 @@ for f in "$module" $(for f in $files; do echo "$data/$f"; done); do
 done
 rm -rf web/dist
 mv "$staging" web/dist
+# The font's licence goes wherever the font does (it is not one of the page's fetches).
+install -m 644 assets/fonts/Ubuntu-Light-derivative-EmpowerNav.LICENSE web/dist/data/fonts/
 out=web/dist/empowernav_web_bg.wasm
 mib() { awk -v b="$1" 'BEGIN { printf "%.2f MiB", b / 1048576 }'; }
 for f in "$out" "$out.gz" "$out.br"; do echo "$f: $(size "$f") bytes ($(mib "$(size "$f")"))"; done

@@ -17,12 +17,12 @@ use wasm_bindgen::JsCast;
 use super::ShippedFiles;
 use super::StoreError;
 
-/// The page's name for the font (web/build.sh copies egui's Ubuntu Light there).
-pub const FONT: &str = "fonts/Ubuntu-Light.ttf";
+/// The page's name for the font (web/build.sh copies `assets/fonts/`'s there).
+pub const FONT: &str = "fonts/Ubuntu-Light-derivative-EmpowerNav.ttf";
 
-/// The SHA-256 of epaint_default_fonts 0.36's Ubuntu-Light.ttf (a native test checks it
-/// against the crate's copy, so a version bump that changes the font fails there first).
-pub const FONT_SHA256: &str = "80307b8da7649aa4ee4d484b232140e3ce1ec0ca093073d3c53c8f5a5ced7a70";
+/// The SHA-256 of `assets/fonts/Ubuntu-Light-derivative-EmpowerNav.ttf` (a native test checks it
+/// against the compiled-in copy, so a regenerated font fails there first, not in a browser).
+pub const FONT_SHA256: &str = "7ae314905aeaa433b2f72fe018f77b1accd96dacffca07d3f7528256122b38cf";
 
 /// 256-byte blocks: a file's bytes stay aligned for burn to read f32 weights in place (as
 /// [`super::Aligned`] keeps the compiled-in ones).
@@ -138,12 +138,13 @@ pub fn model_files(dir: &str, weights: &str, sums: &'static str) -> Result<Shipp
 }
 
 /// The font all text is drawn in, the panels' and the pictures' alike: egui's proportional
-/// Ubuntu Light (its emoji, icon and monospace fonts would only make the browser's download
-/// larger). Compiled in natively; in the browser the page's copy, checked against
+/// Ubuntu Light without its TrueType hinting (`web/font.sh` makes it; egui hints it itself), and
+/// without egui's emoji, icon and monospace fonts: every byte of it is part of the browser's
+/// first download. Compiled in natively; in the browser the page's copy, checked against
 /// [`FONT_SHA256`].
 pub fn font() -> Result<&'static [u8], StoreError> {
     #[cfg(not(target_arch = "wasm32"))]
-    return Ok(epaint_default_fonts::UBUNTU_LIGHT);
+    return Ok(include_bytes!("../../assets/fonts/Ubuntu-Light-derivative-EmpowerNav.ttf"));
     #[cfg(target_arch = "wasm32")]
     {
         let bytes = file(FONT)?;
@@ -160,10 +161,40 @@ pub fn font() -> Result<&'static [u8], StoreError> {
 
 #[cfg(test)]
 mod tests {
+    use ab_glyph::{Font, FontRef};
+
     /// The digest the browser build checks its fetched font against is that of the font natively
-    /// compiled in (a new epaint_default_fonts with another font fails here, not in a browser).
+    /// compiled in.
     #[test]
     fn the_page_font_digest_is_the_compiled_in_font_s() {
         assert_eq!(super::super::sha256_hex(super::font().unwrap()), super::FONT_SHA256);
+    }
+
+    /// The shipped font draws what egui's Ubuntu Light draws: the same characters, each with the
+    /// same glyph, advance and outline, the same kerning and line metrics (only the hinting went).
+    #[test]
+    fn the_font_draws_every_glyph_as_egui_s_ubuntu_light() {
+        let ours = FontRef::try_from_slice(super::font().unwrap()).unwrap();
+        let egui = FontRef::try_from_slice(epaint_default_fonts::UBUNTU_LIGHT).unwrap();
+        assert_eq!(ours.glyph_count(), egui.glyph_count());
+        let chars: Vec<(ab_glyph::GlyphId, char)> = egui.codepoint_ids().collect();
+        assert!(chars.len() > 1000, "Ubuntu Light maps {} characters", chars.len());
+        assert_eq!(ours.codepoint_ids().count(), chars.len());
+        for &(id, c) in &chars {
+            assert_eq!(ours.glyph_id(c), id, "{c:?}'s glyph");
+            assert_eq!(ours.h_advance_unscaled(id), egui.h_advance_unscaled(id), "{c:?}'s advance");
+            assert_eq!(
+                format!("{:?}", ours.outline(id)),
+                format!("{:?}", egui.outline(id)),
+                "{c:?}'s outline"
+            );
+        }
+        for a in ('!'..='~').map(|c| egui.glyph_id(c)) {
+            for b in ('!'..='~').map(|c| egui.glyph_id(c)) {
+                assert_eq!(ours.kern_unscaled(a, b), egui.kern_unscaled(a, b));
+            }
+        }
+        let metrics = |f: &FontRef| (f.ascent_unscaled(), f.descent_unscaled(), f.line_gap_unscaled());
+        assert_eq!(metrics(&ours), metrics(&egui));
     }
 }
