@@ -1,6 +1,6 @@
 """CrowdNav's `CrowdSim.step` against the empowernav Gymnasium envs, both measured here, alternately.
 
-    compare.py --crowdnav DIR --rvo2 LABEL=LIBDIR [--rvo2 ...] [--commits TEXT] [--seconds S] [--rounds R]
+    compare.py --crowdnav DIR --rvo2 LABEL=LIBDIR [--rvo2 ...] [--commits TEXT] [--seconds S] [--rounds R] [--cpu C]
 
 run.sh builds what this needs and calls it. Each measurement runs in a fresh process (an RVO2 build
 is chosen by PYTHONPATH); the rounds alternate the sides, so a change in the machine's load touches
@@ -89,12 +89,15 @@ def child(args):
     print(json.dumps({"rate": rate}))
 
 
-def measure(extra, pythonpath, seconds, crowdnav):
+def measure(extra, pythonpath, seconds, crowdnav, cpu):
     env = dict(os.environ)
     if pythonpath:
         env["PYTHONPATH"] = pythonpath + os.pathsep + env.get("PYTHONPATH", "")
     cmd = [sys.executable, os.path.abspath(__file__), "--crowdnav", crowdnav, "--seconds", str(seconds), *extra]
-    out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
+    # On one core, each side: a virtual machine's cores need not be equally fast (seen here: one
+    # 1.85x slower than the other, for either side), and numpy's BLAS threads then start one.
+    pin = None if cpu is None else (lambda: os.sched_setaffinity(0, {cpu}))
+    out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True, preexec_fn=pin)
     return json.loads(out.stdout.strip().splitlines()[-1])["rate"]
 
 
@@ -105,6 +108,8 @@ def main():
     parser.add_argument("--commits", default="", help="the commits measured, printed with the table")
     parser.add_argument("--seconds", type=float, default=3.0, help="time per measurement (default 3)")
     parser.add_argument("--rounds", type=int, default=3, help="rounds over every case (default 3)")
+    parser.add_argument("--cpu", type=int, default=0,
+                        help="the core every measurement runs on (default 0; -1: wherever the OS puts it)")
     parser.add_argument("--child-crowdnav", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--child-case", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -112,6 +117,9 @@ def main():
         parser.error(f"--seconds {args.seconds} is out of range: allowed 0.1..=600")
     if not 1 <= args.rounds <= 100:
         parser.error(f"--rounds {args.rounds} is out of range: allowed 1..=100")
+    cores = sorted(os.sched_getaffinity(0))
+    if args.cpu != -1 and args.cpu not in cores:
+        parser.error(f"--cpu {args.cpu} is out of range: allowed -1 or one of this process's cores {cores}")
     if args.child_crowdnav or args.child_case:
         return child(args)
     if not os.path.isfile(os.path.join(args.crowdnav, "crowd_sim", "envs", "crowd_sim.py")):
@@ -131,12 +139,13 @@ def main():
     for r in range(args.rounds):
         # Every other round in reverse, so neither side always runs first.
         for name, extra, lib in cases if r % 2 == 0 else cases[::-1]:
-            rates[name].append(measure(extra, lib, args.seconds, args.crowdnav))
+            rates[name].append(measure(extra, lib, args.seconds, args.crowdnav, None if args.cpu == -1 else args.cpu))
             print(f"round {r + 1}/{args.rounds}: {name}: {rates[name][-1]:,.0f} steps/s", file=sys.stderr)
 
     median = {name: statistics.median(v) for name, v in rates.items()}
+    where = "wherever the OS put them" if args.cpu == -1 else f"each on core {args.cpu}"
     print(f"{datetime.date.today().isoformat()}, {os.cpu_count()} cores, {sys.version.split()[0]}; "
-          f"median of {args.rounds} rounds of {args.seconds:g} s each, sides alternating")
+          f"median of {args.rounds} rounds of {args.seconds:g} s each, sides alternating, {where}")
     if args.commits:
         print(f"commits: {args.commits}")
     heads = [f"x {label}" for label, _ in builds]

@@ -277,14 +277,34 @@ impl World {
     }
 }
 
-/// Little-endian bytes of `values` (numpy's `frombuffer` reads them).
+/// Little-endian bytes of `values` (numpy's `frombuffer` reads them), written straight into the
+/// Python object (one copy, not one per byte: this was a sixth of a vector step's time).
 fn bytes_of<T: Copy, const N: usize>(
     py: Python<'_>,
-    values: impl Iterator<Item = T>,
+    values: impl ExactSizeIterator<Item = T>,
     to: fn(T) -> [u8; N],
 ) -> Py<PyBytes> {
-    let bytes: Vec<u8> = values.flat_map(to).collect();
-    PyBytes::new(py, &bytes).unbind()
+    let len = values.len() * N;
+    let mut values = values;
+    PyBytes::new_with(py, len, |buf| {
+        for chunk in buf.chunks_exact_mut(N) {
+            // The iterator's exact length sized the buffer; no value is left over or missing.
+            chunk.copy_from_slice(&to(values.next().expect("an exact-size iterator")));
+        }
+        Ok(())
+    })
+    .expect("writing into a new bytes object cannot fail")
+    .unbind()
+}
+
+/// An outcome as the byte `Worlds.step` returns for it (`_worlds.OUTCOMES` names them).
+fn outcome_code(outcome: Option<Outcome>) -> u8 {
+    match outcome {
+        None => 0,
+        Some(Outcome::Success) => 1,
+        Some(Outcome::Collision) => 2,
+        Some(Outcome::Timeout) => 3,
+    }
 }
 
 /// From this many worlds, unscored worlds step in parallel too.
@@ -454,14 +474,16 @@ impl Worlds {
                 .collect()
         });
         let observations = observations.map_err(PyValueError::new_err)?;
-        Ok(bytes_of(py, observations.into_iter().flatten(), f32::to_le_bytes))
+        let observations: Vec<f32> = observations.into_iter().flatten().collect();
+        Ok(bytes_of(py, observations.into_iter(), f32::to_le_bytes))
     }
 
     /// Steps every world with its action (`actions`: float32 bytes, 2 per world). Returns
-    /// (observations f32, rewards f64, outcomes [str or None], gaps f64 [worlds x humans],
-    /// empowerment f32 [worlds x humans] or None, rows [str or None], resets [bool], the exact
-    /// references f64 [worlds x humans x (reach, options_free, map_exact)] or None, and the names
-    /// of the measures asked for).
+    /// (observations f32, rewards f64, outcomes u8 [0 none, 1 success, 2 collision, 3 timeout],
+    /// gaps f64 [worlds x humans], empowerment f32 [worlds x humans] or None, rows [str or None]
+    /// or None where no world ended, resets u8 [0 or 1], the exact references f64 [worlds x
+    /// humans x (reach, options_free, map_exact)] or None, and the names of the measures asked
+    /// for).
     #[pyo3(signature = (actions, autoreset=false))]
     #[allow(clippy::type_complexity)]
     fn step(
@@ -472,11 +494,11 @@ impl Worlds {
     ) -> PyResult<(
         Py<PyBytes>,
         Py<PyBytes>,
-        Vec<Option<&'static str>>,
+        Py<PyBytes>,
         Py<PyBytes>,
         Option<Py<PyBytes>>,
-        Vec<Option<String>>,
-        Vec<bool>,
+        Option<Vec<Option<String>>>,
+        Py<PyBytes>,
         Option<Py<PyBytes>>,
         Vec<&'static str>,
     )> {
@@ -512,27 +534,38 @@ impl Worlds {
         });
         let outs = outs.map_err(PyRuntimeError::new_err)?;
         let humans = self.humans();
-        // A reset world reports no gaps: +inf (no human near), and no scores: NaN.
-        let gaps =
-            outs.iter().flat_map(|o| if o.reset { vec![f64::INFINITY; humans] } else { o.gaps.clone() });
+        // Per world and human: a reset world reports no gaps (+inf, no human near) and no scores
+        // (NaN).
+        let per_human = |value: &dyn Fn(&StepOut, usize) -> Option<f64>, none: f64| {
+            let value = |(o, i): (&StepOut, usize)| value(o, i).unwrap_or(none);
+            outs.iter().flat_map(move |o| (0..humans).map(move |i| (o, i))).map(value).collect::<Vec<f64>>()
+        };
+        let gaps = per_human(&|o, i| (!o.reset).then(|| o.gaps[i]), f64::INFINITY);
         let empowerment = self.scored.then(|| {
-            let values =
-                outs.iter().flat_map(|o| o.empowerment.clone().unwrap_or_else(|| vec![f32::NAN; humans]));
-            bytes_of(py, values, f32::to_le_bytes)
+            let values = per_human(&|o, i| o.empowerment.as_ref().map(|e| f64::from(e[i])), f64::NAN);
+            bytes_of(py, values.into_iter().map(|v| v as f32), f32::to_le_bytes)
         });
         let exact = self.measures.exact().then(|| {
-            let none = [f64::NAN; 3];
-            let values = outs.iter().flat_map(|o| o.exact.clone().unwrap_or_else(|| vec![none; humans]));
-            bytes_of(py, values.flatten(), f64::to_le_bytes)
+            let mut values = Vec::with_capacity(n * humans * 3);
+            for o in &outs {
+                match &o.exact {
+                    Some(exact) => values.extend(exact.iter().flatten()),
+                    None => values.extend(std::iter::repeat_n(f64::NAN, humans * 3)),
+                }
+            }
+            bytes_of(py, values.into_iter(), f64::to_le_bytes)
         });
+        let observations = outs.iter().flat_map(|o| o.observation.iter().copied()).collect::<Vec<f32>>();
+        // Rows only when some world ended (most steps end none).
+        let rows = outs.iter().any(|o| o.row.is_some()).then(|| outs.iter().map(|o| o.row.clone()).collect());
         Ok((
-            bytes_of(py, outs.iter().flat_map(|o| o.observation.iter().copied()), f32::to_le_bytes),
+            bytes_of(py, observations.into_iter(), f32::to_le_bytes),
             bytes_of(py, outs.iter().map(|o| o.reward), f64::to_le_bytes),
-            outs.iter().map(|o| o.outcome.map(Outcome::name)).collect(),
-            bytes_of(py, gaps, f64::to_le_bytes),
+            bytes_of(py, outs.iter().map(|o| outcome_code(o.outcome)), u8::to_le_bytes),
+            bytes_of(py, gaps.into_iter(), f64::to_le_bytes),
             empowerment,
-            outs.iter().map(|o| o.row.clone()).collect(),
-            outs.iter().map(|o| o.reset).collect(),
+            rows,
+            bytes_of(py, outs.iter().map(|o| u8::from(o.reset)), u8::to_le_bytes),
             exact,
             self.measures.list().into_iter().map(|m| m.name()).collect(),
         ))

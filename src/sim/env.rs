@@ -140,10 +140,9 @@ impl Env {
     pub fn step(&mut self) -> Step {
         let world = &mut self.world;
         let judgement = step_world(world).clone();
-        let action =
-            world.query_filtered::<&Action, With<Robot>>().single(world).map(|a| a.0).unwrap_or_default();
+        let (observation, action) = observe_agents(world);
         Step {
-            observation: observe_world(world),
+            observation,
             reward: judgement.reward,
             event: judgement.event,
             action,
@@ -286,33 +285,60 @@ pub fn step_world(world: &mut World) -> &StepJudgement {
 
 /// The robot's state and the humans' observable states, now.
 pub fn observe_world(world: &World) -> Observation {
+    observe_agents(world).0
+}
+
+/// What [`observe_agents`] reads of each agent.
+type AgentData = (
+    &'static Position,
+    &'static Velocity,
+    &'static Goal,
+    &'static Radius,
+    &'static PrefSpeed,
+    &'static Heading,
+    &'static Action,
+    Option<&'static Human>,
+    Has<Robot>,
+);
+
+/// [`observe_agents`]'s query, kept between steps: building one each step, or asking each entity
+/// for its components, was a third of a Python vector env's step (`python/bench.py`). Behind a
+/// mutex because observing needs only `&World`.
+#[derive(Resource)]
+pub(super) struct AgentQuery(std::sync::Mutex<QueryState<AgentData>>);
+
+impl AgentQuery {
+    pub(super) fn new(world: &mut World) -> Self {
+        Self(std::sync::Mutex::new(world.query::<AgentData>()))
+    }
+}
+
+/// The observation now, and the velocity the robot took over the last step.
+fn observe_agents(world: &World) -> (Observation, DVec2) {
     let mut humans: Vec<(usize, ObservableState)> = Vec::new();
-    let mut robot = FullState::default();
-    for entity in world.iter_entities() {
-        let state = (
-            entity.get::<Position>(),
-            entity.get::<Velocity>(),
-            entity.get::<Goal>(),
-            entity.get::<Radius>(),
-            entity.get::<PrefSpeed>(),
-            entity.get::<Heading>(),
-        );
-        let (Some(p), Some(v), Some(g), Some(r), Some(s), Some(h)) = state else { continue };
-        let state = full_state((p, v, g, r, s, h));
-        if let Some(human) = entity.get::<Human>() {
-            humans.push((human.index, state.into()));
-        } else if entity.contains::<Robot>() {
-            robot = state;
+    let (mut robot, mut action) = (FullState::default(), DVec2::ZERO);
+    {
+        let mut query =
+            world.resource::<AgentQuery>().0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        query.update_archetypes(world);
+        for (p, v, g, r, s, h, a, human, is_robot) in query.iter_manual(world) {
+            let state = full_state((p, v, g, r, s, h));
+            if let Some(human) = human {
+                humans.push((human.index, state.into()));
+            } else if is_robot {
+                (robot, action) = (state, a.0);
+            }
         }
     }
     humans.sort_by_key(|&(i, _)| i);
     let waypoint = world.resource::<super::RobotRoute>().waypoint(&world.resource::<SceneWalls>().0, &robot);
-    Observation {
+    let observation = Observation {
         robot,
         humans: humans.into_iter().map(|(_, h)| h).collect(),
         time: world.resource::<SimClock>().global_time,
         waypoint,
-    }
+    };
+    (observation, action)
 }
 
 /// Replaces the robot's policy, keeping the episode going.

@@ -47,7 +47,9 @@ impl Plugin for SimPlugin {
         // Small systems over a few dozen entities: threads would cost more than they save, and
         // episodes already run in parallel one world per thread.
         schedule.set_executor(SingleThreadedExecutor::new());
+        let agents = env::AgentQuery::new(app.world_mut());
         app.add_schedule(schedule)
+            .insert_resource(agents)
             .insert_resource(SimConfig::new(self.config.clone()))
             .init_resource::<SimClock>()
             .init_resource::<SceneWalls>()

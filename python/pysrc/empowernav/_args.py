@@ -44,8 +44,7 @@ def actions_of(action, n):
     shape = (2,) if n == 1 else (n, 2)
     if a.shape != shape and not (n == 1 and a.shape == (1, 2)):
         raise ValueError(f"action has shape {a.shape}: allowed {shape} (vx, vy in units of v_pref)")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"action = {a.tolist()} is out of range: allowed finite numbers")
+    # Finiteness is checked by `Worlds.step`, before any world steps.
     return np.ascontiguousarray(a, dtype="<f4").tobytes()
 
 

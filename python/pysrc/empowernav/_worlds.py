@@ -9,6 +9,11 @@ from . import _args
 from ._native import Worlds
 
 COLUMNS = Worlds.episode_columns()
+# `Worlds.step`'s outcome bytes, by code: what each names, and whether it ends the episode
+# (terminated) or cuts it (truncated).
+OUTCOMES = np.array([None, "success", "collision", "timeout"], dtype=object)
+TERMINATES = np.array([False, True, True, False])
+TRUNCATES = np.array([False, False, False, True])
 
 
 def make_worlds(num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type,
@@ -77,12 +82,13 @@ def step(worlds, actions, n, obs_type, autoreset):
         _args.actions_of(actions, n), autoreset)
     humans = worlds.humans
     gaps = np.frombuffer(gaps, dtype="<f8").reshape(n, humans)
+    codes = np.frombuffer(outcomes, dtype=np.uint8)
     info = {
-        "outcome": np.array(outcomes, dtype=object),
+        "outcome": OUTCOMES[codes],
         "min_gap": gaps.min(axis=1) if humans else np.full(n, np.inf),
         "gaps": gaps,
         "discomfort": gaps < worlds.discomfort_dist,
-        "_reset": np.array(resets),
+        "_reset": np.frombuffer(resets, dtype=bool),
     }
     if empowerment is not None:
         info["empowerment"] = np.frombuffer(empowerment, dtype="<f4").reshape(n, humans)
@@ -91,10 +97,9 @@ def step(worlds, actions, n, obs_type, autoreset):
         for i, name in enumerate(("reach", "options_free", "map_exact")):
             if name in measures or name == "options_free":
                 info[name] = exact[..., i].copy()
-    if any(r is not None for r in rows):
+    if rows is not None:
         info["episode"] = [None if r is None else episode_row(r, COLUMNS) for r in rows]
-    terminated = np.array([o in ("success", "collision") for o in outcomes])
-    truncated = np.array([o == "timeout" for o in outcomes])
+    terminated, truncated = TERMINATES[codes], TRUNCATES[codes]
     rewards = np.frombuffer(rewards, dtype="<f8").copy()
     return observation(obs, obs_type, humans, n), rewards, terminated, truncated, info
 
