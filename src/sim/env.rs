@@ -289,20 +289,10 @@ pub fn observe_world(world: &World) -> Observation {
 }
 
 /// What [`observe_agents`] reads of each agent.
-type AgentData = (
-    &'static Position,
-    &'static Velocity,
-    &'static Goal,
-    &'static Radius,
-    &'static PrefSpeed,
-    &'static Heading,
-    &'static Action,
-    Option<&'static Human>,
-    Has<Robot>,
-);
+type AgentData = (AgentStateQuery, &'static Action, Option<&'static Human>, Has<Robot>);
 
 /// [`observe_agents`]'s query, kept between steps: building one each step, or asking each entity
-/// for its components, was a third of a Python vector env's step (`python/bench.py`). Behind a
+/// for its components, was a fifth of a Python vector env's step (callgrind). Behind a
 /// mutex because observing needs only `&World`.
 #[derive(Resource)]
 pub(super) struct AgentQuery(std::sync::Mutex<QueryState<AgentData>>);
@@ -321,8 +311,8 @@ fn observe_agents(world: &World) -> (Observation, DVec2) {
         let mut query =
             world.resource::<AgentQuery>().0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         query.update_archetypes(world);
-        for (p, v, g, r, s, h, a, human, is_robot) in query.iter_manual(world) {
-            let state = full_state((p, v, g, r, s, h));
+        for (state, a, human, is_robot) in query.iter_manual(world) {
+            let state = full_state(state);
             if let Some(human) = human {
                 humans.push((human.index, state.into()));
             } else if is_robot {
