@@ -5,12 +5,13 @@ on success for every policy, learned or not.
 
 With the robot invisible the humans never react to it, so their paths are the same whatever it
 does. This records them once per case (the robot held still, collisions not ending the episode),
-then searches every robot path at once: the space-time set of positions a holonomic robot at
-speed <= v_pref (1 m/s) can be in without coming within r_robot + r_human of a human or r_robot
-of a wall, on a 5 cm grid, five times per 0.25 s step, until the goal is in it or time runs out
-(24 s: CrowdNav ends an episode at time_limit - 1). The grid and the sampling are optimistic (a
-diagonal move is up to 12 % faster than v_pref; contacts between samples are missed), so a case
-with no path here has none for any policy.
+then searches every robot path at once: the space-time set of grid cells (5 cm) a holonomic
+robot at speed <= v_pref (1 m/s) can be in, five times per 0.25 s step, without touching a human
+or a wall, until the goal is in it or time runs out (24 s: CrowdNav ends an episode at
+time_limit - 1). Each approximation is on the robot's side, so a case with no path here has none
+for any policy: a cell counts as free if its centre is clear by the contact distance less half a
+cell's diagonal (any real position is that close to some centre), the robot may move one cell in
+both axes per sample (up to 1.41 v_pref), and contacts between samples are not checked.
 
 The hallway's geometry is the scenario's (src/scenario/walled.rs: walls at x = +-1 for |y| <= 9,
 the robot from (0, -4) to (0, 4)); its way is straight, so the observation's frame (toward the
@@ -24,6 +25,7 @@ import numpy as np
 import empowernav
 
 CELL, SUB = 0.05, 5
+SLACK = CELL * 2 ** 0.5 / 2  # the farthest a point lies from its cell's centre
 X0, X1, Y0, Y1 = -3.0, 3.0, -12.0, 12.0
 START, GOAL, ROBOT_RADIUS = np.array([0.0, -4.0]), np.array([0.0, 4.0]), 0.3
 WALLS = [((-1.0, 9.0), (-1.0, -9.0)), ((1.0, -9.0), (1.0, 9.0))]
@@ -57,20 +59,15 @@ def reachable(steps, gx, gy, free_of_walls, at_goal, start_cell):
     for positions, velocities, radii in steps[:-1]:
         for j in range(1, SUB + 1):
             humans = positions - velocities * 0.25 * (1 - j / SUB)
-            # One cell further each sub-step: a cross, and a box every other one (an octagon).
+            # Any of the 8 neighbours each sub-step (0.05 s): a move of up to one cell per axis.
             grown = reach.copy()
-            grown[1:] |= reach[:-1]
-            grown[:-1] |= reach[1:]
-            grown[:, 1:] |= reach[:, :-1]
-            grown[:, :-1] |= reach[:, 1:]
-            if j % 2:
-                grown[1:, 1:] |= reach[:-1, :-1]
-                grown[:-1, :-1] |= reach[1:, 1:]
-                grown[1:, :-1] |= reach[:-1, 1:]
-                grown[:-1, 1:] |= reach[1:, :-1]
+            for dx in (-1, 0, 1):
+                for dy in (-1, 0, 1):
+                    grown[max(dx, 0):grown.shape[0] + min(dx, 0), max(dy, 0):grown.shape[1] + min(dy, 0)] |= \
+                        reach[max(-dx, 0):reach.shape[0] + min(-dx, 0), max(-dy, 0):reach.shape[1] + min(-dy, 0)]
             free = free_of_walls.copy()
             for p, r in zip(humans, radii):
-                free &= np.hypot(gx - p[0], gy - p[1]) > ROBOT_RADIUS + r
+                free &= np.hypot(gx - p[0], gy - p[1]) > ROBOT_RADIUS + r - SLACK
             reach = grown & free
         if (reach & at_goal).any():
             return True
@@ -93,8 +90,8 @@ def main():
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     free_of_walls = np.ones_like(gx, bool)
     for a, b in WALLS:
-        free_of_walls &= segment_distance(gx, gy, a, b) > ROBOT_RADIUS
-    at_goal = np.hypot(gx - GOAL[0], gy - GOAL[1]) < ROBOT_RADIUS
+        free_of_walls &= segment_distance(gx, gy, a, b) > ROBOT_RADIUS - SLACK
+    at_goal = np.hypot(gx - GOAL[0], gy - GOAL[1]) < ROBOT_RADIUS + SLACK
     start_cell = (int((START[0] - X0) / CELL), int((START[1] - Y0) / CELL))
     found = 0
     for case in range(cases):
