@@ -297,14 +297,13 @@ fn bytes_of<T: Copy, const N: usize>(
     .unbind()
 }
 
-/// An outcome as the byte `Worlds.step` returns for it (`_worlds.OUTCOMES` names them).
+/// The outcomes in the order of their codes in `Worlds.step` (code 0: none yet);
+/// `Worlds.outcomes` gives Python their names.
+const OUTCOMES: [Outcome; 3] = [Outcome::Success, Outcome::Collision, Outcome::Timeout];
+
+/// An outcome as the byte `Worlds.step` returns for it.
 fn outcome_code(outcome: Option<Outcome>) -> u8 {
-    match outcome {
-        None => 0,
-        Some(Outcome::Success) => 1,
-        Some(Outcome::Collision) => 2,
-        Some(Outcome::Timeout) => 3,
-    }
+    outcome.map_or(0, |o| 1 + OUTCOMES.iter().position(|&x| x == o).expect("every outcome is listed") as u8)
 }
 
 /// From this many worlds, unscored worlds step in parallel too.
@@ -425,6 +424,12 @@ impl Worlds {
     #[getter]
     fn discomfort_dist(&self) -> f64 {
         self.config.env.discomfort_dist
+    }
+
+    /// The names of the outcome codes `step` returns, from code 1 on (0: the episode goes on).
+    #[staticmethod]
+    fn outcomes() -> Vec<&'static str> {
+        OUTCOMES.iter().map(|o| o.name()).collect()
     }
 
     /// The columns of an ended episode's row (as `episodes.csv`).

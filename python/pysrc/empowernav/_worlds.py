@@ -9,11 +9,11 @@ from . import _args
 from ._native import Worlds
 
 COLUMNS = Worlds.episode_columns()
-# `Worlds.step`'s outcome bytes, by code: what each names, and whether it ends the episode
-# (terminated) or cuts it (truncated).
-OUTCOMES = np.array([None, "success", "collision", "timeout"], dtype=object)
-TERMINATES = np.array([False, True, True, False])
-TRUNCATES = np.array([False, False, False, True])
+# `Worlds.step`'s outcome bytes, by code (0: none yet): what each names, and whether it ends the
+# episode (terminated) or cuts it (truncated).
+OUTCOMES = np.array([None, *Worlds.outcomes()], dtype=object)
+TERMINATES = np.array([o in ("success", "collision") for o in OUTCOMES])
+TRUNCATES = np.array([o == "timeout" for o in OUTCOMES])
 
 
 def make_worlds(num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type,
