@@ -18,7 +18,9 @@ the robot from (0, -4) to (0, 4)); its way is straight, so the observation's fra
 waypoint) is fixed and the humans' world positions can be read back from it.
 """
 
+import os
 import sys
+import tempfile
 
 import numpy as np
 
@@ -77,14 +79,18 @@ def reachable(steps, gx, gy, free_of_walls, at_goal, start_cell):
 
 
 def main():
-    cases = int(sys.argv[1]) if len(sys.argv) > 1 else 100
+    arg = sys.argv[1] if len(sys.argv) > 1 else "100"
+    cases = int(arg) if arg.isdigit() else 0
     if not 1 <= cases <= 500:
-        raise SystemExit(f"CASES = {cases} is out of range: allowed 1..=500 (CrowdNav's test cases)")
-    import tempfile
+        raise SystemExit(f"CASES = {arg} is out of range: allowed 1..=500 (CrowdNav's test cases)")
+    # The config is read when the env is made; the file is not needed after.
     with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as config:
         config.write(CONTINUE)
-    env = empowernav.CrowdNavEnv(humans=5, scenario="hallway", visible=False, empowerment=False,
-                                 config=config.name, obs_type="sac-walls", humans_observed=5)
+    try:
+        env = empowernav.CrowdNavEnv(humans=5, scenario="hallway", visible=False, empowerment=False,
+                                     config=config.name, obs_type="sac-walls", humans_observed=5)
+    finally:
+        os.unlink(config.name)
     xs = np.arange(X0, X1, CELL) + CELL / 2
     ys = np.arange(Y0, Y1, CELL) + CELL / 2
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
