@@ -42,7 +42,9 @@ def segment_distance(px, py, a, b):
 
 
 def human_paths(env, case):
-    """Per step: the humans' positions after it, their velocities over it, their radii."""
+    """Per step: the humans' positions after it, their velocities over it, their radii, in the
+    observation's order (nearest the robot first: it may change between steps, but within a step
+    each row is one human, which is all the search needs)."""
     obs, _ = env.reset(options={"case": case, "phase": "test"})
     steps, done = [], False
     while not done:
@@ -78,11 +80,13 @@ def reachable(steps, gx, gy, free_of_walls, at_goal, start_cell):
     return False
 
 
-def main():
-    arg = sys.argv[1] if len(sys.argv) > 1 else "100"
-    cases = int(arg) if arg.isdigit() else 0
-    if not 1 <= cases <= 500:
-        raise SystemExit(f"CASES = {arg} is out of range: allowed 1..=500 (CrowdNav's test cases)")
+def has_path(env, grid, case):
+    """Whether any robot path passes test case `case` (`grid`: from `hallway_grid`)."""
+    return reachable(human_paths(env, case), *grid)
+
+
+def hallway_env():
+    """The invisible hallway, a collision not ending the episode."""
     # The config is read when the env is made; the file is not needed after.
     with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as config:
         config.write(CONTINUE)
@@ -91,6 +95,11 @@ def main():
                                      config=config.name, obs_type="sac-walls", humans_observed=5)
     finally:
         os.unlink(config.name)
+    return env
+
+
+def hallway_grid():
+    """The grid's coordinates, the cells clear of the walls, the goal's cells and the start's."""
     xs = np.arange(X0, X1, CELL) + CELL / 2
     ys = np.arange(Y0, Y1, CELL) + CELL / 2
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
@@ -99,9 +108,18 @@ def main():
         free_of_walls &= segment_distance(gx, gy, a, b) > ROBOT_RADIUS - SLACK
     at_goal = np.hypot(gx - GOAL[0], gy - GOAL[1]) < ROBOT_RADIUS + SLACK
     start_cell = (int((START[0] - X0) / CELL), int((START[1] - Y0) / CELL))
+    return gx, gy, free_of_walls, at_goal, start_cell
+
+
+def main():
+    arg = sys.argv[1] if len(sys.argv) > 1 else "100"
+    cases = int(arg) if arg.isdigit() else 0
+    if not 1 <= cases <= 500:
+        raise SystemExit(f"CASES = {arg} is out of range: allowed 1..=500 (CrowdNav's test cases)")
+    env, grid = hallway_env(), hallway_grid()
     found = 0
     for case in range(cases):
-        ok = reachable(human_paths(env, case), gx, gy, free_of_walls, at_goal, start_cell)
+        ok = has_path(env, grid, case)
         found += ok
         print(f"case {case}: {'a path' if ok else 'no path'}", file=sys.stderr)
     print(f"narrow hallway, 5 humans, robot invisible: {found} of {cases} test cases have a collision-free "
