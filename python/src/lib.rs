@@ -301,6 +301,19 @@ fn bytes_of<T: Copy, const N: usize>(
 /// `Worlds.outcomes` gives Python their names.
 const OUTCOMES: [Outcome; 3] = [Outcome::Success, Outcome::Collision, Outcome::Timeout];
 
+/// `value` of each world's each human in turn, `none` where a world has none.
+fn per_human<T: Copy>(
+    outs: &[StepOut],
+    humans: usize,
+    value: impl Fn(&StepOut, usize) -> Option<T>,
+    none: T,
+) -> Vec<T> {
+    outs.iter()
+        .flat_map(|o| (0..humans).map(move |i| (o, i)))
+        .map(|(o, i)| value(o, i).unwrap_or(none))
+        .collect()
+}
+
 /// An outcome as the byte `Worlds.step` returns for it.
 fn outcome_code(outcome: Option<Outcome>) -> u8 {
     outcome.map_or(0, |o| 1 + OUTCOMES.iter().position(|&x| x == o).expect("every outcome is listed") as u8)
@@ -541,24 +554,14 @@ impl Worlds {
         let humans = self.humans();
         // Per world and human: a reset world reports no gaps (+inf, no human near) and no scores
         // (NaN).
-        let per_human = |value: &dyn Fn(&StepOut, usize) -> Option<f64>, none: f64| {
-            let value = |(o, i): (&StepOut, usize)| value(o, i).unwrap_or(none);
-            outs.iter().flat_map(move |o| (0..humans).map(move |i| (o, i))).map(value).collect::<Vec<f64>>()
-        };
-        let gaps = per_human(&|o, i| (!o.reset).then(|| o.gaps[i]), f64::INFINITY);
+        let gaps = per_human(&outs, humans, |o, i| (!o.reset).then(|| o.gaps[i]), f64::INFINITY);
         let empowerment = self.scored.then(|| {
-            let values = per_human(&|o, i| o.empowerment.as_ref().map(|e| f64::from(e[i])), f64::NAN);
-            bytes_of(py, values.into_iter().map(|v| v as f32), f32::to_le_bytes)
+            let values = per_human(&outs, humans, |o, i| o.empowerment.as_ref().map(|e| e[i]), f32::NAN);
+            bytes_of(py, values.into_iter(), f32::to_le_bytes)
         });
         let exact = self.measures.exact().then(|| {
-            let mut values = Vec::with_capacity(n * humans * 3);
-            for o in &outs {
-                match &o.exact {
-                    Some(exact) => values.extend(exact.iter().flatten()),
-                    None => values.extend(std::iter::repeat_n(f64::NAN, humans * 3)),
-                }
-            }
-            bytes_of(py, values.into_iter(), f64::to_le_bytes)
+            let values = per_human(&outs, humans, |o, i| o.exact.as_ref().map(|e| e[i]), [f64::NAN; 3]);
+            bytes_of(py, values.into_iter().flatten().collect::<Vec<f64>>().into_iter(), f64::to_le_bytes)
         });
         let observations = outs.iter().flat_map(|o| o.observation.iter().copied()).collect::<Vec<f32>>();
         // Rows only when some world ended (most steps end none).

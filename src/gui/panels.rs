@@ -259,7 +259,7 @@ fn policy_controls(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
         for policy in crate::policy::registry::kinds().into_iter().chain(s.models.onnx_policies()) {
             // A model the page fetches when chosen (the browser) is not a reason to disable.
             let fetchable = crate::live::downloads::fetchable(&s.models, policy);
-            let problem = s.models.problem(policy).filter(|_| !fetchable);
+            let problem = crate::live::downloads::standing_problem(&s.models, policy);
             let button = ui.add_enabled(
                 problem.is_none(),
                 egui::Button::selectable(s.settings.policy == policy, crate::policy::registry::label(policy)),
@@ -275,9 +275,7 @@ fn policy_controls(ui: &mut egui::Ui, s: &Session, ui_state: &mut UiState) {
         }
     });
     for policy in crate::policy::registry::kinds() {
-        if let Some(p) =
-            s.models.problem(policy).filter(|_| !crate::live::downloads::fetchable(&s.models, policy))
-        {
+        if let Some(p) = crate::live::downloads::standing_problem(&s.models, policy) {
             let label = crate::policy::registry::label(policy);
             ui.colored_label(egui::Color32::DARK_RED, format!("{label} disabled: {p}"));
         }

@@ -45,6 +45,11 @@ pub fn fetchable(models: &LiveModels, kind: RobotPolicyKind) -> bool {
         })
 }
 
+/// Why `kind` cannot be chosen, where that stands: not while the page can still fetch its model.
+pub fn standing_problem(models: &LiveModels, kind: RobotPolicyKind) -> Option<String> {
+    models.problem(kind).filter(|_| !fetchable(models, kind))
+}
+
 /// Starts downloading `kind`'s model where it is fetchable; whether it is now pending.
 fn start(world: &mut World, kind: RobotPolicyKind) -> bool {
     if fetchable(world.resource::<LiveModels>(), kind) {

@@ -408,13 +408,18 @@ fn load_onnx(world: &mut World, file_name: &str, bytes: &[u8]) -> Result<RobotPo
 /// fetched yet starts its download and is applied once it is in ([`downloads`]); meanwhile the
 /// answer is [`LiveError::Downloading`].
 pub fn apply(world: &mut World, command: LiveCommand) -> Result<(), LiveError> {
-    match apply_now(world, command.clone()) {
-        Err(LiveError::Unavailable { policy, problem }) => match RobotPolicyKind::parse(policy) {
-            Some(kind) if downloads::defer(world, kind, command) => {
-                Err(LiveError::Downloading { policy: crate::policy::registry::label(kind) })
+    // Kept in case it has to wait; an ONNX file's bytes (up to 64 MiB) are not copied: loading
+    // one never waits (it chooses its policy through a command of its own).
+    let keep = (!matches!(command, LiveCommand::LoadOnnx { .. })).then(|| command.clone());
+    match apply_now(world, command) {
+        Err(LiveError::Unavailable { policy, problem }) => {
+            if let (Some(kind), Some(command)) = (RobotPolicyKind::parse(policy), keep)
+                && downloads::defer(world, kind, command)
+            {
+                return Err(LiveError::Downloading { policy: crate::policy::registry::label(kind) });
             }
-            _ => Err(LiveError::Unavailable { policy, problem }),
-        },
+            Err(LiveError::Unavailable { policy, problem })
+        }
         result => result,
     }
 }
