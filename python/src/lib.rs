@@ -23,6 +23,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use rayon::prelude::*;
 
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The robot of a Python-driven world: it takes the velocity the last action asked for.
 struct Commanded(Arc<Mutex<DVec2>>);
 
@@ -497,11 +500,13 @@ impl Worlds {
     }
 
     /// Steps every world with its action (`actions`: float32 bytes, 2 per world). Returns
-    /// (observations f32, rewards f64, outcomes u8 [0 none, 1 success, 2 collision, 3 timeout],
-    /// gaps f64 [worlds x humans], empowerment f32 [worlds x humans] or None, rows [str or None]
-    /// or None where no world ended, resets u8 [0 or 1], the exact references f64 [worlds x
-    /// humans x (reach, options_free, map_exact)] or None, and the names of the measures asked
-    /// for).
+    /// (observations f32; numbers f64: rewards [worlds], gaps [worlds x humans], min_gap
+    /// [worlds]; codes u8: outcomes [worlds: 0 none, 1 success, 2 collision, 3 timeout], resets
+    /// [worlds: 0 or 1], discomfort [worlds x humans: 0 or 1]; empowerment f32 [worlds x humans]
+    /// or None; rows [str or None] or None where no world ended; the exact references f64 [worlds
+    /// x humans x (reach, options_free, map_exact)] or None; and the names of the measures asked
+    /// for). Two packed buffers, not one per array: each array numpy reads costs the Python side
+    /// about a microsecond, a tenth of an unscored world's step.
     #[pyo3(signature = (actions, autoreset=false))]
     #[allow(clippy::type_complexity)]
     fn step(
@@ -513,10 +518,8 @@ impl Worlds {
         Py<PyBytes>,
         Py<PyBytes>,
         Py<PyBytes>,
-        Py<PyBytes>,
         Option<Py<PyBytes>>,
         Option<Vec<Option<String>>>,
-        Py<PyBytes>,
         Option<Py<PyBytes>>,
         Vec<&'static str>,
     )> {
@@ -555,6 +558,10 @@ impl Worlds {
         // Per world and human: a reset world reports no gaps (+inf, no human near) and no scores
         // (NaN).
         let gaps = per_human(&outs, humans, |o, i| (!o.reset).then(|| o.gaps[i]), f64::INFINITY);
+        let min_gaps = gaps.chunks(humans.max(1)).map(|g| g.iter().copied().fold(f64::INFINITY, f64::min));
+        // No humans: no gaps, and every world's nearest is +inf.
+        let min_gaps: Vec<f64> = if humans == 0 { vec![f64::INFINITY; n] } else { min_gaps.collect() };
+        let discomfort = self.config.env.discomfort_dist;
         let empowerment = self.scored.then(|| {
             let values = per_human(&outs, humans, |o, i| o.empowerment.as_ref().map(|e| e[i]), f32::NAN);
             bytes_of(py, values.into_iter(), f32::to_le_bytes)
@@ -566,14 +573,16 @@ impl Worlds {
         let observations = outs.iter().flat_map(|o| o.observation.iter().copied()).collect::<Vec<f32>>();
         // Rows only when some world ended (most steps end none).
         let rows = outs.iter().any(|o| o.row.is_some()).then(|| outs.iter().map(|o| o.row.clone()).collect());
+        let numbers = outs.iter().map(|o| o.reward).chain(gaps.iter().copied()).chain(min_gaps);
+        let codes =
+            outs.iter().map(|o| outcome_code(o.outcome)).chain(outs.iter().map(|o| u8::from(o.reset)));
+        let codes = codes.chain(gaps.iter().map(|&g| u8::from(g < discomfort)));
         Ok((
             bytes_of(py, observations.into_iter(), f32::to_le_bytes),
-            bytes_of(py, outs.iter().map(|o| o.reward), f64::to_le_bytes),
-            bytes_of(py, outs.iter().map(|o| outcome_code(o.outcome)), u8::to_le_bytes),
-            bytes_of(py, gaps.into_iter(), f64::to_le_bytes),
+            bytes_of(py, numbers.collect::<Vec<f64>>().into_iter(), f64::to_le_bytes),
+            bytes_of(py, codes.collect::<Vec<u8>>().into_iter(), u8::to_le_bytes),
             empowerment,
             rows,
-            bytes_of(py, outs.iter().map(|o| u8::from(o.reset)), u8::to_le_bytes),
             exact,
             self.measures.list().into_iter().map(|m| m.name()).collect(),
         ))

@@ -62,6 +62,9 @@ pub struct EpisodeResult {
 /// other threads (the Python package's vector env steps them in parallel).
 pub struct Env {
     world: World,
+    /// The step schedule ([`SimStep`]), kept out of the world's `Schedules`: `run_schedule` takes
+    /// it out and puts it back at every step, a tenth of an unscored step (callgrind).
+    schedule: Schedule,
 }
 
 impl Env {
@@ -100,7 +103,7 @@ impl Env {
             if episode.is_done() || episode.metrics.steps >= steps {
                 break;
             }
-            world.run_schedule(SimStep);
+            self.schedule.run(world);
         }
         self.result()
     }
@@ -116,8 +119,12 @@ impl Env {
     fn with_scoring(config: Config, scoring: ScoringPlugin) -> Self {
         let mut app = App::empty();
         app.add_plugins((SimPlugin { config }, PolicyPlugin, MetricsPlugin, scoring));
-        // The schedules are in the world (its `Schedules`); the app is not needed to step it.
-        Self { world: std::mem::take(app.world_mut()) }
+        // The world holds what the plugins built (its resources, and its schedules but the step
+        // schedule, which the env keeps); the app is not needed to step it.
+        let mut world = std::mem::take(app.world_mut());
+        let schedule =
+            world.resource_mut::<Schedules>().remove(SimStep).expect("SimPlugin adds the step schedule");
+        Self { world, schedule }
     }
 
     /// The world, to read (components, resources); change it only through this API.
@@ -139,7 +146,8 @@ impl Env {
     /// One step, the robot acting with its policy.
     pub fn step(&mut self) -> Step {
         let world = &mut self.world;
-        let judgement = step_world(world).clone();
+        self.schedule.run(world);
+        let judgement = world.resource::<StepJudgement>().clone();
         let (observation, action) = observe_agents(world);
         Step {
             observation,
@@ -187,7 +195,7 @@ impl Env {
         let world = &mut self.world;
         // The schedule alone: evaluation needs the episode's result, not each step's observation.
         while !world.resource::<Episode>().is_done() {
-            world.run_schedule(SimStep);
+            self.schedule.run(world);
         }
         self.result()
     }
@@ -305,7 +313,9 @@ impl AgentQuery {
 
 /// The observation now, and the velocity the robot took over the last step.
 fn observe_agents(world: &World) -> (Observation, DVec2) {
-    let mut humans: Vec<(usize, ObservableState)> = Vec::new();
+    // Room for a usual crowd at once, and the list below made in one allocation: growing these
+    // vectors was a tenth of observing (callgrind).
+    let mut humans: Vec<(usize, ObservableState)> = Vec::with_capacity(32);
     let (mut robot, mut action) = (FullState::default(), DVec2::ZERO);
     {
         let mut query =
@@ -324,7 +334,7 @@ fn observe_agents(world: &World) -> (Observation, DVec2) {
     let waypoint = world.resource::<super::RobotRoute>().waypoint(&world.resource::<SceneWalls>().0, &robot);
     let observation = Observation {
         robot,
-        humans: humans.into_iter().map(|(_, h)| h).collect(),
+        humans: humans.iter().map(|&(_, h)| h).collect(),
         time: world.resource::<SimClock>().global_time,
         waypoint,
     };

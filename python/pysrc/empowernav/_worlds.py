@@ -14,6 +14,8 @@ COLUMNS = Worlds.episode_columns()
 OUTCOMES = np.array([None, *Worlds.outcomes()], dtype=object)
 TERMINATES = np.array([o in ("success", "collision") for o in OUTCOMES])
 TRUNCATES = np.array([o == "timeout" for o in OUTCOMES])
+# Made once: numpy parses a dtype given as a string on every call (about a microsecond each).
+F4, F8, U8 = np.dtype("<f4"), np.dtype("<f8"), np.dtype(np.uint8)
 
 
 def make_worlds(num_envs, humans, scenario, visible, empowerment, config, humans_observed, obs_type,
@@ -65,7 +67,7 @@ def observation_space(obs_type, width, humans):
 
 def observation(flat, obs_type, humans, worlds=None):
     """The observation(s) from the float32 bytes the worlds return (`worlds`: a batch of them)."""
-    a = np.frombuffer(flat, dtype="<f4")
+    a = np.frombuffer(flat, dtype=F4)
     lead = () if worlds is None else (worlds,)
     a = a.reshape(lead + (-1,)).copy()
     if obs_type in ("sac", "sac-walls"):
@@ -77,31 +79,35 @@ def step(worlds, actions, n, obs_type, autoreset):
     """Steps the worlds; (observations, rewards, terminated, truncated, info) over the n worlds:
     info holds outcome, gaps, min_gap, discomfort, empowerment (if scored), reach, options_free and
     map_exact (those asked for; the exact references of the state the step started from), _reset,
-    and episode (a row per world that ended, None elsewhere) where any ended."""
-    obs, rewards, outcomes, gaps, empowerment, rows, resets, exact, measures = worlds.step(
-        _args.actions_of(actions, n), autoreset)
+    and episode (a row per world that ended, None elsewhere) where any ended. The info's arrays
+    are read-only views of what the worlds returned; observations and rewards are copies."""
+    obs, numbers, codes, empowerment, rows, exact, measures = worlds.step(_args.actions_of(actions, n), autoreset)
     humans = worlds.humans
-    gaps = np.frombuffer(gaps, dtype="<f8").reshape(n, humans)
-    codes = np.frombuffer(outcomes, dtype=np.uint8)
+    numbers, codes = np.frombuffer(numbers, dtype=F8), np.frombuffer(codes, dtype=U8)
+    gaps = numbers[n:n + n * humans].reshape(n, humans)
     info = {
-        "outcome": OUTCOMES[codes],
-        "min_gap": gaps.min(axis=1) if humans else np.full(n, np.inf),
+        "min_gap": numbers[n + n * humans:],
         "gaps": gaps,
-        "discomfort": gaps < worlds.discomfort_dist,
-        "_reset": np.frombuffer(resets, dtype=bool),
+        "discomfort": codes[2 * n:].view(bool).reshape(n, humans),
+        "_reset": codes[n:2 * n].view(bool),
     }
+    if rows is None:
+        # No world ended (most steps): no outcome, nothing terminated or truncated.
+        info["outcome"] = np.full(n, None, dtype=object)
+        terminated, truncated = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    else:
+        outcomes = codes[:n]
+        info["outcome"] = OUTCOMES[outcomes]
+        info["episode"] = [None if r is None else episode_row(r, COLUMNS) for r in rows]
+        terminated, truncated = TERMINATES[outcomes], TRUNCATES[outcomes]
     if empowerment is not None:
-        info["empowerment"] = np.frombuffer(empowerment, dtype="<f4").reshape(n, humans)
+        info["empowerment"] = np.frombuffer(empowerment, dtype=F4).reshape(n, humans)
     if exact is not None:
-        exact = np.frombuffer(exact, dtype="<f8").reshape(n, humans, 3)
+        exact = np.frombuffer(exact, dtype=F8).reshape(n, humans, 3)
         for i, name in enumerate(("reach", "options_free", "map_exact")):
             if name in measures or name == "options_free":
                 info[name] = exact[..., i].copy()
-    if rows is not None:
-        info["episode"] = [None if r is None else episode_row(r, COLUMNS) for r in rows]
-    terminated, truncated = TERMINATES[codes], TRUNCATES[codes]
-    rewards = np.frombuffer(rewards, dtype="<f8").copy()
-    return observation(obs, obs_type, humans, n), rewards, terminated, truncated, info
+    return observation(obs, obs_type, humans, n), numbers[:n].copy(), terminated, truncated, info
 
 
 def summary(worlds):

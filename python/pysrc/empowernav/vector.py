@@ -16,7 +16,8 @@ class VectorEnv(gym.vector.VectorEnv):
     "_reset" True), on the next scene of its own sequence: seed (or case) + num_envs. So world i
     gives what a `CrowdNavEnv` reset on those seeds in turn gives, step for step.
 
-    `info`: arrays over the worlds: min_gap, gaps [num_envs, humans], discomfort, empowerment
+    `info`: arrays over the worlds (read-only views of what the worlds returned; observations and
+    rewards are the caller's own): min_gap, gaps [num_envs, humans], discomfort, empowerment
     (with empowerment=True; NaN where a world was reset), outcome (None while running), and
     "episode" (a list of the ended episodes' rows, None elsewhere).
     """
