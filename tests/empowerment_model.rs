@@ -314,3 +314,44 @@ fn a_stochastic_transition_gives_a_lone_human_no_empowerment_where_the_point_est
     // The point estimate's tiny dependence on a is decoded by the planning network.
     assert!(values[0] > values[1] + 0.5, "deterministic {} vs stochastic {}", values[0], values[1]);
 }
+
+#[test]
+fn worlds_estimated_in_one_batch_get_exactly_what_each_gets_alone() {
+    // A vector env scores all its worlds in one forward pass (`estimate_batches`); each world must
+    // get the bits `estimate` gives it alone, its noise from its own stream (the deterministic
+    // shipped model, and the stochastic one, whose next maps draw noise too).
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models");
+    for folder in ["empowerment", "empowerment-stochastic"] {
+        let estimator = Estimator::load(&root.join(folder)).expect("a shipped model loads");
+        let z_dim = estimator.config.map.len();
+        let worlds: Vec<(Vec<f32>, Vec<f32>)> = [5usize, 0, 1, 12]
+            .iter()
+            .enumerate()
+            .map(|(w, &n)| {
+                let maps = (0..n * z_dim).map(|i| ((i * 7 + w * 3) % 5) as f32 * 0.25).collect();
+                (maps, (0..n).map(|i| 0.8 + 0.1 * (i % 4) as f32).collect())
+            })
+            .collect();
+        let alone: Vec<Vec<f32>> = worlds
+            .iter()
+            .enumerate()
+            .map(|(w, (maps, v))| estimator.estimate(maps, v, &mut NoiseRng::new(w as u64)))
+            .collect();
+        let mut rngs: Vec<NoiseRng> = (0..worlds.len() as u64).map(NoiseRng::new).collect();
+        let mut batches: Vec<_> =
+            worlds.iter().zip(&mut rngs).map(|((maps, v), rng)| (&maps[..], &v[..], rng)).collect();
+        let together = estimator.estimate_batches(&mut batches);
+        assert_eq!(together.len(), worlds.len());
+        for (w, (a, b)) in alone.iter().zip(&together).enumerate() {
+            assert_eq!(a.len(), worlds[w].1.len());
+            let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(a), bits(b), "{folder}: world {w}");
+        }
+        // And each stream is left where `estimate` leaves it.
+        for (w, rng) in rngs.iter_mut().enumerate() {
+            let mut own = NoiseRng::new(w as u64);
+            estimator.estimate(&worlds[w].0, &worlds[w].1, &mut own);
+            assert_eq!(rng.uniform().to_bits(), own.uniform().to_bits(), "{folder}: world {w}'s stream");
+        }
+    }
+}

@@ -174,7 +174,12 @@ fn shipped_estimator() -> PyResult<Arc<Estimator>> {
 impl World {
     fn new(config: &Config, scorers: Scorers, scenes: Scenes, record: bool) -> Self {
         Self {
-            env: Env::with_estimator(config.clone(), scorers),
+            env: {
+                // The vector env estimates its worlds' humans together (`estimate_together`).
+                let mut env = Env::with_estimator(config.clone(), scorers);
+                env.defer_estimates();
+                env
+            },
             command: Arc::new(Mutex::new(DVec2::ZERO)),
             scenes,
             episode: (0, 0),
@@ -218,40 +223,49 @@ impl World {
         Ok(obs.of(&ob, &self.env))
     }
 
-    /// One step with `action` (v_pref units, world frame); an ended world is reset instead when
-    /// `autoreset` holds.
-    fn step(
+    /// One step with `action` (v_pref units, world frame), its E_hat not yet estimated
+    /// ([`estimate_together`]); an ended world is reset instead when `autoreset` holds.
+    fn advance(
         &mut self,
         action: [f32; 2],
         autoreset: bool,
         stride: usize,
         obs: ObsType,
-    ) -> Result<StepOut, String> {
+    ) -> Result<Advanced, String> {
         if self.done && autoreset {
-            let observation = self.reset(stride, obs)?;
-            return Ok(StepOut {
-                observation,
-                reward: 0.0,
-                outcome: None,
-                gaps: Vec::new(),
-                empowerment: None,
-                exact: None,
-                row: None,
-                reset: true,
-            });
+            return Ok(Advanced::Reset(self.reset(stride, obs)?));
         }
         if !self.started || self.done {
             return Err("the episode has ended (or not started): call reset() first".into());
         }
         let v_pref = self.env.config().robot.v_pref;
         *self.command.lock().unwrap_or_else(PoisonError::into_inner) = velocity_of(action, v_pref);
-        let step = self.env.step();
-        // Scored during the step: each human's E_hat of the state the step started from.
-        let scored = &self.env.scoring().values;
-        let empowerment = (!scored.is_empty()).then(|| scored.clone());
-        let exact = self.env.scoring().exact.then(|| {
-            let values = &self.env.scoring().exact_values;
-            values.iter().map(|v| [v.reach, f64::from(v.options_free), v.map_exact]).collect()
+        Ok(Advanced::Stepped(self.env.step()))
+    }
+
+    /// What the step gave, once its estimates are recorded.
+    fn finish(&mut self, advanced: Advanced, obs: ObsType) -> StepOut {
+        let step = match advanced {
+            Advanced::Reset(observation) => {
+                return StepOut {
+                    observation,
+                    reward: 0.0,
+                    outcome: None,
+                    gaps: Vec::new(),
+                    empowerment: None,
+                    exact: None,
+                    row: None,
+                    reset: true,
+                };
+            }
+            Advanced::Stepped(step) => step,
+        };
+        // Each human's E_hat and exact references of the state the step started from.
+        let scoring = self.env.scoring();
+        let empowerment =
+            (scoring.estimator.is_some() && !scoring.values.is_empty()).then(|| scoring.values.clone());
+        let exact = scoring.exact.then(|| {
+            scoring.exact_values.iter().map(|v| [v.reach, f64::from(v.options_free), v.map_exact]).collect()
         });
         let observation = obs.of(&step.observation, &self.env);
         let (mut outcome, mut row) = (None, None);
@@ -267,7 +281,7 @@ impl World {
                 self.ended.push((case, seed, summary));
             }
         }
-        Ok(StepOut {
+        StepOut {
             observation,
             reward: step.reward,
             outcome,
@@ -276,8 +290,41 @@ impl World {
             exact,
             row,
             reset: false,
-        })
+        }
     }
+}
+
+/// A world's step before its estimates are in: the step, or the observation of the reset that
+/// took its place.
+enum Advanced {
+    Stepped(empowernav::sim::env::Step),
+    Reset(Vec<f32>),
+}
+
+/// E_hat for the humans of every world that stepped, in one forward pass per core (a few worlds'
+/// humans each, not one world's five: a batch of 80 costs less than half as much per human as one
+/// of 5), recorded into each world. Each world's noise comes from its own stream and the
+/// networks compute each row alone, so every world gets exactly what it would alone
+/// (`tests/empowerment_model.rs`), on any number of cores.
+fn estimate_together(estimator: &Estimator, worlds: &mut [World], advanced: &[Result<Advanced, String>]) {
+    let mut stepped: Vec<&mut World> = worlds
+        .iter_mut()
+        .zip(advanced)
+        .filter(|(_, a)| matches!(a, Ok(Advanced::Stepped(_))))
+        .map(|(w, _)| w)
+        .collect();
+    let per_core = stepped.len().div_ceil(rayon::current_num_threads()).max(1);
+    stepped.par_chunks_mut(per_core).for_each(|chunk| {
+        let mut batches: Vec<_> = chunk
+            .iter_mut()
+            .map(|w| w.env.deferred_batch().expect("a scored world has the estimator"))
+            .collect();
+        let values = estimator.estimate_batches(&mut batches);
+        drop(batches);
+        for (world, values) in chunk.iter_mut().zip(values) {
+            world.env.record_estimates(values);
+        }
+    });
 }
 
 /// Little-endian bytes of `values` (numpy's `frombuffer` reads them), written straight into the
@@ -331,7 +378,8 @@ struct Worlds {
     worlds: Vec<World>,
     config: Config,
     obs: ObsType,
-    scored: bool,
+    /// The paper's estimator, where the worlds are scored with it.
+    estimator: Option<Arc<Estimator>>,
     /// The measures the infos carry (the exact ones computed when reach or map_exact is asked for).
     measures: Measures,
     record: bool,
@@ -404,12 +452,11 @@ impl Worlds {
             ));
         }
         let estimator = if measures.has(Measure::Paper) { Some(shipped_estimator()?) } else { None };
-        let scorers = Scorers { estimator, exact: measures.exact() };
+        let scorers = Scorers { estimator: estimator.clone(), exact: measures.exact() };
         let worlds = (0..num_envs as usize)
             .map(|i| World::new(&config, scorers.clone(), Scenes::Seeds { next: i as u64 }, record_episodes))
             .collect();
-        let scored = measures.has(Measure::Paper);
-        Ok(Self { worlds, config, obs, scored, measures, record: record_episodes })
+        Ok(Self { worlds, config, obs, estimator, measures, record: record_episodes })
     }
 
     /// The observation's width: 5 + 7 m (SAC's), or 9 + 5 n (the joint state).
@@ -544,14 +591,28 @@ impl Worlds {
         // In parallel where each world's step is work enough: waking rayon's workers costs more
         // than stepping 16 unscored worlds (about 4 us each) one after the other; from about 64
         // worlds, parallel wins again (they no longer fit the caches together).
-        let parallel = self.scored || self.measures.exact() || n >= PARALLEL_UNSCORED;
+        let parallel = self.estimator.is_some() || self.measures.exact() || n >= PARALLEL_UNSCORED;
         let outs: Result<Vec<StepOut>, String> = py.detach(|| {
-            let step = |(w, a): (&mut World, [f32; 2])| w.step(a, autoreset, n, obs);
-            if parallel {
-                self.worlds.par_iter_mut().zip(actions).map(step).collect()
+            let advance = |(w, a): (&mut World, [f32; 2])| w.advance(a, autoreset, n, obs);
+            let advanced: Vec<Result<Advanced, String>> = if parallel {
+                self.worlds.par_iter_mut().zip(actions).map(advance).collect()
             } else {
-                self.worlds.iter_mut().zip(actions).map(step).collect()
+                self.worlds.iter_mut().zip(actions).map(advance).collect()
+            };
+            if let Some(estimator) = &self.estimator {
+                estimate_together(estimator, &mut self.worlds, &advanced);
             }
+            // Every world that stepped is finished (its estimates recorded, an ended episode
+            // marked) before a failure elsewhere is reported, so none is left half-stepped.
+            let mut failure = None;
+            let mut outs = Vec::with_capacity(n);
+            for (world, advanced) in self.worlds.iter_mut().zip(advanced) {
+                match advanced {
+                    Ok(advanced) => outs.push(world.finish(advanced, obs)),
+                    Err(e) => failure = failure.or(Some(e)),
+                }
+            }
+            failure.map_or(Ok(outs), Err)
         });
         let outs = outs.map_err(PyRuntimeError::new_err)?;
         let humans = self.humans();
@@ -562,7 +623,7 @@ impl Worlds {
         // No humans: no gaps, and every world's nearest is +inf.
         let min_gaps: Vec<f64> = if humans == 0 { vec![f64::INFINITY; n] } else { min_gaps.collect() };
         let discomfort = self.config.env.discomfort_dist;
-        let empowerment = self.scored.then(|| {
+        let empowerment = self.estimator.is_some().then(|| {
             let values = per_human(&outs, humans, |o, i| o.empowerment.as_ref().map(|e| e[i]), f32::NAN);
             bytes_of(py, values.into_iter(), f32::to_le_bytes)
         });

@@ -13,15 +13,32 @@ use crate::store::StoreError;
 /// Noise for `rows` sampled next maps of `cells` cells (drawn after the action samples, so a
 /// deterministic estimator's stream is unchanged).
 pub fn next_map_noise(rows: usize, cells: usize, rng: &mut NoiseRng, device: &Device) -> NextMapNoise {
+    let (uniform, normal) = next_map_draws(rows, cells, rng);
+    next_map_tensors(uniform, normal, rows, cells, device)
+}
+
+/// The numbers of [`next_map_noise`], in the order it draws them: uniforms, then normals.
+fn next_map_draws(rows: usize, cells: usize, rng: &mut NoiseRng) -> (Vec<f32>, Vec<f32>) {
     let uniform: Vec<f32> = (0..rows * cells).map(|_| rng.uniform() as f32).collect();
+    (uniform, rng.normals(rows * 2 * cells))
+}
+
+fn next_map_tensors(
+    uniform: Vec<f32>,
+    normal: Vec<f32>,
+    rows: usize,
+    cells: usize,
+    device: &Device,
+) -> NextMapNoise {
     NextMapNoise {
         uniform: Tensor::<2>::from_data(TensorData::new(uniform, [rows, cells]), device),
-        normal: Tensor::<2>::from_data(
-            TensorData::new(rng.normals(rows * 2 * cells), [rows, 2 * cells]),
-            device,
-        ),
+        normal: Tensor::<2>::from_data(TensorData::new(normal, [rows, 2 * cells]), device),
     }
 }
+
+/// One world's humans for [`Estimator::estimate_batches`]: their maps ([n, z_dim] row-major),
+/// v_max ([n]) and the world's noise stream.
+pub type EstimateBatch<'a> = (&'a [f32], &'a [f32], &'a mut NoiseRng);
 
 /// The shipped estimators' folders in a models folder (`assets/models`): the paper's for the open
 /// floor, the paper's whose maps see walls (scenes with walls), and the stochastic transition's.
@@ -93,28 +110,54 @@ impl Estimator {
     /// E_hat (nats) for each of `n` humans: `maps` is [n, z_dim] row-major, `v_max` [n].
     /// `rng` draws the M action samples per human.
     pub fn estimate(&self, maps: &[f32], v_max: &[f32], rng: &mut NoiseRng) -> Vec<f32> {
-        let n = v_max.len();
-        if n == 0 {
-            return Vec::new();
+        self.estimate_batches(&mut [(maps, v_max, rng)]).pop().expect("one batch in, one out")
+    }
+
+    /// [`Self::estimate`] for the humans of several worlds in one forward pass (a vector env's):
+    /// each batch draws its noise from its own stream as `estimate` would, and every row of the
+    /// networks is computed on its own, so each world gets exactly what `estimate` gives it alone.
+    pub fn estimate_batches(&self, batches: &mut [EstimateBatch<'_>]) -> Vec<Vec<f32>> {
+        let (z_dim, m, cells) = (self.config.map.len(), self.config.samples, self.config.map.cells());
+        let stochastic = self.model.transition.is_stochastic();
+        let (mut maps, mut v_max, mut eps) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut uniform, mut normal) = (Vec::new(), Vec::new());
+        for (z, v, rng) in batches.iter_mut() {
+            let n = v.len();
+            assert_eq!(z.len(), n * z_dim, "maps should hold one map per human");
+            if n == 0 {
+                continue;
+            }
+            maps.extend_from_slice(z);
+            v_max.extend_from_slice(v);
+            eps.extend(rng.normals(n * m * ACTION_DIM));
+            if stochastic {
+                let (u, g) = next_map_draws(n * m, cells, rng);
+                uniform.extend(u);
+                normal.extend(g);
+            }
         }
-        let z_dim = self.config.map.len();
-        assert_eq!(maps.len(), n * z_dim, "maps should hold one map per human");
-        let m = self.config.samples;
-        let z = Tensor::<2>::from_data(TensorData::new(maps.to_vec(), [n, z_dim]), &self.device);
-        let v = Tensor::<2>::from_data(TensorData::new(v_max.to_vec(), [n, 1]), &self.device);
-        let eps = Tensor::<2>::from_data(
-            TensorData::new(rng.normals(n * m * ACTION_DIM), [n * m, ACTION_DIM]),
-            &self.device,
-        );
-        let next = self
-            .model
-            .transition
-            .is_stochastic()
-            .then(|| next_map_noise(n * m, self.config.map.cells(), rng, &self.device));
-        empowerment(&self.model, z, v, eps, next, m, &self.config)
-            .into_data()
-            .try_to_vec::<f32>()
-            .expect("the estimate should be f32")
+        let n = v_max.len();
+        let values: Vec<f32> = if n == 0 {
+            Vec::new()
+        } else {
+            let z = Tensor::<2>::from_data(TensorData::new(maps, [n, z_dim]), &self.device);
+            let v = Tensor::<2>::from_data(TensorData::new(v_max, [n, 1]), &self.device);
+            let eps = Tensor::<2>::from_data(TensorData::new(eps, [n * m, ACTION_DIM]), &self.device);
+            let next = stochastic.then(|| next_map_tensors(uniform, normal, n * m, cells, &self.device));
+            empowerment(&self.model, z, v, eps, next, m, &self.config)
+                .into_data()
+                .try_to_vec::<f32>()
+                .expect("the estimate should be f32")
+        };
+        let mut rest = values.as_slice();
+        batches
+            .iter()
+            .map(|(_, v, _)| {
+                let (mine, others) = rest.split_at(v.len());
+                rest = others;
+                mine.to_vec()
+            })
+            .collect()
     }
 
     /// One human's options, for the teaching view: `k` actions drawn from its source policy

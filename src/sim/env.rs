@@ -12,6 +12,7 @@ use super::scoring::{Scorers, Scoring, ScoringPlugin, TransitionLog};
 use super::{MetricsPlugin, PolicyPlugin, SimPlugin, SimStep};
 use crate::config::Config;
 use crate::empowerment::OccupancyMapConfig;
+use crate::empowerment::inference::EstimateBatch;
 use crate::metrics::{
     EpisodeMetrics, EpisodeSummary, Outcome, StepEvent, mean_empowerment, mean_over_scored,
 };
@@ -208,6 +209,28 @@ impl Env {
     /// The occupancy maps of this step's humans (`[humans, map len]`) and their v_max.
     pub fn scoring(&self) -> &Scoring {
         self.world().resource::<Scoring>()
+    }
+
+    /// From now on the world's owner estimates this world's E_hat itself, in one batch with other
+    /// worlds' ([`crate::empowerment::Estimator::estimate_batches`]): after each step it takes
+    /// [`Self::deferred_batch`] and hands the values back with [`Self::record_estimates`], before
+    /// it reads the step's results.
+    pub fn defer_estimates(&mut self) {
+        self.world.resource_mut::<Scoring>().deferred = true;
+    }
+
+    /// This step's maps, v_max and noise stream, for the owner's estimate (None without an
+    /// estimator, which scores nothing).
+    pub fn deferred_batch(&mut self) -> Option<EstimateBatch<'_>> {
+        let scoring = self.world.resource_mut::<Scoring>().into_inner();
+        scoring.estimator.is_some().then_some((&scoring.maps[..], &scoring.v_max[..], &mut scoring.rng))
+    }
+
+    /// This step's E_hat of every human (index order), recorded as the score phase records its own.
+    pub fn record_estimates(&mut self, values: Vec<f32>) {
+        self.world
+            .run_system_cached_with(super::scoring::recorded_estimates_system, values)
+            .expect("recording estimates needs only the scoring plugin's resources");
     }
 
     /// The transitions recorded so far (a world made by [`Self::recording_transitions`]),

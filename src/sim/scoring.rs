@@ -56,6 +56,9 @@ pub struct Scoring {
     /// This step's estimates, in index order.
     pub values: Vec<f32>,
     pub rng: NoiseRng,
+    /// The world's owner estimates this world's maps itself, in one batch with other worlds'
+    /// (a vector env: [`crate::sim::Env::defer_estimates`]); the score phase leaves E_hat to it.
+    pub deferred: bool,
     scratch: Vec<f32>,
 }
 
@@ -82,6 +85,7 @@ impl Scoring {
             headings: Vec::new(),
             values: Vec::new(),
             rng: NoiseRng::new(0),
+            deferred: false,
             scratch: Vec::new(),
         }
     }
@@ -184,17 +188,46 @@ pub fn occupancy_system(
     }
 }
 
-/// Score: E_hat(z_t) for all humans in one batch, onto their entities and the episode's series.
+/// Score: E_hat(z_t) for all humans in one batch, onto their entities and the episode's series
+/// (left to the world's owner where it estimates many worlds at once: [`Scoring::deferred`]).
 pub fn empowerment_system(
     mut scoring: ResMut<Scoring>,
+    episode: ResMut<Episode>,
+    humans: Query<(&Human, Option<&mut Empowerment>)>,
+    commands: Commands,
+    entities: Query<(Entity, &Human), Without<Empowerment>>,
+) {
+    let scoring = &mut *scoring;
+    let Some(estimator) = scoring.estimator.clone() else { return };
+    if scoring.deferred {
+        return;
+    }
+    let values = estimator.estimate(&scoring.maps, &scoring.v_max, &mut scoring.rng);
+    record_estimates(values, scoring, episode, humans, commands, entities);
+}
+
+/// The estimates of this step, made by the world's owner ([`Scoring::deferred`]): recorded as
+/// [`empowerment_system`] records its own.
+pub fn recorded_estimates_system(
+    In(values): In<Vec<f32>>,
+    mut scoring: ResMut<Scoring>,
+    episode: ResMut<Episode>,
+    humans: Query<(&Human, Option<&mut Empowerment>)>,
+    commands: Commands,
+    entities: Query<(Entity, &Human), Without<Empowerment>>,
+) {
+    record_estimates(values, &mut scoring, episode, humans, commands, entities);
+}
+
+fn record_estimates(
+    values: Vec<f32>,
+    scoring: &mut Scoring,
     mut episode: ResMut<Episode>,
     mut humans: Query<(&Human, Option<&mut Empowerment>)>,
     mut commands: Commands,
     entities: Query<(Entity, &Human), Without<Empowerment>>,
 ) {
-    let scoring = &mut *scoring;
-    let Some(estimator) = scoring.estimator.clone() else { return };
-    scoring.values = estimator.estimate(&scoring.maps, &scoring.v_max, &mut scoring.rng);
+    scoring.values = values;
     episode.metrics.empowerment.extend_from_slice(&scoring.values);
     for (human, value) in &mut humans {
         if let Some(mut value) = value {
