@@ -52,6 +52,10 @@ flags=()
 for index in "$registry"/*/; do
   [[ -d "$index" ]] && flags+=(--remap-path-prefix "${index%/}=crates")
 done
+# WebAssembly SIMD (128-bit), which every current browser runs (Chrome and Edge 91, Firefox 89,
+# Safari 16.4): the estimator's and the policies' matrix products, egui's glyph rasteriser and
+# memchr use it (Cargo.toml, the wasm32 `burn` line).
+flags+=(-C target-feature=+simd128)
 export RUSTFLAGS="${RUSTFLAGS:-} ${flags[*]}"
 
 target_dir=${CARGO_TARGET_DIR:-target}
