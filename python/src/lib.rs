@@ -303,28 +303,17 @@ enum Advanced {
 
 /// E_hat for the humans of every world that stepped, in one forward pass per core (a few worlds'
 /// humans each, not one world's five: a batch of 80 costs less than half as much per human as one
-/// of 5), recorded into each world. Each world's noise comes from its own stream and the
-/// networks compute each row alone, so every world gets exactly what it would alone
-/// (`tests/empowerment_model.rs`), on any number of cores.
-fn estimate_together(estimator: &Estimator, worlds: &mut [World], advanced: &[Result<Advanced, String>]) {
-    let mut stepped: Vec<&mut World> = worlds
+/// of 5; `sim::env::estimate_together`, which gives each world exactly what it gets alone, on
+/// any number of cores).
+fn estimate_together(worlds: &mut [World], advanced: &[Result<Advanced, String>]) {
+    let mut stepped: Vec<&mut Env> = worlds
         .iter_mut()
         .zip(advanced)
         .filter(|(_, a)| matches!(a, Ok(Advanced::Stepped(_))))
-        .map(|(w, _)| w)
+        .map(|(w, _)| &mut w.env)
         .collect();
     let per_core = stepped.len().div_ceil(rayon::current_num_threads()).max(1);
-    stepped.par_chunks_mut(per_core).for_each(|chunk| {
-        let mut batches: Vec<_> = chunk
-            .iter_mut()
-            .map(|w| w.env.deferred_batch().expect("a scored world has the estimator"))
-            .collect();
-        let values = estimator.estimate_batches(&mut batches);
-        drop(batches);
-        for (world, values) in chunk.iter_mut().zip(values) {
-            world.env.record_estimates(values);
-        }
-    });
+    stepped.par_chunks_mut(per_core).for_each(empowernav::sim::env::estimate_together);
 }
 
 /// Little-endian bytes of `values` (numpy's `frombuffer` reads them), written straight into the
@@ -599,8 +588,8 @@ impl Worlds {
             } else {
                 self.worlds.iter_mut().zip(actions).map(advance).collect()
             };
-            if let Some(estimator) = &self.estimator {
-                estimate_together(estimator, &mut self.worlds, &advanced);
+            if self.estimator.is_some() {
+                estimate_together(&mut self.worlds, &advanced);
             }
             // Every world that stepped is finished (its estimates recorded, an ended episode
             // marked) before a failure elsewhere is reported, so none is left half-stepped.

@@ -144,6 +144,8 @@ impl Compare {
                 }
             };
             let visible = robot != PaneRobot::None && config.robot.visible;
+            // The panes' humans are estimated together, in one forward pass (`simulate`).
+            env.defer_estimates();
             let observation = env.reset(scene, policy, visible);
             let frame = Frame::unscored(&observation, robot != PaneRobot::None, None);
             panes.push(Pane { robot, env, frames: vec![frame] });
@@ -177,12 +179,14 @@ impl Compare {
 
     /// Advances every pane still running by one step (lockstep), keeping the frames.
     fn simulate(&mut self) {
-        for pane in &mut self.panes {
-            if pane.is_done() {
-                continue;
-            }
-            let step = pane.env.step();
-            let (gaps, done, observation) = (step.gaps.clone(), step.done, step.observation.clone());
+        let steps: Vec<Option<crate::sim::env::Step>> =
+            self.panes.iter_mut().map(|pane| (!pane.is_done()).then(|| pane.env.step())).collect();
+        let mut stepped: Vec<&mut Env> =
+            self.panes.iter_mut().zip(&steps).filter(|(_, s)| s.is_some()).map(|(p, _)| &mut p.env).collect();
+        crate::sim::env::estimate_together(&mut stepped);
+        for (pane, step) in self.panes.iter_mut().zip(steps) {
+            let Some(step) = step else { continue };
+            let (gaps, done, observation) = (step.gaps, step.done, step.observation);
             let k = pane.frames.len();
             let last = pane.frames.last_mut().expect("a pane has its first frame");
             // The step scored the state it started from and measured the gaps over it.

@@ -11,6 +11,7 @@ use super::resources::*;
 use super::scoring::{Scorers, Scoring, ScoringPlugin, TransitionLog};
 use super::{MetricsPlugin, PolicyPlugin, SimPlugin, SimStep};
 use crate::config::Config;
+use crate::empowerment::Estimator;
 use crate::empowerment::OccupancyMapConfig;
 use crate::empowerment::inference::EstimateBatch;
 use crate::metrics::{
@@ -18,6 +19,7 @@ use crate::metrics::{
 };
 use crate::policy::{FullState, ObservableState, RobotPolicy};
 use crate::scenario::{AgentInit, Scene};
+use std::sync::Arc;
 
 /// What the robot knows after a reset or a step: its own full state and every human's
 /// observable state (index order), at simulated time `time`.
@@ -212,22 +214,21 @@ impl Env {
     }
 
     /// From now on the world's owner estimates this world's E_hat itself, in one batch with other
-    /// worlds' ([`crate::empowerment::Estimator::estimate_batches`]): after each step it takes
-    /// [`Self::deferred_batch`] and hands the values back with [`Self::record_estimates`], before
-    /// it reads the step's results.
+    /// worlds' ([`estimate_together`], after each step and before it reads the step's results).
     pub fn defer_estimates(&mut self) {
         self.world.resource_mut::<Scoring>().deferred = true;
     }
 
-    /// This step's maps, v_max and noise stream, for the owner's estimate (None without an
-    /// estimator, which scores nothing).
-    pub fn deferred_batch(&mut self) -> Option<EstimateBatch<'_>> {
+    /// This step's maps, v_max and noise stream, for the owner's estimate, with the estimator
+    /// (None without one, which scores nothing).
+    fn deferred_batch(&mut self) -> Option<(Arc<Estimator>, EstimateBatch<'_>)> {
         let scoring = self.world.resource_mut::<Scoring>().into_inner();
-        scoring.estimator.is_some().then_some((&scoring.maps[..], &scoring.v_max[..], &mut scoring.rng))
+        let estimator = scoring.estimator.clone()?;
+        Some((estimator, (&scoring.maps[..], &scoring.v_max[..], &mut scoring.rng)))
     }
 
     /// This step's E_hat of every human (index order), recorded as the score phase records its own.
-    pub fn record_estimates(&mut self, values: Vec<f32>) {
+    fn record_estimates(&mut self, values: Vec<f32>) {
         self.world
             .run_system_cached_with(super::scoring::recorded_estimates_system, values)
             .expect("recording estimates needs only the scoring plugin's resources");
@@ -312,6 +313,33 @@ pub fn reset_world(
 pub fn step_world(world: &mut World) -> &StepJudgement {
     world.run_schedule(SimStep);
     world.resource::<StepJudgement>()
+}
+
+/// E_hat for the humans of worlds that defer their estimates ([`Env::defer_estimates`]), each
+/// just stepped: those that share an estimator in one forward pass (a vector env's worlds, compare
+/// mode's panes), recorded into each. Each world's noise comes from its own stream and the networks
+/// compute every row alone, so each world gets exactly what it would get alone
+/// ([`Estimator::estimate_batches`]).
+pub fn estimate_together(envs: &mut [&mut Env]) {
+    let mut batches: Vec<(usize, Arc<Estimator>, EstimateBatch<'_>)> = envs
+        .iter_mut()
+        .enumerate()
+        .filter_map(|(i, env)| env.deferred_batch().map(|(estimator, batch)| (i, estimator, batch)))
+        .collect();
+    let mut estimated: Vec<(usize, Vec<f32>)> = Vec::with_capacity(batches.len());
+    while let Some((_, estimator, _)) = batches.first() {
+        let estimator = estimator.clone();
+        let (mut same, rest): (Vec<_>, Vec<_>) =
+            batches.into_iter().partition(|(_, e, _)| Arc::ptr_eq(e, &estimator));
+        let mut inputs: Vec<EstimateBatch<'_>> =
+            same.iter_mut().map(|(_, _, b)| (b.0, b.1, &mut *b.2)).collect();
+        let values = estimator.estimate_batches(&mut inputs);
+        estimated.extend(same.iter().map(|(i, _, _)| *i).zip(values));
+        batches = rest;
+    }
+    for (i, values) in estimated {
+        envs[i].record_estimates(values);
+    }
 }
 
 /// The robot's state and the humans' observable states, now.
