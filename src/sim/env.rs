@@ -220,9 +220,13 @@ impl Env {
     }
 
     /// This step's maps, v_max and noise stream, for the owner's estimate, with the estimator
-    /// (None without one, which scores nothing).
+    /// (None without one, which scores nothing, or where the world estimates its own: estimating
+    /// it again would record the step twice).
     fn deferred_batch(&mut self) -> Option<(Arc<Estimator>, EstimateBatch<'_>)> {
         let scoring = self.world.resource_mut::<Scoring>().into_inner();
+        if !scoring.deferred {
+            return None;
+        }
         let estimator = scoring.estimator.clone()?;
         Some((estimator, (&scoring.maps[..], &scoring.v_max[..], &mut scoring.rng)))
     }

@@ -57,7 +57,8 @@ pub struct Scoring {
     pub values: Vec<f32>,
     pub rng: NoiseRng,
     /// The world's owner estimates this world's maps itself, in one batch with other worlds'
-    /// (a vector env: [`crate::sim::Env::defer_estimates`]); the score phase leaves E_hat to it.
+    /// (a vector env's worlds, compare mode's panes: [`crate::sim::Env::defer_estimates`]); the
+    /// score phase leaves E_hat to it.
     pub deferred: bool,
     scratch: Vec<f32>,
 }
