@@ -367,8 +367,6 @@ struct Worlds {
     worlds: Vec<World>,
     config: Config,
     obs: ObsType,
-    /// The paper's estimator, where the worlds are scored with it.
-    estimator: Option<Arc<Estimator>>,
     /// The measures the infos carry (the exact ones computed when reach or map_exact is asked for).
     measures: Measures,
     record: bool,
@@ -441,11 +439,11 @@ impl Worlds {
             ));
         }
         let estimator = if measures.has(Measure::Paper) { Some(shipped_estimator()?) } else { None };
-        let scorers = Scorers { estimator: estimator.clone(), exact: measures.exact() };
+        let scorers = Scorers { estimator, exact: measures.exact() };
         let worlds = (0..num_envs as usize)
             .map(|i| World::new(&config, scorers.clone(), Scenes::Seeds { next: i as u64 }, record_episodes))
             .collect();
-        Ok(Self { worlds, config, obs, estimator, measures, record: record_episodes })
+        Ok(Self { worlds, config, obs, measures, record: record_episodes })
     }
 
     /// The observation's width: 5 + 7 m (SAC's), or 9 + 5 n (the joint state).
@@ -580,7 +578,8 @@ impl Worlds {
         // In parallel where each world's step is work enough: waking rayon's workers costs more
         // than stepping 16 unscored worlds (about 4 us each) one after the other; from about 64
         // worlds, parallel wins again (they no longer fit the caches together).
-        let parallel = self.estimator.is_some() || self.measures.exact() || n >= PARALLEL_UNSCORED;
+        let scored = self.measures.has(Measure::Paper);
+        let parallel = scored || self.measures.exact() || n >= PARALLEL_UNSCORED;
         let outs: Result<Vec<StepOut>, String> = py.detach(|| {
             let advance = |(w, a): (&mut World, [f32; 2])| w.advance(a, autoreset, n, obs);
             let advanced: Vec<Result<Advanced, String>> = if parallel {
@@ -588,7 +587,7 @@ impl Worlds {
             } else {
                 self.worlds.iter_mut().zip(actions).map(advance).collect()
             };
-            if self.estimator.is_some() {
+            if scored {
                 estimate_together(&mut self.worlds, &advanced);
             }
             // Every world that stepped is finished (its estimates recorded, an ended episode
@@ -608,11 +607,11 @@ impl Worlds {
         // Per world and human: a reset world reports no gaps (+inf, no human near) and no scores
         // (NaN).
         let gaps = per_human(&outs, humans, |o, i| (!o.reset).then(|| o.gaps[i]), f64::INFINITY);
-        let min_gaps = gaps.chunks(humans.max(1)).map(|g| g.iter().copied().fold(f64::INFINITY, f64::min));
-        // No humans: no gaps, and every world's nearest is +inf.
-        let min_gaps: Vec<f64> = if humans == 0 { vec![f64::INFINITY; n] } else { min_gaps.collect() };
+        // Each world's nearest human (+inf with none).
+        let min_gaps =
+            (0..n).map(|w| gaps[w * humans..(w + 1) * humans].iter().copied().fold(f64::INFINITY, f64::min));
         let discomfort = self.config.env.discomfort_dist;
-        let empowerment = self.estimator.is_some().then(|| {
+        let empowerment = scored.then(|| {
             let values = per_human(&outs, humans, |o, i| o.empowerment.as_ref().map(|e| e[i]), f32::NAN);
             bytes_of(py, values.into_iter(), f32::to_le_bytes)
         });

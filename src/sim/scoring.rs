@@ -199,10 +199,7 @@ pub fn empowerment_system(
     entities: Query<(Entity, &Human), Without<Empowerment>>,
 ) {
     let scoring = &mut *scoring;
-    let Some(estimator) = scoring.estimator.clone() else { return };
-    if scoring.deferred {
-        return;
-    }
+    let Some(estimator) = scoring.estimator.clone().filter(|_| !scoring.deferred) else { return };
     let values = estimator.estimate(&scoring.maps, &scoring.v_max, &mut scoring.rng);
     record_estimates(values, scoring, episode, humans, commands, entities);
 }
